@@ -1,0 +1,39 @@
+"""Control laws: one interface (``u = controller(q, t)``), registered by name.
+
+See :mod:`deformbench.control.deformation` for the paper's laws and
+:mod:`deformbench.control.orientation` for the gripper orientation law (eq. 31).
+"""
+
+from deformbench.control.base import Controller, available, get, make, register, saturate
+from deformbench.control.deformation import (
+    FixSize,
+    Rotate,
+    RotationPreserving,
+    ScalePreserving,
+    Spin,
+    Standard,
+    Track,
+    wrap_angle,
+)
+from deformbench.control.orientation import desired_orientations, orientation_rates
+from deformbench.control.phased import Phased
+
+__all__ = [
+    "Controller",
+    "FixSize",
+    "Phased",
+    "Rotate",
+    "RotationPreserving",
+    "ScalePreserving",
+    "Spin",
+    "Standard",
+    "Track",
+    "available",
+    "desired_orientations",
+    "get",
+    "make",
+    "orientation_rates",
+    "register",
+    "saturate",
+    "wrap_angle",
+]

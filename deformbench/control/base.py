@@ -1,0 +1,147 @@
+"""The controller interface and the registry of control laws.
+
+A controller maps measured positions q, shape (N, d), and the time t to velocity commands u,
+shape (N, d). Every law is one small subclass of :class:`Controller` registered by name with
+:func:`register`; :func:`make` builds one from its name. Two options are shared by all laws and
+applied after the law, in this order:
+
+- ``centroid_velocity`` v, (d,): added to every u_i. It moves the team's centroid without
+  changing H or gamma (the decoupling noted after eq. 17 of the paper): the transport primitive.
+- ``max_speed``: a per-robot speed limit; a command faster than it is scaled down to it,
+  keeping its direction.
+"""
+
+from __future__ import annotations
+
+import abc
+import difflib
+from typing import ClassVar
+
+import numpy as np
+
+from deformbench.shape import Shape
+
+__all__ = ["Controller", "available", "per_robot", "get", "make", "register", "saturate"]
+
+_REGISTRY: dict[str, type[Controller]] = {}
+
+
+def register(name: str):
+    """Class decorator: register a :class:`Controller` subclass under ``name``."""
+
+    def deco(cls: type[Controller]) -> type[Controller]:
+        if name in _REGISTRY:
+            raise ValueError(f"a control law named {name!r} is registered already")
+        cls.name = name
+        _REGISTRY[name] = cls
+        return cls
+
+    return deco
+
+
+def available() -> list[str]:
+    """Names of the registered control laws, sorted."""
+    return sorted(_REGISTRY)
+
+
+def get(name: str) -> type[Controller]:
+    """The controller class registered as ``name``; ValueError with the closest name if unknown."""
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        close = difflib.get_close_matches(name, _REGISTRY, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ValueError(
+            f"unknown control law {name!r}{hint}; available: {', '.join(available())}"
+        ) from None
+
+
+def make(name: str, shape: Shape, **kwargs) -> Controller:
+    """Build the controller registered as ``name`` for the desired ``shape``."""
+    return get(name)(shape, **kwargs)
+
+
+def per_robot(value, n: int, what: str, *, positive: bool = True) -> float | np.ndarray:
+    """Validate a per-robot parameter: one number, or N numbers (one per robot).
+
+    With ``positive`` every value must be > 0, else only finite. Returns a float, or an (N, 1)
+    array that broadcasts over (N, d) vectors.
+    """
+    kind = "positive" if positive else "finite"
+    try:
+        k = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be one or N = {n} {kind} numbers, got {value!r}") from None
+    ok = np.isfinite(k) & (k > 0) if positive else np.isfinite(k)
+    if k.ndim > 1 or (k.ndim == 1 and k.shape != (n,)) or not np.all(ok):
+        raise ValueError(f"{what} must be one or N = {n} {kind} numbers, got {value!r}")
+    return float(k) if k.ndim == 0 else k.reshape(n, 1)
+
+
+def saturate(u: np.ndarray, max_speed: float) -> np.ndarray:
+    """Scale down in place every row of u, (N, d), faster than ``max_speed``; keep directions."""
+    speed = np.sqrt(np.einsum("ij,ij->i", u, u))
+    fast = speed > max_speed
+    if fast.any():
+        u[fast] *= (max_speed / speed[fast])[:, None]
+    return u
+
+
+class Controller(abc.ABC):
+    """Base of every control law: ``u = controller(q, t)``.
+
+    Args:
+        shape: the desired geometry, a :class:`~deformbench.shape.Shape` (or an (N, d) array).
+        gain: k_c, or N individual gains k_i (all > 0).
+        centroid_velocity: optional (d,) velocity added to every command (transport).
+        max_speed: optional per-robot speed limit (> 0), saturating with direction kept.
+
+    Subclasses implement :meth:`velocity`. ``q`` must be a float array of shape (N, d); it is
+    not checked for finiteness on this hot path (the simulators check their state).
+    """
+
+    name: ClassVar[str] = ""
+    dims: ClassVar[tuple[int, ...]] = (2, 3)
+
+    def __init__(self, shape, *, gain=1.0, centroid_velocity=None, max_speed=None):
+        self.shape = shape if isinstance(shape, Shape) else Shape(shape)
+        if self.shape.dim not in self.dims:
+            raise ValueError(
+                f"control law {self.name!r} is defined for d in {self.dims}, "
+                f"got a {self.shape.dim}D desired shape"
+            )
+        self.k = per_robot(gain, self.shape.N, "gain")
+        self._expected = (self.shape.N, self.shape.dim)
+        if centroid_velocity is None:
+            self.centroid_velocity = None
+        else:
+            v = np.array(centroid_velocity, dtype=float)
+            if v.shape != (self.shape.dim,) or not np.all(np.isfinite(v)):
+                raise ValueError(
+                    f"centroid_velocity must be {self.shape.dim} finite numbers, got {centroid_velocity!r}"
+                )
+            self.centroid_velocity = v
+        if max_speed is not None and not (np.isfinite(max_speed) and max_speed > 0):
+            raise ValueError(f"max_speed must be a positive number or None, got {max_speed!r}")
+        self.max_speed = max_speed
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.shape!r})"
+
+    def reset(self) -> None:
+        """Forget internal state before a new run. Stateless laws keep this no-op."""
+
+    def __call__(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """(N, d) velocity commands for measured positions q, (N, d), at time t."""
+        if q.shape != self._expected:
+            raise ValueError(f"positions q must have shape {self._expected}, got {q.shape}")
+        u = self.velocity(q, t)
+        if self.centroid_velocity is not None:
+            u += self.centroid_velocity
+        if self.max_speed is not None:
+            saturate(u, self.max_speed)
+        return u
+
+    @abc.abstractmethod
+    def velocity(self, q: np.ndarray, t: float) -> np.ndarray:
+        """The law itself: a new (N, d) array of commands for positions q, (N, d)."""

@@ -1,0 +1,287 @@
+"""The paper's deformation-based control laws (Section III-A and Section V).
+
+Notation (0-based robots; robot 0 is the paper's special robot 1): H c_io is the desired point
+of robot i in the best-fitting similarity, d_i = H c_io - q_io the motion vector (eq. 10),
+a^perp the counter-clockwise quarter turn. All commands are (N, d) arrays.
+
+=====================  =========================================================  ============
+name                   law                                                        paper
+=====================  =========================================================  ============
+standard               u_i = k_i d_i                                              eq. 11
+rotation_preserving    u_i = k_c (w_i H c_io - q_io), w_i > 0                     eq. 20
+scale_preserving       u_i = k_c (d_i - z_i (H c_io)^perp)                        eq. 24
+track                  u_0 = k_c (H_1 c_0o - q_0o), the others standard           eq. 28
+fix_size  (S1)         eq. 20 with w_0 = s_1 / s_h, w_i = 1 otherwise             Sec. V-B
+rotate    (S2)         eq. 24 with z_0 = k_r (alpha_1 - alpha_h), k_r < 0         Sec. V-B
+spin                   eq. 24 with z_i = -omega / k_i: gyration at rate omega     Prop. 5
+=====================  =========================================================  ============
+
+The guarantees (H and the centroid constant, Props. 4-6) hold for a common gain k_c; the laws
+accept individual gains all the same, as eq. 11 does. Only ``standard`` works in 3D.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from deformbench.control.base import Controller, per_robot, register
+from deformbench.shape import umeyama, perp
+
+__all__ = [
+    "FixSize",
+    "Rotate",
+    "RotationPreserving",
+    "ScalePreserving",
+    "Spin",
+    "Standard",
+    "Track",
+    "wrap_angle",
+]
+
+#: Largest 2D team for which the standard law runs as one precomputed dense (2N, 2N) matrix.
+DENSE_MAX_N = 48
+
+
+def wrap_angle(a: float) -> float:
+    """An angle in radians wrapped to (-pi, pi]."""
+    w = math.remainder(a, math.tau)
+    return math.pi if w == -math.pi else w
+
+
+class _Planar(Controller):
+    """A 2D law written on h1, h2 of eq. 3, with the shape's constants precomputed."""
+
+    dims = (2,)
+
+    def __init__(self, shape, **kwargs):
+        super().__init__(shape, **kwargs)
+        s = self.shape
+        self._c = s.c_io.reshape(-1) / s.c_s  # h1 = c_io . q / c_s (sum_i c_io = 0)
+        self._cp = s.c_io_perp.reshape(-1) / s.c_s  # h2 = c_io^perp . q / c_s
+
+    def _terms(self, q: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray]:
+        """(h1, h2, H c_io (N, 2), q_io (N, 2)) for positions q, (N, 2)."""
+        flat = q.reshape(-1)
+        h1 = float(self._c @ flat)
+        h2 = float(self._cp @ flat)
+        hc = h1 * self.shape.c_io + h2 * self.shape.c_io_perp
+        return h1, h2, hc, q - q.mean(axis=0)
+
+    def _special(self, robot: int) -> int:
+        """Validate the index of the special robot: in range, with c_0o != 0 (Sec. V-B)."""
+        if not (isinstance(robot, (int, np.integer)) and 0 <= robot < self.shape.N):
+            raise ValueError(f"special robot must be an index in 0..{self.shape.N - 1}, got {robot!r}")
+        if float(np.sum(self.shape.c_io[robot] ** 2)) <= 1e-24 * self.shape.c_s:
+            raise ValueError(
+                f"robot {robot} sits at the centroid of the desired shape (c_io = 0) and cannot "
+                "steer H: pick another special robot"
+            )
+        return int(robot)
+
+
+@register("standard")
+class Standard(Controller):
+    """Standard law u_i = k_i d_i (eq. 11): gradient descent of gamma, in 2D or 3D.
+
+    In 2D it is linear in q (d = (P + T - I) q with P the projector on the similarity images of
+    c and T the centroid average), so for N <= DENSE_MAX_N one step is one precomputed
+    (2N, 2N) matrix product; above that it is one vectorised pass over the team.
+    """
+
+    def __init__(self, shape, **kwargs):
+        super().__init__(shape, **kwargs)
+        s = self.shape
+        self._dense = None
+        if s.dim == 2:
+            c = s.c_io.reshape(-1)
+            cp = s.c_io_perp.reshape(-1)
+            self._c, self._cp = c / s.c_s, cp / s.c_s
+            if s.N <= DENSE_MAX_N:
+                n2 = 2 * s.N
+                P = (np.outer(c, c) + np.outer(cp, cp)) / s.c_s
+                T = np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))
+                k = np.repeat(np.broadcast_to(self.k, (s.N, 1)).ravel(), 2)
+                self._dense = k[:, None] * (P + T - np.eye(n2))
+
+    def velocity(self, q, t):
+        s = self.shape
+        if self._dense is not None:
+            return (self._dense @ q.reshape(-1)).reshape(s.N, 2)
+        if s.dim == 2:
+            flat = q.reshape(-1)
+            h1 = float(self._c @ flat)
+            h2 = float(self._cp @ flat)
+            u = h1 * s.c_io
+            u += h2 * s.c_io_perp
+            u -= q
+            u += q.mean(axis=0)
+        else:
+            q_io = q - q.mean(axis=0)
+            u = s.c_io @ umeyama(q_io, s.c_io, s.c_s).T
+            u -= q_io
+        u *= self.k
+        return u
+
+
+@register("rotation_preserving")
+class RotationPreserving(_Planar):
+    """Rotation-preserving law u_i = k_c (w_i H c_io - q_io), w_i > 0 (eq. 20, Prop. 4).
+
+    Args:
+        w: one positive weight or N of them (default 1: the standard law).
+    """
+
+    def __init__(self, shape, *, w=1.0, **kwargs):
+        super().__init__(shape, **kwargs)
+        self.w = per_robot(w, self.shape.N, "w")
+
+    def velocity(self, q, t):
+        _, _, hc, q_io = self._terms(q)
+        return self.k * (self.w * hc - q_io)
+
+
+@register("scale_preserving")
+class ScalePreserving(_Planar):
+    """Scale-preserving law u_i = k_c (d_i - z_i (H c_io)^perp), z_i real (eq. 24, Prop. 5).
+
+    Args:
+        z: one real number or N of them (default 0: the standard law).
+    """
+
+    def __init__(self, shape, *, z=0.0, **kwargs):
+        super().__init__(shape, **kwargs)
+        self.z = per_robot(z, self.shape.N, "z", positive=False)
+
+    def velocity(self, q, t):
+        _, _, hc, q_io = self._terms(q)
+        return self.k * (hc - q_io - self.z * perp(hc))
+
+
+@register("track")
+class Track(_Planar):
+    """The special robot enforces a similarity H_1 (eq. 28); the others run eq. 11 (Prop. 6).
+
+    With a common gain k_c, dH/dt = -k_f1 (H - H_1), k_f1 = k_c |c_0o|^2 / c_s (eq. 30).
+
+    Args:
+        H1: the (2, 2) target similarity [[a, -b], [b, a]] (see :func:`deformbench.shape.similarity`),
+            or a callable t -> H1 for a time-varying target.
+        robot: index of the special robot (default 0).
+    """
+
+    def __init__(self, shape, *, H1, robot: int = 0, **kwargs):
+        super().__init__(shape, **kwargs)
+        self.robot = self._special(robot)
+        self.H1 = H1 if callable(H1) else _check_similarity(H1)
+
+    @property
+    def k_f1(self) -> float:
+        """The tracking rate k_c |c_0o|^2 / c_s of Prop. 6 (with the special robot's gain)."""
+        k = self.k if isinstance(self.k, float) else float(self.k[self.robot, 0])
+        return k * float(np.sum(self.shape.c_io[self.robot] ** 2)) / self.shape.c_s
+
+    def velocity(self, q, t):
+        _, _, hc, q_io = self._terms(q)
+        H1 = self.H1(t) if callable(self.H1) else self.H1
+        r = self.robot
+        hc[r] = H1 @ self.shape.c_io[r]
+        return self.k * (hc - q_io)
+
+
+@register("fix_size")
+class FixSize(_Planar):
+    """Strategy S1: drive the team size to a target without rotating (Sec. V-B).
+
+    Eq. 20 with w_0 = s_1 / s_h and w_i = 1 for the others, i.e. the special robot tracks
+    H_1 = s_1 R_h. At s_h = 0 (where R_h is undefined) R_h = I is used, as eq. 6 defines.
+
+    Args:
+        size: the target team size s_d in metres (> 0); s_1 = size / sqrt(c_s / N) (eq. 7).
+        robot: index of the special robot (default 0).
+    """
+
+    def __init__(self, shape, *, size: float, robot: int = 0, **kwargs):
+        super().__init__(shape, **kwargs)
+        self.robot = self._special(robot)
+        if not (np.isfinite(size) and size > 0):
+            raise ValueError(f"target size must be a positive number of metres, got {size!r}")
+        self.size = float(size)
+        self.s_1 = self.size / math.sqrt(self.shape.c_s / self.shape.N)
+
+    def velocity(self, q, t):
+        h1, h2, hc, q_io = self._terms(q)
+        r = self.robot
+        s_h = math.hypot(h1, h2)
+        if s_h > 0.0:
+            hc[r] *= self.s_1 / s_h
+        else:
+            hc[r] = self.s_1 * self.shape.c_io[r]
+        return self.k * (hc - q_io)
+
+
+@register("rotate")
+class Rotate(_Planar):
+    """Strategy S2: rotate the team to a target angle without rescaling (Sec. V-B).
+
+    Eq. 24 with z_0 = k_r wrap(alpha_1 - alpha_h), k_r < 0, z_i = 0 otherwise; then
+    d(alpha_h)/dt = -k_c k_r |c_0o|^2 / c_s wrap(alpha_1 - alpha_h).
+
+    Args:
+        angle: the target alpha_1, radians.
+        k_r: the (negative) rotation gain, default -1.
+        robot: index of the special robot (default 0).
+    """
+
+    def __init__(self, shape, *, angle: float, k_r: float = -1.0, robot: int = 0, **kwargs):
+        super().__init__(shape, **kwargs)
+        self.robot = self._special(robot)
+        if not (np.isfinite(angle)):
+            raise ValueError(f"target angle must be a finite number of radians, got {angle!r}")
+        if not (np.isfinite(k_r) and k_r < 0):
+            raise ValueError(f"k_r must be a negative number (S2 needs k_r < 0), got {k_r!r}")
+        self.angle, self.k_r = float(angle), float(k_r)
+
+    def velocity(self, q, t):
+        h1, h2, hc, q_io = self._terms(q)
+        alpha_h = math.atan2(h2, h1) if (h1 or h2) else 0.0
+        u = hc - q_io
+        r = self.robot
+        u[r] -= self.k_r * wrap_angle(self.angle - alpha_h) * perp(hc[r])
+        return self.k * u
+
+
+@register("spin")
+class Spin(_Planar):
+    """Scale-preserving gyration: u_i = k_i d_i + omega (H c_io)^perp (eq. 24, z_i = -omega / k_i).
+
+    s_h stays constant (Prop. 5) and, with a common gain, alpha_h turns at exactly omega.
+
+    Args:
+        rate: the angular rate omega, rad/s (counter-clockwise positive).
+    """
+
+    def __init__(self, shape, *, rate: float, **kwargs):
+        super().__init__(shape, **kwargs)
+        if not np.isfinite(rate):
+            raise ValueError(f"spin rate must be a finite number of rad/s, got {rate!r}")
+        self.rate = float(rate)
+
+    def velocity(self, q, t):
+        _, _, hc, q_io = self._terms(q)
+        return self.k * (hc - q_io) + self.rate * perp(hc)
+
+
+def _check_similarity(H1) -> np.ndarray:
+    """Validate a (2, 2) similarity [[a, -b], [b, a]]."""
+    H1 = np.array(H1, dtype=float)
+    if H1.shape != (2, 2) or not np.all(np.isfinite(H1)):
+        raise ValueError(f"H1 must be a finite (2, 2) matrix, got shape {H1.shape}")
+    if not (np.isclose(H1[0, 0], H1[1, 1]) and np.isclose(H1[0, 1], -H1[1, 0])):
+        raise ValueError(
+            "H1 must be a similarity [[a, -b], [b, a]] (rotation and uniform scale); "
+            "build one with deformbench.shape.similarity(scale, angle)"
+        )
+    return H1
+

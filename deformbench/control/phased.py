@@ -1,0 +1,46 @@
+"""Phases: a sequence of controllers, each active until its end time."""
+
+from __future__ import annotations
+
+import bisect
+from collections.abc import Sequence
+
+import numpy as np
+
+from deformbench.control.base import Controller
+
+__all__ = ["Phased"]
+
+
+class Phased:
+    """Switch between controllers over time: phase i runs while t < until_i.
+
+    Args:
+        phases: (until, controller) pairs with strictly increasing ``until`` times; the last
+            phase also covers any time after its ``until``.
+
+    Called like a controller, ``phased(q, t)``; :meth:`index` tells which phase runs at t.
+    """
+
+    def __init__(self, phases: Sequence[tuple[float, Controller]]):
+        if not phases:
+            raise ValueError("Phased needs at least one (until, controller) phase")
+        self.until = [float(u) for u, _ in phases]
+        self.controllers = [c for _, c in phases]
+        if any(b <= a for a, b in zip(self.until, self.until[1:])):
+            raise ValueError(f"phase end times must increase strictly, got {self.until}")
+        shapes = {(c.shape.N, c.shape.dim) for c in self.controllers}
+        if len(shapes) != 1:
+            raise ValueError(f"every phase must control the same team, got (N, d) in {sorted(shapes)}")
+        self.shape = self.controllers[0].shape
+
+    def index(self, t: float) -> int:
+        """The index of the phase active at time t."""
+        return min(bisect.bisect_right(self.until, t), len(self.until) - 1)
+
+    def reset(self) -> None:
+        for c in self.controllers:
+            c.reset()
+
+    def __call__(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
+        return self.controllers[self.index(t)](q, t)

@@ -1,0 +1,106 @@
+"""The paper's point robots: dq_i/dt = u_i (eq. 1), integrated by explicit Euler."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from deformbench.loop import Diverged, Loop
+from deformbench.noise import Noise
+from deformbench.shape import as_points
+
+__all__ = ["KinematicPlant", "Trajectory", "simulate"]
+
+
+class KinematicPlant:
+    """N point robots integrated with explicit Euler, q <- q + dt v.
+
+    Args:
+        q0: (N, d) initial positions.
+        dt: the integration step, s (> 0).
+    """
+
+    def __init__(self, q0, dt: float):
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+        self.q = as_points(q0, "initial positions q0").copy()
+        self.dt = float(dt)
+        self._v = np.zeros_like(self.q)
+
+    def positions(self) -> np.ndarray:
+        return self.q
+
+    def apply(self, v: np.ndarray) -> None:
+        self._v = v
+
+    def step(self) -> None:
+        self.q += self.dt * self._v
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A simulated run: sample k holds the state at t[k] and the command issued then.
+
+    Attributes:
+        t: (T,) times, s.
+        q: (T, N, d) robot positions.
+        u: (T, N, d) commanded velocities (what the controller output, before actuation noise).
+        status: "completed", or "diverged" when the state went non-finite (data kept up to it).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    u: np.ndarray
+    status: str = "completed"
+
+
+def simulate(controller, q0, *, dt: float, duration: float, noise: Noise | None = None,
+             seed: int | np.random.Generator = 0, control_every: int = 1,
+             record_every: int = 1) -> Trajectory:
+    """Run a controller on point robots (eq. 1) and return the :class:`Trajectory`.
+
+    Args:
+        controller: callable (q, t) -> u for (N, d) arrays, e.g. ``control.Standard(c)``.
+        q0: (N, d) initial positions.
+        dt: Euler step, s. ``duration`` is rounded to a whole number of steps.
+        noise: measurement/actuation noise and velocity bias (none by default).
+        seed: seed of (or a) numpy Generator: every random draw comes from it.
+        control_every: controller period in steps; record_every: sampling period in steps.
+    """
+    plant = KinematicPlant(q0, dt)
+    if hasattr(controller, "shape") and (controller.shape.N, controller.shape.dim) != plant.q.shape:
+        raise ValueError(f"q0 has shape {plant.q.shape}, the controller expects "
+                         f"({controller.shape.N}, {controller.shape.dim})")
+    if not (np.isfinite(duration) and duration >= 0):
+        raise ValueError(f"duration must be a number of seconds >= 0, got {duration!r}")
+    if int(record_every) != record_every or record_every < 1:
+        raise ValueError(f"record_every must be an integer >= 1, got {record_every!r}")
+    noise = noise or Noise()
+    noise.validate(*plant.q.shape)
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    loop = Loop(plant, controller, control_every=control_every, noise=noise, rng=rng)
+    if hasattr(controller, "reset"):
+        controller.reset()
+    steps = int(round(duration / dt))
+    t, q, u = [], [], []
+    status = "completed"
+    for k in range(steps + 1):
+        try:
+            loop.update()
+        except Diverged:
+            status = "diverged"
+            break
+        if k % record_every == 0:
+            t.append(loop.t)
+            q.append(plant.q.copy())
+            u.append(loop.u.copy())
+        if k < steps:
+            loop.step()
+    shape = (0, *plant.q.shape)
+    return Trajectory(
+        t=np.array(t),
+        q=np.array(q).reshape(-1, *plant.q.shape) if q else np.empty(shape),
+        u=np.array(u).reshape(-1, *plant.q.shape) if u else np.empty(shape),
+        status=status,
+    )

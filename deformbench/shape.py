@@ -1,0 +1,241 @@
+"""Procrustes shape fitting: the optimal similarity H and the deformation gamma.
+
+Everything here follows Aranda, Corrales, Mezouar, "Deformation-based shape control with a
+multirobot system" (``shared/paper.md``); equation numbers refer to that paper. Robots are
+0-based (the paper's robot 1 is index 0). Arrays are (N, d) point sets with d = 2 or 3.
+
+- :class:`Shape` holds a desired geometry {c_i} with what can be precomputed from it once
+  (centroid, c_io, c_s, the quarter-turned c_io^perp).
+- :meth:`Shape.fit` fits it to robot positions {q_i} and returns a frozen :class:`Fit` with the
+  paper's quantities. :func:`fit` is the one-call form.
+- :func:`distances` and :func:`distance_bounds` give |q_ij| and the Prop. 3 bounds.
+
+2D uses the closed form of eq. 3. 3D uses Umeyama's optimal similarity (IEEE TPAMI 13(4),
+1991) with a proper rotation (det R = +1); there ``d`` is still minus the gradient of gamma by the
+envelope theorem wherever the optimal rotation is unique.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "Fit",
+    "Shape",
+    "as_points",
+    "distance_bounds",
+    "distances",
+    "fit",
+    "perp",
+    "similarity",
+    "umeyama",
+]
+
+
+def perp(a: np.ndarray) -> np.ndarray:
+    """The counter-clockwise quarter turn a^perp = (-a_y, a_x) of (..., 2) vectors (eq. 3)."""
+    a = np.asarray(a, dtype=float)
+    out = np.empty_like(a)
+    out[..., 0] = -a[..., 1]
+    out[..., 1] = a[..., 0]
+    return out
+
+
+def similarity(scale: float, angle: float) -> np.ndarray:
+    """The 2D similarity s R(alpha) as a (2, 2) matrix [[h1, -h2], [h2, h1]] (eqs. 3, 5, 6)."""
+    c, s = scale * math.cos(angle), scale * math.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+def as_points(x, name: str, *, n: int | None = None, dim: int | None = None) -> np.ndarray:
+    """Validate an (N, d) point set: a float array, d in {2, 3}, N >= 2, all values finite.
+
+    ``n`` and ``dim``, when given, are the required N and d. Raises ValueError naming ``name``.
+    """
+    try:
+        a = np.array(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an (N, d) array of numbers: {exc}") from None
+    if a.ndim != 2:
+        raise ValueError(f"{name} must be an (N, d) array, got shape {a.shape}")
+    if a.shape[1] not in (2, 3):
+        raise ValueError(f"{name} must hold 2D or 3D points (d = 2 or 3), got d = {a.shape[1]}")
+    if a.shape[0] < 2:
+        raise ValueError(f"{name} needs at least N = 2 points, got N = {a.shape[0]}")
+    if n is not None and a.shape[0] != n:
+        raise ValueError(f"{name} has {a.shape[0]} points, expected N = {n} (one per robot)")
+    if dim is not None and a.shape[1] != dim:
+        raise ValueError(f"{name} has dimension d = {a.shape[1]}, expected d = {dim}")
+    if not np.all(np.isfinite(a)):
+        bad = np.argwhere(~np.isfinite(a))[0]
+        raise ValueError(f"{name} must be finite; {name}[{bad[0]}, {bad[1]}] = {a[tuple(bad)]}")
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Fit:
+    """The optimal similarity fit of a desired geometry {c_i} onto positions {q_i}.
+
+    Attributes (N robots, d = 2 or 3):
+        H: (d, d) optimal similarity s_h R_h (eq. 3 in 2D, Umeyama in 3D).
+        s_h: its scale (eq. 5).
+        alpha_h: its angle atan2(h2, h1) in radians (eq. 6); 0 when s_h = 0; None in 3D.
+        gamma: the deformation 1/2 sum_i |q_io - H c_io|^2 (eq. 4).
+        s_d: size of the destination configuration s_h sqrt(c_s / N) (eq. 7).
+        s_q: size of the current configuration sqrt(sum_i |q_io|^2 / N) (eq. 8).
+        c_s: sum_i |c_io|^2 (eq. 3).
+        q_o: (d,) centroid of the positions.
+        c_o: (d,) centroid of the desired geometry.
+        q_io: (N, d) positions relative to their centroid.
+        c_io: (N, d) desired geometry relative to its centroid.
+        d: (N, d) motion vectors d_i = H c_io - q_io = -grad_{q_i} gamma (eqs. 9-10).
+    """
+
+    H: np.ndarray
+    s_h: float
+    alpha_h: float | None
+    gamma: float
+    s_d: float
+    s_q: float
+    c_s: float
+    q_o: np.ndarray
+    c_o: np.ndarray
+    q_io: np.ndarray
+    c_io: np.ndarray
+    d: np.ndarray
+
+    @property
+    def N(self) -> int:
+        """The number of robots."""
+        return self.d.shape[0]
+
+    @property
+    def destination(self) -> np.ndarray:
+        """(N, d) the closest configuration of the desired shape, H c_io + q_o (Fig. 1)."""
+        return self.q_io + self.d + self.q_o
+
+
+class Shape:
+    """A desired geometry {c_i}, shape (N, d), with its precomputed constants.
+
+    Raises ValueError for a malformed array (see :func:`as_points`) or points that all coincide
+    (c_s = 0, no shape to fit).
+    """
+
+    def __init__(self, c):
+        c = as_points(c, "desired shape c")
+        self.c = c
+        self.N, self.dim = c.shape
+        self.c_o = c.mean(axis=0)
+        self.c_io = c - self.c_o
+        self.c_s = float(np.sum(self.c_io**2))
+        scale = max(1.0, float(np.max(np.abs(c))))
+        if self.c_s <= (1e-12 * scale) ** 2 * self.N:
+            raise ValueError(
+                "desired shape c has all its points at one place (c_s = 0): "
+                "give at least two distinct points"
+            )
+        self.c_io_perp = perp(self.c_io) if self.dim == 2 else None
+        for a in (self.c, self.c_o, self.c_io, self.c_io_perp):
+            if a is not None:
+                a.flags.writeable = False
+
+    def __repr__(self) -> str:
+        return f"Shape(N={self.N}, d={self.dim}, c_s={self.c_s:.6g})"
+
+    def check(self, q) -> np.ndarray:
+        """Validate positions q against this shape: (N, d), finite. Returns a float array."""
+        return as_points(q, "positions q", n=self.N, dim=self.dim)
+
+    def H_of(self, q_io: np.ndarray) -> np.ndarray:
+        """(d, d) optimal similarity for centred positions q_io, shape (N, d)."""
+        if self.dim == 2:
+            h1 = float(np.sum(q_io * self.c_io)) / self.c_s
+            h2 = float(np.sum(q_io * self.c_io_perp)) / self.c_s
+            return np.array([[h1, -h2], [h2, h1]])
+        return umeyama(q_io, self.c_io, self.c_s)
+
+    def fit(self, q) -> Fit:
+        """Fit this geometry onto positions q, shape (N, d), and return the :class:`Fit`."""
+        q = self.check(q)
+        q_o = q.mean(axis=0)
+        q_io = q - q_o
+        H = self.H_of(q_io)
+        d = self.c_io @ H.T - q_io
+        s_h = _similarity_scale(H)
+        if self.dim == 2:
+            alpha_h = math.atan2(H[1, 0], H[0, 0]) if s_h > 0.0 else 0.0
+        else:
+            alpha_h = None
+        for a in (H, q_o, q_io, d):
+            a.flags.writeable = False
+        return Fit(
+            H=H,
+            s_h=s_h,
+            alpha_h=alpha_h,
+            gamma=0.5 * float(np.sum(d * d)),
+            s_d=s_h * math.sqrt(self.c_s / self.N),
+            s_q=math.sqrt(float(np.sum(q_io * q_io)) / self.N),
+            c_s=self.c_s,
+            q_o=q_o,
+            c_o=self.c_o,
+            q_io=q_io,
+            c_io=self.c_io,
+            d=d,
+        )
+
+
+def fit(q, c) -> Fit:
+    """Fit the desired geometry c onto positions q, both (N, d) with d = 2 or 3.
+
+    Example::
+
+        >>> import numpy as np
+        >>> from deformbench import shape
+        >>> c = np.array([[0, 0], [1, 0], [1, 1], [0, 1]])
+        >>> f = shape.fit(2 * c + 3, c)
+        >>> round(f.s_h, 12), round(f.gamma, 12)
+        (2.0, 0.0)
+    """
+    shape = c if isinstance(c, Shape) else Shape(c)
+    return shape.fit(q)
+
+
+def _similarity_scale(H: np.ndarray) -> float:
+    """s of a similarity H = s R (the scale of any row)."""
+    return float(np.sqrt(np.sum(H[:, 0] ** 2)))
+
+
+def umeyama(q_io: np.ndarray, c_io: np.ndarray, c_s: float) -> np.ndarray:
+    """Optimal similarity s R (R in SO(d)) minimising sum_i |q_io - s R c_io|^2 (Umeyama 1991).
+
+    q_io, c_io: (N, d) centred point sets; c_s = sum_i |c_io|^2. Returns the (d, d) matrix s R.
+    """
+    sigma = q_io.T @ c_io  # cross-covariance sum_i q_io c_io^T, (d, d)
+    U, D, Vt = np.linalg.svd(sigma)
+    S = np.ones(len(D))
+    if np.linalg.det(U) * np.linalg.det(Vt) < 0.0:
+        S[-1] = -1.0  # reflection correction: a proper rotation
+    R = (U * S) @ Vt
+    return (float(np.dot(D, S)) / c_s) * R  # D sorted descending: the scale is >= 0
+
+
+def distances(q) -> np.ndarray:
+    """(N, N) pairwise distances |q_ij| = |q_i - q_j| of an (N, d) point set."""
+    q = np.asarray(q, dtype=float)
+    diff = q[:, None, :] - q[None, :, :]
+    return np.sqrt(np.sum(diff * diff, axis=-1))
+
+
+def distance_bounds(f: Fit) -> tuple[np.ndarray, np.ndarray]:
+    """Prop. 3 bounds on every pairwise distance, from a :class:`Fit`.
+
+    With e = 2 sqrt(N) sqrt(gamma): s_h |c_ij| - e <= |q_ij| <= s_h |c_ij| + e (eq. 19).
+    Returns (lower, upper), each (N, N). The lower bound is not clipped at zero.
+    """
+    e = 2.0 * math.sqrt(f.N) * math.sqrt(f.gamma)
+    nominal = f.s_h * distances(f.c_io)
+    return nominal - e, nominal + e

@@ -1,0 +1,40 @@
+"""Shared helpers: random team configurations for the property tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, settings
+
+settings.register_profile(
+    "deformbench", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.load_profile("deformbench")
+
+
+def random_rotation(rng: np.random.Generator, dim: int) -> np.ndarray:
+    """A uniformly random proper rotation, (dim, dim)."""
+    Q, R = np.linalg.qr(rng.normal(size=(dim, dim)))
+    Q = Q * np.sign(np.diag(R))
+    if np.linalg.det(Q) < 0:
+        Q[:, 0] = -Q[:, 0]
+    return Q
+
+
+def random_team(rng: np.random.Generator, n: int, dim: int = 2, spread: float = 1.0) -> np.ndarray:
+    """(n, dim) points, scattered with a random offset."""
+    return rng.normal(size=(n, dim)) * spread + rng.uniform(-5, 5, size=dim)
+
+
+def random_similarity_image(rng, c, *, scale_range=(0.1, 10.0)):
+    """(q, s, R, t): q = s R c + t for a random proper similarity."""
+    dim = c.shape[1]
+    s = rng.uniform(*scale_range)
+    R = random_rotation(rng, dim)
+    t = rng.uniform(-10, 10, size=dim)
+    return c @ (s * R).T + t, s, R, t
+
+
+@pytest.fixture
+def rng(request):
+    return np.random.default_rng(abs(hash(request.node.name)) % 2**32)
