@@ -85,9 +85,10 @@ class _Planar(Controller):
 class Standard(Controller):
     """Standard law u_i = k_i d_i (eq. 11): gradient descent of gamma, in 2D or 3D.
 
-    In 2D it is linear in q (d = (P + T - I) q with P the projector on the similarity images of
-    c and T the centroid average), so for N <= DENSE_MAX_N one step is one precomputed
-    (2N, 2N) matrix product; above that it is one vectorised pass over the team.
+    In 2D it is linear in q: d = (P + T - I) q, flattened, with P = B B^T / c_s the projector on
+    the similarity images of c (B = [c_io, c_io^perp], (2N, 2)) and T the centroid average. For
+    N <= DENSE_MAX_N one step is one precomputed (2N, 2N) matrix product; above that it is a
+    few vectorised passes (two thin matrix products and the centroid), never an (N, N) array.
     """
 
     def __init__(self, shape, **kwargs):
@@ -95,15 +96,15 @@ class Standard(Controller):
         s = self.shape
         self._dense = None
         if s.dim == 2:
-            c = s.c_io.reshape(-1)
-            cp = s.c_io_perp.reshape(-1)
-            self._c, self._cp = c / s.c_s, cp / s.c_s
+            B = np.column_stack([s.c_io.reshape(-1), s.c_io_perp.reshape(-1)])
+            self._B = B  # (2N, 2): H c_io, flattened, = B @ (h1, h2)
+            self._Bt = np.ascontiguousarray(B.T) / s.c_s  # (2, 2N): (h1, h2) = Bt @ q (eq. 3)
+            self._mean = np.full(s.N, 1.0 / s.N)  # q_o = mean @ q
             if s.N <= DENSE_MAX_N:
-                n2 = 2 * s.N
-                P = (np.outer(c, c) + np.outer(cp, cp)) / s.c_s
                 T = np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))
+                P = B @ self._Bt
                 k = np.repeat(np.broadcast_to(self.k, (s.N, 1)).ravel(), 2)
-                self._dense = k[:, None] * (P + T - np.eye(n2))
+                self._dense = k[:, None] * (P + T - np.eye(2 * s.N))
 
     def velocity(self, q, t):
         s = self.shape
@@ -111,12 +112,10 @@ class Standard(Controller):
             return (self._dense @ q.reshape(-1)).reshape(s.N, 2)
         if s.dim == 2:
             flat = q.reshape(-1)
-            h1 = float(self._c @ flat)
-            h2 = float(self._cp @ flat)
-            u = h1 * s.c_io
-            u += h2 * s.c_io_perp
-            u -= q
-            u += q.mean(axis=0)
+            u = self._B @ (self._Bt @ flat)
+            u -= flat
+            u = u.reshape(s.N, 2)
+            u += self._mean @ q
         else:
             q_io = q - q.mean(axis=0)
             u = s.c_io @ umeyama(q_io, s.c_io, s.c_s).T
