@@ -139,7 +139,13 @@ class Shape:
                 "give at least two distinct points"
             )
         self.c_io_perp = perp(self.c_io) if self.dim == 2 else None
-        for a in (self.c, self.c_o, self.c_io, self.c_io_perp):
+        # (2, 2N) in 2D: (h1, h2) = h_basis @ q.ravel(), as sum_i c_io = 0 (eq. 3)
+        self.h_basis = (
+            np.vstack([self.c_io.reshape(-1), self.c_io_perp.reshape(-1)]) / self.c_s
+            if self.dim == 2
+            else None
+        )
+        for a in (self.c, self.c_o, self.c_io, self.c_io_perp, self.h_basis):
             if a is not None:
                 a.flags.writeable = False
 
@@ -150,11 +156,15 @@ class Shape:
         """Validate positions q against this shape: (N, d), finite. Returns a float array."""
         return as_points(q, "positions q", n=self.N, dim=self.dim)
 
+    def h(self, q: np.ndarray) -> tuple[float, float]:
+        """(h1, h2) of eq. 3 for 2D positions q, (N, 2), centred or not."""
+        h1, h2 = self.h_basis @ q.reshape(-1)
+        return float(h1), float(h2)
+
     def H_of(self, q_io: np.ndarray) -> np.ndarray:
         """(d, d) optimal similarity for centred positions q_io, shape (N, d)."""
         if self.dim == 2:
-            h1 = float(np.sum(q_io * self.c_io)) / self.c_s
-            h2 = float(np.sum(q_io * self.c_io_perp)) / self.c_s
+            h1, h2 = self.h(q_io)
             return np.array([[h1, -h2], [h2, h1]])
         return umeyama(q_io, self.c_io, self.c_s)
 

@@ -4,6 +4,7 @@ See :mod:`deformbench.control.deformation` for the paper's laws and
 :mod:`deformbench.control.orientation` for the gripper orientation law (eq. 31).
 """
 
+from deformbench.control.baselines import Affine, Anchored, CoordinateFree, Displacement, Distance, adjacency
 from deformbench.control.base import Controller, available, get, make, register, saturate
 from deformbench.control.deformation import (
     FixSize,
@@ -19,7 +20,13 @@ from deformbench.control.orientation import desired_orientations, orientation_ra
 from deformbench.control.phased import Phased
 
 __all__ = [
+    "Affine",
+    "Anchored",
     "Controller",
+    "CoordinateFree",
+    "Displacement",
+    "Distance",
+    "adjacency",
     "FixSize",
     "Phased",
     "Rotate",

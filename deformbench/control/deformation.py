@@ -55,17 +55,9 @@ class _Planar(Controller):
 
     dims = (2,)
 
-    def __init__(self, shape, **kwargs):
-        super().__init__(shape, **kwargs)
-        s = self.shape
-        self._c = s.c_io.reshape(-1) / s.c_s  # h1 = c_io . q / c_s (sum_i c_io = 0)
-        self._cp = s.c_io_perp.reshape(-1) / s.c_s  # h2 = c_io^perp . q / c_s
-
     def _terms(self, q: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray]:
         """(h1, h2, H c_io (N, 2), q_io (N, 2)) for positions q, (N, 2)."""
-        flat = q.reshape(-1)
-        h1 = float(self._c @ flat)
-        h2 = float(self._cp @ flat)
+        h1, h2 = self.shape.h(q)
         hc = h1 * self.shape.c_io + h2 * self.shape.c_io_perp
         return h1, h2, hc, q - q.mean(axis=0)
 
@@ -98,11 +90,10 @@ class Standard(Controller):
         if s.dim == 2:
             B = np.column_stack([s.c_io.reshape(-1), s.c_io_perp.reshape(-1)])
             self._B = B  # (2N, 2): H c_io, flattened, = B @ (h1, h2)
-            self._Bt = np.ascontiguousarray(B.T) / s.c_s  # (2, 2N): (h1, h2) = Bt @ q (eq. 3)
             self._mean = np.full(s.N, 1.0 / s.N)  # q_o = mean @ q
             if s.N <= DENSE_MAX_N:
                 T = np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))
-                P = B @ self._Bt
+                P = B @ s.h_basis
                 k = np.repeat(np.broadcast_to(self.k, (s.N, 1)).ravel(), 2)
                 self._dense = k[:, None] * (P + T - np.eye(2 * s.N))
 
@@ -112,7 +103,7 @@ class Standard(Controller):
             return (self._dense @ q.reshape(-1)).reshape(s.N, 2)
         if s.dim == 2:
             flat = q.reshape(-1)
-            u = self._B @ (self._Bt @ flat)
+            u = self._B @ (s.h_basis @ flat)
             u -= flat
             u = u.reshape(s.N, 2)
             u += self._mean @ q
