@@ -1,0 +1,148 @@
+"""Run metrics, defined once: summary.json, `deformbench compare` and sweeps all read them here.
+
+Each metric is a function of a recorded timeseries (the keys of DESIGN.md section 4: ``t`` (T,),
+``q`` and ``u`` (T, N, 2), ``gamma``, ``s_d``, ``alpha_h`` (T,), ``centroid`` (T, 2),
+``distance``, ``distance_lower``, ``distance_upper`` (T, N, N); physics runs add ``grasp_force``
+(T, N, 2), ``strain`` (T, E) and ``bending_energy`` (T,)). A metric whose inputs are missing, or
+that is undefined for the run (no time to 1 % when gamma never got there), is None, which JSON
+and CSV writers show as null / empty.
+
+Integrals use the trapezoidal rule over the recorded samples and path lengths the straight
+segments between them, so both depend on the recording period: compare runs at the same one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["METRICS", "Metric", "summarize"]
+
+Series = Mapping[str, np.ndarray]
+
+#: Relative slack of the Prop. 3 bound check (rounding of the recorded distances).
+BOUND_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A named scalar of a run: ``better`` says which way is better ("lower", "higher" or None)."""
+
+    name: str
+    description: str
+    needs: tuple[str, ...]
+    compute: Callable[[Series], float | None]
+    better: str | None = "lower"
+
+
+def _gamma_ratio(ts: Series) -> float | None:
+    g0 = float(ts["gamma"][0])
+    return float(ts["gamma"][-1]) / g0 if g0 > 0 else None
+
+
+def _time_to_1pct(ts: Series) -> float | None:
+    g = ts["gamma"]
+    hit = np.flatnonzero(g <= 0.01 * g[0])
+    return float(ts["t"][hit[0]]) if hit.size else None
+
+
+def _path_length(ts: Series) -> float:
+    steps = np.diff(ts["q"], axis=0)
+    return float(np.sum(np.sqrt(np.sum(steps * steps, axis=-1))))
+
+
+def _effort(ts: Series) -> float:
+    power = np.sum(ts["u"] ** 2, axis=(1, 2))
+    return float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(ts["t"])))
+
+
+def _centroid_drift(ts: Series) -> float:
+    c = ts["centroid"]
+    return float(np.max(np.sqrt(np.sum((c - c[0]) ** 2, axis=-1))))
+
+
+def _alpha_change(ts: Series) -> float:
+    a = np.unwrap(ts["alpha_h"])
+    return float(abs(a[-1] - a[0]))
+
+
+def _size_change(ts: Series) -> float:
+    return float(abs(ts["s_d"][-1] - ts["s_d"][0]))
+
+
+def _off_diagonal(d: np.ndarray) -> np.ndarray:
+    n = d.shape[-1]
+    return d[:, ~np.eye(n, dtype=bool)]
+
+
+def _min_distance(ts: Series) -> float:
+    return float(np.min(_off_diagonal(ts["distance"])))
+
+
+def _max_distance(ts: Series) -> float:
+    return float(np.max(_off_diagonal(ts["distance"])))
+
+
+def _bound_violations(ts: Series) -> float:
+    d, lo, hi = (_off_diagonal(ts[k]) for k in ("distance", "distance_lower", "distance_upper"))
+    slack = BOUND_TOLERANCE * (1.0 + np.abs(d))
+    return float(np.count_nonzero((d < lo - slack) | (d > hi + slack)))
+
+
+def _force_norms(ts: Series) -> np.ndarray:
+    f = ts["grasp_force"]
+    return np.sqrt(np.sum(f * f, axis=-1))
+
+
+def _peak_force(ts: Series) -> float:
+    return float(np.max(_force_norms(ts)))
+
+
+def _mean_force(ts: Series) -> float:
+    return float(np.mean(_force_norms(ts)))
+
+
+def _peak_strain(ts: Series) -> float:
+    return float(np.max(np.abs(ts["strain"])))
+
+
+def _peak_bending(ts: Series) -> float:
+    return float(np.max(ts["bending_energy"]))
+
+
+METRICS: tuple[Metric, ...] = (
+    Metric("gamma_ratio", "final gamma / gamma(0)", ("gamma",), _gamma_ratio),
+    Metric("time_to_1pct", "first time gamma <= 1 % of gamma(0), s", ("t", "gamma"), _time_to_1pct),
+    Metric("path_length", "sum over robots of the distance travelled, m", ("q",), _path_length),
+    Metric("control_effort", "integral of sum_i |u_i|^2 dt, m^2/s", ("t", "u"), _effort),
+    Metric("centroid_drift", "largest distance of the centroid from its start, m", ("centroid",),
+           _centroid_drift),
+    Metric("alpha_change", "|alpha_h(end) - alpha_h(0)|, unwrapped, rad", ("alpha_h",), _alpha_change),
+    Metric("size_change", "|s_d(end) - s_d(0)|, m", ("s_d",), _size_change),
+    Metric("min_distance", "smallest inter-robot distance over the run, m", ("distance",), _min_distance,
+           better="higher"),
+    Metric("max_distance", "largest inter-robot distance over the run, m", ("distance",), _max_distance),
+    Metric("bound_violations", "samples x pairs outside the Prop. 3 bounds (eq. 19)",
+           ("distance", "distance_lower", "distance_upper"), _bound_violations),
+    Metric("peak_grasp_force", "largest |grasp force| of any gripper, N", ("grasp_force",), _peak_force),
+    Metric("mean_grasp_force", "mean |grasp force| over grippers and samples, N", ("grasp_force",),
+           _mean_force),
+    Metric("peak_strain", "largest |edge strain| of the object (stretch / rest length)", ("strain",),
+           _peak_strain),
+    Metric("peak_bending_energy", "largest bending energy of the object, J", ("bending_energy",),
+           _peak_bending),
+)
+
+
+def summarize(ts: Series) -> dict[str, float | None]:
+    """Every metric of :data:`METRICS` for a recorded timeseries; None where undefined.
+
+    A run with fewer than two samples has no defined metric.
+    """
+    out: dict[str, float | None] = {}
+    enough = len(ts.get("t", ())) >= 2
+    for m in METRICS:
+        out[m.name] = m.compute(ts) if enough and all(k in ts for k in m.needs) else None
+    return out
