@@ -1,0 +1,115 @@
+"""Parameter grids: `--grid key.path=v1,v2` and `seed=0:20` expanded into named points."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import yaml
+
+__all__ = ["Point", "expand", "parse_axis"]
+
+_RANGE = re.compile(r"^\s*(-?\d+)\s*:\s*(-?\d+)\s*(?::\s*(-?\d+)\s*)?$")
+_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?)*$")
+
+
+def parse_axis(expr: str) -> tuple[str, list]:
+    """Parse one grid axis ``key.path=v1,v2,...`` or ``key=start:stop[:step]`` (stop excluded).
+
+    Values are YAML-parsed (``1e-3``, ``true``, ``[0.1, 0.0]``); a comma inside brackets does not
+    split. Raises ValueError with what is wrong and an example of the right form.
+    """
+    key, sep, values = expr.partition("=")
+    key = key.strip()
+    if not sep or not key or not values.strip():
+        raise ValueError(f"grid axis {expr!r} must look like key.path=v1,v2 or seed=0:20")
+    if not _KEY.match(key):
+        raise ValueError(f"grid axis {expr!r}: {key!r} is not a key path like controller.gain or phases[0].size")
+    m = _RANGE.match(values)
+    if m:
+        start, stop, step = int(m[1]), int(m[2]), int(m[3] or 1)
+        if step <= 0 or stop <= start:
+            raise ValueError(f"grid axis {expr!r}: a range start:stop[:step] needs start < stop and step > 0")
+        return key, list(range(start, stop, step))
+    items, depth, cur = [], 0, ""
+    for ch in values:
+        depth += ch in "[{"
+        depth -= ch in "]}"
+        if ch == "," and depth == 0:
+            items.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    items.append(cur)
+    parsed = []
+    for item in items:
+        if not item.strip():
+            raise ValueError(f"grid axis {expr!r} has an empty value (two commas in a row?)")
+        try:
+            parsed.append(yaml.safe_load(item))
+        except yaml.YAMLError:
+            raise ValueError(f"grid axis {expr!r}: {item.strip()!r} is not a valid YAML value") from None
+    if len(set(map(repr, parsed))) != len(parsed):
+        raise ValueError(f"grid axis {expr!r} repeats a value")
+    return key, parsed
+
+
+@dataclass(frozen=True)
+class Point:
+    """One run of a sweep: its parameters (key path -> value) and a stable folder name."""
+
+    params: Mapping[str, object]
+    name: str
+
+    @property
+    def overrides(self) -> list[str]:
+        """The parameters as ``--set`` expressions."""
+        return [f"{k}={_yaml_text(v)}" for k, v in self.params.items()]
+
+
+def _yaml_text(value) -> str:
+    """A value as one line of YAML flow style."""
+    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+
+
+def _slug(value) -> str:
+    return re.sub(r"[^A-Za-z0-9.+-]+", "_", _yaml_text(value)).strip("_") or "_"
+
+
+def point_name(params: Mapping[str, object]) -> str:
+    """A stable, file-name-safe name: ``gain-0.5_seed-3`` (key and value per parameter).
+
+    Keys are shortened to their last component (``controller.gain`` -> ``gain``) unless two
+    keys share it. Names longer than 80 characters are cut and given a hash of the full
+    parameters, so they stay unique and stable.
+    """
+    last = [k.split(".")[-1] for k in params]
+    keys = last if len(set(last)) == len(last) else list(params)
+    parts = [f"{re.sub(r'[^A-Za-z0-9]+', '-', k).strip('-')}-{_slug(v)}" for k, v in zip(keys, params.values())]
+    name = "_".join(parts) or "base"
+    if len(name) > 80:
+        digest = hashlib.sha1(repr(sorted(params.items())).encode()).hexdigest()[:10]
+        name = f"{name[:64]}_{digest}"
+    return name
+
+
+def expand(axes: Sequence[tuple[str, list]]) -> list[Point]:
+    """The Cartesian product of the axes, in order (the last axis varies fastest).
+
+    Raises ValueError if an axis key repeats or two points would share a folder name.
+    """
+    keys = [k for k, _ in axes]
+    if len(set(keys)) != len(keys):
+        dup = next(k for k in keys if keys.count(k) > 1)
+        raise ValueError(f"grid axis {dup!r} is given twice: merge its values into one --grid")
+    combos = [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in axes))]
+    named = [Point(params, point_name(params)) for params in combos]
+    names = [p.name for p in named]
+    if len(set(names)) != len(names):
+        clash = next(n for n in names if names.count(n) > 1)
+        raise ValueError(f"two grid points share the folder name {clash!r}: their values differ only in "
+                         "characters a folder name cannot hold")
+    return named
