@@ -1,0 +1,69 @@
+"""The MuJoCo 4 physics layer: grippers rigidly grasping a deformable rod, ring or sheet.
+
+Importing this package first picks the off-screen GL backend (``MUJOCO_GL``: egl, else osmesa,
+else none; see :mod:`deformbench.physics.gl`) and routes MuJoCo's warnings to the
+``deformbench.mujoco`` logger (no MUJOCO_LOG.TXT; :mod:`deformbench.physics.log`).
+
+- :mod:`~deformbench.physics.spec`: ObjectSpec, GripperSpec, Floor, SceneSpec (validated).
+- :mod:`~deformbench.physics.topology`: rest vertices, default grasps, the clamped edges.
+- :mod:`~deformbench.physics.scene`: :func:`build` a spec into an MJCF :class:`Scene`.
+- :mod:`~deformbench.physics.plant`: :class:`MujocoPlant`, the loop's Plant on the compiled model.
+- :mod:`~deformbench.physics.energy`: the rod's bending energy (MuJoCo's discrete elastic rod).
+- :mod:`~deformbench.physics.render`: off-screen frames, video.mp4, re-rendering recorded states.
+
+A custom controller, without the runner (velocities in m/s, forces in N)::
+
+    import numpy as np
+    from deformbench import physics
+
+    spec = physics.SceneSpec(
+        object=physics.ObjectSpec(kind="rod", size=1.0, vertices=21, young=1e6),
+        robots=4, grippers=physics.GripperSpec(actuation="mocap", orientation_gain=2.0))
+    plant = physics.MujocoPlant(physics.build(spec))
+    q0 = plant.positions()                   # (4, 2): the grasp points on the straight rod
+    target = q0 * [0.8, 1.0] + [[0, 0], [0, 0.1], [0, 0.1], [0, 0]]   # closer, inner ones up
+    for k in range(1000):                    # 2 s at dt = 2 ms
+        if k % 5 == 0:                       # a 100 Hz controller
+            plant.apply(2.0 * (target - plant.positions()))   # (4, 2) velocities
+        plant.step()
+    force = plant.grasp_force()              # (4, 2): force on the object from each gripper
+    theta = plant.angles()                   # (4,) gripper angles (eq. 31), rad
+    worst = np.abs(plant.strain()).max()     # edge stretch relative to rest length
+    row = plant.sample()                     # every per-sample record, keyed for timeseries.npz
+
+``plant.apply(v, omega=...)`` sets the gripper turn rates (rad/s) directly instead of eq. 31.
+With the library's controllers, ``deformbench.loop.Loop(plant, controller, rng=...)`` drives the
+same plant (``loop.update(); loop.step()``). To re-render a run, record ``plant.render_state()``
+(in ``sample()``) and pass the rows to :func:`deformbench.physics.render.rerender`.
+"""
+
+from deformbench.physics import gl as _gl
+
+_gl.configure()
+
+from deformbench.physics import log as _log  # noqa: E402  (MuJoCo is imported from here on)
+from deformbench.physics.plant import (  # noqa: E402
+    GRASP_ERROR_LIMIT,
+    RENDER_STATE,
+    STRAIN_LIMIT,
+    MujocoPlant,
+    PlantState,
+)
+from deformbench.physics.scene import Scene, build  # noqa: E402
+from deformbench.physics.spec import Floor, GripperSpec, ObjectSpec, SceneSpec  # noqa: E402
+
+_log.install()  # after dm_control's import, which installs a warning callback of its own
+
+__all__ = [
+    "GRASP_ERROR_LIMIT",
+    "RENDER_STATE",
+    "STRAIN_LIMIT",
+    "Floor",
+    "GripperSpec",
+    "MujocoPlant",
+    "ObjectSpec",
+    "PlantState",
+    "Scene",
+    "SceneSpec",
+    "build",
+]

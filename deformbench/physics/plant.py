@@ -1,0 +1,415 @@
+"""The MuJoCo plant: a built scene stepped with velocity commands (the loop's Plant protocol).
+
+Velocity commands u_i (eq. 1), shape (N, 2) in m/s, are held until the next :meth:`apply`.
+
+- ``mocap`` grippers follow them exactly: every step adds dt u_i to the mocap position and
+  dt omega_i to the gripper angle (written into the mocap quaternion).
+- ``position`` grippers integrate them into servo targets (x, y, yaw) and feed them forward as
+  velocity targets; the servos have the spec's gain and force/torque limits, so the object can
+  push back.
+
+omega_i is the gripper orientation law of eq. 31 with gain k_a (``orientation_gain``), evaluated
+at each :meth:`apply` from the gripper positions and angles: on a rod as in the paper (the chain
+q_0 .. q_{N-1}); on a ring or sheet on the closed chain (robot N-1 neighbours robot 0), aiming at
+the chain direction plus the angle each gripper had to it at t = 0 (a corner grasp keeps its
+45 degrees). k_a = 0 keeps the angles fixed.
+
+The hot loop (:meth:`step`) touches plain MjModel/MjData arrays only, through views and index
+arrays looked up by name once; it allocates nothing. A MuJoCo warning of bad physics (bad
+qpos, qvel or qacc: MuJoCo found the simulation unstable) raises
+:class:`deformbench.loop.Diverged`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from deformbench.control.orientation import desired_orientations, orientation_rates
+from deformbench.loop import Diverged
+from deformbench.physics import log, scene as names
+from deformbench.physics.energy import rod_bending_energy
+from deformbench.physics.scene import Scene
+
+__all__ = ["GRASP_ERROR_LIMIT", "MujocoPlant", "PlantState", "RENDER_STATE", "STRAIN_LIMIT"]
+
+#: mjtState signature of what a frame depends on: qpos and the mocap poses (grippers, ghosts).
+RENDER_STATE = int(mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_MOCAP_POS
+                   | mujoco.mjtState.mjSTATE_MOCAP_QUAT)
+_INTEGRATION = int(mujoco.mjtState.mjSTATE_INTEGRATION)
+_BAD = {int(getattr(mujoco.mjtWarning, f"mjWARN_{k}")): k for k in ("BADQPOS", "BADQVEL", "BADQACC")}
+_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+
+#: Documented over-stretch thresholds (see :meth:`MujocoPlant.overstretched`): past them the
+#: "inextensible" edges and the grasps are springs set by solref, and the forces say more about
+#: that softness than about the object.
+STRAIN_LIMIT = 0.005
+GRASP_ERROR_LIMIT = 0.005  # m
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-pi, pi]."""
+    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+
+
+@dataclass(frozen=True, eq=False)
+class PlantState:
+    """A snapshot of a :class:`MujocoPlant` (``save``/``restore``).
+
+    Attributes:
+        physics: the mjSTATE_INTEGRATION vector (includes mjSTATE_PLASTIC: a rod's twist frames).
+        command: (N, 3) held command (vx, vy, omega).
+        yaw: (N,) gripper yaws theta - theta0 of mocap grippers (kept exactly, not via quaternions).
+        k: the step count.
+    """
+
+    physics: np.ndarray
+    command: np.ndarray
+    yaw: np.ndarray
+    k: int
+
+
+class MujocoPlant:
+    """A :class:`~deformbench.physics.scene.Scene` compiled and ready to step.
+
+    Args:
+        scene: the built scene (its start shape and grasp give the initial robot positions).
+
+    Attributes:
+        dt: the physics step, s. model, data: the plain MjModel / MjData. scene: the scene.
+        k: steps taken since the start (or the restored snapshot's count).
+    """
+
+    def __init__(self, scene: Scene):
+        self.scene = scene
+        spec = scene.spec
+        log.install()  # in case a later import (dm_control) replaced the warning route
+        self.model = m = scene.compile()
+        self.data = d = mujoco.MjData(m)
+        self.dt = float(m.opt.timestep)
+        self.N = N = scene.N
+        self.mocap = spec.grippers.actuation == "mocap"
+        self.gain = spec.grippers.orientation_gain
+        self.closed = spec.object.kind != "rod"
+        self.k = 0
+
+        self._lookup_vertices()
+        self._lookup_grippers()
+        self._conn_eq = np.array([m.equality(names.grasp(i, k)).id for i in range(N) for k in (0, 1)])
+        self._grip_body = np.array([m.body(names.gripper(i)).id for i in range(N)])
+        held = np.array(scene.grasp)
+        other = scene.edges.sum(axis=1) - held
+        self._clamped = np.column_stack([held, other])  # (N, 2) vertices per gripper
+        self._offset = scene.rest[self._clamped] - scene.rest[held][:, None, :]  # (N, 2, 3)
+        self._clamped_body = np.array([[m.body(names.vertex(v)).id for v in pair] for pair in self._clamped])
+        self._conn_slot = np.full(m.neq, -1)
+        self._conn_slot[self._conn_eq] = np.arange(2 * N)  # eq id -> 2 i + k
+        self._edge = m.flex_edge[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
+        self._edge_rest = m.flexedge_length0[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
+        self._floor = m.geom(names.FLOOR).id
+        self._ghost = (np.array([m.body_mocapid[m.body(names.ghost(i)).id] for i in range(N)])
+                       if spec.ghosts else None)
+
+        self._command = np.zeros((N, 3))  # vx, vy, omega
+        self._step = np.zeros((N, 3))  # dt * command
+        self._yaw = np.zeros(N)
+        self._half = np.zeros(N)
+        self._turning = False
+        self._seen = log.total()
+        self._bad_seen = {w: 0 for w in _BAD}
+        self._initial_offset: np.ndarray | None = None
+        self._place_start()
+        self._initial = self.save()
+
+    # ----------------------------------------------------------------- lookups (once)
+    def _lookup_vertices(self) -> None:
+        m, scene = self.model, self.scene
+        V = len(scene.rest)
+        bodies = np.array([m.body(names.vertex(v)).id for v in range(V)])
+        adr = m.jnt_qposadr[m.body_jntadr[bodies]]
+        if not (np.all(m.body_jntnum[bodies] == 3) and np.all(m.body_parentid[bodies] == 0)):
+            raise RuntimeError("unexpected flexcomp layout: vertex bodies should be world children "
+                               "with 3 slide joints (MuJoCo version change?)")
+        axes = m.jnt_axis[m.body_jntadr[bodies][:, None] + np.arange(3)]
+        if not np.allclose(axes, np.eye(3)):
+            raise RuntimeError("unexpected flexcomp layout: vertex slides are not the world axes")
+        self._vq = adr[:, None] + np.arange(3)  # (V, 3) qpos indices
+        self._v0 = m.body_pos[bodies].copy()  # (V, 3) reference positions
+        if not np.allclose(self._v0, scene.rest, atol=1e-9):
+            raise RuntimeError("MuJoCo placed the flexcomp vertices differently from "
+                               "deformbench.physics.topology.rest_vertices (MuJoCo version change?)")
+
+    def _lookup_grippers(self) -> None:
+        m, d, N = self.model, self.data, self.N
+        bodies = [m.body(names.gripper(i)).id for i in range(N)]
+        self._g0 = m.body_pos[bodies].copy()  # (N, 3) reference positions
+        if self.mocap:
+            ids = m.body_mocapid[bodies]
+            if not np.array_equal(ids, np.arange(N)):
+                raise RuntimeError("gripper mocap bodies must be the first N mocap bodies")
+            self._mpos = d.mocap_pos[:N]  # views into MjData
+            self._mquat = d.mocap_quat[:N]
+            return
+        self._gq = np.array([[m.jnt_qposadr[m.joint(f"{names.gripper(i)}_{dof}").id]
+                              for dof in names.DOFS] for i in range(N)])  # (N, 3)
+        act = np.array([[m.actuator(f"{names.gripper(i)}_{dof}_{kind}").id
+                         for kind in ("pos", "vel") for dof in names.DOFS] for i in range(N)])
+        if not np.array_equal(act.ravel(), np.arange(6 * N)):
+            raise RuntimeError("gripper actuators must come first, six per gripper "
+                               "(pos x y yaw, vel x y yaw)")
+        self._ctrl = d.ctrl[:6 * N].reshape(N, 6)  # a view: targets | velocity feed-forward
+
+    # ----------------------------------------------------------------- start
+    def _place_start(self) -> None:
+        m, d, scene = self.model, self.data, self.scene
+        mujoco.mj_resetData(m, d)
+        start = scene.start
+        d.qpos[self._vq] = start - self._v0
+        tangent = start[scene.edges[:, 1]] - start[scene.edges[:, 0]]
+        yaw = _wrap(np.arctan2(tangent[:, 1], tangent[:, 0]) - scene.theta0)
+        p = start[list(scene.grasp)]
+        if self.mocap:
+            self._mpos[:, :2] = p[:, :2]
+            self._yaw[:] = yaw
+            self._write_quat()
+        else:
+            d.qpos[self._gq[:, 0]] = p[:, 0] - self._g0[:, 0]
+            d.qpos[self._gq[:, 1]] = p[:, 1] - self._g0[:, 1]
+            d.qpos[self._gq[:, 2]] = yaw
+            self._ctrl[:, :3] = d.qpos[self._gq]
+            self._ctrl[:, 3:] = 0.0
+        if self._ghost is not None:
+            d.mocap_pos[self._ghost, :2] = p[:, :2]
+        mujoco.mj_forward(m, d)
+        if self.closed and self.gain > 0:
+            q, theta = self.positions(), self.angles()
+            self._initial_offset = _wrap(theta - self._closed_desired(q))
+
+    def _write_quat(self) -> None:
+        np.multiply(self._yaw, 0.5, out=self._half)
+        np.cos(self._half, out=self._mquat[:, 0])
+        np.sin(self._half, out=self._mquat[:, 3])
+
+    # ----------------------------------------------------------------- Plant protocol
+    def positions(self) -> np.ndarray:
+        """(N, 2) gripper positions q_i in the world plane, m (a new array)."""
+        if self.mocap:
+            return self._mpos[:, :2].copy()
+        return self._g0[:, :2] + self.data.qpos[self._gq[:, :2]]
+
+    def apply(self, v: np.ndarray, omega: np.ndarray | None = None) -> None:
+        """Hold velocity commands until the next call.
+
+        Args:
+            v: (N, 2) gripper velocities, m/s.
+            omega: optional (N,) gripper angular rates, rad/s; None (what the loop passes)
+                uses the eq. 31 law with ``orientation_gain`` (no turning when it is 0).
+        """
+        v = np.asarray(v, dtype=float)
+        if v.shape != (self.N, 2):
+            raise ValueError(f"velocity commands must have shape ({self.N}, 2), got {v.shape}")
+        self._command[:, :2] = v
+        if omega is not None:
+            self._command[:, 2] = np.broadcast_to(np.asarray(omega, dtype=float), (self.N,))
+        else:
+            self._command[:, 2] = self._rates() if self.gain > 0 else 0.0
+        np.multiply(self._command, self.dt, out=self._step)
+        self._turning = bool(np.any(self._command[:, 2]))
+        if not self.mocap:
+            self._ctrl[:, 3:] = self._command
+
+    def step(self) -> None:
+        """Advance one physics step dt. Raises Diverged on a MuJoCo bad-physics warning."""
+        if self.mocap:
+            self._mpos[:, :2] += self._step[:, :2]
+            if self._turning:
+                self._yaw += self._step[:, 2]
+                self._write_quat()
+        else:
+            self._ctrl[:, :3] += self._step
+        mujoco.mj_step(self.model, self.data)
+        self.k += 1
+        if log.total() != self._seen:
+            self._check_warnings()
+
+    @property
+    def t(self) -> float:
+        """Simulated time k dt, s."""
+        return self.k * self.dt
+
+    # ----------------------------------------------------------------- eq. 31
+    def _closed_desired(self, q: np.ndarray) -> np.ndarray:
+        """(N,) chain directions of eq. 31 on the closed chain (robot N-1 next to robot 0)."""
+        return desired_orientations(np.vstack([q[-1:], q, q[:1]]))[1:-1]
+
+    def _rates(self) -> np.ndarray:
+        """(N,) eq. 31 angular rates k_a wrap(theta^d - theta), rad/s."""
+        q, theta = self.positions(), self.angles()
+        if not self.closed:
+            return orientation_rates(q, theta, self.gain)
+        target = self._closed_desired(q) + self._initial_offset
+        return self.gain * _wrap(target - theta)
+
+    # ----------------------------------------------------------------- readouts
+    def angles(self) -> np.ndarray:
+        """(N,) gripper angles theta_i (the object's tangent angle at the grasp), rad, wrapped."""
+        yaw = self._yaw if self.mocap else self.data.qpos[self._gq[:, 2]]
+        return _wrap(self.scene.theta0 + yaw)
+
+    def vertices(self) -> np.ndarray:
+        """(V, 3) object vertex positions, m."""
+        return self._v0 + self.data.qpos[self._vq]
+
+    def strain(self) -> np.ndarray:
+        """(E,) edge strain |x_a - x_b| / rest length - 1 of every flex edge (> 0: stretched)."""
+        x = self.vertices()
+        length = np.linalg.norm(x[self._edge[:, 0]] - x[self._edge[:, 1]], axis=1)
+        return length / self._edge_rest - 1.0
+
+    def bending_energy(self) -> float:
+        """Elastic bending energy of the rod, J (rods only: see :mod:`deformbench.physics.energy`)."""
+        obj = self.scene.spec.object
+        if obj.kind != "rod":
+            raise ValueError(f"bending_energy is defined for the rod, not for a {obj.kind} (whose "
+                             "rest shape is curved or whose elasticity is in-plane stretching)")
+        return rod_bending_energy(self.vertices(), obj.young, obj.radius, self._edge_rest)
+
+    def grasp_error(self) -> np.ndarray:
+        """(N,) per gripper, the largest distance (m) between a clamped vertex and its grasp point.
+
+        The grasp points are the gripper origin (held vertex) and the neighbour's point turned
+        with the gripper, so slips in position and in tangent both show.
+        """
+        p = np.column_stack([self.positions(), self._g0[:, 2]])
+        c, s = np.cos(self.angles() - self.scene.theta0), np.sin(self.angles() - self.scene.theta0)
+        o = self._offset
+        target = p[:, None, :] + np.stack([c[:, None] * o[..., 0] - s[:, None] * o[..., 1],
+                                           s[:, None] * o[..., 0] + c[:, None] * o[..., 1],
+                                           o[..., 2]], axis=-1)
+        return np.linalg.norm(self.vertices()[self._clamped] - target, axis=-1).max(axis=1)
+
+    def _connect_forces(self) -> np.ndarray:
+        """(N, 2, 3) world-frame force of each grasp connect on its vertex, from the gripper, N."""
+        d = self.data
+        eq = np.flatnonzero(d.efc_type[:d.nefc] == _EQUALITY)
+        slot = self._conn_slot[d.efc_id[eq]]
+        sel, slot = eq[slot >= 0], slot[slot >= 0]
+        if sel.size != 6 * self.N:
+            raise RuntimeError(f"expected {6 * self.N} grasp constraint rows, found {sel.size}: "
+                               "call step() (or mj_forward) first")
+        order = np.argsort(slot, kind="stable")
+        return d.efc_force[sel[order]].reshape(self.N, 2, 3)
+
+    def grasp_wrench(self) -> tuple[np.ndarray, np.ndarray]:
+        """Force (N, 3), N, and moment (N, 3), N m, each gripper exerts ON the object.
+
+        World frame; the moment is about the gripper origin. From the connect equality rows of
+        the last step (``efc_force``), evaluated at that step's configuration.
+        """
+        f = self._connect_forces()
+        d = self.data
+        r = d.xpos[self._clamped_body] - d.xpos[self._grip_body][:, None, :]
+        return f.sum(axis=1), np.cross(r, f).sum(axis=1)
+
+    def grasp_force(self) -> np.ndarray:
+        """(N, 2) planar force each gripper exerts on the object, world frame, N."""
+        return self.grasp_wrench()[0][:, :2]
+
+    def grasp_moment(self) -> np.ndarray:
+        """(N,) moment about z each gripper exerts on the object (about its origin), N m."""
+        return self.grasp_wrench()[1][:, 2]
+
+    def floor_force(self) -> np.ndarray:
+        """(3,) total contact force of the floor on the object (normal + friction), world, N."""
+        m, d = self.model, self.data
+        total = np.zeros(3)
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if self._floor not in (c.geom[0], c.geom[1]):
+                continue
+            mujoco.mj_contactForce(m, d, i, f6)
+            world = c.frame.reshape(3, 3).T @ f6[:3]  # force of geom[0] on geom[1]
+            total += world if c.geom[0] == self._floor else -world
+        return total
+
+    def overstretched(self, strain: float = STRAIN_LIMIT, grasp_error: float = GRASP_ERROR_LIMIT) -> bool:
+        """Whether the commands over-stretch the object now: max |edge strain| > ``strain`` or
+        max grasp error > ``grasp_error`` (m)."""
+        return bool(np.abs(self.strain()).max() > strain or self.grasp_error().max() > grasp_error)
+
+    def sample(self) -> dict[str, np.ndarray]:
+        """Everything a physics run records per sample, as new arrays keyed for timeseries.npz.
+
+        theta (N,) rad; grasp_force (N, 2) N and grasp_moment (N,) N m, on the object from
+        each gripper; grasp_error (N,) m; object (V, 3) m; strain (E,); floor_force (3,) N
+        (only with a floor); bending_energy () J (rods only); render_state (S,) (what
+        re-rendering needs).
+        """
+        force, moment = self.grasp_wrench()
+        out = {
+            "theta": self.angles(),
+            "grasp_force": force[:, :2].copy(),
+            "grasp_moment": moment[:, 2].copy(),
+            "grasp_error": self.grasp_error(),
+            "object": self.vertices(),
+            "strain": self.strain(),
+            "render_state": self.render_state(),
+        }
+        if self.scene.spec.floor is not None:
+            out["floor_force"] = self.floor_force()
+        if self.scene.spec.object.kind == "rod":
+            out["bending_energy"] = np.array(self.bending_energy())
+        return out
+
+    def warnings(self) -> dict[str, int]:
+        """MuJoCo's warning counters of this MjData that are non-zero, by warning name."""
+        out = {}
+        for name, w in mujoco.mjtWarning.__members__.items():
+            if name != "mjNWARNING" and self.data.warning[int(w)].number:
+                out[name] = int(self.data.warning[int(w)].number)
+        return out
+
+    def _check_warnings(self) -> None:
+        self._seen = log.total()
+        for w, name in _BAD.items():
+            n = self.data.warning[w].number
+            if n > self._bad_seen[w]:
+                self._bad_seen[w] = n
+                raise Diverged(self.k, self.t, f"the MuJoCo state (warning {name}: MuJoCo found "
+                               "the simulation unstable)")
+
+    # ----------------------------------------------------------------- ghosts, state
+    def set_ghosts(self, points: np.ndarray) -> None:
+        """Place the ghost markers at points, (N, 2) m: the desired shape H c_io + q_o (Fig. 1)."""
+        if self._ghost is None:
+            raise ValueError("this scene has no ghosts: build it with SceneSpec(ghosts=True)")
+        self.data.mocap_pos[self._ghost, :2] = points
+
+    def render_state(self) -> np.ndarray:
+        """(S,) what a frame depends on (qpos, mocap poses): record it to re-render exactly."""
+        out = np.empty(mujoco.mj_stateSize(self.model, RENDER_STATE))
+        mujoco.mj_getState(self.model, self.data, out, RENDER_STATE)
+        return out
+
+    def save(self) -> PlantState:
+        """Snapshot the whole plant (mjSTATE_INTEGRATION plus the held command)."""
+        phys = np.empty(mujoco.mj_stateSize(self.model, _INTEGRATION))
+        mujoco.mj_getState(self.model, self.data, phys, _INTEGRATION)
+        return PlantState(physics=phys, command=self._command.copy(), yaw=self._yaw.copy(), k=self.k)
+
+    def restore(self, state: PlantState) -> None:
+        """Return to a snapshot taken by :meth:`save`; stepping then repeats bit for bit."""
+        mujoco.mj_setState(self.model, self.data, state.physics, _INTEGRATION)
+        self._command[:] = state.command
+        np.multiply(self._command, self.dt, out=self._step)
+        self._turning = bool(np.any(self._command[:, 2]))
+        self._yaw[:] = state.yaw
+        self.k = state.k
+        mujoco.mj_forward(self.model, self.data)
+
+    def reset(self) -> None:
+        """Back to the start shape at t = 0, with no command held."""
+        self.restore(self._initial)

@@ -1,0 +1,178 @@
+"""Off-screen frames of a physics scene, video.mp4, and re-rendering from recorded states.
+
+A frame depends only on the model and the render state (qpos and the mocap poses of grippers
+and ghost markers; :data:`deformbench.physics.RENDER_STATE`), plus the grasp forces when arrows
+are drawn. Recording ``plant.render_state()`` (and ``plant.grasp_force()`` for arrows) per sample
+is therefore enough to re-render a run exactly: :class:`Renderer` draws every frame, live or
+replayed, from those inputs through its own MjData, so both give identical pixels.
+
+Rendering uses the classic ``mujoco.Renderer`` with shadows and reflections off by default.
+Without OpenGL, :func:`available` says so in one line and no Renderer can be made.
+Videos are written with mediapy using imageio-ffmpeg's bundled ffmpeg, and read back with
+``imageio_ffmpeg.read_frames`` (mediapy.read_video does not work with that ffmpeg build).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+
+import imageio_ffmpeg
+import mediapy
+import mujoco
+import numpy as np
+
+from deformbench.physics import gl, scene as names
+from deformbench.physics.plant import RENDER_STATE
+
+__all__ = ["Renderer", "Video", "available", "read_video", "rerender", "write_video"]
+
+ARROW_RGBA = np.array([0.9, 0.1, 0.1, 0.9], dtype=np.float32)
+
+
+def available() -> gl.GLStatus:
+    """Whether off-screen rendering works here; ``.reason`` is the one line to show the user."""
+    return gl.status()
+
+
+class Renderer:
+    """Frames of a compiled scene model from a camera (the top-down ``top`` by default).
+
+    Args:
+        model: the scene's MjModel (``plant.model``, or ``scene.compile()`` to re-render).
+        width, height: frame size in pixels (at most the scene's off-screen size).
+        camera: camera name.
+        shadows: render shadows (about 5x slower with llvmpipe).
+        force_scale: arrow length per newton of grasp force, m/N (used when forces are given).
+
+    Raises RuntimeError with the one-line reason when no GL is available.
+    """
+
+    def __init__(self, model: mujoco.MjModel, width: int = 640, height: int = 480, *,
+                 camera: str = names.CAMERA, shadows: bool = False, force_scale: float = 0.01):
+        status = available()
+        if not status.available:
+            raise RuntimeError(status.reason)
+        self.model = model
+        self.camera = camera
+        self.force_scale = float(force_scale)
+        self._data = mujoco.MjData(model)
+        self._grip = np.array([model.body(names.gripper(i)).id for i in range(_count_grippers(model))])
+        self._renderer = mujoco.Renderer(model, height, width)
+        flags = self._renderer.scene.flags
+        flags[mujoco.mjtRndFlag.mjRND_SHADOW] = int(shadows)
+        flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+
+    def frame(self, state: np.ndarray, forces: np.ndarray | None = None) -> np.ndarray:
+        """(height, width, 3) uint8 frame of a render state, with optional force arrows.
+
+        Args:
+            state: (S,) a ``plant.render_state()`` row.
+            forces: optional (N, 2) or (N, 3) grasp forces on the object, N: an arrow each,
+                from the gripper, ``force_scale`` metres per newton.
+        """
+        m, d = self.model, self._data
+        mujoco.mj_setState(m, d, np.asarray(state, dtype=float), RENDER_STATE)
+        mujoco.mj_forward(m, d)
+        self._renderer.update_scene(d, camera=self.camera)
+        if forces is not None:
+            self._arrows(np.asarray(forces, dtype=float))
+        return self._renderer.render()
+
+    def _arrows(self, forces: np.ndarray) -> None:
+        scn = self._renderer.scene
+        for p, f in zip(self._data.xpos[self._grip], forces):
+            if scn.ngeom >= scn.maxgeom:
+                break
+            tip = p.copy()
+            tip[: f.shape[0]] += self.force_scale * f
+            if np.allclose(tip, p):
+                continue
+            g = scn.geoms[scn.ngeom]
+            mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3),
+                                np.eye(3).ravel(), ARROW_RGBA)
+            mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_ARROW, 0.006, p + [0, 0, 0.03], tip + [0, 0, 0.03])
+            scn.ngeom += 1
+
+    def close(self) -> None:
+        self._renderer.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _count_grippers(model: mujoco.MjModel) -> int:
+    n = 0
+    while mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, names.gripper(n)) >= 0:
+        n += 1
+    return n
+
+
+def _use_bundled_ffmpeg() -> None:
+    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+
+
+class Video:
+    """video.mp4 written frame by frame (H.264, yuv420p): ``with Video(path, fps) as v: v.add(f)``."""
+
+    def __init__(self, path, fps: float):
+        self.path = Path(path)
+        self.fps = float(fps)
+        self.frames = 0
+        self._writer = None
+
+    def add(self, frame: np.ndarray) -> None:
+        """Append a (H, W, 3) uint8 frame; the first fixes the size."""
+        if self._writer is None:
+            _use_bundled_ffmpeg()
+            self._writer = mediapy.VideoWriter(self.path, shape=frame.shape[:2], fps=self.fps)
+            self._writer.__enter__()
+        self._writer.add_image(frame)
+        self.frames += 1
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.__exit__(None, None, None)
+            self._writer = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def write_video(path, frames: Iterable[np.ndarray], fps: float) -> Path:
+    """Write (H, W, 3) uint8 frames to an mp4 at ``fps``; returns the path."""
+    with Video(path, fps) as v:
+        for f in frames:
+            v.add(f)
+    return Path(path)
+
+
+def rerender(model: mujoco.MjModel, states: np.ndarray, path, fps: float, *,
+             forces: np.ndarray | None = None, width: int = 640, height: int = 480,
+             shadows: bool = False, force_scale: float = 0.01) -> Path:
+    """Re-render recorded samples into a video.
+
+    Args:
+        model: the compiled scene model (rebuild it from the run's spec: ``build(spec).compile()``).
+        states: (T, S) recorded ``plant.render_state()`` rows.
+        path: the mp4 to write. fps: its frame rate.
+        forces: optional (T, N, 2) recorded grasp forces, N, for arrows.
+    """
+    with Renderer(model, width, height, shadows=shadows, force_scale=force_scale) as r:
+        frames = (r.frame(s, None if forces is None else forces[k]) for k, s in enumerate(states))
+        return write_video(path, frames, fps)
+
+
+def read_video(path) -> np.ndarray:
+    """(T, H, W, 3) uint8 frames of a video, decoded with imageio-ffmpeg's ffmpeg."""
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    w, h = meta["size"]
+    frames = [np.frombuffer(b, dtype=np.uint8).reshape(h, w, 3) for b in reader]
+    return np.stack(frames) if frames else np.empty((0, h, w, 3), np.uint8)

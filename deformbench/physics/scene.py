@@ -1,0 +1,223 @@
+"""Build the MJCF scene of a :class:`~deformbench.physics.spec.SceneSpec` (builders only build).
+
+The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
+
+- the object ``object``: a flexcomp (rod: 1D grid with bending elasticity and edge-length
+  equalities; ring: 1D circle; sheet: 2D grid with ``elastic2d="stretch"``), vertex bodies
+  ``object_<v>``, lying in the plane z = radius at rest (straight, circular or flat);
+- N planar grippers ``gripper_<i>`` at their held vertices: mocap bodies, or bodies with
+  ``gripper_<i>_x``/``_y`` slides and a ``gripper_<i>_yaw`` hinge (declared in that order, so
+  the slides stay world-aligned) driven by position servos ``gripper_<i>_<dof>_pos`` plus
+  velocity feed-forward ``gripper_<i>_<dof>_vel``; their look comes from ``assets/gripper.xml``
+  (no contacts, no mass);
+- the rigid grasp: connect equalities ``grasp_<i>_0`` (held vertex) and ``grasp_<i>_1`` (its
+  neighbour along the chain) with body1 = the vertex, body2 = the gripper, so the constraint
+  force rows are the force on the object from the gripper. A weld to a flex vertex is never
+  used (vertex bodies cannot rotate);
+- mocap ghost markers ``ghost_<i>`` (a non-colliding site each) for the desired shape;
+- a top-down camera ``top``, a ground plane ``floor`` (colliding only with a Floor, which also
+  locks the rod's twist joints and selects the elliptic friction cone);
+- options: the discrete integrator with Newton (the only pairing MuJoCo 4 supports for flex
+  elasticity), the step dt and gravity (zero by default).
+
+Gripper bodies are world-aligned at the model's reference configuration; the gripper's angle is
+theta_i = theta0_i + (its yaw), theta0_i the rest angle of its tangent edge.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+
+from deformbench.physics import topology
+from deformbench.physics.spec import SceneSpec
+
+__all__ = ["ASSETS", "Scene", "build"]
+
+#: The folder of static MJCF pieces.
+ASSETS = Path(__file__).resolve().parents[2] / "assets"
+
+OBJECT = "object"
+CAMERA = "top"
+FLOOR = "floor"
+DOFS = ("x", "y", "yaw")
+GHOST_RADIUS = 0.012
+FOVY = 45.0
+
+
+def gripper(i: int) -> str:
+    return f"gripper_{i}"
+
+
+def ghost(i: int) -> str:
+    return f"ghost_{i}"
+
+
+def grasp(i: int, k: int) -> str:
+    return f"grasp_{i}_{k}"
+
+
+def vertex(v: int) -> str:
+    return f"{OBJECT}_{v}"
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A built scene: the MJCF model and what the plant needs to know about it.
+
+    Attributes:
+        spec: the :class:`SceneSpec` it was built from.
+        mjcf: the dm_control.mjcf RootElement (edit freely before :meth:`compile`).
+        grasp: (N,) the vertex each gripper holds, in chain order.
+        edges: (N, 2) the clamped tangent edge (from, to) of each gripper.
+        rest: (V, 3) rest vertex positions (the model's reference configuration), m.
+        start: (V, 3) vertex positions at t = 0 (the spec's start shape, or ``rest``), m.
+        theta0: (N,) rest angle of each gripper's tangent edge, rad.
+    """
+
+    spec: SceneSpec
+    mjcf: mjcf.RootElement
+    grasp: tuple[int, ...]
+    edges: np.ndarray
+    rest: np.ndarray
+    start: np.ndarray
+    theta0: np.ndarray
+
+    @property
+    def N(self) -> int:
+        return len(self.grasp)
+
+    def compile(self) -> mujoco.MjModel:
+        """Compile the MJCF with MuJoCo into a plain MjModel."""
+        return mujoco.MjModel.from_xml_string(self.mjcf.to_xml_string(), self.mjcf.get_assets())
+
+
+def build(spec: SceneSpec) -> Scene:
+    """Build the MJCF scene for ``spec``. Raises ValueError for an inconsistent grasp."""
+    obj = spec.object
+    grasp_v = obj.grasp if obj.grasp is not None else topology.default_grasp(obj, spec.robots)
+    edges = topology.tangent_edges(obj, grasp_v)
+    rest = topology.rest_vertices(obj)
+    start = rest if obj.start is None else np.array(obj.start)
+    d = rest[edges[:, 1]] - rest[edges[:, 0]]
+    theta0 = np.arctan2(d[:, 1], d[:, 0])
+    for a in (edges, rest, start, theta0):
+        a.flags.writeable = False
+
+    root = mjcf.from_path(str(ASSETS / "scene.xml"))
+    _options(root, spec)
+    view = spec.view if spec.view is not None else _fit_view(rest)
+    _floor_and_camera(root, spec, view)
+    _object(root, spec)
+    for i, v in enumerate(grasp_v):
+        body = _gripper(root, spec, i, rest[v], theta0[i])
+        for k, w in enumerate((v, int(edges[i].sum() - v))):
+            root.equality.add("connect", name=grasp(i, k), body1=vertex(w), body2=body,
+                              anchor=[0, 0, 0], solref=list(spec.grippers.grasp_solref))
+    if spec.ghosts:
+        for i, v in enumerate(grasp_v):
+            g = root.worldbody.add("body", name=ghost(i), mocap=True, pos=rest[v])
+            g.add("site", name=ghost(i), type="sphere", size=[GHOST_RADIUS], material="ghost",
+                  group=2)
+    if spec.floor is not None and obj.kind == "rod":
+        for name in _twist_joints(obj.vertices):
+            root.equality.add("joint", joint1=name)
+    return Scene(spec=spec, mjcf=root, grasp=tuple(grasp_v), edges=edges, rest=rest,
+                 start=start, theta0=theta0)
+
+
+def _options(root, spec: SceneSpec) -> None:
+    o = root.option
+    o.timestep = spec.dt
+    o.integrator = "discrete"
+    o.solver = "Newton"
+    o.gravity = list(spec.effective_gravity)
+    if spec.floor is not None:
+        o.cone = "elliptic"
+    frame = getattr(root.visual, "global")  # a Python keyword as an MJCF element name
+    frame.offwidth, frame.offheight = spec.width, spec.height
+
+
+def _fit_view(rest: np.ndarray) -> float:
+    """Half side of the framed square: the object's extent with a margin, m."""
+    return 1.25 * float(np.max(np.abs(rest[:, :2]))) + 0.1
+
+
+def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
+    collide = spec.floor is not None
+    friction = spec.floor.friction if collide else 1.0
+    root.worldbody.add("geom", name=FLOOR, type="plane", size=[4 * view, 4 * view, 0.1],
+                       material="ground", contype=int(collide), conaffinity=int(collide),
+                       condim=3, friction=[friction, 0.005, 0.0001])
+    aspect = spec.width / spec.height
+    half = view if aspect >= 1 else view / aspect  # the square fits the shorter side
+    height = half / math.tan(math.radians(FOVY) / 2)
+    root.worldbody.add("camera", name=CAMERA, pos=[0, 0, height], xyaxes=[1, 0, 0, 0, 1, 0],
+                       fovy=FOVY)
+
+
+def _object(root, spec: SceneSpec) -> None:
+    obj = spec.object
+    fc = root.worldbody.add("flexcomp", name=OBJECT, radius=obj.radius, mass=obj.mass,
+                            material="object", pos=[0, 0, obj.radius], dof="full")
+    n, h = obj.vertices, obj.spacing
+    if obj.kind == "sheet":
+        fc.type, fc.dim, fc.count, fc.spacing = "grid", 2, [n, n, 1], [h, h, h]
+        fc.elasticity.elastic2d = "stretch"
+        fc.elasticity.thickness = 2 * obj.radius
+    else:
+        fc.dim = 1
+        fc.type, fc.count = ("grid", [n, 1, 1]) if obj.kind == "rod" else ("circle", [n + 1, 1, 1])
+        fc.spacing = [h, h, h]
+        fc.edge.equality = "true"
+        fc.edge.solref = list(obj.edge_solref)
+    fc.elasticity.young = obj.young
+    fc.elasticity.poisson = obj.poisson
+    fc.elasticity.damping = obj.damping
+    if spec.floor is not None:
+        fc.contact.contype, fc.contact.conaffinity = 1, 1
+        fc.contact.condim = 3
+        fc.contact.friction = [spec.floor.friction, 0.005, 0.0001]
+        fc.contact.selfcollide = "none"
+    else:
+        fc.contact.contype, fc.contact.conaffinity = 0, 0
+
+
+def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray, theta0: float):
+    g = spec.grippers
+    name = gripper(i)
+    if g.actuation == "mocap":
+        body = root.worldbody.add("body", name=name, mocap=True, pos=pos)
+    else:
+        body = root.worldbody.add("body", name=name, pos=pos)
+        body.add("inertial", pos=[0, 0, 0], mass=g.mass, diaginertia=[g.inertia] * 3)
+        axes = {"x": ("slide", [1, 0, 0]), "y": ("slide", [0, 1, 0]), "yaw": ("hinge", [0, 0, 1])}
+        for dof in DOFS:
+            kind, axis = axes[dof]
+            limit = g.torque_limit if dof == "yaw" else g.force_limit
+            body.add("joint", name=f"{name}_{dof}", type=kind, axis=axis,
+                     actuatorfrcrange=[-limit, limit])
+    if g.actuation == "position":
+        for dof in DOFS:
+            kp = g.kp * (g.inertia / g.mass if dof == "yaw" else 1.0)
+            root.actuator.add("position", name=f"{name}_{dof}_pos", joint=f"{name}_{dof}", kp=kp)
+        for dof in DOFS:
+            inertia = g.inertia if dof == "yaw" else g.mass
+            kp = g.kp * (g.inertia / g.mass if dof == "yaw" else 1.0)
+            kv = 2.0 * g.damping_ratio * math.sqrt(kp * inertia)
+            root.actuator.add("velocity", name=f"{name}_{dof}_vel", joint=f"{name}_{dof}", kv=kv)
+    look = mjcf.from_path(str(ASSETS / "gripper.xml"))
+    look.model = f"{name}_look"
+    mount = body.add("site", name=f"{name}_mount", euler=[0, 0, theta0], size=[0.001], group=5)
+    mount.attach(look)
+    return body
+
+
+def _twist_joints(vertices: int) -> list[str]:
+    """Names of the per-edge twist hinges MuJoCo 4 creates for an open rod of V vertices."""
+    return [f"{OBJECT}_twist_{k}" for k in range(vertices - 2)] + [f"{OBJECT}_twist"]

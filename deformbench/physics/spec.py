@@ -1,0 +1,284 @@
+"""Typed, validated descriptions of a physics scene: the object, the grippers and the scene.
+
+These frozen dataclasses are what scene building consumes; a config layer maps its keys onto
+them (scene building never parses YAML). Every invalid value raises ValueError saying what is
+wrong and how to fix it. Units are SI: metres, kilograms, seconds, pascals, newtons.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "KINDS", "ACTUATIONS"]
+
+KINDS = ("rod", "ring", "sheet")
+ACTUATIONS = ("mocap", "position")
+
+
+def _positive(owner: str, name: str, value, *, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{owner}.{name} must be a number, got {value!r}") from None
+    ok = v >= 0 if allow_zero else v > 0
+    if not (math.isfinite(v) and ok):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{owner}.{name} must be a finite number {bound}, got {value!r}")
+    return v
+
+
+def _pair(owner: str, name: str, value) -> tuple[float, float]:
+    try:
+        a = tuple(float(x) for x in value)
+    except (TypeError, ValueError):
+        a = ()
+    if len(a) != 2 or not all(math.isfinite(x) and x > 0 for x in a):
+        raise ValueError(
+            f"{owner}.{name} must be two positive numbers (time constant s, damping ratio), got {value!r}"
+        )
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class ObjectSpec:
+    """The deformable object: a 1D rod, a closed ring or a 2D sheet (MuJoCo flexcomp).
+
+    Attributes:
+        kind: "rod" (open, nearly inextensible elastic rod), "ring" (closed elastic loop) or
+            "sheet" (square elastic sheet, in-plane stretching).
+        size: the rod's length, the ring's radius or the sheet's side, m.
+        vertices: vertex count (rod, ring), or vertices per side (sheet: vertices**2 in all).
+        radius: tube radius of rod and ring, half the thickness of the sheet, m. The vertex
+            spacing must exceed 2 * radius.
+        young: Young's modulus E, Pa (bending of rod and ring, stretching of the sheet).
+        poisson: Poisson's ratio in [0, 0.5).
+        damping: Rayleigh damping of the elasticity, s (>= 0).
+        mass: total mass, kg, spread evenly over the vertices.
+        grasp: the vertex each robot holds, one per robot in chain order (None: spread along the
+            object; see :func:`deformbench.physics.topology.default_grasp`).
+        start: optional (V, 2) or (V, 3) vertex positions of the start shape (rod and ring
+            edges must keep their rest length within 2 %); None starts straight (rod),
+            circular (ring) or flat (sheet), centred at the origin.
+        edge_solref: (time constant s, damping ratio) of the edge-length constraints that make
+            rod and ring inextensible; smaller is stiffer (ignored for the sheet).
+    """
+
+    kind: str = "rod"
+    size: float = 1.0
+    vertices: int = 41
+    radius: float = 0.01
+    young: float = 1.0e7
+    poisson: float = 0.3
+    damping: float = 0.01
+    mass: float = 0.1
+    grasp: tuple[int, ...] | None = None
+    start: np.ndarray | None = field(default=None, repr=False)
+    edge_solref: tuple[float, float] = (0.001, 1.0)
+
+    def __post_init__(self):
+        own = "object"
+        if self.kind not in KINDS:
+            raise ValueError(f"object.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
+        _positive(own, "size", self.size)
+        _positive(own, "radius", self.radius)
+        _positive(own, "young", self.young)
+        _positive(own, "damping", self.damping, allow_zero=True)
+        _positive(own, "mass", self.mass)
+        if not (isinstance(self.poisson, (int, float)) and 0.0 <= self.poisson < 0.5):
+            raise ValueError(f"object.poisson must be in [0, 0.5), got {self.poisson!r}")
+        least = {"rod": 3, "ring": 6, "sheet": 3}[self.kind]
+        if not isinstance(self.vertices, (int, np.integer)) or self.vertices < least:
+            per = " per side" if self.kind == "sheet" else ""
+            raise ValueError(f"object.vertices ({self.kind}) must be an integer >= {least}{per}, "
+                             f"got {self.vertices!r}")
+        if self.spacing <= 2.0 * self.radius:
+            raise ValueError(
+                f"object: vertex spacing {self.spacing:.4g} m must exceed 2 * radius = "
+                f"{2 * self.radius:.4g} m: use fewer vertices, a larger size or a thinner radius"
+            )
+        object.__setattr__(self, "edge_solref", _pair(own, "edge_solref", self.edge_solref))
+        if self.grasp is not None:
+            g = tuple(self.grasp)
+            if not all(isinstance(v, (int, np.integer)) and 0 <= v < self.vertex_count for v in g):
+                raise ValueError(f"object.grasp must list vertex indices in 0..{self.vertex_count - 1}, "
+                                 f"got {self.grasp!r}")
+            if len(set(g)) != len(g):
+                raise ValueError(f"object.grasp holds a vertex twice: {self.grasp!r}; one vertex per robot")
+            object.__setattr__(self, "grasp", tuple(int(v) for v in g))
+        if self.start is not None:
+            object.__setattr__(self, "start", self._checked_start(self.start))
+
+    @property
+    def vertex_count(self) -> int:
+        """V, the number of flex vertices."""
+        return self.vertices**2 if self.kind == "sheet" else self.vertices
+
+    @property
+    def spacing(self) -> float:
+        """Rest distance between neighbouring vertices (the sheet's grid step), m."""
+        if self.kind == "rod":
+            return self.size / (self.vertices - 1)
+        if self.kind == "ring":
+            return 2.0 * self.size * math.sin(math.pi / self.vertices)
+        return self.size / (self.vertices - 1)
+
+    def _checked_start(self, start) -> np.ndarray:
+        try:
+            a = np.array(start, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError("object.start must be a (V, 2) or (V, 3) array of vertex positions") from None
+        V = self.vertex_count
+        if a.ndim != 2 or a.shape[0] != V or a.shape[1] not in (2, 3):
+            raise ValueError(f"object.start must have shape ({V}, 2) or ({V}, 3) (one row per vertex), "
+                             f"got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError("object.start must be finite")
+        if a.shape[1] == 2:
+            a = np.column_stack([a, np.full(V, self.radius)])
+        if self.kind != "sheet":
+            loop = np.vstack([a, a[:1]]) if self.kind == "ring" else a
+            stretch = np.linalg.norm(np.diff(loop, axis=0), axis=1) / self.spacing - 1.0
+            worst = int(np.argmax(np.abs(stretch)))
+            if abs(stretch[worst]) > 0.02:
+                raise ValueError(
+                    f"object.start: edge {worst} has length {(1 + stretch[worst]) * self.spacing:.4g} m, "
+                    f"the rest length is {self.spacing:.4g} m; resample the start shape at equal "
+                    "arc-length spacing (the edges are inextensible)"
+                )
+        a.flags.writeable = False
+        return a
+
+
+@dataclass(frozen=True)
+class GripperSpec:
+    """The grippers: how velocity commands become motion, and the eq. 31 orientation law.
+
+    Attributes:
+        actuation: "mocap" (kinematic: the gripper follows the commanded velocity exactly) or
+            "position" (a body on slide x, slide y, hinge z driven by position servos on the
+            integrated velocity targets plus velocity feed-forward, so the object can push back).
+        kp: position gain of the slide servos, N/m. The hinge servo gets kp I / m (the same
+            natural frequency).
+        damping_ratio: damping ratio of the servos; kv = 2 zeta sqrt(kp m) acts on the velocity
+            error (commanded minus actual), so steady motion has no lag.
+        force_limit: bound on the servo force of each slide, N.
+        torque_limit: bound on the servo torque of the hinge, N m.
+        mass: gripper mass m, kg (position actuation).
+        orientation_gain: k_a of eq. 31, 1/s; 0 keeps the gripper angles fixed.
+        grasp_solref: (time constant s, damping ratio) of the connect equalities of the grasp.
+    """
+
+    actuation: str = "mocap"
+    kp: float = 2.0e4
+    damping_ratio: float = 1.0
+    force_limit: float = 200.0
+    torque_limit: float = 20.0
+    mass: float = 1.0
+    orientation_gain: float = 0.0
+    grasp_solref: tuple[float, float] = (0.002, 1.0)
+
+    #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
+    SIZE = 0.03
+
+    def __post_init__(self):
+        own = "grippers"
+        if self.actuation not in ACTUATIONS:
+            raise ValueError(f"grippers.actuation must be one of {', '.join(ACTUATIONS)}, "
+                             f"got {self.actuation!r}")
+        for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
+            _positive(own, name, getattr(self, name))
+        _positive(own, "orientation_gain", self.orientation_gain, allow_zero=True)
+        object.__setattr__(self, "grasp_solref", _pair(own, "grasp_solref", self.grasp_solref))
+
+    @property
+    def inertia(self) -> float:
+        """Moment of inertia about the vertical axis, m r^2 / 2 with r = SIZE, kg m^2."""
+        return 0.5 * self.mass * self.SIZE**2
+
+
+@dataclass(frozen=True)
+class Floor:
+    """A ground plane at z = 0 under the object, with gravity along -z.
+
+    Attributes:
+        friction: sliding friction coefficient (>= 0) of the object on the floor.
+        gravity: gravitational acceleration, m/s^2 (> 0).
+    """
+
+    friction: float = 0.5
+    gravity: float = 9.81
+
+    def __post_init__(self):
+        _positive("floor", "friction", self.friction, allow_zero=True)
+        _positive("floor", "gravity", self.gravity)
+
+
+@dataclass(frozen=True, eq=False)
+class SceneSpec:
+    """A whole physics scene: one object held by N grippers.
+
+    Attributes:
+        object: the :class:`ObjectSpec`.
+        robots: N, the number of grippers (>= 1; eq. 31 needs 2); must equal len(object.grasp) when given.
+        grippers: the :class:`GripperSpec` shared by all grippers.
+        dt: the physics step, s.
+        gravity: (3,) gravitational acceleration, m/s^2; zero by default (a top-down planar
+            workspace). With a floor, gravity is (0, 0, -floor.gravity) and this must stay zero.
+        floor: optional :class:`Floor` (enables object-floor contact, locks the rod's twist).
+        width, height: the largest off-screen frame, pixels.
+        view: half the side of the square the top camera frames, m (None: fit the object).
+        ghosts: add ghost markers for the desired shape.
+    """
+
+    object: ObjectSpec = field(default_factory=ObjectSpec)
+    robots: int = 4
+    grippers: GripperSpec = field(default_factory=GripperSpec)
+    dt: float = 0.002
+    gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    floor: Floor | None = None
+    width: int = 640
+    height: int = 480
+    view: float | None = None
+    ghosts: bool = True
+
+    def __post_init__(self):
+        if not isinstance(self.object, ObjectSpec):
+            raise ValueError(f"scene.object must be an ObjectSpec, got {type(self.object).__name__}")
+        if not isinstance(self.grippers, GripperSpec):
+            raise ValueError(f"scene.grippers must be a GripperSpec, got {type(self.grippers).__name__}")
+        if self.floor is not None and not isinstance(self.floor, Floor):
+            raise ValueError(f"scene.floor must be a Floor or None, got {type(self.floor).__name__}")
+        if not isinstance(self.robots, (int, np.integer)) or self.robots < 1:
+            raise ValueError(f"scene.robots must be an integer >= 1, got {self.robots!r}")
+        if self.robots < 2 and self.grippers.orientation_gain > 0:
+            raise ValueError("grippers.orientation_gain > 0 needs at least 2 robots (eq. 31 aims each "
+                             "gripper at its neighbours); set it to 0 for a single gripper")
+        if self.object.grasp is not None and len(self.object.grasp) != self.robots:
+            raise ValueError(f"object.grasp lists {len(self.object.grasp)} vertices for "
+                             f"{self.robots} robots: give one grasp vertex per robot")
+        _positive("scene", "dt", self.dt)
+        if self.dt > 0.01:
+            raise ValueError(f"scene.dt = {self.dt} s is too coarse for the flex; use <= 0.01 s")
+        g = np.array(self.gravity, dtype=float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"scene.gravity must be three finite numbers, got {self.gravity!r}")
+        if self.floor is not None and np.any(g != 0):
+            raise ValueError("scene.gravity must stay zero with a floor: the floor sets gravity "
+                             "(0, 0, -floor.gravity)")
+        object.__setattr__(self, "gravity", tuple(float(x) for x in g))
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or not 16 <= v <= 4096:
+                raise ValueError(f"scene.{name} must be an integer number of pixels in 16..4096, got {v!r}")
+        if self.view is not None:
+            _positive("scene", "view", self.view)
+
+    @property
+    def effective_gravity(self) -> tuple[float, float, float]:
+        """The gravity vector the model uses, m/s^2."""
+        if self.floor is not None:
+            return (0.0, 0.0, -self.floor.gravity)
+        return self.gravity

@@ -1,0 +1,88 @@
+"""Where the object's vertices are and which of them the grippers hold.
+
+The vertex numbering is MuJoCo's flexcomp numbering: a rod's vertices run from x = -L/2 to
+x = +L/2; a ring's run counter-clockwise from (R, 0); a sheet's index is ix * n + iy for the
+grid point (-S/2 + ix h, -S/2 + iy h). All objects lie in the plane z = radius.
+
+A gripper holds two adjacent vertices (a rigid grasp: position and tangent). Its *held* vertex
+is the grasp vertex, where the gripper's origin sits; the *tangent* edge (from, to) gives the
+gripper's orientation theta = angle of x_to - x_from, the rod's tangent angle at the robot
+(Sec. VI of the paper).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from deformbench.physics.spec import ObjectSpec
+
+__all__ = ["contour", "default_grasp", "rest_vertices", "tangent_edges"]
+
+
+def rest_vertices(obj: ObjectSpec) -> np.ndarray:
+    """(V, 3) rest positions of the vertices, m: straight, circular or flat, centred at 0."""
+    n, z = obj.vertices, obj.radius
+    if obj.kind == "rod":
+        x = np.linspace(-obj.size / 2, obj.size / 2, n)
+        return np.column_stack([x, np.zeros(n), np.full(n, z)])
+    if obj.kind == "ring":
+        a = 2.0 * math.pi * np.arange(n) / n
+        return np.column_stack([obj.size * np.cos(a), obj.size * np.sin(a), np.full(n, z)])
+    g = np.linspace(-obj.size / 2, obj.size / 2, n)
+    ix, iy = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    return np.column_stack([g[ix.ravel()], g[iy.ravel()], np.full(n * n, z)])
+
+
+def contour(obj: ObjectSpec) -> np.ndarray:
+    """Vertex indices of the object's boundary, counter-clockwise (a rod: end to end)."""
+    n = obj.vertices
+    if obj.kind != "sheet":
+        return np.arange(n)
+    k = np.arange(n - 1)
+    bottom = k * n  # iy = 0, ix increasing
+    right = (n - 1) * n + k  # ix = n-1, iy increasing
+    top = (n - 1 - k) * n + (n - 1)  # iy = n-1, ix decreasing
+    left = n - 1 - k  # ix = 0, iy decreasing
+    return np.concatenate([bottom, right, top, left])
+
+
+def default_grasp(obj: ObjectSpec, robots: int) -> tuple[int, ...]:
+    """One vertex per robot, in chain order, spread along the object.
+
+    Rod: evenly from end to end (both ends included). Ring: evenly around the loop. Sheet: the
+    four corners (counter-clockwise from (-S/2, -S/2)) for 4 robots, evenly along the contour
+    otherwise.
+    """
+    if obj.kind == "rod":
+        return tuple(int(v) for v in np.rint(np.linspace(0, obj.vertices - 1, robots)))
+    c = contour(obj)
+    return tuple(int(c[int(round(k * len(c) / robots)) % len(c)]) for k in range(robots))
+
+
+def tangent_edges(obj: ObjectSpec, grasp) -> np.ndarray:
+    """(N, 2) vertex pairs (from, to): the edge each gripper clamps, oriented along the chain.
+
+    Rod: (v, v+1), or (v-1, v) at the last vertex. Ring and sheet: v to the next contour
+    vertex counter-clockwise. Raises ValueError when two grippers would hold one vertex.
+    """
+    c = contour(obj)
+    pos = {int(v): k for k, v in enumerate(c)}
+    edges = []
+    for i, v in enumerate(grasp):
+        if obj.kind == "rod":
+            edges.append((v, v + 1) if v < obj.vertices - 1 else (v - 1, v))
+        elif v not in pos:
+            raise ValueError(f"object.grasp[{i}] = {v} is not on the sheet's contour; grasp a "
+                             f"boundary vertex (ix or iy in {{0, {obj.vertices - 1}}})")
+        else:
+            edges.append((v, int(c[(pos[v] + 1) % len(c)])))
+    e = np.array(edges, dtype=int)
+    held = e.ravel()
+    if len(set(held.tolist())) != held.size:
+        raise ValueError(
+            f"object.grasp {tuple(grasp)}: each gripper clamps its vertex and the next one, so two "
+            "grippers would share a vertex; keep grasp vertices at least 2 apart"
+        )
+    return e

@@ -1,0 +1,78 @@
+"""Scenes compile for every object kind and actuation mode, and start where the spec says."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from deformbench import physics
+from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec
+
+
+def small(kind: str, actuation: str = "mocap", **scene) -> SceneSpec:
+    obj = {"rod": ObjectSpec(kind="rod", vertices=13, size=0.6),
+           "ring": ObjectSpec(kind="ring", vertices=16, size=0.15),
+           "sheet": ObjectSpec(kind="sheet", vertices=5, size=0.4, young=1e5)}[kind]
+    return SceneSpec(object=obj, grippers=GripperSpec(actuation=actuation), **scene)
+
+
+@pytest.mark.parametrize("actuation", ["mocap", "position"])
+@pytest.mark.parametrize("kind", ["rod", "ring", "sheet"])
+def test_scene_compiles_and_starts_at_the_grasp_points(kind, actuation):
+    plant = physics.MujocoPlant(physics.build(small(kind, actuation)))
+    m = plant.model
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
+    assert m.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
+    assert np.all(m.opt.gravity == 0)
+    assert m.nmocap == (8 if actuation == "mocap" else 4)  # grippers + ghosts
+    assert m.nu == (0 if actuation == "mocap" else 24)
+    rest = plant.scene.rest
+    np.testing.assert_allclose(plant.vertices(), rest, atol=1e-12)
+    np.testing.assert_allclose(plant.positions(), rest[list(plant.scene.grasp), :2], atol=1e-12)
+    for i in range(4):  # gripper geoms never collide
+        body = m.body(f"gripper_{i}").id
+        geoms = [g for g in range(m.ngeom) if m.body_rootid[m.geom_bodyid[g]] == m.body_rootid[body]]
+        assert geoms and all(m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0 for g in geoms)
+    for _ in range(20):
+        plant.step()
+    assert plant.grasp_error().max() < 1e-6
+    assert plant.warnings() == {}
+
+
+def test_floor_scene_locks_the_rod_twist_and_uses_the_elliptic_cone():
+    plant = physics.MujocoPlant(physics.build(small("rod", floor=Floor(friction=0.8))))
+    m = plant.model
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    assert m.opt.gravity[2] == pytest.approx(-9.81)
+    twist = [j for j in range(m.njnt) if m.joint(j).name.startswith("object_twist")]
+    locked = {int(m.eq_obj1id[e]) for e in range(m.neq) if m.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT}
+    assert len(twist) == 12 and locked == set(twist)
+    plant.apply(np.zeros((4, 2)))
+    for _ in range(150):
+        plant.step()
+    weight = 0.1 * 9.81  # the object's weight, N
+    floor = plant.floor_force()
+    lift = floor[2] + plant.grasp_wrench()[0][:, 2].sum()
+    assert lift == pytest.approx(weight, rel=1e-3)  # floor and grippers carry the rod
+    assert floor[2] > 0.02 * weight  # the floor pushes up on the sagging spans
+
+
+def test_start_shape_places_vertices_and_grippers():
+    a = np.linspace(-0.3, 0.3, 13) / 0.3  # an arc of radius 0.3 and the rod's length
+    start = np.column_stack([0.3 * np.sin(a), 0.3 * (1 - np.cos(a))])
+    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=13, size=0.6, start=start))
+    plant = physics.MujocoPlant(physics.build(spec))
+    np.testing.assert_allclose(plant.vertices()[:, :2], start, atol=1e-12)
+    np.testing.assert_allclose(plant.positions(), start[list(plant.scene.grasp)], atol=1e-12)
+    e = plant.scene.edges
+    d = start[e[:, 1]] - start[e[:, 0]]
+    np.testing.assert_allclose(plant.angles(), np.arctan2(d[:, 1], d[:, 0]), atol=1e-12)
+
+
+def test_the_package_docstring_example_runs():
+    doc = physics.__doc__
+    block = doc.split("::\n\n", 1)[1].split("\n\n``", 1)[0]
+    namespace: dict = {}
+    exec("\n".join(line[4:] for line in block.splitlines()), namespace)
+    assert namespace["force"].shape == (4, 2) and np.all(np.isfinite(namespace["force"]))
+    assert namespace["worst"] < physics.STRAIN_LIMIT
+    assert set(namespace["row"]) >= {"theta", "grasp_force", "object", "render_state"}
