@@ -12,8 +12,9 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $@
 
+# The paper's Fig. 3 experiment into a stable folder; the run prints where its figure and data went.
 demo: $(VENV)/.installed
-	$(PY) -m deformbench.demo
+	$(VENV)/bin/deformbench run experiments/paper_fig3_pentagon.yaml --out runs/demo --force
 
 test: $(VENV)/.installed
 	$(PY) -m pytest -n 2 -q

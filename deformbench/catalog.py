@@ -1,0 +1,36 @@
+"""The shipped experiments: the YAML files of the repository's experiments/ folder.
+
+They live next to the package, in the source tree it is installed from (``pip install -e .``,
+as ``make`` does): ``<repo>/experiments/*.yaml``. A shipped experiment can be named by its stem
+(``deformbench run paper_fig3_pentagon``) as well as by its path.
+"""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+from deformbench.config import ConfigError
+
+__all__ = ["FOLDER", "resolve", "shipped"]
+
+#: Where the shipped experiments are.
+FOLDER = Path(__file__).resolve().parent.parent / "experiments"
+
+
+def shipped() -> dict[str, Path]:
+    """Shipped experiment name (file stem) -> path, sorted by name; empty if the folder is absent."""
+    return {p.stem: p for p in sorted(FOLDER.glob("*.yaml"))} if FOLDER.is_dir() else {}
+
+
+def resolve(name: str) -> Path:
+    """The experiment file for a path or a shipped experiment's name; ConfigError if neither."""
+    path = Path(name)
+    if path.exists():
+        return path
+    known = shipped()
+    if name in known:
+        return known[name]
+    close = difflib.get_close_matches(path.stem, known, n=1)
+    hint = f" (did you mean the shipped experiment {close[0]!r}?)" if close else ""
+    raise ConfigError(f"{name}: no such file{hint}; `deformbench list` shows the shipped experiments")

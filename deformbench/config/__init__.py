@@ -1,0 +1,35 @@
+"""Experiment files: the typed schema, loading with ``--set`` overrides, and clear errors.
+
+``load(path)`` reads a YAML experiment (DESIGN.md section 5) and returns the validated
+:class:`Config` of its simulator, or raises :class:`ConfigError` with one line naming the file,
+the key path (``phases[1].size``), what is wrong and what is allowed. ``schema_markdown()``
+documents every key, generated from the models.
+"""
+
+from deformbench.config.errors import ConfigError
+from deformbench.config.loader import load, read, validate
+from deformbench.config.models import (
+    PLANNED_SIMULATORS,
+    SIMULATORS,
+    STRATEGIES,
+    Config,
+    KinematicConfig,
+)
+from deformbench.config.overrides import Override
+from deformbench.config.schema import schema_markdown
+from deformbench.config.yamlio import dump
+
+__all__ = [
+    "PLANNED_SIMULATORS",
+    "SIMULATORS",
+    "STRATEGIES",
+    "Config",
+    "ConfigError",
+    "KinematicConfig",
+    "Override",
+    "dump",
+    "load",
+    "read",
+    "schema_markdown",
+    "validate",
+]

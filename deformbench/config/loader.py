@@ -1,0 +1,89 @@
+"""Reading an experiment: file -> YAML mapping -> overrides -> the simulator's validated model."""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Iterable
+from pathlib import Path
+
+import yaml
+from pydantic import ValidationError
+
+from deformbench.config.errors import ConfigError, from_validation, show
+from deformbench.config.models import PLANNED_SIMULATORS, SIMULATORS, Config
+from deformbench.config.overrides import Override, apply
+from deformbench.config.overrides import parse as parse_override
+from deformbench.config.yamlio import Loader
+
+__all__ = ["load", "read", "validate"]
+
+
+def read(path: str | Path) -> dict:
+    """The raw mapping of a YAML experiment file; ConfigError for a missing, empty or bad file."""
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError(f"{path}: no such file")
+    if path.is_dir():
+        raise ConfigError(f"{path}: is a folder, not an experiment file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
+    try:
+        raw = yaml.load(text, Loader=Loader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = exc.problem or exc.context or "unreadable"
+        raise ConfigError(f"{path}: {where}invalid YAML: {problem}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: invalid YAML: {exc}") from None
+    if raw is None:
+        raise ConfigError(f"{path}: the file is empty: an experiment needs at least duration, dt "
+                          "and team (deformbench schema lists every key)")
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path}: the file must hold a mapping of keys (duration: ..., team: ...), "
+                          f"got {type(raw).__name__} {show(raw)}")
+    return raw
+
+
+def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] = ()) -> Config:
+    """Validate a raw mapping (after applying ``overrides``) with its simulator's model."""
+    overrides = list(overrides)
+    raw = apply(raw, overrides, source)
+    simulator = raw.get("simulator", "kinematic")
+    if not isinstance(simulator, str) or simulator not in SIMULATORS:
+        known = ", ".join(SIMULATORS)
+        if isinstance(simulator, str) and simulator in PLANNED_SIMULATORS:
+            why = PLANNED_SIMULATORS[simulator]
+            raise ConfigError(f"{source}: simulator: {simulator!r} is not available yet: {why}; "
+                              f"allowed: {known}")
+        close = difflib.get_close_matches(str(simulator), [*SIMULATORS, *PLANNED_SIMULATORS], n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ConfigError(f"{source}: simulator: unknown simulator {show(simulator)}{hint}; allowed: {known}")
+    try:
+        return SIMULATORS[simulator].model_validate(raw)
+    except ValidationError as exc:
+        raise from_validation(exc, source, {o.path: str(o) for o in overrides}) from None
+
+
+def load(path: str | Path, overrides: Iterable[str] = (), seed: int | None = None) -> Config:
+    """Load and validate an experiment file.
+
+    Args:
+        path: the YAML file. Its stem is the default ``name`` (made file-name safe).
+        overrides: ``key.path=value`` expressions (the CLI's ``--set``), applied in order.
+        seed: replaces ``seed`` when given (the CLI's ``--seed``).
+
+    Raises ConfigError with a one-line message naming the file and the key path.
+    """
+    parsed = [parse_override(expr) for expr in overrides]
+    if seed is not None:
+        parsed.append(Override(str(seed), ("seed",), seed, option="--seed"))
+    raw = read(path)
+    stem = re.sub(r"[^A-Za-z0-9_.-]", "-", Path(path).stem).lstrip("-_.") or "experiment"
+    raw.setdefault("name", stem)
+    return validate(raw, str(path), parsed)

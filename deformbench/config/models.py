@@ -1,0 +1,493 @@
+"""The experiment schema (DESIGN.md section 5) as typed pydantic models.
+
+Every section forbids unknown keys and range-checks every number. Values are stored as the
+user wrote them (so a dump is a valid, fully resolved file); what the simulation needs is
+converted once, when a model is validated, and exposed as read-only properties: the desired
+geometry ``team.shape.c`` ((N, 2) array), target scales ``s_1`` from sizes in metres (eq. 7)
+and angles in radians from degrees.
+
+A simulator is one subclass of :class:`Config` registered in :data:`SIMULATORS`; it fixes
+``simulator`` to its name and adds its own sections (the MuJoCo layer adds object, grippers and
+render, and an initial team taken from the object).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal, Union
+
+import numpy as np
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    PrivateAttr,
+    Tag,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from deformbench import laws
+from deformbench.shape import Shape, distances
+
+__all__ = [
+    "MAX_RECORD_BYTES",
+    "PLANNED_SIMULATORS",
+    "SIMULATORS",
+    "STRATEGIES",
+    "Bias",
+    "Config",
+    "ControllerSection",
+    "FixSizePhase",
+    "KinematicConfig",
+    "KinematicInitial",
+    "KinematicTeam",
+    "NoiseSection",
+    "Phase",
+    "PhaseBase",
+    "Polygon",
+    "RandomInitial",
+    "RecordSection",
+    "RotatePhase",
+    "Section",
+    "ShapeSection",
+    "SpinPhase",
+    "StandardPhase",
+    "Team",
+    "TrackPhase",
+]
+
+#: Relative tolerance for "an integer multiple of" checks on periods.
+_PERIOD_RTOL = 1e-9
+#: Largest timeseries.npz a config may ask for, bytes (a guard against typos in record.every).
+MAX_RECORD_BYTES = 4 * 2**30
+
+
+def fail(message: str, *at: str | int) -> PydanticCustomError:
+    """A validation error ``message`` located at the relative key path ``at``."""
+    return PydanticCustomError("config", message, {"at": at})
+
+
+class Section(BaseModel):
+    """Base of every section: unknown keys and non-finite numbers are errors, no coercion."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data):
+        if isinstance(data, dict):
+            for key in data:
+                if key not in cls.model_fields:
+                    raise PydanticCustomError(
+                        "unknown_key", "unknown key", {"key": str(key), "allowed": list(cls.model_fields)}
+                    )
+        return data
+
+
+def _between(lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False, **kw):
+    """A float field bounded by [lo, hi] (ends open on request)."""
+    lower = {"gt": lo} if lo_open else {"ge": lo}
+    upper = {"lt": hi} if hi_open else {"le": hi}
+    return Annotated[float, Field(**lower, **upper, **kw)]
+
+
+Coordinate = _between(-1e4, 1e4)
+Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
+Velocity = Annotated[list[_between(-1e3, 1e3)], Field(min_length=2, max_length=2)]
+Gain = _between(0.0, 1e3, lo_open=True)
+Size = _between(0.0, 1e4, lo_open=True)
+AngleDeg = _between(-360.0, 360.0)
+Time = _between(0.0, 1e6, lo_open=True)
+
+
+class Polygon(Section):
+    """A regular polygon: vertex i at radius (cos a_i, sin a_i), a_i = angle + 2 pi i / sides."""
+
+    sides: Annotated[int, Field(ge=3, le=1000, description="number of vertices N (one robot each)")]
+    radius: Annotated[Size, Field(description="circumradius, m")] = 1.0
+    angle_deg: Annotated[AngleDeg, Field(description="direction of vertex 0 from the centre, degrees "
+                                                     "(counter-clockwise from +x)")] = 90.0
+
+    def points(self) -> np.ndarray:
+        """(sides, 2) vertices, counter-clockwise."""
+        a = math.radians(self.angle_deg) + 2.0 * math.pi * np.arange(self.sides) / self.sides
+        return self.radius * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+
+class ShapeSection(Section):
+    """The desired geometry {c_i}: exactly one of ``polygon`` or ``points``."""
+
+    polygon: Annotated[Polygon | None, Field(description="a regular polygon")] = None
+    points: Annotated[list[Point] | None, Field(min_length=2, max_length=1000,
+                                                description="N points [[x, y], ...], m")] = None
+    _shape: Shape = PrivateAttr()
+
+    @model_validator(mode="after")
+    def _build(self):
+        if (self.polygon is None) == (self.points is None):
+            raise fail("give exactly one of 'polygon' or 'points'")
+        key = "polygon" if self.points is None else "points"
+        c = self.polygon.points() if self.points is None else np.array(self.points, dtype=float)
+        d = distances(c)
+        np.fill_diagonal(d, np.inf)
+        i, j = np.unravel_index(np.argmin(d), d.shape)
+        if d[i, j] <= 1e-9 * max(1.0, float(np.max(np.abs(c)))):
+            i, j = sorted((int(i), int(j)))
+            raise fail(f"desired points {i} and {j} coincide at {c[i].tolist()}: "
+                       "every robot needs its own desired position", key)
+        self._shape = Shape(c)
+        return self
+
+    @property
+    def geometry(self) -> Shape:
+        """The validated desired geometry (N, 2) with its constants (c_s, c_io, ...)."""
+        return self._shape
+
+    @property
+    def c(self) -> np.ndarray:
+        """(N, 2) desired points c_i, read-only."""
+        return self._shape.c
+
+
+class Team(Section):
+    """The robots: their desired geometry and an optional speed limit."""
+
+    shape: Annotated[ShapeSection, Field(description="desired geometry {c_i}")]
+    max_speed: Annotated[_between(0.0, 1e3, lo_open=True) | None,
+                         Field(description="per-robot speed limit, m/s (null: none)")] = None
+
+    @property
+    def N(self) -> int:
+        """Number of robots."""
+        return self.shape.geometry.N
+
+
+class RandomInitial(Section):
+    """Initial positions drawn uniformly in a square (from the run's seed)."""
+
+    spread: Annotated[Size, Field(description="side of the square, m")]
+    center: Annotated[Point, Field(description="centre of the square [x, y], m")] = [0.0, 0.0]
+
+
+class KinematicInitial(Section):
+    """Initial robot positions: exactly one of ``points`` or ``random``."""
+
+    points: Annotated[list[Point] | None, Field(min_length=2, max_length=1000,
+                                                description="N positions [[x, y], ...], m")] = None
+    random: Annotated[RandomInitial | None, Field(description="positions drawn from the seed")] = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.points is None) == (self.random is None):
+            raise fail("give exactly one of 'points' or 'random'")
+        return self
+
+
+class KinematicTeam(Team):
+    """The team of point robots (eq. 1)."""
+
+    initial: Annotated[KinematicInitial, Field(description="initial positions q_i(0)")]
+
+    @model_validator(mode="after")
+    def _count(self):
+        if self.initial.points is not None and len(self.initial.points) != self.N:
+            key = ("polygon", "sides") if self.shape.polygon is not None else ("points",)
+            raise fail(f"the desired shape has {self.N} points but team.initial.points places "
+                       f"{len(self.initial.points)} robots: give one desired point per robot",
+                       "shape", *key)
+        return self
+
+
+class ControllerSection(Section):
+    """The team law and its gains."""
+
+    law: Annotated[str, Field(description="team law: " + ", ".join(laws.available()))] = "deformation"
+    gain: Annotated[
+        Union[Annotated[Gain, Tag("as:number")],
+              Annotated[list[Gain], Field(min_length=1), Tag("as:list")]],
+        Discriminator(lambda v: "as:list" if isinstance(v, list) else "as:number"),
+        Field(description="k_c, or a list of N individual gains k_i (eq. 11); "
+                          "keep gain * control_dt < 1 (the Euler-discretised law diverges at >= 2)"),
+    ] = 1.0
+
+    @model_validator(mode="after")
+    def _law(self):
+        try:
+            laws.get(self.law)
+        except ValueError as exc:
+            raise fail(str(exc), "law") from None
+        return self
+
+
+class PhaseBase(Section):
+    """Fields common to every phase."""
+
+    strategy: Annotated[str, Field(description="what the team does: one of the strategies below")]
+    until: Annotated[Time | None, Field(description="end time, s; phase i runs while t < until; "
+                                                    "the last may omit it (= duration)")] = None
+    centroid_velocity: Annotated[Velocity | None, Field(
+        description="[vx, vy] m/s added to every robot's command: moves the team without "
+                    "changing H or gamma (transport)")] = None
+
+
+class StandardPhase(PhaseBase):
+    """Standard law (eq. 11): H and the centroid stay constant (Prop. 2, eq. 17)."""
+
+    strategy: Literal["standard"]
+
+
+class FixSizePhase(PhaseBase):
+    """S1: drive the team size to ``size`` without rotating (eq. 20, Sec. V-B)."""
+
+    strategy: Literal["fix_size"]
+    size: Annotated[Size, Field(description="target team size s_d, m (eq. 7)")]
+    _s_1: float = PrivateAttr(math.nan)
+
+    @property
+    def s_1(self) -> float:
+        """Target scale s_h = size / sqrt(c_s / N) (eq. 7), set at load."""
+        return self._s_1
+
+
+class RotatePhase(PhaseBase):
+    """S2: rotate the team to ``angle_deg`` without rescaling (eq. 24, Sec. V-B)."""
+
+    strategy: Literal["rotate"]
+    angle_deg: Annotated[AngleDeg, Field(description="target angle alpha_1 of H, degrees (eq. 6)")]
+    k_r: Annotated[_between(-1e3, 0.0, hi_open=True), Field(description="rotation gain, < 0")] = -1.0
+    _angle: float = PrivateAttr()
+
+    def model_post_init(self, context) -> None:
+        self._angle = math.radians(self.angle_deg)
+
+    @property
+    def angle(self) -> float:
+        """Target angle alpha_1, radians."""
+        return self._angle
+
+
+class TrackPhase(PhaseBase):
+    """Special robot 0 enforces H_1 = s_1 R(angle) (eq. 28, Prop. 6); the others run eq. 11."""
+
+    strategy: Literal["track"]
+    size: Annotated[Size, Field(description="target team size s_d, m (eq. 7)")]
+    angle_deg: Annotated[AngleDeg, Field(description="target angle of H, degrees (eq. 6)")] = 0.0
+    _s_1: float = PrivateAttr(math.nan)
+    _angle: float = PrivateAttr()
+
+    def model_post_init(self, context) -> None:
+        self._angle = math.radians(self.angle_deg)
+
+    @property
+    def s_1(self) -> float:
+        """Target scale s_h = size / sqrt(c_s / N) (eq. 7), set at load."""
+        return self._s_1
+
+    @property
+    def angle(self) -> float:
+        """Target angle, radians."""
+        return self._angle
+
+
+class SpinPhase(PhaseBase):
+    """Scale-preserving gyration at ``rate_deg_s`` (eq. 24, Prop. 5)."""
+
+    strategy: Literal["spin"]
+    rate_deg_s: Annotated[_between(-3600.0, 3600.0),
+                          Field(description="angular rate of alpha_h, degrees/s (counter-clockwise > 0)")]
+    _rate: float = PrivateAttr()
+
+    def model_post_init(self, context) -> None:
+        self._rate = math.radians(self.rate_deg_s)
+
+    @property
+    def rate(self) -> float:
+        """Angular rate, rad/s."""
+        return self._rate
+
+
+#: Phase strategy name -> its model.
+STRATEGIES: dict[str, type[PhaseBase]] = {
+    "standard": StandardPhase,
+    "fix_size": FixSizePhase,
+    "rotate": RotatePhase,
+    "track": TrackPhase,
+    "spin": SpinPhase,
+}
+
+
+def _strategy_tag(value) -> str | None:
+    s = value.get("strategy") if isinstance(value, dict) else getattr(value, "strategy", None)
+    return f"strategy:{s}" if isinstance(s, str) and s in STRATEGIES else None
+
+
+Phase = Annotated[
+    Union[
+        Annotated[StandardPhase, Tag("strategy:standard")],
+        Annotated[FixSizePhase, Tag("strategy:fix_size")],
+        Annotated[RotatePhase, Tag("strategy:rotate")],
+        Annotated[TrackPhase, Tag("strategy:track")],
+        Annotated[SpinPhase, Tag("strategy:spin")],
+    ],
+    Discriminator(_strategy_tag, custom_error_type="strategy", custom_error_message="unknown strategy",
+                  custom_error_context={"allowed": list(STRATEGIES)}),
+]
+
+
+class Bias(Section):
+    """A systematic velocity error on one robot (the paper's Fig. 3)."""
+
+    robot: Annotated[int, Field(ge=0, le=999, description="index of the robot (0-based)")]
+    velocity: Annotated[list[_between(-100.0, 100.0)], Field(min_length=2, max_length=2,
+                                                            description="[vx, vy] added to its velocity, m/s")]
+
+
+class NoiseSection(Section):
+    """Perturbations between plant and controller (the paper's Fig. 3)."""
+
+    measurement_std: Annotated[_between(0.0, 10.0), Field(
+        description="std of Gaussian noise on every measured coordinate, m")] = 0.0
+    actuation_std: Annotated[_between(0.0, 10.0), Field(
+        description="std of Gaussian noise on every commanded velocity coordinate, m/s")] = 0.0
+    bias: Annotated[Bias | None, Field(description="systematic velocity error of one robot")] = None
+
+
+class RecordSection(Section):
+    """Sampling of timeseries.npz."""
+
+    every: Annotated[Time | None, Field(
+        description="sampling period, s: an integer multiple of control_dt (null: control_dt)")] = None
+
+
+class Config(Section):
+    """An experiment, common to every simulator (DESIGN.md section 5)."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=100,
+                               description="run name (default: the file's stem)")] = "experiment"
+    description: Annotated[str, Field(pattern=r"^[^\n]*$", max_length=200,
+                                      description="one line shown by `deformbench list`")] = ""
+    seed: Annotated[int, Field(ge=0, le=2**32 - 1, description="seed of every random draw")] = 0
+    duration: Annotated[Time, Field(description="simulated time, s: a whole number of steps dt")]
+    simulator: Annotated[str, Field(description="which simulator runs the file (a key of SIMULATORS)")]
+    dt: Annotated[_between(0.0, 1.0, lo_open=True), Field(description="integration step, s")]
+    control_dt: Annotated[_between(0.0, 10.0, lo_open=True) | None, Field(
+        description="controller period, s: an integer multiple of dt (null: dt)")] = None
+    team: Annotated[Team, Field(description="the robots")]
+    controller: Annotated[ControllerSection, Field(default_factory=ControllerSection,
+                                                   description="the team law")]
+    phases: Annotated[list[Phase], Field(default_factory=list, max_length=1000, description=(
+        "strategies over time (empty: one standard phase for the whole run)"))]
+    noise: Annotated[NoiseSection, Field(default_factory=NoiseSection,
+                                         description="sensing and actuation perturbations")]
+    record: Annotated[RecordSection, Field(default_factory=RecordSection,
+                                           description="sampling of timeseries.npz")]
+
+    @model_validator(mode="after")
+    def _resolve(self):
+        """Cross-key checks; fill the defaults that depend on other keys; convert sizes."""
+        n = self.team.N
+        _set(self, "control_dt", self.dt if self.control_dt is None else self.control_dt)
+        _multiple(self.duration, self.dt, "duration", "dt")
+        _multiple(self.control_dt, self.dt, "control_dt", "dt")
+        _set(self.record, "every", self.control_dt if self.record.every is None else self.record.every)
+        if self.record.every > self.duration:
+            raise fail(f"{self.record.every:g} s is longer than the run (duration {self.duration:g} s)",
+                       "record", "every")
+        _multiple(self.record.every, self.control_dt, "record.every", "control_dt")
+        if isinstance(self.controller.gain, list) and len(self.controller.gain) != n:
+            raise fail(f"{len(self.controller.gain)} gains for a team of {n} robots: "
+                       "give one gain, or one per robot", "controller", "gain")
+        bias = self.noise.bias
+        if bias is not None and bias.robot >= n:
+            raise fail(f"robot {bias.robot} does not exist: the team has robots 0..{n - 1}",
+                       "noise", "bias", "robot")
+        self._resolve_phases()
+        size = self.samples * (3 * n * n + 4 * n + 13) * 8  # distances, q and u, the scalars
+        if size > MAX_RECORD_BYTES:
+            raise fail(f"{self.samples} samples of {n} robots need {size / 2**30:.1f} GiB: "
+                       "raise record.every or shorten the run", "record", "every")
+        return self
+
+    def _resolve_phases(self) -> None:
+        if not self.phases:
+            _set(self, "phases", [StandardPhase(strategy="standard")])
+        law = laws.get(self.controller.law)
+        last = len(self.phases) - 1
+        previous = 0.0
+        shape = self.team.shape.geometry
+        for i, phase in enumerate(self.phases):
+            if phase.strategy not in law.strategies:
+                raise fail(f"law {law.name!r} does not support strategy {phase.strategy!r}; "
+                           f"it supports: {', '.join(law.strategies)}", "phases", i, "strategy")
+            if phase.until is None:
+                if i != last:
+                    raise fail("missing: every phase but the last needs an end time", "phases", i, "until")
+                _set(phase, "until", self.duration)
+            if phase.until <= previous:
+                raise fail(f"{phase.until:g} s does not come after the previous phase's end "
+                           f"({previous:g} s): until times must increase strictly", "phases", i, "until")
+            if phase.until > self.duration:
+                raise fail(f"{phase.until:g} s is after the end of the run (duration {self.duration:g} s)",
+                           "phases", i, "until")
+            previous = phase.until
+            if isinstance(phase, (FixSizePhase, TrackPhase)):
+                phase._s_1 = phase.size / math.sqrt(shape.c_s / shape.N)
+
+    @property
+    def N(self) -> int:
+        """Number of robots."""
+        return self.team.N
+
+    @property
+    def steps(self) -> int:
+        """Number of integration steps, duration / dt."""
+        return round(self.duration / self.dt)
+
+    @property
+    def control_every(self) -> int:
+        """Controller period in steps."""
+        return round(self.control_dt / self.dt)
+
+    @property
+    def record_every(self) -> int:
+        """Sampling period in steps."""
+        return round(self.record.every / self.dt)
+
+    @property
+    def samples(self) -> int:
+        """Number of rows of a completed run's timeseries.npz."""
+        return self.steps // self.record_every + 1
+
+
+class KinematicConfig(Config):
+    """An experiment on the paper's point robots, dq_i/dt = u_i (eq. 1), by explicit Euler."""
+
+    simulator: Annotated[Literal["kinematic"], Field(
+        description="which simulator runs the file: kinematic (point robots)")] = "kinematic"
+    team: Annotated[KinematicTeam, Field(description="the robots")]
+
+
+#: Simulator name -> its config model. ``simulator`` picks the model a file is validated with.
+SIMULATORS: dict[str, type[Config]] = {"kinematic": KinematicConfig}
+#: Simulators that are known but not part of this version yet: name -> why, shown on use.
+PLANNED_SIMULATORS: dict[str, str] = {
+    "mujoco": "experiment files cannot drive the MuJoCo layer (deformbench.physics) until its "
+              "sections (object, grippers, render) join the schema",
+}
+
+
+def _set(model: BaseModel, key: str, value) -> None:
+    """Fill a default that depends on other keys, at validation (models are frozen after)."""
+    object.__setattr__(model, key, value)
+
+
+def _multiple(value: float, period: float, what: str, of: str) -> int:
+    """value / period when it is a whole number >= 1, else a located error."""
+    ratio = value / period
+    k = round(ratio)
+    if k < 1 or abs(ratio - k) > _PERIOD_RTOL * max(1.0, ratio):
+        raise fail(f"{value:g} s is not an integer multiple of {of} = {period:g} s "
+                   f"(ratio {ratio:.6g}); use a multiple such as {max(k, 1) * period:g}", *what.split("."))
+    return k

@@ -1,0 +1,97 @@
+"""``--set key.path=value`` overrides: parsed, then applied to the raw YAML mapping.
+
+A key path is names joined by dots with ``[i]`` for list items (``phases[0].size``); the value
+is parsed as YAML (``3``, ``0.5``, ``[0.1, 0]``, ``null``, ``fix_size``). Missing mappings on
+the way are created; list items must exist.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from dataclasses import dataclass
+from typing import Any
+
+import yaml
+
+from deformbench.config.errors import ConfigError, format_path
+from deformbench.config.yamlio import Loader
+
+__all__ = ["Override", "apply", "parse"]
+
+_PATH = re.compile(r"[A-Za-z_]\w*(\[\d+\])*(\.[A-Za-z_]\w*(\[\d+\])*)*")
+_PART = re.compile(r"([A-Za-z_]\w*)|\[(\d+)\]")
+_EXAMPLE = "e.g. --set noise.measurement_std=0.01 or --set phases[0].size=0.5"
+
+
+@dataclass(frozen=True)
+class Override:
+    """One override: the expression as typed, its key path, its parsed value and its option."""
+
+    expr: str
+    path: tuple[str | int, ...]
+    value: Any
+    option: str = "--set"
+
+    def __str__(self) -> str:
+        return f"{self.option} {self.expr}"
+
+
+def parse(expr: str) -> Override:
+    """Parse ``key.path=value``; ConfigError saying what is wrong otherwise."""
+    key, sep, text = expr.partition("=")
+    key = key.strip()
+    if not sep:
+        raise ConfigError(f"--set {expr}: missing '=': write --set key.path=value, {_EXAMPLE}")
+    if not _PATH.fullmatch(key):
+        raise ConfigError(f"--set {expr}: {key!r} is not a key path: use names joined by dots and "
+                          f"[index] for list items, {_EXAMPLE}")
+    path = tuple(int(i) if i else name for name, i in _PART.findall(key))
+    try:
+        value = yaml.load(text, Loader=Loader)
+    except yaml.YAMLError as exc:
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"--set {expr}: the value {text!r} is not valid YAML ({problem}); "
+                          "quote text that holds ':', '#', '[' or '{'") from None
+    return Override(expr, path, value)
+
+
+def apply(raw: dict, overrides: list[Override], source: str = "the config") -> dict:
+    """A deep copy of the mapping ``raw`` (read from ``source``) with every override applied."""
+    raw = copy.deepcopy(raw)
+    for o in overrides:
+        node: Any = raw
+        for depth, part in enumerate(o.path):
+            where = format_path(o.path[:depth]) or "the top level"
+            last = depth == len(o.path) - 1
+            if isinstance(part, str):
+                if not isinstance(node, dict):
+                    raise ConfigError(f"{o}: {where} is {_kind(node)}, not a mapping, "
+                                      f"so it has no key {part!r}")
+                if last:
+                    node[part] = o.value
+                else:
+                    if node.get(part) is None:
+                        node[part] = {} if isinstance(o.path[depth + 1], str) else []
+                    node = node[part]
+            else:
+                if not isinstance(node, list):
+                    raise ConfigError(f"{o}: {where} is {_kind(node)}, not a list, "
+                                      f"so it has no item [{part}]")
+                if part >= len(node):
+                    have = f"items 0..{len(node) - 1}" if node else "no items"
+                    raise ConfigError(f"{o}: {where}[{part}] does not exist in {source}: "
+                                      f"{where} has {have}")
+                if last:
+                    node[part] = o.value
+                else:
+                    node = node[part]
+    return raw
+
+
+def _kind(value) -> str:
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    return f"the value {value!r}"

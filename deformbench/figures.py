@@ -1,0 +1,244 @@
+"""figure.png of a run: the paper's Fig. 3 panels, plus speeds, distances and the desired shape.
+
+Top row, as in Fig. 3: initial (dashed) and final (solid) team shapes with robot 0 marked by a
+square in both; the angle alpha_h of H (thick) with the team sizes s_q and s_d (thin, eqs. 6-8);
+the deformation gamma (eq. 4). Bottom row: the desired geometry {c_i}; robot speeds |u_i|;
+distances between neighbouring robots with their Prop. 3 bounds (eq. 19). Phase boundaries are
+dotted lines labelled with their strategy. Drawn with matplotlib's Agg canvas (no display).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+
+from deformbench.config import Config
+
+__all__ = ["draw", "png"]
+
+#: At most this many neighbour pairs get a distance curve (beyond, the panel is unreadable).
+MAX_PAIRS = 6
+
+
+def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") -> bytes:
+    """The figure of a run as PNG bytes (see :func:`draw`)."""
+    buf = io.BytesIO()
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's data overflows
+        draw(data, config, status).savefig(buf, format="png", dpi=100)
+    return buf.getvalue()
+
+
+def draw(data: dict[str, np.ndarray], config: Config, status: str = "completed"):
+    """A matplotlib Figure of the recorded ``data`` (timeseries.npz keys) of ``config``.
+
+    ``status`` (summary.json's) is named in the title when the run did not complete.
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(16, 9.5))
+    grid = fig.add_gridspec(2, 3, left=0.05, right=0.96, top=0.87, bottom=0.06, wspace=0.4, hspace=0.32)
+    ax = {key: fig.add_subplot(grid[i, j]) for key, (i, j) in {
+        "shapes": (0, 0), "sizes": (0, 1), "gamma": (0, 2),
+        "desired": (1, 0), "speeds": (1, 1), "distances": (1, 2)}.items()}
+    colors = [f"C{i % 10}" for i in range(config.N)]
+    fig.suptitle(_title(data, config, status), fontsize=12)
+    _shapes(ax["shapes"], data, colors)
+    _desired(ax["desired"], config, colors)
+    if len(data["t"]):
+        _sizes(ax["sizes"], data, config)
+        _gamma(ax["gamma"], data)
+        _speeds(ax["speeds"], data, config, colors)
+        _distances(ax["distances"], data, colors)
+        span = (data["t"][0], max(data["t"][-1], data["t"][0] + config.dt))
+        for key in ("sizes", "gamma", "speeds", "distances"):
+            ax[key].set_xlim(*span)
+            _phases(ax[key], config, span, label=key in ("sizes", "gamma"))
+            ax[key].set_xlabel("t (s)")
+            ax[key].grid(alpha=0.3)
+    return fig
+
+
+def _title(data, config: Config, status: str) -> str:
+    n = config.noise
+    parts = [f"N = {config.N}", f"law: {config.controller.law}", f"dt = {config.dt:g} s",
+             f"seed {config.seed}"]
+    if n.measurement_std or n.actuation_std or n.bias:
+        noise = f"noise: measurement {n.measurement_std:g} m, actuation {n.actuation_std:g} m/s"
+        if n.bias:
+            noise += f", robot {n.bias.robot} biased by {_vec(n.bias.velocity)} m/s"
+        parts.append(noise)
+    gamma = data["gamma"]
+    if len(gamma):
+        parts.append(f"gamma {gamma[0]:.3g} -> {gamma[-1]:.3g}")
+    head = config.name + (f": {config.description}" if config.description else "")
+    if status != "completed":
+        rows = len(data["t"])
+        head += f"  [{status} at t = {data['t'][-1]:.3g} s]" if rows else f"  [{status}: no samples]"
+    return f"{head}\n" + "  |  ".join(parts)
+
+
+def _vec(v) -> str:
+    return "[" + ", ".join(f"{x:g}" for x in v) + "]"
+
+
+def _outline(q: np.ndarray) -> np.ndarray:
+    """(N + 1, 2) closed polygon through q, (N, 2), in robot order (a segment for N = 2)."""
+    return q if len(q) < 3 else np.vstack([q, q[:1]])
+
+
+def _shapes(ax, data, colors) -> None:
+    q = data["q"]
+    ax.set_title("team shape: initial (dashed) and final (solid)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    if not len(q):
+        ax.text(0.5, 0.5, "no samples recorded", ha="center", transform=ax.transAxes)
+        return
+    for i, c in enumerate(colors):
+        ax.plot(q[:, i, 0], q[:, i, 1], color=c, lw=0.8, alpha=0.45)
+    for k, style, label in ((0, "--", "initial"), (-1, "-", "final")):
+        ring = _outline(q[k])
+        ax.plot(ring[:, 0], ring[:, 1], style, color="0.2", lw=1.6, label=label)
+        ax.scatter(q[k, 1:, 0], q[k, 1:, 1], c=colors[1:], s=45, zorder=3, edgecolors="k", linewidths=0.6)
+        ax.scatter(q[k, :1, 0], q[k, :1, 1], c=colors[:1], marker="s", s=90, zorder=4,
+                   edgecolors="k", linewidths=1.0, label="robot 0" if k == 0 else None)
+    ax.plot(*data["centroid"][[0, -1]].T, "x", color="0.3", ms=7, label="centroid")
+    ax.legend(loc="best", fontsize=8)
+
+
+def _desired(ax, config: Config, colors) -> None:
+    c = config.team.shape.c
+    ax.set_title("desired geometry {c_i}")
+    ring = _outline(c)
+    ax.plot(ring[:, 0], ring[:, 1], "-", color="0.6", lw=1.0)
+    ax.scatter(c[1:, 0], c[1:, 1], c=colors[1:], s=45, zorder=3, edgecolors="k", linewidths=0.6)
+    ax.scatter(c[:1, 0], c[:1, 1], c=colors[:1], marker="s", s=90, zorder=4, edgecolors="k")
+    centre = c.mean(axis=0)
+    radius = np.linalg.norm(c - centre, axis=1)
+    reach = float(radius.max())
+    for i, p in enumerate(c):
+        out = (p - centre) / radius[i] if radius[i] > 1e-9 * reach else np.array([0.0, 1.0])
+        ax.annotate(str(i), p + 0.13 * reach * out, ha="center", va="center", fontsize=9)
+    ax.set_xlim(centre[0] - 1.3 * reach, centre[0] + 1.3 * reach)
+    ax.set_ylim(centre[1] - 1.3 * reach, centre[1] + 1.3 * reach)
+    ax.set_aspect("equal", adjustable="box")
+    ax.grid(alpha=0.3)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def _sizes(ax, data, config: Config) -> None:
+    t = data["t"]
+    ax.set_title("team sizes s_q, s_d (thin) and angle alpha_h (thick)")
+    ax.plot(t, data["s_q"], color="C0", lw=1.0, label="s_q (current)")
+    ax.plot(t, data["s_d"], color="C1", lw=1.0, label="s_d (destination)")
+    targets = np.array([getattr(p, "size", np.nan) for p in config.phases])[data["phase"]]
+    if np.isfinite(targets).any():
+        ax.plot(t, targets, ":", color="C1", lw=1.2, label="target size")
+    ax.set_ylabel("size (m)")
+    _min_span(ax, np.concatenate([data["s_q"], data["s_d"]]), 0.1)
+    twin = ax.twinx()
+    alpha = np.degrees(np.unwrap(data["alpha_h"]))
+    twin.plot(t, alpha, color="C3", lw=2.6, label="alpha_h (unwrapped)")
+    angles = np.array([getattr(p, "angle_deg", np.nan) for p in config.phases])[data["phase"]]
+    if np.isfinite(angles).any():  # each target on the turn of alpha_h it is approached on
+        angles += 360.0 * np.round((alpha - angles) / 360.0)
+        twin.plot(t, angles, ":", color="C3", lw=1.2, label="target angle")
+    _min_span(twin, alpha, 10.0)
+    twin.set_ylabel("alpha_h (deg)", color="C3")
+    twin.tick_params(axis="y", colors="C3")
+    lines = ax.get_lines() + twin.get_lines()
+    twin.legend(lines, [line.get_label() for line in lines], loc="best", fontsize=8)
+
+
+def _min_span(ax, values: np.ndarray, span: float) -> None:
+    """Widen the y range of ``ax`` to at least ``span`` so rounding noise is not magnified."""
+    finite = values[np.isfinite(values)]
+    if finite.size and finite.max() - finite.min() < span:
+        mid = (finite.max() + finite.min()) / 2.0
+        ax.set_ylim(mid - 0.6 * span, mid + 0.6 * span)
+
+
+def _gamma(ax, data) -> None:
+    t, gamma = data["t"], data["gamma"]
+    ax.set_title("deformation gamma (eq. 4)")
+    ax.plot(t, gamma, color="C2", lw=1.4)
+    positive = gamma[np.isfinite(gamma) & (gamma > 0)]
+    if positive.size and positive.max() > 100 * positive.min():
+        ax.set_yscale("log")
+    if len(gamma) and gamma[0] > 0:
+        below = np.flatnonzero(gamma <= 0.01 * gamma[0])
+        if below.size:
+            ax.axvline(t[below[0]], color="C2", ls="--", lw=0.8)
+            ax.annotate(f"1 % of gamma(0) at {t[below[0]]:.3g} s", (t[below[0]], 0.5),
+                        xycoords=("data", "axes fraction"), rotation=90, fontsize=8,
+                        ha="right", va="center", color="C2")
+    ax.set_ylabel("gamma (m^2)")
+
+
+def _speeds(ax, data, config: Config, colors) -> None:
+    t = data["t"]
+    speed = np.linalg.norm(data["u"], axis=-1)
+    ax.set_title("robot speeds |u_i| (commanded)")
+    for i, c in enumerate(colors):
+        ax.plot(t, speed[:, i], color=c, lw=1.8 if i == 0 else 1.0, label=f"robot {i}")
+    if config.team.max_speed is not None:
+        ax.axhline(config.team.max_speed, color="k", ls="--", lw=0.8, label="max_speed")
+    ax.set_ylabel("speed (m/s)")
+    if len(colors) <= 10:
+        ax.legend(loc="best", fontsize=8, ncols=2)
+
+
+def _distances(ax, data, colors) -> None:
+    t = data["t"]
+    n = data["q"].shape[1]
+    pairs = [(i, i + 1) for i in range(n - 1)] + ([(n - 1, 0)] if n >= 3 else [])
+    ax.set_title("neighbour distances (solid), Prop. 3 bounds (dashed)")
+    top = 0.0
+    for i, j in pairs[:MAX_PAIRS]:
+        d = data["distance"][:, i, j]
+        lo = np.maximum(data["distance_lower"][:, i, j], 0.0)
+        hi = data["distance_upper"][:, i, j]
+        ax.plot(t, d, color=colors[i], lw=1.4, label=f"|q_{i}{j}|" if n <= 10 else f"|q_{i},{j}|")
+        ax.plot(t, lo, color=colors[i], lw=0.8, ls="--", alpha=0.7)
+        ax.plot(t, hi, color=colors[i], lw=0.8, ls="--", alpha=0.7)
+        finite = d[np.isfinite(d)]
+        top = max(top, float(finite.max()) if finite.size else 0.0)
+    if 0.0 < top < math.inf:
+        ax.set_ylim(0.0, 1.3 * top)
+    ax.set_ylabel("distance (m)")
+    ax.legend(loc="best", fontsize=8, ncols=2)
+
+
+def _phases(ax, config: Config, span: tuple[float, float], label: bool) -> None:
+    """Dotted lines at the phase boundaries in the time ``span``; strategy labels above the axes."""
+    starts = [0.0] + [p.until for p in config.phases[:-1]]
+    ends = [p.until for p in config.phases[:-1]] + [config.duration]
+    shown = [(a, b, p) for a, b, p in zip(starts, ends, config.phases) if a <= span[1]]
+    for a, _, _ in shown[1:]:
+        ax.axvline(a, color="0.4", ls=":", lw=1.0)
+    if label:
+        top = ax.secondary_xaxis("top")
+        top.set_xticks([(max(a, span[0]) + min(b, span[1])) / 2 for a, b, _ in shown],
+                       [_phase_label(p) for _, _, p in shown])
+        top.tick_params(length=0, labelsize=8, labelcolor="0.25")
+
+
+_LABELS = {
+    "fix_size": lambda p: f"S1 {p.size:g} m",
+    "rotate": lambda p: f"S2 {p.angle_deg:g} deg",
+    "track": lambda p: f"track {p.size:g} m, {p.angle_deg:g} deg",
+    "spin": lambda p: f"spin {p.rate_deg_s:g} deg/s",
+}
+
+
+def _phase_label(p) -> str:
+    """A short label of a phase: its strategy and target (and + v when it transports)."""
+    text = _LABELS[p.strategy](p) if p.strategy in _LABELS else p.strategy
+    if p.centroid_velocity is not None:
+        text += f" + v {_vec(p.centroid_velocity)}"
+    return text

@@ -1,0 +1,104 @@
+"""Preallocated timeseries of a run: the keys of DESIGN.md section 4, one row per sample.
+
+The loop writes the raw state of each sample with :meth:`Recorder.append` (t, q, u, phase:
+copies into preallocated rows, nothing else); :meth:`Recorder.derive` then computes the shape
+metrics of every recorded row at once, so the hot loop carries no fitting. Simulators add keys
+of their own with :meth:`Recorder.add` (the physics layer: theta (T, N), grasp_force (T, N, 2),
+object (T, V, 3)) and fill row ``i`` after ``append`` returned it.
+
+Keys (T rows, N robots, d = 2):
+
+=================  ===========  ====================================================  ========
+key                shape        meaning                                               paper
+=================  ===========  ====================================================  ========
+t                  (T,)         time, s
+q                  (T, N, 2)    robot positions                                       eq. 1
+u                  (T, N, 2)    commanded velocities (before actuation noise)
+phase              (T,)         index of the active phase (int)
+gamma              (T,)         deformation                                           eq. 4
+s_h, alpha_h       (T,)         scale and angle (rad) of H                            eqs. 5-6
+s_d, s_q           (T,)         destination and current team sizes, m                 eqs. 7-8
+centroid           (T, 2)       q_o
+H                  (T, 2, 2)    optimal similarity                                    eq. 3
+distance           (T, N, N)    |q_ij|
+distance_lower     (T, N, N)    s_h |c_ij| - e, e = 2 sqrt(N) sqrt(gamma)             eq. 19
+distance_upper     (T, N, N)    s_h |c_ij| + e                                        eq. 19
+=================  ===========  ====================================================  ========
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from deformbench.shape import Shape, distance_bounds, distances
+
+__all__ = ["Recorder"]
+
+
+class Recorder:
+    """Timeseries arrays of ``capacity`` rows, preallocated; rows are filled in order.
+
+    Args:
+        capacity: the number of samples a complete run records.
+        n: number of robots N.
+        dim: space dimension d (2 for every simulator so far).
+    """
+
+    def __init__(self, capacity: int, n: int, dim: int = 2):
+        self.capacity = int(capacity)
+        self.rows = 0
+        self._arrays: dict[str, np.ndarray] = {}
+        self._t = self.add("t", ())
+        self._q = self.add("q", (n, dim))
+        self._u = self.add("u", (n, dim))
+        self._phase = self.add("phase", (), np.int64)
+        for key, shape in (("gamma", ()), ("s_h", ()), ("alpha_h", ()), ("s_d", ()), ("s_q", ()),
+                           ("centroid", (dim,)), ("H", (dim, dim)), ("distance", (n, n)),
+                           ("distance_lower", (n, n)), ("distance_upper", (n, n))):
+            self.add(key, shape)
+
+    def add(self, key: str, shape: tuple[int, ...], dtype=np.float64) -> np.ndarray:
+        """Preallocate key ``key`` with rows of ``shape``; returns the full (capacity, *shape) array.
+
+        Float rows start as NaN and integer rows as -1, so a row nobody filled is visible.
+        """
+        if key in self._arrays:
+            raise ValueError(f"timeseries key {key!r} exists already")
+        fill = np.nan if np.issubdtype(dtype, np.floating) else -1
+        self._arrays[key] = np.full((self.capacity, *shape), fill, dtype=dtype)
+        return self._arrays[key]
+
+    def append(self, t: float, q: np.ndarray, u: np.ndarray, phase: int) -> int:
+        """Record one sample of the raw state; returns its row index.
+
+        Args:
+            t: time, s. q: (N, d) positions. u: (N, d) commands. phase: active phase index.
+        """
+        i = self.rows
+        if i == self.capacity:
+            raise IndexError(f"the recorder is full ({self.capacity} rows)")
+        self._t[i] = t
+        self._q[i] = q
+        self._u[i] = u
+        self._phase[i] = phase
+        self.rows = i + 1
+        return i
+
+    def derive(self, shape: Shape) -> None:
+        """Fill the shape metrics (gamma ... distance_upper) of every recorded row from q."""
+        a = self._arrays
+        for i in range(self.rows):
+            f = shape.fit(self._q[i])
+            a["gamma"][i], a["s_h"][i], a["alpha_h"][i] = f.gamma, f.s_h, f.alpha_h
+            a["s_d"][i], a["s_q"][i] = f.s_d, f.s_q
+            a["centroid"][i], a["H"][i] = f.q_o, f.H
+            a["distance"][i] = distances(self._q[i])
+            a["distance_lower"][i], a["distance_upper"][i] = distance_bounds(f)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        """The recorded rows of ``key``, (rows, ...) (a view)."""
+        return self._arrays[key][: self.rows]
+
+    def data(self) -> dict[str, np.ndarray]:
+        """Every key's recorded rows, in declaration order (views)."""
+        return {key: a[: self.rows] for key, a in self._arrays.items()}

@@ -1,0 +1,227 @@
+"""Run a validated experiment: build plant and controllers, loop, record, write the run folder.
+
+``run(config, folder)`` is the whole pipeline of DESIGN.md section 3 for one experiment. It
+writes config.yaml (fully resolved) before the loop starts and, whatever the ending,
+timeseries.npz, summary.json and figure.png after it:
+
+- ``completed``: the run reached its duration; exit status 0.
+- ``interrupted``: SIGINT or SIGTERM arrived; the samples so far are kept; exit status
+  128 + signal (130, 143).
+- ``diverged``: the positions went non-finite; the samples before are kept; exit status 1.
+
+Random draws come from independent streams spawned from ``seed`` (initial positions, then
+noise), so the same config and seed give bit-identical arrays.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from deformbench import __version__, figures, laws, metrics, rundir
+from deformbench.config import Config, dump
+from deformbench.control import Phased
+from deformbench.kinematic import KinematicPlant
+from deformbench.loop import Diverged, Loop, Plant
+from deformbench.noise import Noise
+from deformbench.recorder import Recorder
+
+__all__ = ["SETUPS", "Outcome", "build_controller", "build_noise", "run", "summarize"]
+
+#: Exit status of a diverged run (interrupted runs exit with 128 + the signal number).
+EXIT_DIVERGED = 1
+
+#: A sampler fills a simulator's own timeseries keys at a recorded row index.
+Sampler = Callable[[int], None]
+#: A setup builds the plant of a simulator: (config, rng, recorder) -> (plant, samplers).
+Setup = Callable[[Config, np.random.Generator, Recorder], tuple[Plant, list[Sampler]]]
+
+
+def _kinematic(config: Config, rng: np.random.Generator, recorder: Recorder) -> tuple[Plant, list[Sampler]]:
+    """Point robots (eq. 1) at the configured (or randomly drawn) initial positions."""
+    initial = config.team.initial
+    if initial.points is not None:
+        q0 = np.array(initial.points, dtype=float)
+    else:
+        half = initial.random.spread / 2.0
+        q0 = np.asarray(initial.random.center) + rng.uniform(-half, half, size=(config.N, 2))
+    return KinematicPlant(q0, config.dt), []
+
+
+#: simulator name -> its setup. The MuJoCo layer registers "mujoco" here.
+SETUPS: dict[str, Setup] = {"kinematic": _kinematic}
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How a run ended: its folder, status, a one-line message, the summary and exit status."""
+
+    folder: Path
+    status: str
+    message: str
+    summary: dict
+    exit_code: int
+
+
+def build_controller(config: Config) -> Phased:
+    """The phases of the config as one :class:`~deformbench.control.Phased` controller."""
+    law = laws.get(config.controller.law)
+    shape = config.team.shape.geometry
+    gain, max_speed = config.controller.gain, config.team.max_speed
+    return Phased([(p.until, law.controller(p, shape, gain=gain, max_speed=max_speed))
+                   for p in config.phases])
+
+
+def build_noise(config: Config) -> Noise:
+    """The :class:`~deformbench.noise.Noise` of the config."""
+    n, bias = config.noise, config.noise.bias
+    return Noise(
+        measurement_std=n.measurement_std,
+        actuation_std=n.actuation_std,
+        bias_robot=None if bias is None else bias.robot,
+        bias_velocity=None if bias is None else tuple(bias.velocity),
+    )
+
+
+class _Stop:
+    """Set by SIGINT / SIGTERM; the loop checks it once per step and ends cleanly."""
+
+    def __init__(self):
+        self.signum: int | None = None
+
+    def __call__(self, signum, frame) -> None:
+        self.signum = signum
+
+    @contextlib.contextmanager
+    def installed(self):
+        """Catch SIGINT and SIGTERM while the block runs (main thread only), then restore."""
+        if threading.current_thread() is not threading.main_thread():
+            yield self
+            return
+        old = {s: signal.signal(s, self) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield self
+        finally:
+            for s, handler in old.items():
+                signal.signal(s, handler)
+
+
+def _progress(config: Config, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=config.duration, desc=config.name, unit="s", file=sys.stderr, leave=False,
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.2f}/{total:g} s "
+                           "[{elapsed}<{remaining}]")
+
+
+def _loop(loop: Loop, recorder: Recorder, samplers: list[Sampler], config: Config, stop: _Stop,
+          bar) -> tuple[str, str]:
+    """Step the loop to the end, recording every ``record_every`` steps: (status, message)."""
+    steps, every = config.steps, config.record_every
+    plant, phase_of = loop.plant, loop.controller.index
+    period = config.record.every
+    try:
+        for k in range(steps + 1):
+            if stop.signum is not None:
+                name = signal.Signals(stop.signum).name
+                return "interrupted", f"interrupted by {name} at step {k} (t = {loop.t:.6g} s)"
+            loop.update()
+            if k % every == 0:
+                t = loop.t
+                row = recorder.append(t, plant.positions(), loop.u, phase_of(t))
+                for sample in samplers:
+                    sample(row)
+                if bar is not None and k:
+                    bar.update(period)
+            if k < steps:
+                loop.step()
+    except Diverged as exc:
+        return "diverged", f"diverged: {exc}"
+    return "completed", f"completed {config.duration:g} s in {steps} steps"
+
+
+def summarize(data: dict[str, np.ndarray], config: Config, status: str, message: str,
+              wall_time: float) -> dict:
+    """summary.json: the run, its final state and every metric of :mod:`deformbench.metrics`."""
+    rows = len(data["t"])
+    t_final = float(data["t"][-1]) if rows else 0.0
+
+    def at(key, k):
+        return float(data[key][k]) if rows else None
+
+    return {
+        "name": config.name,
+        "description": config.description,
+        "status": status,
+        "message": message,
+        "version": __version__,
+        "seed": config.seed,
+        "simulator": config.simulator,
+        "law": config.controller.law,
+        "robots": config.N,
+        "samples": rows,
+        "duration": config.duration,
+        "t_final": t_final,
+        "wall_time": wall_time,
+        "real_time_factor": t_final / wall_time if wall_time > 0 else None,
+        "gamma_initial": at("gamma", 0),
+        "gamma_final": at("gamma", -1),
+        "s_d_final": at("s_d", -1),
+        "s_q_final": at("s_q", -1),
+        "alpha_h_final_deg": math.degrees(data["alpha_h"][-1]) if rows else None,
+        "peak_speed": float(np.max(np.linalg.norm(data["u"], axis=-1))) if rows else None,
+        **metrics.summarize(data),
+    }
+
+
+def run(config: Config, folder: str | Path, *, force: bool = False, progress: bool = False) -> Outcome:
+    """Run ``config`` into ``folder`` and write its outputs.
+
+    Args:
+        config: a validated experiment.
+        folder: the run folder; an existing non-empty one needs ``force`` (RunFolderError).
+        force: replace the run files of an existing folder (other files are left alone).
+        progress: show a tqdm bar of simulated time on stderr.
+    """
+    folder = Path(folder)
+    init_rng, noise_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(config.seed).spawn(2))
+    recorder = Recorder(config.samples, config.N)
+    plant, samplers = SETUPS[config.simulator](config, init_rng, recorder)
+    loop = Loop(plant, build_controller(config), control_every=config.control_every,
+                noise=build_noise(config), rng=noise_rng)
+    stop = _Stop()
+    with stop.installed():
+        rundir.prepare(folder, force)
+        header = (f"Fully resolved experiment (deformbench {__version__}): every default filled in.\n"
+                  "Rerun it with: deformbench run config.yaml")
+        rundir.write_bytes(folder / "config.yaml",
+                           dump(config.model_dump(mode="json", exclude_none=True), header).encode())
+        bar = _progress(config, progress)
+        start = time.perf_counter()
+        with np.errstate(over="ignore", invalid="ignore"):
+            status, message = _loop(loop, recorder, samplers, config, stop, bar)
+            wall = time.perf_counter() - start
+            if bar is not None:
+                bar.close()
+            recorder.derive(config.team.shape.geometry)
+            data = recorder.data()
+            summary = summarize(data, config, status, message, wall)
+            rundir.write_npz(folder / "timeseries.npz", data)
+            rundir.write_json(folder / "summary.json", summary)
+            rundir.write_bytes(folder / "figure.png", figures.png(data, config, status))
+    if status == "interrupted":
+        code = 128 + stop.signum
+    else:
+        code = EXIT_DIVERGED if status == "diverged" else 0
+    return Outcome(folder, status, message, summary, code)

@@ -1,0 +1,164 @@
+"""The command line, through real subprocesses (console script and python -m) and in-process."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from deformbench import __version__, cli, config, rundir
+
+REPO = Path(__file__).resolve().parent.parent
+EXPERIMENTS = REPO / "experiments"
+SCRIPT = Path(sys.executable).parent / "deformbench"
+SHORT = ["--set", "duration=2", "--set", "phases[0].until=1"]  # kinematic_rotate in 2 s
+
+
+def deformbench(*args, cwd=None) -> subprocess.CompletedProcess:
+    """Run the installed console script; returns the finished process (text output)."""
+    return subprocess.run([str(SCRIPT), *map(str, args)], capture_output=True, text=True, cwd=cwd,
+                          timeout=120)
+
+
+def one_line_error(proc, *fragments) -> str:
+    """Assert a bad-input failure: exit 2, a single line on stderr, no traceback."""
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr
+    for fragment in fragments:
+        assert fragment in proc.stderr
+    return proc.stderr
+
+
+def test_version_from_script_and_module():
+    assert deformbench("--version").stdout == f"deformbench {__version__}\n"
+    proc = subprocess.run([sys.executable, "-m", "deformbench", "--version"], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout == f"deformbench {__version__}\n"
+
+
+def test_run_writes_the_folder_and_reports_it(tmp_path):
+    out = tmp_path / "rotate"
+    proc = deformbench("run", EXPERIMENTS / "kinematic_rotate.yaml", "--out", out, *SHORT,
+                       "--set", "phases[1].angle_deg=-45", "--seed", 5)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""  # not a terminal: no progress bar
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("kinematic_rotate: completed 2 s in 200 steps (")
+    assert f"  run folder: {out}" in lines and f"  figure:     {out / 'figure.png'}" in lines
+    assert any(line.startswith(f"  data:       {out / 'timeseries.npz'} (41 samples)") for line in lines)
+    assert sorted(os.listdir(out)) == ["config.yaml", "figure.png", "summary.json", "timeseries.npz"]
+    cfg = config.load(out / "config.yaml")
+    assert cfg.seed == 5 and cfg.duration == 2.0 and cfg.phases[1].angle_deg == -45.0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["seed"] == 5
+    assert abs(summary["alpha_h_final_deg"] + 45.0) < 45.0  # on its way from the start to -45
+
+
+def test_invalid_input_is_refused_before_anything_is_written(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((EXPERIMENTS / "kinematic_rotate.yaml").read_text().replace("size: 0.5", "size: -0.5"))
+    out = tmp_path / "never"
+    one_line_error(deformbench("run", bad, "--out", out), f"deformbench: error: {bad}: phases[0].size: "
+                   "must be > 0, got -0.5")
+    one_line_error(deformbench("run", EXPERIMENTS / "kinematic_rotate.yaml", "--out", out, "--set", "dt"),
+                   "--set dt: missing '='")
+    one_line_error(deformbench("run", tmp_path / "missing.yaml", "--out", out), "missing.yaml: no such file")
+    one_line_error(deformbench("run", "--out", out), "the following arguments are required: FILE",
+                   "(see deformbench run --help)")
+    assert not out.exists()
+
+
+def test_non_empty_folder_is_left_untouched(tmp_path):
+    out = tmp_path / "busy"
+    out.mkdir()
+    (out / "keep.txt").write_text("data")
+    one_line_error(deformbench("run", "kinematic_rotate", "--out", out, *SHORT),
+                   "is not empty: pass --force")
+    assert os.listdir(out) == ["keep.txt"]
+
+
+def test_validate_reports_each_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("duration: 1\ndt: 0.1\nteam: {shape: {polygon: {sides: 4}}, initial: {ranodm: {spread: 1}}}\n")
+    proc = deformbench("validate", *sorted(EXPERIMENTS.glob("*.yaml")), bad)
+    assert proc.returncode == 2
+    assert proc.stdout.count("ok: ") == 5 and "(kinematic, 5 robots, 30 s, 1 phase, 601 samples)" in proc.stdout
+    assert proc.stderr == (f"deformbench: error: {bad}: team.initial.ranodm: unknown key (did you mean "
+                           "'random'?); allowed here: points, random\n")
+
+
+def test_list_shows_the_shipped_experiments():
+    proc = deformbench("list")
+    assert proc.returncode == 0
+    for path in EXPERIMENTS.glob("*.yaml"):
+        cfg = config.load(path)
+        assert f"{cfg.N} robots, {cfg.duration:g} s: {cfg.description}" in proc.stdout
+        assert proc.stdout.count(path.stem) >= 1
+    assert deformbench("list", "--names").stdout.split() == sorted(p.stem for p in EXPERIMENTS.glob("*.yaml"))
+
+
+def test_plot_redraws_the_figure(tmp_path):
+    out = tmp_path / "run"
+    assert deformbench("run", "kinematic_rotate", "--out", out, "--quiet", *SHORT).stdout == f"{out}\n"
+    (out / "figure.png").unlink()
+    proc = deformbench("plot", out)
+    assert proc.returncode == 0 and proc.stdout == f"{out / 'figure.png'}\n"
+    assert (out / "figure.png").read_bytes()[:4] == b"\x89PNG"
+    one_line_error(deformbench("plot", tmp_path), "is not a run folder: it has no config.yaml")
+
+
+def test_diverged_run_exits_1_naming_the_step(tmp_path):
+    proc = deformbench("run", "paper_fig3_pentagon_noiseless", "--out", tmp_path / "div", "--quiet",
+                       "--set", "controller.gain=1000", "--set", "control_dt=0.1", "--set", "record.every=0.1")
+    assert proc.returncode == 1
+    assert proc.stderr == ("deformbench: diverged: robot positions became non-finite at step 1550 "
+                           f"(t = 15.5 s); the samples before it are in {tmp_path / 'div'}\n")
+    assert len(rundir.read_timeseries(tmp_path / "div")["t"]) == 155
+
+
+@pytest.mark.parametrize("name", [c.name for c in cli.COMMANDS])
+def test_every_subcommand_has_help_with_examples(name, capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main([name, "--help"])
+    assert info.value.code == 0
+    text = capsys.readouterr().out
+    assert f"usage: deformbench {name}" in text and "examples:\n  deformbench " + name in text
+
+
+def test_top_level_help_lists_subcommands(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["--help"])
+    text = capsys.readouterr().out
+    for name in ("run", "validate", "list", "plot", "schema"):
+        assert f"    {name}" in text
+    assert "exit status: 0 ok, 1 diverged run, 2 bad input, 130/143 interrupted" in text
+
+
+def test_schema_command_prints_the_reference(capsys):
+    assert cli.main(["schema"]) == 0
+    assert capsys.readouterr().out == (REPO / "docs" / "schema.md").read_text()
+
+
+def test_shipped_names_and_their_misspellings(tmp_path, capsys):
+    assert cli.main(["run", "kinematic_rotate", "--out", str(tmp_path / "r"), "--quiet", *SHORT]) == 0
+    assert capsys.readouterr().out == f"{tmp_path / 'r'}\n"
+    assert np.isfinite(rundir.read_timeseries(tmp_path / "r")["gamma"]).all()
+    assert cli.main(["validate", "kinematic_rotat"]) == 2
+    assert capsys.readouterr().err == (
+        "deformbench: error: kinematic_rotat: no such file (did you mean the shipped experiment "
+        "'kinematic_rotate'?); `deformbench list` shows the shipped experiments\n")
+
+
+def test_usage_errors_are_one_line(capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(["sweep"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "invalid choice: 'sweep'" in err
+    with pytest.raises(SystemExit) as info:
+        cli.main(["run", "x.yaml", "--seed", "one"])
+    assert info.value.code == 2 and "argument --seed: invalid int value: 'one'" in capsys.readouterr().err
