@@ -12,9 +12,10 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $@
 
-# The paper's Fig. 3 experiment into a stable folder; the run prints where its figure and data went.
+# The paper's Fig. 2 rod in physics into a stable folder; the run prints where its video, figure
+# and data went.
 demo: $(VENV)/.installed
-	$(VENV)/bin/deformbench run experiments/paper_fig3_pentagon.yaml --out runs/demo --force
+	$(VENV)/bin/deformbench run experiments/paper_fig2_rod.yaml --out runs/demo --force
 
 test: $(VENV)/.installed
 	$(PY) -m pytest -n 2 -q

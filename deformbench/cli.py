@@ -100,6 +100,14 @@ def _run(args) -> int:
         print(f"  figure:     {folder / 'figure.png'}")
         print(f"  data:       {folder / 'timeseries.npz'} ({s['samples']} samples), "
               f"{folder / 'summary.json'}, {folder / 'config.yaml'}")
+        if "video" in s:
+            where = folder / "video.mp4" if (folder / "video.mp4").exists() else "none"
+            print(f"  video:      {where} ({s['video']})")
+        if s.get("peak_grasp_force") is not None:
+            print(f"  physics:    peak grasp force {s['peak_grasp_force']:.3g} N, peak strain "
+                  f"{s['peak_strain']:.3g}, peak grasp error {s['peak_grasp_error'] * 1e3:.3g} mm, "
+                  f"over-stretched samples {s['overstretched_samples']:.0f}, MuJoCo warnings "
+                  f"{s['mujoco_warnings']}")
     if outcome.status != "completed":
         print(f"deformbench: {outcome.message}; the samples before it are in {folder}", file=sys.stderr)
     return outcome.exit_code
@@ -154,6 +162,13 @@ def _list(args) -> int:
     return 0
 
 
+def _run_config(folder: Path, overrides=()) -> config.Config:
+    """The resolved config of a run folder; RunFolderError if it is not one."""
+    if not (folder / "config.yaml").is_file():
+        raise rundir.RunFolderError(f"{folder} is not a run folder: it has no config.yaml")
+    return config.load(folder / "config.yaml", overrides)
+
+
 def _plot_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("folder", metavar="RUN_DIR", help="a run folder written by deformbench run")
     p.add_argument("--output", metavar="FILE", help="where to write the PNG (default: RUN_DIR/figure.png)")
@@ -165,14 +180,37 @@ def _plot_arguments(p: argparse.ArgumentParser) -> None:
     """, _plot_arguments)
 def _plot(args) -> int:
     folder = Path(args.folder)
-    if not (folder / "config.yaml").is_file():
-        raise rundir.RunFolderError(f"{folder} is not a run folder: it has no config.yaml")
-    cfg = config.load(folder / "config.yaml")
+    cfg = _run_config(folder)
     data = rundir.read_timeseries(folder)
     status = rundir.read_summary(folder).get("status", "completed")
     out = Path(args.output) if args.output else folder / "figure.png"
     rundir.write_bytes(out, figures.png(data, cfg, status))
     print(out)
+    return 0
+
+
+def _render_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("folder", metavar="RUN_DIR", help="run folder of a physics run (simulator: mujoco)")
+    p.add_argument("--output", metavar="FILE", help="video file to write (default: RUN_DIR/video.mp4)")
+    p.add_argument("--fps", type=int, metavar="N", help="frames per second (default: the run's render.fps)")
+
+
+@command("render", "re-render video.mp4 of a physics run from its recorded states", """
+    deformbench render runs/demo
+    deformbench render runs/demo --output rod.mp4 --fps 10
+""", _render_arguments)
+def _render(args) -> int:
+    folder = Path(args.folder)
+    cfg = _run_config(folder, [] if args.fps is None else [f"render.fps={args.fps}"])
+    if cfg.simulator != "mujoco":
+        raise config.ConfigError(f"{folder}: a {cfg.simulator} run has no physics states to render")
+    data = rundir.read_timeseries(folder)
+    if "render_state" not in data:
+        raise config.ConfigError(f"{folder / 'timeseries.npz'}: no render_state recorded")
+    out = Path(args.output) if args.output else folder / "video.mp4"
+    from deformbench import testbed
+
+    print(f"{out}: {testbed.render(cfg, data, out)}")
     return 0
 
 
@@ -183,6 +221,151 @@ def _plot(args) -> int:
 def _schema(args) -> int:
     sys.stdout.write(config.schema_markdown())
     return 0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def _many_arguments(p: argparse.ArgumentParser) -> None:
+    """Options shared by sweep and compare: overrides, the folder, resuming, where runs execute."""
+    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                   help="override a key of the file for every run (as for run; repeatable)")
+    p.add_argument("--out", metavar="DIR", help="the sweep folder (default: runs/<name>-<kind>-<UTC time>)")
+    again = p.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true",
+                       help="continue the sweep in --out DIR: run only the points that are missing, "
+                            "failed or interrupted (or whose experiment changed)")
+    again.add_argument("--force", action="store_true",
+                       help="rerun every point in an existing --out DIR, replacing its run files")
+    p.add_argument("--workers", type=_positive_int, metavar="N",
+                   help="worker processes (default: this machine's cores, at most one per run; "
+                        "1 runs in this process)")
+    p.add_argument("--backend", choices=["local", "dask"],
+                   help="local processes (default) or a Dask cluster (pip install 'deformbench[dask]')")
+    p.add_argument("--address", metavar="tcp://HOST:PORT",
+                   help="scheduler of a running Dask cluster (with --backend dask; none: a LocalCluster)")
+    p.add_argument("--scheduler", metavar="ADDR",
+                   help="shorthand: --scheduler tcp://HOST:PORT = --backend dask --address tcp://HOST:PORT; "
+                        "--scheduler local = --backend dask (a LocalCluster)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or table; print only the folder")
+
+
+def _backend(args):
+    """A factory of the chosen backend, checked now (before anything is written)."""
+    from deformbench.sweep import backends
+
+    name, address = args.backend or ("dask" if args.scheduler else "local"), args.address
+    if args.scheduler:
+        if name != "dask" or address:
+            raise backends.BackendError("--scheduler already picks the Dask backend and its address: "
+                                        "drop --backend / --address")
+        address = None if args.scheduler == "local" else args.scheduler
+    backends.check(name, address)
+    workers = args.workers or backends.default_workers()
+    return lambda n: backends.make_backend(name, min(workers, n), address)
+
+
+def _execute(args, plan, kind: str):
+    """Run a planned sweep as the options say; the folder and the report."""
+    from deformbench.sweep import engine
+
+    backend = _backend(args)
+    if args.out:
+        out = Path(args.out)
+    elif args.resume:
+        raise engine.SweepFolderError("--resume needs --out DIR: the folder of the sweep to continue")
+    else:
+        out = rundir.default_folder(f"{plan.name}-{kind}")
+    log = (lambda line: None) if args.quiet else print
+    report = engine.execute(plan, out, backend, resume=args.resume, force=args.force,
+                            progress=not args.quiet and sys.stderr.isatty(), log=log)
+    return out, report
+
+
+def _counts(report) -> str:
+    return ", ".join(f"{n} {status}" for status, n in report.counts.items())
+
+
+def _sweep_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="FILE", help="experiment YAML file, or a shipped experiment's name")
+    p.add_argument("--grid", metavar="KEY=VALUES", action="append", default=[],
+                   help="a grid axis: key.path=v1,v2,... (YAML values) or key=start:stop[:step] "
+                        "(integers, stop excluded); repeatable, every combination runs; replaces "
+                        "the file's sweep: section")
+    _many_arguments(p)
+
+
+@command("sweep", "run an experiment over a parameter grid into a sweep folder", """
+    deformbench sweep paper_fig3_pentagon --grid controller.gain=0.5,1,2 --grid seed=0:20
+    deformbench sweep my_sweep.yaml --workers 4 --out runs/my-sweep
+    deformbench sweep my_sweep.yaml --out runs/my-sweep --resume
+    deformbench sweep kinematic_track --grid seed=0:100 --scheduler tcp://10.0.0.5:8786
+    deformbench sweep kinematic_track --grid seed=0:8 --backend dask --workers 2
+    """, _sweep_arguments)
+def _sweep(args) -> int:
+    from deformbench.sweep import backends, engine, grid
+
+    try:
+        axes = [grid.parse_axis(expr) for expr in args.grid] or None
+    except ValueError as exc:
+        raise config.ConfigError(f"--grid: {exc}") from None
+    plan = engine.plan(catalog.resolve(args.file), axes, args.set)
+    try:
+        out, report = _execute(args, plan, "sweep")
+    except backends.BackendError as exc:
+        print(f"deformbench: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if args.quiet:
+        print(out)
+    elif report.ran or report.signal is not None:
+        print(engine.summary_table(report))
+        print(f"{_counts(report)}; results: {out / engine.RESULTS}, run folders: {out / engine.RUNS}")
+    return report.exit_code
+
+
+def _compare_arguments(p: argparse.ArgumentParser) -> None:
+    from deformbench import laws
+
+    p.add_argument("file", metavar="FILE", help="experiment YAML file, or a shipped experiment's name")
+    p.add_argument("--laws", metavar="A,B,...", help="team laws to compare, comma-separated "
+                   f"(default: all: {','.join(laws.available())})")
+    p.add_argument("--seeds", type=_positive_int, default=10, metavar="N",
+                   help="run every law at seeds 0..N-1 (default: 10)")
+    _many_arguments(p)
+
+
+@command("compare", "compare team laws on one experiment over seeds: table.md, compare.png", """
+    deformbench compare experiments/compare_kinematic.yaml --seeds 10
+    deformbench compare compare_kinematic --laws deformation,distance,anchored --seeds 5 --workers 2
+    deformbench compare compare_kinematic --out runs/cmp --resume
+    """, _compare_arguments)
+def _compare(args) -> int:
+    from deformbench import compare, laws
+    from deformbench.sweep import backends
+
+    names = [n.strip() for n in args.laws.split(",")] if args.laws else laws.available()
+    plan = compare.plan(catalog.resolve(args.file), names, range(args.seeds), args.set)
+    try:
+        out, report = _execute(args, plan, "compare")
+    except backends.BackendError as exc:
+        print(f"deformbench: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    command = " ".join(["deformbench compare", args.file, "--laws", ",".join(names), "--seeds",
+                        str(args.seeds), *(f"--set '{s}'" for s in args.set)])
+    table = compare.write(report, command)
+    if args.quiet:
+        print(out)
+    else:
+        print(table)
+        print(f"{_counts(report)}; comparison folder: {out} (table.md, compare.png, results.csv, runs/)")
+    return report.exit_code
 
 
 def build_parser() -> argparse.ArgumentParser:

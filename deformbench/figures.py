@@ -1,8 +1,10 @@
 """figure.png of a run: the paper's Fig. 3 panels, plus speeds, distances and the desired shape.
 
-Top row, as in Fig. 3: initial (dashed) and final (solid) team shapes with robot 0 marked by a
+Physics runs add a first row of snapshots of object and robots (the top of the paper's Fig. 2)
+and a last row with the grasp forces, the largest edge strain and the grasp errors over time.
+Main rows, as in Fig. 3: initial (dashed) and final (solid) team shapes with robot 0 marked by a
 square in both; the angle alpha_h of H (thick) with the team sizes s_q and s_d (thin, eqs. 6-8);
-the deformation gamma (eq. 4). Bottom row: the desired geometry {c_i}; robot speeds |u_i|;
+the deformation gamma (eq. 4). Second main row: the desired geometry {c_i}; robot speeds |u_i|;
 distances between neighbouring robots with their Prop. 3 bounds (eq. 19). Phase boundaries are
 dotted lines labelled with their strategy. Drawn with matplotlib's Agg canvas (no display).
 """
@@ -37,11 +39,22 @@ def draw(data: dict[str, np.ndarray], config: Config, status: str = "completed")
     """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(16, 9.5))
-    grid = fig.add_gridspec(2, 3, left=0.05, right=0.96, top=0.87, bottom=0.06, wspace=0.4, hspace=0.32)
-    ax = {key: fig.add_subplot(grid[i, j]) for key, (i, j) in {
+    physics = "object" in data and len(data["t"]) > 0
+    rows = [0.75, 1, 1, 1] if physics else [1, 1]
+    fig = Figure(figsize=(16, 9.5 / 2 * sum(rows)))
+    outer = fig.add_gridspec(len(rows), 1, height_ratios=rows, left=0.05, right=0.96,
+                             top=1 - 1.15 / fig.get_figheight(), bottom=0.06 * 9.5 / fig.get_figheight(),
+                             hspace=0.38)
+    first = 1 if physics else 0  # the snapshot row comes first in a physics figure
+    main = [outer[first + i].subgridspec(1, 3, wspace=0.4) for i in range(2)]
+    ax = {key: fig.add_subplot(main[i][j]) for key, (i, j) in {
         "shapes": (0, 0), "sizes": (0, 1), "gamma": (0, 2),
         "desired": (1, 0), "speeds": (1, 1), "distances": (1, 2)}.items()}
+    if physics:
+        _snapshots(fig, outer[0], data, config)
+        force_row = outer[3].subgridspec(1, 3, wspace=0.4)
+        ax.update({key: fig.add_subplot(force_row[j]) for j, key in
+                   enumerate(("grasp_force", "strain", "grasp_error"))})
     colors = [f"C{i % 10}" for i in range(config.N)]
     fig.suptitle(_title(data, config, status), fontsize=12)
     _shapes(ax["shapes"], data, colors)
@@ -51,13 +64,73 @@ def draw(data: dict[str, np.ndarray], config: Config, status: str = "completed")
         _gamma(ax["gamma"], data)
         _speeds(ax["speeds"], data, config, colors)
         _distances(ax["distances"], data, colors)
+        timed = ["sizes", "gamma", "speeds", "distances"]
+        if physics:
+            _physics(ax, data, colors)
+            timed += ["grasp_force", "strain", "grasp_error"]
         span = (data["t"][0], max(data["t"][-1], data["t"][0] + config.dt))
-        for key in ("sizes", "gamma", "speeds", "distances"):
+        for key in timed:
             ax[key].set_xlim(*span)
             _phases(ax[key], config, span, label=key in ("sizes", "gamma"))
             ax[key].set_xlabel("t (s)")
             ax[key].grid(alpha=0.3)
     return fig
+
+
+#: Snapshots of object and robots in the top row of a physics figure (as in the paper's Fig. 2).
+SNAPSHOTS = 6
+
+
+def _snapshots(fig, cell, data, config: Config) -> None:
+    """Object (line) and robots (dots, robot 0 a square) at evenly spaced times, one panel each."""
+    t, obj, q = data["t"], data["object"], data["q"]
+    picks = np.unique(np.linspace(0, len(t) - 1, SNAPSHOTS).round().astype(int))
+    cells = cell.subgridspec(1, len(picks), wspace=0.08)
+    xy = np.concatenate([obj[picks, :, :2].reshape(-1, 2), q[picks].reshape(-1, 2)])
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    centre, half = (lo + hi) / 2, 0.55 * float(np.max(hi - lo)) + 1e-3
+    kind = getattr(getattr(config, "object", None), "kind", "rod")
+    for n, k in enumerate(picks):
+        ax = fig.add_subplot(cells[n])
+        v = obj[k, :, :2]
+        if kind == "sheet":
+            ax.plot(v[:, 0], v[:, 1], ".", color="C1", ms=2)
+        else:
+            line = np.vstack([v, v[:1]]) if kind == "ring" else v
+            ax.plot(line[:, 0], line[:, 1], "-", color="C1", lw=2)
+        ax.scatter(q[k, 1:, 0], q[k, 1:, 1], s=30, color="C0", zorder=3, edgecolors="k", linewidths=0.5)
+        ax.scatter(q[k, :1, 0], q[k, :1, 1], s=45, marker="s", color="C0", zorder=4, edgecolors="k")
+        if "ghost" in data:
+            ax.scatter(data["ghost"][k, :, 0], data["ghost"][k, :, 1], s=18, color="C2", marker="x", zorder=2)
+        ax.set_xlim(centre[0] - half, centre[0] + half)
+        ax.set_ylim(centre[1] - half, centre[1] + half)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"t = {t[k]:.3g} s", fontsize=9)
+        if n == 0:
+            ax.set_xlabel("orange: object; dots: robots (square: 0); x: H c_io + q_o", fontsize=8)
+
+
+def _physics(ax, data, colors) -> None:
+    """Grasp force per gripper, peak edge strain and grasp error over time (physics runs)."""
+    t = data["t"]
+    force = np.linalg.norm(data["grasp_force"], axis=-1)
+    a = ax["grasp_force"]
+    a.set_title("grasp force |f_i| on the object")
+    for i, c in enumerate(colors):
+        a.plot(t, force[:, i], color=c, lw=1, label=f"robot {i}")
+    a.set_ylabel("force (N)")
+    a.legend(fontsize=8, ncol=2)
+    a = ax["strain"]
+    a.set_title("largest edge strain |stretch / rest length|")
+    a.plot(t, np.abs(data["strain"]).max(axis=1), color="C3", lw=1)
+    a.set_ylabel("strain")
+    a = ax["grasp_error"]
+    a.set_title("grasp error (gripper to held vertices)")
+    for i, c in enumerate(colors):
+        a.plot(t, 1e3 * data["grasp_error"][:, i], color=c, lw=1)
+    a.set_ylabel("error (mm)")
 
 
 def _title(data, config: Config, status: str) -> str:

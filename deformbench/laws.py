@@ -2,8 +2,18 @@
 
 A law turns every phase strategy it supports into a :class:`~deformbench.control.Controller`.
 The config validates ``controller.law`` and each ``phases[i].strategy`` against this registry;
-the runner builds the controllers from it. Only ``deformation`` (the paper's laws) exists now;
-the baselines of DESIGN.md section 2 register here with :func:`register` when they arrive.
+the runner builds the controllers from it. Registered here: ``deformation`` (the paper's laws,
+every strategy) and the five baselines of DESIGN.md section 2 (``displacement``, ``distance``,
+``coordinate_free``, ``affine``, ``anchored``; :mod:`deformbench.control.baselines`), which
+support two strategies:
+
+- ``standard``: hold the scale s = s_h of the positions at the start of the phase;
+- ``fix_size``: hold the phase's target scale s = s_1 (eq. 7), so every law aims at one size.
+
+The paper's other strategies (``rotate`` = S2, ``track`` = Prop. 6, ``spin`` = eq. 24) steer H
+through the deformation gradient, which the baselines do not have: the config refuses them.
+Baselines sense along a graph (``controller.edges``, complete by default); the deformation law
+fits every robot at once (eq. 3) and takes no graph.
 
 A strategy maps a validated phase to ``(control-law name, options)``, where the options are the
 keyword arguments of that control law. Phases carry their quantities in paper units, converted
@@ -34,8 +44,9 @@ class Law:
     name: str
     description: str
     strategies: Mapping[str, Strategy]
+    graph: bool = False  #: whether the law senses along a graph (takes ``controller.edges``)
 
-    def controller(self, phase, shape: Shape, *, gain, max_speed) -> control.Controller:
+    def controller(self, phase, shape: Shape, *, gain, max_speed, edges=None) -> control.Controller:
         """The controller running ``phase`` for the desired ``shape``.
 
         Args:
@@ -43,8 +54,17 @@ class Law:
             shape: the desired geometry, (N, 2).
             gain: k_c, or a list of N gains k_i.
             max_speed: per-robot speed limit (m/s) or None.
+            edges: sensing graph as [i, j] pairs (None: complete); only for graph laws.
+
+        Raises ValueError when the law cannot run this team (edges given to a global law, or
+        what the control law itself refuses, e.g. ``affine`` with N < 4).
         """
         name, options = self.strategies[phase.strategy](phase)
+        if self.graph:
+            options["edges"] = edges
+        elif edges is not None:
+            raise ValueError(f"the {self.name} law fits every robot's position at once (eq. 3) and "
+                             "takes no sensing graph: remove controller.edges or pick a baseline law")
         return control.make(name, shape, gain=gain, centroid_velocity=phase.centroid_velocity,
                             max_speed=max_speed, **options)
 
@@ -86,3 +106,27 @@ register(Law(
         "spin": lambda p: ("spin", {"rate": p.rate}),
     },
 ))
+
+
+def _baseline(name: str, description: str) -> Law:
+    """A baseline of DESIGN.md section 2: ``standard`` holds the phase-start s_h, ``fix_size`` s_1."""
+    return register(Law(
+        name=name,
+        description=description,
+        strategies={
+            "standard": lambda p: (name, {"scale": None}),
+            "fix_size": lambda p: (name, {"scale": p.s_1}),
+        },
+        graph=True,
+    ))
+
+
+_baseline("displacement", "displacement consensus (Oh, Park, Ahn 2015): orientation and size fixed "
+                          "in the world, translation free")
+_baseline("distance", "distance-based gradient (Krick, Broucke, Francis 2009): rotation free, size "
+                      "fixed, only locally stable")
+_baseline("coordinate_free", "rotation-only Procrustes (Aranda et al. 2015): the paper's law with the "
+                             "scale frozen")
+_baseline("affine", "stress-matrix formation (Zhao 2018): converges to an affine image of c; N >= 4, "
+                    "complete graph")
+_baseline("anchored", "fixed targets from the optimal similarity at the start: nothing free")

@@ -28,10 +28,15 @@ class Plant(Protocol):
 
 
 class Diverged(RuntimeError):
-    """The state went non-finite: the run cannot go on."""
+    """The simulation went wrong (non-finite state, unstable physics): the run cannot go on.
 
-    def __init__(self, step: int, t: float, what: str):
-        super().__init__(f"{what} became non-finite at step {step} (t = {t:.6g} s)")
+    Args:
+        step, t: the step and time where it was found.
+        reason: what went wrong, e.g. "robot positions became non-finite".
+    """
+
+    def __init__(self, step: int, t: float, reason: str):
+        super().__init__(f"{reason} at step {step} (t = {t:.6g} s)")
         self.step, self.t = step, t
 
 
@@ -68,7 +73,7 @@ class Loop:
     def sense(self) -> np.ndarray:
         q = self.plant.positions()
         if not np.isfinite(q).all():
-            raise Diverged(self.k, self.t, "robot positions")
+            raise Diverged(self.k, self.t, "robot positions became non-finite")
         return self.noise.measure(q, self.rng)
 
     def control(self, y: np.ndarray) -> np.ndarray:

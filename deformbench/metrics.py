@@ -3,7 +3,8 @@
 Each metric is a function of a recorded timeseries (the keys of DESIGN.md section 4: ``t`` (T,),
 ``q`` and ``u`` (T, N, 2), ``gamma``, ``s_d``, ``alpha_h`` (T,), ``centroid`` (T, 2),
 ``distance``, ``distance_lower``, ``distance_upper`` (T, N, N); physics runs add ``grasp_force``
-(T, N, 2), ``strain`` (T, E) and ``bending_energy`` (T,)). A metric whose inputs are missing, or
+(T, N, 2), ``grasp_error`` (T, N), ``strain`` (T, E), ``overstretched`` (T,) and
+``bending_energy`` (T,)). A metric whose inputs are missing, or
 that is undefined for the run (no time to 1 % when gamma never got there), is None, which JSON
 and CSV writers show as null / empty.
 
@@ -108,6 +109,14 @@ def _peak_strain(ts: Series) -> float:
     return float(np.max(np.abs(ts["strain"])))
 
 
+def _peak_grasp_error(ts: Series) -> float:
+    return float(np.max(ts["grasp_error"]))
+
+
+def _overstretched(ts: Series) -> float:
+    return float(np.count_nonzero(ts["overstretched"]))
+
+
 def _peak_bending(ts: Series) -> float:
     return float(np.max(ts["bending_energy"]))
 
@@ -131,6 +140,11 @@ METRICS: tuple[Metric, ...] = (
            _mean_force),
     Metric("peak_strain", "largest |edge strain| of the object (stretch / rest length)", ("strain",),
            _peak_strain),
+    Metric("peak_grasp_error", "largest distance of a gripper from the vertices it holds, m",
+           ("grasp_error",), _peak_grasp_error),
+    Metric("overstretched_samples", "samples whose strain or grasp error passed its limit "
+           "(deformbench.physics.STRAIN_LIMIT, GRASP_ERROR_LIMIT): there the forces reflect "
+           "constraint softness more than physics", ("overstretched",), _overstretched),
     Metric("peak_bending_energy", "largest bending energy of the object, J", ("bending_energy",),
            _peak_bending),
 )

@@ -31,7 +31,7 @@ __all__ = [
 ]
 
 #: The files a run writes; ``--force`` removes these (and only these) before a run.
-OUTPUTS = ["config.yaml", "timeseries.npz", "summary.json", "figure.png", "video.mp4"]
+OUTPUTS = ["config.yaml", "timeseries.npz", "summary.json", "figure.png", "video.mp4", "run.log"]
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 
 
@@ -88,15 +88,16 @@ def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
     write_bytes(path, buf.getvalue())
 
 
-def read_timeseries(folder: Path) -> dict[str, np.ndarray]:
-    """The arrays of folder/timeseries.npz; RunFolderError if it is missing or unreadable."""
+def read_timeseries(folder: Path, keys=None) -> dict[str, np.ndarray]:
+    """The arrays of folder/timeseries.npz (only ``keys`` when given); RunFolderError if it is
+    missing or unreadable."""
     path = folder / "timeseries.npz"
     if not path.is_file():
         raise RunFolderError(f"{folder} is not a run folder: it has no timeseries.npz")
     try:
         with np.load(path, allow_pickle=False) as z:
-            return {key: z[key] for key in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+            return {key: z[key] for key in (z.files if keys is None else keys)}
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
         raise RunFolderError(f"{path} cannot be read: {exc}") from None
 
 

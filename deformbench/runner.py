@@ -7,7 +7,8 @@ timeseries.npz, summary.json and figure.png after it:
 - ``completed``: the run reached its duration; exit status 0.
 - ``interrupted``: SIGINT or SIGTERM arrived; the samples so far are kept; exit status
   128 + signal (130, 143).
-- ``diverged``: the positions went non-finite; the samples before are kept; exit status 1.
+- ``diverged``: the positions went non-finite or the physics unstable; the samples before
+  are kept; exit status 1.
 
 Random draws come from independent streams spawned from ``seed`` (initial positions, then
 noise), so the same config and seed give bit-identical arrays.
@@ -16,18 +17,19 @@ noise), so the same config and seed give bit-identical arrays.
 from __future__ import annotations
 
 import contextlib
+import logging
 import math
 import signal
 import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from deformbench import __version__, figures, laws, metrics, rundir
+from deformbench import __version__, figures, laws, metrics, rundir, testbed
 from deformbench.config import Config, dump
 from deformbench.control import Phased
 from deformbench.kinematic import KinematicPlant
@@ -35,18 +37,38 @@ from deformbench.loop import Diverged, Loop, Plant
 from deformbench.noise import Noise
 from deformbench.recorder import Recorder
 
-__all__ = ["SETUPS", "Outcome", "build_controller", "build_noise", "run", "summarize"]
+__all__ = ["SETUPS", "Outcome", "Simulation", "build_controller", "build_noise", "run", "summarize"]
 
 #: Exit status of a diverged run (interrupted runs exit with 128 + the signal number).
 EXIT_DIVERGED = 1
 
 #: A sampler fills a simulator's own timeseries keys at a recorded row index.
 Sampler = Callable[[int], None]
-#: A setup builds the plant of a simulator: (config, rng, recorder) -> (plant, samplers).
-Setup = Callable[[Config, np.random.Generator, Recorder], tuple[Plant, list[Sampler]]]
 
 
-def _kinematic(config: Config, rng: np.random.Generator, recorder: Recorder) -> tuple[Plant, list[Sampler]]:
+@dataclass
+class Simulation:
+    """What a simulator's setup provides to the runner.
+
+    Attributes:
+        plant: the :class:`~deformbench.loop.Plant` the loop drives.
+        samplers: fill the simulator's own timeseries keys of a recorded row.
+        extras: more summary.json keys, asked after the loop.
+        finish: optional (data, folder) -> summary keys: writes further run files (video.mp4)
+            after timeseries.npz; not called for an interrupted run.
+    """
+
+    plant: Plant
+    samplers: list[Sampler] = field(default_factory=list)
+    extras: Callable[[], dict] = dict
+    finish: Callable[[dict, Path], dict] | None = None
+
+
+#: A setup builds the simulation of a simulator: (config, rng, recorder) -> Simulation.
+Setup = Callable[[Config, np.random.Generator, Recorder], Simulation]
+
+
+def _kinematic(config: Config, rng: np.random.Generator, recorder: Recorder) -> Simulation:
     """Point robots (eq. 1) at the configured (or randomly drawn) initial positions."""
     initial = config.team.initial
     if initial.points is not None:
@@ -54,11 +76,26 @@ def _kinematic(config: Config, rng: np.random.Generator, recorder: Recorder) -> 
     else:
         half = initial.random.spread / 2.0
         q0 = np.asarray(initial.random.center) + rng.uniform(-half, half, size=(config.N, 2))
-    return KinematicPlant(q0, config.dt), []
+    return Simulation(KinematicPlant(q0, config.dt))
 
 
-#: simulator name -> its setup. The MuJoCo layer registers "mujoco" here.
-SETUPS: dict[str, Setup] = {"kinematic": _kinematic}
+def _mujoco(config: Config, rng: np.random.Generator, recorder: Recorder) -> Simulation:
+    """The MuJoCo testbed (:mod:`deformbench.testbed`): grippers holding a flex object."""
+    plant, samplers = testbed.setup(config, rng, recorder)
+
+    def finish(data: dict, folder: Path) -> dict:
+        if not config.render.enabled:
+            return {}
+        try:
+            return {"video": testbed.render(config, data, folder / "video.mp4")}
+        except Exception as exc:  # a failed video must not lose the run's data
+            return {"video": f"failed: {type(exc).__name__}: {exc}"}
+
+    return Simulation(plant, samplers, extras=lambda: testbed.extras(plant), finish=finish)
+
+
+#: simulator name -> its setup.
+SETUPS: dict[str, Setup] = {"kinematic": _kinematic, "mujoco": _mujoco}
 
 
 @dataclass(frozen=True)
@@ -76,8 +113,8 @@ def build_controller(config: Config) -> Phased:
     """The phases of the config as one :class:`~deformbench.control.Phased` controller."""
     law = laws.get(config.controller.law)
     shape = config.team.shape.geometry
-    gain, max_speed = config.controller.gain, config.team.max_speed
-    return Phased([(p.until, law.controller(p, shape, gain=gain, max_speed=max_speed))
+    gain, max_speed, edges = config.controller.gain, config.team.max_speed, config.controller.edges
+    return Phased([(p.until, law.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
                    for p in config.phases])
 
 
@@ -185,6 +222,25 @@ def summarize(data: dict[str, np.ndarray], config: Config, status: str, message:
     }
 
 
+@contextlib.contextmanager
+def _run_log(folder: Path, force: bool):
+    """Prepare the run folder; deformbench's log messages (MuJoCo's warnings) go to its run.log.
+
+    The file appears only when something is logged; while the run lasts, nothing of it reaches
+    the terminal.
+    """
+    rundir.prepare(folder, force)
+    handler = logging.FileHandler(folder / "run.log", delay=True, encoding="utf-8")
+    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+    logger = logging.getLogger("deformbench")
+    logger.addHandler(handler)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        handler.close()
+
+
 def run(config: Config, folder: str | Path, *, force: bool = False, progress: bool = False) -> Outcome:
     """Run ``config`` into ``folder`` and write its outputs.
 
@@ -197,12 +253,11 @@ def run(config: Config, folder: str | Path, *, force: bool = False, progress: bo
     folder = Path(folder)
     init_rng, noise_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(config.seed).spawn(2))
     recorder = Recorder(config.samples, config.N)
-    plant, samplers = SETUPS[config.simulator](config, init_rng, recorder)
-    loop = Loop(plant, build_controller(config), control_every=config.control_every,
+    sim = SETUPS[config.simulator](config, init_rng, recorder)
+    loop = Loop(sim.plant, build_controller(config), control_every=config.control_every,
                 noise=build_noise(config), rng=noise_rng)
     stop = _Stop()
-    with stop.installed():
-        rundir.prepare(folder, force)
+    with stop.installed(), _run_log(folder, force):
         header = (f"Fully resolved experiment (deformbench {__version__}): every default filled in.\n"
                   "Rerun it with: deformbench run config.yaml")
         rundir.write_bytes(folder / "config.yaml",
@@ -210,14 +265,16 @@ def run(config: Config, folder: str | Path, *, force: bool = False, progress: bo
         bar = _progress(config, progress)
         start = time.perf_counter()
         with np.errstate(over="ignore", invalid="ignore"):
-            status, message = _loop(loop, recorder, samplers, config, stop, bar)
+            status, message = _loop(loop, recorder, sim.samplers, config, stop, bar)
             wall = time.perf_counter() - start
             if bar is not None:
                 bar.close()
             recorder.derive(config.team.shape.geometry)
             data = recorder.data()
-            summary = summarize(data, config, status, message, wall)
             rundir.write_npz(folder / "timeseries.npz", data)
+            summary = summarize(data, config, status, message, wall) | sim.extras()
+            if sim.finish is not None and status != "interrupted":
+                summary |= sim.finish(data, folder)
             rundir.write_json(folder / "summary.json", summary)
             rundir.write_bytes(folder / "figure.png", figures.png(data, config, status))
     if status == "interrupted":

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
+
+EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 
 settings.register_profile(
     "deformbench", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
@@ -33,6 +37,22 @@ def random_similarity_image(rng, c, *, scale_range=(0.1, 10.0)):
     R = random_rotation(rng, dim)
     t = rng.uniform(-10, 10, size=dim)
     return c @ (s * R).T + t, s, R, t
+
+
+def shortened(name: str, factor: float = 0.5, sets=()):
+    """A shipped experiment with its duration and phase end times scaled by ``factor``.
+
+    ``sets`` are ``--set`` expressions applied after the scaling.
+    """
+    from deformbench import config
+
+    raw = config.read(EXPERIMENTS / f"{name}.yaml")
+    raw["duration"] *= factor
+    for phase in raw.get("phases", []):
+        if "until" in phase:
+            phase["until"] *= factor
+    raw.setdefault("name", name)
+    return config.validate(raw, name, [config.overrides.parse(s) for s in sets])
 
 
 @pytest.fixture

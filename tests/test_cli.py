@@ -86,7 +86,7 @@ def test_validate_reports_each_file(tmp_path):
     bad.write_text("duration: 1\ndt: 0.1\nteam: {shape: {polygon: {sides: 4}}, initial: {ranodm: {spread: 1}}}\n")
     proc = deformbench("validate", *sorted(EXPERIMENTS.glob("*.yaml")), bad)
     assert proc.returncode == 2
-    assert proc.stdout.count("ok: ") == 5 and "(kinematic, 5 robots, 30 s, 1 phase, 601 samples)" in proc.stdout
+    assert proc.stdout.count("ok: ") == len(list(EXPERIMENTS.glob("*.yaml"))) and "(kinematic, 5 robots, 30 s, 1 phase, 601 samples)" in proc.stdout
     assert proc.stderr == (f"deformbench: error: {bad}: team.initial.ranodm: unknown key (did you mean "
                            "'random'?); allowed here: points, random\n")
 
@@ -155,10 +155,10 @@ def test_shipped_names_and_their_misspellings(tmp_path, capsys):
 
 def test_usage_errors_are_one_line(capsys):
     with pytest.raises(SystemExit) as info:
-        cli.main(["sweep"])
+        cli.main(["swepe"])
     assert info.value.code == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "invalid choice: 'sweep'" in err
+    assert err.count("\n") == 1 and "invalid choice: 'swepe'" in err
     with pytest.raises(SystemExit) as info:
         cli.main(["run", "x.yaml", "--seed", "one"])
     assert info.value.code == 2 and "argument --seed: invalid int value: 'one'" in capsys.readouterr().err

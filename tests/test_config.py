@@ -50,7 +50,7 @@ def test_every_shipped_experiment_validates():
     for path in SHIPPED:
         cfg = config.load(path)
         assert cfg.name == path.stem
-        assert cfg.description and cfg.simulator == "kinematic"
+        assert cfg.description and cfg.simulator in config.SIMULATORS
 
 
 def test_conversions_happen_once_at_load(tmp_path):
@@ -177,10 +177,8 @@ ERRORS = [
      ["controller.gain[4]: must be > 0, got 0"]),
     ("bias robot out of the team", BASE + "noise: {bias: {robot: 7, velocity: [0, 0]}}\n",
      ["noise.bias.robot: robot 7 does not exist: the team has robots 0..4"]),
-    ("mujoco not yet", BASE + "simulator: mujoco\n",
-     ["simulator: 'mujoco' is not available yet", "MuJoCo layer", "allowed: kinematic"]),
     ("misspelt simulator", BASE + "simulator: kinematc\n",
-     ["simulator: unknown simulator 'kinematc' (did you mean 'kinematic'?); allowed: kinematic"]),
+     ["simulator: unknown simulator 'kinematc' (did you mean 'kinematic'?); allowed: kinematic, mujoco"]),
     ("bad name", BASE + "name: my run\n", ["name: must be letters, digits"]),
     ("recording too large", BASE.replace("duration: 2.0", "duration: 10000.0").replace("sides: 5", "sides: 200"),
      ["record.every: 1000001 samples of 200 robots need 900.1 GiB: raise record.every or shorten the run"]),

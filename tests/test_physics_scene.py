@@ -74,5 +74,5 @@ def test_the_package_docstring_example_runs():
     namespace: dict = {}
     exec("\n".join(line[4:] for line in block.splitlines()), namespace)
     assert namespace["force"].shape == (4, 2) and np.all(np.isfinite(namespace["force"]))
-    assert namespace["worst"] < physics.STRAIN_LIMIT
+    assert namespace["worst"] < physics.STRAIN_LIMIT["rod"]
     assert set(namespace["row"]) >= {"theta", "grasp_force", "object", "render_state"}

@@ -19,28 +19,22 @@ import pytest
 from deformbench import config, rundir, runner, simulate
 from deformbench.recorder import Recorder
 
+from conftest import shortened
+
 REPO = Path(__file__).resolve().parent.parent
 EXPERIMENTS = REPO / "experiments"
 FILES = ["config.yaml", "figure.png", "summary.json", "timeseries.npz"]
 
 
-def shortened(name: str, factor: float = 0.5, sets=()) -> config.Config:
-    """A shipped experiment with its duration and phase end times scaled by ``factor``."""
-    raw = config.read(EXPERIMENTS / f"{name}.yaml")
-    raw["duration"] *= factor
-    for phase in raw.get("phases", []):
-        if "until" in phase:
-            phase["until"] *= factor
-    raw.setdefault("name", name)
-    return config.validate(raw, name, [config.overrides.parse(s) for s in sets])
-
-
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Every shipped experiment at half its duration: name -> (config, outcome, timeseries)."""
+    """Every shipped kinematic experiment at half its duration: name -> (config, outcome,
+    timeseries). The physics experiments have tests of their own (test_testbed.py)."""
     out = {}
     for path in sorted(EXPERIMENTS.glob("*.yaml")):
         cfg = shortened(path.stem)
+        if cfg.simulator != "kinematic":
+            continue
         outcome = runner.run(cfg, tmp_path_factory.mktemp(path.stem) / "run")
         out[path.stem] = (cfg, outcome, rundir.read_timeseries(outcome.folder))
     return out

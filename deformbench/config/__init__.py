@@ -9,23 +9,23 @@ documents every key, generated from the models.
 from deformbench.config.errors import ConfigError
 from deformbench.config.loader import load, read, validate
 from deformbench.config.models import (
-    PLANNED_SIMULATORS,
     SIMULATORS,
     STRATEGIES,
     Config,
     KinematicConfig,
 )
 from deformbench.config.overrides import Override
+from deformbench.config.physics import MujocoConfig
 from deformbench.config.schema import schema_markdown
 from deformbench.config.yamlio import dump
 
 __all__ = [
-    "PLANNED_SIMULATORS",
     "SIMULATORS",
     "STRATEGIES",
     "Config",
     "ConfigError",
     "KinematicConfig",
+    "MujocoConfig",
     "Override",
     "dump",
     "load",

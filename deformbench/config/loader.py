@@ -11,7 +11,7 @@ import yaml
 from pydantic import ValidationError
 
 from deformbench.config.errors import ConfigError, from_validation, show
-from deformbench.config.models import PLANNED_SIMULATORS, SIMULATORS, Config
+from deformbench.config.models import SIMULATORS, Config
 from deformbench.config.overrides import Override, apply
 from deformbench.config.overrides import parse as parse_override
 from deformbench.config.yamlio import Loader
@@ -57,11 +57,7 @@ def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] 
     simulator = raw.get("simulator", "kinematic")
     if not isinstance(simulator, str) or simulator not in SIMULATORS:
         known = ", ".join(SIMULATORS)
-        if isinstance(simulator, str) and simulator in PLANNED_SIMULATORS:
-            why = PLANNED_SIMULATORS[simulator]
-            raise ConfigError(f"{source}: simulator: {simulator!r} is not available yet: {why}; "
-                              f"allowed: {known}")
-        close = difflib.get_close_matches(str(simulator), [*SIMULATORS, *PLANNED_SIMULATORS], n=1)
+        close = difflib.get_close_matches(str(simulator), list(SIMULATORS), n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise ConfigError(f"{source}: simulator: unknown simulator {show(simulator)}{hint}; allowed: {known}")
     try:
@@ -70,17 +66,18 @@ def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] 
         raise from_validation(exc, source, {o.path: str(o) for o in overrides}) from None
 
 
-def load(path: str | Path, overrides: Iterable[str] = (), seed: int | None = None) -> Config:
+def load(path: str | Path, overrides: Iterable[str | Override] = (), seed: int | None = None) -> Config:
     """Load and validate an experiment file.
 
     Args:
         path: the YAML file. Its stem is the default ``name`` (made file-name safe).
-        overrides: ``key.path=value`` expressions (the CLI's ``--set``), applied in order.
+        overrides: ``key.path=value`` expressions (the CLI's ``--set``) or parsed
+            :class:`Override` s (which name their own option, e.g. ``--grid``), applied in order.
         seed: replaces ``seed`` when given (the CLI's ``--seed``).
 
     Raises ConfigError with a one-line message naming the file and the key path.
     """
-    parsed = [parse_override(expr) for expr in overrides]
+    parsed = [o if isinstance(o, Override) else parse_override(o) for o in overrides]
     if seed is not None:
         parsed.append(Override(str(seed), ("seed",), seed, option="--seed"))
     raw = read(path)

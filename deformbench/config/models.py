@@ -14,7 +14,7 @@ render, and an initial team taken from the object).
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
 import numpy as np
 from pydantic import (
@@ -28,12 +28,12 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from deformbench import laws
+from deformbench import control, laws
 from deformbench.shape import Shape, distances
+from deformbench.sweep import grid
 
 __all__ = [
     "MAX_RECORD_BYTES",
-    "PLANNED_SIMULATORS",
     "SIMULATORS",
     "STRATEGIES",
     "Bias",
@@ -54,6 +54,8 @@ __all__ = [
     "ShapeSection",
     "SpinPhase",
     "StandardPhase",
+    "SweepRange",
+    "SweepSection",
     "Team",
     "TrackPhase",
 ]
@@ -200,10 +202,15 @@ class KinematicTeam(Team):
         return self
 
 
-class ControllerSection(Section):
-    """The team law and its gains."""
+#: A sensing-graph edge [i, j] between two robots (0-based).
+Edge = Annotated[list[Annotated[int, Field(ge=0, le=999)]], Field(min_length=2, max_length=2)]
 
-    law: Annotated[str, Field(description="team law: " + ", ".join(laws.available()))] = "deformation"
+
+class ControllerSection(Section):
+    """The team law, its gains and, for the baselines, their sensing graph."""
+
+    law: Annotated[str, Field(description="team law: " + ", ".join(laws.available()) +
+                              "; the baselines support the standard and fix_size phases only")] = "deformation"
     gain: Annotated[
         Union[Annotated[Gain, Tag("as:number")],
               Annotated[list[Gain], Field(min_length=1), Tag("as:list")]],
@@ -211,6 +218,10 @@ class ControllerSection(Section):
         Field(description="k_c, or a list of N individual gains k_i (eq. 11); "
                           "keep gain * control_dt < 1 (the Euler-discretised law diverges at >= 2)"),
     ] = 1.0
+    edges: Annotated[list[Edge] | None, Field(min_length=1, max_length=500_000, description=(
+        "sensing graph of the baseline laws: undirected pairs [i, j] of robots, unit weights, "
+        "connected (null: the complete graph); the deformation law fits every robot at once and "
+        "takes none; affine needs the complete graph"))] = None
 
     @model_validator(mode="after")
     def _law(self):
@@ -361,6 +372,48 @@ class RecordSection(Section):
         description="sampling period, s: an integer multiple of control_dt (null: control_dt)")] = None
 
 
+class SweepRange(Section):
+    """Integers start, start + step, ... below stop (as Python's range), e.g. seeds."""
+
+    start: Annotated[int, Field(ge=-2**31, le=2**32, description="first value")] = 0
+    stop: Annotated[int, Field(ge=-2**31, le=2**32, description="end, excluded")]
+    step: Annotated[int, Field(ge=1, le=2**32, description="increment")] = 1
+
+
+#: The values of one grid axis: a list, or a range of integers.
+AxisValues = Annotated[
+    Union[Annotated[list[Any], Field(min_length=1), Tag("as:list")], Annotated[SweepRange, Tag("as:range")]],
+    Discriminator(lambda v: "as:list" if isinstance(v, list) else "as:range" if isinstance(v, (dict, SweepRange))
+                  else None, custom_error_type="axis_values",
+                  custom_error_message="expected a list of values or a range {start, stop, step}"),
+]
+
+
+class SweepSection(Section):
+    """The grid ``deformbench sweep`` runs when no ``--grid`` is given (``deformbench run`` ignores it)."""
+
+    grid: Annotated[dict[str, AxisValues], Field(min_length=1, max_length=32, description=(
+        "key path (as for --set: controller.gain, phases[0].size, seed) -> its values: a list, "
+        "or {start, stop, step} for integers; every combination runs, the last key varying fastest"))]
+
+    @model_validator(mode="after")
+    def _axes(self):
+        for key in self.grid:
+            try:
+                self._axis(key)
+            except ValueError as exc:
+                raise fail(str(exc), "grid", key) from None
+        return self
+
+    def _axis(self, key: str) -> tuple[str, list]:
+        v = self.grid[key]
+        return grid.axis(key, v if isinstance(v, list) else grid.int_range(v.start, v.stop, v.step))
+
+    def axes(self) -> list[tuple[str, list]]:
+        """The grid as (key path, values) axes, in file order."""
+        return [self._axis(key) for key in self.grid]
+
+
 class Config(Section):
     """An experiment, common to every simulator (DESIGN.md section 5)."""
 
@@ -383,6 +436,8 @@ class Config(Section):
                                          description="sensing and actuation perturbations")]
     record: Annotated[RecordSection, Field(default_factory=RecordSection,
                                            description="sampling of timeseries.npz")]
+    sweep: Annotated[SweepSection | None, Field(description=(
+        "parameter grid for `deformbench sweep` (null: none; `--grid` replaces it)"))] = None
 
     @model_validator(mode="after")
     def _resolve(self):
@@ -419,8 +474,10 @@ class Config(Section):
         shape = self.team.shape.geometry
         for i, phase in enumerate(self.phases):
             if phase.strategy not in law.strategies:
-                raise fail(f"law {law.name!r} does not support strategy {phase.strategy!r}; "
-                           f"it supports: {', '.join(law.strategies)}", "phases", i, "strategy")
+                having = [name for name in laws.available() if phase.strategy in laws.get(name).strategies]
+                raise fail(f"strategy {phase.strategy!r} is not available with controller.law {law.name!r} "
+                           f"(laws that have it: {', '.join(having)}); {law.name} supports: "
+                           f"{', '.join(law.strategies)}", "phases", i, "strategy")
             if phase.until is None:
                 if i != last:
                     raise fail("missing: every phase but the last needs an end time", "phases", i, "until")
@@ -434,6 +491,26 @@ class Config(Section):
             previous = phase.until
             if isinstance(phase, (FixSizePhase, TrackPhase)):
                 phase._s_1 = phase.size / math.sqrt(shape.c_s / shape.N)
+        self._check_law(law, shape)
+
+    def _check_law(self, law: laws.Law, shape: Shape) -> None:
+        """The sensing graph, then every phase's controller built once: what the law refuses
+        (affine with N < 4, say) is a config error here rather than a failed run later."""
+        edges = self.controller.edges
+        if edges is not None:
+            if not law.graph:
+                raise fail(f"the {law.name} law fits every robot at once (eq. 3) and takes no sensing "
+                           "graph: remove controller.edges or pick a baseline law", "controller", "edges")
+            try:
+                control.adjacency(self.N, edges)
+            except ValueError as exc:
+                raise fail(str(exc), "controller", "edges") from None
+        for phase in self.phases:
+            try:
+                law.controller(phase, shape, gain=self.controller.gain, max_speed=self.team.max_speed,
+                               edges=edges)
+            except ValueError as exc:
+                raise fail(str(exc), "controller", "law") from None
 
     @property
     def N(self) -> int:
@@ -471,11 +548,6 @@ class KinematicConfig(Config):
 
 #: Simulator name -> its config model. ``simulator`` picks the model a file is validated with.
 SIMULATORS: dict[str, type[Config]] = {"kinematic": KinematicConfig}
-#: Simulators that are known but not part of this version yet: name -> why, shown on use.
-PLANNED_SIMULATORS: dict[str, str] = {
-    "mujoco": "experiment files cannot drive the MuJoCo layer (deformbench.physics) until its "
-              "sections (object, grippers, render) join the schema",
-}
 
 
 def _set(model: BaseModel, key: str, value) -> None:

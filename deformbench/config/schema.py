@@ -104,12 +104,19 @@ def _read(tp, meta, path: str) -> _Type:
         return _Type(text, list(dict.fromkeys(allowed)), sections)
     if origin is list:
         item = _read(typing.get_args(tp)[0], [], path + "[i]")
-        if item.text == "number" and _bounds(meta) == ["2 items"]:
-            return _Type("[x, y]", [f"each in {a}" for a in item.allowed])
-        if item.text == "[x, y]":
-            return _Type("list of [x, y]", [*_bounds(meta), *item.allowed])
+        pair = {"number": "[x, y]", "integer": "[i, j]"}
+        if item.text in pair and _bounds(meta) == ["2 items"]:
+            return _Type(pair[item.text], [f"each in {a}" for a in item.allowed])
+        if item.text in pair.values():
+            return _Type(f"list of {item.text}", [*_bounds(meta), *item.allowed])
         return _Type(f"list of {item.text}", [*_bounds(meta), *(f"each in {a}" for a in item.allowed)],
                      item.sections)
+    if origin is dict:
+        value = _read(typing.get_args(tp)[1], [], path + ".KEY")
+        return _Type(f"mapping of key path to {value.text}",
+                     [*_bounds(meta), *(f"each value: {a}" for a in value.allowed)], value.sections)
+    if tp is typing.Any:
+        return _Type("value")
     if origin is typing.Literal:
         return _Type("text", [" or ".join(f"`{v}`" for v in typing.get_args(tp))])
     if inspect.isclass(tp) and issubclass(tp, Section):

@@ -42,10 +42,11 @@ _INTEGRATION = int(mujoco.mjtState.mjSTATE_INTEGRATION)
 _BAD = {int(getattr(mujoco.mjtWarning, f"mjWARN_{k}")): k for k in ("BADQPOS", "BADQVEL", "BADQACC")}
 _EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 
-#: Documented over-stretch thresholds (see :meth:`MujocoPlant.overstretched`): past them the
-#: "inextensible" edges and the grasps are springs set by solref, and the forces say more about
-#: that softness than about the object.
-STRAIN_LIMIT = 0.005
+#: Documented over-stretch thresholds (see :meth:`MujocoPlant.overstretched`). The rod's and
+#: the ring's edges are "inextensible": past 0.5 % strain they act as springs set by solref, and
+#: the forces say more about that softness than about the object. A sheet's strain is real
+#: membrane stretching, so its limit marks a large deformation instead (10 %).
+STRAIN_LIMIT = {"rod": 0.005, "ring": 0.005, "sheet": 0.10}
 GRASP_ERROR_LIMIT = 0.005  # m
 
 
@@ -335,10 +336,11 @@ class MujocoPlant:
             total += world if c.geom[0] == self._floor else -world
         return total
 
-    def overstretched(self, strain: float = STRAIN_LIMIT, grasp_error: float = GRASP_ERROR_LIMIT) -> bool:
-        """Whether the commands over-stretch the object now: max |edge strain| > ``strain`` or
-        max grasp error > ``grasp_error`` (m)."""
-        return bool(np.abs(self.strain()).max() > strain or self.grasp_error().max() > grasp_error)
+    def overstretched(self, strain: float | None = None, grasp_error: float = GRASP_ERROR_LIMIT) -> bool:
+        """Whether the commands over-stretch the object now: max |edge strain| > ``strain``
+        (default: STRAIN_LIMIT of the object's kind) or max grasp error > ``grasp_error`` (m)."""
+        limit = STRAIN_LIMIT[self.scene.spec.object.kind] if strain is None else strain
+        return bool(np.abs(self.strain()).max() > limit or self.grasp_error().max() > grasp_error)
 
     def sample(self) -> dict[str, np.ndarray]:
         """Everything a physics run records per sample, as new arrays keyed for timeseries.npz.
@@ -378,8 +380,7 @@ class MujocoPlant:
             n = self.data.warning[w].number
             if n > self._bad_seen[w]:
                 self._bad_seen[w] = n
-                raise Diverged(self.k, self.t, f"the MuJoCo state (warning {name}: MuJoCo found "
-                               "the simulation unstable)")
+                raise Diverged(self.k, self.t, f"MuJoCo found the simulation unstable (warning {name})")
 
     # ----------------------------------------------------------------- ghosts, state
     def set_ghosts(self, points: np.ndarray) -> None:

@@ -18,7 +18,7 @@ import numpy as np
 
 from deformbench.physics.spec import ObjectSpec
 
-__all__ = ["contour", "default_grasp", "rest_vertices", "tangent_edges"]
+__all__ = ["arc", "contour", "default_grasp", "rest_vertices", "tangent_edges"]
 
 
 def rest_vertices(obj: ObjectSpec) -> np.ndarray:
@@ -33,6 +33,24 @@ def rest_vertices(obj: ObjectSpec) -> np.ndarray:
     g = np.linspace(-obj.size / 2, obj.size / 2, n)
     ix, iy = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
     return np.column_stack([g[ix.ravel()], g[iy.ravel()], np.full(n * n, z)])
+
+
+def arc(length: float, vertices: int, turn: float) -> np.ndarray:
+    """(V, 2) vertices of a rod bent into a circular arc that turns by ``turn`` radians.
+
+    The vertices sit at equal arc length ``length / (V - 1)`` (so the edges keep their rest
+    length up to the chord-to-arc ratio) and the chord lies on the x axis, centred at 0. The
+    turn is the counter-clockwise turning of the tangent from the first vertex to the last: a
+    positive turn sags towards -y (a U), a negative one bulges towards +y. 0 is straight.
+    """
+    s = np.linspace(-length / 2, length / 2, vertices)
+    if turn == 0:
+        return np.column_stack([s, np.zeros(vertices)])
+    R = length / abs(turn)
+    sign = math.copysign(1.0, turn)
+    x = R * np.sin(s / R)
+    y = -sign * R * (np.cos(s / R) - math.cos(length / (2 * R)))
+    return np.column_stack([x, y])
 
 
 def contour(obj: ObjectSpec) -> np.ndarray:

@@ -3,15 +3,30 @@
 A backend maps a picklable function over tasks and yields ``(index, result)`` pairs as runs
 finish, in any order. The function must not raise for a failed run: it returns a result that
 says so (see :func:`deformbench.sweep.engine.run_point`), so one failure never ends a sweep.
+When the worker itself fails (a process killed, a cluster worker lost), the pair carries the
+exception instead of a result, and the caller records it.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import signal
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
-__all__ = ["Backend", "DaskBackend", "LocalBackend", "make_backend"]
+__all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "check", "default_workers", "make_backend"]
+
+BACKENDS = ("local", "dask")
+
+
+class BackendError(ValueError):
+    """A backend that cannot be used as asked (bad choice, dask missing, scheduler unreachable)."""
+
+
+def default_workers() -> int:
+    """The cores this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
 class Backend:
@@ -20,6 +35,7 @@ class Backend:
     workers: int
 
     def map(self, fn: Callable, tasks: Sequence) -> Iterator[tuple[int, object]]:
+        """Yield ``(index, fn(tasks[index]))`` as tasks finish, or ``(index, exception)``."""
         raise NotImplementedError
 
     def close(self) -> None:
@@ -36,12 +52,14 @@ class LocalBackend(Backend):
     """Processes on this machine. One worker runs in this process, with no pool at all.
 
     Workers are started with the ``spawn`` method: a fresh interpreter each, so no OpenGL or
-    MuJoCo state is inherited from the parent.
+    MuJoCo state is inherited from the parent. They ignore SIGINT between tasks (a Ctrl-C in
+    the terminal reaches the whole process group): a run in progress catches it itself and
+    ends as interrupted, and the parent decides what happens next.
     """
 
     def __init__(self, workers: int = 1):
         if int(workers) != workers or workers < 1:
-            raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+            raise BackendError(f"workers must be an integer >= 1, got {workers!r}")
         self.workers = int(workers)
         self._pool = None
 
@@ -51,11 +69,12 @@ class LocalBackend(Backend):
                 yield i, fn(task)
             return
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_ignore_sigint)
         futures = {self._pool.submit(fn, task): i for i, task in enumerate(tasks)}
         try:
             for fut in as_completed(futures):
-                yield futures[fut], fut.result()
+                yield futures[fut], _outcome(fut)
         finally:
             for fut in futures:
                 fut.cancel()
@@ -64,6 +83,23 @@ class LocalBackend(Backend):
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+
+
+def _outcome(future):
+    """The result of a finished future, or the exception that ended it."""
+    try:
+        return future.result()
+    except Exception as exc:  # the worker failed, not the run (run_point never raises)
+        return exc
+
+
+def _ignore_sigint() -> None:
+    """Pool worker initializer: SIGINT between tasks is the parent's business."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+#: Seconds to wait for a Dask scheduler given by address.
+CONNECT_TIMEOUT = 10
 
 
 class DaskBackend(Backend):
@@ -79,7 +115,7 @@ class DaskBackend(Backend):
         try:
             from dask.distributed import Client, LocalCluster
         except ImportError:  # pragma: no cover - depends on the install
-            raise ValueError(
+            raise BackendError(
                 "the dask backend needs dask.distributed: pip install 'deformbench[dask]'"
             ) from None
         self._cluster = None
@@ -88,7 +124,10 @@ class DaskBackend(Backend):
                                          dashboard_address=None)
             self._client = Client(self._cluster)
         else:
-            self._client = Client(address)
+            try:
+                self._client = Client(address, timeout=CONNECT_TIMEOUT)
+            except (OSError, TimeoutError) as exc:
+                raise BackendError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
         self.workers = len(self._client.scheduler_info()["workers"]) or workers
 
     def map(self, fn, tasks):
@@ -98,7 +137,7 @@ class DaskBackend(Backend):
         index = {f.key: i for i, f in enumerate(futures)}
         try:
             for fut in dask_completed(futures):
-                yield index[fut.key], fut.result()
+                yield index[fut.key], _outcome(fut)
         finally:
             self._client.cancel(futures)
 
@@ -108,12 +147,15 @@ class DaskBackend(Backend):
             self._cluster.close()
 
 
+def check(name: str, address: str | None = None) -> None:
+    """BackendError unless ``name`` is a backend and ``address`` fits it (only dask takes one)."""
+    if name not in BACKENDS:
+        raise BackendError(f"unknown backend {name!r}; allowed: {', '.join(BACKENDS)}")
+    if name == "local" and address is not None:
+        raise BackendError("--address is for the dask backend: add --backend dask")
+
+
 def make_backend(name: str, workers: int = 1, address: str | None = None) -> Backend:
     """``local`` (processes on this machine) or ``dask`` (a cluster at address, else local)."""
-    if name == "local":
-        if address is not None:
-            raise ValueError("--address is for the dask backend: add --backend dask")
-        return LocalBackend(workers)
-    if name == "dask":
-        return DaskBackend(address, workers)
-    raise ValueError(f"unknown backend {name!r}; allowed: local, dask")
+    check(name, address)
+    return LocalBackend(workers) if name == "local" else DaskBackend(address, workers)

@@ -1,4 +1,9 @@
-"""Parameter grids: `--grid key.path=v1,v2` and `seed=0:20` expanded into named points."""
+"""Parameter grids: `--grid key.path=v1,v2` and `seed=0:20` expanded into named points.
+
+An axis is ``(key path, values)``; the file's ``sweep.grid`` section and the CLI's ``--grid``
+both end in :func:`axis`, so they obey the same rules. :func:`expand` takes the product of the
+axes into :class:`Point` s, each with a stable, file-name-safe name.
+"""
 
 from __future__ import annotations
 
@@ -10,30 +15,60 @@ from dataclasses import dataclass
 
 import yaml
 
-__all__ = ["Point", "expand", "parse_axis"]
+from deformbench.config.yamlio import Loader
+
+__all__ = ["Point", "axis", "expand", "int_range", "parse_axis", "point_name", "yaml_text"]
 
 _RANGE = re.compile(r"^\s*(-?\d+)\s*:\s*(-?\d+)\s*(?::\s*(-?\d+)\s*)?$")
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?)*$")
 
 
+def int_range(start: int, stop: int, step: int = 1) -> list[int]:
+    """start, start + step, ... below stop; ValueError unless start < stop and step > 0."""
+    if step <= 0 or stop <= start:
+        raise ValueError(f"a range start:stop[:step] needs start < stop and step > 0, got {start}:{stop}:{step}")
+    return list(range(start, stop, step))
+
+
+def axis(key: str, values: Sequence) -> tuple[str, list]:
+    """A checked grid axis: ``key`` a key path like ``controller.gain`` or ``phases[0].size``,
+    ``values`` a non-empty list without repeats. ValueError saying what is wrong otherwise.
+    """
+    if not _KEY.match(key):
+        raise ValueError(f"{key!r} is not a key path like controller.gain or phases[0].size")
+    if key == "sweep" or key.startswith(("sweep.", "sweep[")):
+        raise ValueError(f"{key!r}: a sweep cannot vary its own grid")
+    values = list(values)
+    if not values:
+        raise ValueError(f"{key!r} has no values")
+    if len(set(map(repr, values))) != len(values):
+        raise ValueError(f"{key!r} repeats a value")
+    return key, values
+
+
 def parse_axis(expr: str) -> tuple[str, list]:
     """Parse one grid axis ``key.path=v1,v2,...`` or ``key=start:stop[:step]`` (stop excluded).
 
-    Values are YAML-parsed (``1e-3``, ``true``, ``[0.1, 0.0]``); a comma inside brackets does not
-    split. Raises ValueError with what is wrong and an example of the right form.
+    Values are YAML-parsed with the config files' loader (``1e-3`` is a number, ``true``,
+    ``[0.1, 0.0]``); a comma inside brackets does not split. Raises ValueError with what is
+    wrong and an example of the right form.
     """
     key, sep, values = expr.partition("=")
     key = key.strip()
     if not sep or not key or not values.strip():
         raise ValueError(f"grid axis {expr!r} must look like key.path=v1,v2 or seed=0:20")
-    if not _KEY.match(key):
-        raise ValueError(f"grid axis {expr!r}: {key!r} is not a key path like controller.gain or phases[0].size")
     m = _RANGE.match(values)
-    if m:
-        start, stop, step = int(m[1]), int(m[2]), int(m[3] or 1)
-        if step <= 0 or stop <= start:
-            raise ValueError(f"grid axis {expr!r}: a range start:stop[:step] needs start < stop and step > 0")
-        return key, list(range(start, stop, step))
+    try:
+        if m:
+            return axis(key, int_range(int(m[1]), int(m[2]), int(m[3] or 1)))
+        return axis(key, [_value(item, expr) for item in _split(values)])
+    except ValueError as exc:
+        message = str(exc)
+        raise ValueError(message if message.startswith("grid axis") else f"grid axis {expr!r}: {message}") from None
+
+
+def _split(values: str) -> list[str]:
+    """Split at the commas outside brackets and braces."""
     items, depth, cur = [], 0, ""
     for ch in values:
         depth += ch in "[{"
@@ -44,17 +79,16 @@ def parse_axis(expr: str) -> tuple[str, list]:
         else:
             cur += ch
     items.append(cur)
-    parsed = []
-    for item in items:
-        if not item.strip():
-            raise ValueError(f"grid axis {expr!r} has an empty value (two commas in a row?)")
-        try:
-            parsed.append(yaml.safe_load(item))
-        except yaml.YAMLError:
-            raise ValueError(f"grid axis {expr!r}: {item.strip()!r} is not a valid YAML value") from None
-    if len(set(map(repr, parsed))) != len(parsed):
-        raise ValueError(f"grid axis {expr!r} repeats a value")
-    return key, parsed
+    return items
+
+
+def _value(item: str, expr: str):
+    if not item.strip():
+        raise ValueError(f"grid axis {expr!r} has an empty value (two commas in a row?)")
+    try:
+        return yaml.load(item, Loader=Loader)
+    except yaml.YAMLError:
+        raise ValueError(f"grid axis {expr!r}: {item.strip()!r} is not a valid YAML value") from None
 
 
 @dataclass(frozen=True)
@@ -67,16 +101,16 @@ class Point:
     @property
     def overrides(self) -> list[str]:
         """The parameters as ``--set`` expressions."""
-        return [f"{k}={_yaml_text(v)}" for k, v in self.params.items()]
+        return [f"{k}={yaml_text(v)}" for k, v in self.params.items()]
 
 
-def _yaml_text(value) -> str:
+def yaml_text(value) -> str:
     """A value as one line of YAML flow style."""
     return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
 
 
 def _slug(value) -> str:
-    return re.sub(r"[^A-Za-z0-9.+-]+", "_", _yaml_text(value)).strip("_") or "_"
+    return re.sub(r"[^A-Za-z0-9.+-]+", "_", yaml_text(value)).strip("_") or "_"
 
 
 def point_name(params: Mapping[str, object]) -> str:

@@ -1,0 +1,192 @@
+"""`deformbench compare`: team laws measured against each other on the same scenes, over seeds.
+
+A comparison is a sweep (:mod:`deformbench.sweep.engine`) over ``controller.law`` x ``seed``.
+At one seed every law starts from the same initial positions and sees the same noise draws: the
+runner draws both from independent streams spawned from the seed, whatever the law. Seeds only
+perturb what is random in the experiment (``team.initial.random``, noise): give random starts,
+or every seed repeats one scene.
+
+Besides the sweep's results.csv and runs/, the comparison folder holds:
+
+- table.md: per law, the mean and 95 % confidence interval (Student t) of every metric of
+  :data:`deformbench.metrics.METRICS` over the law's completed runs, the best mean in bold
+  (by ``Metric.better``); a metric no run defines is left out;
+- compare.png: gamma(t) / gamma(0) per law (mean over seeds, with a band from the smallest to
+  the largest seed) above one box plot per metric.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from deformbench import laws, metrics, rundir
+from deformbench.config import ConfigError
+from deformbench.sweep import engine
+from deformbench.sweep.stats import Estimate, format_number, mean_ci
+
+__all__ = ["LAW_KEY", "figure", "plan", "table", "write"]
+
+LAW_KEY = "controller.law"
+TABLE = "table.md"
+FIGURE = "compare.png"
+
+
+def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides: Sequence[str] = ()) -> engine.Plan:
+    """The sweep of a comparison: every law in ``names`` at every seed, validated.
+
+    Raises ConfigError for an unknown or repeated law, no seeds, or a point the config refuses
+    (e.g. a baseline with a ``rotate`` phase, ``affine`` with fewer than 4 robots).
+    """
+    for name in names:
+        try:
+            laws.get(name)
+        except ValueError as exc:
+            raise ConfigError(f"--laws: {exc}") from None
+    if len(set(names)) != len(names) or not names:
+        raise ConfigError(f"--laws: give each law once, got {','.join(names) or 'none'}")
+    if not seeds:
+        raise ConfigError("--seeds: give at least one seed")
+    return engine.plan(path, [(LAW_KEY, list(names)), ("seed", list(seeds))], overrides,
+                       option={LAW_KEY: "--laws", "seed": "--seeds"})
+
+
+def write(report: engine.Report, command: str | None = None) -> str:
+    """Write table.md and compare.png into the comparison folder; return the table."""
+    text = table(report, command)
+    rundir.write_bytes(report.folder / TABLE, text.encode())
+    rundir.write_bytes(report.folder / FIGURE, figure(report))
+    return text
+
+
+def _laws(report: engine.Report) -> list[str]:
+    return list(dict.fromkeys(row[LAW_KEY] for row in report.rows))
+
+
+def _completed(report: engine.Report, law: str) -> list[dict]:
+    return [r for r in report.rows if r[LAW_KEY] == law and r["status"] == "completed"]
+
+
+def _estimates(report: engine.Report) -> list[tuple[metrics.Metric, dict[str, Estimate]]]:
+    """(metric, law -> estimate) for every metric that some completed run defines."""
+    names = _laws(report)
+    out = []
+    for m in metrics.METRICS:
+        per_law = {law: mean_ci(r[m.name] for r in _completed(report, law)) for law in names}
+        if any(e.n for e in per_law.values()):
+            out.append((m, per_law))
+    return out
+
+
+def _best(metric: metrics.Metric, per_law: dict[str, Estimate]) -> set[str]:
+    """The laws whose mean, as shown (3 significant digits), is best; none when the metric has
+    no direction or every law shows the same mean."""
+    means = {law: float(format_number(e.mean)) for law, e in per_law.items() if e.mean is not None}
+    if metric.better is None or len(means) < 2 or len(set(means.values())) == 1:
+        return set()
+    best = (min if metric.better == "lower" else max)(means.values())
+    return {law for law, v in means.items() if v == best}
+
+
+def table(report: engine.Report, command: str | None = None) -> str:
+    """table.md: metrics as rows, laws as columns, mean ± 95 % CI half-width, best in bold."""
+    names = _laws(report)
+    seeds = len({row["seed"] for row in report.rows})
+    lines = [f"# {report.plan.name}: {len(names)} laws x {seeds} seeds", ""]
+    if command:
+        lines += [f"Produced by `{command}`.", ""]
+    lines += [
+        "Mean ± half-width of the 95 % confidence interval (Student t) over each law's completed "
+        "runs; the best mean in **bold** (lower is better unless the metric says higher). "
+        "(k/n): only k of the n completed runs define the metric.",
+        "",
+        "| metric | better | " + " | ".join(names) + " |",
+        "|---|---|" + "---|" * len(names),
+    ]
+    totals = {law: sum(r[LAW_KEY] == law for r in report.rows) for law in names}
+    lines.append("| runs completed | | " + " | ".join(f"{len(_completed(report, law))}/{totals[law]}"
+                                                    for law in names) + " |")
+    legend = []
+    for m, per_law in _estimates(report):
+        best = _best(m, per_law)
+        cells = []
+        for law in names:
+            e, done = per_law[law], len(_completed(report, law))
+            cell = e.format() + (f" ({e.n}/{done})" if e.n < done else "")
+            cells.append(f"**{cell}**" if law in best else cell)
+        lines.append(f"| `{m.name}` | {m.better or ''} | " + " | ".join(cells) + " |")
+        legend.append(f"- `{m.name}`: {m.description}")
+    failed = [r for r in report.rows if r["status"] != "completed"]
+    notes = [f"- {r['point']}: {r['status']}: {r['message']}" for r in failed]
+    lines += ["", *legend]
+    if notes:
+        lines += ["", "Runs that did not complete (left out of the statistics):", *notes]
+    return "\n".join(lines) + "\n"
+
+
+def _gamma_ratios(report: engine.Report, law: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """(t (T,), gamma / gamma(0) (S, T)) over the seeds of a law that ran, NaN past a run's end."""
+    series = []
+    for row in report.rows:
+        if row[LAW_KEY] == law and row["status"] in engine.FINISHED:
+            ts = rundir.read_timeseries(report.folder / engine.RUNS / row["point"], ("t", "gamma"))
+            if len(ts["t"]) and ts["gamma"][0] > 0:
+                series.append((ts["t"], ts["gamma"] / ts["gamma"][0]))
+    if not series:
+        return None
+    t = max((s[0] for s in series), key=len)
+    ratios = np.full((len(series), len(t)), np.nan)
+    for k, (_, g) in enumerate(series):
+        ratios[k, :len(g)] = g
+    return t, ratios
+
+
+def figure(report: engine.Report) -> bytes:
+    """compare.png: gamma / gamma(0) over time per law (mean, min-max band), metric box plots."""
+    from matplotlib.figure import Figure
+
+    names = _laws(report)
+    colors = {law: f"C{k}" for k, law in enumerate(names)}
+    estimates = _estimates(report)
+    cols = 5
+    rows = math.ceil(len(estimates) / cols)
+    fig = Figure(figsize=(17, 5.0 + 3.3 * rows), layout="constrained")
+    grid = fig.add_gridspec(1 + rows, cols, height_ratios=[1.7] + [1] * rows)
+    ax = fig.add_subplot(grid[0, :])
+    for law in names:
+        data = _gamma_ratios(report, law)
+        if data is None:
+            continue
+        t, ratios = data
+        with np.errstate(all="ignore"):
+            mean, lo, hi = (np.nanmean(ratios, 0), np.nanmin(ratios, 0), np.nanmax(ratios, 0))
+        ax.plot(t, mean, color=colors[law], lw=2, label=f"{law} ({len(ratios)} runs)")
+        ax.fill_between(t, lo, hi, color=colors[law], alpha=0.15, lw=0)
+    ax.set_yscale("log")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("gamma / gamma(0)")
+    ax.set_title(f"{report.plan.name}: deformation over time, mean over seeds (band: smallest to largest)")
+    ax.grid(True, which="major", alpha=0.3)
+    ax.legend(loc="best", fontsize=9)
+    for k, (m, _) in enumerate(estimates):
+        box = fig.add_subplot(grid[1 + k // cols, k % cols])
+        values = [[r[m.name] for r in _completed(report, law) if r[m.name] is not None] for law in names]
+        parts = box.boxplot([v if v else [np.nan] for v in values], patch_artist=True, widths=0.6)
+        for patch, law in zip(parts["boxes"], names):
+            patch.set_facecolor(colors[law])
+            patch.set_alpha(0.5)
+        box.set_xticks(range(1, len(names) + 1), names, rotation=35, ha="right", fontsize=8)
+        flat = [x for v in values for x in v]
+        if flat and min(flat) > 0 and max(flat) > 1e3 * min(flat):  # spans decades
+            box.set_yscale("log")
+        arrow = {"lower": " (lower is better)", "higher": " (higher is better)"}.get(m.better, "")
+        box.set_title(m.name + arrow, fontsize=9)
+        box.tick_params(axis="y", labelsize=8)
+        box.grid(True, axis="y", alpha=0.3)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    return buf.getvalue()

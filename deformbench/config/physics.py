@@ -1,0 +1,199 @@
+"""The MuJoCo testbed's sections of the schema: object, floor, grippers, render.
+
+``simulator: mujoco`` selects :class:`MujocoConfig`. It validates the physics keys here and maps
+them onto the physics layer's typed specs (:meth:`MujocoConfig.scene_spec`), which scene
+building consumes; the physics layer is imported only for these files, so kinematic
+experiments never load MuJoCo.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field, PrivateAttr, model_validator
+
+from deformbench.config.models import (
+    SIMULATORS,
+    Config,
+    Point,
+    Section,
+    Size,
+    Team,
+    _between,
+    fail,
+)
+
+__all__ = ["FloorSection", "GrippersSection", "MujocoConfig", "ObjectSection", "RenderSection",
+           "StartSection"]
+
+
+class StartSection(Section):
+    """The object's start shape: exactly one of ``arc_deg`` (rod) or ``points``."""
+
+    arc_deg: Annotated[_between(-350.0, 350.0) | None, Field(
+        description="rod bent into a circular arc whose tangent turns counter-clockwise by this "
+                    "angle, degrees, from first to last vertex (positive: a U sagging towards -y); "
+                    "its chord lies on the x axis, centred at 0")] = None
+    points: Annotated[list[Point] | None, Field(min_length=3, max_length=10_000, description=(
+        "every vertex [x, y], m, in vertex order (rod and ring edges must keep their rest "
+        "length within 2 %)"))] = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.arc_deg is None) == (self.points is None):
+            raise fail("give exactly one of 'arc_deg' or 'points'")
+        return self
+
+
+class ObjectSection(Section):
+    """The deformable object the grippers hold (a MuJoCo flexcomp)."""
+
+    kind: Annotated[Literal["rod", "ring", "sheet"], Field(
+        description="rod (open elastic rod), ring (closed elastic loop) or sheet (square membrane)")] = "rod"
+    length: Annotated[Size, Field(description=(
+        "rest length, m: the rod's length, the ring's circumference, the sheet's side"))] = 1.0
+    vertices: Annotated[int, Field(ge=3, le=400, description=(
+        "vertex count (rod, ring), or vertices per side (sheet)"))] = 40
+    radius: Annotated[Size, Field(description="tube radius (half the sheet's thickness), m")] = 0.005
+    young: Annotated[_between(0.0, 1e12, lo_open=True), Field(
+        description="Young's modulus, Pa: bending of rod and ring, stretching of the sheet")] = 1.0e6
+    poisson: Annotated[_between(0.0, 0.5, hi_open=True), Field(description="Poisson's ratio")] = 0.3
+    damping: Annotated[_between(0.0, 1e3), Field(description="elastic damping, s")] = 0.01
+    mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(description="total mass, kg")] = 0.1
+    grasp: Annotated[list[Annotated[int, Field(ge=0)]] | None, Field(description=(
+        "vertex each robot holds, in chain order (null: spread evenly; the sheet's corners for 4)"))] = None
+    start: Annotated[StartSection | None, Field(description=(
+        "start shape (null: straight rod, circular ring, flat sheet, centred at 0)"))] = None
+
+
+class FloorSection(Section):
+    """A floor under the object, with gravity (null: none, zero gravity: a top-down workspace)."""
+
+    friction: Annotated[_between(0.0, 10.0), Field(description="sliding friction coefficient")] = 0.5
+    gravity: Annotated[_between(0.0, 100.0, lo_open=True), Field(description="gravity, m/s^2")] = 9.81
+
+
+class GrippersSection(Section):
+    """How velocity commands drive the grippers, and their orientation (eq. 31)."""
+
+    actuation: Annotated[Literal["mocap", "position"], Field(description=(
+        "mocap: follow the commands exactly; position: servos on the integrated commands, so "
+        "the object can push back"))] = "mocap"
+    orientation_gain: Annotated[_between(0.0, 1e3), Field(
+        description="k_a of eq. 31, 1/s (0 keeps the gripper angles fixed)")] = 2.0
+    kp: Annotated[_between(0.0, 1e8, lo_open=True), Field(description="servo gain, N/m (position)")] = 2.0e4
+    damping_ratio: Annotated[_between(0.0, 100.0, lo_open=True), Field(
+        description="servo damping ratio (position)")] = 1.0
+    force_limit: Annotated[_between(0.0, 1e6, lo_open=True), Field(
+        description="servo force limit per axis, N (position)")] = 200.0
+    torque_limit: Annotated[_between(0.0, 1e6, lo_open=True), Field(
+        description="servo torque limit, N m (position)")] = 20.0
+    mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(description="gripper mass, kg (position)")] = 1.0
+
+
+class RenderSection(Section):
+    """video.mp4, rendered off-screen from the recorded states after the run."""
+
+    enabled: Annotated[bool, Field(description="write video.mp4")] = False
+    fps: Annotated[int, Field(ge=1, le=240, description=(
+        "frames per second of simulated time; needs record.every <= 1 / fps"))] = 30
+    width: Annotated[int, Field(ge=16, le=4096, description="frame width, pixels")] = 640
+    height: Annotated[int, Field(ge=16, le=4096, description="frame height, pixels")] = 480
+    camera: Annotated[Literal["top"], Field(description="the top-down camera")] = "top"
+    shadows: Annotated[bool, Field(description="draw shadows (about 5x slower)")] = False
+    forces: Annotated[bool, Field(description="draw grasp-force arrows")] = False
+    view: Annotated[Size | None, Field(description=(
+        "half the side of the square the camera frames, m (null: fit the object)"))] = None
+
+
+class MujocoTeam(Team):
+    """The grippers' team: its desired geometry; robots start at the object's grasp points."""
+
+    initial: Annotated[Literal["from_object"], Field(
+        description="robots start where they hold the object")] = "from_object"
+
+
+class MujocoConfig(Config):
+    """An experiment in the MuJoCo 4 testbed: N planar grippers rigidly grasping a flex object."""
+
+    simulator: Annotated[Literal["mujoco"], Field(
+        description="which simulator runs the file: mujoco (physics testbed)")] = "mujoco"
+    dt: Annotated[_between(0.0, 0.01, lo_open=True), Field(description="physics step, s")]
+    team: Annotated[MujocoTeam, Field(description="the robots")]
+    object: Annotated[ObjectSection, Field(default_factory=ObjectSection, description="the object")]
+    floor: Annotated[FloorSection | None, Field(description="floor with gravity (null: none)")] = None
+    grippers: Annotated[GrippersSection, Field(default_factory=GrippersSection,
+                                               description="the grippers")]
+    render: Annotated[RenderSection, Field(default_factory=RenderSection, description="video")]
+    _spec: object = PrivateAttr(None)
+
+    @model_validator(mode="after")
+    def _physics(self):
+        period = 1.0 / self.render.fps
+        if self.render.enabled and self.record.every > period * (1 + 1e-9):
+            raise fail(f"{self.record.every:g} s between samples is too coarse for {self.render.fps} "
+                       f"frames per second: set record.every <= {period:.4g} s or lower render.fps",
+                       "record", "every")
+        if self.object.grasp is not None and len(self.object.grasp) != self.N:
+            raise fail(f"{len(self.object.grasp)} grasp vertices for a team of {self.N} robots: "
+                       "give one per robot", "object", "grasp")
+        if self.object.start is not None and self.object.start.arc_deg is not None \
+                and self.object.kind != "rod":
+            raise fail(f"an arc start shape is for the rod, not the {self.object.kind}: "
+                       "give start.points instead", "object", "start", "arc_deg")
+        try:
+            self._spec = self._build_spec()
+        except ValueError as exc:  # the spec's messages start with the key they are about
+            raise fail(*_locate(str(exc))) from None
+        return self
+
+    def scene_spec(self):
+        """The :class:`deformbench.physics.SceneSpec` this experiment describes."""
+        return self._spec
+
+    def _build_spec(self):
+        from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec
+        from deformbench.physics.topology import arc, default_grasp, tangent_edges
+
+        o, g, r = self.object, self.grippers, self.render
+        if o.kind == "ring":  # circumference of the V-gon with chord spacing = length / V
+            size = o.length / (2.0 * o.vertices * math.sin(math.pi / o.vertices))
+        else:
+            size = o.length
+        start = None
+        if o.start is not None:
+            start = (arc(o.length, o.vertices, math.radians(o.start.arc_deg))
+                     if o.start.arc_deg is not None else np.array(o.start.points, dtype=float))
+        spec = SceneSpec(
+            object=ObjectSpec(kind=o.kind, size=size, vertices=o.vertices, radius=o.radius,
+                              young=o.young, poisson=o.poisson, damping=o.damping, mass=o.mass,
+                              grasp=None if o.grasp is None else tuple(o.grasp), start=start),
+            robots=self.N,
+            grippers=GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
+                                 force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass,
+                                 orientation_gain=g.orientation_gain),
+            dt=self.dt,
+            floor=None if self.floor is None else Floor(self.floor.friction, self.floor.gravity),
+            width=r.width,
+            height=r.height,
+            view=r.view,
+        )
+        tangent_edges(spec.object, spec.object.grasp or default_grasp(spec.object, self.N))
+        return spec
+
+
+def _locate(message: str) -> tuple[str, ...]:
+    """(message, *key path) from a physics spec error such as 'object.radius must be ...'."""
+    m = re.match(r"^(object|grippers|floor|scene)(?:\.(\w+))?:? (.*)$", message, re.S)
+    if m is None:
+        return message, "object"
+    section, key, rest = m.groups()
+    if section == "scene":
+        return rest, *(("team",) if key == "robots" else (key,) if key else ())
+    return rest, section, *((key,) if key else ())
+
+
+SIMULATORS["mujoco"] = MujocoConfig

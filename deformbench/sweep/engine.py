@@ -1,0 +1,386 @@
+"""The one way to run many experiments: `deformbench sweep` and `deformbench compare` both end here.
+
+A sweep is an experiment file, base ``--set`` overrides and the points of a grid
+(:func:`deformbench.sweep.grid.expand`). :func:`plan` validates every point's experiment before
+anything runs (a bad point is a ConfigError, exit status 2); :func:`execute` runs the points on
+a backend (:mod:`deformbench.sweep.backends`) and writes the sweep folder::
+
+    OUT/results.csv          one row per point: point, parameters, status, message, metrics
+    OUT/runs/<point name>/   the point's run folder (DESIGN.md section 4)
+
+Workers receive the point's resolved experiment as plain data, run it with
+:func:`deformbench.runner.run` in a temporary folder of their own and send the files back, so
+only the process that owns the sweep folder writes into it (workers on other hosts need no
+shared file system). results.csv is rewritten atomically as runs finish.
+
+Statuses: ``completed`` and ``diverged`` are finished (a run is deterministic for its seed: a
+rerun would diverge again); ``error`` (the run raised, or its worker died), ``interrupted``
+(SIGINT / SIGTERM) and ``pending`` (not run yet) are not. A point's summary.json is written last,
+so a folder whose summary.json says finished and whose config.yaml is the planned experiment
+holds a finished run; ``resume`` runs every other point and nothing else.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import io
+import signal
+import sys
+import tempfile
+import threading
+import time
+import traceback
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from deformbench import config, metrics, rundir, runner
+from deformbench.config import ConfigError
+from deformbench.config import overrides as _overrides
+from deformbench.sweep import grid
+from deformbench.sweep.backends import Backend
+from deformbench.sweep.grid import Point
+from deformbench.sweep.stats import group, mean_ci, text_table
+
+__all__ = ["FINISHED", "Plan", "Report", "Result", "SweepFolderError", "Task", "execute", "plan",
+           "run_point", "summary_table"]
+
+RESULTS = "results.csv"
+RUNS = "runs"
+ERROR_FILE = "error.txt"
+#: Statuses of a run that a resumed sweep keeps.
+FINISHED = ("completed", "diverged")
+#: summary.json keys of results.csv besides the metrics of :data:`deformbench.metrics.METRICS`.
+SUMMARY_COLUMNS = ("wall_time", "gamma_initial", "gamma_final")
+#: Metrics of the table printed at the end of a sweep.
+HEADLINE = ("gamma_ratio", "time_to_1pct", "path_length", "control_effort")
+#: Shortest interval between two rewrites of results.csv while runs finish, s.
+WRITE_EVERY = 1.0
+#: Most groups the end-of-sweep table shows (results.csv has them all).
+TABLE_ROWS = 40
+
+
+class SweepFolderError(rundir.RunFolderError):
+    """A sweep folder that cannot be used as asked (exists, and neither resume nor force)."""
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs for one point: its name and its resolved experiment (plain data)."""
+
+    name: str
+    config: dict
+
+
+@dataclass(frozen=True)
+class Result:
+    """A point's run as a worker returns it: status, message, summary and the run files."""
+
+    name: str
+    status: str
+    message: str
+    summary: dict
+    files: dict[str, bytes]
+    exit_code: int = 0
+
+
+def run_point(task: Task) -> Result:
+    """Run one point in a temporary folder; return its files. Never raises for a failed run.
+
+    A run that diverges or is interrupted comes back with that status; one that raises (an
+    experiment the runner cannot build, a simulator error) comes back as ``error`` with the
+    exception as message and its traceback as error.txt.
+    """
+    try:
+        cfg = config.validate(task.config, task.name)
+        with tempfile.TemporaryDirectory(prefix="deformbench-") as tmp:
+            outcome = runner.run(cfg, Path(tmp) / "run")
+            files = {p.name: p.read_bytes() for p in sorted(outcome.folder.iterdir()) if p.is_file()}
+        return Result(task.name, outcome.status, outcome.message, outcome.summary, files, outcome.exit_code)
+    except Exception as exc:
+        message = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        return Result(task.name, "error", message, {}, {ERROR_FILE: traceback.format_exc().encode()}, 1)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A validated sweep: the experiment, its grid keys, points and each point's experiment."""
+
+    source: str
+    name: str
+    keys: tuple[str, ...]
+    points: tuple[Point, ...]
+    configs: Mapping[str, dict]
+
+
+def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overrides: Sequence[str] = (),
+         option: str | Mapping[str, str] = "--grid") -> Plan:
+    """Expand the grid and validate the experiment of every point.
+
+    Args:
+        path: the experiment file.
+        axes: (key path, values) axes; None takes the file's ``sweep.grid``.
+        overrides: ``--set`` expressions applied before each point's parameters.
+        option: how the axes were given, named in errors (``(set by --grid seed=3)``); one
+            name, or one per key path.
+
+    Raises ConfigError (one line: file, key path, what is wrong, the option that set it).
+    """
+    if axes is None:
+        base = config.load(path, overrides)
+        if base.sweep is None:
+            raise ConfigError(f"{path}: nothing to sweep: give --grid KEY=V1,V2 or a sweep: section "
+                              "(see deformbench schema)")
+        axes, option = base.sweep.axes(), "sweep.grid"
+    label = (lambda key: option[key]) if isinstance(option, Mapping) else (lambda key: option)
+    try:
+        points = grid.expand(axes)
+    except ValueError as exc:
+        raise ConfigError(f"{label(axes[0][0])}: {exc}") from None
+    configs, name = {}, None
+    for point in points:
+        sets = [*overrides, *(dataclasses.replace(_overrides.parse(e), option=label(key))
+                              for key, e in zip(point.params, point.overrides))]
+        cfg = config.load(path, sets)
+        name = name or cfg.name
+        resolved = cfg.model_dump(mode="json", exclude_none=True)
+        resolved.pop("sweep", None)  # a point is one run
+        configs[point.name] = resolved
+    return Plan(str(path), name, tuple(k for k, _ in axes), tuple(points), configs)
+
+
+@dataclass(frozen=True)
+class Report:
+    """How a sweep went: its folder and rows (plan order), what ran, and the stopping signal."""
+
+    folder: Path
+    plan: Plan
+    rows: list[dict]
+    ran: int
+    kept: int
+    signal: int | None
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Number of rows per status."""
+        out: dict[str, int] = {}
+        for row in self.rows:
+            out[row["status"]] = out.get(row["status"], 0) + 1
+        return out
+
+    @property
+    def exit_code(self) -> int:
+        """128 + signal when stopped; 1 if a run diverged or failed; else 0."""
+        if self.signal is not None:
+            return 128 + self.signal
+        return 0 if set(self.counts) <= {"completed"} else 1
+
+
+def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, resume: bool = False,
+            force: bool = False, progress: bool = False, log: Callable[[str], None] = lambda s: None) -> Report:
+    """Run the points of ``plan`` into the sweep folder ``out``.
+
+    Args:
+        backend: called with the number of runs to do (not at all when there are none) to make
+            the backend that runs them; it is closed at the end.
+        resume: keep the finished runs of an existing sweep folder and run the others.
+        force: run every point, replacing the run files of an existing folder.
+        progress: a tqdm bar of runs on stderr (done, failed, remaining, time left).
+        log: receives one-line status messages (what is kept, what runs where).
+
+    SIGINT and SIGTERM stop the sweep after recording what finished (``Report.signal``).
+    """
+    out = Path(out)
+    _prepare(out, resume, force)
+    runs = out / RUNS
+    summaries = {p.name: _finished_summary(runs / p.name, plan.configs[p.name]) if resume else {}
+                 for p in plan.points}
+    todo = [p for p in plan.points if not summaries[p.name]]
+    rows = {p.name: _row(p, summaries[p.name]) for p in plan.points}
+    results = _Results(out / RESULTS, plan.keys, rows)
+    results.write()
+    kept = len(plan.points) - len(todo)
+    if not todo:
+        log(f"nothing to do: all {kept} points of {out} are finished (--force reruns them)")
+        return Report(out, plan, list(rows.values()), 0, kept, None)
+    points = {p.name: p for p in todo}
+    stopped = None
+    with backend(len(todo)) as engine, _signals() as caught:
+        log(f"{plan.name}: {len(todo)} of {len(plan.points)} points to run"
+            + (f" ({kept} finished kept)" if kept else "")
+            + f" on {type(engine).__name__} with {engine.workers} worker{'s' if engine.workers > 1 else ''}")
+        bar = _Bar(len(todo), plan.name, progress)
+        finished = contextlib.closing(engine.map(run_point, [Task(p.name, plan.configs[p.name]) for p in todo]))
+        try:
+            with finished as stream:
+                for i, result in stream:
+                    if isinstance(result, BaseException):
+                        message = f"worker failed: {type(result).__name__}: {result}".splitlines()[0]
+                        result = Result(todo[i].name, "error", message, {}, {}, 1)
+                    summary = _store(runs / result.name, result)
+                    rows[result.name] = _row(points[result.name], summary)
+                    results.write(throttle=True)
+                    bar.update(result.status)
+                    if result.status == "interrupted":  # the run caught SIGINT / SIGTERM
+                        stopped = result.exit_code - 128
+                        break
+        except KeyboardInterrupt:
+            stopped = caught.signum or signal.SIGINT
+        finally:
+            bar.close()
+            results.write()
+    if stopped is not None:
+        log(f"stopped by {signal.Signals(stopped).name}: finished runs are kept; "
+            "continue with --resume --out " + str(out))
+    return Report(out, plan, list(rows.values()), bar.done, kept, stopped)
+
+
+def summary_table(report: Report) -> str:
+    """The short table printed at the end: one line per grid point, seeds pooled (mean ± 95 % CI)."""
+    keys = [k for k in report.plan.keys if k != "seed"]
+    groups = group(report.rows, keys)
+    body = []
+    for values, rows in list(groups.items())[:TABLE_ROWS]:
+        done = [r for r in rows if r["status"] == "completed"]
+        other = len(rows) - len(done)
+        runs = f"{len(done)} ok" + (f", {other} not" if other else "")
+        body.append([*values, runs, *(mean_ci(r[m] for r in done).format() for m in HEADLINE)])
+    text = text_table([*keys, "runs", *HEADLINE], body)
+    if len(groups) > TABLE_ROWS:
+        text += f"\n... and {len(groups) - TABLE_ROWS} more: see {report.folder / RESULTS}"
+    return text
+
+
+def _prepare(out: Path, resume: bool, force: bool) -> None:
+    if resume and force:
+        raise SweepFolderError("--resume keeps finished runs and --force reruns them: pass only one")
+    if out.exists() and not out.is_dir():
+        raise SweepFolderError(f"{out} exists and is not a folder: pick another --out")
+    if out.exists() and any(out.iterdir()) and not (resume or force):
+        raise SweepFolderError(f"{out} exists and is not empty: pass --resume to continue the sweep in it, "
+                               "--force to rerun every point, or pick another --out")
+    (out / RUNS).mkdir(parents=True, exist_ok=True)
+
+
+def _finished_summary(folder: Path, planned: dict) -> dict:
+    """The summary of a finished run of the planned experiment in ``folder``, else {}."""
+    summary = rundir.read_summary(folder)
+    if summary.get("status") not in FINISHED:
+        return {}
+    try:
+        same = config.read(folder / "config.yaml") == planned
+    except ConfigError:
+        same = False
+    return summary if same else {}
+
+
+def _store(folder: Path, result: Result) -> dict:
+    """Write a point's files into its run folder, summary.json last; return the summary."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in ("summary.json", *rundir.OUTPUTS, ERROR_FILE):
+        (folder / name).unlink(missing_ok=True)
+    for name, data in result.files.items():
+        if name != "summary.json":
+            rundir.write_bytes(folder / Path(name).name, data)
+    if "summary.json" in result.files:
+        rundir.write_bytes(folder / "summary.json", result.files["summary.json"])
+        return result.summary
+    summary = {"name": result.name, "status": result.status, "message": result.message}
+    rundir.write_json(folder / "summary.json", summary)
+    return summary
+
+
+def _row(point: Point, summary: Mapping) -> dict:
+    """One row of results.csv: point, parameters, status, message, summary columns, metrics."""
+    return {
+        "point": point.name,
+        **point.params,
+        "status": summary.get("status", "pending"),
+        "message": summary.get("message", ""),
+        **{k: summary.get(k) for k in SUMMARY_COLUMNS},
+        **{m.name: summary.get(m.name) for m in metrics.METRICS},
+    }
+
+
+class _Results:
+    """results.csv, rewritten atomically (at most every WRITE_EVERY s while runs finish)."""
+
+    def __init__(self, path: Path, keys: Sequence[str], rows: dict[str, dict]):
+        self.path, self.rows = path, rows
+        self.columns = ["point", *keys, "status", "message", *SUMMARY_COLUMNS, *(m.name for m in metrics.METRICS)]
+        self._last = -float("inf")
+
+    def write(self, throttle: bool = False) -> None:
+        now = time.monotonic()
+        if throttle and now - self._last < WRITE_EVERY:
+            return
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(self.columns)
+        for row in self.rows.values():
+            w.writerow(_cell(row[c]) for c in self.columns)
+        rundir.write_bytes(self.path, buf.getvalue().encode())
+        self._last = now
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, (str, float)) and not isinstance(value, bool):
+        return str(value)
+    return grid.yaml_text(value)
+
+
+class _Bar:
+    """A tqdm bar over runs (TTY only): done / total, failed, remaining, elapsed < left."""
+
+    def __init__(self, total: int, name: str, enabled: bool):
+        self.total, self.done, self.failed = total, 0, 0
+        self._bar = None
+        if enabled:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, desc=name, unit="run", file=sys.stderr, leave=False,
+                             bar_format="{desc}: {n_fmt}/{total_fmt} runs |{bar}| {postfix} "
+                                        "[{elapsed}<{remaining}]")
+            self._postfix()
+
+    def _postfix(self) -> None:
+        self._bar.set_postfix_str(f"failed {self.failed}, remaining {self.total - self.done}", refresh=False)
+
+    def update(self, status: str) -> None:
+        self.done += 1
+        self.failed += status not in FINISHED
+        if self._bar is not None:
+            self._postfix()
+            self._bar.update(1)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+class _Caught:
+    signum: int | None = None
+
+
+@contextlib.contextmanager
+def _signals():
+    """SIGTERM raises KeyboardInterrupt like SIGINT while a sweep runs (main thread only)."""
+    caught = _Caught()
+    if threading.current_thread() is not threading.main_thread():
+        yield caught
+        return
+
+    def handler(signum, frame):
+        caught.signum = signum
+        raise KeyboardInterrupt
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield caught
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)

@@ -1,0 +1,94 @@
+"""The MuJoCo testbed as the runner drives it: plant, per-sample physics records, video.
+
+:func:`setup` is the runner's setup for ``simulator: mujoco``: it builds the scene of a
+:class:`~deformbench.config.MujocoConfig`, returns the :class:`~deformbench.physics.MujocoPlant`
+and a sampler that stores the plant's readouts in the timeseries (keys below), and
+:func:`render` writes video.mp4 from the recorded render states, so a live run and
+``deformbench render RUN_DIR`` produce the same frames.
+
+Keys a physics run adds (T samples, N grippers, V vertices, E edges, S the render state):
+
+================  ===========  ============================================================
+key               shape        meaning
+================  ===========  ============================================================
+theta             (T, N)       gripper angles (eq. 31), rad
+grasp_force       (T, N, 2)    force each gripper exerts on the object, world frame, N
+grasp_moment      (T, N)       moment about z each gripper exerts on the object, N m
+grasp_error       (T, N)       distance gripper to held vertices, m
+object            (T, V, 3)    object vertex positions, m
+strain            (T, E)       edge stretch relative to rest length
+overstretched     (T,)         1 where strain or grasp error passed its limit (see physics)
+bending_energy    (T,)         rod bending energy, J (rods)
+floor_force       (T, 3)       contact force of the floor on the object, N (with a floor)
+ghost             (T, N, 2)    the desired shape H c_io + q_o shown in the video, m
+render_state      (T, S)       qpos and mocap poses: what a frame depends on
+================  ===========  ============================================================
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from deformbench.config import MujocoConfig
+from deformbench.recorder import Recorder
+
+__all__ = ["extras", "render", "setup"]
+
+
+def setup(config: MujocoConfig, rng: np.random.Generator, recorder: Recorder):
+    """(plant, samplers) of a physics run; the sampler fills the physics keys of a row."""
+    from deformbench import physics
+
+    plant = physics.MujocoPlant(physics.build(config.scene_spec()))
+    shape = config.team.shape.geometry
+    first = plant.sample()
+    first["overstretched"] = np.array(0, dtype=np.int8)
+    first["ghost"] = plant.positions()
+    arrays = {k: recorder.add(k, v.shape, v.dtype) for k, v in first.items()}
+
+    def sample(row: int) -> None:
+        ghost = shape.fit(plant.positions()).destination
+        plant.set_ghosts(ghost)  # before render_state, which holds the ghost markers
+        for key, value in plant.sample().items():
+            arrays[key][row] = value
+        arrays["ghost"][row] = ghost
+        arrays["overstretched"][row] = plant.overstretched()
+
+    return plant, [sample]
+
+
+def extras(plant) -> dict:
+    """summary.json keys of a physics run: its MuJoCo warnings, counted by kind (the messages
+    themselves are in the run folder's run.log)."""
+    counts = plant.warnings()
+    return {"mujoco_warnings": int(sum(counts.values())), "mujoco_warning_counts": counts}
+
+
+def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str:
+    """Write the video of a recorded physics run to ``path``; returns a one-line report.
+
+    Frames are the recorded samples nearest to every 1 / render.fps of simulated time. The
+    file is written under a temporary name and renamed, so ``path`` is never half written.
+    Without OpenGL nothing is written and the line says why.
+    """
+    from deformbench.physics import build, render as video
+
+    status = video.available()
+    if not status.available:
+        return status.reason
+    t = data["t"]
+    if len(t) == 0:
+        return "no samples recorded: no video"
+    r = config.render
+    frames = np.searchsorted(t, np.arange(0.0, t[-1] + 1e-12, 1.0 / r.fps) - 1e-9)
+    frames = np.minimum(frames, len(t) - 1)
+    tmp = path.with_name(f".{path.name}.tmp.mp4")
+    model = build(config.scene_spec()).compile()
+    video.rerender(model, data["render_state"][frames], tmp, r.fps,
+                   forces=data["grasp_force"][frames] if r.forces else None,
+                   width=r.width, height=r.height, shadows=r.shadows)
+    os.replace(tmp, path)
+    return f"{len(frames)} frames at {r.fps} fps, {status.reason}"
