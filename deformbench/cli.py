@@ -214,6 +214,29 @@ def _render(args) -> int:
     return 0
 
 
+def _bench_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true", help="short measurements (noisier; what CI runs)")
+    p.add_argument("--json", metavar="FILE", help="also write the table as JSON")
+
+
+@command("bench", "measure every layer against its reference and print one table", """
+    deformbench bench --quick
+    deformbench bench --json bench.json
+""", _bench_arguments)
+def _bench(args) -> int:
+    from deformbench import bench
+
+    def progress(i, total):
+        if sys.stderr.isatty():
+            print(f"bench: section {i + 1} of {total}", file=sys.stderr)
+
+    rows = bench.run(quick=args.quick, progress=progress)
+    print(bench.format_table(rows))
+    if args.json:
+        bench.write_json(rows, Path(args.json), args.quick)
+    return 0
+
+
 @command("schema", "print the experiment file reference (markdown)", """
     deformbench schema
     deformbench schema > docs/schema.md
@@ -315,7 +338,7 @@ def _sweep(args) -> int:
     try:
         axes = [grid.parse_axis(expr) for expr in args.grid] or None
     except ValueError as exc:
-        raise config.ConfigError(f"--grid: {exc}") from None
+        raise config.ConfigError(str(exc)) from None
     plan = engine.plan(catalog.resolve(args.file), axes, args.set)
     try:
         out, report = _execute(args, plan, "sweep")

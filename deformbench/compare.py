@@ -151,6 +151,7 @@ def figure(report: engine.Report) -> bytes:
 
     names = _laws(report)
     colors = {law: f"C{k}" for k, law in enumerate(names)}
+    dashes = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2))]  # overlapping laws stay visible
     estimates = _estimates(report)
     cols = 5
     rows = math.ceil(len(estimates) / cols)
@@ -164,18 +165,21 @@ def figure(report: engine.Report) -> bytes:
         t, ratios = data
         with np.errstate(all="ignore"):
             mean, lo, hi = (np.nanmean(ratios, 0), np.nanmin(ratios, 0), np.nanmax(ratios, 0))
-        ax.plot(t, mean, color=colors[law], lw=2, label=f"{law} ({len(ratios)} runs)")
+        k = names.index(law)
+        ax.plot(t, mean, color=colors[law], lw=2.2, ls=dashes[k % len(dashes)], label=f"{law} ({len(ratios)} runs)")
         ax.fill_between(t, lo, hi, color=colors[law], alpha=0.15, lw=0)
     ax.set_yscale("log")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("gamma / gamma(0)")
     ax.set_title(f"{report.plan.name}: deformation over time, mean over seeds (band: smallest to largest)")
     ax.grid(True, which="major", alpha=0.3)
-    ax.legend(loc="best", fontsize=9)
+    if ax.lines:
+        ax.legend(loc="best", fontsize=9)
     for k, (m, _) in enumerate(estimates):
         box = fig.add_subplot(grid[1 + k // cols, k % cols])
         values = [[r[m.name] for r in _completed(report, law) if r[m.name] is not None] for law in names]
-        parts = box.boxplot([v if v else [np.nan] for v in values], patch_artist=True, widths=0.6)
+        parts = box.boxplot([v if v else [np.nan] for v in values], patch_artist=True, widths=0.6,
+                            medianprops={"color": "black"})
         for patch, law in zip(parts["boxes"], names):
             patch.set_facecolor(colors[law])
             patch.set_alpha(0.5)

@@ -145,7 +145,13 @@ class Shape:
             if self.dim == 2
             else None
         )
-        for a in (self.c, self.c_o, self.c_io, self.c_io_perp, self.h_basis):
+        # (2N, 2) in 2D: H c_io, flattened, = h_image @ (h1, h2)
+        self.h_image = (
+            np.column_stack([self.c_io.reshape(-1), self.c_io_perp.reshape(-1)]) if self.dim == 2 else None
+        )
+        self.mean_weights = np.full(self.N, 1.0 / self.N)  # q_o = mean_weights @ q, (N,)
+        for a in (self.c, self.c_o, self.c_io, self.c_io_perp, self.h_basis, self.h_image,
+                  self.mean_weights):
             if a is not None:
                 a.flags.writeable = False
 

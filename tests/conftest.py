@@ -46,11 +46,7 @@ def shortened(name: str, factor: float = 0.5, sets=()):
     """
     from deformbench import config
 
-    raw = config.read(EXPERIMENTS / f"{name}.yaml")
-    raw["duration"] *= factor
-    for phase in raw.get("phases", []):
-        if "until" in phase:
-            phase["until"] *= factor
+    raw = config.scale_times(config.read(EXPERIMENTS / f"{name}.yaml"), factor)
     raw.setdefault("name", name)
     return config.validate(raw, name, [config.overrides.parse(s) for s in sets])
 

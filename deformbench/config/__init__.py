@@ -7,7 +7,7 @@ documents every key, generated from the models.
 """
 
 from deformbench.config.errors import ConfigError
-from deformbench.config.loader import load, read, validate
+from deformbench.config.loader import load, read, scale_times, validate
 from deformbench.config.models import (
     SIMULATORS,
     STRATEGIES,
@@ -30,6 +30,7 @@ __all__ = [
     "dump",
     "load",
     "read",
+    "scale_times",
     "schema_markdown",
     "validate",
 ]

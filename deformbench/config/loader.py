@@ -16,7 +16,7 @@ from deformbench.config.overrides import Override, apply
 from deformbench.config.overrides import parse as parse_override
 from deformbench.config.yamlio import Loader
 
-__all__ = ["load", "read", "validate"]
+__all__ = ["load", "read", "scale_times", "validate"]
 
 
 def read(path: str | Path) -> dict:
@@ -48,6 +48,15 @@ def read(path: str | Path) -> dict:
         raise ConfigError(f"{path}: the file must hold a mapping of keys (duration: ..., team: ...), "
                           f"got {type(raw).__name__} {show(raw)}")
     return raw
+
+
+def scale_times(raw: dict, factor: float) -> dict:
+    """A copy of a raw experiment with its duration and phase end times multiplied by ``factor``
+    (a shorter or longer version of the same plan, e.g. for tests and benchmarks)."""
+    out = {**raw, "duration": raw["duration"] * factor}
+    if "phases" in raw:
+        out["phases"] = [{**p, "until": p["until"] * factor} if "until" in p else p for p in raw["phases"]]
+    return out
 
 
 def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] = ()) -> Config:

@@ -80,10 +80,9 @@ def per_robot(value, n: int, what: str, *, positive: bool = True) -> float | np.
 
 def saturate(u: np.ndarray, max_speed: float) -> np.ndarray:
     """Scale down in place every row of u, (N, d), faster than ``max_speed``; keep directions."""
-    speed = np.sqrt(np.einsum("ij,ij->i", u, u))
-    fast = speed > max_speed
-    if fast.any():
-        u[fast] *= (max_speed / speed[fast])[:, None]
+    speed2 = np.einsum("ij,ij->i", u, u)
+    if speed2.max() > max_speed * max_speed:
+        u *= np.minimum(1.0, max_speed / np.sqrt(speed2))[:, None]
     return u
 
 

@@ -56,10 +56,11 @@ class _Planar(Controller):
     dims = (2,)
 
     def _terms(self, q: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray]:
-        """(h1, h2, H c_io (N, 2), q_io (N, 2)) for positions q, (N, 2)."""
-        h1, h2 = self.shape.h(q)
-        hc = h1 * self.shape.c_io + h2 * self.shape.c_io_perp
-        return h1, h2, hc, q - q.mean(axis=0)
+        """(h1, h2, H c_io (N, 2), q_io (N, 2)) for positions q, (N, 2): three small products."""
+        s = self.shape
+        h = s.h_basis @ q.reshape(-1)
+        hc = (s.h_image @ h).reshape(s.N, 2)
+        return float(h[0]), float(h[1]), hc, q - s.mean_weights @ q
 
     def _special(self, robot: int) -> int:
         """Validate the index of the special robot: in range, with c_0o != 0 (Sec. V-B)."""
@@ -78,7 +79,8 @@ class Standard(Controller):
     """Standard law u_i = k_i d_i (eq. 11): gradient descent of gamma, in 2D or 3D.
 
     In 2D it is linear in q: d = (P + T - I) q, flattened, with P = B B^T / c_s the projector on
-    the similarity images of c (B = [c_io, c_io^perp], (2N, 2)) and T the centroid average. For
+    the similarity images of c (B = [c_io, c_io^perp] = ``shape.h_image``, (2N, 2)) and T the
+    centroid average. For
     N <= DENSE_MAX_N one step is one precomputed (2N, 2N) matrix product; above that it is a
     few vectorised passes (two thin matrix products and the centroid), never an (N, N) array.
     """
@@ -88,12 +90,9 @@ class Standard(Controller):
         s = self.shape
         self._dense = None
         if s.dim == 2:
-            B = np.column_stack([s.c_io.reshape(-1), s.c_io_perp.reshape(-1)])
-            self._B = B  # (2N, 2): H c_io, flattened, = B @ (h1, h2)
-            self._mean = np.full(s.N, 1.0 / s.N)  # q_o = mean @ q
             if s.N <= DENSE_MAX_N:
                 T = np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))
-                P = B @ s.h_basis
+                P = s.h_image @ s.h_basis
                 k = np.repeat(np.broadcast_to(self.k, (s.N, 1)).ravel(), 2)
                 self._dense = k[:, None] * (P + T - np.eye(2 * s.N))
 
@@ -103,10 +102,10 @@ class Standard(Controller):
             return (self._dense @ q.reshape(-1)).reshape(s.N, 2)
         if s.dim == 2:
             flat = q.reshape(-1)
-            u = self._B @ (s.h_basis @ flat)
+            u = s.h_image @ (s.h_basis @ flat)
             u -= flat
             u = u.reshape(s.N, 2)
-            u += self._mean @ q
+            u += s.mean_weights @ q
         else:
             q_io = q - q.mean(axis=0)
             u = s.c_io @ umeyama(q_io, s.c_io, s.c_s).T

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from deformbench.control.orientation import desired_orientations, orientation_rates
+from deformbench.control.orientation import chain_angles, wrap
 from deformbench.loop import Diverged
 from deformbench.physics import log, scene as names
 from deformbench.physics.energy import rod_bending_energy
@@ -48,11 +48,6 @@ _EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 #: membrane stretching, so its limit marks a large deformation instead (10 %).
 STRAIN_LIMIT = {"rod": 0.005, "ring": 0.005, "sheet": 0.10}
 GRASP_ERROR_LIMIT = 0.005  # m
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    """Angles wrapped to (-pi, pi]."""
-    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,7 +164,7 @@ class MujocoPlant:
         start = scene.start
         d.qpos[self._vq] = start - self._v0
         tangent = start[scene.edges[:, 1]] - start[scene.edges[:, 0]]
-        yaw = _wrap(np.arctan2(tangent[:, 1], tangent[:, 0]) - scene.theta0)
+        yaw = wrap(np.arctan2(tangent[:, 1], tangent[:, 0]) - scene.theta0)
         p = start[list(scene.grasp)]
         if self.mocap:
             self._mpos[:, :2] = p[:, :2]
@@ -186,7 +181,7 @@ class MujocoPlant:
         mujoco.mj_forward(m, d)
         if self.closed and self.gain > 0:
             q, theta = self.positions(), self.angles()
-            self._initial_offset = _wrap(theta - self._closed_desired(q))
+            self._initial_offset = wrap(theta - self._closed_desired(q))
 
     def _write_quat(self) -> None:
         np.multiply(self._yaw, 0.5, out=self._half)
@@ -243,21 +238,19 @@ class MujocoPlant:
     # ----------------------------------------------------------------- eq. 31
     def _closed_desired(self, q: np.ndarray) -> np.ndarray:
         """(N,) chain directions of eq. 31 on the closed chain (robot N-1 next to robot 0)."""
-        return desired_orientations(np.vstack([q[-1:], q, q[:1]]))[1:-1]
+        return chain_angles(np.vstack([q[-1:], q, q[:1]]))[1:-1]
 
     def _rates(self) -> np.ndarray:
         """(N,) eq. 31 angular rates k_a wrap(theta^d - theta), rad/s."""
         q, theta = self.positions(), self.angles()
-        if not self.closed:
-            return orientation_rates(q, theta, self.gain)
-        target = self._closed_desired(q) + self._initial_offset
-        return self.gain * _wrap(target - theta)
+        target = self._closed_desired(q) + self._initial_offset if self.closed else chain_angles(q)
+        return self.gain * wrap(target - theta)
 
     # ----------------------------------------------------------------- readouts
     def angles(self) -> np.ndarray:
         """(N,) gripper angles theta_i (the object's tangent angle at the grasp), rad, wrapped."""
         yaw = self._yaw if self.mocap else self.data.qpos[self._gq[:, 2]]
-        return _wrap(self.scene.theta0 + yaw)
+        return wrap(self.scene.theta0 + yaw)
 
     def vertices(self) -> np.ndarray:
         """(V, 3) object vertex positions, m."""

@@ -343,8 +343,8 @@ class _Bar:
             from tqdm import tqdm
 
             self._bar = tqdm(total=total, desc=name, unit="run", file=sys.stderr, leave=False,
-                             bar_format="{desc}: {n_fmt}/{total_fmt} runs |{bar}| {postfix} "
-                                        "[{elapsed}<{remaining}]")
+                             bar_format="{desc}: {n_fmt}/{total_fmt} runs done{postfix} |{bar}| "
+                                        "[{elapsed}<{remaining} left]")
             self._postfix()
 
     def _postfix(self) -> None:

@@ -1,0 +1,75 @@
+"""Kinematic throughput of the standard law (eq. 11) against two references of the same run.
+
+(a) a plain NumPy step as a newcomer would write it from the paper (recompute the centroids,
+    c_s, h1, h2 and H c_io every step), and (b) the memory-bandwidth floor: the time to copy as
+    many bytes as one step must move (read q and the desired shape's c_io, write q), measured
+    with a copy of that size in the same process.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from deformbench import control
+from deformbench.bench.timing import per_call
+from deformbench.kinematic import KinematicPlant
+from deformbench.loop import Loop
+
+__all__ = ["SIZES", "naive_step", "throughput"]
+
+SIZES = (4, 100, 10_000, 100_000)
+DT = 1e-3
+
+
+def naive_step(q: np.ndarray, c: np.ndarray, k: float, dt: float) -> np.ndarray:
+    """One Euler step of eq. 11 written straight from the paper's formulas (eqs. 3, 10)."""
+    q_o, c_o = q.mean(axis=0), c.mean(axis=0)
+    q_io, c_io = q - q_o, c - c_o
+    c_s = np.sum(c_io**2)
+    c_perp = np.column_stack([-c_io[:, 1], c_io[:, 0]])
+    h1 = np.sum(q_io * c_io) / c_s
+    h2 = np.sum(q_io * c_perp) / c_s
+    H = np.array([[h1, -h2], [h2, h1]])
+    d = c_io @ H.T - q_io
+    return q + dt * k * d
+
+
+def _team(n: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    a = 2 * np.pi * np.arange(n) / n
+    c = np.column_stack([np.cos(a), np.sin(a)])
+    return c, c * 2.0 + rng.normal(size=(n, 2)) * 0.1
+
+
+def throughput(n: int, *, min_time: float = 0.2) -> dict:
+    """Robot-steps per second of deformbench's loop and of the references, for N = n."""
+    rng = np.random.default_rng(0)
+    c, q0 = _team(n, rng)
+    plant = KinematicPlant(q0, DT)
+    loop = Loop(plant, control.Standard(c), rng=rng)
+
+    def ours():
+        loop.update()
+        loop.step()
+
+    state = {"q": q0.copy()}
+
+    def plain():
+        state["q"] = naive_step(state["q"], c, 1.0, DT)
+
+    nbytes = 3 * q0.nbytes  # read q and c_io, write q
+    src, dst = np.ones(nbytes // 16 * 2), np.empty(nbytes // 16 * 2)  # copy moves 2 x its size
+
+    def floor():
+        np.copyto(dst, src)
+
+    t_ours = per_call(ours, min_time=min_time)
+    t_plain = per_call(plain, min_time=min_time)
+    t_floor = per_call(floor, min_time=min_time) * nbytes / (2 * src.nbytes)
+    return {
+        "N": n,
+        "step_us": t_ours * 1e6,
+        "robot_steps_per_s": n / t_ours,
+        "plain_robot_steps_per_s": n / t_plain,
+        "speedup_vs_plain": t_plain / t_ours,
+        "floor_fraction": t_floor / t_ours,
+    }

@@ -1,0 +1,149 @@
+"""`deformbench compare`: end to end on a tiny case, the table's statistics by hand, config refusals."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from deformbench import cli, compare, config, metrics, rundir, runner
+from deformbench.sweep import engine, grid
+from deformbench.sweep.stats import mean_ci
+
+REPO = Path(__file__).resolve().parent.parent
+
+TINY = """\
+duration: 1.0
+dt: 0.01
+team:
+  shape: {polygon: {sides: 5}}
+  initial: {random: {spread: 2.0}}
+noise: {actuation_std: 0.01}
+record: {every: 0.05}
+"""
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "exp.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    code = cli.main(["compare", str(write(tmp_path, TINY)), "--laws", "deformation,displacement",
+                     "--seeds", "2", "--workers", "1", "--out", str(out)])
+    assert code == 0
+    printed = capsys.readouterr().out
+    table = (out / "table.md").read_text()
+    assert table in printed and "4 completed; comparison folder:" in printed
+    assert table.startswith("# exp: 2 laws x 2 seeds\n")
+    assert "Produced by `deformbench compare" in table and "--laws deformation,displacement --seeds 2`" in table
+    assert "| metric | better | deformation | displacement |" in table
+    assert "| runs completed | | 2/2 | 2/2 |" in table
+    assert "**" in table and "`peak_grasp_force`" not in table  # no physics metric in a kinematic run
+    assert (out / "compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with open(out / "results.csv", newline="") as f:
+        results = list(csv.DictReader(f))
+    assert [(r["controller.law"], r["seed"]) for r in results] == [
+        ("deformation", "0"), ("deformation", "1"), ("displacement", "0"), ("displacement", "1")]
+    # the same starts for every law at one seed, other starts at another seed
+    q0 = {(r["controller.law"], r["seed"]): rundir.read_timeseries(out / "runs" / r["point"], ["q"])["q"][0]
+          for r in results}
+    np.testing.assert_array_equal(q0["deformation", "0"], q0["displacement", "0"])
+    assert not np.array_equal(q0["deformation", "0"], q0["deformation", "1"])
+    # the deformation law keeps the centroid (up to the actuation noise) and H (Prop. 2)
+    deformation = [r for r in results if r["controller.law"] == "deformation"]
+    assert all(float(r["alpha_change"]) < 0.05 for r in deformation)
+
+
+def test_mean_and_confidence_interval_by_hand():
+    e = mean_ci([1.0, 2.0, None, 3.0, 4.0, float("nan")])
+    # mean 2.5, s^2 = (2.25 + 0.25 + 0.25 + 2.25) / 3, t_{0.975, 3} = 3.182446305 (tables)
+    assert e.n == 4 and e.mean == 2.5
+    assert math.isclose(e.half_width, 3.182446305284263 * math.sqrt(5.0 / 3.0) / 2.0, rel_tol=1e-12)
+    assert e.format() == "2.5 ± 2.05"
+    assert mean_ci([7.0]).format() == "7" and mean_ci([None]).format() == "–"
+    # two values: t_{0.975, 1} = 12.706204736
+    assert math.isclose(mean_ci([0.0, 2.0]).half_width, 12.706204736174707 * math.sqrt(2.0) / math.sqrt(2.0))
+
+
+def fake_report(rows) -> engine.Report:
+    points = tuple(grid.Point({}, r["point"]) for r in rows)
+    plan = engine.Plan("x.yaml", "fake", ("controller.law", "seed"), points, {})
+    full = [{"status": "completed", "message": "", **{m.name: None for m in metrics.METRICS}, **r} for r in rows]
+    return engine.Report(Path("/nonexistent"), plan, full, len(rows), 0, None)
+
+
+def test_table_statistics_match_a_hand_computation():
+    rows = [
+        {"point": "a0", "controller.law": "a", "seed": 0, "path_length": 1.0, "min_distance": 0.1},
+        {"point": "a1", "controller.law": "a", "seed": 1, "path_length": 2.0, "min_distance": 0.3},
+        {"point": "a2", "controller.law": "a", "seed": 2, "path_length": 3.0, "min_distance": None},
+        {"point": "b0", "controller.law": "b", "seed": 0, "path_length": 5.0, "min_distance": 0.5},
+        {"point": "b1", "controller.law": "b", "seed": 1, "path_length": 7.0, "min_distance": 0.7},
+        {"point": "b2", "controller.law": "b", "seed": 2, "status": "diverged", "message": "diverged: at step 9",
+         "path_length": 1e9},
+    ]
+    table = compare.table(fake_report(rows))
+    # law a: path 1, 2, 3 -> mean 2, s = 1, t_{0.975,2} = 4.302652730 -> half-width 2.48
+    # law b: the diverged run is left out -> 5, 7: mean 6, s = sqrt(2), 12.7062 -> 12.7
+    assert "| `path_length` | lower | **2 ± 2.48** | 6 ± 12.7 |" in table
+    # min_distance is better higher: b (0.6) wins; a has it for 2 of its 3 runs: (2/3)
+    assert "| `min_distance` | higher | 0.2 ± 1.27 (2/3) | **0.6 ± 1.27** |" in table
+    assert "| runs completed | | 3/3 | 2/3 |" in table
+    assert "- b2: diverged: diverged: at step 9" in table
+    assert "`gamma_ratio`" not in table  # no run defines it
+    tie = compare.table(fake_report([{"point": "a", "controller.law": "a", "seed": 0, "path_length": 1.0},
+                                     {"point": "b", "controller.law": "b", "seed": 0, "path_length": 1.0}]))
+    assert "| `path_length` | lower | 1 | 1 |" in tie  # equal means: no winner in bold
+
+
+def test_baselines_refuse_the_deformation_only_strategies(tmp_path):
+    path = write(tmp_path, TINY + "phases:\n  - {until: 0.5, strategy: fix_size, size: 0.5}\n"
+                                  "  - {strategy: rotate, angle_deg: 30}\n")
+    assert config.load(path).controller.law == "deformation"
+    with pytest.raises(config.ConfigError) as info:
+        config.load(path, ["controller.law=distance"])
+    message = str(info.value)
+    assert message.startswith(f"{path}: phases[1].strategy: strategy 'rotate' is not available with "
+                              "controller.law 'distance' (laws that have it: deformation); "
+                              "distance supports: standard, fix_size")
+    with pytest.raises(config.ConfigError, match=r"phases\[1\]\.strategy: strategy 'rotate'"):
+        compare.plan(path, ["deformation", "anchored"], range(2))
+    for strategy in ("track, size: 0.5", "spin, rate_deg_s: 10"):
+        with pytest.raises(config.ConfigError, match="is not available with controller.law 'anchored'"):
+            config.load(write(tmp_path, TINY + f"phases: [{{strategy: {strategy}}}]\n"), ["controller.law=anchored"])
+
+
+def test_baseline_scales_edges_and_what_the_laws_refuse(tmp_path):
+    path = write(tmp_path, TINY + "phases:\n  - {until: 0.5, strategy: standard}\n"
+                                  "  - {strategy: fix_size, size: 0.5}\n")
+    cfg = config.load(path, ["controller.law=distance", "controller.edges=[[0, 1], [1, 2], [2, 3], [3, 4]]"])
+    standard, fix = runner.build_controller(cfg).controllers
+    assert standard.scale is None and math.isclose(fix.scale, cfg.phases[1].s_1)  # s = s_1: one target size
+    assert standard.A.sum() == 8  # the path graph, both directions
+    for sets, fragment in [
+        (["controller.edges=[[0, 1]]"], "controller.edges: the deformation law fits every robot at once"),
+        (["controller.law=distance", "controller.edges=[[0, 1], [2, 3]]"],
+         "controller.edges: the sensing graph is disconnected"),
+        (["controller.law=distance", "controller.edges=[[0, 7]]"], "controller.edges: edge [0, 7] names a robot"),
+        (["controller.law=affine", "controller.edges=[[0, 1], [1, 2], [2, 3], [3, 4]]"],
+         "controller.law: the affine law supports only the complete sensing graph"),
+        (["controller.law=affine", "team.shape.polygon.sides=3"], "controller.law: the affine law needs N >= 4"),
+        (["controller.law=displacment"], "unknown law 'displacment' (did you mean 'displacement'?)"),
+    ]:
+        with pytest.raises(config.ConfigError) as info:
+            config.load(path, sets)
+        assert fragment in str(info.value), str(info.value)
+    with pytest.raises(config.ConfigError, match="--laws: unknown law 'nope'"):
+        compare.plan(path, ["deformation", "nope"], range(2))
+
+
+def test_shipped_comparison_validates_for_every_law():
+    path = REPO / "experiments" / "compare_kinematic.yaml"
+    plan = compare.plan(path, compare.laws.available(), range(2))
+    assert len(plan.points) == 2 * len(compare.laws.available()) == 12
