@@ -26,16 +26,17 @@ class KinematicPlant:
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
         self.q = as_points(q0, "initial positions q0").copy()
         self.dt = float(dt)
-        self._v = np.zeros_like(self.q)
+        self._step = np.zeros_like(self.q)  # dt v, (N, d)
 
     def positions(self) -> np.ndarray:
+        """The (N, d) positions: the plant's own array, updated in place by :meth:`step`."""
         return self.q
 
     def apply(self, v: np.ndarray) -> None:
-        self._v = v
+        np.multiply(v, self.dt, out=self._step)
 
     def step(self) -> None:
-        self.q += self.dt * self._v
+        self.q += self._step
 
 
 @dataclass(frozen=True, eq=False)

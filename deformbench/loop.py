@@ -8,6 +8,7 @@ kinematic plant of eq. 1 and the MuJoCo testbed both are. The controller runs ev
 
 from __future__ import annotations
 
+import math
 from typing import Protocol
 
 import numpy as np
@@ -72,7 +73,7 @@ class Loop:
 
     def sense(self) -> np.ndarray:
         q = self.plant.positions()
-        if not np.isfinite(q).all():
+        if not math.isfinite(q.sum()):  # one pass; a sum of finite positions stays finite
             raise Diverged(self.k, self.t, "robot positions became non-finite")
         return self.noise.measure(q, self.rng)
 

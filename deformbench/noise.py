@@ -50,14 +50,20 @@ class Noise:
             raise ValueError(f"bias velocity must have {dim} components, got {len(self.bias_velocity)}")
 
     def measure(self, q: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """A new (N, d) array: the positions q the controller sees."""
+        """(N, d) positions the controller sees: a new array, or q itself without noise."""
         if self.measurement_std > 0:
             return q + rng.normal(0.0, self.measurement_std, q.shape)
-        return q.copy()
+        return q
 
     def actuate(self, u: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """A new (N, d) array: the velocities the robots execute for commands u."""
-        v = u + rng.normal(0.0, self.actuation_std, u.shape) if self.actuation_std > 0 else u.copy()
+        """(N, d) velocities the robots execute for commands u: a new array, or u itself when
+        there is neither actuation noise nor bias."""
+        if self.actuation_std > 0:
+            v = u + rng.normal(0.0, self.actuation_std, u.shape)
+        elif self.bias_robot is not None:
+            v = u.copy()
+        else:
+            return u
         if self.bias_robot is not None:
             v[self.bias_robot] += self.bias_velocity
         return v

@@ -82,35 +82,40 @@ class Standard(Controller):
     the similarity images of c (B = [c_io, c_io^perp] = ``shape.h_image``, (2N, 2)) and T the
     centroid average. For
     N <= DENSE_MAX_N one step is one precomputed (2N, 2N) matrix product; above that it is a
-    few vectorised passes (two thin matrix products and the centroid), never an (N, N) array.
+    few vectorised passes in complex arithmetic (H acts on x + i y as multiplication by
+    h1 + i h2), never an (N, N) array.
     """
 
     def __init__(self, shape, **kwargs):
         super().__init__(shape, **kwargs)
         s = self.shape
         self._dense = None
-        if s.dim == 2:
-            if s.N <= DENSE_MAX_N:
-                T = np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))
-                P = s.h_image @ s.h_basis
-                k = np.repeat(np.broadcast_to(self.k, (s.N, 1)).ravel(), 2)
-                self._dense = k[:, None] * (P + T - np.eye(2 * s.N))
+        if s.dim == 2 and s.N <= DENSE_MAX_N:
+            T = np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))
+            P = s.h_image @ s.h_basis
+            k = np.repeat(np.broadcast_to(self.k, (s.N, 1)).ravel(), 2)
+            self._dense = k[:, None] * (P + T - np.eye(2 * s.N))
+        elif s.dim == 2:
+            self._w = s.c_io.view(np.complex128).ravel()  # c_io as complex numbers x + i y, (N,)
 
     def velocity(self, q, t):
         s = self.shape
         if self._dense is not None:
             return (self._dense @ q.reshape(-1)).reshape(s.N, 2)
         if s.dim == 2:
-            flat = q.reshape(-1)
-            u = s.h_image @ (s.h_basis @ flat)
-            u -= flat
-            u = u.reshape(s.N, 2)
-            u += s.mean_weights @ q
+            # in complex numbers z = x + i y: h1 + i h2 = sum conj(c_io) q_i / c_s (eq. 3) and
+            # H c_io = (h1 + i h2) c_io, so d = h c_io - q + q_o takes a handful of passes
+            z = np.ascontiguousarray(q).view(np.complex128).ravel()
+            u = self._w * (np.vdot(self._w, z) / s.c_s)
+            u -= z
+            u += z.sum() / s.N
+            u = u.view(np.float64).reshape(s.N, 2)
         else:
             q_io = q - q.mean(axis=0)
             u = s.c_io @ umeyama(q_io, s.c_io, s.c_s).T
             u -= q_io
-        u *= self.k
+        if not (isinstance(self.k, float) and self.k == 1.0):
+            u *= self.k
         return u
 
 
