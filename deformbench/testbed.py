@@ -45,7 +45,6 @@ def setup(config: MujocoConfig, rng: np.random.Generator, recorder: Recorder):
     plant = physics.MujocoPlant(physics.build(config.scene_spec()))
     shape = config.team.shape.geometry
     first = plant.sample()
-    first["overstretched"] = np.array(0, dtype=np.int8)
     first["ghost"] = plant.positions()
     arrays = {k: recorder.add(k, v.shape, v.dtype) for k, v in first.items()}
 
@@ -55,7 +54,6 @@ def setup(config: MujocoConfig, rng: np.random.Generator, recorder: Recorder):
         for key, value in plant.sample().items():
             arrays[key][row] = value
         arrays["ghost"][row] = ghost
-        arrays["overstretched"][row] = plant.overstretched()
 
     return plant, [sample]
 

@@ -332,25 +332,32 @@ class MujocoPlant:
     def overstretched(self, strain: float | None = None, grasp_error: float = GRASP_ERROR_LIMIT) -> bool:
         """Whether the commands over-stretch the object now: max |edge strain| > ``strain``
         (default: STRAIN_LIMIT of the object's kind) or max grasp error > ``grasp_error`` (m)."""
-        limit = STRAIN_LIMIT[self.scene.spec.object.kind] if strain is None else strain
-        return bool(np.abs(self.strain()).max() > limit or self.grasp_error().max() > grasp_error)
+        return self._overstretched(self.strain(), self.grasp_error(), strain, grasp_error)
+
+    def _overstretched(self, strain: np.ndarray, error: np.ndarray, limit: float | None = None,
+                       error_limit: float = GRASP_ERROR_LIMIT) -> bool:
+        limit = STRAIN_LIMIT[self.scene.spec.object.kind] if limit is None else limit
+        return bool(np.abs(strain).max() > limit or error.max() > error_limit)
 
     def sample(self) -> dict[str, np.ndarray]:
         """Everything a physics run records per sample, as new arrays keyed for timeseries.npz.
 
         theta (N,) rad; grasp_force (N, 2) N and grasp_moment (N,) N m, on the object from
-        each gripper; grasp_error (N,) m; object (V, 3) m; strain (E,); floor_force (3,) N
+        each gripper; grasp_error (N,) m; object (V, 3) m; strain (E,); overstretched ()
+        int8 (see :meth:`overstretched`); floor_force (3,) N
         (only with a floor); bending_energy () J (rods only); render_state (S,) (what
         re-rendering needs).
         """
         force, moment = self.grasp_wrench()
+        strain, error = self.strain(), self.grasp_error()
         out = {
             "theta": self.angles(),
             "grasp_force": force[:, :2].copy(),
             "grasp_moment": moment[:, 2].copy(),
-            "grasp_error": self.grasp_error(),
+            "grasp_error": error,
             "object": self.vertices(),
-            "strain": self.strain(),
+            "strain": strain,
+            "overstretched": np.array(self._overstretched(strain, error), dtype=np.int8),
             "render_state": self.render_state(),
         }
         if self.scene.spec.floor is not None:
