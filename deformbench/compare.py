@@ -185,7 +185,7 @@ def figure(report: engine.Report) -> bytes:
             patch.set_alpha(0.5)
         box.set_xticks(range(1, len(names) + 1), names, rotation=35, ha="right", fontsize=8)
         flat = [x for v in values for x in v]
-        if flat and min(flat) > 0 and max(flat) > 1e3 * min(flat):  # spans decades
+        if flat and min(flat) > 0 and max(flat) > 100 * min(flat):  # spans decades
             box.set_yscale("log")
         arrow = {"lower": " (lower is better)", "higher": " (higher is better)"}.get(m.better, "")
         box.set_title(m.name + arrow, fontsize=9)

@@ -8,7 +8,9 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import pytest
@@ -151,6 +153,34 @@ def test_failing_points_are_rows_and_the_sweep_goes_on(tiny, tmp_path, monkeypat
     # a task the worker cannot even validate is a row too, not an exception
     result = engine.run_point(engine.Task("broken", {"duration": -1}))
     assert result.status == "error" and result.message.startswith("ConfigError: broken: ")
+
+
+def stubborn(x: int) -> bytes:
+    """A task that, like a run, catches SIGTERM and returns more than a pipe holds; task 2 kills
+    its own worker process."""
+    signal.signal(signal.SIGTERM, lambda *a: None)
+    if x == 2:
+        os.kill(os.getpid(), signal.SIGKILL)
+    time.sleep(0.3)
+    return b"x" * 2**20
+
+
+def test_a_killed_worker_ends_the_stream_without_hanging():
+    out: dict = {}
+
+    def consume():
+        with backends.LocalBackend(2) as backend:
+            out.update(backend.map(stubborn, list(range(6))))
+
+    thread = threading.Thread(target=consume, daemon=True)
+    thread.start()
+    thread.join(timeout=60)
+    assert not thread.is_alive(), "the backend hung after a worker died"
+    assert sorted(out) == list(range(6))  # every task is reported: a result or the failure
+    assert isinstance(out[2], BrokenProcessPool)
+    # a result still in flight when the pool broke is lost with it (ProcessPoolExecutor marks
+    # every unread future broken), so each task is one or the other, never anything else
+    assert all(v == b"x" * 2**20 or isinstance(v, BrokenProcessPool) for v in out.values())
 
 
 def test_resume_after_a_killed_sweep_runs_only_what_is_missing(tiny, tmp_path):

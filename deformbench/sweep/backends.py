@@ -14,6 +14,7 @@ import os
 import signal
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 
 __all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "check", "default_workers", "make_backend"]
 
@@ -55,6 +56,12 @@ class LocalBackend(Backend):
     MuJoCo state is inherited from the parent. They ignore SIGINT between tasks (a Ctrl-C in
     the terminal reaches the whole process group): a run in progress catches it itself and
     ends as interrupted, and the parent decides what happens next.
+
+    When the caller stops reading before every task finished (an interrupted sweep), or a
+    worker died (the pool is broken), the results still in flight are not wanted: the
+    remaining workers are killed rather than waited for. (Waiting could deadlock: a worker
+    inside a run catches the pool's SIGTERM, ends its run, then blocks sending a result that
+    no one reads.)
     """
 
     def __init__(self, workers: int = 1):
@@ -62,6 +69,7 @@ class LocalBackend(Backend):
             raise BackendError(f"workers must be an integer >= 1, got {workers!r}")
         self.workers = int(workers)
         self._pool = None
+        self._processes: set = set()
 
     def map(self, fn, tasks):
         if self.workers == 1:
@@ -71,13 +79,27 @@ class LocalBackend(Backend):
         if self._pool is None:
             self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
                                              initializer=_ignore_sigint)
+        before = set(multiprocessing.active_children())
         futures = {self._pool.submit(fn, task): i for i, task in enumerate(tasks)}
+        self._processes |= set(multiprocessing.active_children()) - before  # spawned by the submits
+        broken = False
         try:
             for fut in as_completed(futures):
-                yield futures[fut], _outcome(fut)
+                result = _outcome(fut)
+                broken = broken or isinstance(result, BrokenProcessPool)
+                yield futures[fut], result
         finally:
             for fut in futures:
                 fut.cancel()
+            if broken or not all(fut.done() for fut in futures):
+                self._abandon()
+
+    def _abandon(self) -> None:
+        """Kill this pool's workers and drop the pool (a later map starts a new one)."""
+        for process in self._processes:
+            process.kill()
+        self._processes = set()
+        self.close()
 
     def close(self):
         if self._pool is not None:
