@@ -2,8 +2,12 @@
 
 It implements Aranda, Corrales and Mezouar, "Deformation-based shape control with a multirobot
 system": the Procrustes deformation gamma (:mod:`deformbench.shape`), its gradient control laws
-(:mod:`deformbench.control`) and a kinematic simulator of the paper's point robots
-(:mod:`deformbench.kinematic`).
+and formation-control baselines (:mod:`deformbench.control`), a kinematic simulator of the
+paper's point robots (:mod:`deformbench.kinematic`), and a MuJoCo 4 testbed of grippers holding a
+deformable object (:mod:`deformbench.physics`, imported on demand). Experiments come from YAML
+files (:mod:`deformbench.config`, :mod:`deformbench.runner`, the ``deformbench`` command);
+:mod:`deformbench.sweep` and :mod:`deformbench.compare` run many of them, and
+:mod:`deformbench.bench` measures the cost of each layer.
 """
 
 from deformbench import control, shape
