@@ -181,3 +181,20 @@ def test_bad_physics_configs_are_refused(tmp_path, change, message):
     with pytest.raises(config.ConfigError) as err:
         load_text(tmp_path, ROD, [change])
     assert message in str(err.value)
+
+
+def test_a_floor_with_gravity_carries_the_object(tmp_path):
+    cfg = load_text(tmp_path, ROD, ["duration=0.5", "floor={friction: 0.5, gravity: 9.81}",
+                                    "object.start=null"])
+    assert cfg.scene_spec().floor is not None
+    outcome = runner.run(cfg, tmp_path / "run")
+    assert outcome.status == "completed", outcome.message
+    data = rundir.read_timeseries(tmp_path / "run")
+    assert data["floor_force"].shape == (26, 3) and np.all(np.isfinite(data["floor_force"]))
+    # the floor pushes up, on the order of the rod's weight (contacts chatter sample to sample and
+    # the grippers carry part of it; the exact balance is tested on the plant, test_physics_grasp)
+    weight = cfg.object.mass * 9.81
+    assert 0.2 * weight < data["floor_force"][5:, 2].mean() < 2.0 * weight
+    # friction inside the (elliptic) cone at every sample: |f_xy| <= mu f_z summed over contacts
+    f = data["floor_force"]
+    assert np.all(np.linalg.norm(f[:, :2], axis=1) <= 0.5 * f[:, 2] * 1.05 + 1e-9)
