@@ -55,6 +55,10 @@ def test_standard_law_dense_and_vectorised_paths_agree(rng):
     for n in (deformation.DENSE_MAX_N, deformation.DENSE_MAX_N + 1, 500):
         c, q = shape.Shape(random_team(rng, n)), random_team(rng, n)
         np.testing.assert_allclose(control.Standard(c, gain=1.3)(q), 1.3 * shape.fit(q, c).d, atol=1e-10)
+        q32 = q.astype(np.float32)  # any float input, any layout
+        np.testing.assert_allclose(control.Standard(c)(q32), shape.fit(q32, c).d, atol=1e-10)
+        qf = np.asfortranarray(q)
+        np.testing.assert_allclose(control.Standard(c)(qf), shape.fit(q, c).d, atol=1e-10)
 
 
 @given(seeds, team_sizes)

@@ -105,7 +105,7 @@ class Standard(Controller):
         if s.dim == 2:
             # in complex numbers z = x + i y: h1 + i h2 = sum conj(c_io) q_i / c_s (eq. 3) and
             # H c_io = (h1 + i h2) c_io, so d = h c_io - q + q_o takes a handful of passes
-            z = np.ascontiguousarray(q).view(np.complex128).ravel()
+            z = np.ascontiguousarray(q, dtype=np.float64).view(np.complex128).ravel()
             u = self._w * (np.vdot(self._w, z) / s.c_s)
             u -= z
             u += z.sum() / s.N
