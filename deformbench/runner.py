@@ -21,7 +21,6 @@ import logging
 import math
 import signal
 import sys
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -29,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deformbench import __version__, figures, laws, metrics, rundir, testbed
+from deformbench import __version__, figures, laws, metrics, rundir, signals, testbed
 from deformbench.config import Config, dump
 from deformbench.control import Phased
 from deformbench.kinematic import KinematicPlant
@@ -138,18 +137,6 @@ class _Stop:
     def __call__(self, signum, frame) -> None:
         self.signum = signum
 
-    @contextlib.contextmanager
-    def installed(self):
-        """Catch SIGINT and SIGTERM while the block runs (main thread only), then restore."""
-        if threading.current_thread() is not threading.main_thread():
-            yield self
-            return
-        old = {s: signal.signal(s, self) for s in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            yield self
-        finally:
-            for s, handler in old.items():
-                signal.signal(s, handler)
 
 
 def _progress(config: Config, enabled: bool):
@@ -257,7 +244,7 @@ def run(config: Config, folder: str | Path, *, force: bool = False, progress: bo
     loop = Loop(sim.plant, build_controller(config), control_every=config.control_every,
                 noise=build_noise(config), rng=noise_rng)
     stop = _Stop()
-    with stop.installed(), _run_log(folder, force):
+    with signals.handled(stop), _run_log(folder, force):
         header = (f"Fully resolved experiment (deformbench {__version__}): every default filled in.\n"
                   "Rerun it with: deformbench run config.yaml")
         rundir.write_bytes(folder / "config.yaml",

@@ -39,6 +39,13 @@ def random_similarity_image(rng, c, *, scale_range=(0.1, 10.0)):
     return c @ (s * R).T + t, s, R, t
 
 
+def write(tmp_path: Path, text: str, name: str = "exp.yaml") -> Path:
+    """An experiment file ``name`` holding ``text`` in ``tmp_path``."""
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
 def shortened(name: str, factor: float = 0.5, sets=()):
     """A shipped experiment with its duration and phase end times scaled by ``factor``.
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import write
 from deformbench import cli, compare, config, metrics, rundir, runner
 from deformbench.sweep import engine, grid
 from deformbench.sweep.stats import mean_ci
@@ -26,10 +27,6 @@ record: {every: 0.05}
 """
 
 
-def write(tmp_path: Path, text: str) -> Path:
-    path = tmp_path / "exp.yaml"
-    path.write_text(text)
-    return path
 
 
 def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys):

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import write
 from deformbench import config
 from deformbench.config import ConfigError, overrides
 
@@ -24,10 +25,6 @@ team:
 """
 
 
-def write(tmp_path: Path, text: str, name: str = "exp.yaml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
 
 
 def more(text: str) -> str:

@@ -29,14 +29,13 @@ import io
 import signal
 import sys
 import tempfile
-import threading
 import time
 import traceback
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from deformbench import config, metrics, rundir, runner
+from deformbench import config, metrics, rundir, runner, signals
 from deformbench.config import ConfigError
 from deformbench.config import overrides as _overrides
 from deformbench.sweep import grid
@@ -370,17 +369,10 @@ class _Caught:
 def _signals():
     """SIGTERM raises KeyboardInterrupt like SIGINT while a sweep runs (main thread only)."""
     caught = _Caught()
-    if threading.current_thread() is not threading.main_thread():
-        yield caught
-        return
 
     def handler(signum, frame):
         caught.signum = signum
         raise KeyboardInterrupt
 
-    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
+    with signals.handled(handler):
         yield caught
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
