@@ -143,7 +143,7 @@ class DaskBackend(Backend):
         self._cluster = None
         if address is None:
             self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                         dashboard_address=None)
+                                         dashboard_address=":0")  # a free port: never clash
             self._client = Client(self._cluster)
         else:
             try:
