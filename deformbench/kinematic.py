@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from deformbench import blas
 from deformbench.loop import Diverged, Loop
 from deformbench.noise import Noise
 from deformbench.shape import as_points
@@ -24,19 +25,34 @@ class KinematicPlant:
     def __init__(self, q0, dt: float):
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+        self._axpy = blas.routine("daxpy")
         self.q = as_points(q0, "initial positions q0").copy()
         self.dt = float(dt)
-        self._step = np.zeros_like(self.q)  # dt v, (N, d)
+        self._q = self.q.reshape(-1)  # a flat view of q, (N d,)
+        self._v = np.zeros_like(self._q)  # the held velocities, flat, (N d,)
+        self._blocks = blas.blocks(self._q.size)
 
     def positions(self) -> np.ndarray:
         """The (N, d) positions: the plant's own array, updated in place by :meth:`step`."""
         return self.q
 
     def apply(self, v: np.ndarray) -> None:
-        np.multiply(v, self.dt, out=self._step)
+        """Hold the (N, d) velocities v until the next call.
+
+        v is held by reference, not copied (a copy would cost a pass over N d numbers): it must
+        not change before the steps that use it. The loop's commands never do: a controller
+        returns a new array every call.
+        """
+        v = np.asarray(v, dtype=np.float64)
+        if v.shape != self.q.shape:
+            raise ValueError(f"velocities must have shape {self.q.shape}, got {v.shape}")
+        self._v = v.reshape(-1)
 
     def step(self) -> None:
-        self.q += self._step
+        """q <- q + dt v (eq. 1) in place: one pass of BLAS axpy over q and v."""
+        v, q, dt, axpy = self._v, self._q, self.dt, self._axpy
+        for i, m in self._blocks:
+            axpy(v, q, m, dt, i, 1, i, 1)  # q[i:i+m] += dt v[i:i+m]
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,6 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
+from deformbench import blas
 from deformbench.noise import Noise
 
 __all__ = ["Diverged", "Loop", "Plant"]
@@ -65,6 +66,8 @@ class Loop:
         self.rng = rng
         self.k = 0
         self.u = self.v = None
+        self._asum = blas.routine("dasum")
+        self._blocks = blas.blocks(plant.positions().size)
 
     @property
     def t(self) -> float:
@@ -73,7 +76,11 @@ class Loop:
 
     def sense(self) -> np.ndarray:
         q = self.plant.positions()
-        if not math.isfinite(q.sum()):  # one pass; a sum of finite positions stays finite
+        x, asum = q.reshape(-1), self._asum
+        total = 0.0  # sum |q_ij| by BLAS: one pass, finite exactly when every q_ij is (< 1e308)
+        for i, m in self._blocks:
+            total += asum(x, m, i, 1)
+        if not math.isfinite(total):
             raise Diverged(self.k, self.t, "robot positions became non-finite")
         return self.noise.measure(q, self.rng)
 

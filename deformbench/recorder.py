@@ -85,15 +85,16 @@ class Recorder:
         return i
 
     def derive(self, shape: Shape) -> None:
-        """Fill the shape metrics (gamma ... distance_upper) of every recorded row from q."""
-        a = self._arrays
-        for i in range(self.rows):
-            f = shape.fit(self._q[i])
-            a["gamma"][i], a["s_h"][i], a["alpha_h"][i] = f.gamma, f.s_h, f.alpha_h
-            a["s_d"][i], a["s_q"][i] = f.s_d, f.s_q
-            a["centroid"][i], a["H"][i] = f.q_o, f.H
-            a["distance"][i] = distances(self._q[i])
-            a["distance_lower"][i], a["distance_upper"][i] = distance_bounds(f)
+        """Fill the shape metrics (gamma ... distance_upper) of every recorded row from q, at once."""
+        a, n = self._arrays, self.rows
+        q = self._q[:n]
+        f = shape.fit_rows(q)
+        a["gamma"][:n], a["s_h"][:n], a["s_d"][:n], a["s_q"][:n] = f.gamma, f.s_h, f.s_d, f.s_q
+        if f.alpha_h is not None:
+            a["alpha_h"][:n] = f.alpha_h
+        a["centroid"][:n], a["H"][:n] = f.q_o, f.H
+        a["distance"][:n] = distances(q)
+        a["distance_lower"][:n], a["distance_upper"][:n] = distance_bounds(f)
 
     def __getitem__(self, key: str) -> np.ndarray:
         """The recorded rows of ``key``, (rows, ...) (a view)."""

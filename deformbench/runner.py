@@ -52,6 +52,8 @@ class Simulation:
     Attributes:
         plant: the :class:`~deformbench.loop.Plant` the loop drives.
         samplers: fill the simulator's own timeseries keys of a recorded row.
+        derive: optional rows -> None, after the loop: fills the simulator's derived keys of the
+            first ``rows`` rows from what its samplers recorded (all rows at once).
         extras: more summary.json keys, asked after the loop.
         finish: optional (data, folder) -> summary keys: writes further run files (video.mp4)
             after timeseries.npz; not called for an interrupted run.
@@ -59,6 +61,7 @@ class Simulation:
 
     plant: Plant
     samplers: list[Sampler] = field(default_factory=list)
+    derive: Callable[[int], None] | None = None
     extras: Callable[[], dict] = dict
     finish: Callable[[dict, Path], dict] | None = None
 
@@ -80,7 +83,7 @@ def _kinematic(config: Config, rng: np.random.Generator, recorder: Recorder) -> 
 
 def _mujoco(config: Config, rng: np.random.Generator, recorder: Recorder) -> Simulation:
     """The MuJoCo testbed (:mod:`deformbench.testbed`): grippers holding a flex object."""
-    plant, samplers = testbed.setup(config, rng, recorder)
+    plant, samplers, derive = testbed.setup(config, rng, recorder)
 
     def finish(data: dict, folder: Path) -> dict:
         if not config.render.enabled:
@@ -90,7 +93,7 @@ def _mujoco(config: Config, rng: np.random.Generator, recorder: Recorder) -> Sim
         except Exception as exc:  # a failed video must not lose the run's data
             return {"video": f"failed: {type(exc).__name__}: {exc}"}
 
-    return Simulation(plant, samplers, extras=lambda: testbed.extras(plant), finish=finish)
+    return Simulation(plant, samplers, derive, extras=lambda: testbed.extras(plant), finish=finish)
 
 
 #: simulator name -> its setup.
@@ -253,10 +256,12 @@ def run(config: Config, folder: str | Path, *, force: bool = False, progress: bo
         start = time.perf_counter()
         with np.errstate(over="ignore", invalid="ignore"):
             status, message = _loop(loop, recorder, sim.samplers, config, stop, bar)
-            wall = time.perf_counter() - start
             if bar is not None:
                 bar.close()
             recorder.derive(config.team.shape.geometry)
+            if sim.derive is not None:
+                sim.derive(recorder.rows)
+            wall = time.perf_counter() - start  # the loop and the records derived from it
             data = recorder.data()
             rundir.write_npz(folder / "timeseries.npz", data)
             summary = summarize(data, config, status, message, wall) | sim.extras()

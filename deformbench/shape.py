@@ -110,12 +110,12 @@ class Fit:
     @property
     def N(self) -> int:
         """The number of robots."""
-        return self.d.shape[0]
+        return self.d.shape[-2]
 
     @property
     def destination(self) -> np.ndarray:
-        """(N, d) the closest configuration of the desired shape, H c_io + q_o (Fig. 1)."""
-        return self.q_io + self.d + self.q_o
+        """(..., N, d) the closest configuration of the desired shape, H c_io + q_o (Fig. 1)."""
+        return self.q_io + self.d + self.q_o[..., None, :]
 
 
 class Shape:
@@ -173,6 +173,37 @@ class Shape:
             h1, h2 = self.h(q_io)
             return np.array([[h1, -h2], [h2, h1]])
         return umeyama(q_io, self.c_io, self.c_s)
+
+    def destination(self, q: np.ndarray) -> np.ndarray:
+        """(N, d) H c_io + q_o for positions q, (N, d): :attr:`Fit.destination` alone (unchecked)."""
+        if self.dim == 2:
+            return (self.h_image @ (self.h_basis @ q.reshape(-1))).reshape(self.N, 2) + self.mean_weights @ q
+        return self.fit(q).destination
+
+    def fit_rows(self, q: np.ndarray) -> Fit:
+        """The fits of T position sets q, (T, N, d), at once: a :class:`Fit` whose arrays carry a
+        leading T axis (H (T, d, d); s_h, alpha_h, gamma, s_d, s_q (T,); q_o (T, d); q_io, d
+        (T, N, d)). Unchecked: for recorded, finite positions. 2D is vectorised (eq. 3 on every
+        row); 3D fits row by row."""
+        q = np.asarray(q, dtype=float)
+        if self.dim == 3:
+            fits = [self.fit(row) for row in q]
+            return Fit(H=np.array([f.H for f in fits]).reshape(-1, 3, 3), s_h=np.array([f.s_h for f in fits]),
+                       alpha_h=None, gamma=np.array([f.gamma for f in fits]),
+                       s_d=np.array([f.s_d for f in fits]), s_q=np.array([f.s_q for f in fits]),
+                       c_s=self.c_s, q_o=q.mean(axis=1), c_o=self.c_o, q_io=q - q.mean(axis=1)[:, None],
+                       c_io=self.c_io, d=np.array([f.d for f in fits]).reshape(q.shape))
+        q_o = q.mean(axis=1)
+        q_io = q - q_o[:, None]
+        h = q_io.reshape(len(q), 2 * self.N) @ self.h_basis.T  # (T, 2): h1, h2 of eq. 3
+        h1, h2 = h[:, 0], h[:, 1]
+        H = np.stack([h1, -h2, h2, h1], axis=-1).reshape(-1, 2, 2)
+        d = (h @ self.h_image.T).reshape(q.shape) - q_io
+        s_h = np.sqrt(h1 * h1 + h2 * h2)
+        return Fit(H=H, s_h=s_h, alpha_h=np.where(s_h > 0.0, np.arctan2(h2, h1), 0.0),
+                   gamma=0.5 * np.einsum("tij,tij->t", d, d), s_d=s_h * math.sqrt(self.c_s / self.N),
+                   s_q=np.sqrt(np.einsum("tij,tij->t", q_io, q_io) / self.N), c_s=self.c_s, q_o=q_o,
+                   c_o=self.c_o, q_io=q_io, c_io=self.c_io, d=d)
 
     def fit(self, q) -> Fit:
         """Fit this geometry onto positions q, shape (N, d), and return the :class:`Fit`."""
@@ -240,9 +271,9 @@ def umeyama(q_io: np.ndarray, c_io: np.ndarray, c_s: float) -> np.ndarray:
 
 
 def distances(q) -> np.ndarray:
-    """(N, N) pairwise distances |q_ij| = |q_i - q_j| of an (N, d) point set."""
+    """(..., N, N) pairwise distances |q_ij| = |q_i - q_j| of (..., N, d) point sets."""
     q = np.asarray(q, dtype=float)
-    diff = q[:, None, :] - q[None, :, :]
+    diff = q[..., :, None, :] - q[..., None, :, :]
     return np.sqrt(np.sum(diff * diff, axis=-1))
 
 
@@ -250,8 +281,9 @@ def distance_bounds(f: Fit) -> tuple[np.ndarray, np.ndarray]:
     """Prop. 3 bounds on every pairwise distance, from a :class:`Fit`.
 
     With e = 2 sqrt(N) sqrt(gamma): s_h |c_ij| - e <= |q_ij| <= s_h |c_ij| + e (eq. 19).
-    Returns (lower, upper), each (N, N). The lower bound is not clipped at zero.
+    Returns (lower, upper), each (N, N), or (T, N, N) for the fits of :meth:`Shape.fit_rows`.
+    The lower bound is not clipped at zero.
     """
-    e = 2.0 * math.sqrt(f.N) * math.sqrt(f.gamma)
-    nominal = f.s_h * distances(f.c_io)
+    e = (2.0 * math.sqrt(f.N)) * np.sqrt(f.gamma)[..., None, None]
+    nominal = np.multiply.outer(f.s_h, distances(f.c_io))
     return nominal - e, nominal + e

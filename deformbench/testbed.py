@@ -39,23 +39,34 @@ __all__ = ["extras", "render", "setup"]
 
 
 def setup(config: MujocoConfig, rng: np.random.Generator, recorder: Recorder):
-    """(plant, samplers) of a physics run; the sampler fills the physics keys of a row."""
+    """(plant, samplers, derive) of a physics run.
+
+    The sampler copies the plant's :meth:`~deformbench.physics.MujocoPlant.raw` state of a row
+    into preallocated arrays; ``derive(rows)``, after the loop, fills the derived keys (forces,
+    strain, grasp errors) of the first ``rows`` rows at once.
+    """
     from deformbench import physics
 
     plant = physics.MujocoPlant(physics.build(config.scene_spec()))
     shape = config.team.shape.geometry
-    first = plant.sample()
-    first["ghost"] = plant.positions()
-    arrays = {k: recorder.add(k, v.shape, v.dtype) for k, v in first.items()}
+    raw = plant.raw()
+    derived = plant.readouts(raw)
+    stored = {k: v for k, v in raw.items() if k not in physics.RAW_ONLY} | {"ghost": plant.positions()}
+    arrays = {k: recorder.add(k, v.shape, v.dtype) for k, v in (stored | derived).items()}
+    arrays |= {k: np.empty((recorder.capacity, *raw[k].shape)) for k in physics.RAW_ONLY}
 
     def sample(row: int) -> None:
-        ghost = shape.fit(plant.positions()).destination
+        ghost = shape.destination(plant.positions())
         plant.set_ghosts(ghost)  # before render_state, which holds the ghost markers
-        for key, value in plant.sample().items():
+        for key, value in plant.raw().items():
             arrays[key][row] = value
         arrays["ghost"][row] = ghost
 
-    return plant, [sample]
+    def derive(rows: int) -> None:
+        for key, value in plant.readouts({k: arrays[k][:rows] for k in raw}).items():
+            arrays[key][:rows] = value
+
+    return plant, [sample], derive
 
 
 def extras(plant) -> dict:

@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 from conftest import random_team
 from deformbench import control, shape, simulate
+from deformbench.blas import BLOCK as BLAS_BLOCK
 from deformbench.control import deformation
 
 seeds = st.integers(0, 2**32 - 1)
@@ -52,9 +53,12 @@ def test_standard_law_is_gain_times_motion_vector(seed, n, k):
 
 
 def test_standard_law_dense_and_vectorised_paths_agree(rng):
-    for n in (deformation.DENSE_MAX_N, deformation.DENSE_MAX_N + 1, 500):
+    for n in (deformation.DENSE_MAX_N, deformation.DENSE_MAX_N + 1, 500, 2 * BLAS_BLOCK + 3):
         c, q = shape.Shape(random_team(rng, n)), random_team(rng, n)
-        np.testing.assert_allclose(control.Standard(c, gain=1.3)(q), 1.3 * shape.fit(q, c).d, atol=1e-10)
+        law = control.Standard(c, gain=1.3)
+        u = law(q)
+        np.testing.assert_allclose(u, 1.3 * shape.fit(q, c).d, atol=1e-10)
+        assert not np.shares_memory(u, law(q)) and not np.shares_memory(u, q)  # a new array each call
         q32 = q.astype(np.float32)  # any float input, any layout
         np.testing.assert_allclose(control.Standard(c)(q32), shape.fit(q32, c).d, atol=1e-10)
         qf = np.asfortranarray(q)
@@ -86,6 +90,19 @@ def test_prop2_H_and_centroid_constant_under_equal_gains(seed, n, k):
     u = control.Standard(c, gain=k)(q0)
     np.testing.assert_allclose(H_rate(c, u), 0.0, atol=1e-12 * scale)
     np.testing.assert_allclose(u.mean(axis=0), 0.0, atol=1e-12 * scale)
+
+
+def test_prop2_and_theorem1_hold_on_the_vectorised_path(rng):
+    """Past DENSE_MAX_N and over several BLAS blocks: H and q_o constant, gamma *= (1 - k dt)^2."""
+    n, k, dt = BLAS_BLOCK + 5, 1.3, 0.05
+    c, q0 = shape.Shape(random_team(rng, n)), random_team(rng, n, spread=2.0)
+    traj = simulate(control.Standard(c, gain=k), q0, dt=dt, duration=10 * dt)
+    fits = [shape.fit(q, c) for q in traj.q]
+    scale = fits[0].s_q + 1.0
+    assert max(np.abs(f.H - fits[0].H).max() for f in fits) < 1e-12 * scale
+    assert max(np.abs(f.q_o - fits[0].q_o).max() for f in fits) < 1e-12 * (scale + 10)
+    gamma = np.array([f.gamma for f in fits])
+    np.testing.assert_allclose(gamma[1:], (1 - k * dt) ** 2 * gamma[:-1], rtol=1e-8)
 
 
 @given(seeds, team_sizes, st.floats(0.2, 3.0), st.floats(0.01, 0.5))

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from deformbench import Noise, control, shape, simulate
+from deformbench.blas import BLOCK as BLAS_BLOCK
 from deformbench.kinematic import KinematicPlant
+from deformbench.loop import Diverged, Loop
 
 
 def pentagon(radius=1.0):
@@ -147,3 +149,40 @@ def test_bad_noise(kwargs, message):
 def test_plant_refuses_a_bad_step():
     with pytest.raises(ValueError, match="dt must be a positive"):
         KinematicPlant(pentagon(), dt=-1.0)
+    plant = KinematicPlant(pentagon(), dt=0.1)
+    with pytest.raises(ValueError, match=r"velocities must have shape \(5, 2\), got \(2,\)"):
+        plant.apply(np.zeros(2))
+
+
+@pytest.mark.parametrize("n", [5, BLAS_BLOCK // 2 + 3, BLAS_BLOCK + 1])  # 1, 2 and 3 BLAS blocks
+def test_plant_steps_its_own_array_in_place(rng, n):
+    q0, v = rng.normal(size=(n, 2)), rng.normal(size=(n, 2))
+    plant = KinematicPlant(q0, dt=0.1)
+    q = plant.positions()
+    plant.apply(np.asfortranarray(v))  # any layout
+    plant.step()
+    plant.step()  # v is held until the next apply
+    assert plant.positions() is q
+    np.testing.assert_allclose(q, q0 + 0.1 * v + 0.1 * v, rtol=0, atol=1e-15 * (1 + np.abs(q0).max()))
+    plant.apply(v.astype(np.float32))  # any float type
+    plant.step()
+    np.testing.assert_allclose(q, q0 + 0.3 * v, rtol=0, atol=1e-6)
+
+
+def test_divergence_is_found_in_any_robot_of_a_large_team():
+    class LastRobotBlowsUp(control.Controller):
+        name = "last_robot_blows_up"
+
+        def velocity(self, q, t):
+            u = np.zeros_like(q)
+            if t >= 0.25:
+                u[-1, 1] = np.nan  # the last coordinate: in the last BLAS block
+            return u
+
+    c = np.random.default_rng(0).normal(size=(BLAS_BLOCK + 1, 2))  # two blocks of coordinates
+    loop = Loop(KinematicPlant(c, dt=0.1), LastRobotBlowsUp(c), rng=np.random.default_rng(0))
+    for _ in range(4):  # steps 0..3: positions finite, the command at step 3 is not
+        loop.update()
+        loop.step()
+    with pytest.raises(Diverged, match=r"^robot positions became non-finite at step 4 \(t = 0.4 s\)$"):
+        loop.update()

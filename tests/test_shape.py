@@ -220,3 +220,30 @@ def test_bad_input_is_refused_with_a_clear_error(q, c, message):
     with pytest.raises(ValueError) as err:
         shape.fit(q, c)
     assert message in str(err.value)
+
+
+@given(st.integers(0, 2**32 - 1), st.integers(2, 9), st.sampled_from([2, 3]), st.integers(0, 6))
+def test_fit_rows_is_fit_of_every_row(seed, n, dim, rows):
+    rng = np.random.default_rng(seed)
+    c = random_team(rng, n, dim)
+    geometry = shape.Shape(c)
+    q = np.array([random_team(rng, n, dim, spread=rng.uniform(0.1, 3.0)) for _ in range(rows)]).reshape(rows, n, dim)
+    batch = geometry.fit_rows(q)
+    lower, upper = shape.distance_bounds(batch)
+    assert shape.distances(q).shape == lower.shape == upper.shape == (rows, n, n)
+    np.testing.assert_allclose(shape.distances(q), np.reshape([shape.distances(x) for x in q], (rows, n, n)),
+                               atol=1e-12)
+    for k, row in enumerate(q):
+        f = geometry.fit(row)
+        for name in ("gamma", "s_h", "s_d", "s_q"):
+            assert getattr(batch, name)[k] == pytest.approx(getattr(f, name), rel=1e-12, abs=1e-12)
+        if dim == 2:
+            assert batch.alpha_h[k] == pytest.approx(f.alpha_h, abs=1e-12)
+        np.testing.assert_allclose(batch.H[k], f.H, atol=1e-12)
+        np.testing.assert_allclose(batch.q_o[k], f.q_o, atol=1e-12)
+        np.testing.assert_allclose(batch.d[k], f.d, atol=1e-11)
+        np.testing.assert_allclose(batch.destination[k], f.destination, atol=1e-11)
+        np.testing.assert_allclose(geometry.destination(row), f.destination, atol=1e-11)
+        lo, up = shape.distance_bounds(f)
+        np.testing.assert_allclose(lower[k], lo, atol=1e-11)
+        np.testing.assert_allclose(upper[k], up, atol=1e-11)

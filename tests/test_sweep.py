@@ -183,6 +183,49 @@ def test_a_killed_worker_ends_the_stream_without_hanging():
     assert all(v == b"x" * 2**20 or isinstance(v, BrokenProcessPool) for v in out.values())
 
 
+def worker_state(_) -> tuple[int, bool, list[str]]:
+    """What a worker starts with: its parent process, SIGINT ignored, the preloaded modules."""
+    return os.getppid(), signal.getsignal(signal.SIGINT) is signal.SIG_IGN, \
+        [m for m in backends.PRELOAD if m in sys.modules]
+
+
+def render_tiny(_) -> tuple:
+    """Render one frame of a one-sphere scene (the check that GL works in a worker)."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='1'/></worldbody></mujoco>")
+    with mujoco.Renderer(model, 16, 16) as r:
+        r.update_scene(mujoco.MjData(model))
+        return r.render().shape
+
+
+def test_workers_start_clean_with_the_run_modules_imported():
+    with backends.LocalBackend(2) as backend:
+        states = dict(backend.map(worker_state, [0, 1]))
+    for parent, ignores_sigint, preloaded in states.values():
+        assert parent != os.getpid()  # forked from a clean server, not from this process
+        assert ignores_sigint and preloaded == list(backends.PRELOAD)
+
+
+def test_workers_render_after_the_caller_rendered():
+    from deformbench.physics import render
+
+    if not render.available().available:
+        pytest.skip(render.available().reason)
+    render_tiny(None)  # this process now holds GL state that a forked child would hang on
+    out: dict = {}
+
+    def consume():
+        with backends.LocalBackend(2) as backend:
+            out.update(backend.map(render_tiny, [0, 1]))
+
+    thread = threading.Thread(target=consume, daemon=True)
+    thread.start()
+    thread.join(timeout=60)
+    assert not thread.is_alive(), "a worker hung rendering after its caller rendered"
+    assert out == {0: (16, 16, 3), 1: (16, 16, 3)}
+
+
 def test_resume_after_a_killed_sweep_runs_only_what_is_missing(tiny, tmp_path):
     out = tmp_path / "killed"
     args = ["sweep", str(tiny), "--grid", "seed=0:8", "--workers", "1", "--out", str(out)]

@@ -3,7 +3,8 @@ same process, so the figures compare across machines.
 
 Sections (targets from the project's issue on benchmarks):
 
-1. physics-loop overhead: a full run's time per step over bare ``mj_step`` (<= 1.05);
+1. physics-loop overhead: a full run's time per step over bare ``mj_step`` (<= 1.05), and the
+   floor of any per-step Python controller (bare ``mj_step`` plus one matrix product);
 2. kinematic throughput of the standard law: robot-steps/s against a plain NumPy step (>= 3x at
    N >= 1e4) and against the memory-bandwidth floor (>= 30 % at N = 1e5);
 3. rendering: deformbench's video path over bare ``mujoco.Renderer`` + encoding (>= 0.9);
@@ -58,6 +59,11 @@ def _physics(quick: bool) -> list[Row]:
         r = physics.overhead(cfg, repeats=1 if quick else 3)
         rows.append(Row("1 physics-loop overhead", label, r["run_step_us"], "us/step", r["bare_step_us"],
                         r["ratio"], "<= 1.05", r["ratio"] <= 1.05, f"{r['steps']} steps"))
+        if label == physics.CASES[0][0]:  # the floor of any per-step Python controller
+            least = physics.least_python_step(cfg, repeats=1 if quick else 3)
+            rows.append(Row("1 physics-loop overhead", f"{label}: the least Python controller",
+                            least["least_step_us"], "us/step", least["bare_step_us"], least["ratio"],
+                            note="bare replay + reading q and one matrix product per step"))
     return rows
 
 

@@ -4,6 +4,11 @@
     c_s, h1, h2 and H c_io every step), and (b) the memory-bandwidth floor: the time to copy as
     many bytes as one step must move (read q and the desired shape's c_io, write q), measured
     with a copy of that size in the same process.
+
+deformbench's step, for comparison, reads N-vectors nine times and writes three: the loop's
+finiteness check (BLAS asum), the centroid, h of eq. 3 (BLAS zdotc), q_o - q into a new
+array, + H c_io in place (BLAS zaxpy) and the Euler update q += dt u in place (BLAS daxpy).
+Every BLAS call covers at most ``deformbench.blas.BLOCK`` elements, so it runs on the caller's thread.
 """
 
 from __future__ import annotations

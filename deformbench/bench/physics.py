@@ -1,10 +1,15 @@
 """Physics-loop overhead: a whole deformbench run against bare ``mujoco.mj_step``.
 
 The run is a shipped experiment with the controller at every physics step, recording at its
-configured rate and no video; its loop wall time per step (what summary.json reports) is
-divided by the time per step of ``mj_step`` alone, replaying the same inputs (mocap poses or
-actuator controls, step by step) on the same compiled model from the same start state, so both
-integrate the same trajectory. A ratio of 1 means the testbed costs nothing beyond physics.
+configured rate and no video; its wall time per step (what summary.json reports: the loop and
+the records derived from it after the loop) is divided by the time per step of ``mj_step``
+alone, replaying the same inputs (mocap poses or actuator controls, step by step) on the same
+compiled model from the same start state, so both integrate the same trajectory. A ratio of 1
+means the testbed costs nothing beyond physics.
+
+:func:`least_python_step` is the same replay plus the least a Python controller can do at each
+step (read the gripper positions, one (2N + 2, 2N) matrix product): the floor of any per-step
+controller written in Python, against which the run's ratio is to be read.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from deformbench import runner
 from deformbench.config import Config
 from deformbench.loop import Loop
 
-__all__ = ["CASES", "bare_step_time", "overhead"]
+__all__ = ["CASES", "bare_step_time", "least_python_step", "overhead"]
 
 #: (label, experiment, --set overrides) of the cases measured.
 CASES = (
@@ -30,8 +35,13 @@ CASES = (
 )
 
 
-def bare_step_time(cfg: Config, repeats: int = 3) -> float:
-    """Seconds per ``mj_step`` replaying the inputs a run of ``cfg`` gives the model."""
+def bare_step_time(cfg: Config, repeats: int = 3, *, controller=False) -> float:
+    """Seconds per ``mj_step`` replaying the inputs a run of ``cfg`` gives the model.
+
+    With ``controller``, each step also reads the gripper positions and multiplies them by a
+    (2N + 2, 2N) matrix, as the smallest Python controller would (its result is not used, so
+    the trajectory is the same replay).
+    """
     from deformbench.physics import MujocoPlant, build  # sets MUJOCO_GL, then loads mujoco
 
     import mujoco
@@ -46,17 +56,28 @@ def bare_step_time(cfg: Config, repeats: int = 3) -> float:
         loop.update()
         loop.step()  # the plant writes its inputs, then calls mj_step
         inputs.append((d.mocap_pos.copy(), d.mocap_quat.copy(), d.ctrl.copy()))
+    n = plant.N
+    matrix = np.ones((2 * n + 2, 2 * n))
     best = float("inf")
     for _ in range(repeats):
         plant.restore(start)
         t0 = time.perf_counter()
         for pos, quat, ctrl in inputs:
+            if controller:
+                matrix @ plant.positions().reshape(-1)
             d.mocap_pos[:] = pos
             d.mocap_quat[:] = quat
             d.ctrl[:] = ctrl
             mujoco.mj_step(m, d)
         best = min(best, (time.perf_counter() - t0) / len(inputs))
     return best
+
+
+def least_python_step(cfg: Config, repeats: int = 3) -> dict:
+    """Per-step time of the bare replay with and without the least Python controller."""
+    bare = bare_step_time(cfg, repeats)
+    least = bare_step_time(cfg, repeats, controller=True)
+    return {"least_step_us": least * 1e6, "bare_step_us": bare * 1e6, "ratio": least / bare}
 
 
 def overhead(cfg: Config, repeats: int = 3) -> dict:

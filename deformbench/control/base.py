@@ -80,9 +80,9 @@ def per_robot(value, n: int, what: str, *, positive: bool = True) -> float | np.
 
 def saturate(u: np.ndarray, max_speed: float) -> np.ndarray:
     """Scale down in place every row of u, (N, d), faster than ``max_speed``; keep directions."""
-    speed2 = np.einsum("ij,ij->i", u, u)
-    if speed2.max() > max_speed * max_speed:
-        u *= np.minimum(1.0, max_speed / np.sqrt(speed2))[:, None]
+    speed = np.hypot(u[:, 0], u[:, 1]) if u.shape[1] == 2 else np.sqrt(np.einsum("ij,ij->i", u, u))
+    if speed.max() > max_speed:
+        u *= (max_speed / np.maximum(speed, max_speed))[:, None]  # exactly 1 for the slower ones
     return u
 
 

@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from deformbench import blas
 from deformbench.control.base import Controller, per_robot, register
 from deformbench.shape import umeyama, perp
 
@@ -51,16 +52,43 @@ def wrap_angle(a: float) -> float:
 
 
 class _Planar(Controller):
-    """A 2D law written on h1, h2 of eq. 3, with the shape's constants precomputed."""
+    """A 2D law u_i = a_i H c_io + b_i (H c_io)^perp - k_i q_io, plus a correction of the special
+    robot's command that depends on (h1, h2) of eq. 3 (:meth:`_correct`).
+
+    All but the correction is linear in q, as H c_io = P q with P the projector of
+    :class:`Standard`. For N <= DENSE_MAX_N one precomputed (2N + 2, 2N) matrix gives that
+    linear part and (h1, h2) in a single product; above, a few O(N) passes do. Subclasses call
+    :meth:`_linear` with their (a, b) at the end of ``__init__``.
+    """
 
     dims = (2,)
 
-    def _terms(self, q: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray]:
-        """(h1, h2, H c_io (N, 2), q_io (N, 2)) for positions q, (N, 2): three small products."""
+    def _linear(self, a=None, b=0.0) -> None:
+        """Set the per-robot coefficients a (default: the gain k) and b, numbers or (N, 1)."""
         s = self.shape
-        h = s.h_basis @ q.reshape(-1)
-        hc = (s.h_image @ h).reshape(s.N, 2)
-        return float(h[0]), float(h[1]), hc, q - s.mean_weights @ q
+        self._a = self.k if a is None else a
+        self._b = b
+        self._matrix = None
+        if s.N <= DENSE_MAX_N:
+            n2 = 2 * s.N
+
+            def rows(x):  # a per-robot coefficient as a (2N, 1) column (both coordinates)
+                return np.repeat(np.broadcast_to(x, (s.N, 1)), 2, axis=0)
+
+            P = s.h_image @ s.h_basis  # (2N, 2N): H c_io = P q
+            turn = np.kron(np.eye(s.N), np.array([[0.0, -1.0], [1.0, 0.0]]))  # a -> a^perp
+            centre = np.eye(n2) - np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))  # q -> q_io
+            linear = rows(self._a) * P + rows(self._b) * (turn @ P) - rows(self.k) * centre
+            self._matrix = np.vstack([linear, s.h_basis])
+
+    def _gain_of(self, robot: int) -> float:
+        """The gain k_i of one robot."""
+        return self.k if isinstance(self.k, float) else float(self.k[robot, 0])
+
+    def _image(self, h1: float, h2: float) -> tuple[float, float]:
+        """H c_io of the special robot, as two floats."""
+        cx, cy = self._c_special
+        return h1 * cx - h2 * cy, h2 * cx + h1 * cy
 
     def _special(self, robot: int) -> int:
         """Validate the index of the special robot: in range, with c_0o != 0 (Sec. V-B)."""
@@ -71,7 +99,27 @@ class _Planar(Controller):
                 f"robot {robot} sits at the centroid of the desired shape (c_io = 0) and cannot "
                 "steer H: pick another special robot"
             )
+        self._c_special = tuple(float(x) for x in self.shape.c_io[robot])
         return int(robot)
+
+    def velocity(self, q, t):
+        s = self.shape
+        if self._matrix is not None:
+            out = self._matrix @ q.reshape(-1)
+            u = out[:-2].reshape(s.N, 2)
+            h1, h2 = out[-2:].tolist()
+        else:
+            h = s.h_basis @ q.reshape(-1)
+            h1, h2 = h.tolist()
+            hc = (s.h_image @ h).reshape(s.N, 2)
+            u = self._a * hc - self.k * (q - s.mean_weights @ q)
+            if not (isinstance(self._b, float) and self._b == 0.0):
+                u += self._b * perp(hc)
+        self._correct(u, h1, h2, t)
+        return u
+
+    def _correct(self, u: np.ndarray, h1: float, h2: float, t: float) -> None:
+        """Adjust u, (N, 2), in place for the law's nonlinear part (none by default)."""
 
 
 @register("standard")
@@ -81,8 +129,8 @@ class Standard(Controller):
     In 2D it is linear in q: d = (P + T - I) q, flattened, with P = B B^T / c_s the projector on
     the similarity images of c (B = [c_io, c_io^perp] = ``shape.h_image``, (2N, 2)) and T the
     centroid average. For
-    N <= DENSE_MAX_N one step is one precomputed (2N, 2N) matrix product; above that it is a
-    few vectorised passes in complex arithmetic (H acts on x + i y as multiplication by
+    N <= DENSE_MAX_N one step is one precomputed (2N, 2N) matrix product; above that it is
+    four passes over N-vectors in complex arithmetic (H acts on x + i y as multiplication by
     h1 + i h2), never an (N, N) array.
     """
 
@@ -96,20 +144,30 @@ class Standard(Controller):
             k = np.repeat(np.broadcast_to(self.k, (s.N, 1)).ravel(), 2)
             self._dense = k[:, None] * (P + T - np.eye(2 * s.N))
         elif s.dim == 2:
+            self._dotc, self._axpy = blas.routine("zdotc"), blas.routine("zaxpy")
             self._w = s.c_io.view(np.complex128).ravel()  # c_io as complex numbers x + i y, (N,)
+            self._blocks = blas.blocks(s.N)  # calls on this thread (deformbench.blas)
 
     def velocity(self, q, t):
         s = self.shape
         if self._dense is not None:
             return (self._dense @ q.reshape(-1)).reshape(s.N, 2)
         if s.dim == 2:
-            # in complex numbers z = x + i y: h1 + i h2 = sum conj(c_io) q_i / c_s (eq. 3) and
-            # H c_io = (h1 + i h2) c_io, so d = h c_io - q + q_o takes a handful of passes
+            # in complex numbers z = x + i y: h = h1 + i h2 = sum conj(c_io) z_i / c_s (eq. 3)
+            # and H c_io = h c_io, so d = (q_o - z) + h c_io (eq. 10) in four passes: the
+            # centroid (first, while the loop's finiteness check has left z in cache), BLAS
+            # zdotc for h, the subtraction into a new array and an in-place BLAS zaxpy
             z = np.ascontiguousarray(q, dtype=np.float64).view(np.complex128).ravel()
-            u = self._w * (np.vdot(self._w, z) / s.c_s)
-            u -= z
-            u += z.sum() / s.N
-            u = u.view(np.float64).reshape(s.N, 2)
+            w, dotc, axpy = self._w, self._dotc, self._axpy
+            q_o = z.sum() / s.N
+            h = 0j
+            for i, m in self._blocks:  # (offset, length): BLAS reads m entries from offset i
+                h += dotc(w, z, m, i, 1, i, 1)
+            h /= s.c_s
+            d = np.subtract(q_o, z)
+            for i, m in self._blocks:
+                axpy(w, d, m, h, i, 1, i, 1)  # d[i:i+m] += h w[i:i+m], in place
+            u = d.view(np.float64).reshape(s.N, 2)
         else:
             q_io = q - q.mean(axis=0)
             u = s.c_io @ umeyama(q_io, s.c_io, s.c_s).T
@@ -130,10 +188,7 @@ class RotationPreserving(_Planar):
     def __init__(self, shape, *, w=1.0, **kwargs):
         super().__init__(shape, **kwargs)
         self.w = per_robot(w, self.shape.N, "w")
-
-    def velocity(self, q, t):
-        _, _, hc, q_io = self._terms(q)
-        return self.k * (self.w * hc - q_io)
+        self._linear(a=self.k * self.w)
 
 
 @register("scale_preserving")
@@ -147,10 +202,7 @@ class ScalePreserving(_Planar):
     def __init__(self, shape, *, z=0.0, **kwargs):
         super().__init__(shape, **kwargs)
         self.z = per_robot(z, self.shape.N, "z", positive=False)
-
-    def velocity(self, q, t):
-        _, _, hc, q_io = self._terms(q)
-        return self.k * (hc - q_io - self.z * perp(hc))
+        self._linear(b=-self.k * self.z)
 
 
 @register("track")
@@ -169,19 +221,23 @@ class Track(_Planar):
         super().__init__(shape, **kwargs)
         self.robot = self._special(robot)
         self.H1 = H1 if callable(H1) else _check_similarity(H1)
+        self._linear()
 
     @property
     def k_f1(self) -> float:
         """The tracking rate k_c |c_0o|^2 / c_s of Prop. 6 (with the special robot's gain)."""
-        k = self.k if isinstance(self.k, float) else float(self.k[self.robot, 0])
-        return k * float(np.sum(self.shape.c_io[self.robot] ** 2)) / self.shape.c_s
+        return self._gain_of(self.robot) * float(np.sum(self.shape.c_io[self.robot] ** 2)) / self.shape.c_s
 
-    def velocity(self, q, t):
-        _, _, hc, q_io = self._terms(q)
+    def _correct(self, u, h1, h2, t):
+        # u_0 = k (H_1 c_0o - q_0o): replace H c_0o by H_1 c_0o
         H1 = self.H1(t) if callable(self.H1) else self.H1
+        k = self._gain_of(self.robot)
+        x, y = self._image(h1, h2)
+        (h11, h12), (h21, h22) = H1.tolist()
+        cx, cy = self._c_special
         r = self.robot
-        hc[r] = H1 @ self.shape.c_io[r]
-        return self.k * (hc - q_io)
+        u[r, 0] += k * (h11 * cx + h12 * cy - x)
+        u[r, 1] += k * (h21 * cx + h22 * cy - y)
 
 
 @register("fix_size")
@@ -203,16 +259,16 @@ class FixSize(_Planar):
             raise ValueError(f"target size must be a positive number of metres, got {size!r}")
         self.size = float(size)
         self.s_1 = self.size / math.sqrt(self.shape.c_s / self.shape.N)
+        self._linear()
 
-    def velocity(self, q, t):
-        h1, h2, hc, q_io = self._terms(q)
-        r = self.robot
+    def _correct(self, u, h1, h2, t):
+        # w_0 H c_0o - H c_0o = (s_1 / s_h - 1) H c_0o, or s_1 c_0o at s_h = 0 (where H c_0o = 0)
+        r, k = self.robot, self._gain_of(self.robot)
         s_h = math.hypot(h1, h2)
-        if s_h > 0.0:
-            hc[r] *= self.s_1 / s_h
-        else:
-            hc[r] = self.s_1 * self.shape.c_io[r]
-        return self.k * (hc - q_io)
+        x, y = self._image(h1, h2) if s_h > 0.0 else self._c_special
+        f = k * (self.s_1 / s_h - 1.0) if s_h > 0.0 else k * self.s_1
+        u[r, 0] += f * x
+        u[r, 1] += f * y
 
 
 @register("rotate")
@@ -236,14 +292,16 @@ class Rotate(_Planar):
         if not (np.isfinite(k_r) and k_r < 0):
             raise ValueError(f"k_r must be a negative number (S2 needs k_r < 0), got {k_r!r}")
         self.angle, self.k_r = float(angle), float(k_r)
+        self._linear()
 
-    def velocity(self, q, t):
-        h1, h2, hc, q_io = self._terms(q)
+    def _correct(self, u, h1, h2, t):
+        # -k_0 z_0 (H c_0o)^perp with z_0 = k_r wrap(alpha_1 - alpha_h)
         alpha_h = math.atan2(h2, h1) if (h1 or h2) else 0.0
-        u = hc - q_io
         r = self.robot
-        u[r] -= self.k_r * wrap_angle(self.angle - alpha_h) * perp(hc[r])
-        return self.k * u
+        f = self._gain_of(r) * self.k_r * wrap_angle(self.angle - alpha_h)
+        x, y = self._image(h1, h2)
+        u[r, 0] += f * y
+        u[r, 1] -= f * x
 
 
 @register("spin")
@@ -261,10 +319,7 @@ class Spin(_Planar):
         if not np.isfinite(rate):
             raise ValueError(f"spin rate must be a finite number of rad/s, got {rate!r}")
         self.rate = float(rate)
-
-    def velocity(self, q, t):
-        _, _, hc, q_io = self._terms(q)
-        return self.k * (hc - q_io) + self.rate * perp(hc)
+        self._linear(b=self.rate)
 
 
 def _check_similarity(H1) -> np.ndarray:

@@ -3,35 +3,46 @@
 d(theta_i)/dt = k_a (theta_i^d - theta_i), with the angle error wrapped to (-pi, pi] and
 theta_i^d the direction of q_{i,i-1}/|q_{i,i-1}| + q_{i+1,i}/|q_{i+1,i}| inside the chain,
 of q_{10} for the first robot and of q_{N-1,N-2} for the last (q_ij = q_i - q_j).
+
+The law runs at every physics step of a gripper team, so its kernels (:func:`chain_directions`,
+:func:`turn_rates`) work on Python floats: a team that carries grippers has a few to a few
+dozen robots, where a dozen NumPy calls on arrays that small cost about 4x more than the
+arithmetic itself. :func:`desired_orientations` and :func:`orientation_rates` are the checked
+array forms of the same kernels.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
 
-__all__ = ["chain_angles", "desired_orientations", "orientation_rates", "wrap"]
+__all__ = ["chain_directions", "desired_orientations", "orientation_rates", "turn_rates", "wrap"]
 
 
-def desired_orientations(q: np.ndarray) -> np.ndarray:
-    """(N,) desired gripper angles theta_i^d in (-pi, pi] for chain positions q, (N, 2).
+def chain_directions(points: Sequence[Sequence[float]]) -> list[float]:
+    """theta_i^d of eq. 31, rad, for a chain of (x, y) points (N >= 2), not wrapped.
 
     The direction of the sum of two unit vectors is the mean of their angles, so inside the
     chain theta_i^d = a_{i-1} + wrap(a_i - a_{i-1}) / 2 with a_i the angle of q_{i+1,i}.
     """
+    a = [math.atan2(y1 - y0, x1 - x0) for (x0, y0), (x1, y1) in zip(points, points[1:])]
+    inner = [p + 0.5 * math.remainder(n - p, math.tau) for p, n in zip(a, a[1:])]
+    return [a[0], *inner, a[-1]]
+
+
+def turn_rates(directions: Sequence[float], theta: Sequence[float], gain: float) -> list[float]:
+    """Angular rates k_a wrap(theta^d_i - theta_i) of eq. 31, rad/s, for one gain k_a."""
+    return [gain * math.remainder(d - t, math.tau) for d, t in zip(directions, theta)]
+
+
+def desired_orientations(q: np.ndarray) -> np.ndarray:
+    """(N,) desired gripper angles theta_i^d in (-pi, pi] for chain positions q, (N, 2)."""
     q = np.asarray(q, dtype=float)
     if q.ndim != 2 or q.shape[1] != 2 or q.shape[0] < 2:
         raise ValueError(f"positions q must be an (N, 2) array with N >= 2, got shape {q.shape}")
-    return chain_angles(q)
-
-
-def chain_angles(q: np.ndarray) -> np.ndarray:
-    """:func:`desired_orientations` without input checks, for a simulation's inner loop."""
-    seg = q[1:] - q[:-1]  # (N-1, 2): q_{i+1,i}
-    a = np.arctan2(seg[:, 1], seg[:, 0])
-    out = np.empty(len(q))
-    out[0], out[-1] = a[0], a[-1]
-    out[1:-1] = a[:-1] + 0.5 * wrap(a[1:] - a[:-1])
-    return wrap(out)
+    return wrap(np.array(chain_directions(q.tolist())))
 
 
 def wrap(a: np.ndarray) -> np.ndarray:
@@ -53,4 +64,4 @@ def orientation_rates(q: np.ndarray, theta: np.ndarray, gain) -> np.ndarray:
     k = np.asarray(gain, dtype=float)
     if not np.all(np.isfinite(k) & (k > 0)) or k.ndim > 1 or (k.ndim == 1 and k.shape != theta.shape):
         raise ValueError(f"orientation gain k_a must be one or N positive numbers, got {gain!r}")
-    return k * wrap(desired_orientations(q) - theta)
+    return k * np.array(turn_rates(desired_orientations(q), theta, 1.0))

@@ -8,6 +8,7 @@ else none; see :mod:`deformbench.physics.gl`) and routes MuJoCo's warnings to th
 - :mod:`~deformbench.physics.topology`: rest vertices, default grasps, the clamped edges.
 - :mod:`~deformbench.physics.scene`: :func:`build` a spec into an MJCF :class:`Scene`.
 - :mod:`~deformbench.physics.plant`: :class:`MujocoPlant`, the loop's Plant on the compiled model.
+- :mod:`~deformbench.physics.readout`: strain, grasp errors and wrenches, batched over samples.
 - :mod:`~deformbench.physics.energy`: the rod's bending energy (MuJoCo's discrete elastic rod).
 - :mod:`~deformbench.physics.render`: off-screen frames, video.mp4, re-rendering recorded states.
 
@@ -44,6 +45,7 @@ _gl.configure()
 from deformbench.physics import log as _log  # noqa: E402  (MuJoCo is imported from here on)
 from deformbench.physics.plant import (  # noqa: E402
     GRASP_ERROR_LIMIT,
+    RAW_ONLY,
     RENDER_STATE,
     STRAIN_LIMIT,
     MujocoPlant,
@@ -56,6 +58,7 @@ _log.install()  # after dm_control's import, which installs a warning callback o
 
 __all__ = [
     "GRASP_ERROR_LIMIT",
+    "RAW_ONLY",
     "RENDER_STATE",
     "STRAIN_LIMIT",
     "Floor",

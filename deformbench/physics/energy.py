@@ -22,17 +22,18 @@ def second_moment(radius: float) -> float:
     return math.pi * radius**4 / 4.0
 
 
-def rod_bending_energy(x: np.ndarray, young: float, radius: float, rest: np.ndarray) -> float:
-    """Bending energy, J, of an open rod with straight rest shape.
+def rod_bending_energy(x: np.ndarray, young: float, radius: float, rest: np.ndarray) -> np.ndarray:
+    """Bending energy, J, of an open rod with straight rest shape: shape (...).
 
     Args:
-        x: (V, 3) vertex positions, m, in order along the rod.
+        x: (..., V, 3) vertex positions, m, in order along the rod (any leading sample axes).
         young: Young's modulus E, Pa. radius: section radius r, m.
         rest: (V - 1,) rest lengths of the edges, m.
     """
-    e = np.diff(x, axis=0)
-    e0, e1 = e[:-1], e[1:]
-    norm = np.linalg.norm(e0, axis=1) * np.linalg.norm(e1, axis=1) + np.einsum("ij,ij->i", e0, e1)
-    kb = 2.0 * np.cross(e0, e1) / norm[:, None]
+    e = np.diff(x, axis=-2)
+    e0, e1 = e[..., :-1, :], e[..., 1:, :]
+    dot = np.einsum("...i,...i->...", e0, e1)
+    norm = np.sqrt(np.einsum("...i,...i->...", e0, e0) * np.einsum("...i,...i->...", e1, e1)) + dot
+    kb = 2.0 * np.cross(e0, e1) / norm[..., None]
     k = young * second_moment(radius) / (rest[:-1] + rest[1:])
-    return float(np.sum(k * np.einsum("ij,ij->i", kb, kb)))
+    return np.einsum("...i,...i->...", np.einsum("...i,...i->...", kb, kb), k)

@@ -18,6 +18,11 @@ The hot loop (:meth:`step`) touches plain MjModel/MjData arrays only, through vi
 arrays looked up by name once; it allocates nothing. A MuJoCo warning of bad physics (bad
 qpos, qvel or qacc: MuJoCo found the simulation unstable) raises
 :class:`deformbench.loop.Diverged`.
+
+Readouts: :meth:`raw` copies the state a run records per sample (cheap: no arithmetic beyond
+gathers), :meth:`readouts` derives the forces, strain and grasp errors from raw records of any
+number of samples at once (:mod:`deformbench.physics.readout`), and :meth:`sample` is both
+together for the current state.
 """
 
 from __future__ import annotations
@@ -27,13 +32,13 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from deformbench.control.orientation import chain_angles, wrap
+from deformbench.control.orientation import chain_directions, turn_rates, wrap
 from deformbench.loop import Diverged
-from deformbench.physics import log, scene as names
+from deformbench.physics import log, readout, scene as names
 from deformbench.physics.energy import rod_bending_energy
 from deformbench.physics.scene import Scene
 
-__all__ = ["GRASP_ERROR_LIMIT", "MujocoPlant", "PlantState", "RENDER_STATE", "STRAIN_LIMIT"]
+__all__ = ["GRASP_ERROR_LIMIT", "MujocoPlant", "PlantState", "RAW_ONLY", "RENDER_STATE", "STRAIN_LIMIT"]
 
 #: mjtState signature of what a frame depends on: qpos and the mocap poses (grippers, ghosts).
 RENDER_STATE = int(mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_MOCAP_POS
@@ -48,6 +53,12 @@ _EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 #: membrane stretching, so its limit marks a large deformation instead (10 %).
 STRAIN_LIMIT = {"rod": 0.005, "ring": 0.005, "sheet": 0.10}
 GRASP_ERROR_LIMIT = 0.005  # m
+
+#: Keys of :meth:`MujocoPlant.raw` that only feed :meth:`MujocoPlant.readouts` (not recorded):
+#: grasp_connect (N, 2, 3) grasp constraint forces on the clamped vertices, N; grasp_arm
+#: (N, 2, 3) those vertices minus the gripper origin at the same step, m; gripper_origin
+#: (N, 3) m; gripper_yaw (N,) gripper turns since the start, rad.
+RAW_ONLY = ("grasp_connect", "grasp_arm", "gripper_origin", "gripper_yaw")
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,20 +113,24 @@ class MujocoPlant:
         self._clamped_body = np.array([[m.body(names.vertex(v)).id for v in pair] for pair in self._clamped])
         self._conn_slot = np.full(m.neq, -1)
         self._conn_slot[self._conn_eq] = np.arange(2 * N)  # eq id -> 2 i + k
+        self._conn_rows = self._conn_row_ids = None  # efc rows of the grasps, found at first use
         self._edge = m.flex_edge[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._edge_rest = m.flexedge_length0[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._floor = m.geom(names.FLOOR).id
+        self._kind = spec.object.kind
+        self._theta0 = [float(a) for a in scene.theta0]
         self._ghost = (np.array([m.body_mocapid[m.body(names.ghost(i)).id] for i in range(N)])
                        if spec.ghosts else None)
 
         self._command = np.zeros((N, 3))  # vx, vy, omega
         self._step = np.zeros((N, 3))  # dt * command
+        self._step_xy, self._step_yaw = self._step[:, :2], self._step[:, 2]  # views
         self._yaw = np.zeros(N)
         self._half = np.zeros(N)
         self._turning = False
         self._seen = log.total()
         self._bad_seen = {w: 0 for w in _BAD}
-        self._initial_offset: np.ndarray | None = None
+        self._initial_offset: list[float] | None = None
         self._place_start()
         self._initial = self.save()
 
@@ -146,6 +161,7 @@ class MujocoPlant:
             if not np.array_equal(ids, np.arange(N)):
                 raise RuntimeError("gripper mocap bodies must be the first N mocap bodies")
             self._mpos = d.mocap_pos[:N]  # views into MjData
+            self._mpos_xy = self._mpos[:, :2]
             self._mquat = d.mocap_quat[:N]
             return
         self._gq = np.array([[m.jnt_qposadr[m.joint(f"{names.gripper(i)}_{dof}").id]
@@ -180,8 +196,8 @@ class MujocoPlant:
             d.mocap_pos[self._ghost, :2] = p[:, :2]
         mujoco.mj_forward(m, d)
         if self.closed and self.gain > 0:
-            q, theta = self.positions(), self.angles()
-            self._initial_offset = wrap(theta - self._closed_desired(q))
+            offset = wrap(self.angles() - np.array(self._closed_desired(self.positions().tolist())))
+            self._initial_offset = offset.tolist()
 
     def _write_quat(self) -> None:
         np.multiply(self._yaw, 0.5, out=self._half)
@@ -209,19 +225,24 @@ class MujocoPlant:
         self._command[:, :2] = v
         if omega is not None:
             self._command[:, 2] = np.broadcast_to(np.asarray(omega, dtype=float), (self.N,))
+            self._turning = bool(np.any(self._command[:, 2]))
+        elif self.gain > 0:
+            rates = self._rates()
+            self._command[:, 2] = rates
+            self._turning = any(rates)
         else:
-            self._command[:, 2] = self._rates() if self.gain > 0 else 0.0
+            self._command[:, 2] = 0.0
+            self._turning = False
         np.multiply(self._command, self.dt, out=self._step)
-        self._turning = bool(np.any(self._command[:, 2]))
         if not self.mocap:
             self._ctrl[:, 3:] = self._command
 
     def step(self) -> None:
         """Advance one physics step dt. Raises Diverged on a MuJoCo bad-physics warning."""
         if self.mocap:
-            self._mpos[:, :2] += self._step[:, :2]
+            self._mpos_xy += self._step_xy
             if self._turning:
-                self._yaw += self._step[:, 2]
+                self._yaw += self._step_yaw
                 self._write_quat()
         else:
             self._ctrl[:, :3] += self._step
@@ -236,15 +257,22 @@ class MujocoPlant:
         return self.k * self.dt
 
     # ----------------------------------------------------------------- eq. 31
-    def _closed_desired(self, q: np.ndarray) -> np.ndarray:
-        """(N,) chain directions of eq. 31 on the closed chain (robot N-1 next to robot 0)."""
-        return chain_angles(np.vstack([q[-1:], q, q[:1]]))[1:-1]
+    @staticmethod
+    def _closed_desired(xy: list[list[float]]) -> list[float]:
+        """N chain directions of eq. 31 on the closed chain (robot N-1 next to robot 0), rad."""
+        return chain_directions([xy[-1], *xy, xy[0]])[1:-1]
 
-    def _rates(self) -> np.ndarray:
-        """(N,) eq. 31 angular rates k_a wrap(theta^d - theta), rad/s."""
-        q, theta = self.positions(), self.angles()
-        target = self._closed_desired(q) + self._initial_offset if self.closed else chain_angles(q)
-        return self.gain * wrap(target - theta)
+    def _rates(self) -> list[float]:
+        """N eq. 31 angular rates k_a wrap(theta^d - theta), rad/s, on Python floats (the
+        kernels of :mod:`deformbench.control.orientation`: this runs at every control step)."""
+        xy = (self._mpos_xy if self.mocap else self.positions()).tolist()
+        yaw = (self._yaw if self.mocap else self.data.qpos[self._gq[:, 2]]).tolist()
+        theta = [a + b for a, b in zip(self._theta0, yaw)]
+        if self.closed:
+            target = [d + o for d, o in zip(self._closed_desired(xy), self._initial_offset)]
+        else:
+            target = chain_directions(xy)
+        return turn_rates(target, theta, self.gain)
 
     # ----------------------------------------------------------------- readouts
     def angles(self) -> np.ndarray:
@@ -258,17 +286,15 @@ class MujocoPlant:
 
     def strain(self) -> np.ndarray:
         """(E,) edge strain |x_a - x_b| / rest length - 1 of every flex edge (> 0: stretched)."""
-        x = self.vertices()
-        length = np.linalg.norm(x[self._edge[:, 0]] - x[self._edge[:, 1]], axis=1)
-        return length / self._edge_rest - 1.0
+        return readout.strain(self.vertices(), self._edge, self._edge_rest)
 
     def bending_energy(self) -> float:
         """Elastic bending energy of the rod, J (rods only: see :mod:`deformbench.physics.energy`)."""
-        obj = self.scene.spec.object
-        if obj.kind != "rod":
-            raise ValueError(f"bending_energy is defined for the rod, not for a {obj.kind} (whose "
+        if self._kind != "rod":
+            raise ValueError(f"bending_energy is defined for the rod, not for a {self._kind} (whose "
                              "rest shape is curved or whose elasticity is in-plane stretching)")
-        return rod_bending_energy(self.vertices(), obj.young, obj.radius, self._edge_rest)
+        obj = self.scene.spec.object
+        return float(rod_bending_energy(self.vertices(), obj.young, obj.radius, self._edge_rest))
 
     def grasp_error(self) -> np.ndarray:
         """(N,) per gripper, the largest distance (m) between a clamped vertex and its grasp point.
@@ -276,16 +302,31 @@ class MujocoPlant:
         The grasp points are the gripper origin (held vertex) and the neighbour's point turned
         with the gripper, so slips in position and in tangent both show.
         """
-        p = np.column_stack([self.positions(), self._g0[:, 2]])
-        c, s = np.cos(self.angles() - self.scene.theta0), np.sin(self.angles() - self.scene.theta0)
-        o = self._offset
-        target = p[:, None, :] + np.stack([c[:, None] * o[..., 0] - s[:, None] * o[..., 1],
-                                           s[:, None] * o[..., 0] + c[:, None] * o[..., 1],
-                                           o[..., 2]], axis=-1)
-        return np.linalg.norm(self.vertices()[self._clamped] - target, axis=-1).max(axis=1)
+        return readout.grasp_error(self._origin(), self._turned(), self.vertices(), self._clamped,
+                                   self._offset)
+
+    def _origin(self) -> np.ndarray:
+        """(N, 3) gripper origins, m."""
+        return np.column_stack([self.positions(), self._g0[:, 2]])
+
+    def _turned(self) -> np.ndarray:
+        """(N,) gripper turns since the start (theta - theta0 unwrapped), rad."""
+        return self._yaw.copy() if self.mocap else self.data.qpos[self._gq[:, 2]]
 
     def _connect_forces(self) -> np.ndarray:
-        """(N, 2, 3) world-frame force of each grasp connect on its vertex, from the gripper, N."""
+        """(N, 2, 3) world-frame force of each grasp connect on its vertex, from the gripper, N.
+
+        MuJoCo puts the equality rows first in efc and keeps them while the equalities stay
+        active, so the grasps' rows are searched once and then only checked.
+        """
+        d, rows = self.data, self._conn_rows
+        if (rows is None or self._conn_rows_end > d.nefc
+                or not np.array_equal(d.efc_id[rows], self._conn_row_ids)
+                or not np.all(d.efc_type[rows] == _EQUALITY)):
+            rows = self._find_connect_rows()
+        return d.efc_force[rows].reshape(self.N, 2, 3)
+
+    def _find_connect_rows(self) -> np.ndarray:
         d = self.data
         eq = np.flatnonzero(d.efc_type[:d.nefc] == _EQUALITY)
         slot = self._conn_slot[d.efc_id[eq]]
@@ -293,8 +334,16 @@ class MujocoPlant:
         if sel.size != 6 * self.N:
             raise RuntimeError(f"expected {6 * self.N} grasp constraint rows, found {sel.size}: "
                                "call step() (or mj_forward) first")
-        order = np.argsort(slot, kind="stable")
-        return d.efc_force[sel[order]].reshape(self.N, 2, 3)
+        self._conn_rows = rows = sel[np.argsort(slot, kind="stable")]
+        self._conn_row_ids = d.efc_id[rows].copy()
+        self._conn_rows_end = int(rows.max()) + 1
+        return rows
+
+    def _arm(self) -> np.ndarray:
+        """(N, 2, 3) each clamped vertex minus its gripper origin, m, at the last step's
+        configuration (that of ``efc_force``)."""
+        x = self.data.xpos
+        return x[self._clamped_body] - x[self._grip_body][:, None, :]
 
     def grasp_wrench(self) -> tuple[np.ndarray, np.ndarray]:
         """Force (N, 3), N, and moment (N, 3), N m, each gripper exerts ON the object.
@@ -302,10 +351,7 @@ class MujocoPlant:
         World frame; the moment is about the gripper origin. From the connect equality rows of
         the last step (``efc_force``), evaluated at that step's configuration.
         """
-        f = self._connect_forces()
-        d = self.data
-        r = d.xpos[self._clamped_body] - d.xpos[self._grip_body][:, None, :]
-        return f.sum(axis=1), np.cross(r, f).sum(axis=1)
+        return readout.wrench(self._connect_forces(), self._arm())
 
     def grasp_force(self) -> np.ndarray:
         """(N, 2) planar force each gripper exerts on the object, world frame, N."""
@@ -332,39 +378,54 @@ class MujocoPlant:
     def overstretched(self, strain: float | None = None, grasp_error: float = GRASP_ERROR_LIMIT) -> bool:
         """Whether the commands over-stretch the object now: max |edge strain| > ``strain``
         (default: STRAIN_LIMIT of the object's kind) or max grasp error > ``grasp_error`` (m)."""
-        return self._overstretched(self.strain(), self.grasp_error(), strain, grasp_error)
+        limit = STRAIN_LIMIT[self._kind] if strain is None else strain
+        return bool(readout.overstretched(self.strain(), self.grasp_error(), limit, grasp_error))
 
-    def _overstretched(self, strain: np.ndarray, error: np.ndarray, limit: float | None = None,
-                       error_limit: float = GRASP_ERROR_LIMIT) -> bool:
-        limit = STRAIN_LIMIT[self.scene.spec.object.kind] if limit is None else limit
-        return bool(np.abs(strain).max() > limit or error.max() > error_limit)
+    def raw(self) -> dict[str, np.ndarray]:
+        """The state a run records per sample, as new arrays: the :meth:`sample` keys that are
+        not derived (theta, object, render_state, floor_force with a floor) and the RAW_ONLY
+        keys that :meth:`readouts` derives the others from."""
+        out = {
+            "theta": self.angles(),
+            "object": self.vertices(),
+            "render_state": self.render_state(),
+            "grasp_connect": self._connect_forces(),
+            "grasp_arm": self._arm(),
+            "gripper_origin": self._origin(),
+            "gripper_yaw": self._turned(),
+        }
+        if self.scene.spec.floor is not None:
+            out["floor_force"] = self.floor_force()
+        return out
+
+    def readouts(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """What :meth:`sample` derives, from :meth:`raw` records with any leading sample axes.
+
+        grasp_force (..., N, 2) N and grasp_moment (..., N) N m, on the object from each
+        gripper; grasp_error (..., N) m; strain (..., E); overstretched (...) int8 (see
+        :meth:`overstretched`); bending_energy (...) J (rods only).
+        """
+        force, moment = readout.wrench(raw["grasp_connect"], raw["grasp_arm"])
+        x = raw["object"]
+        strain = readout.strain(x, self._edge, self._edge_rest)
+        error = readout.grasp_error(raw["gripper_origin"], raw["gripper_yaw"], x, self._clamped,
+                                    self._offset)
+        over = readout.overstretched(strain, error, STRAIN_LIMIT[self._kind], GRASP_ERROR_LIMIT)
+        out = {"grasp_force": force[..., :2], "grasp_moment": moment[..., 2], "grasp_error": error,
+               "strain": strain, "overstretched": over.astype(np.int8)}
+        if self._kind == "rod":
+            obj = self.scene.spec.object
+            out["bending_energy"] = rod_bending_energy(x, obj.young, obj.radius, self._edge_rest)
+        return out
 
     def sample(self) -> dict[str, np.ndarray]:
         """Everything a physics run records per sample, as new arrays keyed for timeseries.npz.
 
-        theta (N,) rad; grasp_force (N, 2) N and grasp_moment (N,) N m, on the object from
-        each gripper; grasp_error (N,) m; object (V, 3) m; strain (E,); overstretched ()
-        int8 (see :meth:`overstretched`); floor_force (3,) N
-        (only with a floor); bending_energy () J (rods only); render_state (S,) (what
-        re-rendering needs).
+        theta (N,) rad; object (V, 3) m; render_state (S,) (what re-rendering needs);
+        floor_force (3,) N (only with a floor); and the :meth:`readouts` of this state.
         """
-        force, moment = self.grasp_wrench()
-        strain, error = self.strain(), self.grasp_error()
-        out = {
-            "theta": self.angles(),
-            "grasp_force": force[:, :2].copy(),
-            "grasp_moment": moment[:, 2].copy(),
-            "grasp_error": error,
-            "object": self.vertices(),
-            "strain": strain,
-            "overstretched": np.array(self._overstretched(strain, error), dtype=np.int8),
-            "render_state": self.render_state(),
-        }
-        if self.scene.spec.floor is not None:
-            out["floor_force"] = self.floor_force()
-        if self.scene.spec.object.kind == "rod":
-            out["bending_energy"] = np.array(self.bending_energy())
-        return out
+        raw = self.raw()
+        return {k: v for k, v in raw.items() if k not in RAW_ONLY} | self.readouts(raw)
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo's warning counters of this MjData that are non-zero, by warning name."""

@@ -20,6 +20,12 @@ __all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "check", "d
 
 BACKENDS = ("local", "dask")
 
+#: What every run imports (the experiment models, the runner, MuJoCo and dm_control, the figure):
+#: the forkserver imports it once, and each worker is forked with it. Video (mediapy) is left out:
+#: not every run renders.
+PRELOAD = ("deformbench.sweep.engine", "deformbench.physics", "matplotlib.figure",
+           "matplotlib.backends.backend_agg")
+
 
 class BackendError(ValueError):
     """A backend that cannot be used as asked (bad choice, dask missing, scheduler unreachable)."""
@@ -52,10 +58,16 @@ class Backend:
 class LocalBackend(Backend):
     """Processes on this machine. One worker runs in this process, with no pool at all.
 
-    Workers are started with the ``spawn`` method: a fresh interpreter each, so no OpenGL or
-    MuJoCo state is inherited from the parent. They ignore SIGINT between tasks (a Ctrl-C in
-    the terminal reaches the whole process group): a run in progress catches it itself and
-    ends as interrupted, and the parent decides what happens next.
+    Workers are forked from a ``forkserver``: a fresh interpreter that the first pool of this
+    process starts, which imports :data:`PRELOAD` once and then forks a worker per request. So
+    no OpenGL or MuJoCo state of the caller reaches a worker (plain ``fork`` would copy it: a
+    child forked from a process that has rendered hangs when it renders), and the imports a run
+    needs (about 1 s of CPU) are paid once per process rather than in every ``spawn``-ed worker
+    of every sweep. Where there is no forkserver (Windows), workers are spawned.
+
+    Workers ignore SIGINT between tasks (a Ctrl-C in the terminal reaches the whole process
+    group): a run in progress catches it itself and ends as interrupted, and the parent decides
+    what happens next.
 
     When the caller stops reading before every task finished (an interrupted sweep), or a
     worker died (the pool is broken), the results still in flight are not wanted: the
@@ -77,8 +89,7 @@ class LocalBackend(Backend):
                 yield i, fn(task)
             return
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
-                                             initializer=_ignore_sigint)
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=_context(), initializer=_ignore_sigint)
         before = set(multiprocessing.active_children())
         futures = {self._pool.submit(fn, task): i for i, task in enumerate(tasks)}
         self._processes |= set(multiprocessing.active_children()) - before  # spawned by the submits
@@ -105,6 +116,15 @@ class LocalBackend(Backend):
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+
+
+def _context():
+    """The forkserver context preloading :data:`PRELOAD`, or spawn where there is none."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(list(PRELOAD))  # takes effect when the server starts
+    return context
 
 
 def _outcome(future):

@@ -1,0 +1,62 @@
+"""What a physics run measures, from the raw state it records: batched over samples.
+
+Each function takes arrays with any leading sample axes ``...`` (one sample, or T of them) and
+the scene's constants, so the plant's live readouts and a run's records after the loop use the
+same formulas; a run stores only the raw state per sample (vertices, angles, the grasp
+constraints' forces and lever arms) and derives the rest in one vectorised pass at its end.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["grasp_error", "overstretched", "strain", "wrench"]
+
+
+def strain(x: np.ndarray, edges: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """(..., E) edge strain |x_a - x_b| / rest - 1 (> 0: stretched).
+
+    Args:
+        x: (..., V, 3) vertex positions, m. edges: (E, 2) vertex pairs. rest: (E,) rest lengths, m.
+    """
+    e = x[..., edges[:, 0], :] - x[..., edges[:, 1], :]
+    return np.sqrt(np.einsum("...i,...i->...", e, e)) / rest - 1.0
+
+
+def grasp_error(origin: np.ndarray, yaw: np.ndarray, x: np.ndarray, clamped: np.ndarray,
+                offset: np.ndarray) -> np.ndarray:
+    """(..., N) per gripper, the largest distance (m) from a clamped vertex to its grasp point.
+
+    The grasp points of gripper i are its origin plus its start offsets ``offset[i]`` turned by
+    its yaw about z, so slips in position and in tangent both show.
+
+    Args:
+        origin: (..., N, 3) gripper origins, m. yaw: (..., N) gripper turns since the start, rad.
+        x: (..., V, 3) vertex positions, m. clamped: (N, 2) vertices each gripper holds.
+        offset: (N, 2, 3) those vertices' start offsets from the gripper origin, m.
+    """
+    c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]  # (..., N, 1)
+    ox, oy = offset[..., 0], offset[..., 1]  # (N, 2)
+    rx, ry = c * ox - s * oy, s * ox + c * oy  # (..., N, 2)
+    turned = np.stack([rx, ry, np.broadcast_to(offset[..., 2], rx.shape)], axis=-1)
+    e = x[..., clamped, :] - origin[..., None, :] - turned
+    return np.sqrt(np.einsum("...i,...i->...", e, e)).max(axis=-1)
+
+
+def wrench(force: np.ndarray, arm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Force (..., N, 3), N, and moment (..., N, 3), N m, of each gripper on the object.
+
+    Args:
+        force: (..., N, 2, 3) force of each grasp constraint on its vertex, N.
+        arm: (..., N, 2, 3) each such vertex minus its gripper's origin, m (moments about it).
+    """
+    return force.sum(axis=-2), np.cross(arm, force).sum(axis=-2)
+
+
+def overstretched(strain: np.ndarray, error: np.ndarray, limit: float, error_limit: float) -> np.ndarray:
+    """(...,) whether max |edge strain| > ``limit`` or max grasp error > ``error_limit`` (m).
+
+    Args:
+        strain: (..., E) edge strains. error: (..., N) grasp errors, m.
+    """
+    return (np.abs(strain).max(axis=-1) > limit) | (error.max(axis=-1) > error_limit)
