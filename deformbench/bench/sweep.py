@@ -3,6 +3,11 @@
 Parallel efficiency = T(1 worker) / (workers x T(workers)), with the wall time of the whole
 ``deformbench sweep`` (:func:`deformbench.sweep.engine.execute`: worker start-up, runs, copying
 run folders back, results.csv) on local processes.
+
+The sweeps run in the order 1, W, 1 and T(1) is the mean of its two: a virtual machine's speed
+drifts by 10 to 30 % over the minute this takes (shared hosts), and a drift that is linear in
+time cancels in that order, where one sweep after the other would count it as (in)efficiency.
+(One parallel sweep only: a second in the same process would find its forkserver started.)
 """
 
 from __future__ import annotations
@@ -19,7 +24,8 @@ __all__ = ["efficiency"]
 
 
 def efficiency(workers: int, runs: int, quick: bool) -> dict:
-    """Wall times of ``runs`` seeds of the rod experiment on 1 and on ``workers`` processes."""
+    """Wall times of ``runs`` seeds of the rod experiment on 1 (the mean of the sweeps before and
+    after) and on ``workers`` processes, and the parallel efficiency."""
     path = catalog.resolve("rod_transport")
     base = config.read(path)
     seconds = 0.5 if quick else 4.0
@@ -29,10 +35,13 @@ def efficiency(workers: int, runs: int, quick: bool) -> dict:
         short = Path(tmp) / "rod_transport.yaml"
         short.write_text(config.dump(raw, "benchmark: the rod, shortened"))
         sweep = engine.plan(short, [("seed", list(range(runs)))], ["noise.measurement_std=0.0001"])
-        wall = {}
-        for n in (1, workers):
+
+        def wall(n: int, out: str) -> float:
             t0 = time.perf_counter()
-            engine.execute(sweep, Path(tmp) / f"w{n}", lambda todo, n=n: LocalBackend(min(n, todo)))
-            wall[n] = time.perf_counter() - t0
-    return {"runs": runs, "wall_serial": wall[1], "wall_parallel": wall[workers],
-            "efficiency": wall[1] / (workers * wall[workers])}
+            engine.execute(sweep, Path(tmp) / out, lambda todo: LocalBackend(min(n, todo)))
+            return time.perf_counter() - t0
+
+        before, parallel, after = wall(1, "before"), wall(workers, "parallel"), wall(1, "after")
+    serial = (before + after) / 2
+    return {"runs": runs, "wall_serial": serial, "wall_parallel": parallel,
+            "efficiency": serial / (workers * parallel)}

@@ -20,11 +20,12 @@ __all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "check", "d
 
 BACKENDS = ("local", "dask")
 
-#: What every run imports (the experiment models, the runner, MuJoCo and dm_control, the figure):
+#: What every run imports (the experiment models, the runner, MuJoCo and dm_control, the figure,
+#: the BLAS routines of the loop):
 #: the forkserver imports it once, and each worker is forked with it. Video (mediapy) is left out:
 #: not every run renders.
 PRELOAD = ("deformbench.sweep.engine", "deformbench.physics", "matplotlib.figure",
-           "matplotlib.backends.backend_agg")
+           "matplotlib.backends.backend_agg", "scipy.linalg.blas")
 
 
 class BackendError(ValueError):
