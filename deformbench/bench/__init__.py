@@ -60,9 +60,8 @@ def _physics(quick: bool) -> list[Row]:
         rows.append(Row("1 physics-loop overhead", label, r["run_step_us"], "us/step", r["bare_step_us"],
                         r["ratio"], "<= 1.05", r["ratio"] <= 1.05, f"{r['steps']} steps"))
         if label == physics.CASES[0][0]:  # the floor of any per-step Python controller
-            least = physics.least_python_step(cfg, repeats=1 if quick else 3)
             rows.append(Row("1 physics-loop overhead", f"{label}: the least Python controller",
-                            least["least_step_us"], "us/step", least["bare_step_us"], least["ratio"],
+                            r["least_step_us"], "us/step", r["bare_step_us"], r["least_ratio"],
                             note="bare replay + reading q and one matrix product per step"))
     return rows
 

@@ -7,9 +7,9 @@ alone, replaying the same inputs (mocap poses or actuator controls, step by step
 compiled model from the same start state, so both integrate the same trajectory. A ratio of 1
 means the testbed costs nothing beyond physics.
 
-:func:`least_python_step` is the same replay plus the least a Python controller can do at each
-step (read the gripper positions, one (2N + 2, 2N) matrix product): the floor of any per-step
-controller written in Python, against which the run's ratio is to be read.
+The same replay plus the least a Python controller can do at each step (read the gripper
+positions, one (2N + 2, 2N) matrix product) is the floor of any per-step controller written in
+Python, against which the run's ratio is to be read.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from deformbench import runner
 from deformbench.config import Config
 from deformbench.loop import Loop
 
-__all__ = ["CASES", "bare_step_time", "least_python_step", "overhead"]
+__all__ = ["CASES", "overhead", "replay_step_times"]
 
 #: (label, experiment, --set overrides) of the cases measured.
 CASES = (
@@ -35,12 +35,11 @@ CASES = (
 )
 
 
-def bare_step_time(cfg: Config, repeats: int = 3, *, controller=False) -> float:
-    """Seconds per ``mj_step`` replaying the inputs a run of ``cfg`` gives the model.
-
-    With ``controller``, each step also reads the gripper positions and multiplies them by a
-    (2N + 2, 2N) matrix, as the smallest Python controller would (its result is not used, so
-    the trajectory is the same replay).
+def replay_step_times(cfg: Config, repeats: int = 3, *, least: bool = True) -> tuple[float, float | None]:
+    """Seconds per step replaying the inputs a run of ``cfg`` gives the model: bare ``mj_step``,
+    and (with ``least``, else None) ``mj_step`` after the least a Python controller does (read
+    the gripper positions, multiply them by a (2N + 2, 2N) matrix; the result is not used, so
+    the trajectory is the same replay). Each is the best of ``repeats``.
     """
     from deformbench.physics import MujocoPlant, build  # sets MUJOCO_GL, then loads mujoco
 
@@ -56,37 +55,34 @@ def bare_step_time(cfg: Config, repeats: int = 3, *, controller=False) -> float:
         loop.update()
         loop.step()  # the plant writes its inputs, then calls mj_step
         inputs.append((d.mocap_pos.copy(), d.mocap_quat.copy(), d.ctrl.copy()))
-    n = plant.N
-    matrix = np.ones((2 * n + 2, 2 * n))
-    best = float("inf")
-    for _ in range(repeats):
-        plant.restore(start)
-        t0 = time.perf_counter()
-        for pos, quat, ctrl in inputs:
-            if controller:
-                matrix @ plant.positions().reshape(-1)
-            d.mocap_pos[:] = pos
-            d.mocap_quat[:] = quat
-            d.ctrl[:] = ctrl
-            mujoco.mj_step(m, d)
-        best = min(best, (time.perf_counter() - t0) / len(inputs))
-    return best
+    matrix = np.ones((2 * plant.N + 2, 2 * plant.N))
 
+    def best(controller: bool) -> float:
+        out = float("inf")
+        for _ in range(repeats):
+            plant.restore(start)
+            t0 = time.perf_counter()
+            for pos, quat, ctrl in inputs:
+                if controller:
+                    matrix @ plant.positions().reshape(-1)
+                d.mocap_pos[:] = pos
+                d.mocap_quat[:] = quat
+                d.ctrl[:] = ctrl
+                mujoco.mj_step(m, d)
+            out = min(out, (time.perf_counter() - t0) / len(inputs))
+        return out
 
-def least_python_step(cfg: Config, repeats: int = 3) -> dict:
-    """Per-step time of the bare replay with and without the least Python controller."""
-    bare = bare_step_time(cfg, repeats)
-    least = bare_step_time(cfg, repeats, controller=True)
-    return {"least_step_us": least * 1e6, "bare_step_us": bare * 1e6, "ratio": least / bare}
+    return best(False), best(True) if least else None
 
 
 def overhead(cfg: Config, repeats: int = 3) -> dict:
-    """Per-step wall time of a full run of ``cfg`` and of bare mj_step, and their ratio."""
-    best = float("inf")
+    """Per-step wall time of a full run of ``cfg``, of bare mj_step and of mj_step with the
+    least Python controller (:func:`replay_step_times`), and their ratios to bare mj_step."""
+    run = float("inf")
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(repeats):
             outcome = runner.run(cfg, Path(tmp) / str(k))
-            best = min(best, outcome.summary["wall_time"] / cfg.steps)
-    bare = bare_step_time(cfg, repeats)
-    return {"run_step_us": best * 1e6, "bare_step_us": bare * 1e6, "ratio": best / bare,
-            "steps": cfg.steps}
+            run = min(run, outcome.summary["wall_time"] / cfg.steps)
+    bare, least = replay_step_times(cfg, repeats)
+    return {"run_step_us": run * 1e6, "bare_step_us": bare * 1e6, "least_step_us": least * 1e6,
+            "ratio": run / bare, "least_ratio": least / bare, "steps": cfg.steps}

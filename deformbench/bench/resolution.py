@@ -2,7 +2,7 @@
 
 Each case is the Fig. 2 rod experiment with ``object.vertices`` = V (a thinner tube so the
 finest spacing stays above twice the radius), timed as bare ``mj_step`` on the inputs of a run
-(:func:`deformbench.bench.physics.bare_step_time`); the exponent p of cost ~ V^p is the slope
+(:func:`deformbench.bench.physics.replay_step_times`); the exponent p of cost ~ V^p is the slope
 of a least-squares line through log cost against log V.
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from deformbench.bench.physics import bare_step_time
+from deformbench.bench.physics import replay_step_times
 from deformbench.config import Config
 
 __all__ = ["VERTICES", "scaling"]
@@ -20,7 +20,7 @@ VERTICES = (20, 40, 80, 160)
 
 def scaling(configs: dict[int, Config]) -> dict:
     """Step cost per vertex count (configs: V -> experiment) and the fitted exponent."""
-    cost = {v: bare_step_time(cfg, repeats=2) for v, cfg in configs.items()}
+    cost = {v: replay_step_times(cfg, repeats=2, least=False)[0] for v, cfg in configs.items()}
     v = np.array(sorted(cost), dtype=float)
     exponent = float(np.polyfit(np.log(v), np.log([cost[int(x)] for x in v]), 1)[0])
     return {"step_us": {int(k): c * 1e6 for k, c in cost.items()}, "exponent": exponent}

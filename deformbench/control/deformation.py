@@ -51,6 +51,23 @@ def wrap_angle(a: float) -> float:
     return math.pi if w == -math.pi else w
 
 
+def _linear_matrix(shape, a, b, k) -> np.ndarray:
+    """(2N, 2N) M with u = M q (flattened) for u_i = a_i H c_io + b_i (H c_io)^perp - k_i q_io.
+
+    H c_io = P q with P = B B^T / c_s (B = ``shape.h_image``), and q_io = (I - T) q with T the
+    centroid average; a, b, k are numbers or (N, 1) per-robot columns.
+    """
+    n = shape.N
+
+    def rows(x):  # a per-robot coefficient as a (2N, 1) column (both coordinates)
+        return np.repeat(np.broadcast_to(x, (n, 1)), 2, axis=0)
+
+    P = shape.h_image @ shape.h_basis  # (2N, 2N): H c_io = P q
+    turn = np.kron(np.eye(n), np.array([[0.0, -1.0], [1.0, 0.0]]))  # a -> a^perp
+    centre = np.eye(2 * n) - np.kron(np.full((n, n), 1.0 / n), np.eye(2))  # q -> q_io
+    return rows(a) * P + rows(b) * (turn @ P) - rows(k) * centre
+
+
 class _Planar(Controller):
     """A 2D law u_i = a_i H c_io + b_i (H c_io)^perp - k_i q_io, plus a correction of the special
     robot's command that depends on (h1, h2) of eq. 3 (:meth:`_correct`).
@@ -68,18 +85,8 @@ class _Planar(Controller):
         s = self.shape
         self._a = self.k if a is None else a
         self._b = b
-        self._matrix = None
-        if s.N <= DENSE_MAX_N:
-            n2 = 2 * s.N
-
-            def rows(x):  # a per-robot coefficient as a (2N, 1) column (both coordinates)
-                return np.repeat(np.broadcast_to(x, (s.N, 1)), 2, axis=0)
-
-            P = s.h_image @ s.h_basis  # (2N, 2N): H c_io = P q
-            turn = np.kron(np.eye(s.N), np.array([[0.0, -1.0], [1.0, 0.0]]))  # a -> a^perp
-            centre = np.eye(n2) - np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))  # q -> q_io
-            linear = rows(self._a) * P + rows(self._b) * (turn @ P) - rows(self.k) * centre
-            self._matrix = np.vstack([linear, s.h_basis])
+        self._matrix = (np.vstack([_linear_matrix(s, self._a, self._b, self.k), s.h_basis])
+                        if s.N <= DENSE_MAX_N else None)
 
     def _gain_of(self, robot: int) -> float:
         """The gain k_i of one robot."""
@@ -128,10 +135,9 @@ class Standard(Controller):
 
     In 2D it is linear in q: d = (P + T - I) q, flattened, with P = B B^T / c_s the projector on
     the similarity images of c (B = [c_io, c_io^perp] = ``shape.h_image``, (2N, 2)) and T the
-    centroid average. For
-    N <= DENSE_MAX_N one step is one precomputed (2N, 2N) matrix product; above that it is
-    four passes over N-vectors in complex arithmetic (H acts on x + i y as multiplication by
-    h1 + i h2), never an (N, N) array.
+    centroid average. For N <= DENSE_MAX_N one step is one precomputed (2N, 2N) matrix product
+    (:func:`_linear_matrix`); above that it is four passes over N-vectors in complex arithmetic
+    (H acts on x + i y as multiplication by h1 + i h2), never an (N, N) array.
     """
 
     def __init__(self, shape, **kwargs):
@@ -139,10 +145,7 @@ class Standard(Controller):
         s = self.shape
         self._dense = None
         if s.dim == 2 and s.N <= DENSE_MAX_N:
-            T = np.kron(np.full((s.N, s.N), 1.0 / s.N), np.eye(2))
-            P = s.h_image @ s.h_basis
-            k = np.repeat(np.broadcast_to(self.k, (s.N, 1)).ravel(), 2)
-            self._dense = k[:, None] * (P + T - np.eye(2 * s.N))
+            self._dense = _linear_matrix(s, self.k, 0.0, self.k)
         elif s.dim == 2:
             self._dotc, self._axpy = blas.routine("zdotc"), blas.routine("zaxpy")
             self._w = s.c_io.view(np.complex128).ravel()  # c_io as complex numbers x + i y, (N,)
