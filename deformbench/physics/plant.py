@@ -114,6 +114,7 @@ class MujocoPlant:
         self._conn_slot = np.full(m.neq, -1)
         self._conn_slot[self._conn_eq] = np.arange(2 * N)  # eq id -> 2 i + k
         self._conn_rows = self._conn_row_ids = None  # efc rows of the grasps, found at first use
+        self._conn_rows_end = 0
         self._edge = m.flex_edge[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._edge_rest = m.flexedge_length0[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._floor = m.geom(names.FLOOR).id
@@ -266,8 +267,7 @@ class MujocoPlant:
         """N eq. 31 angular rates k_a wrap(theta^d - theta), rad/s, on Python floats (the
         kernels of :mod:`deformbench.control.orientation`: this runs at every control step)."""
         xy = (self._mpos_xy if self.mocap else self.positions()).tolist()
-        yaw = (self._yaw if self.mocap else self.data.qpos[self._gq[:, 2]]).tolist()
-        theta = [a + b for a, b in zip(self._theta0, yaw)]
+        theta = [a + b for a, b in zip(self._theta0, self._turned().tolist())]
         if self.closed:
             target = [d + o for d, o in zip(self._closed_desired(xy), self._initial_offset)]
         else:
