@@ -56,10 +56,11 @@ def _physics(quick: bool) -> list[Row]:
         base = config.read(catalog.resolve(name))
         factor = (0.5 if quick else 4.0) / base["duration"]
         cfg = _experiment(name, factor, [*sets, f"control_dt={base['dt']}", "render.enabled=false"])
-        r = physics.overhead(cfg, repeats=1 if quick else 3)
+        first = label == physics.CASES[0][0]  # there also the floor of any Python controller
+        r = physics.overhead(cfg, repeats=1 if quick else 3, least=first)
         rows.append(Row("1 physics-loop overhead", label, r["run_step_us"], "us/step", r["bare_step_us"],
                         r["ratio"], "<= 1.05", r["ratio"] <= 1.05, f"{r['steps']} steps"))
-        if label == physics.CASES[0][0]:  # the floor of any per-step Python controller
+        if first:
             rows.append(Row("1 physics-loop overhead", f"{label}: the least Python controller",
                             r["least_step_us"], "us/step", r["bare_step_us"], r["least_ratio"],
                             note="bare replay + reading q and one matrix product per step"))

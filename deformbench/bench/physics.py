@@ -75,14 +75,16 @@ def replay_step_times(cfg: Config, repeats: int = 3, *, least: bool = True) -> t
     return best(False), best(True) if least else None
 
 
-def overhead(cfg: Config, repeats: int = 3) -> dict:
-    """Per-step wall time of a full run of ``cfg``, of bare mj_step and of mj_step with the
-    least Python controller (:func:`replay_step_times`), and their ratios to bare mj_step."""
+def overhead(cfg: Config, repeats: int = 3, *, least: bool = False) -> dict:
+    """Per-step wall time of a full run of ``cfg`` and of bare mj_step, and their ratio; with
+    ``least``, also mj_step with the least Python controller (:func:`replay_step_times`)."""
     run = float("inf")
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(repeats):
             outcome = runner.run(cfg, Path(tmp) / str(k))
             run = min(run, outcome.summary["wall_time"] / cfg.steps)
-    bare, least = replay_step_times(cfg, repeats)
-    return {"run_step_us": run * 1e6, "bare_step_us": bare * 1e6, "least_step_us": least * 1e6,
-            "ratio": run / bare, "least_ratio": least / bare, "steps": cfg.steps}
+    bare, floor = replay_step_times(cfg, repeats, least=least)
+    out = {"run_step_us": run * 1e6, "bare_step_us": bare * 1e6, "ratio": run / bare, "steps": cfg.steps}
+    if least:
+        out |= {"least_step_us": floor * 1e6, "least_ratio": floor / bare}
+    return out
