@@ -141,13 +141,15 @@ class MujocoPlant:
         V = len(scene.rest)
         bodies = np.array([m.body(names.vertex(v)).id for v in range(V)])
         adr = m.jnt_qposadr[m.body_jntadr[bodies]]
-        if not (np.all(m.body_jntnum[bodies] == 3) and np.all(m.body_parentid[bodies] == 0)):
-            raise RuntimeError("unexpected flexcomp layout: vertex bodies should be world children "
-                               "with 3 slide joints (MuJoCo version change?)")
-        axes = m.jnt_axis[m.body_jntadr[bodies][:, None] + np.arange(3)]
-        if not np.allclose(axes, np.eye(3)):
+        k = 3 if self.scene.spec.floor is not None else 2  # flexcomp dof "full" or "2d"
+        if not (np.all(m.body_jntnum[bodies] == k) and np.all(m.body_parentid[bodies] == 0)):
+            raise RuntimeError(f"unexpected flexcomp layout: vertex bodies should be world children "
+                               f"with {k} slide joints (MuJoCo version change?)")
+        axes = m.jnt_axis[m.body_jntadr[bodies][:, None] + np.arange(k)]
+        if not np.allclose(axes, np.eye(3)[:k]):
             raise RuntimeError("unexpected flexcomp layout: vertex slides are not the world axes")
-        self._vq = adr[:, None] + np.arange(3)  # (V, 3) qpos indices
+        self._vq = adr[:, None] + np.arange(k)  # (V, k) qpos indices of x, y (and z)
+        self._vdim = k
         self._v0 = m.body_pos[bodies].copy()  # (V, 3) reference positions
         if not np.allclose(self._v0, scene.rest, atol=1e-9):
             raise RuntimeError("MuJoCo placed the flexcomp vertices differently from "
@@ -179,7 +181,7 @@ class MujocoPlant:
         m, d, scene = self.model, self.data, self.scene
         mujoco.mj_resetData(m, d)
         start = scene.start
-        d.qpos[self._vq] = start - self._v0
+        d.qpos[self._vq] = (start - self._v0)[:, :self._vdim]
         tangent = start[scene.edges[:, 1]] - start[scene.edges[:, 0]]
         yaw = wrap(np.arctan2(tangent[:, 1], tangent[:, 0]) - scene.theta0)
         p = start[list(scene.grasp)]
@@ -282,7 +284,9 @@ class MujocoPlant:
 
     def vertices(self) -> np.ndarray:
         """(V, 3) object vertex positions, m."""
-        return self._v0 + self.data.qpos[self._vq]
+        x = self._v0.copy()
+        x[:, :self._vdim] += self.data.qpos[self._vq]
+        return x
 
     def strain(self) -> np.ndarray:
         """(E,) edge strain |x_a - x_b| / rest length - 1 of every flex edge (> 0: stretched)."""

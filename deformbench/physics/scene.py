@@ -4,7 +4,14 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
 
 - the object ``object``: a flexcomp (rod: 1D grid with bending elasticity and edge-length
   equalities; ring: 1D circle; sheet: 2D grid with ``elastic2d="stretch"``), vertex bodies
-  ``object_<v>``, lying in the plane z = radius at rest (straight, circular or flat);
+  ``object_<v>``, lying in the plane z = radius at rest (straight, circular or flat). Rod and
+  ring edges are springs of axial stiffness E A / l0 (or the stiffest the step allows), their
+  equality rows' solref/solimp derived by :mod:`deformbench.physics.stiffness`. Without a
+  floor the vertices have x/y slides only (flexcomp ``dof="2d"``: the scene stays planar even
+  when strands press on each other); with a floor, full 3D slides and gravity;
+- contact (``object.contact``): the flex collides with itself (``selfcollide="auto"``) and
+  with the grippers' jaws; contact bits: the flex has contype 1, conaffinity 3, the floor
+  1 / 1 and the jaws 2 / 0, so jaws touch the object only and never the floor or each other;
 - N planar grippers ``gripper_<i>`` at their held vertices: mocap bodies, or bodies with
   ``gripper_<i>_x``/``_y`` slides and a ``gripper_<i>_yaw`` hinge (declared in that order, so
   the slides stay world-aligned) driven by position servos ``gripper_<i>_<dof>_pos`` plus
@@ -12,8 +19,9 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   (no contacts, no mass);
 - the rigid grasp: connect equalities ``grasp_<i>_0`` (held vertex) and ``grasp_<i>_1`` (its
   neighbour along the chain) with body1 = the vertex, body2 = the gripper, so the constraint
-  force rows are the force on the object from the gripper. A weld to a flex vertex is never
-  used (vertex bodies cannot rotate);
+  force rows are the force on the object from the gripper; each the stiffest spring the step
+  allows, so the grasp's stiffness does not fall with the edge length. A weld to a flex
+  vertex is never used (vertex bodies cannot rotate);
 - mocap ghost markers ``ghost_<i>`` (a non-colliding site each) for the desired shape;
 - a top-down camera ``top``, a ground plane ``floor`` (colliding only with a Floor, which also
   locks the rod's twist joints and selects the elliptic friction cone);
@@ -34,8 +42,9 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
-from deformbench.physics import topology
+from deformbench.physics import stiffness, topology
 from deformbench.physics.spec import SceneSpec
+from deformbench.physics.stiffness import Spring
 
 __all__ = ["ASSETS", "Scene", "build"]
 
@@ -48,6 +57,11 @@ FLOOR = "floor"
 DOFS = ("x", "y", "yaw")
 GHOST_RADIUS = 0.012
 FOVY = 45.0
+#: Contact bits (contype, conaffinity): the flex meets the floor, itself and the jaws; jaws
+#: meet only the flex.
+FLEX_BITS, FLOOR_BITS, JAW_BITS = (1, 3), (1, 1), (2, 0)
+#: Friction of the object on itself and on the jaws (sliding, torsional, rolling).
+OBJECT_FRICTION = (0.5, 0.005, 0.0001)
 
 
 def gripper(i: int) -> str:
@@ -78,6 +92,9 @@ class Scene:
         rest: (V, 3) rest vertex positions (the model's reference configuration), m.
         start: (V, 3) vertex positions at t = 0 (the spec's start shape, or ``rest``), m.
         theta0: (N,) rest angle of each gripper's tangent edge, rad.
+        edge_spring: the edges' :class:`~deformbench.physics.stiffness.Spring` (rod and ring;
+            None for the sheet, whose stretching is the flex elasticity).
+        grasp_spring: the grasp connects' Spring.
     """
 
     spec: SceneSpec
@@ -87,10 +104,19 @@ class Scene:
     rest: np.ndarray
     start: np.ndarray
     theta0: np.ndarray
+    edge_spring: Spring | None
+    grasp_spring: Spring
 
     @property
     def N(self) -> int:
         return len(self.grasp)
+
+    @property
+    def axial_stiffness(self) -> float | None:
+        """The edges' effective axial stiffness E A, N (rod and ring; None for the sheet)."""
+        if self.edge_spring is None:
+            return None
+        return self.edge_spring.stiffness * self.spec.object.spacing
 
     def compile(self) -> mujoco.MjModel:
         """Compile the MJCF with MuJoCo into a plain MjModel."""
@@ -109,16 +135,18 @@ def build(spec: SceneSpec) -> Scene:
     for a in (edges, rest, start, theta0):
         a.flags.writeable = False
 
+    edge_spring, grasp_spring = springs(spec)
     root = mjcf.from_path(str(ASSETS / "scene.xml"))
     _options(root, spec)
     view = spec.view if spec.view is not None else _fit_view(rest)
     _floor_and_camera(root, spec, view)
-    _object(root, spec)
+    _object(root, spec, edge_spring)
     for i, v in enumerate(grasp_v):
         body = _gripper(root, spec, i, rest[v], theta0[i])
         for k, w in enumerate((v, int(edges[i].sum() - v))):
             root.equality.add("connect", name=grasp(i, k), body1=vertex(w), body2=body,
-                              anchor=[0, 0, 0], solref=list(spec.grippers.grasp_solref))
+                              anchor=[0, 0, 0], solref=list(grasp_spring.solref),
+                              solimp=list(grasp_spring.solimp))
     if spec.ghosts:
         for i, v in enumerate(grasp_v):
             g = root.worldbody.add("body", name=ghost(i), mocap=True, pos=rest[v])
@@ -128,7 +156,27 @@ def build(spec: SceneSpec) -> Scene:
         for name in _twist_joints(obj.vertices):
             root.equality.add("joint", joint1=name)
     return Scene(spec=spec, mjcf=root, grasp=tuple(grasp_v), edges=edges, rest=rest,
-                 start=start, theta0=theta0)
+                 start=start, theta0=theta0, edge_spring=edge_spring, grasp_spring=grasp_spring)
+
+
+def springs(spec: SceneSpec) -> tuple[Spring | None, Spring]:
+    """The edges' and the grasp connects' springs (:mod:`deformbench.physics.stiffness`).
+
+    Inverse weights (MuJoCo's diagApprox at qpos0): an edge's is the inverse vertex mass
+    (``flexedge_invweight0``); a connect's is the vertex's plus the gripper's translational
+    ``body_invweight0``: 0 for a mocap gripper, 2 / (3 m) for a gripper on two slides and a
+    hinge (MuJoCo averages over the three axes).
+    """
+    obj, g = spec.object, spec.grippers
+    inv_vertex = 1.0 / obj.vertex_mass
+    inv_gripper = 0.0 if g.actuation == "mocap" else 2.0 / (3.0 * g.mass)
+    grasp_spring = stiffness.stiffest(inv_vertex + inv_gripper, spec.dt)
+    if obj.kind == "sheet":
+        return None, grasp_spring
+    if obj.stretch == "inextensible":
+        return stiffness.stiffest(inv_vertex, spec.dt), grasp_spring
+    axial = obj.young * obj.area / obj.spacing  # E A / l0, N/m
+    return stiffness.spring(axial, inv_vertex, spec.dt), grasp_spring
 
 
 def _options(root, spec: SceneSpec) -> None:
@@ -151,8 +199,9 @@ def _fit_view(rest: np.ndarray) -> float:
 def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
     collide = spec.floor is not None
     friction = spec.floor.friction if collide else 1.0
+    contype, conaffinity = FLOOR_BITS if collide else (0, 0)
     root.worldbody.add("geom", name=FLOOR, type="plane", size=[4 * view, 4 * view, 0.1],
-                       material="ground", contype=int(collide), conaffinity=int(collide),
+                       material="ground", contype=contype, conaffinity=conaffinity,
                        condim=3, friction=[friction, 0.005, 0.0001])
     aspect = spec.width / spec.height
     half = view if aspect >= 1 else view / aspect  # the square fits the shorter side
@@ -161,10 +210,11 @@ def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
                        fovy=FOVY)
 
 
-def _object(root, spec: SceneSpec) -> None:
+def _object(root, spec: SceneSpec, edge_spring: Spring | None) -> None:
     obj = spec.object
     fc = root.worldbody.add("flexcomp", name=OBJECT, radius=obj.radius, mass=obj.mass,
-                            material="object", pos=[0, 0, obj.radius], dof="full")
+                            material="object", pos=[0, 0, obj.radius],
+                            dof="full" if spec.floor is not None else "2d")
     n, h = obj.vertices, obj.spacing
     if obj.kind == "sheet":
         fc.type, fc.dim, fc.count, fc.spacing = "grid", 2, [n, n, 1], [h, h, h]
@@ -175,17 +225,21 @@ def _object(root, spec: SceneSpec) -> None:
         fc.type, fc.count = ("grid", [n, 1, 1]) if obj.kind == "rod" else ("circle", [n + 1, 1, 1])
         fc.spacing = [h, h, h]
         fc.edge.equality = "true"
-        fc.edge.solref = list(obj.edge_solref)
+        fc.edge.solref = list(edge_spring.solref)
+        fc.edge.solimp = list(edge_spring.solimp)
     fc.elasticity.young = obj.young
     fc.elasticity.poisson = obj.poisson
     fc.elasticity.damping = obj.damping
-    if spec.floor is not None:
-        fc.contact.contype, fc.contact.conaffinity = 1, 1
-        fc.contact.condim = 3
-        fc.contact.friction = [spec.floor.friction, 0.005, 0.0001]
-        fc.contact.selfcollide = "none"
-    else:
-        fc.contact.contype, fc.contact.conaffinity = 0, 0
+    c = fc.contact
+    if spec.floor is None and not obj.contact:
+        c.contype, c.conaffinity, c.selfcollide = 0, 0, "none"
+        return
+    c.contype, c.conaffinity = FLEX_BITS if obj.contact else FLOOR_BITS
+    c.selfcollide = "auto" if obj.contact else "none"
+    c.condim = 3
+    friction = spec.floor.friction if spec.floor is not None else OBJECT_FRICTION[0]
+    c.friction = [friction, *OBJECT_FRICTION[1:]]
+    c.solref = [2.0 * spec.dt, 1.0]  # the stiffest contact MuJoCo's refsafe allows
 
 
 def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray, theta0: float):
@@ -213,6 +267,10 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray, theta0: float):
             root.actuator.add("velocity", name=f"{name}_{dof}_vel", joint=f"{name}_{dof}", kv=kv)
     look = mjcf.from_path(str(ASSETS / "gripper.xml"))
     look.model = f"{name}_look"
+    if spec.object.contact:
+        for geom in look.find_all("geom"):
+            if geom.name.startswith("jaw"):
+                geom.contype, geom.conaffinity = JAW_BITS
     mount = body.add("site", name=f"{name}_mount", euler=[0, 0, theta0], size=[0.001], group=5)
     mount.attach(look)
     return body

@@ -12,10 +12,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "KINDS", "ACTUATIONS"]
+__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "KINDS", "ACTUATIONS", "STRETCH"]
 
 KINDS = ("rod", "ring", "sheet")
 ACTUATIONS = ("mocap", "position")
+#: How rod and ring edges resist stretching: E A / l0 from the material, or the stiffest the
+#: time step allows (see :mod:`deformbench.physics.stiffness`).
+STRETCH = ("material", "inextensible")
 
 
 def _positive(owner: str, name: str, value, *, allow_zero: bool = False) -> float:
@@ -30,30 +33,19 @@ def _positive(owner: str, name: str, value, *, allow_zero: bool = False) -> floa
     return v
 
 
-def _pair(owner: str, name: str, value) -> tuple[float, float]:
-    try:
-        a = tuple(float(x) for x in value)
-    except (TypeError, ValueError):
-        a = ()
-    if len(a) != 2 or not all(math.isfinite(x) and x > 0 for x in a):
-        raise ValueError(
-            f"{owner}.{name} must be two positive numbers (time constant s, damping ratio), got {value!r}"
-        )
-    return a
-
-
 @dataclass(frozen=True, eq=False)
 class ObjectSpec:
     """The deformable object: a 1D rod, a closed ring or a 2D sheet (MuJoCo flexcomp).
 
     Attributes:
-        kind: "rod" (open, nearly inextensible elastic rod), "ring" (closed elastic loop) or
-            "sheet" (square elastic sheet, in-plane stretching).
+        kind: "rod" (open elastic rod), "ring" (closed elastic loop) or "sheet" (square
+            elastic sheet, in-plane stretching).
         size: the rod's length, the ring's radius or the sheet's side, m.
         vertices: vertex count (rod, ring), or vertices per side (sheet: vertices**2 in all).
         radius: tube radius of rod and ring, half the thickness of the sheet, m. The vertex
             spacing must exceed 2 * radius.
-        young: Young's modulus E, Pa (bending of rod and ring, stretching of the sheet).
+        young: Young's modulus E, Pa (bending and stretching of rod and ring, stretching of the
+            sheet).
         poisson: Poisson's ratio in [0, 0.5).
         damping: Rayleigh damping of the elasticity, s (>= 0).
         mass: total mass, kg, spread evenly over the vertices.
@@ -62,8 +54,12 @@ class ObjectSpec:
         start: optional (V, 2) or (V, 3) vertex positions of the start shape (rod and ring
             edges must keep their rest length within 2 %); None starts straight (rod),
             circular (ring) or flat (sheet), centred at the origin.
-        edge_solref: (time constant s, damping ratio) of the edge-length constraints that make
-            rod and ring inextensible; smaller is stiffer (ignored for the sheet).
+        stretch: "material" (rod and ring edges are springs of axial stiffness E A / l0,
+            A = pi r^2, clamped to the stiffest the time step allows) or "inextensible" (that
+            stiffest spring); the sheet's stretching always comes from E.
+        contact: whether the object collides with itself and with the grippers' jaws (it
+            always collides with a floor). False reproduces the contact-free object of
+            deformbench 0.1.
     """
 
     kind: str = "rod"
@@ -76,12 +72,17 @@ class ObjectSpec:
     mass: float = 0.1
     grasp: tuple[int, ...] | None = None
     start: np.ndarray | None = field(default=None, repr=False)
-    edge_solref: tuple[float, float] = (0.001, 1.0)
+    stretch: str = "material"
+    contact: bool = True
 
     def __post_init__(self):
         own = "object"
         if self.kind not in KINDS:
             raise ValueError(f"object.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
+        if self.stretch not in STRETCH:
+            raise ValueError(f"object.stretch must be one of {', '.join(STRETCH)}, got {self.stretch!r}")
+        if not isinstance(self.contact, bool):
+            raise ValueError(f"object.contact must be true or false, got {self.contact!r}")
         _positive(own, "size", self.size)
         _positive(own, "radius", self.radius)
         _positive(own, "young", self.young)
@@ -99,7 +100,6 @@ class ObjectSpec:
                 f"object: vertex spacing {self.spacing:.4g} m must exceed 2 * radius = "
                 f"{2 * self.radius:.4g} m: use fewer vertices, a larger size or a thinner radius"
             )
-        object.__setattr__(self, "edge_solref", _pair(own, "edge_solref", self.edge_solref))
         if self.grasp is not None:
             g = tuple(self.grasp)
             if not all(isinstance(v, (int, np.integer)) and 0 <= v < self.vertex_count for v in g):
@@ -115,6 +115,21 @@ class ObjectSpec:
     def vertex_count(self) -> int:
         """V, the number of flex vertices."""
         return self.vertices**2 if self.kind == "sheet" else self.vertices
+
+    @property
+    def vertex_mass(self) -> float:
+        """Mass of one vertex, kg (the total spread evenly)."""
+        return self.mass / self.vertex_count
+
+    @property
+    def area(self) -> float:
+        """Cross-section area A = pi r^2 of rod and ring, m^2."""
+        return math.pi * self.radius**2
+
+    @property
+    def second_moment(self) -> float:
+        """Second moment of area I = pi r^4 / 4 of rod and ring, m^4 (MuJoCo's circle section)."""
+        return math.pi * self.radius**4 / 4.0
 
     @property
     def spacing(self) -> float:
@@ -168,7 +183,10 @@ class GripperSpec:
         torque_limit: bound on the servo torque of the hinge, N m.
         mass: gripper mass m, kg (position actuation).
         orientation_gain: k_a of eq. 31, 1/s; 0 keeps the gripper angles fixed.
-        grasp_solref: (time constant s, damping ratio) of the connect equalities of the grasp.
+
+    The grasp's connect equalities are the stiffest springs the time step allows
+    (:func:`deformbench.physics.stiffness.stiffest`), so the grasp holds position and tangent
+    at any resolution.
     """
 
     actuation: str = "mocap"
@@ -178,7 +196,6 @@ class GripperSpec:
     torque_limit: float = 20.0
     mass: float = 1.0
     orientation_gain: float = 0.0
-    grasp_solref: tuple[float, float] = (0.002, 1.0)
 
     #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
     SIZE = 0.03
@@ -191,7 +208,6 @@ class GripperSpec:
         for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
             _positive(own, name, getattr(self, name))
         _positive(own, "orientation_gain", self.orientation_gain, allow_zero=True)
-        object.__setattr__(self, "grasp_solref", _pair(own, "grasp_solref", self.grasp_solref))
 
     @property
     def inertia(self) -> float:
