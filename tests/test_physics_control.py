@@ -72,11 +72,13 @@ def test_physics_runs_are_deterministic(actuation):
     assert np.array_equal(a.angles(), b.angles())
 
 
-def test_save_and_restore_repeat_a_run_bit_for_bit():
+@pytest.mark.parametrize("gravity", [0.0, -9.81])
+def test_save_and_restore_repeat_a_run_bit_for_bit(gravity):
     spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=15, size=0.7), robots=3,
-                     grippers=GripperSpec(orientation_gain=2.0))
+                     grippers=GripperSpec(orientation_gain=2.0), gravity=(0.0, 0.0, gravity))
     plant = physics.MujocoPlant(physics.build(spec))
-    assert plant.model.nplastic > 0  # the rod's twist frames live in mjData.plastic
+    # planar: x/y slides, no twist; hanging: 3D slides and the twist frames in mjData.plastic
+    assert (plant.model.nplastic > 0) == (gravity != 0)
     commands = [np.sin(0.3 * k + np.arange(6)).reshape(3, 2) * 0.05 for k in range(20)]
 
     def drive():

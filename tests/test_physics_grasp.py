@@ -91,7 +91,8 @@ def test_sum_of_grasp_forces_is_the_objects_momentum_change():
     m, d = plant.model, plant.data
     bodies = [m.body(names.vertex(v)).id for v in range(21)]
     mass = m.body_mass[bodies][:, None]
-    dofs = m.jnt_dofadr[m.body_jntadr[bodies]][:, None] + np.arange(3)
+    assert np.all(m.body_dofnum[bodies] == 2)  # a planar scene: x and y slides only
+    dofs = m.jnt_dofadr[m.body_jntadr[bodies]][:, None] + np.arange(2)
     worst, biggest = 0.0, 0.0
     for k in range(300):
         if k % 10 == 0:  # changing commands: the object accelerates
@@ -100,7 +101,7 @@ def test_sum_of_grasp_forces_is_the_objects_momentum_change():
         plant.step()
         dp = ((mass * d.qvel[dofs]).sum(axis=0) - p0) / plant.dt
         force, _ = plant.grasp_wrench()
-        worst = max(worst, np.abs(force.sum(axis=0) - dp).max())
+        worst = max(worst, np.abs(force.sum(axis=0)[:2] - dp).max())
         biggest = max(biggest, np.abs(force).max())
     assert biggest > 1.0
     assert worst < 1e-9 * biggest + 1e-12

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from deformbench import physics
-from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec
+from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec, scene as names
 
 
 def small(kind: str, actuation: str = "mocap", **scene) -> SceneSpec:
@@ -28,10 +28,15 @@ def test_scene_compiles_and_starts_at_the_grasp_points(kind, actuation):
     rest = plant.scene.rest
     np.testing.assert_allclose(plant.vertices(), rest, atol=1e-12)
     np.testing.assert_allclose(plant.positions(), rest[list(plant.scene.grasp), :2], atol=1e-12)
-    for i in range(4):  # gripper geoms never collide
+    flex_bits = (m.flex_contype[0], m.flex_conaffinity[0])
+    assert flex_bits == names.FLEX_BITS and m.flex_selfcollide[0] != mujoco.mjtFlexSelf.mjFLEXSELF_NONE
+    for i in range(4):  # the jaws touch the object only (never the floor or each other)
         body = m.body(f"gripper_{i}").id
         geoms = [g for g in range(m.ngeom) if m.body_rootid[m.geom_bodyid[g]] == m.body_rootid[body]]
-        assert geoms and all(m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0 for g in geoms)
+        jaws = [g for g in geoms if "_pad_" in m.geom(g).name]
+        assert len(jaws) == (0 if kind == "sheet" else 2) and all((m.geom_contype[g], m.geom_conaffinity[g]) == names.JAW_BITS
+                                      for g in jaws)
+        assert all(m.geom_contype[g] == m.geom_conaffinity[g] == 0 for g in set(geoms) - set(jaws))
     for _ in range(20):
         plant.step()
     assert plant.grasp_error().max() < 1e-6

@@ -67,6 +67,12 @@ class ObjectSection(Section):
         "vertex each robot holds, in chain order (null: spread evenly; the sheet's corners for 4)"))] = None
     start: Annotated[StartSection | None, Field(description=(
         "start shape (null: straight rod, circular ring, flat sheet, centred at 0)"))] = None
+    stretch: Annotated[Literal["material", "inextensible"], Field(description=(
+        "rod and ring edges: material (axial stiffness E A / l0, A = pi r^2, clamped to the "
+        "stiffest the time step allows) or inextensible (that stiffest spring)"))] = "material"
+    contact: Annotated[bool, Field(description=(
+        "the object collides with itself and with the grippers' jaw pads (false: the "
+        "contact-free object of deformbench 0.1)"))] = True
 
 
 class FloorSection(Section):
@@ -170,7 +176,8 @@ class MujocoConfig(Config):
         spec = SceneSpec(
             object=ObjectSpec(kind=o.kind, size=size, vertices=o.vertices, radius=o.radius,
                               young=o.young, poisson=o.poisson, damping=o.damping, mass=o.mass,
-                              grasp=None if o.grasp is None else tuple(o.grasp), start=start),
+                              grasp=None if o.grasp is None else tuple(o.grasp), start=start,
+                              stretch=o.stretch, contact=o.contact),
             robots=self.N,
             grippers=GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
                                  force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass,

@@ -6,6 +6,8 @@ else none; see :mod:`deformbench.physics.gl`) and routes MuJoCo's warnings to th
 
 - :mod:`~deformbench.physics.spec`: ObjectSpec, GripperSpec, Floor, SceneSpec (validated).
 - :mod:`~deformbench.physics.topology`: rest vertices, default grasps, the clamped edges.
+- :mod:`~deformbench.physics.stiffness`: solref/solimp that make edges and grasps springs of a
+  chosen stiffness (E A / l0 from the material, or the stiffest the step allows).
 - :mod:`~deformbench.physics.scene`: :func:`build` a spec into an MJCF :class:`Scene`.
 - :mod:`~deformbench.physics.plant`: :class:`MujocoPlant`, the loop's Plant on the compiled model.
 - :mod:`~deformbench.physics.readout`: strain, grasp errors and wrenches, batched over samples.
@@ -18,7 +20,8 @@ A custom controller, without the runner (velocities in m/s, forces in N)::
     from deformbench import physics
 
     spec = physics.SceneSpec(
-        object=physics.ObjectSpec(kind="rod", size=1.0, vertices=21, young=1e6),
+        object=physics.ObjectSpec(kind="rod", size=1.0, vertices=21, young=1e6,
+                                  stretch="inextensible"),  # default "material": E A / l0
         robots=4, grippers=physics.GripperSpec(actuation="mocap", orientation_gain=2.0))
     plant = physics.MujocoPlant(physics.build(spec))
     q0 = plant.positions()                   # (4, 2): the grasp points on the straight rod

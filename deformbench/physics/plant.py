@@ -47,11 +47,11 @@ _INTEGRATION = int(mujoco.mjtState.mjSTATE_INTEGRATION)
 _BAD = {int(getattr(mujoco.mjtWarning, f"mjWARN_{k}")): k for k in ("BADQPOS", "BADQVEL", "BADQACC")}
 _EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 
-#: Documented over-stretch thresholds (see :meth:`MujocoPlant.overstretched`). The rod's and
-#: the ring's edges are "inextensible": past 0.5 % strain they act as springs set by solref, and
-#: the forces say more about that softness than about the object. A sheet's strain is real
-#: membrane stretching, so its limit marks a large deformation instead (10 %).
-STRAIN_LIMIT = {"rod": 0.005, "ring": 0.005, "sheet": 0.10}
+#: Documented over-stretch thresholds (see :meth:`MujocoPlant.overstretched`). Past 1 % of edge
+#: strain a rod or ring leaves the range in which ``deformbench check-physics`` validates its
+#: axial law (axial force = E A strain), and an "inextensible" one is being torn. A sheet's
+#: limit marks a large membrane deformation (10 %).
+STRAIN_LIMIT = {"rod": 0.01, "ring": 0.01, "sheet": 0.10}
 GRASP_ERROR_LIMIT = 0.005  # m
 
 #: Keys of :meth:`MujocoPlant.raw` that only feed :meth:`MujocoPlant.readouts` (not recorded):
@@ -141,7 +141,7 @@ class MujocoPlant:
         V = len(scene.rest)
         bodies = np.array([m.body(names.vertex(v)).id for v in range(V)])
         adr = m.jnt_qposadr[m.body_jntadr[bodies]]
-        k = 3 if self.scene.spec.floor is not None else 2  # flexcomp dof "full" or "2d"
+        k = 2 if self.scene.spec.planar else 3  # flexcomp dof "2d" or "full"
         if not (np.all(m.body_jntnum[bodies] == k) and np.all(m.body_parentid[bodies] == 0)):
             raise RuntimeError(f"unexpected flexcomp layout: vertex bodies should be world children "
                                f"with {k} slide joints (MuJoCo version change?)")

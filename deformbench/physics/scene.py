@@ -6,12 +6,17 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   equalities; ring: 1D circle; sheet: 2D grid with ``elastic2d="stretch"``), vertex bodies
   ``object_<v>``, lying in the plane z = radius at rest (straight, circular or flat). Rod and
   ring edges are springs of axial stiffness E A / l0 (or the stiffest the step allows), their
-  equality rows' solref/solimp derived by :mod:`deformbench.physics.stiffness`. Without a
-  floor the vertices have x/y slides only (flexcomp ``dof="2d"``: the scene stays planar even
-  when strands press on each other); with a floor, full 3D slides and gravity;
+  equality rows' solref/solimp derived by :mod:`deformbench.physics.stiffness`. In a planar
+  scene (no floor, no vertical gravity) the vertices have x/y slides only (flexcomp
+  ``dof="2d"``: the object stays in the plane even when strands press on each other);
+  otherwise full 3D slides;
 - contact (``object.contact``): the flex collides with itself (``selfcollide="auto"``) and
-  with the grippers' jaws; contact bits: the flex has contype 1, conaffinity 3, the floor
-  1 / 1 and the jaws 2 / 0, so jaws touch the object only and never the floor or each other;
+  with the grippers' jaw pads ``gripper_<i>_pad_<k>``: two invisible boxes beside the clamped
+  edge, as long as it and clear of the object by JAW_CLEARANCE, so they never touch the held
+  edge or its neighbours at rest but stop other strands (and an object folding back over the
+  grasp). Rod and ring only: a sheet's grasp is at its contour, where a pad would cut into the
+  membrane. Contact bits: the flex has contype 1, conaffinity 3, the floor 1 / 1 and the pads
+  2 / 0, so pads touch the object only and never the floor or each other;
 - N planar grippers ``gripper_<i>`` at their held vertices: mocap bodies, or bodies with
   ``gripper_<i>_x``/``_y`` slides and a ``gripper_<i>_yaw`` hinge (declared in that order, so
   the slides stay world-aligned) driven by position servos ``gripper_<i>_<dof>_pos`` plus
@@ -57,9 +62,12 @@ FLOOR = "floor"
 DOFS = ("x", "y", "yaw")
 GHOST_RADIUS = 0.012
 FOVY = 45.0
-#: Contact bits (contype, conaffinity): the flex meets the floor, itself and the jaws; jaws
-#: meet only the flex.
+#: Contact bits (contype, conaffinity): the flex meets the floor, itself and the jaw pads;
+#: pads meet only the flex.
 FLEX_BITS, FLOOR_BITS, JAW_BITS = (1, 3), (1, 1), (2, 0)
+#: Gap between a jaw pad and the held edge's surface, in object radii; the pad's half
+#: thickness, in object radii.
+JAW_CLEARANCE, JAW_HALF = 0.5, 0.5
 #: Friction of the object on itself and on the jaws (sliding, torsional, rolling).
 OBJECT_FRICTION = (0.5, 0.005, 0.0001)
 
@@ -119,8 +127,34 @@ class Scene:
         return self.edge_spring.stiffness * self.spec.object.spacing
 
     def compile(self) -> mujoco.MjModel:
-        """Compile the MJCF with MuJoCo into a plain MjModel."""
-        return mujoco.MjModel.from_xml_string(self.mjcf.to_xml_string(), self.mjcf.get_assets())
+        """Compile the MJCF with MuJoCo into a plain MjModel (a ring with a straight rest
+        shape: see :func:`_straight_rest_ring`)."""
+        m = mujoco.MjModel.from_xml_string(self.mjcf.to_xml_string(), self.mjcf.get_assets())
+        if self.spec.object.kind == "ring":
+            _straight_rest_ring(m, self.spec.object.vertices)
+        return m
+
+
+def _straight_rest_ring(m: mujoco.MjModel, vertices: int) -> None:
+    """Zero the ring's stored rest curvature, so its bending energy is k |kb|^2 everywhere.
+
+    MuJoCo 4 keeps only the magnitude |kb0| of a closed loop's rest curvature (XMLreference,
+    flex/elasticity: "only the curvature magnitude |kb0| is held and its bending plane is
+    free"), so the energy k (|kb| - |kb0|)^2 has a kink where a vertex's turning changes sign
+    and dips after it (a one-sample force spike in a run). A loop with straight rest shape has
+    the same planar mechanics: sum_v (kappa - kappa0)^2 and sum_v kappa^2 differ by a constant
+    since the turning of a closed curve sums to 2 pi; the circle stays an equilibrium. The
+    records are ``flex_bending`` rows of 10 numbers per adjacent vertex pair, columns 6 and 7
+    holding |kb0| = 2 tan(pi / V) (checked here, since the layout is not documented).
+    """
+    for f in np.flatnonzero(m.flex_dim == 1):
+        a = m.flex_bendingadr[f]
+        n = int(m.flex_bending[a])
+        records = m.flex_bending[a + 1:a + 1 + 10 * n].reshape(n, 10)
+        if not np.allclose(records[:, 6:8], 2.0 * math.tan(math.pi / vertices)):
+            raise RuntimeError("unexpected layout of MuJoCo's flex_bending for the ring (MuJoCo "
+                               "version change?): cannot give it a straight rest shape")
+        records[:, 6:8] = 0.0
 
 
 def build(spec: SceneSpec) -> Scene:
@@ -143,6 +177,8 @@ def build(spec: SceneSpec) -> Scene:
     _object(root, spec, edge_spring)
     for i, v in enumerate(grasp_v):
         body = _gripper(root, spec, i, rest[v], theta0[i])
+        if obj.contact and obj.kind != "sheet":
+            _jaw_pads(body, spec, i, theta0[i], 1.0 if edges[i, 0] == v else -1.0)
         for k, w in enumerate((v, int(edges[i].sum() - v))):
             root.equality.add("connect", name=grasp(i, k), body1=vertex(w), body2=body,
                               anchor=[0, 0, 0], solref=list(grasp_spring.solref),
@@ -214,7 +250,7 @@ def _object(root, spec: SceneSpec, edge_spring: Spring | None) -> None:
     obj = spec.object
     fc = root.worldbody.add("flexcomp", name=OBJECT, radius=obj.radius, mass=obj.mass,
                             material="object", pos=[0, 0, obj.radius],
-                            dof="full" if spec.floor is not None else "2d")
+                            dof="2d" if spec.planar else "full")
     n, h = obj.vertices, obj.spacing
     if obj.kind == "sheet":
         fc.type, fc.dim, fc.count, fc.spacing = "grid", 2, [n, n, 1], [h, h, h]
@@ -267,13 +303,24 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray, theta0: float):
             root.actuator.add("velocity", name=f"{name}_{dof}_vel", joint=f"{name}_{dof}", kv=kv)
     look = mjcf.from_path(str(ASSETS / "gripper.xml"))
     look.model = f"{name}_look"
-    if spec.object.contact:
-        for geom in look.find_all("geom"):
-            if geom.name.startswith("jaw"):
-                geom.contype, geom.conaffinity = JAW_BITS
     mount = body.add("site", name=f"{name}_mount", euler=[0, 0, theta0], size=[0.001], group=5)
     mount.attach(look)
     return body
+
+
+def _jaw_pads(body, spec: SceneSpec, i: int, theta0: float, side: float) -> None:
+    """Two colliding boxes beside gripper i's clamped edge, in the gripper's frame (the edge
+    runs from its origin along ``side`` * its rest tangent, angle ``theta0``)."""
+    obj = spec.object
+    half_len, r = obj.spacing / 2, obj.radius
+    offset = r * (1.0 + JAW_CLEARANCE + JAW_HALF)
+    c, s = math.cos(theta0), math.sin(theta0)
+    for k, sign in enumerate((1.0, -1.0)):
+        x = side * half_len * c - sign * offset * s  # along the edge, then across it
+        y = side * half_len * s + sign * offset * c
+        body.add("geom", name=f"{gripper(i)}_pad_{k}", type="box", pos=[x, y, 0.0],
+                 euler=[0, 0, theta0], size=[half_len, JAW_HALF * r, r], group=3, mass=0,
+                 contype=JAW_BITS[0], conaffinity=JAW_BITS[1], rgba=[0, 0, 0, 0])
 
 
 def _twist_joints(vertices: int) -> list[str]:

@@ -293,6 +293,12 @@ class SceneSpec:
             _positive("scene", "view", self.view)
 
     @property
+    def planar(self) -> bool:
+        """Whether the object's vertices move in the plane only (flexcomp ``dof="2d"``): no
+        floor and no vertical gravity."""
+        return self.floor is None and self.gravity[2] == 0.0
+
+    @property
     def effective_gravity(self) -> tuple[float, float, float]:
         """The gravity vector the model uses, m/s^2."""
         if self.floor is not None:
