@@ -27,6 +27,7 @@ render_state      (T, S)       qpos and mocap poses: what a frame depends on
 
 from __future__ import annotations
 
+import logging
 import os
 from pathlib import Path
 
@@ -36,6 +37,8 @@ from deformbench.config import MujocoConfig
 from deformbench.recorder import Recorder
 
 __all__ = ["extras", "render", "setup"]
+
+_LOG = logging.getLogger("deformbench.physics")
 
 
 def setup(config: MujocoConfig, rng: np.random.Generator, recorder: Recorder):
@@ -71,9 +74,18 @@ def setup(config: MujocoConfig, rng: np.random.Generator, recorder: Recorder):
 
 def extras(plant) -> dict:
     """summary.json keys of a physics run: its MuJoCo warnings, counted by kind (the messages
-    themselves are in the run folder's run.log)."""
+    themselves are in the run folder's run.log), and the edges' effective axial stiffness E A
+    (N; null for the sheet) with whether the time step clamped it."""
     counts = plant.warnings()
-    return {"mujoco_warnings": int(sum(counts.values())), "mujoco_warning_counts": counts}
+    edge = plant.scene.edge_spring
+    if edge is not None and edge.clamped:
+        _LOG.warning("object: the step cannot hold the material's E A = %.4g N; the edges were "
+                     "clamped to the stiffest it allows, E A = %.4g N (summary.json "
+                     "axial_stiffness): lower dt to reach the material's",
+                     edge.requested * plant.scene.spec.object.spacing, plant.scene.axial_stiffness)
+    return {"mujoco_warnings": int(sum(counts.values())), "mujoco_warning_counts": counts,
+            "axial_stiffness": plant.scene.axial_stiffness,
+            "axial_stiffness_clamped": None if edge is None else edge.clamped}
 
 
 def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str:

@@ -70,6 +70,9 @@ class ObjectSection(Section):
     stretch: Annotated[Literal["material", "inextensible"], Field(description=(
         "rod and ring edges: material (axial stiffness E A / l0, A = pi r^2, clamped to the "
         "stiffest the time step allows) or inextensible (that stiffest spring)"))] = "material"
+    clamp: Annotated[bool, Field(description=(
+        "stretch: material only: clamp a stiffness the time step cannot hold to the stiffest "
+        "it allows (noted in run.log and summary.json), or refuse the file (false)"))] = True
     contact: Annotated[bool, Field(description=(
         "the object collides with itself and with the grippers' jaw pads (false: the "
         "contact-free object of deformbench 0.1)"))] = True
@@ -177,7 +180,7 @@ class MujocoConfig(Config):
             object=ObjectSpec(kind=o.kind, size=size, vertices=o.vertices, radius=o.radius,
                               young=o.young, poisson=o.poisson, damping=o.damping, mass=o.mass,
                               grasp=None if o.grasp is None else tuple(o.grasp), start=start,
-                              stretch=o.stretch, contact=o.contact),
+                              stretch=o.stretch, contact=o.contact, clamp=o.clamp),
             robots=self.N,
             grippers=GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
                                  force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass,

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from deformbench.physics import stiffness
+
 __all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "KINDS", "ACTUATIONS", "STRETCH"]
 
 KINDS = ("rod", "ring", "sheet")
@@ -60,6 +62,9 @@ class ObjectSpec:
         contact: whether the object collides with itself and with the grippers' jaws (it
             always collides with a floor). False reproduces the contact-free object of
             deformbench 0.1.
+        clamp: with ``stretch="material"``, whether a stiffness the time step cannot hold is
+            clamped to the stiffest it allows (True) or refused (False: :class:`SceneSpec`
+            raises ValueError naming the step that would hold it).
     """
 
     kind: str = "rod"
@@ -74,6 +79,7 @@ class ObjectSpec:
     start: np.ndarray | None = field(default=None, repr=False)
     stretch: str = "material"
     contact: bool = True
+    clamp: bool = True
 
     def __post_init__(self):
         own = "object"
@@ -81,8 +87,9 @@ class ObjectSpec:
             raise ValueError(f"object.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
         if self.stretch not in STRETCH:
             raise ValueError(f"object.stretch must be one of {', '.join(STRETCH)}, got {self.stretch!r}")
-        if not isinstance(self.contact, bool):
-            raise ValueError(f"object.contact must be true or false, got {self.contact!r}")
+        for name in ("contact", "clamp"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"object.{name} must be true or false, got {getattr(self, name)!r}")
         _positive(own, "size", self.size)
         _positive(own, "radius", self.radius)
         _positive(own, "young", self.young)
@@ -285,6 +292,16 @@ class SceneSpec:
             raise ValueError("scene.gravity must stay zero with a floor: the floor sets gravity "
                              "(0, 0, -floor.gravity)")
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
+        obj = self.object
+        if obj.kind != "sheet" and obj.stretch == "material" and not obj.clamp:
+            axial = obj.young * obj.area / obj.spacing
+            largest = stiffness.largest_step(axial, 1.0 / obj.vertex_mass)
+            if self.dt > largest:
+                raise ValueError(
+                    f"scene.dt {self.dt:g} s is too coarse to hold the edges' stiffness E A / l0 = "
+                    f"{axial:.4g} N/m (vertex mass {obj.vertex_mass:.3g} kg): use dt <= "
+                    f"{largest:.3g} s, a heavier object or a lower young, or allow clamping "
+                    "(object.clamp: true)")
         for name in ("width", "height"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or not 16 <= v <= 4096:

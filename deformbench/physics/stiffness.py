@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-__all__ = ["D_MAX", "D_MIN", "OMEGA_DT", "Spring", "spring", "stiffest"]
+__all__ = ["D_MAX", "D_MIN", "OMEGA_DT", "Spring", "largest_step", "spring", "stiffest"]
 
 #: Largest omega dt of a constraint row's own oscillation (MuJoCo's refsafe bound).
 OMEGA_DT = 0.5
@@ -88,3 +88,9 @@ def stiffest(inv_weight: float, dt: float) -> Spring:
     (what was asked for, so never ``clamped``)."""
     out = spring(math.inf, inv_weight, dt)
     return replace(out, requested=out.stiffness)
+
+
+def largest_step(stiffness: float, inv_weight: float) -> float:
+    """The largest dt, s, at which a row of inverse weight ``inv_weight`` 1/kg can hold a
+    static ``stiffness`` N/m unclamped: s = K (1 - D_MAX) A must not exceed (OMEGA_DT / dt)^2."""
+    return OMEGA_DT / math.sqrt(stiffness * (1.0 - D_MAX) * inv_weight)
