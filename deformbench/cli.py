@@ -4,8 +4,9 @@ Subcommands are entries of :data:`COMMANDS`, each added with the :func:`command`
 name, a one-line summary, examples, a function declaring its arguments); later features
 (render, compare, sweep, bench) add theirs the same way.
 
-Exit status: 0 success; 1 a diverged run; 2 bad input (config, arguments, run folder), reported
-as one line on stderr before anything is written; 130 / 143 a run stopped by SIGINT / SIGTERM.
+Exit status: 0 success; 1 a diverged run (check-physics: a case outside its tolerance); 2 bad
+input (config, arguments, run folder, check name), reported as one line on stderr before
+anything is written; 130 / 143 a run stopped by SIGINT / SIGTERM.
 """
 
 from __future__ import annotations
@@ -235,6 +236,39 @@ def _bench(args) -> int:
     if args.json:
         bench.write_json(rows, Path(args.json), args.quick)
     return 0
+
+
+def _check_physics_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--case", metavar="NAME", action="append", default=[],
+                   help="run only this case (repeatable; default: every case; an unknown name "
+                        "lists the valid ones)")
+    p.add_argument("--json", metavar="FILE", help="also write the results and the cases' tolerances as JSON")
+
+
+@command("check-physics", "check the MuJoCo physics against textbook mechanics; exit 1 if a case is off", """
+    deformbench check-physics
+    deformbench check-physics --case bending_moment --case cantilever
+    deformbench check-physics --json physics.json
+    """, _check_physics_arguments)
+def _check_physics(args) -> int:
+    from deformbench.physics import validation
+
+    try:
+        validation.select(args.case or None)
+    except ValueError as exc:
+        print(f"deformbench: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if args.json and not Path(args.json).resolve().parent.is_dir():
+        print(f"deformbench: error: --json {args.json}: its folder does not exist", file=sys.stderr)
+        return EXIT_USAGE
+    results = validation.run(args.case or None)
+    print(validation.format_table(results))
+    if args.json:
+        validation.write_json(results, Path(args.json))
+    off = [r for r in results if not r.ok]
+    print(f"{len(results) - len(off)} of {len(results)} within tolerance" + (
+        f"; off: {', '.join(dict.fromkeys(r.case for r in off))}" if off else ""))
+    return 1 if off else 0
 
 
 @command("schema", "print the experiment file reference (markdown)", """

@@ -1,0 +1,686 @@
+"""Textbook checks of the MuJoCo physics layer (``deformbench check-physics``).
+
+Every case builds a small zero-gravity scene through :class:`~deformbench.physics.SceneSpec`,
+:func:`~deformbench.physics.build` and :class:`~deformbench.physics.MujocoPlant`, holds or moves
+the object with mocap grippers (``plant.apply`` + ``plant.step``), loads a vertex body
+(``plant.data.xfrc_applied``) where the case needs a load, reads the public readouts (grasp
+wrench, strain, vertices) and compares one measured number with a textbook formula, corrected
+for MuJoCo's discrete rod where the two differ. :data:`CASES` is the table of cases: name,
+formula, tolerance, the kind of comparison and why that tolerance; :func:`run` runs them and
+returns :class:`Result` rows; :func:`format_table` and :func:`write_json` report them.
+
+The discrete rod (MuJoCo 4, XMLreference "flex/elasticity", after Bergou et al., *Discrete
+elastic rods*, 2008): V vertices, V - 1 edges of rest length h; the interior vertex k between
+edges of turning angle psi_k stores k_b |kb_k|^2 with k_b = E I / (2 h), |kb| = 2 tan(psi / 2)
+and I = pi r^4 / 4. To first order that is E I psi_k^2 / (2 h): the bending moment carried
+across vertex k is M_k = E I psi_k / h, and the edges between vertices are rigid links. A
+gripper clamps two adjacent vertices (position and tangent of one edge). The linear-beam
+corrections below follow from these two facts, summed exactly over the vertices.
+
+Textbook references: [GT] J. M. Gere, S. P. Timoshenko, *Mechanics of Materials*, 4th ed.
+(cantilever and fixed-guided beam deflections, Appendix G; pure bending M = E I kappa, sect.
+5.4 and 9.2; axial members, sect. 2.2; thin rings, sect. 2.7 thin-walled pressure vessels and
+rings); [TG] S. P. Timoshenko, J. M. Gere, *Theory of Elastic Stability*, 2nd ed. (bending
+energy of a bar, sect. 2.1); Newton's laws for the balance of a body at rest.
+
+The physics layer is being changed: ObjectSpec gains ``contact`` and ``stretch``; the cases
+ask for contact and material stretching through :func:`object_spec`, which passes them only
+when the installed ObjectSpec has those fields (:data:`NEW_FIELDS`), so the suite runs on the
+physics of either side of that change.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from deformbench.loop import Diverged
+from deformbench.physics import scene as names
+from deformbench.physics.energy import second_moment
+from deformbench.physics.plant import MujocoPlant
+from deformbench.physics.scene import build
+from deformbench.physics.spec import ObjectSpec, SceneSpec
+
+__all__ = ["CASES", "NEW_FIELDS", "Case", "Measurement", "Result", "discrete_arc", "format_table",
+           "has_new_physics", "object_spec", "run", "segment_distances", "select", "write_json"]
+
+#: ObjectSpec fields of the physics change and the values every case asks for: contact on
+#: (self-contact, planar dof in planar scenes) and edges that stretch as E A / l0.
+NEW_FIELDS = {"contact": True, "stretch": "material"}
+
+#: Ways a measurement is compared with its theory, given the tolerance tol.
+SENSES = {
+    "ratio": "|measured / theory - 1| <= tol",
+    "at least": "measured / theory >= 1 - tol",
+    "at most": "measured / theory <= 1 + tol",
+    "zero": "|measured| <= tol (measured is already relative; theory 0)",
+}
+
+
+def object_spec(**fields) -> ObjectSpec:
+    """An ObjectSpec with ``fields``, plus :data:`NEW_FIELDS` that this ObjectSpec knows."""
+    known = {f.name for f in dataclasses.fields(ObjectSpec)}
+    return ObjectSpec(**fields, **{k: v for k, v in NEW_FIELDS.items() if k in known})
+
+
+def has_new_physics() -> bool:
+    """Whether the installed ObjectSpec has every field of :data:`NEW_FIELDS`."""
+    return set(NEW_FIELDS) <= {f.name for f in dataclasses.fields(ObjectSpec)}
+
+
+# --------------------------------------------------------------------------- results
+@dataclass(frozen=True)
+class Measurement:
+    """One measured number of a case, before its tolerance is applied.
+
+    Attributes:
+        label: the configuration, e.g. "V = 80". quantity: what was measured, with its unit.
+        measured, theory: the two numbers (theory 0 for a "zero" comparison).
+        note: how the scene settled, or anything else the reader needs.
+    """
+
+    label: str
+    quantity: str
+    measured: float
+    theory: float
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Result:
+    """A measurement judged against its case's tolerance (a row of the table)."""
+
+    case: str
+    label: str
+    quantity: str
+    measured: float
+    theory: float
+    tolerance: float
+    sense: str
+    note: str = ""
+
+    @property
+    def ratio(self) -> float | None:
+        """measured / theory, or None for a "zero" comparison."""
+        return None if self.sense == "zero" else self.measured / self.theory
+
+    @property
+    def ok(self) -> bool:
+        """Whether the measurement is within tolerance (never for a non-finite measurement)."""
+        if not math.isfinite(self.measured):
+            return False
+        if self.sense == "zero":
+            return abs(self.measured) <= self.tolerance
+        r = self.ratio
+        return {"ratio": abs(r - 1.0) <= self.tolerance, "at least": r >= 1.0 - self.tolerance,
+                "at most": r <= 1.0 + self.tolerance}[self.sense]
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self) | {"ratio": self.ratio, "ok": self.ok}
+
+
+# --------------------------------------------------------------------------- helpers
+Memo = dict  # per-run store of scenes shared by cases (moment and energy of one arc)
+
+
+def _once(memo: Memo, key, make: Callable):
+    """``memo[key]``, computing it with ``make()`` the first time."""
+    if key not in memo:
+        memo[key] = make()
+    return memo[key]
+
+
+def _plant(obj: ObjectSpec, robots: int) -> MujocoPlant:
+    """A plant of ``obj`` held by ``robots`` mocap grippers at rest (no ghosts, zero gravity)."""
+    plant = MujocoPlant(build(SceneSpec(object=obj, robots=robots, ghosts=False)))
+    _hold(plant)
+    return plant
+
+
+def _hold(plant: MujocoPlant) -> None:
+    """Command every gripper to stay where it is, without turning."""
+    plant.apply(np.zeros((plant.N, 2)), omega=np.zeros(plant.N))
+
+
+def _drive(plant: MujocoPlant, velocity: np.ndarray, omega: np.ndarray, steps: int,
+           each: Callable[[], None] | None = None) -> None:
+    """Move the grippers at ``velocity`` (N, 2) m/s and ``omega`` (N,) rad/s for ``steps``
+    steps, calling ``each()`` after every step when given; then hold them."""
+    plant.apply(velocity, omega=omega)
+    for _ in range(steps):
+        plant.step()
+        if each is not None:
+            each()
+    _hold(plant)
+
+
+def _settle(plant: MujocoPlant, measure: Callable[[], float], *, chunk: int = 50,
+            rtol: float = 1e-4, most: int = 4000) -> tuple[float, str]:
+    """Step until ``measure()`` changes by less than ``rtol`` (relative) over two chunks of
+    ``chunk`` steps in a row, at most ``most`` steps; returns the last value and a note."""
+    last, calm = measure(), 0
+    for done in range(chunk, most + 1, chunk):
+        for _ in range(chunk):
+            plant.step()
+        now = measure()
+        calm = calm + 1 if abs(now - last) <= rtol * abs(now) else 0
+        last = now
+        if calm == 2:
+            return now, f"settled in {done} steps"
+    return last, f"NOT settled after {most} steps"
+
+
+def _edges(plant: MujocoPlant) -> np.ndarray:
+    """(E, 2) vertex pairs of the object's flex edges, in the order of ``plant.strain()``."""
+    m = plant.model
+    a = m.flex_edgeadr[0]
+    return m.flex_edge[a:a + m.flex_edgenum[0]]
+
+
+def _free_edges(plant: MujocoPlant) -> np.ndarray:
+    """(E,) bool, the edges no gripper clamps (their strain is the object's, not the grasp's)."""
+    clamped = {frozenset(e) for e in plant.scene.edges.tolist()}
+    return np.array([frozenset(e) not in clamped for e in _edges(plant).tolist()])
+
+
+def _chain(h: float, angles: np.ndarray) -> np.ndarray:
+    """(len(angles) + 1, 2) vertices of a chain of edges of length h at ``angles`` (rad),
+    centred on the mean vertex."""
+    x = np.vstack([[0.0, 0.0], np.cumsum(h * np.column_stack([np.cos(angles), np.sin(angles)]), axis=0)])
+    return x - x.mean(axis=0)
+
+
+def discrete_arc(vertices: int, h: float, kappa: float) -> tuple[np.ndarray, float]:
+    """The discrete rod of V vertices in pure bending: chords of rest length h on a circle of
+    curvature kappa, turning by psi = 2 asin(kappa h / 2) at every interior vertex.
+
+    Returns (V, 2) vertices (centred) and psi, rad.
+    """
+    psi = 2.0 * math.asin(kappa * h / 2.0)
+    return _chain(h, (np.arange(vertices - 1) - (vertices - 2) / 2.0) * psi), psi
+
+
+def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """(...,) smallest distances between segments p0-p1 and q0-q1, each (..., 3).
+
+    The closest points of the two lines, clamped to the segments (C. Ericson, *Real-Time
+    Collision Detection*, sect. 5.1.9); segments have positive length.
+    """
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, e = np.einsum("...i,...i", d1, d1), np.einsum("...i,...i", d2, d2)
+    b, c, f = np.einsum("...i,...i", d1, d2), np.einsum("...i,...i", d1, r), np.einsum("...i,...i", d2, r)
+    denom = a * e - b * b
+    parallel = denom <= 1e-12 * a * e
+    s = np.where(parallel, 0.0, np.clip((b * f - c * e) / np.where(parallel, 1.0, denom), 0.0, 1.0))
+    t = (b * s + f) / e
+    s = np.where(t < 0.0, np.clip(-c / a, 0.0, 1.0), np.where(t > 1.0, np.clip((b - c) / a, 0.0, 1.0), s))
+    t = np.clip(t, 0.0, 1.0)
+    gap = p0 + d1 * s[..., None] - q0 - d2 * t[..., None]
+    return np.sqrt(np.einsum("...i,...i", gap, gap))
+
+
+def _apart(edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices (i, j), i < j, of the element pairs that share no vertex (non-adjacent)."""
+    i, j = np.triu_indices(len(edges), k=1)
+    shared = (edges[i, :, None] == edges[j, None, :]).any(axis=(1, 2))
+    return i[~shared], j[~shared]
+
+
+# --------------------------------------------------------------------------- balance
+def _balance(plant: MujocoPlant, label: str) -> list[Measurement]:
+    """Settle a held object and measure |sum F_i| / max |F_i| and |sum M_o,i| / max |M_o,i|,
+    M_o,i = M_i + (p_i - o) x F_i the moment of gripper i's wrench about the grippers'
+    centroid o (Newton's second law for the object at rest: both sums vanish)."""
+    def biggest() -> float:
+        return float(np.abs(plant.grasp_force()).max())
+
+    _, note = _settle(plant, biggest, rtol=1e-5)
+    force, moment = plant.grasp_wrench()
+    p = plant.positions()
+    arm = p - p.mean(axis=0)
+    about = moment[:, 2] + arm[:, 0] * force[:, 1] - arm[:, 1] * force[:, 0]  # (N,) N m
+    f = force[:, :2]
+    return [
+        Measurement(f"{label}: forces", "|sum F_i| / max |F_i|",
+                    float(np.linalg.norm(f.sum(axis=0)) / np.linalg.norm(f, axis=1).max()), 0.0, note),
+        Measurement(f"{label}: moments", "|sum M_o,i| / max |M_o,i|",
+                    float(abs(about.sum()) / np.abs(about).max()), 0.0, note),
+    ]
+
+
+def balance(memo: Memo) -> list[Measurement]:
+    """A bent rod (4 grippers) and a ring bent into an oval (4 grippers), held at rest.
+
+    Rod: L = 1 m, V = 40, tangent angle 0.6 sin(2 pi s / L) + 0.3 rad (an S). Ring: R = 0.2 m,
+    V = 40, edge angles phi + 0.15 sin(2 phi) (closed by symmetry). Both start in the bent
+    shape with edges at rest length and settle with Rayleigh damping 1 s.
+    """
+    V = 40
+    k = np.arange(V - 1) + 0.5
+    rod = object_spec(kind="rod", size=1.0, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
+                      start=_chain(1.0 / (V - 1), 0.6 * np.sin(2 * np.pi * k / (V - 1)) + 0.3))
+    phi = 2 * np.pi * (np.arange(V) + 0.5) / V + np.pi / 2  # edge directions of the circle
+    R = 0.2
+    ring = object_spec(kind="ring", size=R, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
+                       start=_chain(2 * R * math.sin(math.pi / V), (phi + 0.15 * np.sin(2 * phi))[:-1]))
+    return _balance(_plant(rod, 4), "rod") + _balance(_plant(ring, 4), "ring")
+
+
+# --------------------------------------------------------------------------- pure bending
+BEND = {"length": 1.0, "radius": 0.002, "young": 1e7, "kappa": 2.0, "mass": 0.1, "damping": 1.0}
+BEND_VERTICES = (40, 80, 160)
+
+
+def _held_arc(V: int) -> dict:
+    """Two grippers hold the rod's end edges on the discrete arc of curvature kappa (the rod
+    starts there: MuJoCo's rest shape stays straight); measured after settling: the end
+    moment (M_1 - M_0) / 2 and the bending energy, with psi and the note."""
+    p = BEND
+    h = p["length"] / (V - 1)
+    start, psi = discrete_arc(V, h, p["kappa"])
+    obj = object_spec(kind="rod", size=p["length"], vertices=V, radius=p["radius"], young=p["young"],
+                      damping=p["damping"], mass=p["mass"], start=start)
+    plant = _plant(obj, 2)
+
+    def moment() -> float:
+        m = plant.grasp_moment()
+        return float(m[1] - m[0]) / 2.0
+
+    value, note = _settle(plant, moment, rtol=1e-5)
+    return {"moment": value, "energy": plant.bending_energy(), "psi": psi, "note": note}
+
+
+def bending_moment(memo: Memo) -> list[Measurement]:
+    """End moment of the rod held on an arc of curvature kappa: M = E I kappa ([GT] 5.4),
+    discrete: M = (2 E I / h) tan(psi / 2) / cos^2(psi / 2) = E I kappa / cos^3(psi / 2)
+    (d(k_b |kb|^2) / d psi with kappa = 2 sin(psi / 2) / h, the circle through the vertices).
+    L = 1 m, r = 2 mm, E = 10 MPa, kappa = 2 / m, V = 40, 80, 160."""
+    EI = BEND["young"] * second_moment(BEND["radius"])
+    out = []
+    for V in BEND_VERTICES:
+        arc = _once(memo, ("arc", V), lambda V=V: _held_arc(V))
+        out.append(Measurement(f"V = {V}", "end moment, N m", arc["moment"],
+                               EI * BEND["kappa"] / math.cos(arc["psi"] / 2) ** 3, arc["note"]))
+    return out
+
+
+def bending_energy(memo: Memo) -> list[Measurement]:
+    """Bending energy of the held arc: E I kappa^2 L / 2 ([TG] 2.1), stored at the V - 2
+    interior vertices only, so L -> L_int = (V - 2) h; discrete: every vertex stores
+    k_b (2 tan(psi / 2))^2 = (2 E I / h) tan^2(psi / 2), i.e. E I kappa^2 L_int / (2 cos^2(psi / 2)).
+    Read with ``plant.bending_energy()``, the energy whose gradient is MuJoCo's bending force
+    (tests/test_physics_energy.py)."""
+    EI = BEND["young"] * second_moment(BEND["radius"])
+    out = []
+    for V in BEND_VERTICES:
+        arc = _once(memo, ("arc", V), lambda V=V: _held_arc(V))
+        interior = (V - 2) * BEND["length"] / (V - 1)
+        theory = EI * BEND["kappa"] ** 2 * interior / (2 * math.cos(arc["psi"] / 2) ** 2)
+        out.append(Measurement(f"V = {V}", "bending energy, J", arc["energy"], theory, arc["note"]))
+    return out
+
+
+# --------------------------------------------------------------------------- beams
+BEAM = {"length": 0.5, "vertices": 21, "radius": 0.01, "young": 1e7, "mass": 0.05, "damping": 0.1}
+
+
+def _beam(robots: int) -> tuple[MujocoPlant, float, int]:
+    """The straight beam of :data:`BEAM` held by ``robots`` grippers (default grasp: the end
+    edges), its E I and its edge count n = V - 1."""
+    b = BEAM
+    obj = object_spec(kind="rod", size=b["length"], vertices=b["vertices"], radius=b["radius"],
+                      young=b["young"], damping=b["damping"], mass=b["mass"])
+    return _plant(obj, robots), b["young"] * second_moment(b["radius"]), b["vertices"] - 1
+
+
+def cantilever(memo: Memo) -> list[Measurement]:
+    """Cantilever with a transverse tip force F: w = F L^3 / (3 E I) ([GT] App. G, case 1).
+
+    One gripper clamps edge (0, 1); F acts on the tip vertex V - 1 (``xfrc_applied``), sized
+    for w / L = 0.5 % (geometric nonlinearity ~ (w / L)^2). Discrete correction: vertex k
+    (1 .. n - 1, n = V - 1 edges) carries M_k = F (n - k) h, so it turns by
+    psi_k = M_k h / (E I); edge j is at angle theta_j = sum_{k <= j} psi_k and the tip rises by
+    w = h sum_j theta_j = (F h^3 / E I) sum_{m=1}^{n-1} m^2 = F h^3 (n - 1) n (2 n - 1) / (6 E I)
+    = F L^3 / (3 E I) * (1 - 1/n) (1 - 1/(2n)). (Checked to 2e-5 with MuJoCo's own pinned edge.)
+    """
+    plant, EI, n = _beam(1)
+    L = BEAM["length"]
+    factor = (1 - 1 / n) * (1 - 1 / (2 * n))
+    F = 0.005 * L * 3 * EI / (L**3 * factor)
+    tip = n  # vertex V - 1
+    plant.data.xfrc_applied[plant.model.body(names.vertex(tip)).id, 1] = F
+    w, note = _settle(plant, lambda: float(plant.vertices()[tip, 1]), rtol=1e-5)
+    return [Measurement(f"V = {n + 1}, F = {F:.3g} N", "tip deflection, m", w,
+                        F * L**3 / (3 * EI) * factor, note)]
+
+
+def guided_beam(memo: Memo) -> list[Measurement]:
+    """Fixed-guided beam: both ends clamped, one moved transversally by delta: the transverse
+    force is F = 12 E I delta / L^3 ([GT] App. G, a beam with both ends fixed against rotation).
+
+    Gripper 1 moves by delta = 0.5 % L in y over 0.2 s, and by -(3/5) delta^2 / L in x, the
+    projection the bent beam loses (w = delta (3 xi^2 - 2 xi^3), int w'^2 / 2 dx), so no axial
+    force builds up (the end is guided, not held axially). Discrete correction: the clamps hold
+    edges (0, 1) and (n - 1, n); the moment is antisymmetric about the middle, M_k = F (k - n/2) h,
+    the end edges stay parallel (sum psi_k = 0) and delta = h sum_j theta_j
+    = (F h^3 / E I) sum_{k=1}^{n-1} (k - n/2)^2 = F h^3 n (n - 1) (n - 2) / (12 E I), so
+    F = 12 E I delta / L^3 / ((1 - 1/n) (1 - 2/n)).
+    """
+    plant, EI, n = _beam(2)
+    L = BEAM["length"]
+    delta, steps = 0.005 * L, 100
+    T = steps * plant.dt
+    _drive(plant, np.array([[0.0, 0.0], [-0.6 * delta**2 / L / T, delta / T]]), np.zeros(2), steps)
+    force, note = _settle(plant, lambda: float(plant.grasp_force()[1, 1]), rtol=1e-5)
+    return [Measurement(f"V = {n + 1}, delta = {delta * 1e3:.3g} mm", "transverse grasp force, N", force,
+                        12 * EI * delta / L**3 / ((1 - 1 / n) * (1 - 2 / n)), note)]
+
+
+# --------------------------------------------------------------------------- stretching
+AXIAL = {"radius": 0.005, "young": 1e6, "damping": 0.01}
+STRAINS = (0.001, 0.005, 0.01)
+MASSES = (0.05, 0.2)
+
+
+def _stretched(kind: str, size: float, sizes: tuple[int, ...], start: Callable[[int, float], np.ndarray],
+               robots: Callable[[int], int], measure: Callable[[MujocoPlant], float],
+               quantity: str) -> list[Measurement]:
+    """For V in ``sizes``, every mass in MASSES and strain in STRAINS: the object (``kind``,
+    ``size``, :data:`AXIAL`) starts at ``start(V, strain)`` ((V, 2) m, uniformly stretched;
+    its rest shape is not), held by ``robots(V)`` grippers; after settling, ``measure(plant)``
+    against E A eps, A = pi r^2, eps the mean measured strain of the edges no gripper clamps."""
+    EA = AXIAL["young"] * math.pi * AXIAL["radius"] ** 2
+    out = []
+    for V, mass, strain in itertools.product(sizes, MASSES, STRAINS):
+        obj = object_spec(kind=kind, size=size, vertices=V, mass=mass, start=start(V, strain), **AXIAL)
+        plant = _plant(obj, robots(V))
+        value, note = _settle(plant, lambda: measure(plant))
+        eps = float(plant.strain()[_free_edges(plant)].mean())
+        out.append(Measurement(f"V = {V}, m = {mass:g} kg, strain {100 * strain:g} %", quantity, value,
+                               EA * eps, f"{note}; edge strain {eps:.4g}"))
+    return out
+
+
+def _pull(plant: MujocoPlant) -> float:
+    """(F_1x - F_0x) / 2, the mean axial pull of two grippers on the object, N."""
+    f = plant.grasp_force()
+    return float(f[1, 0] - f[0, 0]) / 2.0
+
+
+def axial_rod(memo: Memo) -> list[Measurement]:
+    """Axial stretch of a bar: F = E A eps ([GT] 2.2). Two grippers hold the end edges of a
+    straight rod (L = 1 m) that starts stretched by 0.1, 0.5, 1 %, at V = 20, 40, 80 and masses
+    0.05, 0.2 kg; F is their mean pull (:func:`_pull`)."""
+    def line(V: int, strain: float) -> np.ndarray:
+        return np.column_stack([np.linspace(-0.5, 0.5, V) * (1 + strain), np.zeros(V)])
+
+    return _stretched("rod", 1.0, (20, 40, 80), line, lambda V: 2, _pull, "axial grasp force, N")
+
+
+def _hoop_tension(plant: MujocoPlant) -> float:
+    """Hoop tension T from the radial grasp forces of N evenly spaced grippers that hold every
+    vertex: each holds a pair whose outer edges turn by 2 pi / N, so sum_i F_r,i
+    = 2 N sin(pi / N) T (-> 2 pi T for many grippers, the thin ring of [GT] 2.7), N."""
+    x = plant.vertices()[:, :2]
+    mid = x[plant.scene.edges].mean(axis=1)  # (N, 2) middles of the clamped edges
+    out = mid - x.mean(axis=0)
+    out /= np.linalg.norm(out, axis=1, keepdims=True)
+    N = plant.N
+    return float(np.einsum("ij,ij", plant.grasp_force(), out)) / (2 * N * math.sin(math.pi / N))
+
+
+def hoop_ring(memo: Memo) -> list[Measurement]:
+    """A ring expanded radially: hoop tension T = E A eps ([GT] 2.7), T from the radial grasp
+    forces (:func:`_hoop_tension`). R = 0.2 m, V = 20, 40 with N = V / 2 grippers (every
+    vertex held: the ring stays a regular polygon, whose bending energy does not change with
+    its size), expanded by 0.1, 0.5, 1 %, masses 0.05, 0.2 kg."""
+    R = 0.2
+
+    def circle(V: int, strain: float) -> np.ndarray:
+        a = 2 * np.pi * np.arange(V) / V
+        return R * (1 + strain) * np.column_stack([np.cos(a), np.sin(a)])
+
+    return _stretched("ring", R, (20, 40), circle, lambda V: V // 2, _hoop_tension, "hoop tension, N")
+
+
+# --------------------------------------------------------------------------- contact
+CROWD = {"radius": 0.01, "young": 1e6, "damping": 0.1, "mass": 0.1}
+SQUEEZE_TIME, HOLD_TIME, SAMPLE_EVERY = 3.0, 0.5, 10  # s, s, steps
+
+
+def _closest_approach(plant: MujocoPlant, velocity: np.ndarray, omega: np.ndarray) -> tuple[float, str]:
+    """Drive the grippers for SQUEEZE_TIME, hold them for HOLD_TIME, and return the smallest
+    centreline distance between non-adjacent elements seen every SAMPLE_EVERY steps, m, and
+    the pair where it happened."""
+    i, j = _apart(_edges(plant))
+    a, b = _edges(plant)[i], _edges(plant)[j]
+    seen = {"d": np.inf, "at": ""}
+
+    def look() -> None:
+        if plant.k % SAMPLE_EVERY:
+            return
+        x = plant.vertices()
+        d = segment_distances(x[a[:, 0]], x[a[:, 1]], x[b[:, 0]], x[b[:, 1]])
+        k = int(np.argmin(d))
+        if d[k] < seen["d"]:
+            pair = f"{a[k].tolist()} and {b[k].tolist()}"
+            seen["d"], seen["at"] = float(d[k]), f"elements {pair} at t = {plant.t:.3g} s"
+
+    _drive(plant, velocity, omega, round(SQUEEZE_TIME / plant.dt), look)
+    _drive(plant, np.zeros((plant.N, 2)), np.zeros(plant.N), round(HOLD_TIME / plant.dt), look)
+    return seen["d"], seen["at"]
+
+
+def interpenetration(memo: Memo) -> list[Measurement]:
+    """No interpenetration: the smallest distance between the centrelines of elements that
+    share no vertex stays >= 2 r (capsules of radius r do not overlap).
+
+    Rod: L = 1 m, V = 40, starting with three bumps (tangent angle 0.3 sin(6 pi s / L)), four
+    grippers (ends and thirds) brought together along x to 8 r apart in 3 s: each third
+    buckles into a loop and the loops press against each other. Ring "squeezed flat": R =
+    0.2 m, V = 48, six grippers (every 60 degrees) moved in 3 s onto a flat hexagon 4 r high
+    (corners (+-0.06, 0), (+-0.025, +-0.02) m), the four off-axis ones turned by 30 degrees to
+    lie along x: the six arcs buckle into loops that press against their neighbours. Without
+    contact both cross themselves.
+    """
+    r = CROWD["radius"]
+    V = 40
+    s = (np.arange(V - 1) + 0.5) / (V - 1)
+    bumps = _chain(1.0 / (V - 1), 0.3 * np.sin(6 * np.pi * s))
+    rod = _plant(object_spec(kind="rod", size=1.0, vertices=V, start=bumps, **CROWD), 4)
+    q = rod.positions()
+    target = np.column_stack([(np.arange(4) - 1.5) * 8 * r, q[:, 1]])
+    rod_d, rod_at = _closest_approach(rod, (target - q) / SQUEEZE_TIME, np.zeros(4))
+
+    V = 48
+    every_60_degrees = tuple(range(0, V, V // 6))
+    ring = _plant(object_spec(kind="ring", size=0.2, vertices=V, grasp=every_60_degrees, **CROWD), 6)
+    flat = np.array([[0.06, 0.0], [0.025, 0.02], [-0.025, 0.02],
+                     [-0.06, 0.0], [-0.025, -0.02], [0.025, -0.02]])  # m
+    turn = np.radians([0.0, 30.0, -30.0, 0.0, 30.0, -30.0])
+    ring_d, ring_at = _closest_approach(ring, (flat - ring.positions()) / SQUEEZE_TIME, turn / SQUEEZE_TIME)
+    quantity = "smallest centreline distance / 2 r"
+    return [Measurement("rod bunched by 4 grippers", quantity, rod_d / (2 * r), 1.0, rod_at),
+            Measurement("ring squeezed flat by 6 grippers", quantity, ring_d / (2 * r), 1.0, ring_at)]
+
+
+# --------------------------------------------------------------------------- ring path
+PATH_SAMPLES = 50  # none falls exactly on the flip (at 2/3 of the path)
+
+
+def _vertex_slides(plant: MujocoPlant, v: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """qpos addresses (J,), dof addresses (J,) and world axes (J, 3) of vertex v's slides (3
+    with dof "full", 2 with dof "2d"; vertex bodies are world children)."""
+    m = plant.model
+    b = m.body(names.vertex(v)).id
+    j = m.body_jntadr[b] + np.arange(m.body_jntnum[b])
+    return m.jnt_qposadr[j], m.jnt_dofadr[j], m.jnt_axis[j]
+
+
+def _ring_path() -> dict:
+    """Move vertex V/2 of a ring at rest (R = 0.2 m, V = 40) radially inward, every other vertex
+    fixed, from 0 to 1.5 d* in PATH_SAMPLES steps (d* = R (1 - cos(2 pi / V)): there the vertex
+    reaches the chord of its neighbours and its turning flips sign). At each position
+    (``mj_forward``, no stepping) the restoring force f = -u . F_v is the vertex's elastic
+    (passive) force against the inward direction u; the energy is its work, the trapezoidal
+    integral of f ds. Returns s (M,) m, f (M,) N and energy (M,) J."""
+    V, R = 40, 0.2
+    plant = _plant(object_spec(kind="ring", size=R, vertices=V, radius=0.01, young=1e6, damping=0.0), 1)
+    m, d = plant.model, plant.data
+    v = V // 2
+    qadr, dadr, axes = _vertex_slides(plant, v)
+    inward = -plant.vertices()[v] * [1.0, 1.0, 0.0]
+    inward /= np.linalg.norm(inward)
+    home = d.qpos[qadr].copy()
+    s = np.linspace(0.0, 1.5 * R * (1 - math.cos(2 * math.pi / V)), PATH_SAMPLES)
+    f = np.empty_like(s)
+    for k, sk in enumerate(s):
+        d.qpos[qadr] = home + axes @ (sk * inward)
+        mujoco.mj_forward(m, d)
+        f[k] = -inward @ (axes.T @ d.qfrc_passive[dadr])
+    energy = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(s))])
+    return {"s": s, "force": f, "energy": energy}
+
+
+def ring_path_force(memo: Memo) -> list[Measurement]:
+    """Continuity of the ring's restoring force along the path of :func:`_ring_path`: the
+    largest change of f between neighbouring samples over its first change. A smooth (here
+    nearly linear) force gives about 1; a jump where the turning flips gives far more."""
+    f = _once(memo, "ring_path", _ring_path)["force"]
+    jumps = np.abs(np.diff(f))
+    k = int(np.argmax(jumps))
+    return [Measurement("R = 0.2 m, V = 40, vertex 20", "max |delta f| / first |delta f|",
+                        float(jumps[k] / jumps[0]), 1.0, f"largest jump {jumps[k]:.3g} N after sample {k}")]
+
+
+def ring_path_energy(memo: Memo) -> list[Measurement]:
+    """Monotone energy along the path of :func:`_ring_path` (moving away from the rest shape
+    only adds elastic energy): the largest drop of the energy below its running maximum,
+    relative to that maximum."""
+    e = _once(memo, "ring_path", _ring_path)["energy"]
+    top = np.maximum.accumulate(e)
+    drop = top - e
+    k = int(np.argmax(drop))
+    return [Measurement("R = 0.2 m, V = 40, vertex 20", "largest energy dip / max energy",
+                        float(drop[k] / top.max()), 0.0, f"energy {e[-1]:.3g} J at the end of the path")]
+
+
+# --------------------------------------------------------------------------- the table
+@dataclass(frozen=True)
+class Case:
+    """A row of :data:`CASES`: what is compared, how strictly and why; ``measure(memo)`` runs it."""
+
+    name: str
+    formula: str
+    tolerance: float
+    sense: str
+    why: str
+    measure: Callable[[Memo], list[Measurement]]
+
+
+CASES: dict[str, Case] = {c.name: c for c in (
+    Case("balance", "sum_i F_i = 0, sum_i (M_i + (p_i - o) x F_i) = 0 at rest", 1e-3, "zero",
+         "Newton's laws: at rest the sums are the object's m a and dL/dt, which settling drives "
+         "to 1e-8 .. 1e-6 of a single grasp force; a force the grasp readouts miss (e.g. a "
+         "gripper's contact) shows as O(1)", balance),
+    Case("bending_moment", "M = E I kappa / cos^3(psi / 2)", 0.01, "ratio",
+         "the discrete formula is exact for MuJoCo's rod: what is left is the grasp's rotational "
+         "compliance, which lets the clamped edges turn back and lowers the curvature", bending_moment),
+    Case("bending_energy", "U = E I kappa^2 L_int / (2 cos^2(psi / 2)), L_int = (V - 2) h", 0.02, "ratio",
+         "quadratic in curvature: the 1 % allowed on the moment is 2 % on the energy", bending_energy),
+    Case("cantilever", "w = F L^3 / (3 E I) (1 - 1/n)(1 - 1/(2n))", 0.02, "ratio",
+         "exact for the linear discrete rod (2e-5 with a pinned edge); what is left is the "
+         "grasp's rotational compliance (the clamp turns by theta under F L, adding theta L to "
+         "w) and nonlinearity ~ (w / L)^2 = 2.5e-5", cantilever),
+    Case("guided_beam", "F = 12 E I delta / L^3 / ((1 - 1/n)(1 - 2/n))", 0.02, "ratio",
+         "exact for the linear discrete rod; both clamps carry F L / 2 and turn with the grasp's "
+         "compliance; the discrete beam loses 6 % more projection than 3/5 delta^2 / L (n = 20), "
+         "a strain 0.035 (delta / L)^2 whose tension stiffens F by under 0.1 %", guided_beam),
+    Case("axial_rod", "F = E A eps (eps: strain of the unclamped edges)", 0.05, "ratio",
+         "engineering, Green and logarithmic strain differ by O(eps) <= 1 % at 1 %; the rest is "
+         "left for how the change models the edge (the brief's 5 %)", axial_rod),
+    Case("hoop_ring", "T = sum F_r / (2 N sin(pi / N)) = E A eps", 0.05, "ratio",
+         "as axial_rod: the ring stays a regular polygon, so its bending energy does not enter",
+         hoop_ring),
+    Case("interpenetration", "min distance(non-adjacent centrelines) >= 2 r (1 - tol)", 0.05, "at least",
+         "contact is a soft constraint: it lets capsules overlap a little under load; 0.05 "
+         "allows 0.1 r. With contact solref 0.004 (2d, solimp 0.95 0.99 1e-4) these scenes "
+         "kept 0.98, with MuJoCo's default contact solref 0.02 only 0.5 (rod) and 0.77 (ring)",
+         interpenetration),
+    Case("ring_path_force", "max |delta f| / first |delta f| ~ 1 (a continuous force)", 0.25, "at most",
+         "the force grows by ~1 % per sample from stiffening; 25 % tells curvature from a jump",
+         ring_path_force),
+    Case("ring_path_energy", "energy never dips along the path", 1e-6, "zero",
+         "any dip is a wrong energy; 1e-6 is round-off in the trapezoidal sum", ring_path_energy),
+)}
+
+
+def select(names: list[str] | None = None) -> list[Case]:
+    """The cases called ``names`` (None: all, in table order). Raises ValueError naming the
+    valid names for an unknown one."""
+    if names is None:
+        return list(CASES.values())
+    unknown = [n for n in names if n not in CASES]
+    if unknown:
+        raise ValueError(f"unknown physics check {unknown[0]!r}; valid names: {', '.join(CASES)}")
+    return [CASES[n] for n in dict.fromkeys(names)]
+
+
+def run(names: list[str] | None = None) -> list[Result]:
+    """Run the cases ``names`` (None: all) and judge every measurement.
+
+    A case whose simulation MuJoCo finds unstable gives one failing row saying where.
+    """
+    memo: Memo = {}
+    rows = []
+    for case in select(names):
+        try:
+            measured = case.measure(memo)
+        except Diverged as exc:
+            measured = [Measurement("diverged", "", math.nan, math.nan, str(exc))]
+        rows += [Result(case.name, m.label, m.quantity, m.measured, m.theory, case.tolerance, case.sense,
+                        m.note) for m in measured]
+    return rows
+
+
+# --------------------------------------------------------------------------- reports
+def _num(x: float | None) -> str:
+    if x is None:
+        return "-"
+    if x == 0 or not math.isfinite(x):
+        return f"{x:g}"
+    return f"{x:.4g}" if 1e-3 <= abs(x) < 1e4 else f"{x:.3e}"
+
+
+def _bound(r: Result) -> str:
+    return {"ratio": f"+-{r.tolerance:g}", "at least": f">= {1 - r.tolerance:g}",
+            "at most": f"<= {1 + r.tolerance:g}", "zero": f"abs <= {r.tolerance:g}"}[r.sense]
+
+
+def format_table(results: list[Result]) -> str:
+    """The results as one markdown table: case | measured | theory | measured/theory |
+    tolerance | ok, the configuration in the case column."""
+    lines = ["| case | measured | theory | measured/theory | tolerance | ok |", "|---|---|---|---|---|---|"]
+    for r in results:
+        lines.append(f"| {r.case} ({r.label}) | {_num(r.measured)} | {_num(r.theory)} | {_num(r.ratio)} | "
+                     f"{_bound(r)} | {'yes' if r.ok else 'NO'} |")
+    return "\n".join(lines)
+
+
+def write_json(results: list[Result], path: Path) -> None:
+    """The results as JSON, with the table of the cases that ran: {"version", "ok", "cases":
+    {name: {formula, tolerance, sense, why}}, "results": [...]} (non-finite numbers: null)."""
+    from deformbench import __version__, rundir
+
+    ran = dict.fromkeys(r.case for r in results)
+    cases = {n: {"formula": CASES[n].formula, "tolerance": CASES[n].tolerance,
+                 "sense": SENSES[CASES[n].sense], "why": CASES[n].why} for n in ran}
+    rundir.write_json(Path(path), {"version": __version__, "ok": all(r.ok for r in results),
+                                   "cases": cases, "results": [r.as_dict() for r in results]})

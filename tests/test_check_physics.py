@@ -1,0 +1,73 @@
+"""``deformbench check-physics``: every textbook case within tolerance, and a wrong theory fails.
+
+The cases are deterministic (no random draws), so the command and the module API measure the
+same numbers. Before the physics change (ObjectSpec ``contact`` and ``stretch``) is merged
+several cases are known to be off (edge stiffness from constraint softness, a resolution-
+dependent grasp, no contact): then the all-pass assertions are expected failures; afterwards
+they must hold.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import pytest
+
+from deformbench import cli
+from deformbench.physics import validation
+
+
+def expect_all_within(results) -> None:
+    off = [r for r in results if not r.ok]
+    if off and not validation.has_new_physics():
+        pytest.xfail("physics change not merged yet; off: " + ", ".join(dict.fromkeys(r.case for r in off)))
+    assert not off, "\n" + validation.format_table(off)
+
+
+def test_the_command_and_the_api_pass_every_case_with_the_same_numbers(tmp_path, capsys):
+    out = tmp_path / "physics.json"
+    status = cli.main(["check-physics", "--json", str(out)])
+    table = capsys.readouterr().out.splitlines()
+    doc = json.loads(out.read_text())
+    assert list(doc["cases"]) == list(validation.CASES)
+    for case in doc["cases"].values():
+        assert case["formula"] and case["why"] and case["tolerance"] > 0
+    assert table[0] == "| case | measured | theory | measured/theory | tolerance | ok |"
+    assert len(table) == 3 + len(doc["results"])  # header, rule, rows, the count line
+    assert doc["ok"] is (status == 0) and status in (0, 1)
+
+    api = validation.run()
+    assert [(r.case, r.label) for r in api] == [(r["case"], r["label"]) for r in doc["results"]]
+    for r, row in zip(api, doc["results"]):
+        assert math.isfinite(r.measured) and r.measured == row["measured"] and r.ok is row["ok"], r
+    expect_all_within(api)
+    assert status == 0
+
+
+def test_a_tolerance_nothing_meets_exits_1(monkeypatch, capsys):
+    assert cli.main(["check-physics", "--case", "balance"]) == 0
+    strict = dataclasses.replace(validation.CASES["balance"], tolerance=1e-15)
+    monkeypatch.setitem(validation.CASES, "balance", strict)
+    assert cli.main(["check-physics", "--case", "balance"]) == 1
+    assert capsys.readouterr().out.splitlines()[-1].endswith("within tolerance; off: balance")
+
+
+def test_a_wrong_second_moment_in_the_theory_exits_1(monkeypatch, tmp_path):
+    out = tmp_path / "bent.json"
+    monkeypatch.setattr(validation, "second_moment", lambda r: math.pi * r**4 / 2)  # 2 I
+    assert cli.main(["check-physics", "--case", "bending_moment", "--json", str(out)]) == 1
+    ratios = [r["ratio"] for r in json.loads(out.read_text())["results"]]
+    assert len(ratios) == len(validation.BEND_VERTICES)
+    assert all(0.4 < q < 0.55 for q in ratios), ratios  # the measured E I kappa is half of it
+
+
+def test_bad_input_is_one_line_and_exits_2(tmp_path, capsys):
+    assert cli.main(["check-physics", "--case", "balance", "--case", "cantilevr"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown physics check 'cantilevr'" in err
+    assert "valid names: " + ", ".join(validation.CASES) in err
+    assert cli.main(["check-physics", "--json", str(tmp_path / "no" / "such.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "its folder does not exist" in err
