@@ -21,8 +21,6 @@ from deformbench.physics import validation
 
 def expect_all_within(results) -> None:
     off = [r for r in results if not r.ok]
-    if off and not validation.has_new_physics():
-        pytest.xfail("physics change not merged yet; off: " + ", ".join(dict.fromkeys(r.case for r in off)))
     assert not off, "\n" + validation.format_table(off)
 
 

@@ -23,10 +23,7 @@ Textbook references: [GT] J. M. Gere, S. P. Timoshenko, *Mechanics of Materials*
 rings); [TG] S. P. Timoshenko, J. M. Gere, *Theory of Elastic Stability*, 2nd ed. (bending
 energy of a bar, sect. 2.1); Newton's laws for the balance of a body at rest.
 
-The physics layer is being changed: ObjectSpec gains ``contact`` and ``stretch``; the cases
-ask for contact and material stretching through :func:`object_spec`, which passes them only
-when the installed ObjectSpec has those fields (:data:`NEW_FIELDS`), so the suite runs on the
-physics of either side of that change.
+Every case uses the object's defaults: contact on, edges that stretch as E A / l0.
 """
 
 from __future__ import annotations
@@ -48,12 +45,8 @@ from deformbench.physics.plant import MujocoPlant
 from deformbench.physics.scene import build
 from deformbench.physics.spec import ObjectSpec, SceneSpec
 
-__all__ = ["CASES", "NEW_FIELDS", "Case", "Measurement", "Result", "discrete_arc", "format_table",
-           "has_new_physics", "object_spec", "run", "segment_distances", "select", "write_json"]
-
-#: ObjectSpec fields of the physics change and the values every case asks for: contact on
-#: (self-contact, planar dof in planar scenes) and edges that stretch as E A / l0.
-NEW_FIELDS = {"contact": True, "stretch": "material"}
+__all__ = ["CASES", "Case", "Measurement", "Result", "discrete_arc", "format_table", "run",
+           "segment_distances", "select", "write_json"]
 
 #: Ways a measurement is compared with its theory, given the tolerance tol.
 SENSES = {
@@ -62,17 +55,6 @@ SENSES = {
     "at most": "measured / theory <= 1 + tol",
     "zero": "|measured| <= tol (measured is already relative; theory 0)",
 }
-
-
-def object_spec(**fields) -> ObjectSpec:
-    """An ObjectSpec with ``fields``, plus :data:`NEW_FIELDS` that this ObjectSpec knows."""
-    known = {f.name for f in dataclasses.fields(ObjectSpec)}
-    return ObjectSpec(**fields, **{k: v for k, v in NEW_FIELDS.items() if k in known})
-
-
-def has_new_physics() -> bool:
-    """Whether the installed ObjectSpec has every field of :data:`NEW_FIELDS`."""
-    return set(NEW_FIELDS) <= {f.name for f in dataclasses.fields(ObjectSpec)}
 
 
 # --------------------------------------------------------------------------- results
@@ -264,11 +246,11 @@ def balance(memo: Memo) -> list[Measurement]:
     """
     V = 40
     k = np.arange(V - 1) + 0.5
-    rod = object_spec(kind="rod", size=1.0, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
+    rod = ObjectSpec(kind="rod", size=1.0, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
                       start=_chain(1.0 / (V - 1), 0.6 * np.sin(2 * np.pi * k / (V - 1)) + 0.3))
     phi = 2 * np.pi * (np.arange(V) + 0.5) / V + np.pi / 2  # edge directions of the circle
     R = 0.2
-    ring = object_spec(kind="ring", size=R, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
+    ring = ObjectSpec(kind="ring", size=R, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
                        start=_chain(2 * R * math.sin(math.pi / V), (phi + 0.15 * np.sin(2 * phi))[:-1]))
     return _balance(_plant(rod, 4), "rod") + _balance(_plant(ring, 4), "ring")
 
@@ -285,7 +267,7 @@ def _held_arc(V: int) -> dict:
     p = BEND
     h = p["length"] / (V - 1)
     start, psi = discrete_arc(V, h, p["kappa"])
-    obj = object_spec(kind="rod", size=p["length"], vertices=V, radius=p["radius"], young=p["young"],
+    obj = ObjectSpec(kind="rod", size=p["length"], vertices=V, radius=p["radius"], young=p["young"],
                       damping=p["damping"], mass=p["mass"], start=start)
     plant = _plant(obj, 2)
 
@@ -335,7 +317,7 @@ def _beam(robots: int) -> tuple[MujocoPlant, float, int]:
     """The straight beam of :data:`BEAM` held by ``robots`` grippers (default grasp: the end
     edges), its E I and its edge count n = V - 1."""
     b = BEAM
-    obj = object_spec(kind="rod", size=b["length"], vertices=b["vertices"], radius=b["radius"],
+    obj = ObjectSpec(kind="rod", size=b["length"], vertices=b["vertices"], radius=b["radius"],
                       young=b["young"], damping=b["damping"], mass=b["mass"])
     return _plant(obj, robots), b["young"] * second_moment(b["radius"]), b["vertices"] - 1
 
@@ -399,7 +381,7 @@ def _stretched(kind: str, size: float, sizes: tuple[int, ...], start: Callable[[
     EA = AXIAL["young"] * math.pi * AXIAL["radius"] ** 2
     out = []
     for V, mass, strain in itertools.product(sizes, MASSES, STRAINS):
-        obj = object_spec(kind=kind, size=size, vertices=V, mass=mass, start=start(V, strain), **AXIAL)
+        obj = ObjectSpec(kind=kind, size=size, vertices=V, mass=mass, start=start(V, strain), **AXIAL)
         plant = _plant(obj, robots(V))
         value, note = _settle(plant, lambda: measure(plant))
         eps = float(plant.strain()[_free_edges(plant)].mean())
@@ -494,14 +476,14 @@ def interpenetration(memo: Memo) -> list[Measurement]:
     V = 40
     s = (np.arange(V - 1) + 0.5) / (V - 1)
     bumps = _chain(1.0 / (V - 1), 0.3 * np.sin(6 * np.pi * s))
-    rod = _plant(object_spec(kind="rod", size=1.0, vertices=V, start=bumps, **CROWD), 4)
+    rod = _plant(ObjectSpec(kind="rod", size=1.0, vertices=V, start=bumps, **CROWD), 4)
     q = rod.positions()
     target = np.column_stack([(np.arange(4) - 1.5) * 8 * r, q[:, 1]])
     rod_d, rod_at = _closest_approach(rod, (target - q) / SQUEEZE_TIME, np.zeros(4))
 
     V = 48
     every_60_degrees = tuple(range(0, V, V // 6))
-    ring = _plant(object_spec(kind="ring", size=0.2, vertices=V, grasp=every_60_degrees, **CROWD), 6)
+    ring = _plant(ObjectSpec(kind="ring", size=0.2, vertices=V, grasp=every_60_degrees, **CROWD), 6)
     flat = np.array([[0.06, 0.0], [0.025, 0.02], [-0.025, 0.02],
                      [-0.06, 0.0], [-0.025, -0.02], [0.025, -0.02]])  # m
     turn = np.radians([0.0, 30.0, -30.0, 0.0, 30.0, -30.0])
@@ -532,7 +514,7 @@ def _ring_path() -> dict:
     (passive) force against the inward direction u; the energy is its work, the trapezoidal
     integral of f ds. Returns s (M,) m, f (M,) N and energy (M,) J."""
     V, R = 40, 0.2
-    plant = _plant(object_spec(kind="ring", size=R, vertices=V, radius=0.01, young=1e6, damping=0.0), 1)
+    plant = _plant(ObjectSpec(kind="ring", size=R, vertices=V, radius=0.01, young=1e6, damping=0.0), 1)
     m, d = plant.model, plant.data
     v = V // 2
     qadr, dadr, axes = _vertex_slides(plant, v)
@@ -605,7 +587,7 @@ CASES: dict[str, Case] = {c.name: c for c in (
          "a strain 0.035 (delta / L)^2 whose tension stiffens F by under 0.1 %", guided_beam),
     Case("axial_rod", "F = E A eps (eps: strain of the unclamped edges)", 0.05, "ratio",
          "engineering, Green and logarithmic strain differ by O(eps) <= 1 % at 1 %; the rest is "
-         "left for how the change models the edge (the brief's 5 %)", axial_rod),
+         "left for the edge model (the 5 % users were promised)", axial_rod),
     Case("hoop_ring", "T = sum F_r / (2 N sin(pi / N)) = E A eps", 0.05, "ratio",
          "as axial_rod: the ring stays a regular polygon, so its bending energy does not enter",
          hoop_ring),
