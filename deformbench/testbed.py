@@ -77,14 +77,15 @@ def extras(plant) -> dict:
     themselves are in the run folder's run.log), and the edges' effective axial stiffness E A
     (N; null for the sheet) with whether the time step clamped it."""
     counts = plant.warnings()
-    edge = plant.scene.edge_spring
+    spec = plant.scene.spec
+    edge = spec.edge_spring
     if edge is not None and edge.clamped:
         _LOG.warning("object: the step cannot hold the material's E A = %.4g N; the edges were "
                      "clamped to the stiffest it allows, E A = %.4g N (summary.json "
                      "axial_stiffness): lower dt to reach the material's",
-                     edge.requested * plant.scene.spec.object.spacing, plant.scene.axial_stiffness)
+                     edge.requested * spec.object.spacing, spec.axial_stiffness)
     return {"mujoco_warnings": int(sum(counts.values())), "mujoco_warning_counts": counts,
-            "axial_stiffness": plant.scene.axial_stiffness,
+            "axial_stiffness": spec.axial_stiffness,
             "axial_stiffness_clamped": None if edge is None else edge.clamped}
 
 

@@ -6,7 +6,8 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   equalities; ring: 1D circle; sheet: 2D grid with ``elastic2d="stretch"``), vertex bodies
   ``object_<v>``, lying in the plane z = radius at rest (straight, circular or flat). Rod and
   ring edges are springs of axial stiffness E A / l0 (or the stiffest the step allows), their
-  equality rows' solref/solimp derived by :mod:`deformbench.physics.stiffness`. In a planar
+  equality rows' solref/solimp from :attr:`SceneSpec.edge_spring
+  <deformbench.physics.spec.SceneSpec.edge_spring>`. In a planar
   scene (no floor, no vertical gravity) the vertices have x/y slides only (flexcomp
   ``dof="2d"``: the object stays in the plane even when strands press on each other);
   otherwise full 3D slides;
@@ -47,9 +48,8 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
-from deformbench.physics import stiffness, topology
+from deformbench.physics import topology
 from deformbench.physics.spec import SceneSpec
-from deformbench.physics.stiffness import Spring
 
 __all__ = ["ASSETS", "Scene", "build"]
 
@@ -100,9 +100,6 @@ class Scene:
         rest: (V, 3) rest vertex positions (the model's reference configuration), m.
         start: (V, 3) vertex positions at t = 0 (the spec's start shape, or ``rest``), m.
         theta0: (N,) rest angle of each gripper's tangent edge, rad.
-        edge_spring: the edges' :class:`~deformbench.physics.stiffness.Spring` (rod and ring;
-            None for the sheet, whose stretching is the flex elasticity).
-        grasp_spring: the grasp connects' Spring.
     """
 
     spec: SceneSpec
@@ -112,19 +109,10 @@ class Scene:
     rest: np.ndarray
     start: np.ndarray
     theta0: np.ndarray
-    edge_spring: Spring | None
-    grasp_spring: Spring
 
     @property
     def N(self) -> int:
         return len(self.grasp)
-
-    @property
-    def axial_stiffness(self) -> float | None:
-        """The edges' effective axial stiffness E A, N (rod and ring; None for the sheet)."""
-        if self.edge_spring is None:
-            return None
-        return self.edge_spring.stiffness * self.spec.object.spacing
 
     def compile(self) -> mujoco.MjModel:
         """Compile the MJCF with MuJoCo into a plain MjModel (a ring with a straight rest
@@ -169,12 +157,12 @@ def build(spec: SceneSpec) -> Scene:
     for a in (edges, rest, start, theta0):
         a.flags.writeable = False
 
-    edge_spring, grasp_spring = springs(spec)
+    grasp_spring = spec.grasp_spring
     root = mjcf.from_path(str(ASSETS / "scene.xml"))
     _options(root, spec)
     view = spec.view if spec.view is not None else _fit_view(rest)
     _floor_and_camera(root, spec, view)
-    _object(root, spec, edge_spring)
+    _object(root, spec)
     for i, v in enumerate(grasp_v):
         body = _gripper(root, spec, i, rest[v], theta0[i])
         if obj.contact and obj.kind != "sheet":
@@ -192,27 +180,7 @@ def build(spec: SceneSpec) -> Scene:
         for name in _twist_joints(obj.vertices):
             root.equality.add("joint", joint1=name)
     return Scene(spec=spec, mjcf=root, grasp=tuple(grasp_v), edges=edges, rest=rest,
-                 start=start, theta0=theta0, edge_spring=edge_spring, grasp_spring=grasp_spring)
-
-
-def springs(spec: SceneSpec) -> tuple[Spring | None, Spring]:
-    """The edges' and the grasp connects' springs (:mod:`deformbench.physics.stiffness`).
-
-    Inverse weights (MuJoCo's diagApprox at qpos0): an edge's is the inverse vertex mass
-    (``flexedge_invweight0``); a connect's is the vertex's plus the gripper's translational
-    ``body_invweight0``: 0 for a mocap gripper, 2 / (3 m) for a gripper on two slides and a
-    hinge (MuJoCo averages over the three axes).
-    """
-    obj, g = spec.object, spec.grippers
-    inv_vertex = 1.0 / obj.vertex_mass
-    inv_gripper = 0.0 if g.actuation == "mocap" else 2.0 / (3.0 * g.mass)
-    grasp_spring = stiffness.stiffest(inv_vertex + inv_gripper, spec.dt)
-    if obj.kind == "sheet":
-        return None, grasp_spring
-    if obj.stretch == "inextensible":
-        return stiffness.stiffest(inv_vertex, spec.dt), grasp_spring
-    axial = obj.young * obj.area / obj.spacing  # E A / l0, N/m
-    return stiffness.spring(axial, inv_vertex, spec.dt), grasp_spring
+                 start=start, theta0=theta0)
 
 
 def _options(root, spec: SceneSpec) -> None:
@@ -246,7 +214,7 @@ def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
                        fovy=FOVY)
 
 
-def _object(root, spec: SceneSpec, edge_spring: Spring | None) -> None:
+def _object(root, spec: SceneSpec) -> None:
     obj = spec.object
     fc = root.worldbody.add("flexcomp", name=OBJECT, radius=obj.radius, mass=obj.mass,
                             material="object", pos=[0, 0, obj.radius],
@@ -260,9 +228,9 @@ def _object(root, spec: SceneSpec, edge_spring: Spring | None) -> None:
         fc.dim = 1
         fc.type, fc.count = ("grid", [n, 1, 1]) if obj.kind == "rod" else ("circle", [n + 1, 1, 1])
         fc.spacing = [h, h, h]
+        edge = spec.edge_spring
         fc.edge.equality = "true"
-        fc.edge.solref = list(edge_spring.solref)
-        fc.edge.solimp = list(edge_spring.solimp)
+        fc.edge.solref, fc.edge.solimp = list(edge.solref), list(edge.solimp)
     fc.elasticity.young = obj.young
     fc.elasticity.poisson = obj.poisson
     fc.elasticity.damping = obj.damping

@@ -134,11 +134,6 @@ class ObjectSpec:
         return math.pi * self.radius**2
 
     @property
-    def second_moment(self) -> float:
-        """Second moment of area I = pi r^4 / 4 of rod and ring, m^4 (MuJoCo's circle section)."""
-        return math.pi * self.radius**4 / 4.0
-
-    @property
     def spacing(self) -> float:
         """Rest distance between neighbouring vertices (the sheet's grid step), m."""
         if self.kind == "rod":
@@ -292,22 +287,49 @@ class SceneSpec:
             raise ValueError("scene.gravity must stay zero with a floor: the floor sets gravity "
                              "(0, 0, -floor.gravity)")
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
-        obj = self.object
-        if obj.kind != "sheet" and obj.stretch == "material" and not obj.clamp:
-            axial = obj.young * obj.area / obj.spacing
-            largest = stiffness.largest_step(axial, 1.0 / obj.vertex_mass)
-            if self.dt > largest:
-                raise ValueError(
-                    f"scene.dt {self.dt:g} s is too coarse to hold the edges' stiffness E A / l0 = "
-                    f"{axial:.4g} N/m (vertex mass {obj.vertex_mass:.3g} kg): use dt <= "
-                    f"{largest:.3g} s, a heavier object or a lower young, or allow clamping "
-                    "(object.clamp: true)")
+        edge, obj = self.edge_spring, self.object
+        if edge is not None and edge.clamped and not obj.clamp:
+            largest = stiffness.largest_step(edge.requested, 1.0 / obj.vertex_mass)
+            raise ValueError(
+                f"scene.dt {self.dt:g} s is too coarse to hold the edges' stiffness E A / l0 = "
+                f"{edge.requested:.4g} N/m (vertex mass {obj.vertex_mass:.3g} kg): use dt <= "
+                f"{largest:.3g} s, a heavier object or a lower young, or allow clamping "
+                "(object.clamp: true)")
         for name in ("width", "height"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or not 16 <= v <= 4096:
                 raise ValueError(f"scene.{name} must be an integer number of pixels in 16..4096, got {v!r}")
         if self.view is not None:
             _positive("scene", "view", self.view)
+
+    @property
+    def edge_spring(self) -> stiffness.Spring | None:
+        """The rod's or ring's edge rows as a spring (None for the sheet, whose stretching is
+        the flex elasticity): E A / l0 ("material", clamped to the stiffest the step allows)
+        or the stiffest ("inextensible"). An edge row's inverse weight (MuJoCo's diagApprox,
+        ``flexedge_invweight0``) is the inverse vertex mass."""
+        obj = self.object
+        if obj.kind == "sheet":
+            return None
+        inv_vertex = 1.0 / obj.vertex_mass
+        if obj.stretch == "inextensible":
+            return stiffness.stiffest(inv_vertex, self.dt)
+        return stiffness.spring(obj.young * obj.area / obj.spacing, inv_vertex, self.dt)
+
+    @property
+    def grasp_spring(self) -> stiffness.Spring:
+        """A grasp connect as the stiffest spring the step allows. Its inverse weight is the
+        vertex's plus the gripper's translational ``body_invweight0``: 0 for a mocap gripper,
+        2 / (3 m) for one on two slides and a hinge (MuJoCo averages over the three axes)."""
+        g = self.grippers
+        inv_gripper = 0.0 if g.actuation == "mocap" else 2.0 / (3.0 * g.mass)
+        return stiffness.stiffest(1.0 / self.object.vertex_mass + inv_gripper, self.dt)
+
+    @property
+    def axial_stiffness(self) -> float | None:
+        """The edges' effective axial stiffness E A, N (rod and ring; None for the sheet)."""
+        edge = self.edge_spring
+        return None if edge is None else edge.stiffness * self.object.spacing
 
     @property
     def planar(self) -> bool:
