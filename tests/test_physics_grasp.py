@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from conftest import EXPERIMENTS
 from deformbench import physics
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, scene as names
 
@@ -85,21 +86,55 @@ def test_two_grippers_pulling_apart_read_equal_and_opposite_forces(actuation):
     np.testing.assert_allclose(plant.grasp_moment(), 0.0, atol=1e-9)
 
 
-def test_sum_of_grasp_forces_is_the_objects_momentum_change():
-    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21), robots=4)
-    plant = physics.MujocoPlant(physics.build(spec))
+def momentum(plant):
+    """A function giving the object's planar momentum (2,), kg m/s, of a planar scene."""
     m, d = plant.model, plant.data
-    bodies = [m.body(names.vertex(v)).id for v in range(21)]
+    bodies = [m.body(names.vertex(v)).id for v in range(len(plant.scene.rest))]
     mass = m.body_mass[bodies][:, None]
     assert np.all(m.body_dofnum[bodies] == 2)  # a planar scene: x and y slides only
     dofs = m.jnt_dofadr[m.body_jntadr[bodies]][:, None] + np.arange(2)
+    return lambda: (mass * d.qvel[dofs]).sum(axis=0)
+
+
+def test_jaw_pad_contacts_count_in_the_grasp_forces():
+    """In paper_fig2_rod a strand first touches a jaw pad at step 338: from then on the grasp
+    forces, pads included, still sum to the object's momentum change (nothing else acts on it:
+    self-contact is internal), and the pads' share is not negligible."""
+    from deformbench import config
+    from deformbench.loop import Loop
+    from deformbench.runner import build_controller
+
+    cfg = config.load(EXPERIMENTS / "paper_fig2_rod.yaml", ["render.enabled=false"])
+    plant = physics.MujocoPlant(physics.build(cfg.scene_spec()))
+    loop = Loop(plant, build_controller(cfg), control_every=cfg.control_every,
+                rng=np.random.default_rng(0))
+    p = momentum(plant)
+    worst, touched = 0.0, 0.0
+    for k in range(420):
+        if k % cfg.control_every == 0:
+            loop.update()
+        p0 = p()
+        loop.step()
+        pads = plant._contact_wrench()
+        if np.abs(pads).max() > 0:
+            force, _ = plant.grasp_wrench()
+            worst = max(worst, np.abs(force.sum(axis=0)[:2] - (p() - p0) / plant.dt).max())
+            touched = max(touched, np.abs(pads[:, 0]).max())
+    assert touched > 0.01  # N: the pads pushed the rod
+    assert worst < 1e-9
+
+
+def test_sum_of_grasp_forces_is_the_objects_momentum_change():
+    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21), robots=4)
+    plant = physics.MujocoPlant(physics.build(spec))
+    p = momentum(plant)
     worst, biggest = 0.0, 0.0
     for k in range(300):
         if k % 10 == 0:  # changing commands: the object accelerates
             plant.apply(0.05 * np.sin(0.1 * k + np.arange(4))[:, None] * [[1.0, 0.5]])
-        p0 = (mass * d.qvel[dofs]).sum(axis=0)
+        p0 = p()
         plant.step()
-        dp = ((mass * d.qvel[dofs]).sum(axis=0) - p0) / plant.dt
+        dp = (p() - p0) / plant.dt
         force, _ = plant.grasp_wrench()
         worst = max(worst, np.abs(force.sum(axis=0)[:2] - dp).max())
         biggest = max(biggest, np.abs(force).max())

@@ -74,8 +74,12 @@ def test_readout_formulas_on_a_hand_made_state():
     assert readout.grasp_error(origin, yaw, held, np.array([[0, 2]]), offset) == pytest.approx([np.sqrt(2)])
     force = np.array([[[0.0, 1.0, 0.0], [0.0, 2.0, 0.0]]])  # (1, 2, 3)
     arm = np.array([[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]])
-    f, m = readout.wrench(force, arm)
+    f, m = readout.wrench(force, arm, np.zeros((1, 2, 3)))
     np.testing.assert_allclose(f, [[0.0, 3.0, 0.0]])
     np.testing.assert_allclose(m, [[0.0, 0.0, 1.0 - 2.0]])
+    pad = np.array([[[0.5, 0.0, 0.0], [0.0, 0.0, 0.25]]])  # a jaw-pad contact's force, moment
+    f, m = readout.wrench(force, arm, pad)
+    np.testing.assert_allclose(f, [[0.5, 3.0, 0.0]])
+    np.testing.assert_allclose(m, [[0.0, 0.0, -0.75]])
     assert readout.overstretched(np.array([[0.01, -0.2]]), np.array([[0.001]]), 0.1, 0.005).tolist() == [True]
     assert readout.overstretched(np.array([[0.01]]), np.array([[0.001]]), 0.1, 0.005).tolist() == [False]

@@ -56,9 +56,10 @@ GRASP_ERROR_LIMIT = 0.005  # m
 
 #: Keys of :meth:`MujocoPlant.raw` that only feed :meth:`MujocoPlant.readouts` (not recorded):
 #: grasp_connect (N, 2, 3) grasp constraint forces on the clamped vertices, N; grasp_arm
-#: (N, 2, 3) those vertices minus the gripper origin at the same step, m; gripper_origin
-#: (N, 3) m; gripper_yaw (N,) gripper turns since the start, rad.
-RAW_ONLY = ("grasp_connect", "grasp_arm", "gripper_origin", "gripper_yaw")
+#: (N, 2, 3) those vertices minus the gripper origin at the same step, m; grasp_contact
+#: (N, 2, 3) force (N) and moment about the origin (N m) of each gripper's jaw-pad contacts on
+#: the object; gripper_origin (N, 3) m; gripper_yaw (N,) gripper turns since the start, rad.
+RAW_ONLY = ("grasp_connect", "grasp_arm", "grasp_contact", "gripper_origin", "gripper_yaw")
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +119,12 @@ class MujocoPlant:
         self._edge = m.flex_edge[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._edge_rest = m.flexedge_length0[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._floor = m.geom(names.FLOOR).id
+        self._pad_owner = np.full(m.ngeom, -1)  # geom id -> the gripper whose jaw pad it is
+        for i in range(N):
+            for k in range(2):
+                pad = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, names.pad(i, k))
+                if pad >= 0:
+                    self._pad_owner[pad] = i
         self._kind = spec.object.kind
         self._theta0 = [float(a) for a in scene.theta0]
         self._ghost = (np.array([m.body_mocapid[m.body(names.ghost(i)).id] for i in range(N)])
@@ -349,13 +356,34 @@ class MujocoPlant:
         x = self.data.xpos
         return x[self._clamped_body] - x[self._grip_body][:, None, :]
 
+    def _contact_wrench(self) -> np.ndarray:
+        """(N, 2, 3) force (N) and moment about the gripper origin (N m) of each gripper's
+        jaw-pad contacts on the object, world frame, at the last step (zero without any)."""
+        m, d = self.model, self.data
+        out = np.zeros((self.N, 2, 3))
+        if d.ncon == 0:
+            return out
+        owner = self._pad_owner[d.contact.geom[:d.ncon]]  # (ncon, 2)
+        f6 = np.zeros(6)
+        for c in np.flatnonzero((owner >= 0).any(axis=1)):
+            contact = d.contact[c]
+            mujoco.mj_contactForce(m, d, int(c), f6)
+            world = contact.frame.reshape(3, 3).T @ f6[:3]  # on the second party, from the first
+            first = owner[c, 0] >= 0
+            i = owner[c, 0] if first else owner[c, 1]
+            on_object = world if first else -world
+            out[i, 0] += on_object
+            out[i, 1] += np.cross(contact.pos - d.xpos[self._grip_body[i]], on_object)
+        return out
+
     def grasp_wrench(self) -> tuple[np.ndarray, np.ndarray]:
         """Force (N, 3), N, and moment (N, 3), N m, each gripper exerts ON the object.
 
         World frame; the moment is about the gripper origin. From the connect equality rows of
-        the last step (``efc_force``), evaluated at that step's configuration.
+        the last step (``efc_force``) and the gripper's jaw-pad contacts with the object,
+        evaluated at that step's configuration.
         """
-        return readout.wrench(self._connect_forces(), self._arm())
+        return readout.wrench(self._connect_forces(), self._arm(), self._contact_wrench())
 
     def grasp_force(self) -> np.ndarray:
         """(N, 2) planar force each gripper exerts on the object, world frame, N."""
@@ -395,6 +423,7 @@ class MujocoPlant:
             "render_state": self.render_state(),
             "grasp_connect": self._connect_forces(),
             "grasp_arm": self._arm(),
+            "grasp_contact": self._contact_wrench(),
             "gripper_origin": self._origin(),
             "gripper_yaw": self._turned(),
         }
@@ -409,7 +438,7 @@ class MujocoPlant:
         gripper; grasp_error (..., N) m; strain (..., E); overstretched (...) int8 (see
         :meth:`overstretched`); bending_energy (...) J (rods only).
         """
-        force, moment = readout.wrench(raw["grasp_connect"], raw["grasp_arm"])
+        force, moment = readout.wrench(raw["grasp_connect"], raw["grasp_arm"], raw["grasp_contact"])
         x = raw["object"]
         strain = readout.strain(x, self._edge, self._edge_rest)
         error = readout.grasp_error(raw["gripper_origin"], raw["gripper_yaw"], x, self._clamped,

@@ -43,14 +43,17 @@ def grasp_error(origin: np.ndarray, yaw: np.ndarray, x: np.ndarray, clamped: np.
     return np.sqrt(np.einsum("...i,...i->...", e, e)).max(axis=-1)
 
 
-def wrench(force: np.ndarray, arm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def wrench(force: np.ndarray, arm: np.ndarray, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Force (..., N, 3), N, and moment (..., N, 3), N m, of each gripper on the object.
 
     Args:
         force: (..., N, 2, 3) force of each grasp constraint on its vertex, N.
         arm: (..., N, 2, 3) each such vertex minus its gripper's origin, m (moments about it).
+        contact: (..., N, 2, 3) force (N) and moment about the gripper's origin (N m) of each
+            gripper's contacts with the object (its jaw pads), already summed.
     """
-    return force.sum(axis=-2), np.cross(arm, force).sum(axis=-2)
+    return (force.sum(axis=-2) + contact[..., 0, :],
+            np.cross(arm, force).sum(axis=-2) + contact[..., 1, :])
 
 
 def overstretched(strain: np.ndarray, error: np.ndarray, limit: float, error_limit: float) -> np.ndarray:

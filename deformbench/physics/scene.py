@@ -12,7 +12,8 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   ``dof="2d"``: the object stays in the plane even when strands press on each other);
   otherwise full 3D slides;
 - contact (``object.contact``): the flex collides with itself (``selfcollide="auto"``) and
-  with the grippers' jaw pads ``gripper_<i>_pad_<k>``: two invisible boxes beside the clamped
+  with the grippers' jaw pads ``gripper_<i>_pad_<k>`` (their contact forces count in the
+  grasp wrench): two invisible boxes beside the clamped
   edge, as long as it and clear of the object by JAW_CLEARANCE, so they never touch the held
   edge or its neighbours at rest but stop other strands (and an object folding back over the
   grasp). Rod and ring only: a sheet's grasp is at its contour, where a pad would cut into the
@@ -74,6 +75,10 @@ OBJECT_FRICTION = (0.5, 0.005, 0.0001)
 
 def gripper(i: int) -> str:
     return f"gripper_{i}"
+
+
+def pad(i: int, k: int) -> str:
+    return f"{gripper(i)}_pad_{k}"
 
 
 def ghost(i: int) -> str:
@@ -286,7 +291,7 @@ def _jaw_pads(body, spec: SceneSpec, i: int, theta0: float, side: float) -> None
     for k, sign in enumerate((1.0, -1.0)):
         x = side * half_len * c - sign * offset * s  # along the edge, then across it
         y = side * half_len * s + sign * offset * c
-        body.add("geom", name=f"{gripper(i)}_pad_{k}", type="box", pos=[x, y, 0.0],
+        body.add("geom", name=pad(i, k), type="box", pos=[x, y, 0.0],
                  euler=[0, 0, theta0], size=[half_len, JAW_HALF * r, r], group=3, mass=0,
                  contype=JAW_BITS[0], conaffinity=JAW_BITS[1], rgba=[0, 0, 0, 0])
 

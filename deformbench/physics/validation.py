@@ -570,8 +570,8 @@ class Case:
 CASES: dict[str, Case] = {c.name: c for c in (
     Case("balance", "sum_i F_i = 0, sum_i (M_i + (p_i - o) x F_i) = 0 at rest", 1e-3, "zero",
          "Newton's laws: at rest the sums are the object's m a and dL/dt, which settling drives "
-         "to 1e-8 .. 1e-6 of a single grasp force; a force the grasp readouts miss (e.g. a "
-         "gripper's contact) shows as O(1)", balance),
+         "to 1e-8 .. 1e-6 of a single grasp force; a force the grasp readouts missed (they hold "
+         "the connects and the jaw pads' contacts) would show as O(1)", balance),
     Case("bending_moment", "M = E I kappa / cos^3(psi / 2)", 0.01, "ratio",
          "the discrete formula is exact for MuJoCo's rod: what is left is the grasp's rotational "
          "compliance, which lets the clamped edges turn back and lowers the curvature", bending_moment),
