@@ -1,13 +1,15 @@
-"""The shipped experiments: the YAML files of the repository's experiments/ folder.
+"""The shipped experiments: the YAML files of the package's experiments/ folder.
 
-They live next to the package, in the source tree it is installed from (``pip install -e .``,
-as ``make`` does): ``<repo>/experiments/*.yaml``. A shipped experiment can be named by its stem
-(``deformbench run paper_fig3_pentagon``) as well as by its path.
+They are package data (the repository's top-level experiments/ links to
+``deformbench/experiments``), so an editable install and a wheel both find them. A shipped
+experiment can be named by its stem (``deformbench run paper_fig3_pentagon``) as well as by
+its path.
 """
 
 from __future__ import annotations
 
 import difflib
+from importlib import resources
 from pathlib import Path
 
 from deformbench.config import ConfigError
@@ -15,7 +17,7 @@ from deformbench.config import ConfigError
 __all__ = ["FOLDER", "resolve", "shipped"]
 
 #: Where the shipped experiments are.
-FOLDER = Path(__file__).resolve().parent.parent / "experiments"
+FOLDER = Path(str(resources.files("deformbench") / "experiments"))
 
 
 def shipped() -> dict[str, Path]:

@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 
 import mujoco
@@ -54,8 +55,8 @@ from deformbench.physics.spec import SceneSpec
 
 __all__ = ["ASSETS", "Scene", "build"]
 
-#: The folder of static MJCF pieces.
-ASSETS = Path(__file__).resolve().parents[2] / "assets"
+#: The folder of static MJCF pieces (package data; the repository's top-level assets/ links here).
+ASSETS = Path(str(resources.files("deformbench") / "assets"))
 
 OBJECT = "object"
 CAMERA = "top"
