@@ -36,12 +36,17 @@ def test_the_command_and_the_api_pass_every_case_with_the_same_numbers(tmp_path,
     assert len(table) == 3 + len(doc["results"])  # header, rule, rows, the count line
     assert doc["ok"] is (status == 0) and status in (0, 1)
 
-    api = validation.run()
-    assert [(r.case, r.label) for r in api] == [(r["case"], r["label"]) for r in doc["results"]]
-    for r, row in zip(api, doc["results"]):
-        assert math.isfinite(r.measured) and r.measured == row["measured"] and r.ok is row["ok"], r
+    off = [row for row in doc["results"] if not (math.isfinite(row["measured"]) and row["ok"])]
+    assert not off and status == 0, "\n" + "\n".join(line for line in table if "| no |" in line)
+
+    # the API gives the same numbers (on the cheaper cases: the command ran them all)
+    subset = ["balance", "cantilever", "guided_beam", "ring_path_force"]
+    api = validation.run(subset)
+    rows = [row for row in doc["results"] if row["case"] in subset]
+    assert [(r.case, r.label) for r in api] == [(row["case"], row["label"]) for row in rows]
+    for r, row in zip(api, rows):
+        assert r.measured == row["measured"] and r.ok is row["ok"], r
     expect_all_within(api)
-    assert status == 0
 
 
 def test_a_tolerance_nothing_meets_exits_1(monkeypatch, capsys):

@@ -420,7 +420,7 @@ def _hoop_tension(plant: MujocoPlant) -> float:
 
 def hoop_ring(memo: Memo) -> list[Measurement]:
     """A ring expanded radially: hoop tension T = E A eps ([GT] 2.7), T from the radial grasp
-    forces (:func:`_hoop_tension`). R = 0.2 m, V = 20, 40 with N = V / 2 grippers (every
+    forces (:func:`_hoop_tension`). R = 0.2 m, V = 20, 40, 80 with N = V / 2 grippers (every
     vertex held: the ring stays a regular polygon, whose bending energy does not change with
     its size), expanded by 0.1, 0.5, 1 %, masses 0.05, 0.2 kg."""
     R = 0.2
@@ -429,7 +429,7 @@ def hoop_ring(memo: Memo) -> list[Measurement]:
         a = 2 * np.pi * np.arange(V) / V
         return R * (1 + strain) * np.column_stack([np.cos(a), np.sin(a)])
 
-    return _stretched("ring", R, (20, 40), circle, lambda V: V // 2, _hoop_tension, "hoop tension, N")
+    return _stretched("ring", R, (20, 40, 80), circle, lambda V: V // 2, _hoop_tension, "hoop tension, N")
 
 
 # --------------------------------------------------------------------------- contact
