@@ -143,8 +143,8 @@ METRICS: tuple[Metric, ...] = (
     Metric("peak_grasp_error", "largest distance of a gripper from the vertices it holds, m",
            ("grasp_error",), _peak_grasp_error),
     Metric("overstretched_samples", "samples whose strain or grasp error passed its limit "
-           "(deformbench.physics.STRAIN_LIMIT, GRASP_ERROR_LIMIT): there the forces reflect "
-           "constraint softness more than physics", ("overstretched",), _overstretched),
+           "(deformbench.physics.STRAIN_LIMIT, GRASP_ERROR_LIMIT): past the range in which "
+           "check-physics validates the object's linear axial law", ("overstretched",), _overstretched),
     Metric("peak_bending_energy", "largest bending energy of the object, J", ("bending_energy",),
            _peak_bending),
 )
