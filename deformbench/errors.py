@@ -1,0 +1,76 @@
+"""Every error deformbench raises on purpose, under one root, and how a run can end.
+
+Catch :class:`Error` to handle them all (the ``deformbench`` command does, once, and prints
+its message as one line with exit status 2):
+
+- :class:`ConfigError`: an experiment file, override or argument that cannot be used;
+- :class:`RunFolderError`: a run or sweep folder that cannot be written as asked;
+- :class:`BackendError`: a sweep backend that is missing or unreachable;
+- :class:`PhysicsError`: a model that cannot be built or stepped as configured; its subclass
+  :class:`Diverged` is a simulation that went wrong on the way (non-finite state, unstable
+  physics) and ends a run with :attr:`Status.DIVERGED`.
+
+The first three are also ``ValueError`` (bad input), so code written against the builtin keeps
+working.
+"""
+
+from __future__ import annotations
+
+import enum
+
+__all__ = ["BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RunFolderError", "Status"]
+
+
+class Error(Exception):
+    """The root of every error deformbench raises on purpose."""
+
+
+class ConfigError(Error, ValueError):
+    """An experiment (file, override, argument) that cannot be used; the message says where and why."""
+
+
+class RunFolderError(Error, ValueError):
+    """A run or sweep folder that cannot be used as asked."""
+
+
+class BackendError(Error, ValueError):
+    """A sweep backend that is not installed or cannot be reached."""
+
+
+class PhysicsError(Error):
+    """A physics model that cannot be built or stepped as configured."""
+
+
+class Diverged(PhysicsError):
+    """The simulation went wrong (non-finite or unbounded state, unstable physics): it cannot go on.
+
+    Args:
+        step, t: the physics step and time where it was found.
+        reason: what went wrong, e.g. "robot positions became non-finite".
+    """
+
+    def __init__(self, step: int, t: float, reason: str):
+        super().__init__(f"{reason} at step {step} (t = {t:.6g} s)")
+        self.step, self.t, self.reason = step, t, reason
+
+
+class Status(str, enum.Enum):
+    """How a run ended (summary.json ``status``; a sweep's results.csv adds the last two).
+
+    It is a ``str``: ``Status.COMPLETED == "completed"`` and it is written as its value.
+    """
+
+    COMPLETED = "completed"  #: reached its duration
+    DIVERGED = "diverged"  #: the state went non-finite, left its bounds, or the physics unstable
+    INTERRUPTED = "interrupted"  #: SIGINT / SIGTERM arrived; the samples so far are kept
+    ERROR = "error"  #: (sweeps) the run raised, or its worker died
+    PENDING = "pending"  #: (sweeps) not run yet
+
+    def __str__(self) -> str:
+        return self.value
+
+    @property
+    def finished(self) -> bool:
+        """Whether a rerun would give the same result (completed or diverged: runs are
+        deterministic for their seed), so a resumed sweep keeps it."""
+        return self in (Status.COMPLETED, Status.DIVERGED)
