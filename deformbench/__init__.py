@@ -11,9 +11,10 @@ files (:mod:`deformbench.config`, :mod:`deformbench.runner`, the ``deformbench``
 """
 
 from deformbench import control, shape
+from deformbench.errors import Error, Status
 from deformbench.kinematic import Trajectory, simulate
 from deformbench.noise import Noise
 
 __version__ = "0.1.0"
 
-__all__ = ["Noise", "Trajectory", "__version__", "control", "shape", "simulate"]
+__all__ = ["Error", "Noise", "Status", "Trajectory", "__version__", "control", "shape", "simulate"]

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from deformbench.errors import RunFolderError
+
 __all__ = [
     "OUTPUTS",
     "RunFolderError",
@@ -33,10 +35,6 @@ __all__ = [
 #: The files a run writes; ``--force`` removes these (and only these) before a run.
 OUTPUTS = ["config.yaml", "timeseries.npz", "summary.json", "figure.png", "video.mp4", "run.log"]
 _EPOCH = (1980, 1, 1, 0, 0, 0)
-
-
-class RunFolderError(ValueError):
-    """A run folder that cannot be used (exists and is not empty, or is not a folder)."""
 
 
 def default_folder(name: str, root: str | Path = "runs") -> Path:

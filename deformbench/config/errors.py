@@ -6,6 +6,8 @@ import difflib
 
 from pydantic import ValidationError
 
+from deformbench.errors import ConfigError
+
 __all__ = ["ConfigError", "format_path", "from_validation", "show"]
 
 _OPS = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
@@ -21,10 +23,6 @@ _PATTERNS = {
     "name": "letters, digits, '-', '_' and '.', starting with a letter or digit",
     "description": "a single line",
 }
-
-
-class ConfigError(ValueError):
-    """An experiment that cannot be used; ``str(error)`` is the one-line message for the user."""
 
 
 def format_path(loc) -> str:

@@ -16,6 +16,8 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
+from deformbench.errors import BackendError
+
 __all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "check", "default_workers", "make_backend"]
 
 BACKENDS = ("local", "dask")
@@ -26,10 +28,6 @@ BACKENDS = ("local", "dask")
 #: not every run renders.
 PRELOAD = ("deformbench.sweep.engine", "deformbench.physics", "matplotlib.figure",
            "matplotlib.backends.backend_agg", "scipy.linalg.blas")
-
-
-class BackendError(ValueError):
-    """A backend that cannot be used as asked (bad choice, dask missing, scheduler unreachable)."""
 
 
 def default_workers() -> int:
