@@ -8,11 +8,11 @@ its path.
 
 from __future__ import annotations
 
-import difflib
 from importlib import resources
 from pathlib import Path
 
 from deformbench.config import ConfigError
+from deformbench.registry import did_you_mean
 
 __all__ = ["FOLDER", "resolve", "shipped"]
 
@@ -33,6 +33,5 @@ def resolve(name: str) -> Path:
     known = shipped()
     if name in known:
         return known[name]
-    close = difflib.get_close_matches(path.stem, known, n=1)
-    hint = f" (did you mean the shipped experiment {close[0]!r}?)" if close else ""
+    hint = did_you_mean(path.stem, known, what="the shipped experiment")
     raise ConfigError(f"{name}: no such file{hint}; `deformbench list` shows the shipped experiments")

@@ -23,12 +23,12 @@ once at load: ``size`` (target team size s_d, m), ``s_1`` (the matching target s
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from deformbench import control
+from deformbench.registry import Registry
 from deformbench.shape import Shape, similarity
 
 __all__ = ["Law", "available", "get", "register"]
@@ -69,30 +69,22 @@ class Law:
                             max_speed=max_speed, **options)
 
 
-_LAWS: dict[str, Law] = {}
+_LAWS: Registry[Law] = Registry("law")
 
 
 def register(law: Law) -> Law:
-    """Add ``law`` to the registry (its name must be new)."""
-    if law.name in _LAWS:
-        raise ValueError(f"a team law named {law.name!r} is registered already")
-    _LAWS[law.name] = law
-    return law
+    """Add ``law`` to the registry (its name must be new, else ValueError)."""
+    return _LAWS.register(law.name, law)
 
 
 def available() -> list[str]:
     """Names of the registered team laws, in registration order."""
-    return list(_LAWS)
+    return _LAWS.names()
 
 
 def get(name: str) -> Law:
-    """The law registered as ``name``; ValueError naming the closest one if unknown."""
-    try:
-        return _LAWS[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, _LAWS, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(f"unknown law {name!r}{hint}; allowed: {', '.join(_LAWS)}") from None
+    """The law registered as ``name``; ConfigError (a ValueError) naming the closest one if unknown."""
+    return _LAWS.get(name)
 
 
 register(Law(

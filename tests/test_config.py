@@ -135,7 +135,7 @@ ERRORS = [
      ["duration: must be a finite number, got inf"]),
     ("missing key", BASE.replace("duration: 2.0\n", ""), ["duration: missing: this key is required"]),
     ("unknown law", BASE + "controller: {law: deformaton}\n",
-     ["controller.law: unknown law 'deformaton' (did you mean 'deformation'?); allowed: deformation"]),
+     ["controller.law: unknown law 'deformaton' (did you mean 'deformation'?); available: deformation"]),
     ("unknown strategy", BASE + "phases: [{strategy: fixsize, size: 1}]\n",
      ["phases[0].strategy: unknown strategy 'fixsize' (did you mean 'fix_size'?)",
       "allowed: standard, fix_size, rotate, track, spin"]),

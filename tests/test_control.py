@@ -370,7 +370,7 @@ def test_a_new_law_is_one_small_registered_class():
     finally:
         from deformbench.control import base
 
-        base._REGISTRY.pop("test_freeze")
+        base._REGISTRY.unregister("test_freeze")
 
 
 def test_phases_switch_at_their_end_times():

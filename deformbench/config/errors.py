@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import difflib
-
 from pydantic import ValidationError
 
 from deformbench.errors import ConfigError
+from deformbench.registry import did_you_mean
 
 __all__ = ["ConfigError", "format_path", "from_validation", "show"]
 
@@ -56,9 +55,7 @@ def _describe(err: dict) -> tuple[tuple, str]:
     loc += tuple(ctx.get("at", ()))
     if kind == "unknown_key":
         key, allowed = ctx["key"], ctx["allowed"]
-        close = difflib.get_close_matches(key, allowed, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        return loc + (key,), f"unknown key{hint}; allowed here: {', '.join(allowed)}"
+        return loc + (key,), f"unknown key{did_you_mean(key, allowed)}; allowed here: {', '.join(allowed)}"
     if kind == "strategy":
         names = ", ".join(ctx["allowed"])
         if not isinstance(value, dict):
@@ -66,8 +63,7 @@ def _describe(err: dict) -> tuple[tuple, str]:
         if "strategy" not in value:
             return loc + ("strategy",), f"missing: every phase needs a strategy, one of {names}"
         name = value["strategy"]
-        close = difflib.get_close_matches(str(name), ctx["allowed"], n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = did_you_mean(name, ctx["allowed"])
         return loc + ("strategy",), f"unknown strategy {show(name)}{hint}; allowed: {names}"
     if kind == "missing":
         return loc, "missing: this key is required"

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import re
 from collections.abc import Iterable
 from pathlib import Path
@@ -15,6 +14,7 @@ from deformbench.config.models import SIMULATORS, Config
 from deformbench.config.overrides import Override, apply
 from deformbench.config.overrides import parse as parse_override
 from deformbench.config.yamlio import Loader
+from deformbench.registry import did_you_mean
 
 __all__ = ["load", "read", "scale_times", "validate"]
 
@@ -66,8 +66,7 @@ def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] 
     simulator = raw.get("simulator", "kinematic")
     if not isinstance(simulator, str) or simulator not in SIMULATORS:
         known = ", ".join(SIMULATORS)
-        close = difflib.get_close_matches(str(simulator), list(SIMULATORS), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = did_you_mean(simulator, SIMULATORS)
         raise ConfigError(f"{source}: simulator: unknown simulator {show(simulator)}{hint}; allowed: {known}")
     try:
         return SIMULATORS[simulator].model_validate(raw)

@@ -14,26 +14,24 @@ applied after the law, in this order:
 from __future__ import annotations
 
 import abc
-import difflib
 from typing import ClassVar
 
 import numpy as np
 
+from deformbench.registry import Registry
 from deformbench.shape import Shape
 
 __all__ = ["Controller", "available", "per_robot", "get", "make", "register", "saturate"]
 
-_REGISTRY: dict[str, type[Controller]] = {}
+_REGISTRY: Registry[type[Controller]] = Registry("control law")
 
 
 def register(name: str):
-    """Class decorator: register a :class:`Controller` subclass under ``name``."""
+    """Class decorator: register a :class:`Controller` subclass under ``name`` (ValueError if taken)."""
 
     def deco(cls: type[Controller]) -> type[Controller]:
-        if name in _REGISTRY:
-            raise ValueError(f"a control law named {name!r} is registered already")
+        _REGISTRY.register(name, cls)
         cls.name = name
-        _REGISTRY[name] = cls
         return cls
 
     return deco
@@ -45,15 +43,9 @@ def available() -> list[str]:
 
 
 def get(name: str) -> type[Controller]:
-    """The controller class registered as ``name``; ValueError with the closest name if unknown."""
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        close = difflib.get_close_matches(name, _REGISTRY, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(
-            f"unknown control law {name!r}{hint}; available: {', '.join(available())}"
-        ) from None
+    """The controller class registered as ``name``; ConfigError (a ValueError) with the closest
+    name if unknown."""
+    return _REGISTRY.get(name)
 
 
 def make(name: str, shape: Shape, **kwargs) -> Controller:
