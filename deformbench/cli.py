@@ -20,10 +20,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from deformbench import __version__, catalog, config, figures, rundir, runner
+from deformbench import __version__, catalog, config, figures, rundir, runner, signals
+from deformbench.errors import Error, Status
 
-__all__ = ["COMMANDS", "Command", "command", "main"]
+__all__ = ["COMMANDS", "Command", "command", "exit_status", "main"]
 
+EXIT_DIVERGED = 1
 EXIT_USAGE = 2
 
 
@@ -73,6 +75,14 @@ def _run_arguments(p: argparse.ArgumentParser) -> None:
                    help="reuse a non-empty run folder, replacing its run files")
     _overrides(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar; print only the run folder")
+    p.add_argument("--no-figure", action="store_true", help="do not draw figure.png (deformbench plot draws it later)")
+
+
+def exit_status(status: Status, stop: signals.Stop) -> int:
+    """A run's exit status: 0 completed, 1 diverged, 128 + signal interrupted."""
+    if status == Status.INTERRUPTED:
+        return stop.exit_status
+    return EXIT_DIVERGED if status == Status.DIVERGED else 0
 
 
 @command("run", "run an experiment and write its run folder", """
@@ -84,7 +94,10 @@ def _run_arguments(p: argparse.ArgumentParser) -> None:
 def _run(args) -> int:
     cfg = config.load(catalog.resolve(args.file), args.set, args.seed)
     folder = Path(args.out) if args.out else rundir.default_folder(cfg.name)
-    outcome = runner.run(cfg, folder, force=args.force, progress=not args.quiet and sys.stderr.isatty())
+    stop = signals.Stop()
+    with signals.handled(stop.handler):
+        outcome = runner.run(cfg, folder, force=args.force, progress=not args.quiet and sys.stderr.isatty(),
+                             figure=not args.no_figure, stop=stop)
     s = outcome.summary
     if args.quiet:
         print(folder)
@@ -98,7 +111,8 @@ def _run(args) -> int:
                   f"size s_d {s['s_d_final']:.4g} m; Prop. 3 bound violations: "
                   f"{s['bound_violations'] or 0:.0f}")
         print(f"  run folder: {folder}")
-        print(f"  figure:     {folder / 'figure.png'}")
+        if not args.no_figure:
+            print(f"  figure:     {folder / 'figure.png'}")
         print(f"  data:       {folder / 'timeseries.npz'} ({s['samples']} samples), "
               f"{folder / 'summary.json'}, {folder / 'config.yaml'}")
         if "video" in s:
@@ -109,9 +123,9 @@ def _run(args) -> int:
                   f"{s['peak_strain']:.3g}, peak grasp error {s['peak_grasp_error'] * 1e3:.3g} mm, "
                   f"over-stretched samples {s['overstretched_samples']:.0f}, MuJoCo warnings "
                   f"{s['mujoco_warnings']}")
-    if outcome.status != "completed":
+    if outcome.status != Status.COMPLETED:
         print(f"deformbench: {outcome.message}; the samples before it are in {folder}", file=sys.stderr)
-    return outcome.exit_code
+    return exit_status(outcome.status, stop)
 
 
 def _validate_arguments(p: argparse.ArgumentParser) -> None:
@@ -311,6 +325,7 @@ def _many_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", metavar="ADDR",
                    help="shorthand: --scheduler tcp://HOST:PORT = --backend dask --address tcp://HOST:PORT; "
                         "--scheduler local = --backend dask (a LocalCluster)")
+    p.add_argument("--figures", action="store_true", help="draw every run's figure.png (default: none)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or table; print only the folder")
 
 
@@ -342,7 +357,7 @@ def _execute(args, plan, kind: str):
         out = rundir.default_folder(f"{plan.name}-{kind}")
     log = (lambda line: None) if args.quiet else print
     report = engine.execute(plan, out, backend, resume=args.resume, force=args.force,
-                            progress=not args.quiet and sys.stderr.isatty(), log=log)
+                            progress=not args.quiet and sys.stderr.isatty(), figures=args.figures, log=log)
     return out, report
 
 
@@ -367,18 +382,14 @@ def _sweep_arguments(p: argparse.ArgumentParser) -> None:
     deformbench sweep kinematic_track --grid seed=0:8 --backend dask --workers 2
     """, _sweep_arguments)
 def _sweep(args) -> int:
-    from deformbench.sweep import backends, engine, grid
+    from deformbench.sweep import engine, grid
 
     try:
         axes = [grid.parse_axis(expr) for expr in args.grid] or None
     except ValueError as exc:
         raise config.ConfigError(str(exc)) from None
     plan = engine.plan(catalog.resolve(args.file), axes, args.set)
-    try:
-        out, report = _execute(args, plan, "sweep")
-    except backends.BackendError as exc:
-        print(f"deformbench: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+    out, report = _execute(args, plan, "sweep")
     if args.quiet:
         print(out)
     elif report.ran or report.signal is not None:
@@ -405,15 +416,10 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
     """, _compare_arguments)
 def _compare(args) -> int:
     from deformbench import compare, laws
-    from deformbench.sweep import backends
 
     names = [n.strip() for n in args.laws.split(",")] if args.laws else laws.available()
     plan = compare.plan(catalog.resolve(args.file), names, range(args.seeds), args.set)
-    try:
-        out, report = _execute(args, plan, "compare")
-    except backends.BackendError as exc:
-        print(f"deformbench: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+    out, report = _execute(args, plan, "compare")
     command = " ".join(["deformbench compare", args.file, "--laws", ",".join(names), "--seeds",
                         str(args.seeds), *(f"--set '{s}'" for s in args.set)])
     table = compare.write(report, command)
@@ -452,7 +458,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (config.ConfigError, rundir.RunFolderError) as exc:
+    except Error as exc:
         print(f"deformbench: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:  # Ctrl-C outside a run's loop (which handles it itself)

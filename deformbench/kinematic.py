@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deformbench import blas
-from deformbench.loop import Diverged, Loop
+from deformbench.loop import rollout
 from deformbench.noise import Noise
 from deformbench.shape import as_points
 
@@ -31,6 +31,17 @@ class KinematicPlant:
         self._q = self.q.reshape(-1)  # a flat view of q, (N d,)
         self._v = np.zeros_like(self._q)  # the held velocities, flat, (N d,)
         self._blocks = blas.blocks(self._q.size)
+        self._q0 = self.q.copy()
+
+    def reset(self, q0=None) -> None:
+        """Back to the initial positions (or to q0, (N, d), which become the initial ones), at rest."""
+        if q0 is not None:
+            q0 = as_points(q0, "initial positions q0")
+            if q0.shape != self.q.shape:
+                raise ValueError(f"initial positions must have shape {self.q.shape}, got {q0.shape}")
+            self._q0 = q0.copy()
+        self.q[:] = self._q0
+        self._v = np.zeros_like(self._q)
 
     def positions(self) -> np.ndarray:
         """The (N, d) positions: the plant's own array, updated in place by :meth:`step`."""
@@ -53,6 +64,11 @@ class KinematicPlant:
         v, q, dt, axpy = self._v, self._q, self.dt, self._axpy
         for i, m in self._blocks:
             axpy(v, q, m, dt, i, 1, i, 1)  # q[i:i+m] += dt v[i:i+m]
+
+    def advance(self, n: int) -> None:
+        """n Euler steps under the held velocities."""
+        for _ in range(n):
+            self.step()
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,47 +93,48 @@ def simulate(controller, q0, *, dt: float, duration: float, noise: Noise | None 
              record_every: int = 1) -> Trajectory:
     """Run a controller on point robots (eq. 1) and return the :class:`Trajectory`.
 
+    The robots go through the environment (:class:`deformbench.env.Environment`) and the one
+    loop (:func:`deformbench.loop.rollout`) every run takes.
+
     Args:
         controller: callable (q, t) -> u for (N, d) arrays, e.g. ``control.Standard(c)``.
         q0: (N, d) initial positions.
         dt: Euler step, s. ``duration`` is rounded to a whole number of steps.
         noise: measurement/actuation noise and velocity bias (none by default).
         seed: seed of (or a) numpy Generator: every random draw comes from it.
-        control_every: controller period in steps; record_every: sampling period in steps.
+        control_every: controller period in steps; record_every: sampling period in steps
+            (a multiple of control_every).
     """
+    from deformbench.env import ControllerPolicy, Environment, Task
+
     plant = KinematicPlant(q0, dt)
     if hasattr(controller, "shape") and (controller.shape.N, controller.shape.dim) != plant.q.shape:
         raise ValueError(f"q0 has shape {plant.q.shape}, the controller expects "
                          f"({controller.shape.N}, {controller.shape.dim})")
     if not (np.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be a number of seconds >= 0, got {duration!r}")
-    if int(record_every) != record_every or record_every < 1:
-        raise ValueError(f"record_every must be an integer >= 1, got {record_every!r}")
-    noise = noise or Noise()
-    noise.validate(*plant.q.shape)
+    for name, value in (("control_every", control_every), ("record_every", record_every)):
+        if int(value) != value or value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+    if record_every % control_every:
+        raise ValueError(f"record_every must be a multiple of control_every = {control_every}, "
+                         f"got {record_every!r}")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    loop = Loop(plant, controller, control_every=control_every, noise=noise, rng=rng)
-    if hasattr(controller, "reset"):
-        controller.reset()
-    steps = int(round(duration / dt))
+    env = Environment(plant, Task(None, reward=None), control_every=control_every,
+                      steps=int(round(duration / dt)), noise=noise, seed=rng)
     t, q, u = [], [], []
-    status = "completed"
-    for k in range(steps + 1):
-        try:
-            loop.update()
-        except Diverged:
-            status = "diverged"
-            break
-        if k % record_every == 0:
-            t.append(loop.t)
+
+    def record(timestep, action) -> None:
+        if env.k % record_every == 0:
+            t.append(env.t)
             q.append(plant.q.copy())
-            u.append(loop.u.copy())
-        if k < steps:
-            loop.step()
+            u.append(action.copy())
+
+    status, _ = rollout(env, ControllerPolicy(controller), observers=[record])
     shape = (0, *plant.q.shape)
     return Trajectory(
         t=np.array(t),
         q=np.array(q).reshape(-1, *plant.q.shape) if q else np.empty(shape),
         u=np.array(u).reshape(-1, *plant.q.shape) if u else np.empty(shape),
-        status=status,
+        status=str(status),
     )

@@ -8,9 +8,11 @@ config and seed give the same file.
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import io
 import json
+import logging
 import math
 import os
 import zipfile
@@ -24,6 +26,7 @@ __all__ = [
     "OUTPUTS",
     "RunFolderError",
     "default_folder",
+    "logging_to",
     "prepare",
     "read_summary",
     "read_timeseries",
@@ -59,6 +62,21 @@ def prepare(folder: Path, force: bool) -> None:
         for name in OUTPUTS:
             (folder / name).unlink(missing_ok=True)
     folder.mkdir(parents=True, exist_ok=True)
+
+
+@contextlib.contextmanager
+def logging_to(path: Path):
+    """deformbench's log messages (MuJoCo's warnings) go to the file ``path`` while the block
+    runs; the file appears only when something is logged."""
+    handler = logging.FileHandler(path, delay=True, encoding="utf-8")
+    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+    logger = logging.getLogger("deformbench")
+    logger.addHandler(handler)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        handler.close()
 
 
 def write_bytes(path: Path, data: bytes) -> None:

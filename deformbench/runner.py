@@ -1,14 +1,19 @@
-"""Run a validated experiment: build plant and controllers, loop, record, write the run folder.
+"""Run a validated experiment: in memory (:func:`execute`), then into a run folder (:func:`save`).
 
-``run(config, folder)`` is the whole pipeline of DESIGN.md section 3 for one experiment. It
-writes config.yaml (fully resolved) before the loop starts and, whatever the ending,
-timeseries.npz, summary.json and figure.png after it:
+The pipeline of DESIGN.md section 3 for one experiment: the config builds an environment
+(:mod:`deformbench.env`), :func:`deformbench.loop.rollout` drives it with a policy (the
+experiment's own law by default) while a :class:`Recording` observer fills the timeseries, and
+:func:`execute` returns it all as a :class:`RunResult` without touching disk. :func:`save`
+writes config.yaml, timeseries.npz, summary.json, figure.png (optional) and, for a physics run
+that renders, video.mp4. :func:`run` is both, into a folder.
 
-- ``completed``: the run reached its duration; exit status 0.
-- ``interrupted``: SIGINT or SIGTERM arrived; the samples so far are kept; exit status
-  128 + signal (130, 143).
-- ``diverged``: the positions went non-finite or the physics unstable; the samples before
-  are kept; exit status 1.
+How a run ends is a :class:`~deformbench.errors.Status`:
+
+- ``completed``: the run reached its duration.
+- ``interrupted``: ``stop`` said so (the CLI's SIGINT / SIGTERM handler); the samples so far
+  are kept.
+- ``diverged``: the positions went non-finite or out of bounds, or the physics unstable; the
+  samples before are kept.
 
 Random draws come from independent streams spawned from ``seed`` (initial positions, then
 noise), so the same config and seed give bit-identical arrays.
@@ -16,166 +21,181 @@ noise), so the same config and seed give bit-identical arrays.
 
 from __future__ import annotations
 
-import contextlib
-import logging
+import dataclasses
 import math
-import signal
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from deformbench import __version__, figures, laws, metrics, rundir, signals, testbed
+from deformbench import __version__, figures, metrics, rundir
 from deformbench.config import Config, dump
-from deformbench.control import Phased
-from deformbench.kinematic import KinematicPlant
-from deformbench.loop import Diverged, Loop, Plant
-from deformbench.noise import Noise
+from deformbench.env import build_controller, build_noise, environment
+from deformbench.errors import Status
+from deformbench.loop import rollout
 from deformbench.recorder import Recorder
 
-__all__ = ["SETUPS", "Outcome", "Simulation", "build_controller", "build_noise", "run", "summarize"]
-
-#: Exit status of a diverged run (interrupted runs exit with 128 + the signal number).
-EXIT_DIVERGED = 1
-
-#: A sampler fills a simulator's own timeseries keys at a recorded row index.
-Sampler = Callable[[int], None]
+__all__ = ["Recording", "RunResult", "build_controller", "build_noise", "execute", "run", "save", "summarize",
+           "write_config"]
 
 
-@dataclass
-class Simulation:
-    """What a simulator's setup provides to the runner.
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """A run in memory.
 
     Attributes:
-        plant: the :class:`~deformbench.loop.Plant` the loop drives.
-        samplers: fill the simulator's own timeseries keys of a recorded row.
-        derive: optional rows -> None, after the loop: fills the simulator's derived keys of the
-            first ``rows`` rows from what its samplers recorded (all rows at once).
-        extras: more summary.json keys, asked after the loop.
-        finish: optional (data, folder) -> summary keys: writes further run files (video.mp4)
-            after timeseries.npz; not called for an interrupted run.
+        config: the experiment.
+        status: how it ended; message: one line saying so.
+        data: timeseries.npz's arrays (DESIGN.md section 4; physics keys in
+            :mod:`deformbench.testbed`), one row per recorded sample.
+        summary: summary.json's keys (:func:`summarize`, with the simulator's extras).
     """
 
-    plant: Plant
-    samplers: list[Sampler] = field(default_factory=list)
-    derive: Callable[[int], None] | None = None
-    extras: Callable[[], dict] = dict
-    finish: Callable[[dict, Path], dict] | None = None
-
-
-#: A setup builds the simulation of a simulator: (config, rng, recorder) -> Simulation.
-Setup = Callable[[Config, np.random.Generator, Recorder], Simulation]
-
-
-def _kinematic(config: Config, rng: np.random.Generator, recorder: Recorder) -> Simulation:
-    """Point robots (eq. 1) at the configured (or randomly drawn) initial positions."""
-    initial = config.team.initial
-    if initial.points is not None:
-        q0 = np.array(initial.points, dtype=float)
-    else:
-        half = initial.random.spread / 2.0
-        q0 = np.asarray(initial.random.center) + rng.uniform(-half, half, size=(config.N, 2))
-    return Simulation(KinematicPlant(q0, config.dt))
-
-
-def _mujoco(config: Config, rng: np.random.Generator, recorder: Recorder) -> Simulation:
-    """The MuJoCo testbed (:mod:`deformbench.testbed`): grippers holding a flex object."""
-    plant, samplers, derive = testbed.setup(config, rng, recorder)
-
-    def finish(data: dict, folder: Path) -> dict:
-        if not config.render.enabled:
-            return {}
-        try:
-            return {"video": testbed.render(config, data, folder / "video.mp4")}
-        except Exception as exc:  # a failed video must not lose the run's data
-            return {"video": f"failed: {type(exc).__name__}: {exc}"}
-
-    return Simulation(plant, samplers, derive, extras=lambda: testbed.extras(plant), finish=finish)
-
-
-#: simulator name -> its setup.
-SETUPS: dict[str, Setup] = {"kinematic": _kinematic, "mujoco": _mujoco}
-
-
-@dataclass(frozen=True)
-class Outcome:
-    """How a run ended: its folder, status, a one-line message, the summary and exit status."""
-
-    folder: Path
-    status: str
+    config: Config
+    status: Status
     message: str
+    data: dict[str, np.ndarray]
     summary: dict
-    exit_code: int
 
 
-def build_controller(config: Config) -> Phased:
-    """The phases of the config as one :class:`~deformbench.control.Phased` controller."""
-    law = laws.get(config.controller.law)
-    shape = config.team.shape.geometry
-    gain, max_speed, edges = config.controller.gain, config.team.max_speed, config.controller.edges
-    return Phased([(p.until, law.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
-                   for p in config.phases])
+class Recording:
+    """The observer that records a run: every ``every`` physics steps, the state and command.
+
+    Args:
+        env: the environment rolled out.
+        policy: the policy (its ``phase(t)`` fills the ``phase`` key; 0 without it).
+        recorder: the preallocated :class:`~deformbench.recorder.Recorder`.
+        every: recording period in physics steps (a multiple of ``env.control_every``).
+        sample: optional row -> None that fills the simulator's own keys of a row.
+    """
+
+    def __init__(self, env, policy, recorder: Recorder, every: int, sample: Callable[[int], None] | None = None):
+        self.env, self.recorder, self.every, self.sample = env, recorder, every, sample
+        self.phase = getattr(policy, "phase", lambda t: 0)
+
+    def __call__(self, timestep, action) -> None:
+        env = self.env
+        if env.k % self.every:
+            return
+        t = env.t
+        row = self.recorder.append(t, env.plant.positions(), env.command(action)[0], self.phase(t))
+        if self.sample is not None:
+            self.sample(row)
 
 
-def build_noise(config: Config) -> Noise:
-    """The :class:`~deformbench.noise.Noise` of the config."""
-    n, bias = config.noise, config.noise.bias
-    return Noise(
-        measurement_std=n.measurement_std,
-        actuation_std=n.actuation_std,
-        bias_robot=None if bias is None else bias.robot,
-        bias_velocity=None if bias is None else tuple(bias.velocity),
-    )
+class _Progress:
+    """A tqdm bar of simulated time on stderr, advanced by an observer."""
+
+    def __init__(self, config: Config):
+        from tqdm import tqdm
+
+        self.env_t = 0.0
+        self.bar = tqdm(total=config.duration, desc=config.name, unit="s", file=sys.stderr, leave=False,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.2f}/{total:g} s "
+                                   "[{elapsed}<{remaining}]")
+
+    def observer(self, env):
+        def update(timestep, action):
+            t = env.t
+            if t - self.env_t >= 0.01 * self.bar.total or timestep.last():
+                self.bar.update(t - self.env_t)
+                self.env_t = t
+        return update
 
 
-class _Stop:
-    """Set by SIGINT / SIGTERM; the loop checks it once per step and ends cleanly."""
+def execute(config: Config, policy=None, *, progress: bool = False,
+            stop: Callable[[], str | None] | None = None) -> RunResult:
+    """Run ``config`` in memory and return its :class:`RunResult`.
 
-    def __init__(self):
-        self.signum: int | None = None
+    Args:
+        config: a validated experiment.
+        policy: timestep -> action for the experiment's environment (:mod:`deformbench.env`);
+            None runs the experiment's own law and phases.
+        progress: show a tqdm bar of simulated time on stderr.
+        stop: returns a reason to end the run early (checked once per controller period).
+    """
+    env = environment(config, reward=False)
+    policy = env.default_policy() if policy is None else policy
+    if getattr(policy, "observations", None) is not None:
+        env.select(policy.observations)  # compute only what the policy reads
+    recorder = Recorder(config.samples, config.N)
+    sample = derive = None
+    if config.simulator == "mujoco":
+        from deformbench import testbed
 
-    def __call__(self, signum, frame) -> None:
-        self.signum = signum
+        sample, derive = testbed.recording(env.plant, config.team.shape.geometry, recorder)
+    observers = [Recording(env, policy, recorder, config.record_every, sample)]
+    bar = _Progress(config) if progress else None
+    if bar is not None:
+        observers.append(bar.observer(env))
+    start = time.perf_counter()
+    with np.errstate(over="ignore", invalid="ignore"):
+        status, message = rollout(env, policy, observers=observers, stop=stop)
+        if bar is not None:
+            bar.bar.close()
+        recorder.derive(config.team.shape.geometry)
+        if derive is not None:
+            derive(recorder.rows)
+    wall = time.perf_counter() - start  # the loop and the records derived from it
+    data = recorder.data()
+    summary = summarize(data, config, status, message, wall)
+    if config.simulator == "mujoco":
+        summary |= testbed.extras(env.plant)
+    return RunResult(config, status, message, data, summary)
 
 
-
-def _progress(config: Config, enabled: bool):
-    if not enabled:
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=config.duration, desc=config.name, unit="s", file=sys.stderr, leave=False,
-                bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.2f}/{total:g} s "
-                           "[{elapsed}<{remaining}]")
+def write_config(config: Config, folder: Path) -> None:
+    """config.yaml: the experiment fully resolved, every default filled in."""
+    header = (f"Fully resolved experiment (deformbench {__version__}): every default filled in.\n"
+              "Rerun it with: deformbench run config.yaml")
+    rundir.write_bytes(folder / "config.yaml",
+                       dump(config.model_dump(mode="json", exclude_none=True), header).encode())
 
 
-def _loop(loop: Loop, recorder: Recorder, samplers: list[Sampler], config: Config, stop: _Stop,
-          bar) -> tuple[str, str]:
-    """Step the loop to the end, recording every ``record_every`` steps: (status, message)."""
-    steps, every = config.steps, config.record_every
-    plant, phase_of = loop.plant, loop.controller.index
-    period = config.record.every
-    try:
-        for k in range(steps + 1):
-            if stop.signum is not None:
-                name = signal.Signals(stop.signum).name
-                return "interrupted", f"interrupted by {name} at step {k} (t = {loop.t:.6g} s)"
-            loop.update()
-            if k % every == 0:
-                t = loop.t
-                row = recorder.append(t, plant.positions(), loop.u, phase_of(t))
-                for sample in samplers:
-                    sample(row)
-                if bar is not None and k:
-                    bar.update(period)
-            if k < steps:
-                loop.step()
-    except Diverged as exc:
-        return "diverged", f"diverged: {exc}"
-    return "completed", f"completed {config.duration:g} s in {steps} steps"
+def save(result: RunResult, folder: str | Path, *, figure: bool = True) -> dict:
+    """Write ``result`` into the prepared run folder ``folder``; returns the summary written.
+
+    config.yaml (fully resolved), timeseries.npz, figure.png (unless not ``figure``), video.mp4
+    (a physics run with render.enabled that was not interrupted; a failed video is reported in
+    the summary's ``video`` and loses nothing else), and summary.json last.
+    """
+    folder, config = Path(folder), result.config
+    write_config(config, folder)
+    rundir.write_npz(folder / "timeseries.npz", result.data)
+    summary = dict(result.summary)
+    if config.simulator == "mujoco" and config.render.enabled and result.status != Status.INTERRUPTED:
+        from deformbench import testbed
+
+        try:
+            summary["video"] = testbed.render(config, result.data, folder / "video.mp4")
+        except Exception as exc:  # a failed video must not lose the run's data
+            summary["video"] = f"failed: {type(exc).__name__}: {exc}"
+    if figure:
+        rundir.write_bytes(folder / "figure.png", figures.png(result.data, config, result.status))
+    rundir.write_json(folder / "summary.json", summary)
+    return summary
+
+
+def run(config: Config, folder: str | Path, *, force: bool = False, progress: bool = False,
+        figure: bool = True, policy=None, stop: Callable[[], str | None] | None = None) -> RunResult:
+    """:func:`execute`, then :func:`save` into ``folder`` (the result's summary is the one
+    written); MuJoCo's warnings go to the folder's run.log.
+
+    Args:
+        folder: the run folder; an existing non-empty one needs ``force`` (RunFolderError).
+        force: replace the run files of an existing folder (other files are left alone).
+        progress, policy, stop: as for :func:`execute`; figure: as for :func:`save`.
+    """
+    folder = Path(folder)
+    rundir.prepare(folder, force)
+    write_config(config, folder)  # first: a run killed on the way still says what it was
+    with rundir.logging_to(folder / "run.log"):
+        result = execute(config, policy, progress=progress, stop=stop)
+        summary = save(result, folder, figure=figure)
+    return dataclasses.replace(result, summary=summary)
 
 
 def summarize(data: dict[str, np.ndarray], config: Config, status: str, message: str,
@@ -210,67 +230,3 @@ def summarize(data: dict[str, np.ndarray], config: Config, status: str, message:
         "peak_speed": float(np.max(np.linalg.norm(data["u"], axis=-1))) if rows else None,
         **metrics.summarize(data),
     }
-
-
-@contextlib.contextmanager
-def _run_log(folder: Path, force: bool):
-    """Prepare the run folder; deformbench's log messages (MuJoCo's warnings) go to its run.log.
-
-    The file appears only when something is logged; while the run lasts, nothing of it reaches
-    the terminal.
-    """
-    rundir.prepare(folder, force)
-    handler = logging.FileHandler(folder / "run.log", delay=True, encoding="utf-8")
-    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
-    logger = logging.getLogger("deformbench")
-    logger.addHandler(handler)
-    try:
-        yield
-    finally:
-        logger.removeHandler(handler)
-        handler.close()
-
-
-def run(config: Config, folder: str | Path, *, force: bool = False, progress: bool = False) -> Outcome:
-    """Run ``config`` into ``folder`` and write its outputs.
-
-    Args:
-        config: a validated experiment.
-        folder: the run folder; an existing non-empty one needs ``force`` (RunFolderError).
-        force: replace the run files of an existing folder (other files are left alone).
-        progress: show a tqdm bar of simulated time on stderr.
-    """
-    folder = Path(folder)
-    init_rng, noise_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(config.seed).spawn(2))
-    recorder = Recorder(config.samples, config.N)
-    sim = SETUPS[config.simulator](config, init_rng, recorder)
-    loop = Loop(sim.plant, build_controller(config), control_every=config.control_every,
-                noise=build_noise(config), rng=noise_rng)
-    stop = _Stop()
-    with signals.handled(stop), _run_log(folder, force):
-        header = (f"Fully resolved experiment (deformbench {__version__}): every default filled in.\n"
-                  "Rerun it with: deformbench run config.yaml")
-        rundir.write_bytes(folder / "config.yaml",
-                           dump(config.model_dump(mode="json", exclude_none=True), header).encode())
-        bar = _progress(config, progress)
-        start = time.perf_counter()
-        with np.errstate(over="ignore", invalid="ignore"):
-            status, message = _loop(loop, recorder, sim.samplers, config, stop, bar)
-            if bar is not None:
-                bar.close()
-            recorder.derive(config.team.shape.geometry)
-            if sim.derive is not None:
-                sim.derive(recorder.rows)
-            wall = time.perf_counter() - start  # the loop and the records derived from it
-            data = recorder.data()
-            rundir.write_npz(folder / "timeseries.npz", data)
-            summary = summarize(data, config, status, message, wall) | sim.extras()
-            if sim.finish is not None and status != "interrupted":
-                summary |= sim.finish(data, folder)
-            rundir.write_json(folder / "summary.json", summary)
-            rundir.write_bytes(folder / "figure.png", figures.png(data, config, status))
-    if status == "interrupted":
-        code = 128 + stop.signum
-    else:
-        code = EXIT_DIVERGED if status == "diverged" else 0
-    return Outcome(folder, status, message, summary, code)

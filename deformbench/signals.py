@@ -7,10 +7,32 @@ import signal
 import threading
 from collections.abc import Callable
 
-__all__ = ["STOP_SIGNALS", "handled"]
+__all__ = ["STOP_SIGNALS", "Stop", "handled"]
 
 #: The signals that stop a run or a sweep cleanly.
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Stop:
+    """Remembers the first SIGINT / SIGTERM; a run's loop asks it once per controller period.
+
+    ``handler`` is the signal handler (:func:`handled`); calling the object returns the reason
+    to stop ("interrupted by SIGINT") or None; ``exit_status`` is 128 + the signal.
+    """
+
+    def __init__(self):
+        self.signum: int | None = None
+
+    def handler(self, signum, frame) -> None:
+        if self.signum is None:
+            self.signum = signum
+
+    def __call__(self) -> str | None:
+        return None if self.signum is None else f"interrupted by {signal.Signals(self.signum).name}"
+
+    @property
+    def exit_status(self) -> int | None:
+        return None if self.signum is None else 128 + self.signum
 
 
 @contextlib.contextmanager

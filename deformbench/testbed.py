@@ -1,10 +1,9 @@
 """The MuJoCo testbed as the runner drives it: plant, per-sample physics records, video.
 
-:func:`setup` is the runner's setup for ``simulator: mujoco``: it builds the scene of a
-:class:`~deformbench.config.MujocoConfig`, returns the :class:`~deformbench.physics.MujocoPlant`
-and a sampler that stores the plant's readouts in the timeseries (keys below), and
-:func:`render` writes video.mp4 from the recorded render states, so a live run and
-``deformbench render RUN_DIR`` produce the same frames.
+:func:`recording` gives the runner's recording of a :class:`~deformbench.physics.MujocoPlant`:
+a sampler that stores the plant's readouts in the timeseries (keys below) and the step that
+derives the rest after the loop; :func:`render` writes video.mp4 from the recorded render
+states, so a live run and ``deformbench render RUN_DIR`` produce the same frames.
 
 Keys a physics run adds (T samples, N grippers, V vertices, E edges, S the render state):
 
@@ -35,23 +34,22 @@ import numpy as np
 
 from deformbench.config import MujocoConfig
 from deformbench.recorder import Recorder
+from deformbench.shape import Shape
 
-__all__ = ["extras", "render", "setup"]
+__all__ = ["extras", "recording", "render"]
 
 _LOG = logging.getLogger("deformbench.physics")
 
 
-def setup(config: MujocoConfig, rng: np.random.Generator, recorder: Recorder):
-    """(plant, samplers, derive) of a physics run.
+def recording(plant, shape: Shape, recorder: Recorder):
+    """(sample, derive) of a physics run on ``plant`` toward the desired ``shape``.
 
-    The sampler copies the plant's :meth:`~deformbench.physics.MujocoPlant.raw` state of a row
-    into preallocated arrays; ``derive(rows)``, after the loop, fills the derived keys (forces,
+    ``sample(row)`` copies the plant's :meth:`~deformbench.physics.MujocoPlant.raw` state into
+    the recorder's row; ``derive(rows)``, after the loop, fills the derived keys (forces,
     strain, grasp errors) of the first ``rows`` rows at once.
     """
     from deformbench import physics
 
-    plant = physics.MujocoPlant(physics.build(config.scene_spec()))
-    shape = config.team.shape.geometry
     raw = plant.raw()
     derived = plant.readouts(raw)
     stored = {k: v for k, v in raw.items() if k not in physics.RAW_ONLY} | {"ghost": plant.positions()}
@@ -69,7 +67,7 @@ def setup(config: MujocoConfig, rng: np.random.Generator, recorder: Recorder):
         for key, value in plant.readouts({k: arrays[k][:rows] for k in raw}).items():
             arrays[key][:rows] = value
 
-    return plant, [sample], derive
+    return sample, derive
 
 
 def extras(plant) -> dict:

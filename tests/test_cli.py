@@ -115,9 +115,10 @@ def test_diverged_run_exits_1_naming_the_step(tmp_path):
     proc = deformbench("run", "paper_fig3_pentagon_noiseless", "--out", tmp_path / "div", "--quiet",
                        "--set", "controller.gain=1000", "--set", "control_dt=0.1", "--set", "record.every=0.1")
     assert proc.returncode == 1
-    assert proc.stderr == ("deformbench: diverged: robot positions became non-finite at step 1550 "
-                           f"(t = 15.5 s); the samples before it are in {tmp_path / 'div'}\n")
-    assert len(rundir.read_timeseries(tmp_path / "div")["t"]) == 155
+    assert proc.stderr == ("deformbench: diverged: robot positions left the bound: mean |coordinate| "
+                           "4.02e+07 m > 1e+06 m at step 40 (t = 0.4 s); the samples before it are in "
+                           f"{tmp_path / 'div'}\n")
+    assert len(rundir.read_timeseries(tmp_path / "div")["t"]) == 4
 
 
 @pytest.mark.parametrize("name", [c.name for c in cli.COMMANDS])

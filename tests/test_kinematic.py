@@ -8,7 +8,7 @@ import pytest
 from deformbench import Noise, control, shape, simulate
 from deformbench.blas import BLOCK as BLAS_BLOCK
 from deformbench.kinematic import KinematicPlant
-from deformbench.loop import Diverged, Loop
+from deformbench.env import ControllerPolicy, Environment, Task
 
 
 def pentagon(radius=1.0):
@@ -180,9 +180,11 @@ def test_divergence_is_found_in_any_robot_of_a_large_team():
             return u
 
     c = np.random.default_rng(0).normal(size=(BLAS_BLOCK + 1, 2))  # two blocks of coordinates
-    loop = Loop(KinematicPlant(c, dt=0.1), LastRobotBlowsUp(c), rng=np.random.default_rng(0))
+    env = Environment(KinematicPlant(c, dt=0.1), Task(None), control_every=1, steps=10)
+    policy = ControllerPolicy(LastRobotBlowsUp(c))
+    timestep = env.reset()
     for _ in range(4):  # steps 0..3: positions finite, the command at step 3 is not
-        loop.update()
-        loop.step()
-    with pytest.raises(Diverged, match=r"^robot positions became non-finite at step 4 \(t = 0.4 s\)$"):
-        loop.update()
+        assert env.diverged is None
+        timestep = env.step(policy(timestep))
+    assert timestep.last() and timestep.discount == 0.0
+    assert str(env.diverged) == "robot positions became non-finite at step 4 (t = 0.4 s)"

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from deformbench import control, physics, shape
-from deformbench.loop import Diverged, Loop
+from deformbench.control.orientation import OrientationLaw
+from deformbench.env import ControllerPolicy, Environment, Task
+from deformbench.errors import Diverged
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, log
 
 
@@ -25,19 +27,23 @@ def bent_rod(actuation="mocap", gain=0.0) -> SceneSpec:
     1 % of compression (strain = N / E A, the same at any E), which is physics, not a slip."""
     s = np.linspace(-0.5, 0.5, 21)
     obj = ObjectSpec(kind="rod", vertices=21, young=1e5, start=arc(3.0, s), stretch="inextensible")
-    return SceneSpec(object=obj, robots=4, grippers=GripperSpec(actuation=actuation, orientation_gain=gain))
+    return SceneSpec(object=obj, robots=4, grippers=GripperSpec(actuation=actuation)), gain
 
 
-def run_standard(spec: SceneSpec, steps: int, every: int = 5):
+def run_standard(scene: tuple[SceneSpec, float], steps: int, every: int = 5):
+    """The standard law on the plant through the environment, eq. 31 with gain k_a when > 0;
+    the fit at every controller period."""
+    spec, gain = scene
     plant = physics.MujocoPlant(physics.build(spec))
     c = arc(1.0, np.linspace(-0.5, 0.5, 4))
-    loop = Loop(plant, control.Standard(c, gain=1.0), control_every=every, rng=np.random.default_rng(0))
+    law = OrientationLaw(gain) if gain > 0 else None
+    env = Environment(plant, Task(None, orientation=law), control_every=every, steps=steps)
+    policy = ControllerPolicy(control.Standard(c, gain=1.0))
     fits = []
-    for k in range(steps):
-        if k % every == 0:
-            fits.append(shape.fit(plant.positions(), c))
-        loop.update()
-        loop.step()
+    timestep = env.reset()
+    while not timestep.last():
+        fits.append(shape.fit(plant.positions(), c))
+        timestep = env.step(policy(timestep))
     return plant, fits
 
 
@@ -75,7 +81,7 @@ def test_physics_runs_are_deterministic(actuation):
 @pytest.mark.parametrize("gravity", [0.0, -9.81])
 def test_save_and_restore_repeat_a_run_bit_for_bit(gravity):
     spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=15, size=0.7), robots=3,
-                     grippers=GripperSpec(orientation_gain=2.0), gravity=(0.0, 0.0, gravity))
+                     gravity=(0.0, 0.0, gravity))
     plant = physics.MujocoPlant(physics.build(spec))
     # planar: x/y slides, no twist; hanging: 3D slides and the twist frames in mjData.plastic
     assert (plant.model.nplastic > 0) == (gravity != 0)
@@ -83,7 +89,7 @@ def test_save_and_restore_repeat_a_run_bit_for_bit(gravity):
 
     def drive():
         for v in commands:
-            plant.apply(v)
+            plant.apply(v, v[:, 0] * 10.0)
             for _ in range(5):
                 plant.step()
         return plant.vertices(), plant.data.plastic.copy(), plant.angles()
@@ -117,8 +123,9 @@ def test_bad_physics_raises_diverged_and_warnings_go_to_the_logger(tmp_path, mon
 
 def test_eq31_turns_rod_grippers_to_the_chain_directions():
     plant, _ = run_standard(bent_rod(gain=5.0), 1000)
+    law = OrientationLaw(5.0)
     for _ in range(100):  # hold still for 1 s: eq. 31 alone, updated at 100 Hz
-        plant.apply(np.zeros((4, 2)))
+        plant.apply(np.zeros((4, 2)), law(plant.positions(), plant.angles()))
         for _ in range(5):
             plant.step()
     error = np.angle(np.exp(1j * (control.desired_orientations(plant.positions()) - plant.angles())))
@@ -129,11 +136,12 @@ def test_eq31_turns_rod_grippers_to_the_chain_directions():
 def test_eq31_on_closed_objects_keeps_the_initial_angles_under_translation(kind):
     obj = (ObjectSpec(kind="ring", vertices=16, size=0.15) if kind == "ring"
            else ObjectSpec(kind="sheet", vertices=5, size=0.4, young=1e5))
-    spec = SceneSpec(object=obj, grippers=GripperSpec(orientation_gain=3.0))
-    plant = physics.MujocoPlant(physics.build(spec))
+    plant = physics.MujocoPlant(physics.build(SceneSpec(object=obj)))
     theta = plant.angles()
-    for _ in range(50):
-        plant.apply(np.tile([0.1, 0.05], (4, 1)))  # carry the object without deforming it
+    law = OrientationLaw(3.0, closed=True)
+    law.reset(plant.positions(), theta)
+    for _ in range(50):  # carry the object without deforming it
+        plant.apply(np.tile([0.1, 0.05], (4, 1)), law(plant.positions(), plant.angles()))
         for _ in range(5):
             plant.step()
     np.testing.assert_allclose(plant.angles(), theta, atol=1e-9)

@@ -101,20 +101,19 @@ def test_jaw_pad_contacts_count_in_the_grasp_forces():
     forces, pads included, still sum to the object's momentum change (nothing else acts on it:
     self-contact is internal), and the pads' share is not negligible."""
     from deformbench import config
-    from deformbench.loop import Loop
-    from deformbench.runner import build_controller
+    from deformbench.control.orientation import OrientationLaw
+    from deformbench.env import build_controller
 
     cfg = config.load(EXPERIMENTS / "paper_fig2_rod.yaml", ["render.enabled=false"])
     plant = physics.MujocoPlant(physics.build(cfg.scene_spec()))
-    loop = Loop(plant, build_controller(cfg), control_every=cfg.control_every,
-                rng=np.random.default_rng(0))
+    controller, law = build_controller(cfg), OrientationLaw(cfg.grippers.orientation_gain)
     p = momentum(plant)
     worst, touched = 0.0, 0.0
     for k in range(420):
         if k % cfg.control_every == 0:
-            loop.update()
+            plant.apply(controller(plant.positions(), k * plant.dt), law(plant.positions(), plant.angles()))
         p0 = p()
-        loop.step()
+        plant.step()
         pads = plant._contact_wrench()
         if np.abs(pads).max() > 0:
             force, _ = plant.grasp_wrench()

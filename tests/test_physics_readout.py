@@ -19,7 +19,7 @@ def live_and_raw(plant, samples=6, steps=15, seed=0):
     rng = np.random.default_rng(seed)
     live, raw = [], []
     for _ in range(samples):
-        plant.apply(rng.normal(scale=0.05, size=(plant.N, 2)))
+        plant.apply(rng.normal(scale=0.05, size=(plant.N, 2)), rng.normal(scale=0.5, size=plant.N))
         for _ in range(steps):
             plant.step()
         live.append(plant.sample())
@@ -31,7 +31,7 @@ def live_and_raw(plant, samples=6, steps=15, seed=0):
 @pytest.mark.parametrize("kind", sorted(OBJECTS))
 def test_batched_readouts_equal_the_live_ones(kind, actuation):
     floor = Floor(friction=0.8) if kind == "rod" and actuation == "mocap" else None
-    spec = SceneSpec(object=OBJECTS[kind], grippers=GripperSpec(actuation=actuation, orientation_gain=2.0),
+    spec = SceneSpec(object=OBJECTS[kind], grippers=GripperSpec(actuation=actuation),
                      floor=floor)
     plant = physics.MujocoPlant(physics.build(spec))
     live, raw = live_and_raw(plant)

@@ -10,7 +10,7 @@ STATUS = render.available()
 pytestmark = pytest.mark.skipif(not STATUS.available, reason=STATUS.reason)
 
 SPEC = SceneSpec(object=ObjectSpec(kind="rod", vertices=15, size=0.6), robots=3,
-                 grippers=GripperSpec(orientation_gain=2.0), width=160, height=120)
+                 width=160, height=120)
 
 
 def recorded_run(frames=8, every=10):
@@ -18,7 +18,7 @@ def recorded_run(frames=8, every=10):
     plant = physics.MujocoPlant(physics.build(SPEC))
     states, forces, live = [], [], []
     with render.Renderer(plant.model, SPEC.width, SPEC.height, force_scale=0.05) as r:
-        plant.apply(np.array([[0.0, 0.2], [0.0, 0.0], [0.0, -0.2]]))
+        plant.apply(np.array([[0.0, 0.2], [0.0, 0.0], [0.0, -0.2]]), [0.5, 0.0, -0.5])
         for k in range(frames * every):
             plant.step()
             if k % every == every - 1:

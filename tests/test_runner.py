@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from deformbench import config, rundir, runner, simulate
+from deformbench import config, rundir, runner, signals, simulate
+from deformbench.errors import Status
 from deformbench.recorder import Recorder
 
 from conftest import shortened
@@ -29,14 +30,15 @@ FILES = ["config.yaml", "figure.png", "summary.json", "timeseries.npz"]
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     """Every shipped kinematic experiment at half its duration: name -> (config, outcome,
-    timeseries). The physics experiments have tests of their own (test_testbed.py)."""
+    timeseries, folder). The physics experiments have tests of their own (test_testbed.py)."""
     out = {}
     for path in sorted(EXPERIMENTS.glob("*.yaml")):
         cfg = shortened(path.stem)
         if cfg.simulator != "kinematic":
             continue
-        outcome = runner.run(cfg, tmp_path_factory.mktemp(path.stem) / "run")
-        out[path.stem] = (cfg, outcome, rundir.read_timeseries(outcome.folder))
+        folder = tmp_path_factory.mktemp(path.stem) / "run"
+        outcome = runner.run(cfg, folder)
+        out[path.stem] = (cfg, outcome, rundir.read_timeseries(folder), folder)
     return out
 
 
@@ -51,9 +53,9 @@ def in_phase(ts, i):
 
 
 def test_run_folder_contract(runs):
-    for name, (cfg, outcome, ts) in runs.items():
-        assert outcome.status == "completed" and outcome.exit_code == 0
-        assert sorted(os.listdir(outcome.folder)) == FILES  # no temporary files left behind
+    for name, (cfg, outcome, ts, folder) in runs.items():
+        assert outcome.status == Status.COMPLETED
+        assert sorted(os.listdir(folder)) == FILES  # no temporary files left behind
         T, N = cfg.samples, cfg.N
         shapes = {"t": (T,), "q": (T, N, 2), "u": (T, N, 2), "phase": (T,), "gamma": (T,), "s_h": (T,),
                   "alpha_h": (T,), "s_d": (T,), "s_q": (T,), "centroid": (T, 2), "H": (T, 2, 2),
@@ -61,21 +63,21 @@ def test_run_folder_contract(runs):
         assert {k: v.shape for k, v in ts.items()} == shapes
         assert ts["phase"].dtype == np.int64 and all(np.isfinite(v).all() for v in ts.values())
         np.testing.assert_allclose(ts["t"], np.arange(T) * cfg.record.every, rtol=0, atol=1e-9)
-        summary = json.loads((outcome.folder / "summary.json").read_text())
+        summary = json.loads((folder / "summary.json").read_text())
         assert summary == json.loads(json.dumps(outcome.summary))
         assert summary["status"] == "completed" and summary["samples"] == T
         assert summary["seed"] == cfg.seed and summary["version"] == runner.__version__
         assert summary["bound_violations"] == 0  # Prop. 3 holds at every sample
         assert summary["gamma_final"] == ts["gamma"][-1] and summary["t_final"] == cfg.duration
-        again = config.load(outcome.folder / "config.yaml")
+        again = config.load(folder / "config.yaml")
         assert again.model_dump() == cfg.model_dump()
-        png = (outcome.folder / "figure.png").read_bytes()
+        png = (folder / "figure.png").read_bytes()
         assert png[:8] == b"\x89PNG\r\n\x1a\n"
         assert struct.unpack(">II", png[16:24]) == (1600, 950)
 
 
 def test_metrics_agree_with_the_data(runs):
-    cfg, outcome, ts = runs["paper_fig3_pentagon_noiseless"]
+    cfg, outcome, ts, _ = runs["paper_fig3_pentagon_noiseless"]
     g = ts["gamma"]
     assert outcome.summary["time_to_1pct"] == ts["t"][np.flatnonzero(g <= 0.01 * g[0])[0]]
     steps = np.linalg.norm(np.diff(ts["q"], axis=0), axis=-1)
@@ -86,7 +88,7 @@ def test_metrics_agree_with_the_data(runs):
 
 def test_fig3_noiseless_s1_sets_the_size_without_rotating(runs):
     """S1 (Sec. V-B): alpha_h constant (Prop. 4); s_h -> s_1 at rate k_f1, exactly under Euler."""
-    cfg, _, ts = runs["paper_fig3_pentagon_noiseless"]
+    cfg, _, ts, _ = runs["paper_fig3_pentagon_noiseless"]
     s_1 = cfg.phases[0].s_1
     np.testing.assert_allclose(ts["alpha_h"], ts["alpha_h"][0], rtol=0, atol=1e-12)
     k = np.round(ts["t"] / cfg.dt)
@@ -98,7 +100,7 @@ def test_fig3_noiseless_s1_sets_the_size_without_rotating(runs):
 
 def test_fig3_noisy_keeps_gamma_low_and_the_size_near_1m(runs):
     """Sec. VI: despite noise and the velocity bias, gamma stays low and s_d near s_1 = 1 m."""
-    cfg, outcome, ts = runs["paper_fig3_pentagon"]
+    cfg, outcome, ts, _ = runs["paper_fig3_pentagon"]
     assert cfg.noise.measurement_std > 0 and cfg.noise.actuation_std > 0 and cfg.noise.bias.robot == 2
     late = ts["t"] >= cfg.duration / 2
     assert ts["gamma"][late].max() < 0.01 * ts["gamma"][0]
@@ -111,7 +113,7 @@ def test_rotate_s1_then_s2(runs):
 
     S2: d(alpha_h)/dt = -gain k_r |c_0o|^2 / c_s (alpha_1 - alpha_h), an exponential approach.
     """
-    cfg, _, ts = runs["kinematic_rotate"]
+    cfg, _, ts, _ = runs["kinematic_rotate"]
     s1, s2 = in_phase(ts, 0), in_phase(ts, 1)
     np.testing.assert_allclose(ts["alpha_h"][s1], ts["alpha_h"][0], rtol=0, atol=1e-12)
     rows = np.flatnonzero(s2)
@@ -126,7 +128,7 @@ def test_rotate_s1_then_s2(runs):
 
 def test_track_follows_prop6_exactly(runs):
     """Prop. 6: H - H_1 shrinks by (1 - k_f1 dt) every Euler step, in each phase."""
-    cfg, _, ts = runs["kinematic_track"]
+    cfg, _, ts, _ = runs["kinematic_track"]
     rate = 1.0 - k_f1(cfg) * cfg.dt
     for i, phase in enumerate(cfg.phases):
         rows = np.flatnonzero(in_phase(ts, i))
@@ -139,7 +141,7 @@ def test_track_follows_prop6_exactly(runs):
 
 def test_transport_moves_the_centroid_without_changing_h(runs):
     """Standard law + common velocity: H constant (Prop. 2), centroid at v, gamma *= (1 - k dt)^2."""
-    cfg, _, ts = runs["kinematic_transport"]
+    cfg, _, ts, _ = runs["kinematic_transport"]
     move = np.flatnonzero(in_phase(ts, 1))
     v = np.array(cfg.phases[1].centroid_velocity)
     np.testing.assert_allclose(ts["H"][move], np.broadcast_to(ts["H"][move[0]], (len(move), 2, 2)),
@@ -158,7 +160,7 @@ def test_transport_moves_the_centroid_without_changing_h(runs):
 
 def test_runner_matches_the_kinematic_simulator(runs):
     """The runner's loop is kinematic.simulate's: same controller, start and noise, same q."""
-    cfg, _, ts = runs["paper_fig3_pentagon"]
+    cfg, _, ts, _ = runs["paper_fig3_pentagon"]
     noise_rng = np.random.default_rng(np.random.SeedSequence(cfg.seed).spawn(2)[1])
     traj = simulate(runner.build_controller(cfg), np.array(cfg.team.initial.points), dt=cfg.dt,
                     duration=cfg.duration, noise=runner.build_noise(cfg), seed=noise_rng,
@@ -173,11 +175,12 @@ def digest(folder: Path) -> str:
 
 def test_same_config_and_seed_give_identical_files(tmp_path):
     cfg = shortened("kinematic_track", 0.1, ["noise.measurement_std=0.01", "noise.actuation_std=0.02"])
-    a = runner.run(cfg, tmp_path / "a").folder
-    b = runner.run(cfg, tmp_path / "b").folder
-    c = runner.run(config.load(a / "config.yaml"), tmp_path / "c").folder
+    a, b, c, other = (tmp_path / name for name in "abcd")
+    runner.run(cfg, a)
+    runner.run(cfg, b)
+    runner.run(config.load(a / "config.yaml"), c)
     assert digest(a) == digest(b) == digest(c)
-    other = runner.run(config.load(a / "config.yaml", seed=cfg.seed + 1), tmp_path / "d").folder
+    runner.run(config.load(a / "config.yaml", seed=cfg.seed + 1), other)
     q = [rundir.read_timeseries(f)["q"] for f in (a, other)]
     assert not np.array_equal(*q)  # another seed: another random start and other noise
 
@@ -185,23 +188,27 @@ def test_same_config_and_seed_give_identical_files(tmp_path):
 def test_diverged_run_keeps_its_data(tmp_path):
     cfg = shortened("paper_fig3_pentagon_noiseless", 1.0,
                     ["controller.gain=1000", "control_dt=0.1", "record.every=0.1"])
-    outcome = runner.run(cfg, tmp_path / "run")
-    assert outcome.status == "diverged" and outcome.exit_code == runner.EXIT_DIVERGED == 1
-    assert outcome.message == "diverged: robot positions became non-finite at step 1550 (t = 15.5 s)"
-    ts = rundir.read_timeseries(outcome.folder)
-    assert len(ts["t"]) == 155 and np.isfinite(ts["q"]).all()
-    summary = json.loads((outcome.folder / "summary.json").read_text())
-    assert summary["status"] == "diverged" and summary["samples"] == 155
-    assert (outcome.folder / "figure.png").stat().st_size > 10_000
+    folder = tmp_path / "run"
+    outcome = runner.run(cfg, folder)
+    assert outcome.status == Status.DIVERGED
+    assert outcome.message == ("diverged: robot positions left the bound: mean |coordinate| 4.02e+07 m "
+                               "> 1e+06 m at step 40 (t = 0.4 s)")
+    ts = rundir.read_timeseries(folder)
+    assert len(ts["t"]) == 4 and np.isfinite(ts["q"]).all()
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["status"] == "diverged" and summary["samples"] == 4
+    assert (folder / "figure.png").stat().st_size > 10_000
 
 
-def test_signal_before_the_first_step_still_writes_a_valid_folder(tmp_path, monkeypatch):
-    monkeypatch.setattr(runner._Stop, "__init__", lambda self: setattr(self, "signum", signal.SIGTERM))
-    outcome = runner.run(shortened("kinematic_rotate", 0.05), tmp_path / "run")
-    assert (outcome.status, outcome.exit_code) == ("interrupted", 143)
+def test_signal_before_the_first_step_still_writes_a_valid_folder(tmp_path):
+    stop = signals.Stop()
+    stop.handler(signal.SIGTERM, None)
+    folder = tmp_path / "run"
+    outcome = runner.run(shortened("kinematic_rotate", 0.05), folder, stop=stop)
+    assert (outcome.status, stop.exit_status) == ("interrupted", 143)
     assert outcome.message == "interrupted by SIGTERM at step 0 (t = 0 s)"
-    assert sorted(os.listdir(outcome.folder)) == FILES
-    assert rundir.read_timeseries(outcome.folder)["q"].shape == (0, 4, 2)
+    assert sorted(os.listdir(folder)) == FILES
+    assert rundir.read_timeseries(folder)["q"].shape == (0, 4, 2)
     assert outcome.summary["samples"] == 0 and outcome.summary["gamma_final"] is None
 
 

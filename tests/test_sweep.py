@@ -130,21 +130,21 @@ def test_two_local_workers_and_dask_give_the_same_bits(tiny, tmp_path):
 
 
 def test_failing_points_are_rows_and_the_sweep_goes_on(tiny, tmp_path, monkeypatch, capsys):
-    real = runner.run
+    real = runner.execute
 
-    def flaky(cfg, folder, **kw):
+    def flaky(cfg, *args, **kw):
         if cfg.seed == 1:
             raise RuntimeError("simulated simulator crash\nsecond line")
-        return real(cfg, folder, **kw)
+        return real(cfg, *args, **kw)
 
-    monkeypatch.setattr(runner, "run", flaky)  # one worker: the runs are in this process
+    monkeypatch.setattr(runner, "execute", flaky)  # one worker: the runs are in this process
     out = tmp_path / "faults"
     code = cli.main(["sweep", str(tiny), "--set", "duration=4", "--grid", "controller.gain=1,1000",
                      "--grid", "seed=0:2", "--workers", "1", "--out", str(out)])
     assert code == 1
     status = {r["point"]: (r["status"], r["message"]) for r in rows(out)}
     assert status["gain-1_seed-0"][0] == "completed"
-    assert status["gain-1000_seed-0"][0] == "diverged" and "non-finite" in status["gain-1000_seed-0"][1]
+    assert status["gain-1000_seed-0"][0] == "diverged" and "left the bound" in status["gain-1000_seed-0"][1]
     assert status["gain-1_seed-1"] == ("error", "RuntimeError: simulated simulator crash")
     crashed = out / "runs" / "gain-1_seed-1"
     assert "Traceback" in (crashed / "error.txt").read_text()
@@ -229,7 +229,16 @@ def test_workers_render_after_the_caller_rendered():
 def test_resume_after_a_killed_sweep_runs_only_what_is_missing(tiny, tmp_path):
     out = tmp_path / "killed"
     args = ["sweep", str(tiny), "--grid", "seed=0:8", "--workers", "1", "--out", str(out)]
-    proc = subprocess.Popen([str(SCRIPT), *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # in the sweep to be killed, the run of seed 2 and later waits forever: the kill finds exactly
+    # two runs finished, whatever the machine's speed
+    gate = tmp_path / "gate"
+    gate.mkdir()
+    (gate / "sitecustomize.py").write_text(
+        "import threading\nfrom deformbench import runner\n_real = runner.execute\n"
+        "def execute(cfg, *a, **k):\n    if cfg.seed >= 2:\n        threading.Event().wait()\n"
+        "    return _real(cfg, *a, **k)\nrunner.execute = execute\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(gate), os.environ.get("PYTHONPATH", "")])}
+    proc = subprocess.Popen([str(SCRIPT), *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
     deadline = time.monotonic() + 60
     done: list[Path] = []
     while len(done) < 2 and time.monotonic() < deadline and proc.poll() is None:
@@ -242,7 +251,7 @@ def test_resume_after_a_killed_sweep_runs_only_what_is_missing(tiny, tmp_path):
     proc.stderr.close()
     finished = {p.parent.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*/summary.json")
                 if json.loads(p.read_text())["status"] == "completed"}
-    assert 2 <= len(finished) < 8
+    assert len(finished) == 2
     # the folder is refused without --resume; with it, only the missing points run
     again = subprocess.run([str(SCRIPT), *args], capture_output=True, text=True, timeout=60)
     assert again.returncode == 2 and "pass --resume" in again.stderr

@@ -5,8 +5,9 @@
     many bytes as one step must move (read q and the desired shape's c_io, write q), measured
     with a copy of that size in the same process.
 
-deformbench's step, for comparison, reads N-vectors nine times and writes three: the loop's
-finiteness check (BLAS asum), the centroid, h of eq. 3 (BLAS zdotc), q_o - q into a new
+deformbench's step (one ``Environment.step`` under the law as a policy, the one loop's step),
+for comparison, reads N-vectors nine times and writes three: the environment's finiteness
+check (BLAS asum), the centroid, h of eq. 3 (BLAS zdotc), q_o - q into a new
 array, + H c_io in place (BLAS zaxpy) and the Euler update q += dt u in place (BLAS daxpy).
 Every BLAS call covers at most ``deformbench.blas.BLOCK`` elements, so it runs on the caller's thread.
 """
@@ -17,8 +18,8 @@ import numpy as np
 
 from deformbench import control
 from deformbench.bench.timing import per_call
+from deformbench.env import ControllerPolicy, Environment, Task
 from deformbench.kinematic import KinematicPlant
-from deformbench.loop import Loop
 
 __all__ = ["SIZES", "naive_step", "throughput"]
 
@@ -49,14 +50,14 @@ def throughput(n: int, *, min_time: float = 0.2) -> dict:
     """Robot-steps per second of deformbench's loop and of the references, for N = n."""
     rng = np.random.default_rng(0)
     c, q0 = _team(n, rng)
-    plant = KinematicPlant(q0, DT)
-    loop = Loop(plant, control.Standard(c), rng=rng)
+    env = Environment(KinematicPlant(q0, DT), Task(None, reward=None), control_every=1, steps=2**62, seed=rng)
+    policy = ControllerPolicy(control.Standard(c))
+    state = {"timestep": env.reset()}
 
     def ours():
-        loop.update()
-        loop.step()
+        state["timestep"] = env.step(policy(state["timestep"]))
 
-    state = {"q": q0.copy()}
+    state["q"] = q0.copy()
 
     def plain():
         state["q"] = naive_step(state["q"], c, 1.0, DT)

@@ -372,6 +372,20 @@ class RecordSection(Section):
         description="sampling period, s: an integer multiple of control_dt (null: control_dt)")] = None
 
 
+class RewardSection(Section):
+    """The environment's reward (deformbench.env): r = -(gamma_weight gamma + strain_weight
+    max_e |strain_e| + force_weight max_i |f_i|), gamma of the true positions (eq. 4); the step
+    that diverges gets ``diverged`` instead."""
+
+    gamma: Annotated[_between(0.0, 1e6), Field(description="weight of the deformation gamma, 1/m^2")] = 1.0
+    strain: Annotated[_between(0.0, 1e6), Field(
+        description="weight of the largest edge strain (physics only)")] = 0.0
+    force: Annotated[_between(0.0, 1e6), Field(
+        description="weight of the largest grasp force, 1/N (physics only)")] = 0.0
+    diverged: Annotated[_between(-1e9, 0.0), Field(
+        description="reward of the step on which the simulation diverges (the episode ends)")] = -1000.0
+
+
 class SweepRange(Section):
     """Integers start, start + step, ... below stop (as Python's range), e.g. seeds."""
 
@@ -436,6 +450,8 @@ class Config(Section):
                                          description="sensing and actuation perturbations")]
     record: Annotated[RecordSection, Field(default_factory=RecordSection,
                                            description="sampling of timeseries.npz")]
+    reward: Annotated[RewardSection, Field(default_factory=RewardSection,
+                                           description="the reward of deformbench.env")]
     sweep: Annotated[SweepSection | None, Field(description=(
         "parameter grid for `deformbench sweep` (null: none; `--grid` replaces it)"))] = None
 
@@ -544,6 +560,13 @@ class KinematicConfig(Config):
     simulator: Annotated[Literal["kinematic"], Field(
         description="which simulator runs the file: kinematic (point robots)")] = "kinematic"
     team: Annotated[KinematicTeam, Field(description="the robots")]
+
+    @model_validator(mode="after")
+    def _no_object_reward(self):
+        for key in ("strain", "force"):
+            if getattr(self.reward, key):
+                raise fail("point robots hold no object: this weight is for simulator: mujoco", "reward", key)
+        return self
 
 
 #: Simulator name -> its config model. ``simulator`` picks the model a file is validated with.

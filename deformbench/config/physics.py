@@ -93,6 +93,9 @@ class GrippersSection(Section):
         "the object can push back"))] = "mocap"
     orientation_gain: Annotated[_between(0.0, 1e3), Field(
         description="k_a of eq. 31, 1/s (0 keeps the gripper angles fixed)")] = 2.0
+    orientation: Annotated[Literal["law", "policy"], Field(description=(
+        "law: the task turns the grippers by eq. 31; policy: the environment's action holds "
+        "their turn rates (deformbench.env)"))] = "law"
     kp: Annotated[_between(0.0, 1e8, lo_open=True), Field(description="servo gain, N/m (position)")] = 2.0e4
     damping_ratio: Annotated[_between(0.0, 100.0, lo_open=True), Field(
         description="servo damping ratio (position)")] = 1.0
@@ -146,6 +149,9 @@ class MujocoConfig(Config):
             raise fail(f"{self.record.every:g} s between samples is too coarse for {self.render.fps} "
                        f"frames per second: set record.every <= {period:.4g} s or lower render.fps",
                        "record", "every")
+        if self.N < 2 and self.grippers.orientation_gain > 0:
+            raise fail("eq. 31 aims each gripper at its neighbours: it needs at least 2 robots; set "
+                       "grippers.orientation_gain: 0 for a single gripper", "grippers", "orientation_gain")
         if self.object.grasp is not None and len(self.object.grasp) != self.N:
             raise fail(f"{len(self.object.grasp)} grasp vertices for a team of {self.N} robots: "
                        "give one per robot", "object", "grasp")
@@ -183,8 +189,7 @@ class MujocoConfig(Config):
                               stretch=o.stretch, contact=o.contact, clamp=o.clamp),
             robots=self.N,
             grippers=GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
-                                 force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass,
-                                 orientation_gain=g.orientation_gain),
+                                 force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass),
             dt=self.dt,
             floor=None if self.floor is None else Floor(self.floor.friction, self.floor.gravity),
             width=r.width,

@@ -18,7 +18,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["chain_directions", "desired_orientations", "orientation_rates", "turn_rates", "wrap"]
+__all__ = ["OrientationLaw", "chain_directions", "desired_orientations", "orientation_rates", "turn_rates",
+           "wrap"]
 
 
 def chain_directions(points: Sequence[Sequence[float]]) -> list[float]:
@@ -65,3 +66,46 @@ def orientation_rates(q: np.ndarray, theta: np.ndarray, gain) -> np.ndarray:
     if not np.all(np.isfinite(k) & (k > 0)) or k.ndim > 1 or (k.ndim == 1 and k.shape != theta.shape):
         raise ValueError(f"orientation gain k_a must be one or N positive numbers, got {gain!r}")
     return k * np.array(turn_rates(desired_orientations(q), theta, 1.0))
+
+
+class OrientationLaw:
+    """Eq. 31 for a team of grippers: ``omega = law(q, theta)``, (N,) rad/s.
+
+    On an open chain (a rod) the targets are the chain directions of the paper. On a closed
+    chain (a ring or sheet held around its boundary) robot N-1 neighbours robot 0, and each
+    gripper aims at the chain direction plus the angle it had to it at :meth:`reset` (a corner
+    grasp keeps its 45 degrees).
+
+    Args:
+        gain: k_a > 0, 1/s.
+        closed: whether the chain is closed.
+
+    The environment's task owns one (``env.task.orientation``); replace it with any callable
+    (q (N, 2), theta (N,)) -> (N,) to turn the grippers differently.
+    """
+
+    def __init__(self, gain: float, *, closed: bool = False):
+        if not (math.isfinite(gain) and gain > 0):
+            raise ValueError(f"orientation gain k_a must be a positive number, got {gain!r}")
+        self.gain, self.closed = float(gain), closed
+        self._offset: list[float] | None = None
+
+    def _targets(self, xy: list[list[float]]) -> list[float]:
+        if not self.closed:
+            return chain_directions(xy)
+        return chain_directions([xy[-1], *xy, xy[0]])[1:-1]
+
+    def reset(self, q: np.ndarray, theta: np.ndarray) -> None:
+        """Remember each gripper's angle to its chain direction at the start (closed chains)."""
+        if self.closed:
+            targets = self._targets(np.asarray(q, dtype=float).tolist())
+            self._offset = [math.remainder(t - d, math.tau) for t, d in zip(np.asarray(theta).tolist(), targets)]
+
+    def __call__(self, q: np.ndarray, theta: np.ndarray) -> list[float]:
+        """(N,) rates k_a wrap(theta^d - theta), rad/s, for positions q (N, 2) and angles theta (N,)."""
+        targets = self._targets(q.tolist())
+        if self.closed:
+            if self._offset is None:
+                raise RuntimeError("call reset(q, theta) at the start of the episode first")
+            targets = [d + o for d, o in zip(targets, self._offset)]
+        return turn_rates(targets, theta.tolist(), self.gain)

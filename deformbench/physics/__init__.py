@@ -22,7 +22,7 @@ A custom controller, without the runner (velocities in m/s, forces in N)::
     spec = physics.SceneSpec(
         object=physics.ObjectSpec(kind="rod", size=1.0, vertices=21, young=1e6,
                                   stretch="inextensible"),  # default "material": E A / l0
-        robots=4, grippers=physics.GripperSpec(actuation="mocap", orientation_gain=2.0))
+        robots=4, grippers=physics.GripperSpec(actuation="mocap"))
     plant = physics.MujocoPlant(physics.build(spec))
     q0 = plant.positions()                   # (4, 2): the grasp points on the straight rod
     target = q0 * [0.8, 1.0] + [[0, 0], [0, 0.1], [0, 0.1], [0, 0]]   # closer, inner ones up
@@ -31,14 +31,15 @@ A custom controller, without the runner (velocities in m/s, forces in N)::
             plant.apply(2.0 * (target - plant.positions()))   # (4, 2) velocities
         plant.step()
     force = plant.grasp_force()              # (4, 2): force on the object from each gripper
-    theta = plant.angles()                   # (4,) gripper angles (eq. 31), rad
+    theta = plant.angles()                   # (4,) gripper angles, rad
     worst = np.abs(plant.strain()).max()     # edge stretch relative to rest length
     row = plant.sample()                     # every per-sample record, keyed for timeseries.npz
 
-``plant.apply(v, omega=...)`` sets the gripper turn rates (rad/s) directly instead of eq. 31.
-With the library's controllers, ``deformbench.loop.Loop(plant, controller, rng=...)`` drives the
-same plant (``loop.update(); loop.step()``). To re-render a run, record ``plant.render_state()``
-(in ``sample()``) and pass the rows to :func:`deformbench.physics.render.rerender`.
+``plant.apply(v, omega)`` also turns the grippers at omega (N,) rad/s; eq. 31 is
+:class:`deformbench.control.orientation.OrientationLaw` (``omega = law(q, theta)``), which the
+environment of an experiment applies for you (:mod:`deformbench.env`: the whole experiment,
+noise, phases and recording included). To re-render a run, record ``plant.render_state()`` (in
+``sample()``) and pass the rows to :func:`deformbench.physics.render.rerender`.
 """
 
 from deformbench.physics import gl as _gl

@@ -2,22 +2,20 @@
 
 Velocity commands u_i (eq. 1), shape (N, 2) in m/s, are held until the next :meth:`apply`.
 
-- ``mocap`` grippers follow them exactly: every step adds dt u_i to the mocap position and
-  dt omega_i to the gripper angle (written into the mocap quaternion).
+Gripper turn rates omega_i, (N,) rad/s, come with them (zero when not given); the
+environment's task computes them with the orientation law of eq. 31
+(:class:`deformbench.control.orientation.OrientationLaw`) unless the policy turns the grippers.
+
+- ``mocap`` grippers follow the commands exactly: each step adds dt u_i to the mocap position
+  and dt omega_i to the gripper angle (written into the mocap quaternion).
 - ``position`` grippers integrate them into servo targets (x, y, yaw) and feed them forward as
   velocity targets; the servos have the spec's gain and force/torque limits, so the object can
   push back.
 
-omega_i is the gripper orientation law of eq. 31 with gain k_a (``orientation_gain``), evaluated
-at each :meth:`apply` from the gripper positions and angles: on a rod as in the paper (the chain
-q_0 .. q_{N-1}); on a ring or sheet on the closed chain (robot N-1 neighbours robot 0), aiming at
-the chain direction plus the angle each gripper had to it at t = 0 (a corner grasp keeps its
-45 degrees). k_a = 0 keeps the angles fixed.
-
-The hot loop (:meth:`step`) touches plain MjModel/MjData arrays only, through views and index
-arrays looked up by name once; it allocates nothing. A MuJoCo warning of bad physics (bad
-qpos, qvel or qacc: MuJoCo found the simulation unstable) raises
-:class:`deformbench.loop.Diverged`.
+:meth:`advance` takes the n physics steps of one controller period: the mocap poses of all n
+are computed at once, so each step costs one copy into MjData and ``mj_step``. After them, the
+model's own warning counters (``MjData.warning``) are read: a warning of bad physics (bad qpos,
+qvel or qacc: MuJoCo found the simulation unstable) raises :class:`deformbench.errors.Diverged`.
 
 Readouts: :meth:`raw` copies the state a run records per sample (cheap: no arithmetic beyond
 gathers), :meth:`readouts` derives the forces, strain and grasp errors from raw records of any
@@ -32,8 +30,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from deformbench.control.orientation import chain_directions, turn_rates, wrap
-from deformbench.loop import Diverged
+from deformbench.control.orientation import wrap
+from deformbench.errors import Diverged
 from deformbench.physics import log, readout, scene as names
 from deformbench.physics.energy import rod_bending_energy
 from deformbench.physics.scene import Scene
@@ -99,8 +97,6 @@ class MujocoPlant:
         self.dt = float(m.opt.timestep)
         self.N = N = scene.N
         self.mocap = spec.grippers.actuation == "mocap"
-        self.gain = spec.grippers.orientation_gain
-        self.closed = spec.object.kind != "rod"
         self.k = 0
 
         self._lookup_vertices()
@@ -126,19 +122,16 @@ class MujocoPlant:
                 if pad >= 0:
                     self._pad_owner[pad] = i
         self._kind = spec.object.kind
-        self._theta0 = [float(a) for a in scene.theta0]
         self._ghost = (np.array([m.body_mocapid[m.body(names.ghost(i)).id] for i in range(N)])
                        if spec.ghosts else None)
 
         self._command = np.zeros((N, 3))  # vx, vy, omega
         self._step = np.zeros((N, 3))  # dt * command
-        self._step_xy, self._step_yaw = self._step[:, :2], self._step[:, 2]  # views
+        self._step_pos = np.zeros((N, 3))  # dt (u_x, u_y, 0): a mocap position's change per step
         self._yaw = np.zeros(N)
-        self._half = np.zeros(N)
         self._turning = False
-        self._seen = log.total()
+        self._buffers: dict[int, tuple] = {}  # n -> the arrays of schedule(n)
         self._bad_seen = {w: 0 for w in _BAD}
-        self._initial_offset: list[float] | None = None
         self._place_start()
         self._initial = self.save()
 
@@ -205,14 +198,10 @@ class MujocoPlant:
         if self._ghost is not None:
             d.mocap_pos[self._ghost, :2] = p[:, :2]
         mujoco.mj_forward(m, d)
-        if self.closed and self.gain > 0:
-            offset = wrap(self.angles() - np.array(self._closed_desired(self.positions().tolist())))
-            self._initial_offset = offset.tolist()
 
     def _write_quat(self) -> None:
-        np.multiply(self._yaw, 0.5, out=self._half)
-        np.cos(self._half, out=self._mquat[:, 0])
-        np.sin(self._half, out=self._mquat[:, 3])
+        self._mquat[:, 0] = np.cos(0.5 * self._yaw)
+        self._mquat[:, 3] = np.sin(0.5 * self._yaw)
 
     # ----------------------------------------------------------------- Plant protocol
     def positions(self) -> np.ndarray:
@@ -222,72 +211,90 @@ class MujocoPlant:
         return self._g0[:, :2] + self.data.qpos[self._gq[:, :2]]
 
     def apply(self, v: np.ndarray, omega: np.ndarray | None = None) -> None:
-        """Hold velocity commands until the next call.
+        """Hold commands until the next call.
 
         Args:
             v: (N, 2) gripper velocities, m/s.
-            omega: optional (N,) gripper angular rates, rad/s; None (what the loop passes)
-                uses the eq. 31 law with ``orientation_gain`` (no turning when it is 0).
+            omega: optional (N,) gripper turn rates, rad/s (a sequence or one number); None
+                holds the angles.
         """
         v = np.asarray(v, dtype=float)
         if v.shape != (self.N, 2):
             raise ValueError(f"velocity commands must have shape ({self.N}, 2), got {v.shape}")
         self._command[:, :2] = v
-        if omega is not None:
-            self._command[:, 2] = np.broadcast_to(np.asarray(omega, dtype=float), (self.N,))
-            self._turning = bool(np.any(self._command[:, 2]))
-        elif self.gain > 0:
-            rates = self._rates()
-            self._command[:, 2] = rates
-            self._turning = any(rates)
-        else:
+        if omega is None:
             self._command[:, 2] = 0.0
             self._turning = False
+        else:
+            self._command[:, 2] = omega
+            self._turning = bool(self._command[:, 2].any())
         np.multiply(self._command, self.dt, out=self._step)
+        self._step_pos[:, :2] = self._step[:, :2]
         if not self.mocap:
             self._ctrl[:, 3:] = self._command
 
     def step(self) -> None:
-        """Advance one physics step dt. Raises Diverged on a MuJoCo bad-physics warning."""
-        if self.mocap:
-            self._mpos_xy += self._step_xy
-            if self._turning:
-                self._yaw += self._step_yaw
-                self._write_quat()
+        """Advance one physics step dt (:meth:`advance` of 1)."""
+        self.advance(1)
+
+    def schedule(self, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The inputs of the next n physics steps under the held commands: (target, values)
+        pairs, ``target`` an MjData array (a view) and ``values`` (n, *target.shape) what it
+        holds at each step (mocap positions, and quaternions while turning; servo targets).
+        ``values`` are buffers of the plant, overwritten by the next call."""
+        buf = self._buffers.get(n)
+        if buf is None:
+            quat = np.zeros((n, self.N, 4))
+            buf = self._buffers[n] = (np.arange(1.0, n + 1.0)[:, None, None], np.empty((n, self.N, 3)),
+                                      np.empty((n, self.N)), quat, quat[:, :, 0], quat[:, :, 3])
+        ramp, out, half, quat, qw, qz = buf
+        if not self.mocap:
+            target = self._ctrl[:, :3]
+            np.multiply(ramp, self._step, out=out)
+            out += target
+            return [(target, out)]
+        np.multiply(ramp, self._step_pos, out=out)  # (n, N, 3): dt (u_x, u_y, 0) j
+        out += self._mpos
+        if not self._turning:
+            return [(self._mpos, out)]
+        np.multiply(ramp[:, :, 0], self._step[:, 2], out=half)
+        half += self._yaw
+        half *= 0.5
+        np.cos(half, out=qw)
+        np.sin(half, out=qz)
+        return [(self._mpos, out), (self._mquat, quat)]
+
+    def advance(self, n: int) -> None:
+        """Take n physics steps under the held commands (the inputs of :meth:`schedule`, one
+        copy each per step); then raise Diverged if MuJoCo found the simulation unstable."""
+        m, d, step = self.model, self.data, mujoco.mj_step
+        writes = self.schedule(n)
+        if len(writes) == 1:
+            (target, values), = writes
+            for j in range(n):
+                target[:] = values[j]
+                step(m, d)
         else:
-            self._ctrl[:, :3] += self._step
-        mujoco.mj_step(self.model, self.data)
-        self.k += 1
-        if log.total() != self._seen:
-            self._check_warnings()
+            for j in range(n):
+                for target, values in writes:
+                    target[:] = values[j]
+                step(m, d)
+        if self.mocap and self._turning:
+            self._yaw += n * self._step[:, 2]
+        self.k += n
+        self._check_warnings(n)
 
     @property
     def t(self) -> float:
         """Simulated time k dt, s."""
         return self.k * self.dt
 
-    # ----------------------------------------------------------------- eq. 31
-    @staticmethod
-    def _closed_desired(xy: list[list[float]]) -> list[float]:
-        """N chain directions of eq. 31 on the closed chain (robot N-1 next to robot 0), rad."""
-        return chain_directions([xy[-1], *xy, xy[0]])[1:-1]
-
-    def _rates(self) -> list[float]:
-        """N eq. 31 angular rates k_a wrap(theta^d - theta), rad/s, on Python floats (the
-        kernels of :mod:`deformbench.control.orientation`: this runs at every control step)."""
-        xy = (self._mpos_xy if self.mocap else self.positions()).tolist()
-        theta = [a + b for a, b in zip(self._theta0, self._turned().tolist())]
-        if self.closed:
-            target = [d + o for d, o in zip(self._closed_desired(xy), self._initial_offset)]
-        else:
-            target = chain_directions(xy)
-        return turn_rates(target, theta, self.gain)
-
     # ----------------------------------------------------------------- readouts
-    def angles(self) -> np.ndarray:
-        """(N,) gripper angles theta_i (the object's tangent angle at the grasp), rad, wrapped."""
+    def angles(self, wrapped: bool = True) -> np.ndarray:
+        """(N,) gripper angles theta_i (the object's tangent angle at the grasp), rad: wrapped to
+        (-pi, pi], or (not ``wrapped``) theta0 plus the turns since the start."""
         yaw = self._yaw if self.mocap else self.data.qpos[self._gq[:, 2]]
-        return wrap(self.scene.theta0 + yaw)
+        return wrap(self.scene.theta0 + yaw) if wrapped else self.scene.theta0 + yaw
 
     def vertices(self) -> np.ndarray:
         """(V, 3) object vertex positions, m."""
@@ -468,13 +475,17 @@ class MujocoPlant:
                 out[name] = int(self.data.warning[int(w)].number)
         return out
 
-    def _check_warnings(self) -> None:
-        self._seen = log.total()
+    def _check_warnings(self, n: int) -> None:
+        """Diverged if a bad-physics counter of this MjData rose during the last n steps."""
+        warning = self.data.warning
         for w, name in _BAD.items():
-            n = self.data.warning[w].number
-            if n > self._bad_seen[w]:
-                self._bad_seen[w] = n
-                raise Diverged(self.k, self.t, f"MuJoCo found the simulation unstable (warning {name})")
+            count = warning[w].number
+            if count > self._bad_seen[w]:
+                self._bad_seen[w] = count
+                first = self.k - n + 1
+                where = f"step {first}" if n == 1 else f"one of steps {first}..{self.k}"
+                raise Diverged(self.k, self.t, f"MuJoCo found the simulation unstable (warning {name} "
+                                               f"in {where})")
 
     # ----------------------------------------------------------------- ghosts, state
     def set_ghosts(self, points: np.ndarray) -> None:
@@ -500,9 +511,11 @@ class MujocoPlant:
         mujoco.mj_setState(self.model, self.data, state.physics, _INTEGRATION)
         self._command[:] = state.command
         np.multiply(self._command, self.dt, out=self._step)
+        self._step_pos[:, :2] = self._step[:, :2]
         self._turning = bool(np.any(self._command[:, 2]))
         self._yaw[:] = state.yaw
         self.k = state.k
+        self._bad_seen = {w: self.data.warning[w].number for w in _BAD}
         mujoco.mj_forward(self.model, self.data)
 
     def reset(self) -> None:

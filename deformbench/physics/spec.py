@@ -171,7 +171,7 @@ class ObjectSpec:
 
 @dataclass(frozen=True)
 class GripperSpec:
-    """The grippers: how velocity commands become motion, and the eq. 31 orientation law.
+    """The grippers: how velocity commands become motion.
 
     Attributes:
         actuation: "mocap" (kinematic: the gripper follows the commanded velocity exactly) or
@@ -184,7 +184,9 @@ class GripperSpec:
         force_limit: bound on the servo force of each slide, N.
         torque_limit: bound on the servo torque of the hinge, N m.
         mass: gripper mass m, kg (position actuation).
-        orientation_gain: k_a of eq. 31, 1/s; 0 keeps the gripper angles fixed.
+
+    How the grippers turn is the task's (eq. 31: :class:`deformbench.control.orientation.OrientationLaw`),
+    given to :meth:`deformbench.physics.MujocoPlant.apply` as turn rates.
 
     The grasp's connect equalities are the stiffest springs the time step allows
     (:func:`deformbench.physics.stiffness.stiffest`), so the grasp holds position and tangent
@@ -197,7 +199,6 @@ class GripperSpec:
     force_limit: float = 200.0
     torque_limit: float = 20.0
     mass: float = 1.0
-    orientation_gain: float = 0.0
 
     #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
     SIZE = 0.03
@@ -209,7 +210,6 @@ class GripperSpec:
                              f"got {self.actuation!r}")
         for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
             _positive(own, name, getattr(self, name))
-        _positive(own, "orientation_gain", self.orientation_gain, allow_zero=True)
 
     @property
     def inertia(self) -> float:
@@ -271,9 +271,6 @@ class SceneSpec:
             raise ValueError(f"scene.floor must be a Floor or None, got {type(self.floor).__name__}")
         if not isinstance(self.robots, (int, np.integer)) or self.robots < 1:
             raise ValueError(f"scene.robots must be an integer >= 1, got {self.robots!r}")
-        if self.robots < 2 and self.grippers.orientation_gain > 0:
-            raise ValueError("grippers.orientation_gain > 0 needs at least 2 robots (eq. 31 aims each "
-                             "gripper at its neighbours); set it to 0 for a single gripper")
         if self.object.grasp is not None and len(self.object.grasp) != self.robots:
             raise ValueError(f"object.grasp lists {len(self.object.grasp)} vertices for "
                              f"{self.robots} robots: give one grasp vertex per robot")

@@ -8,10 +8,12 @@ a backend (:mod:`deformbench.sweep.backends`) and writes the sweep folder::
     OUT/results.csv          one row per point: point, parameters, status, message, metrics
     OUT/runs/<point name>/   the point's run folder (DESIGN.md section 4)
 
-Workers receive the point's resolved experiment as plain data, run it with
-:func:`deformbench.runner.run` in a temporary folder of their own and send the files back, so
+Workers receive the point's resolved experiment as plain data, run it in memory with
+:func:`deformbench.runner.execute` and send the :class:`~deformbench.runner.RunResult` back;
 only the process that owns the sweep folder writes into it (workers on other hosts need no
-shared file system). results.csv is rewritten atomically as runs finish.
+shared file system): each point's run folder without figure.png unless ``figures`` (and with
+video.mp4, rendered here, when the point's experiment renders). results.csv is rewritten
+atomically as runs finish.
 
 Statuses: ``completed`` and ``diverged`` are finished (a run is deterministic for its seed: a
 rerun would diverge again); ``error`` (the run raised, or its worker died), ``interrupted``
@@ -28,7 +30,6 @@ import dataclasses
 import io
 import signal
 import sys
-import tempfile
 import time
 import traceback
 from collections.abc import Callable, Mapping, Sequence
@@ -75,32 +76,39 @@ class Task:
 
 @dataclass(frozen=True)
 class Result:
-    """A point's run as a worker returns it: status, message, summary and the run files."""
+    """A point's run as a worker returns it.
+
+    Attributes:
+        name: the point. status, message: how the run ended (``error``: it raised).
+        run: the run in memory (None for an error).
+        error: the traceback of an error, else None.
+        signum: the signal that interrupted the run, else None.
+    """
 
     name: str
     status: str
     message: str
-    summary: dict
-    files: dict[str, bytes]
-    exit_code: int = 0
+    run: runner.RunResult | None = None
+    error: str | None = None
+    signum: int | None = None
 
 
 def run_point(task: Task) -> Result:
-    """Run one point in a temporary folder; return its files. Never raises for a failed run.
+    """Run one point in memory. Never raises for a failed run.
 
-    A run that diverges or is interrupted comes back with that status; one that raises (an
-    experiment the runner cannot build, a simulator error) comes back as ``error`` with the
-    exception as message and its traceback as error.txt.
+    A run that diverges or is interrupted (SIGINT / SIGTERM, caught while it runs) comes back
+    with that status; one that raises (an experiment the runner cannot build, a simulator
+    error) comes back as ``error`` with the exception as message and its traceback.
     """
+    stop = signals.Stop()
     try:
         cfg = config.validate(task.config, task.name)
-        with tempfile.TemporaryDirectory(prefix="deformbench-") as tmp:
-            outcome = runner.run(cfg, Path(tmp) / "run")
-            files = {p.name: p.read_bytes() for p in sorted(outcome.folder.iterdir()) if p.is_file()}
-        return Result(task.name, outcome.status, outcome.message, outcome.summary, files, outcome.exit_code)
+        with signals.handled(stop.handler):
+            result = runner.execute(cfg, stop=stop)
+        return Result(task.name, str(result.status), result.message, result, signum=stop.signum)
     except Exception as exc:
         message = f"{type(exc).__name__}: {exc}".splitlines()[0]
-        return Result(task.name, "error", message, {}, {ERROR_FILE: traceback.format_exc().encode()}, 1)
+        return Result(task.name, "error", message, error=traceback.format_exc())
 
 
 @dataclass(frozen=True)
@@ -178,7 +186,8 @@ class Report:
 
 
 def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, resume: bool = False,
-            force: bool = False, progress: bool = False, log: Callable[[str], None] = lambda s: None) -> Report:
+            force: bool = False, progress: bool = False, figures: bool = False,
+            log: Callable[[str], None] = lambda s: None) -> Report:
     """Run the points of ``plan`` into the sweep folder ``out``.
 
     Args:
@@ -187,6 +196,7 @@ def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, r
         resume: keep the finished runs of an existing sweep folder and run the others.
         force: run every point, replacing the run files of an existing folder.
         progress: a tqdm bar of runs on stderr (done, failed, remaining, time left).
+        figures: draw each point's figure.png.
         log: receives one-line status messages (what is kept, what runs where).
 
     SIGINT and SIGTERM stop the sweep after recording what finished (``Report.signal``).
@@ -217,13 +227,13 @@ def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, r
                 for i, result in stream:
                     if isinstance(result, BaseException):
                         message = f"worker failed: {type(result).__name__}: {result}".splitlines()[0]
-                        result = Result(todo[i].name, "error", message, {}, {}, 1)
-                    summary = _store(runs / result.name, result)
+                        result = Result(todo[i].name, "error", message)
+                    summary = _store(runs / result.name, result, figures)
                     rows[result.name] = _row(points[result.name], summary)
                     results.write(throttle=True)
                     bar.update(result.status)
-                    if result.status == "interrupted":  # the run caught SIGINT / SIGTERM
-                        stopped = result.exit_code - 128
+                    if result.signum is not None:  # the run caught SIGINT / SIGTERM
+                        stopped = result.signum
                         break
         except KeyboardInterrupt:
             stopped = caught.signum or signal.SIGINT
@@ -275,17 +285,15 @@ def _finished_summary(folder: Path, planned: dict) -> dict:
     return summary if same else {}
 
 
-def _store(folder: Path, result: Result) -> dict:
-    """Write a point's files into its run folder, summary.json last; return the summary."""
+def _store(folder: Path, result: Result, figure: bool) -> dict:
+    """Write a point's run folder, summary.json last; return the summary."""
     folder.mkdir(parents=True, exist_ok=True)
     for name in ("summary.json", *rundir.OUTPUTS, ERROR_FILE):
         (folder / name).unlink(missing_ok=True)
-    for name, data in result.files.items():
-        if name != "summary.json":
-            rundir.write_bytes(folder / Path(name).name, data)
-    if "summary.json" in result.files:
-        rundir.write_bytes(folder / "summary.json", result.files["summary.json"])
-        return result.summary
+    if result.run is not None:
+        return runner.save(result.run, folder, figure=figure)
+    if result.error is not None:
+        rundir.write_bytes(folder / ERROR_FILE, result.error.encode())
     summary = {"name": result.name, "status": result.status, "message": result.message}
     rundir.write_json(folder / "summary.json", summary)
     return summary

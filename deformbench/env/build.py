@@ -1,0 +1,93 @@
+"""An experiment's config turned into the parts of its environment: plant, task, policy, noise."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from deformbench import laws
+from deformbench.config import Config
+from deformbench.control import Phased
+from deformbench.control.orientation import OrientationLaw
+from deformbench.env.environment import Environment
+from deformbench.env.policy import ControllerPolicy
+from deformbench.env.task import Reward, Task
+from deformbench.noise import Noise
+
+__all__ = ["build_controller", "build_noise", "build_plant", "build_task", "environment"]
+
+
+def build_controller(config: Config) -> Phased:
+    """The phases of the config as one :class:`~deformbench.control.Phased` controller."""
+    law = laws.get(config.controller.law)
+    shape = config.team.shape.geometry
+    gain, max_speed, edges = config.controller.gain, config.team.max_speed, config.controller.edges
+    return Phased([(p.until, law.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
+                   for p in config.phases])
+
+
+def build_noise(config: Config) -> Noise:
+    """The :class:`~deformbench.noise.Noise` of the config."""
+    n, bias = config.noise, config.noise.bias
+    return Noise(
+        measurement_std=n.measurement_std,
+        actuation_std=n.actuation_std,
+        bias_robot=None if bias is None else bias.robot,
+        bias_velocity=None if bias is None else tuple(bias.velocity),
+    )
+
+
+def build_plant(config: Config):
+    """The plant of the config's simulator: point robots (eq. 1) or the MuJoCo testbed."""
+    if config.simulator == "mujoco":
+        from deformbench import physics
+
+        return physics.MujocoPlant(physics.build(config.scene_spec()))
+    from deformbench.kinematic import KinematicPlant
+
+    initial = config.team.initial
+    q0 = np.zeros((config.N, 2)) if initial.points is None else np.array(initial.points, dtype=float)
+    return KinematicPlant(q0, config.dt)
+
+
+def _initial(config: Config):
+    """Draws the initial positions of a kinematic team at each reset (None: the plant's own)."""
+    if config.simulator == "mujoco":
+        return None
+    initial = config.team.initial
+    if initial.points is not None:
+        points = np.array(initial.points, dtype=float)
+        return lambda rng: points
+    half, center = initial.random.spread / 2.0, np.asarray(initial.random.center)
+    return lambda rng: center + rng.uniform(-half, half, size=(config.N, 2))
+
+
+def _orientation(config: Config) -> OrientationLaw | None:
+    """Eq. 31 with the config's k_a (None: no grippers, or k_a = 0 holds the angles)."""
+    if config.simulator != "mujoco" or config.grippers.orientation_gain == 0:
+        return None
+    return OrientationLaw(config.grippers.orientation_gain, closed=config.object.kind != "rod")
+
+
+def build_task(config: Config, reward: bool = True) -> Task:
+    """The config's :class:`~deformbench.env.task.Task` (without a reward if not ``reward``)."""
+    by_policy = config.simulator == "mujoco" and config.grippers.orientation == "policy"
+    r = config.reward
+    return Task(config.team.shape.geometry, initial=_initial(config),
+                orientation=None if by_policy else _orientation(config), turn_by_policy=by_policy,
+                reward=Reward(r.gamma, r.strain, r.force, r.diverged) if reward else None)
+
+
+def environment(config: Config, *, seed=None, observations=None, reward: bool = True) -> Environment:
+    """The :class:`~deformbench.env.Environment` of a validated experiment.
+
+    Args:
+        seed: replaces the config's seed (an int, SeedSequence or Generator).
+        observations: observation keys (default: all the plant has).
+        reward: compute the reward (False: 0.0 at every step).
+    """
+    by_policy = config.simulator == "mujoco" and config.grippers.orientation == "policy"
+    policy = ControllerPolicy(build_controller(config), _orientation(config) if by_policy else None)
+    return Environment(build_plant(config), build_task(config, reward), control_every=config.control_every,
+                       steps=config.steps, noise=build_noise(config),
+                       seed=config.seed if seed is None else seed, observations=observations,
+                       max_speed=config.team.max_speed, default_policy=policy)

@@ -1,0 +1,50 @@
+"""Policies: what chooses the action of each step, ``action = policy(timestep)``.
+
+Any callable of a ``dm_env.TimeStep`` returning an action of the environment's
+:meth:`~deformbench.env.Environment.action_spec` is a policy. Optionally it has ``reset()``
+(called before each episode by :func:`deformbench.loop.rollout`), ``phase(t)`` (the index of its
+active phase, recorded in timeseries.npz ``phase``; 0 without it) and ``observations`` (the
+observation keys it reads, so the environment computes no others).
+"""
+
+from __future__ import annotations
+
+import dm_env
+import numpy as np
+
+from deformbench.control.orientation import OrientationLaw
+
+__all__ = ["ControllerPolicy"]
+
+
+class ControllerPolicy:
+    """A controller u = controller(q, t) (a law, or phases of laws) as a policy.
+
+    Args:
+        controller: callable (q (N, 2), t) -> u (N, 2), e.g. a
+            :class:`~deformbench.control.Controller` or :class:`~deformbench.control.Phased`.
+        orientation: an :class:`~deformbench.control.orientation.OrientationLaw` for an
+            experiment that hands the gripper orientation to the policy: the action then also
+            carries its turn rates, from the observed q and theta.
+    """
+
+    def __init__(self, controller, orientation: OrientationLaw | None = None):
+        self.controller, self.orientation = controller, orientation
+        self.observations = ("q", "t") if orientation is None else ("q", "t", "theta")
+
+    def reset(self) -> None:
+        if hasattr(self.controller, "reset"):
+            self.controller.reset()
+
+    def phase(self, t: float) -> int:
+        """Index of the controller's active phase at t (0 for a single law)."""
+        return self.controller.index(t) if hasattr(self.controller, "index") else 0
+
+    def __call__(self, timestep: dm_env.TimeStep):
+        obs = timestep.observation
+        u = self.controller(obs["q"], obs["t"])
+        if self.orientation is None:
+            return u
+        if timestep.first():
+            self.orientation.reset(obs["q"], obs["theta"])
+        return {"velocity": u, "turn_rate": np.asarray(self.orientation(obs["q"], obs["theta"]))}
