@@ -124,11 +124,11 @@ def simulate(controller, q0, *, dt: float, duration: float, noise: Noise | None 
                       steps=int(round(duration / dt)), noise=noise, seed=rng)
     t, q, u = [], [], []
 
-    def record(timestep, action) -> None:
+    def record(timestep, command) -> None:
         if env.k % record_every == 0:
             t.append(env.t)
             q.append(plant.q.copy())
-            u.append(action.copy())
+            u.append(command.velocity.copy())
 
     status, _ = rollout(env, ControllerPolicy(controller), observers=[record])
     shape = (0, *plant.q.shape)

@@ -8,10 +8,10 @@ controller period::
     loop:
         stop?            -> interrupted        # a signal arrived (checked once per period)
         diverged?        -> diverged           # the last step ended the episode, discount 0
-        action = policy(timestep)              # sense (the observation) and control
-        observer(timestep, action)             # record
+        command = env.command(policy(timestep))  # sense (the observation) and control
+        observer(timestep, command)            # record
         last?            -> completed          # the duration is reached
-        timestep = env.step(action)            # actuate and step the physics
+        timestep = env.step(command)           # actuate and step the physics
 
 The policy is asked for a command at the final state too (recorded, never executed), so
 every recorded row holds the command for its state.
@@ -25,7 +25,8 @@ from deformbench.errors import Diverged, Status
 
 __all__ = ["Diverged", "Observer", "rollout"]
 
-#: Called with each timestep and the action the policy chose for it.
+#: Called with each timestep and the command the policy chose for it (as the environment
+#: accepted it: a :class:`deformbench.env.Command`).
 Observer = Callable[[object, object], None]
 
 
@@ -49,9 +50,9 @@ def rollout(env, policy, *, observers: Sequence[Observer] = (),
             return Status.INTERRUPTED, f"{reason} at step {env.k} (t = {env.t:.6g} s)"
         if env.diverged is not None:
             return Status.DIVERGED, f"diverged: {env.diverged}"
-        action = policy(timestep)
+        command = env.command(policy(timestep))
         for observe in observers:
-            observe(timestep, action)
+            observe(timestep, command)
         if timestep.last():
             return Status.COMPLETED, f"completed {env.t:g} s in {env.k} steps"
-        timestep = env.step(action)
+        timestep = env.step(command)

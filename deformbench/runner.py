@@ -76,12 +76,12 @@ class Recording:
         self.env, self.recorder, self.every, self.sample = env, recorder, every, sample
         self.phase = getattr(policy, "phase", lambda t: 0)
 
-    def __call__(self, timestep, action) -> None:
+    def __call__(self, timestep, command) -> None:
         env = self.env
         if env.k % self.every:
             return
         t = env.t
-        row = self.recorder.append(t, env.plant.positions(), env.command(action)[0], self.phase(t))
+        row = self.recorder.append(t, env.plant.positions(), command.velocity, self.phase(t))
         if self.sample is not None:
             self.sample(row)
 
@@ -98,7 +98,7 @@ class _Progress:
                                    "[{elapsed}<{remaining}]")
 
     def observer(self, env):
-        def update(timestep, action):
+        def update(timestep, command):
             t = env.t
             if t - self.env_t >= 0.01 * self.bar.total or timestep.last():
                 self.bar.update(t - self.env_t)

@@ -44,9 +44,11 @@ _LOG = logging.getLogger("deformbench.physics")
 def recording(plant, shape: Shape, recorder: Recorder):
     """(sample, derive) of a physics run on ``plant`` toward the desired ``shape``.
 
-    ``sample(row)`` copies the plant's :meth:`~deformbench.physics.MujocoPlant.raw` state into
-    the recorder's row; ``derive(rows)``, after the loop, fills the derived keys (forces,
-    strain, grasp errors) of the first ``rows`` rows at once.
+    ``sample(row)`` copies the plant's :meth:`~deformbench.physics.MujocoPlant.raw` state (gathers
+    only) into the recorder's row; ``derive(rows)``, after the loop, fills the derived keys
+    (vertices, angles, forces, strain, grasp errors) of the first ``rows`` rows at once, and the
+    ghost markers: the desired shape H c_io + q_o of each recorded q, also written into the
+    render states so that the video shows them.
     """
     from deformbench import physics
 
@@ -57,15 +59,16 @@ def recording(plant, shape: Shape, recorder: Recorder):
     arrays |= {k: np.empty((recorder.capacity, *raw[k].shape)) for k in physics.RAW_ONLY}
 
     def sample(row: int) -> None:
-        ghost = shape.destination(plant.positions())
-        plant.set_ghosts(ghost)  # before render_state, which holds the ghost markers
         for key, value in plant.raw().items():
             arrays[key][row] = value
-        arrays["ghost"][row] = ghost
 
     def derive(rows: int) -> None:
         for key, value in plant.readouts({k: arrays[k][:rows] for k in raw}).items():
             arrays[key][:rows] = value
+        ghost = shape.fit_rows(recorder["q"][:rows]).destination
+        arrays["ghost"][:rows] = ghost
+        if plant.ghost_columns is not None:
+            arrays["render_state"][:rows, plant.ghost_columns] = ghost
 
     return sample, derive
 

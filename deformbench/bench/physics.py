@@ -43,12 +43,12 @@ def replay_step_times(cfg: Config, repeats: int = 3, *, least: bool = True) -> t
     env = environment(cfg, observations=("q", "t"), reward=False)
     plant, policy = env.plant, env.default_policy()
     m, d = plant.model, plant.data
-    periods = []  # per controller period, the inputs advance() wrote: (target, (n, ...) values)
+    periods = []  # per controller period: its steps, the controls, what advance() wrote each step
     schedule = plant.schedule
 
     def spy(n):
         writes = schedule(n)
-        periods.append([(target, values.copy()) for target, values in writes])
+        periods.append((n, d.ctrl.copy(), [(target, values.copy()) for target, values in writes]))
         return writes
 
     policy.reset()
@@ -59,15 +59,16 @@ def replay_step_times(cfg: Config, repeats: int = 3, *, least: bool = True) -> t
         timestep = env.step(policy(timestep))
     del plant.schedule
     matrix = np.ones((2 * plant.N + 2, 2 * plant.N))
-    steps = sum(len(writes[0][1]) for writes in periods)
+    steps = sum(n for n, _, _ in periods)
 
     def best(controller: bool) -> float:
         out = float("inf")
         for _ in range(repeats):
             plant.restore(start)
             t0 = time.perf_counter()
-            for writes in periods:
-                for j in range(len(writes[0][1])):
+            for n, ctrl, writes in periods:
+                d.ctrl[:] = ctrl
+                for j in range(n):
                     if controller:
                         matrix @ plant.positions().reshape(-1)
                     for target, values in writes:

@@ -22,11 +22,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from deformbench.env.build import build_controller, build_noise, build_plant, build_task, environment
-from deformbench.env.environment import POSITION_BOUND, Environment
+from deformbench.env.environment import POSITION_BOUND, Command, Environment
 from deformbench.env.policy import ControllerPolicy
 from deformbench.env.task import OBSERVATIONS, PHYSICS_OBSERVATIONS, Reward, Task
 
-__all__ = ["OBSERVATIONS", "PHYSICS_OBSERVATIONS", "POSITION_BOUND", "ControllerPolicy", "Environment",
+__all__ = ["OBSERVATIONS", "PHYSICS_OBSERVATIONS", "POSITION_BOUND", "Command", "ControllerPolicy", "Environment",
            "Reward", "Task", "build_controller", "build_noise", "build_plant", "build_task", "environment",
            "make"]
 

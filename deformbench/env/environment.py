@@ -20,6 +20,7 @@ with seed s bit for bit.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import dm_env
 import numpy as np
@@ -30,10 +31,22 @@ from deformbench.env.task import Task
 from deformbench.errors import Diverged
 from deformbench.noise import Noise
 
-__all__ = ["POSITION_BOUND", "Environment"]
+__all__ = ["POSITION_BOUND", "Command", "Environment"]
 
 #: Positions whose mean absolute coordinate passes this many metres have diverged.
 POSITION_BOUND = 1.0e6
+
+
+class Command(NamedTuple):
+    """An action as the environment accepted it (:meth:`Environment.command`).
+
+    Attributes:
+        velocity: (N, d) velocities, m/s, each robot's speed bounded by max_speed.
+        turn_rate: (N,) gripper turn rates, rad/s, when the policy turns them; else None.
+    """
+
+    velocity: np.ndarray
+    turn_rate: np.ndarray | None = None
 
 
 class Environment(dm_env.Environment):
@@ -150,9 +163,13 @@ class Environment(dm_env.Environment):
             return dm_env.truncation(reward, observation)
         return dm_env.transition(reward, observation)
 
-    def command(self, action) -> tuple[np.ndarray, np.ndarray | None]:
-        """The accepted command of ``action``: velocities (N, 2), saturated at ``max_speed``, and
-        the turn rates (N,) or None. ValueError if the action does not fit :meth:`action_spec`."""
+    def command(self, action) -> Command:
+        """The :class:`Command` of ``action`` (which :meth:`step` also takes as its action):
+        velocities (N, d), saturated at ``max_speed``, and the turn rates (N,) or None.
+        ValueError if the action does not fit :meth:`action_spec`. A Command is taken as it
+        is: it is the environment's own (or a policy's that bounds its speeds itself)."""
+        if isinstance(action, Command):
+            return action
         N, d = self.N, self.dim
         omega = None
         if self.task.turn_by_policy:
@@ -167,10 +184,12 @@ class Environment(dm_env.Environment):
         if v.shape != (N, d):
             raise ValueError(f"the action must be (N, d) = ({N}, {d}) velocities, m/s; got shape {v.shape}")
         if self.max_speed is not None:
-            speed2 = np.einsum("ij,ij->i", v, v)
-            if speed2.max() > self._max_speed2:  # scale the faster ones down, directions kept
-                v = v * (self.max_speed / np.maximum(np.sqrt(speed2), self.max_speed))[:, None]
-        return v, omega
+            x = v.reshape(-1)
+            if x @ x > self._max_speed2:  # some robot may be too fast (each is when all are slow)
+                speed2 = np.einsum("ij,ij->i", v, v)
+                if speed2.max() > self._max_speed2:  # scale the faster ones down, directions kept
+                    v = v * (self.max_speed / np.maximum(np.sqrt(speed2), self.max_speed))[:, None]
+        return Command(v, omega)
 
     # ----------------------------------------------------------------- sensing
     def _sense(self) -> np.ndarray:

@@ -13,6 +13,7 @@ import dm_env
 import numpy as np
 
 from deformbench.control.orientation import OrientationLaw
+from deformbench.env.environment import Command
 
 __all__ = ["ControllerPolicy"]
 
@@ -26,10 +27,13 @@ class ControllerPolicy:
         orientation: an :class:`~deformbench.control.orientation.OrientationLaw` for an
             experiment that hands the gripper orientation to the policy: the action then also
             carries its turn rates, from the observed q and theta.
+        bounded: the controller bounds each robot's speed by the environment's max_speed
+            itself (the experiment's laws do), so its commands need no second check: the
+            policy returns them as :class:`~deformbench.env.environment.Command`s.
     """
 
-    def __init__(self, controller, orientation: OrientationLaw | None = None):
-        self.controller, self.orientation = controller, orientation
+    def __init__(self, controller, orientation: OrientationLaw | None = None, *, bounded: bool = False):
+        self.controller, self.orientation, self.bounded = controller, orientation, bounded
         self.observations = ("q", "t") if orientation is None else ("q", "t", "theta")
 
     def reset(self) -> None:
@@ -44,7 +48,8 @@ class ControllerPolicy:
         obs = timestep.observation
         u = self.controller(obs["q"], obs["t"])
         if self.orientation is None:
-            return u
+            return Command(u) if self.bounded else u
         if timestep.first():
             self.orientation.reset(obs["q"], obs["theta"])
-        return {"velocity": u, "turn_rate": np.asarray(self.orientation(obs["q"], obs["theta"]))}
+        omega = np.asarray(self.orientation(obs["q"], obs["theta"]))
+        return Command(u, omega) if self.bounded else {"velocity": u, "turn_rate": omega}

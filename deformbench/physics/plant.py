@@ -8,12 +8,13 @@ environment's task computes them with the orientation law of eq. 31
 
 - ``mocap`` grippers follow the commands exactly: each step adds dt u_i to the mocap position
   and dt omega_i to the gripper angle (written into the mocap quaternion).
-- ``position`` grippers integrate them into servo targets (x, y, yaw) and feed them forward as
-  velocity targets; the servos have the spec's gain and force/torque limits, so the object can
-  push back.
+- ``position`` grippers have servos on the integral of the commanded velocity (an integrator
+  actuator per joint: MuJoCo integrates the setpoint) and the velocity fed forward; the servos
+  have the spec's gain and force/torque limits, so the object can push back.
 
-:meth:`advance` takes the n physics steps of one controller period: the mocap poses of all n
-are computed at once, so each step costs one copy into MjData and ``mj_step``. After them, the
+:meth:`advance` takes the n physics steps of one controller period: servo grippers in one
+``mj_step(model, data, n)`` call; for mocap grippers the poses of all n steps are computed at
+once, so each step costs one copy into MjData and ``mj_step``. After them, the
 model's own warning counters (``MjData.warning``) are read: a warning of bad physics (bad qpos,
 qvel or qacc: MuJoCo found the simulation unstable) raises :class:`deformbench.errors.Diverged`.
 
@@ -55,9 +56,10 @@ GRASP_ERROR_LIMIT = 0.005  # m
 #: Keys of :meth:`MujocoPlant.raw` that only feed :meth:`MujocoPlant.readouts` (not recorded):
 #: grasp_connect (N, 2, 3) grasp constraint forces on the clamped vertices, N; grasp_arm
 #: (N, 2, 3) those vertices minus the gripper origin at the same step, m; grasp_contact
-#: (N, 2, 3) force (N) and moment about the origin (N m) of each gripper's jaw-pad contacts on
-#: the object; gripper_origin (N, 3) m; gripper_yaw (N,) gripper turns since the start, rad.
-RAW_ONLY = ("grasp_connect", "grasp_arm", "grasp_contact", "gripper_origin", "gripper_yaw")
+#: grasp_pads (N, 10) each gripper's contact sensor (found, force, torque, position: the net
+#: wrench of its jaw pads on the object); gripper_xpos (N, 3) the gripper origins at that step,
+#: m; gripper_yaw (N,) gripper turns since the start, rad.
+RAW_ONLY = ("grasp_connect", "grasp_arm", "grasp_pads", "gripper_xpos", "gripper_yaw")
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,12 +117,10 @@ class MujocoPlant:
         self._edge = m.flex_edge[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._edge_rest = m.flexedge_length0[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._floor = m.geom(names.FLOOR).id
-        self._pad_owner = np.full(m.ngeom, -1)  # geom id -> the gripper whose jaw pad it is
-        for i in range(N):
-            for k in range(2):
-                pad = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, names.pad(i, k))
-                if pad >= 0:
-                    self._pad_owner[pad] = i
+        adr = [m.sensor_adr[m.sensor(names.pad_sensor(i)).id] for i in range(N)]
+        if not np.array_equal(np.diff(adr), np.full(N - 1, 10)):
+            raise RuntimeError("the grippers' contact sensors must be consecutive, 10 numbers each")
+        self._pads = d.sensordata[adr[0]:adr[0] + 10 * N].reshape(N, 10)  # a view
         self._kind = spec.object.kind
         self._ghost = (np.array([m.body_mocapid[m.body(names.ghost(i)).id] for i in range(N)])
                        if spec.ghosts else None)
@@ -128,10 +128,14 @@ class MujocoPlant:
         self._command = np.zeros((N, 3))  # vx, vy, omega
         self._step = np.zeros((N, 3))  # dt * command
         self._step_pos = np.zeros((N, 3))  # dt (u_x, u_y, 0): a mocap position's change per step
+        self._half_step = np.zeros(N)  # dt omega / 2: the change of half the yaw per step
         self._yaw = np.zeros(N)
         self._turning = False
         self._buffers: dict[int, tuple] = {}  # n -> the arrays of schedule(n)
-        self._bad_seen = {w: 0 for w in _BAD}
+        self._warnings = d.warning.number  # a live view of this MjData's warning counters
+        self._bad = list(_BAD)
+        self._bad_total = 0
+        self._lookup_state()
         self._place_start()
         self._initial = self.save()
 
@@ -174,7 +178,24 @@ class MujocoPlant:
         if not np.array_equal(act.ravel(), np.arange(6 * N)):
             raise RuntimeError("gripper actuators must come first, six per gripper "
                                "(pos x y yaw, vel x y yaw)")
-        self._ctrl = d.ctrl[:6 * N].reshape(N, 6)  # a view: targets | velocity feed-forward
+        self._ctrl = d.ctrl[:6 * N].reshape(N, 6)  # a view: setpoint rates | velocity feed-forward
+        self._gact = m.actuator_actadr[act[:, :3]]  # (N, 3) the servos' setpoints in MjData.act
+        if np.any(self._gact < 0):
+            raise RuntimeError("the gripper servos must be integrator actuators (scene builder change?)")
+
+    def _lookup_state(self) -> None:
+        """Where the vertices, gripper origins and ghosts sit in :meth:`render_state` rows."""
+        m, N = self.model, self.N
+        self._vq_flat = self._vq.reshape(-1)
+        mocap_pos = m.nq  # mjSTATE_QPOS, then mjSTATE_MOCAP_POS (3 per mocap body), then quats
+        if self.mocap:
+            self._origin_base = np.zeros((N, 3))
+            self._origin_col = mocap_pos + 3 * np.arange(N)[:, None] + np.arange(3)  # (N, 3)
+        else:
+            self._origin_base = self._g0.copy()
+            self._origin_col = self._gq[:, :2]  # (N, 2) qpos of x, y
+        self.ghost_columns = (None if self._ghost is None else
+                              mocap_pos + 3 * self._ghost[:, None] + np.arange(2))  # (N, 2)
 
     # ----------------------------------------------------------------- start
     def _place_start(self) -> None:
@@ -193,8 +214,8 @@ class MujocoPlant:
             d.qpos[self._gq[:, 0]] = p[:, 0] - self._g0[:, 0]
             d.qpos[self._gq[:, 1]] = p[:, 1] - self._g0[:, 1]
             d.qpos[self._gq[:, 2]] = yaw
-            self._ctrl[:, :3] = d.qpos[self._gq]
-            self._ctrl[:, 3:] = 0.0
+            d.act[self._gact] = d.qpos[self._gq]  # setpoints where the grippers are
+            self._ctrl[:] = 0.0
         if self._ghost is not None:
             d.mocap_pos[self._ghost, :2] = p[:, :2]
         mujoco.mj_forward(m, d)
@@ -230,8 +251,10 @@ class MujocoPlant:
             self._turning = bool(self._command[:, 2].any())
         np.multiply(self._command, self.dt, out=self._step)
         self._step_pos[:, :2] = self._step[:, :2]
+        np.multiply(self._step[:, 2], 0.5, out=self._half_step)
         if not self.mocap:
-            self._ctrl[:, 3:] = self._command
+            self._ctrl[:, :3] = self._command  # integrated into the setpoints
+            self._ctrl[:, 3:] = self._command  # and fed forward
 
     def step(self) -> None:
         """Advance one physics step dt (:meth:`advance` of 1)."""
@@ -240,7 +263,8 @@ class MujocoPlant:
     def schedule(self, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
         """The inputs of the next n physics steps under the held commands: (target, values)
         pairs, ``target`` an MjData array (a view) and ``values`` (n, *target.shape) what it
-        holds at each step (mocap positions, and quaternions while turning; servo targets).
+        holds at each step (mocap positions, and quaternions while turning; nothing for servo
+        grippers, whose inputs stay the same over the period).
         ``values`` are buffers of the plant, overwritten by the next call."""
         buf = self._buffers.get(n)
         if buf is None:
@@ -249,17 +273,13 @@ class MujocoPlant:
                                       np.empty((n, self.N)), quat, quat[:, :, 0], quat[:, :, 3])
         ramp, out, half, quat, qw, qz = buf
         if not self.mocap:
-            target = self._ctrl[:, :3]
-            np.multiply(ramp, self._step, out=out)
-            out += target
-            return [(target, out)]
+            return []  # the servos integrate their setpoints themselves
         np.multiply(ramp, self._step_pos, out=out)  # (n, N, 3): dt (u_x, u_y, 0) j
         out += self._mpos
         if not self._turning:
             return [(self._mpos, out)]
-        np.multiply(ramp[:, :, 0], self._step[:, 2], out=half)
-        half += self._yaw
-        half *= 0.5
+        np.multiply(ramp[:, :, 0], self._half_step, out=half)
+        half += 0.5 * self._yaw  # (n, N): half the gripper yaw at each step
         np.cos(half, out=qw)
         np.sin(half, out=qz)
         return [(self._mpos, out), (self._mquat, quat)]
@@ -269,7 +289,9 @@ class MujocoPlant:
         copy each per step); then raise Diverged if MuJoCo found the simulation unstable."""
         m, d, step = self.model, self.data, mujoco.mj_step
         writes = self.schedule(n)
-        if len(writes) == 1:
+        if not writes:
+            step(m, d, n)
+        elif len(writes) == 1:
             (target, values), = writes
             for j in range(n):
                 target[:] = values[j]
@@ -338,11 +360,17 @@ class MujocoPlant:
         active, so the grasps' rows are searched once and then only checked.
         """
         d, rows = self.data, self._conn_rows
-        if (rows is None or self._conn_rows_end > d.nefc
-                or not np.array_equal(d.efc_id[rows], self._conn_row_ids)
-                or not np.all(d.efc_type[rows] == _EQUALITY)):
+        if rows is None or self._conn_rows_end > d.nefc or not self._rows_still_grasps(rows):
             rows = self._find_connect_rows()
         return d.efc_force[rows].reshape(self.N, 2, 3)
+
+    def _rows_still_grasps(self, rows: np.ndarray) -> bool:
+        """Whether the cached rows are still the grasps' (their equality ids and types, checked
+        at the first and last row: rows enter and leave in blocks)."""
+        d, ids = self.data, self._conn_row_ids
+        first, last = rows[0], rows[-1]
+        return bool(d.efc_id[first] == ids[0] and d.efc_id[last] == ids[-1]
+                    and d.efc_type[first] == _EQUALITY and d.efc_type[last] == _EQUALITY)
 
     def _find_connect_rows(self) -> np.ndarray:
         d = self.data
@@ -366,22 +394,7 @@ class MujocoPlant:
     def _contact_wrench(self) -> np.ndarray:
         """(N, 2, 3) force (N) and moment about the gripper origin (N m) of each gripper's
         jaw-pad contacts on the object, world frame, at the last step (zero without any)."""
-        m, d = self.model, self.data
-        out = np.zeros((self.N, 2, 3))
-        if d.ncon == 0:
-            return out
-        owner = self._pad_owner[d.contact.geom[:d.ncon]]  # (ncon, 2)
-        f6 = np.zeros(6)
-        for c in np.flatnonzero((owner >= 0).any(axis=1)):
-            contact = d.contact[c]
-            mujoco.mj_contactForce(m, d, int(c), f6)
-            world = contact.frame.reshape(3, 3).T @ f6[:3]  # on the second party, from the first
-            first = owner[c, 0] >= 0
-            i = owner[c, 0] if first else owner[c, 1]
-            on_object = world if first else -world
-            out[i, 0] += on_object
-            out[i, 1] += np.cross(contact.pos - d.xpos[self._grip_body[i]], on_object)
-        return out
+        return readout.pad_wrench(self._pads, self.data.xpos[self._grip_body])
 
     def grasp_wrench(self) -> tuple[np.ndarray, np.ndarray]:
         """Force (N, 3), N, and moment (N, 3), N m, each gripper exerts ON the object.
@@ -421,17 +434,16 @@ class MujocoPlant:
         return bool(readout.overstretched(self.strain(), self.grasp_error(), limit, grasp_error))
 
     def raw(self) -> dict[str, np.ndarray]:
-        """The state a run records per sample, as new arrays: the :meth:`sample` keys that are
-        not derived (theta, object, render_state, floor_force with a floor) and the RAW_ONLY
-        keys that :meth:`readouts` derives the others from."""
+        """The state a run records per sample, as new arrays: gathers only (the derivations are
+        :meth:`readouts`, for all samples at once). render_state (S,) (qpos and mocap poses:
+        what a frame depends on, and where the vertices and grippers are), floor_force (3,) N
+        with a floor, and the RAW_ONLY keys."""
         out = {
-            "theta": self.angles(),
-            "object": self.vertices(),
             "render_state": self.render_state(),
             "grasp_connect": self._connect_forces(),
             "grasp_arm": self._arm(),
-            "grasp_contact": self._contact_wrench(),
-            "gripper_origin": self._origin(),
+            "grasp_pads": self._pads.copy(),
+            "gripper_xpos": self.data.xpos[self._grip_body],
             "gripper_yaw": self._turned(),
         }
         if self.scene.spec.floor is not None:
@@ -441,17 +453,24 @@ class MujocoPlant:
     def readouts(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """What :meth:`sample` derives, from :meth:`raw` records with any leading sample axes.
 
-        grasp_force (..., N, 2) N and grasp_moment (..., N) N m, on the object from each
-        gripper; grasp_error (..., N) m; strain (..., E); overstretched (...) int8 (see
-        :meth:`overstretched`); bending_energy (...) J (rods only).
+        theta (..., N) rad; object (..., V, 3) m; grasp_force (..., N, 2) N and grasp_moment
+        (..., N) N m, on the object from each gripper; grasp_error (..., N) m; strain
+        (..., E); overstretched (...) int8 (see :meth:`overstretched`); bending_energy (...) J
+        (rods only).
         """
-        force, moment = readout.wrench(raw["grasp_connect"], raw["grasp_arm"], raw["grasp_contact"])
-        x = raw["object"]
+        state = raw["render_state"]
+        lead = state.shape[:-1]
+        x = np.broadcast_to(self._v0, (*lead, *self._v0.shape)).copy()
+        x[..., :self._vdim] += state[..., self._vq_flat].reshape(*lead, *self._vq.shape)
+        origin = np.broadcast_to(self._origin_base, (*lead, self.N, 3)).copy()
+        origin[..., :self._origin_col.shape[1]] += state[..., self._origin_col]
+        pads = readout.pad_wrench(raw["grasp_pads"], raw["gripper_xpos"])
+        force, moment = readout.wrench(raw["grasp_connect"], raw["grasp_arm"], pads)
         strain = readout.strain(x, self._edge, self._edge_rest)
-        error = readout.grasp_error(raw["gripper_origin"], raw["gripper_yaw"], x, self._clamped,
-                                    self._offset)
+        error = readout.grasp_error(origin, raw["gripper_yaw"], x, self._clamped, self._offset)
         over = readout.overstretched(strain, error, STRAIN_LIMIT[self._kind], GRASP_ERROR_LIMIT)
-        out = {"grasp_force": force[..., :2], "grasp_moment": moment[..., 2], "grasp_error": error,
+        out = {"theta": wrap(self.scene.theta0 + raw["gripper_yaw"]), "object": x,
+               "grasp_force": force[..., :2], "grasp_moment": moment[..., 2], "grasp_error": error,
                "strain": strain, "overstretched": over.astype(np.int8)}
         if self._kind == "rod":
             obj = self.scene.spec.object
@@ -461,8 +480,8 @@ class MujocoPlant:
     def sample(self) -> dict[str, np.ndarray]:
         """Everything a physics run records per sample, as new arrays keyed for timeseries.npz.
 
-        theta (N,) rad; object (V, 3) m; render_state (S,) (what re-rendering needs);
-        floor_force (3,) N (only with a floor); and the :meth:`readouts` of this state.
+        render_state (S,) (what re-rendering needs); floor_force (3,) N (only with a floor);
+        and the :meth:`readouts` of this state (theta, object, forces, strain, ...).
         """
         raw = self.raw()
         return {k: v for k, v in raw.items() if k not in RAW_ONLY} | self.readouts(raw)
@@ -477,15 +496,17 @@ class MujocoPlant:
 
     def _check_warnings(self, n: int) -> None:
         """Diverged if a bad-physics counter of this MjData rose during the last n steps."""
-        warning = self.data.warning
-        for w, name in _BAD.items():
-            count = warning[w].number
-            if count > self._bad_seen[w]:
-                self._bad_seen[w] = count
-                first = self.k - n + 1
-                where = f"step {first}" if n == 1 else f"one of steps {first}..{self.k}"
-                raise Diverged(self.k, self.t, f"MuJoCo found the simulation unstable (warning {name} "
-                                               f"in {where})")
+        count = self._warnings
+        a, b, c = self._bad
+        total = int(count[a] + count[b] + count[c])
+        if total == self._bad_total:
+            return
+        self._bad_total = total
+        names = [_BAD[w] for w in self._bad if count[w]]
+        first = self.k - n + 1
+        where = f"step {first}" if n == 1 else f"one of steps {first}..{self.k}"
+        raise Diverged(self.k, self.t, f"MuJoCo found the simulation unstable (warning "
+                                       f"{', '.join(names)} in {where})")
 
     # ----------------------------------------------------------------- ghosts, state
     def set_ghosts(self, points: np.ndarray) -> None:
@@ -512,10 +533,11 @@ class MujocoPlant:
         self._command[:] = state.command
         np.multiply(self._command, self.dt, out=self._step)
         self._step_pos[:, :2] = self._step[:, :2]
+        np.multiply(self._step[:, 2], 0.5, out=self._half_step)
         self._turning = bool(np.any(self._command[:, 2]))
         self._yaw[:] = state.yaw
         self.k = state.k
-        self._bad_seen = {w: self.data.warning[w].number for w in _BAD}
+        self._bad_total = int(sum(self._warnings[w] for w in self._bad))
         mujoco.mj_forward(self.model, self.data)
 
     def reset(self) -> None:

@@ -56,6 +56,20 @@ def wrench(force: np.ndarray, arm: np.ndarray, contact: np.ndarray) -> tuple[np.
             np.cross(arm, force).sum(axis=-2) + contact[..., 1, :])
 
 
+def pad_wrench(sensor: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """(..., N, 2, 3) force (N) and moment about the gripper's origin (N m) of each gripper's
+    contacts on the object, from its MuJoCo contact sensor (reduce="netforce").
+
+    Args:
+        sensor: (..., N, 10) the sensor's (found, force (3), torque (3), position (3)) rows:
+            the net wrench of the gripper's contacts, world frame, at the position.
+        origin: (..., N, 3) the gripper origins, m.
+    """
+    force, torque, at = sensor[..., 1:4], sensor[..., 4:7], sensor[..., 7:10]
+    arm = np.where(sensor[..., :1] > 0, at - origin, 0.0)  # a slot without contacts is all zero
+    return np.stack([force, torque + np.cross(arm, force)], axis=-2)
+
+
 def overstretched(strain: np.ndarray, error: np.ndarray, limit: float, error_limit: float) -> np.ndarray:
     """(...,) whether max |edge strain| > ``limit`` or max grasp error > ``error_limit`` (m).
 

@@ -82,6 +82,10 @@ def pad(i: int, k: int) -> str:
     return f"{gripper(i)}_pad_{k}"
 
 
+def pad_sensor(i: int) -> str:
+    return f"{gripper(i)}_contacts"
+
+
 def ghost(i: int) -> str:
     return f"ghost_{i}"
 
@@ -173,6 +177,10 @@ def build(spec: SceneSpec) -> Scene:
         body = _gripper(root, spec, i, rest[v], theta0[i])
         if obj.contact and obj.kind != "sheet":
             _jaw_pads(body, spec, i, theta0[i], 1.0 if edges[i, 0] == v else -1.0)
+        # the net wrench of the gripper's contacts (its jaw pads) on the object, found by MuJoCo
+        # at each step: (found, force, torque, position), world frame, from the gripper on it
+        root.sensor.add("contact", name=pad_sensor(i), subtree1=body, data="found force torque pos",
+                        reduce="netforce")
         for k, w in enumerate((v, int(edges[i].sum() - v))):
             root.equality.add("connect", name=grasp(i, k), body1=vertex(w), body2=body,
                               anchor=[0, 0, 0], solref=list(grasp_spring.solref),
@@ -267,9 +275,11 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray, theta0: float):
             body.add("joint", name=f"{name}_{dof}", type=kind, axis=axis,
                      actuatorfrcrange=[-limit, limit])
     if g.actuation == "position":
-        for dof in DOFS:
+        for dof in DOFS:  # a servo on its own integral of the commanded velocity (activation)
             kp = g.kp * (g.inertia / g.mass if dof == "yaw" else 1.0)
-            root.actuator.add("position", name=f"{name}_{dof}_pos", joint=f"{name}_{dof}", kp=kp)
+            root.actuator.add("general", name=f"{name}_{dof}_pos", joint=f"{name}_{dof}", dyntype="integrator",
+                              dynprm=[1, 0, 0], gaintype="fixed", gainprm=[kp, 0, 0], biastype="affine",
+                              biasprm=[0, -kp, 0], actearly="true")
         for dof in DOFS:
             inertia = g.inertia if dof == "yaw" else g.mass
             kp = g.kp * (g.inertia / g.mass if dof == "yaw" else 1.0)
