@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test clean
+.PHONY: demo test test-slow clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,8 +17,12 @@ $(VENV)/.installed: pyproject.toml
 demo: $(VENV)/.installed
 	$(VENV)/bin/deformbench run experiments/paper_fig2_rod.yaml --out runs/demo --force
 
+# The fast suite; `make test-slow` runs the tests marked slow (CI runs both).
 test: $(VENV)/.installed
-	$(PY) -m pytest -n 2 -q
+	$(PY) -m pytest -n 2 -q -m "not slow"
+
+test-slow: $(VENV)/.installed
+	$(PY) -m pytest -n 2 -q -m slow
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache .hypothesis

@@ -107,7 +107,8 @@ class _Progress:
 
 
 def execute(config: Config, policy=None, *, progress: bool = False,
-            stop: Callable[[], str | None] | None = None) -> RunResult:
+            stop: Callable[[], str | None] | None = None,
+            started: Callable[[], None] | None = None) -> RunResult:
     """Run ``config`` in memory and return its :class:`RunResult`.
 
     Args:
@@ -116,6 +117,7 @@ def execute(config: Config, policy=None, *, progress: bool = False,
             None runs the experiment's own law and phases.
         progress: show a tqdm bar of simulated time on stderr.
         stop: returns a reason to end the run early (checked once per controller period).
+        started: called once everything is built, just before the loop starts.
     """
     env = environment(config, reward=False)
     policy = env.default_policy() if policy is None else policy
@@ -131,6 +133,8 @@ def execute(config: Config, policy=None, *, progress: bool = False,
     bar = _Progress(config) if progress else None
     if bar is not None:
         observers.append(bar.observer(env))
+    if started is not None:
+        started()
     start = time.perf_counter()
     with np.errstate(over="ignore", invalid="ignore"):
         status, message = rollout(env, policy, observers=observers, stop=stop)
@@ -191,9 +195,10 @@ def run(config: Config, folder: str | Path, *, force: bool = False, progress: bo
     """
     folder = Path(folder)
     rundir.prepare(folder, force)
-    write_config(config, folder)  # first: a run killed on the way still says what it was
     with rundir.logging_to(folder / "run.log"):
-        result = execute(config, policy, progress=progress, stop=stop)
+        # config.yaml as the loop starts: a run killed on the way still says what it was
+        result = execute(config, policy, progress=progress, stop=stop,
+                         started=lambda: write_config(config, folder))
         summary = save(result, folder, figure=figure)
     return dataclasses.replace(result, summary=summary)
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import zlib
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
@@ -60,4 +62,6 @@ def shortened(name: str, factor: float = 0.5, sets=()):
 
 @pytest.fixture
 def rng(request):
-    return np.random.default_rng(abs(hash(request.node.name)) % 2**32)
+    """A Generator seeded from the test's name: the same draws in every process and session
+    (Python's hash() of a str changes with each process), different ones for each test."""
+    return np.random.default_rng(zlib.crc32(request.node.name.encode()))

@@ -8,7 +8,10 @@ import os
 import subprocess
 import sys
 
+import pytest
 
+
+@pytest.mark.slow
 def test_quick_bench_table_is_complete(tmp_path):
     out = tmp_path / "bench.json"
     proc = subprocess.run([sys.executable, "-m", "deformbench", "bench", "--quick", "--json", str(out)],
@@ -19,7 +22,7 @@ def test_quick_bench_table_is_complete(tmp_path):
     rows = doc["rows"]
     sections = [r["section"] for r in rows]
     counts = {s: sections.count(s) for s in dict.fromkeys(sections)}
-    assert counts == {"1 physics-loop overhead": 5, "2 kinematic throughput": 8, "3 rendering": 1,
+    assert counts == {"1 physics-loop overhead": 8, "2 kinematic throughput": 8, "3 rendering": 1,
                       "4 sweep scaling": 1, "5 object resolution": 5}
     for r in rows:
         assert r["value"] is not None and math.isfinite(r["value"]) and r["value"] > 0, r

@@ -24,6 +24,7 @@ def expect_all_within(results) -> None:
     assert not off, "\n" + validation.format_table(off)
 
 
+@pytest.mark.slow
 def test_the_command_and_the_api_pass_every_case_with_the_same_numbers(tmp_path, capsys):
     out = tmp_path / "physics.json"
     status = cli.main(["check-physics", "--json", str(out)])

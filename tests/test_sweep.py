@@ -111,6 +111,7 @@ def test_cli_refusals_come_before_anything_is_written(tiny, tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_two_local_workers_and_dask_give_the_same_bits(tiny, tmp_path):
     plan = engine.plan(tiny, [grid.parse_axis("controller.law=deformation,distance"),
                               grid.parse_axis("seed=0:2")])
@@ -226,6 +227,7 @@ def test_workers_render_after_the_caller_rendered():
     assert out == {0: (16, 16, 3), 1: (16, 16, 3)}
 
 
+@pytest.mark.slow
 def test_resume_after_a_killed_sweep_runs_only_what_is_missing(tiny, tmp_path):
     out = tmp_path / "killed"
     args = ["sweep", str(tiny), "--grid", "seed=0:8", "--workers", "1", "--out", str(out)]

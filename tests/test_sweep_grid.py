@@ -66,7 +66,7 @@ def test_clashing_axes_are_refused():
 @pytest.mark.parametrize("make", [
     lambda: backends.LocalBackend(1),
     lambda: backends.LocalBackend(2),
-    lambda: backends.DaskBackend(None, workers=2),
+    pytest.param(lambda: backends.DaskBackend(None, workers=2), marks=pytest.mark.slow),
 ])
 def test_every_backend_gives_the_same_results(make):
     with make() as backend:

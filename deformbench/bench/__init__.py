@@ -3,8 +3,10 @@ same process, so the figures compare across machines.
 
 Sections (targets from the project's issue on benchmarks):
 
-1. physics-loop overhead: a full run's time per step over bare ``mj_step`` (<= 1.05), and the
-   floor of any per-step Python controller (bare ``mj_step`` plus one matrix product);
+1. physics-loop overhead: a full run's time per step over bare ``mj_step`` replaying its inputs,
+   with the controller at every physics step (<= 1.05) and at the experiments' own rates
+   (100 Hz over 500 Hz physics: <= 1.08), and the floor of any per-step Python controller
+   (bare ``mj_step`` plus one matrix product);
 2. kinematic throughput of the standard law: robot-steps/s against a plain NumPy step (>= 3x at
    N >= 1e4) and against the memory-bandwidth floor (>= 30 % at N = 1e5);
 3. rendering: deformbench's video path over bare ``mujoco.Renderer`` + encoding (>= 0.9);
@@ -58,12 +60,20 @@ def _physics(quick: bool) -> list[Row]:
         cfg = _experiment(name, factor, [*sets, f"control_dt={base['dt']}", "render.enabled=false"])
         first = label == physics.CASES[0][0]  # there also the floor of any Python controller
         r = physics.overhead(cfg, repeats=1 if quick else 3, least=first)
-        rows.append(Row("1 physics-loop overhead", label, r["run_step_us"], "us/step", r["bare_step_us"],
-                        r["ratio"], "<= 1.05", r["ratio"] <= 1.05, f"{r['steps']} steps"))
+        rows.append(Row("1 physics-loop overhead", f"{label}, controller at every step", r["run_step_us"],
+                        "us/step", r["bare_step_us"], r["ratio"], "<= 1.05", r["ratio"] <= 1.05,
+                        f"{r['steps']} steps"))
         if first:
             rows.append(Row("1 physics-loop overhead", f"{label}: the least Python controller",
                             r["least_step_us"], "us/step", r["bare_step_us"], r["least_ratio"],
                             note="bare replay + reading q and one matrix product per step"))
+    for label, name, sets in physics.SHIPPED_RATES:
+        base = config.read(catalog.resolve(name))
+        cfg = _experiment(name, (0.5 if quick else 4.0) / base["duration"], [*sets, "render.enabled=false"])
+        r = physics.overhead(cfg, repeats=1 if quick else 4)
+        rows.append(Row("1 physics-loop overhead", f"{label}, shipped rates", r["run_step_us"], "us/step",
+                        r["bare_step_us"], r["ratio"], "<= 1.08", r["ratio"] <= 1.08,
+                        f"{r['steps']} steps, controller every {cfg.control_every}"))
     return rows
 
 

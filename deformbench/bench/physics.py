@@ -21,7 +21,7 @@ from deformbench import runner
 from deformbench.config import Config
 from deformbench.env import environment
 
-__all__ = ["CASES", "overhead", "replay_step_times"]
+__all__ = ["CASES", "SHIPPED_RATES", "overhead", "replay_step_times"]
 
 #: (label, experiment, --set overrides) of the cases measured.
 CASES = (
@@ -29,6 +29,12 @@ CASES = (
     ("rod, position servos", "paper_fig2_rod", ("grippers.actuation=position",)),
     ("ring, mocap", "ring_pentagon", ()),
     ("sheet, mocap", "sheet_square", ()),
+)
+#: The cases measured at the experiments' own controller and physics rates.
+SHIPPED_RATES = (
+    ("rod, mocap", "paper_fig2_rod", ()),
+    ("rod, position servos", "paper_fig2_rod", ("grippers.actuation=position",)),
+    ("ring, mocap", "ring_pentagon", ()),
 )
 
 
@@ -83,9 +89,13 @@ def replay_step_times(cfg: Config, repeats: int = 3, *, least: bool = True) -> t
 def overhead(cfg: Config, repeats: int = 3, *, least: bool = False) -> dict:
     """Per-step wall time of a full run of ``cfg`` (in memory, :func:`deformbench.runner.execute`)
     and of bare mj_step, and their ratio; with ``least``, also mj_step with the least Python
-    controller (:func:`replay_step_times`)."""
-    run = min(runner.execute(cfg).summary["wall_time"] / cfg.steps for _ in range(repeats))
-    bare, floor = replay_step_times(cfg, repeats, least=least)
+    controller (:func:`replay_step_times`). Each is the best of ``repeats``, the runs and the
+    replays alternating (a virtual machine's speed drifts over seconds)."""
+    run = bare = floor = float("inf")
+    for _ in range(repeats):
+        run = min(run, runner.execute(cfg).summary["wall_time"] / cfg.steps)
+        b, f = replay_step_times(cfg, 1, least=least)
+        bare, floor = min(bare, b), (None if f is None else min(floor, f))
     out = {"run_step_us": run * 1e6, "bare_step_us": bare * 1e6, "ratio": run / bare, "steps": cfg.steps}
     if least:
         out |= {"least_step_us": floor * 1e6, "least_ratio": floor / bare}
