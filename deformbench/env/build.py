@@ -86,8 +86,7 @@ def environment(config: Config, *, seed=None, observations=None, reward: bool = 
         reward: compute the reward (False: 0.0 at every step).
     """
     by_policy = config.simulator == "mujoco" and config.grippers.orientation == "policy"
-    policy = ControllerPolicy(build_controller(config), _orientation(config) if by_policy else None,
-                              bounded=True)  # the laws saturate at team.max_speed themselves
+    policy = ControllerPolicy(build_controller(config), _orientation(config) if by_policy else None)
     return Environment(build_plant(config), build_task(config, reward), control_every=config.control_every,
                        steps=config.steps, noise=build_noise(config),
                        seed=config.seed if seed is None else seed, observations=observations,

@@ -83,7 +83,8 @@ class Environment(dm_env.Environment):
         self.N, self.dim = plant.positions().shape
         self.noise.validate(self.N, self.dim)
         self.max_speed = max_speed
-        self._max_speed2 = None if max_speed is None else max_speed * max_speed
+        # a command at the bound up to rounding (the laws saturate there themselves) passes as it is
+        self._max_speed2 = None if max_speed is None else max_speed * max_speed * (1.0 + 1e-12)
         self.select(observations)
         self._default_policy = default_policy
         self.seed(seed)
@@ -167,7 +168,8 @@ class Environment(dm_env.Environment):
         """The :class:`Command` of ``action`` (which :meth:`step` also takes as its action):
         velocities (N, d), saturated at ``max_speed``, and the turn rates (N,) or None.
         ValueError if the action does not fit :meth:`action_spec`. A Command is taken as it
-        is: it is the environment's own (or a policy's that bounds its speeds itself)."""
+        is (it is the environment's own). Speeds above max_speed by less than 1e-12 of it (the
+        rounding of a law that saturates at the bound itself) are left as they are."""
         if isinstance(action, Command):
             return action
         N, d = self.N, self.dim

@@ -13,7 +13,6 @@ import dm_env
 import numpy as np
 
 from deformbench.control.orientation import OrientationLaw
-from deformbench.env.environment import Command
 
 __all__ = ["ControllerPolicy"]
 
@@ -27,13 +26,10 @@ class ControllerPolicy:
         orientation: an :class:`~deformbench.control.orientation.OrientationLaw` for an
             experiment that hands the gripper orientation to the policy: the action then also
             carries its turn rates, from the observed q and theta.
-        bounded: the controller bounds each robot's speed by the environment's max_speed
-            itself (the experiment's laws do), so its commands need no second check: the
-            policy returns them as :class:`~deformbench.env.environment.Command`s.
     """
 
-    def __init__(self, controller, orientation: OrientationLaw | None = None, *, bounded: bool = False):
-        self.controller, self.orientation, self.bounded = controller, orientation, bounded
+    def __init__(self, controller, orientation: OrientationLaw | None = None):
+        self.controller, self.orientation = controller, orientation
         self.observations = ("q", "t") if orientation is None else ("q", "t", "theta")
 
     def reset(self) -> None:
@@ -45,11 +41,12 @@ class ControllerPolicy:
         return self.controller.index(t) if hasattr(self.controller, "index") else 0
 
     def __call__(self, timestep: dm_env.TimeStep):
+        if timestep.first():  # a new episode: forget the last one (phase-start scales, ...)
+            self.reset()
         obs = timestep.observation
         u = self.controller(obs["q"], obs["t"])
         if self.orientation is None:
-            return Command(u) if self.bounded else u
+            return u
         if timestep.first():
-            self.orientation.reset(obs["q"], obs["theta"])
-        omega = np.asarray(self.orientation(obs["q"], obs["theta"]))
-        return Command(u, omega) if self.bounded else {"velocity": u, "turn_rate": omega}
+            self.orientation.reset(obs["q"], obs["theta"])  # eq. 31 on a closed chain: its offsets
+        return {"velocity": u, "turn_rate": np.asarray(self.orientation(obs["q"], obs["theta"]))}
