@@ -55,7 +55,8 @@ class DeformbenchEnv(gymnasium.Env):
 
     Episodes: a step runs one controller period (:attr:`control_dt`). ``truncated`` at the
     experiment's duration; ``terminated`` when the simulation diverges, with the reason in
-    ``info["diverged"]``, the last finite observation (that of the step before) and reward 0.0.
+    ``info["diverged"]``, the last finite observation (that of the step before) and the reward
+    ``reward.diverged`` of the experiment (default -1000).
     ``info["t"]`` is the time, s. The reward is the experiment's, r = -gamma by default.
     """
 

@@ -84,7 +84,8 @@ class Environment(dm_env.Environment):
         self.noise.validate(self.N, self.dim)
         self.max_speed = max_speed
         # a command at the bound up to rounding (the laws saturate there themselves) passes as it is
-        self._max_speed2 = None if max_speed is None else max_speed * max_speed * (1.0 + 1e-12)
+        self._speed_bound = None if max_speed is None else max_speed * (1.0 + 1e-12)
+        self._max_speed2 = None if max_speed is None else self._speed_bound**2
         self.select(observations)
         self._default_policy = default_policy
         self.seed(seed)
@@ -188,9 +189,9 @@ class Environment(dm_env.Environment):
         if self.max_speed is not None:
             x = v.reshape(-1)
             if x @ x > self._max_speed2:  # some robot may be too fast (each is when all are slow)
-                speed2 = np.einsum("ij,ij->i", v, v)
-                if speed2.max() > self._max_speed2:  # scale the faster ones down, directions kept
-                    v = v * (self.max_speed / np.maximum(np.sqrt(speed2), self.max_speed))[:, None]
+                speed = np.hypot.reduce(v, axis=1)  # no overflow, even at 1e200 m/s
+                if speed.max() > self._speed_bound:  # scale the faster ones down, directions kept
+                    v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
         return Command(v, omega)
 
     # ----------------------------------------------------------------- sensing
@@ -211,11 +212,15 @@ class Environment(dm_env.Environment):
     def _observe(self, q: np.ndarray | None) -> dict[str, np.ndarray]:
         """The observation of measured q; without q (after a divergence) NaN in every key."""
         if q is None:
-            out = {k: np.full(s.shape, np.nan) for k, s in self.observation_spec().items()}
+            out = {k: np.full(s.shape, np.nan) if s.shape else np.float64(np.nan)
+                   for k, s in self.observation_spec().items()}
             if "t" in out:
                 out["t"] = np.float64(self.t)
             return out
-        return self.task.observe(self.plant, self.noise.measure(q, self._rng), self.t, self.observations)
+        y = self.noise.measure(q, self._rng)
+        if y is q:  # the plant's own array (the kinematic plant's): the observation keeps a copy
+            y = q.copy()
+        return self.task.observe(self.plant, y, self.t, self.observations)
 
     # ----------------------------------------------------------------- specs
     def action_spec(self):

@@ -71,12 +71,14 @@ class PlantState:
         command: (N, 3) held command (vx, vy, omega).
         yaw: (N,) gripper yaws theta - theta0 of mocap grippers (kept exactly, not via quaternions).
         k: the step count.
+        warnings: MjData's warning counters (a restored state has the warnings it had).
     """
 
     physics: np.ndarray
     command: np.ndarray
     yaw: np.ndarray
     k: int
+    warnings: np.ndarray
 
 
 class MujocoPlant:
@@ -525,7 +527,8 @@ class MujocoPlant:
         """Snapshot the whole plant (mjSTATE_INTEGRATION plus the held command)."""
         phys = np.empty(mujoco.mj_stateSize(self.model, _INTEGRATION))
         mujoco.mj_getState(self.model, self.data, phys, _INTEGRATION)
-        return PlantState(physics=phys, command=self._command.copy(), yaw=self._yaw.copy(), k=self.k)
+        return PlantState(physics=phys, command=self._command.copy(), yaw=self._yaw.copy(), k=self.k,
+                          warnings=self._warnings.copy())
 
     def restore(self, state: PlantState) -> None:
         """Return to a snapshot taken by :meth:`save`; stepping then repeats bit for bit."""
@@ -537,6 +540,7 @@ class MujocoPlant:
         self._turning = bool(np.any(self._command[:, 2]))
         self._yaw[:] = state.yaw
         self.k = state.k
+        self._warnings[:] = state.warnings
         self._bad_total = int(sum(self._warnings[w] for w in self._bad))
         mujoco.mj_forward(self.model, self.data)
 
