@@ -64,6 +64,7 @@ def replay_step_times(cfg: Config, repeats: int = 3, *, least: bool = True) -> t
     while not timestep.last():
         timestep = env.step(policy(timestep))
     del plant.schedule
+    end = d.qpos.copy()
     matrix = np.ones((2 * plant.N + 2, 2 * plant.N))
     steps = sum(n for n, _, _ in periods)
 
@@ -81,6 +82,8 @@ def replay_step_times(cfg: Config, repeats: int = 3, *, least: bool = True) -> t
                         target[:] = values[j]
                     mujoco.mj_step(m, d)
             out = min(out, (time.perf_counter() - t0) / steps)
+            if not np.array_equal(d.qpos, end):
+                raise RuntimeError("the replay did not end where the run did: its inputs are not the run's")
         return out
 
     return best(False), best(True) if least else None
