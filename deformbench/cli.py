@@ -197,8 +197,9 @@ def _plot(args) -> int:
     folder = Path(args.folder)
     cfg = _run_config(folder)
     data = rundir.read_timeseries(folder)
+    rundir.check_arrays(data, figures.shapes(cfg), folder / "timeseries.npz")
     status = rundir.read_summary(folder).get("status", "completed")
-    out = Path(args.output) if args.output else folder / "figure.png"
+    out = rundir.writable(Path(args.output) if args.output else folder / "figure.png")
     rundir.write_bytes(out, figures.png(data, cfg, status))
     print(out)
     return 0
@@ -221,7 +222,8 @@ def _render(args) -> int:
         raise config.ConfigError(f"{folder}: a {cfg.simulator} run has no physics states to render")
     data = rundir.read_timeseries(folder)
     if "render_state" not in data:
-        raise config.ConfigError(f"{folder / 'timeseries.npz'}: no render_state recorded")
+        raise rundir.RunFolderError(f"{folder / 'timeseries.npz'}: no render_state recorded")
+    rundir.check_arrays(data, {"t": (None,), "grasp_force": (None, cfg.N, 2)}, folder / "timeseries.npz")
     out = Path(args.output) if args.output else folder / "video.mp4"
     from deformbench import testbed
 

@@ -24,6 +24,19 @@ __all__ = ["draw", "png"]
 MAX_PAIRS = 6
 
 
+def shapes(config: Config) -> dict[str, tuple]:
+    """The timeseries keys :func:`draw` reads and their shapes (None: the samples axis)."""
+    N = config.N
+    out = {"t": (None,), "q": (None, N, 2), "u": (None, N, 2), "phase": (None,), "gamma": (None,),
+           "s_d": (None,), "s_q": (None,), "alpha_h": (None,), "centroid": (None, 2),
+           "distance": (None, N, N), "distance_lower": (None, N, N), "distance_upper": (None, N, N)}
+    if config.simulator == "mujoco":
+        spec = config.scene_spec()
+        out |= {"ghost": (None, N, 2), "grasp_error": (None, N), "grasp_force": (None, N, 2),
+                "object": (None, spec.object.vertex_count, 3)}
+    return out
+
+
 def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") -> bytes:
     """The figure of a run as PNG bytes (see :func:`draw`)."""
     buf = io.BytesIO()

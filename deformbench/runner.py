@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deformbench import __version__, figures, metrics, rundir
+from deformbench import __version__, figures, metrics, rundir, signals
 from deformbench.config import Config, dump
 from deformbench.env import build_controller, build_noise, environment
 from deformbench.errors import Status
@@ -62,7 +62,8 @@ class RunResult:
 
 
 class Recording:
-    """The observer that records a run: every ``every`` physics steps, the state and command.
+    """The observer that records a run: every ``every`` physics steps and at the end (the final
+    state at the duration), the state and the command.
 
     Args:
         env: the environment rolled out.
@@ -78,7 +79,7 @@ class Recording:
 
     def __call__(self, timestep, command) -> None:
         env = self.env
-        if env.k % self.every:
+        if env.k % self.every and not timestep.last():
             return
         t = env.t
         row = self.recorder.append(t, env.plant.positions(), command.velocity, self.phase(t))
@@ -170,6 +171,7 @@ def save(result: RunResult, folder: str | Path, *, figure: bool = True) -> dict:
     write_config(config, folder)
     rundir.write_npz(folder / "timeseries.npz", result.data)
     summary = dict(result.summary)
+    rundir.write_json(folder / "summary.json", summary)  # now, in case a slow step below is stopped
     if config.simulator == "mujoco" and config.render.enabled and result.status != Status.INTERRUPTED:
         from deformbench import testbed
 
@@ -194,13 +196,34 @@ def run(config: Config, folder: str | Path, *, force: bool = False, progress: bo
         progress, policy, stop: as for :func:`execute`; figure: as for :func:`save`.
     """
     folder = Path(folder)
-    rundir.prepare(folder, force)
-    with rundir.logging_to(folder / "run.log"):
-        # config.yaml as the loop starts: a run killed on the way still says what it was
-        result = execute(config, policy, progress=progress, stop=stop,
-                         started=lambda: write_config(config, folder))
-        summary = save(result, folder, figure=figure)
+    target = rundir.prepare(folder, force)  # folder, or a staging folder in it (a rerun)
+    try:
+        with rundir.logging_to(target / "run.log"):
+            # config.yaml as the loop starts: a run killed on the way still says what it was
+            result = execute(config, policy, progress=progress, stop=stop,
+                             started=lambda: write_config(config, target))
+            if isinstance(stop, signals.Stop):
+                stop.loop_ended()  # a signal while the files are written stops at once
+            try:
+                summary = save(result, target, figure=figure)
+            except KeyboardInterrupt:  # the data and the summary so far are kept
+                result = _interrupted_writing(result, target, stop)
+                summary = result.summary
+        rundir.commit(target, folder)
+    except BaseException:
+        rundir.discard(target, folder)
+        raise
     return dataclasses.replace(result, summary=summary)
+
+
+def _interrupted_writing(result: RunResult, folder: Path, stop) -> RunResult:
+    """The result of a run stopped while its files were written: status interrupted, the
+    files written so far kept, summary.json saying so."""
+    reason = (stop() if stop is not None else None) or "interrupted"
+    message = f"{reason} while writing the run folder (after: {result.message})"
+    summary = result.summary | {"status": Status.INTERRUPTED, "message": message}
+    rundir.write_json(folder / "summary.json", summary)
+    return dataclasses.replace(result, status=Status.INTERRUPTED, message=message, summary=summary)
 
 
 def summarize(data: dict[str, np.ndarray], config: Config, status: str, message: str,

@@ -17,15 +17,24 @@ class Stop:
     """Remembers the first SIGINT / SIGTERM; a run's loop asks it once per controller period.
 
     ``handler`` is the signal handler (:func:`handled`); calling the object returns the reason
-    to stop ("interrupted by SIGINT") or None; ``exit_status`` is 128 + the signal.
+    to stop ("interrupted by SIGINT") or None; ``exit_status`` is 128 + the signal. Once
+    :meth:`loop_ended` is called (the run is writing its files), a signal also raises
+    KeyboardInterrupt at once, so a long write (a video) stops promptly too.
     """
 
     def __init__(self):
         self.signum: int | None = None
+        self._raise = False
 
     def handler(self, signum, frame) -> None:
         if self.signum is None:
             self.signum = signum
+        if self._raise:
+            raise KeyboardInterrupt
+
+    def loop_ended(self) -> None:
+        """From now on a signal interrupts whatever runs."""
+        self._raise = True
 
     def __call__(self) -> str | None:
         return None if self.signum is None else f"interrupted by {signal.Signals(self.signum).name}"

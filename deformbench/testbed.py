@@ -33,6 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from deformbench.config import MujocoConfig
+from deformbench.errors import RunFolderError
+from deformbench.rundir import writable
 from deformbench.recorder import Recorder
 from deformbench.shape import Shape
 
@@ -97,8 +99,11 @@ def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str
     file is written under a temporary name and renamed, so ``path`` is never half written.
     Without OpenGL nothing is written and the line says why.
     """
-    from deformbench.physics import build, render as video
+    import mujoco
 
+    from deformbench.physics import RENDER_STATE, build, render as video
+
+    path = writable(path)
     status = video.available()
     if not status.available:
         return status.reason
@@ -108,10 +113,17 @@ def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str
     r = config.render
     frames = np.searchsorted(t, np.arange(0.0, t[-1] + 1e-12, 1.0 / r.fps) - 1e-9)
     frames = np.minimum(frames, len(t) - 1)
-    tmp = path.with_name(f".{path.name}.tmp.mp4")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.mp4")
     model = build(config.scene_spec()).compile()
-    video.rerender(model, data["render_state"][frames], tmp, r.fps,
-                   forces=data["grasp_force"][frames] if r.forces else None,
-                   width=r.width, height=r.height, shadows=r.shadows)
-    os.replace(tmp, path)
+    expected = mujoco.mj_stateSize(model, RENDER_STATE)
+    if data["render_state"].shape[1:] != (expected,):
+        raise RunFolderError(f"the recorded states ({data['render_state'].shape[-1]} numbers each) do not "
+                             f"fit the scene of config.yaml ({expected}): was config.yaml edited after the run?")
+    try:
+        video.rerender(model, data["render_state"][frames], tmp, r.fps,
+                       forces=data["grasp_force"][frames] if r.forces else None,
+                       width=r.width, height=r.height, shadows=r.shadows)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return f"{len(frames)} frames at {r.fps} fps, {status.reason}"

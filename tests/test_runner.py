@@ -236,7 +236,7 @@ def test_writes_are_atomic(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(rundir.os, "replace", fail)
-    with pytest.raises(OSError, match="disk full"):
+    with pytest.raises(rundir.RunFolderError, match=r"^cannot write .*summary.json: disk full$"):
         rundir.write_json(target, {"status": "completed"})
     assert target.read_text() == "old" and os.listdir(tmp_path) == ["summary.json"]
 

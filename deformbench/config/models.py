@@ -550,8 +550,9 @@ class Config(Section):
 
     @property
     def samples(self) -> int:
-        """Number of rows of a completed run's timeseries.npz."""
-        return self.steps // self.record_every + 1
+        """Number of rows of a completed run's timeseries.npz: every record.every, and the final
+        state at the duration when record.every does not divide it."""
+        return self.steps // self.record_every + 1 + (self.steps % self.record_every > 0)
 
 
 class KinematicConfig(Config):
