@@ -145,3 +145,20 @@ def test_eq31_on_closed_objects_keeps_the_initial_angles_under_translation(kind)
         for _ in range(5):
             plant.step()
     np.testing.assert_allclose(plant.angles(), theta, atol=1e-9)
+
+
+def test_divergence_is_read_from_the_models_own_counters(monkeypatch):
+    """Another library replacing MuJoCo's warning callback must not hide a divergence: the plant
+    reads its own MjData's counters."""
+    import mujoco
+
+    plant = physics.MujocoPlant(physics.build(SceneSpec(object=ObjectSpec(kind="rod", vertices=11,
+                                                                          size=0.5))))
+    mujoco.set_mju_user_warning(lambda message: None)  # silences deformbench's route
+    try:
+        plant.step()
+        plant.data.qvel[3] = np.nan
+        with pytest.raises(Diverged, match="MuJoCo found the simulation unstable"):
+            plant.step()
+    finally:
+        log.install()
