@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import datetime
+import math
+import numbers
+
 from pydantic import ValidationError
 
 from deformbench.errors import ConfigError
 from deformbench.registry import did_you_mean
 
-__all__ = ["ConfigError", "format_path", "from_validation", "show"]
+__all__ = ["SHOWN", "ConfigError", "format_path", "from_validation", "show"]
 
 _OPS = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
 _CTX_KEY = {"greater_than": "gt", "greater_than_equal": "ge", "less_than": "lt", "less_than_equal": "le"}
@@ -24,27 +28,77 @@ _PATTERNS = {
 }
 
 
+#: Characters of a value (or of one key) shown in a message.
+SHOWN = 60
+#: Longest integer whose digits are counted exactly (checking costs a power of ten that long).
+_EXACT_DIGITS = 100_000
+
+
 def format_path(loc) -> str:
-    """A key path ('phases', 1, 'size') written as phases[1].size."""
+    """A key path ('phases', 1, 'size') written as phases[1].size (long keys shortened)."""
     out = ""
     for part in loc:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+        if isinstance(part, int):
+            out += f"[{_integer(part)}]"
+        else:
+            name = _cut(str(part)[:SHOWN + 1])
+            out += f".{name}" if out else name
     return out
 
 
 def show(value) -> str:
-    """A value as the user wrote it in YAML, shortened."""
+    """A value as the user wrote it in YAML, shortened to SHOWN characters.
+
+    Only what is shown is looked at, so a value of any size or nesting (a string of a million
+    characters, the billions of items of aliased lists, an integer too long for Python's str)
+    costs a few hundred characters of work.
+    """
+    return _cut(_text(value, SHOWN + 1))
+
+
+def _cut(text: str) -> str:
+    return text if len(text) <= SHOWN else text[:SHOWN - 3] + "..."
+
+
+def _text(value, room: int) -> str:
+    """``value`` written out in YAML-like flow style, stopping once ``room`` characters are used
+    (each list level takes at least one, so nesting ends too)."""
     if value is None:
-        text = "null"
-    elif isinstance(value, bool):
-        text = "true" if value else "false"
-    elif isinstance(value, str):
-        text = repr(value)
-    elif isinstance(value, dict):
-        text = "a mapping"
-    else:
-        text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return _integer(value)
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, str):
+        return repr(value[:room])
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, datetime.date):
+        return value.isoformat()
+    if isinstance(value, numbers.Number):
+        return str(value)
+    if isinstance(value, (list, tuple)):
+        parts, used = [], 1
+        for item in value:
+            if used >= room:
+                parts.append("...")
+                break
+            parts.append(_text(item, room - used))
+            used += len(parts[-1]) + 2
+        return "[" + ", ".join(parts) + "]"
+    return f"a {type(value).__name__}"
+
+
+def _integer(value: int) -> str:
+    """An integer's digits, or its length for one too long to write (or for Python's str)."""
+    if value.bit_length() <= 4 * SHOWN:
+        return repr(value)
+    digits = int(math.log10(abs(value))) + 1
+    if digits <= _EXACT_DIGITS and abs(value) < 10 ** (digits - 1):  # log10 rounded up to a power of 10
+        digits -= 1
+    return f"an integer of {digits} digits"
 
 
 def _describe(err: dict) -> tuple[tuple, str]:
