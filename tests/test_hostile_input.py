@@ -56,6 +56,29 @@ def command(name: str, path, tmp_path) -> list:
     return [name, path, *extra]
 
 
+# ----------------------------------------------------------------- 1. the alias bomb
+
+BOMBS = {
+    "description": BASE + f"description: {bomb()}\n",
+    "name": BASE + f"name: {bomb()}\n",
+    "simulator": BASE + f"simulator: {bomb()}\n",
+    "sweep.grid.seed": BASE + f"sweep:\n  grid:\n    seed: {bomb()}\n",
+}
+
+
+@pytest.mark.parametrize("name", WRITERS)
+@pytest.mark.parametrize("key", BOMBS)
+def test_an_alias_bomb_is_refused_at_once(tmp_path, capsys, key, name):
+    path = write(tmp_path, BOMBS[key])
+    start = time.perf_counter()
+    err = refused(capsys, *command(name, path, tmp_path),
+                  fragments=[f"{path}: line ", f"{key}: the aliases (*name) expand the YAML to 4903290",
+                             f"values, 490329036 of them repeats (at most {yamlio.MAX_REPEATS})"])
+    assert time.perf_counter() - start < 1.0  # the failure mode is a hang at 2-4 GB
+    assert len(err) < 300
+    assert not (tmp_path / "out").exists()
+
+
 def test_show_looks_only_at_what_it_shows():
     shared = ["x"] * 9
     for _ in range(12):  # 9**13 items, all one list object: repr() would never end
@@ -74,5 +97,73 @@ def test_show_looks_only_at_what_it_shows():
     assert texts[4] == "an integer of 5001 digits" and texts[6] == "an integer of 401 digits"
     assert show(10**4000 - 1) == "an integer of 4000 digits"
     assert show([1, None, True, "a"]) == "[1, null, true, 'a']" and show({"a": 1}) == "a mapping"
+
+
+# ----------------------------------------------------------------- 2. one line instead of a traceback
+
+def test_complex_keys_are_refused(tmp_path, capsys):
+    top = write(tmp_path, BASE + "? [1, 2]\n: 3\n", "top.yaml")
+    refused(capsys, "validate", top,
+            fragments=[f"{top}: line 6, column 3: invalid YAML: a mapping key must be a name or a number, got a list"])
+    inside = write(tmp_path, BASE + "noise:\n  ? {a: 1}\n  : 3\n", "inside.yaml")
+    refused(capsys, "validate", inside, fragments=[f"{inside}: line 7, column 5: ", "got a mapping"])
+    refused(capsys, "validate", write(tmp_path, BASE), "--set", "name={[1]: 2}",
+            fragments=["--set name={[1]: 2}: the value '{[1]: 2}' is not valid YAML (a mapping key must be"])
+
+
+def test_deep_nesting_is_refused(tmp_path, capsys):
+    path = write(tmp_path, BASE + "seed: " + "[" * 3000 + "]" * 3000 + "\n")
+    refused(capsys, "validate", path, fragments=[
+        f"{path}: line 6, column 56: lists and mappings nest more than {yamlio.MAX_DEPTH} deep"])
+    chain = "".join(f"l{i}: &l{i} [{f'*l{i - 1}' if i else 0}]\n" for i in range(60))
+    refused(capsys, "validate", write(tmp_path, BASE + chain), fragments=["aliases (*name) nest lists"])
+    refused(capsys, "validate", write(tmp_path, BASE + "seed: &s [1, *s]\n"),
+            fragments=["an alias (*name) refers to the list or mapping it is in"])
+
+
+def test_integers_too_long_for_python(tmp_path, capsys):
+    digits = sys.get_int_max_str_digits()
+    path = write(tmp_path, BASE + "seed: " + "9" * 5000 + "\n")
+    refused(capsys, "validate", path, fragments=[
+        f"{path}: line 6, column 7: an integer of 5000 digits is longer than the {digits} Python reads"])
+    refused(capsys, "validate", write(tmp_path, BASE), "--set", "seed=" + "9" * 5000,
+            fragments=["the value is refused (an integer of 5000 digits"])
+    long = write(tmp_path, BASE + "seed: " + "9" * 4000 + "\n")  # read, then out of range
+    refused(capsys, "validate", long, fragments=["seed: must be <= 4.29497e+09, got an integer of 4000 digits"])
+
+
+# ----------------------------------------------------------------- 3. merge keys
+
+#: An experiment with a phase merged from the one before and noise merged from two mappings.
+MERGED = """\
+duration: 2.0
+dt: 0.01
+team:
+  shape: {polygon: {sides: 5}}
+  initial: {random: {spread: 2.0}}
+phases:
+  - &fix {until: 1.0, strategy: fix_size, size: 0.5}
+  - <<: *fix
+    until: 2.0
+    size: 0.8
+noise:
+  <<: [{measurement_std: 0.01}, {actuation_std: 0.02, measurement_std: 0.03}]
+  actuation_std: 0.05
+"""
+
+
+def test_merge_keys(tmp_path):
+    cfg = config.load(write(tmp_path, MERGED))
+    assert [(p.until, p.size) for p in cfg.phases] == [(1.0, 0.5), (2.0, 0.8)]
+    assert (cfg.noise.measurement_std, cfg.noise.actuation_std) == (0.01, 0.05)  # the first merge wins
+
+
+def test_real_duplicates_are_still_refused(tmp_path):
+    text = MERGED.replace("    size: 0.8\n", "    size: 0.8\n    size: 0.9\n")
+    with pytest.raises(ConfigError, match=r"line 11, column 5: invalid YAML: key 'size' appears twice in "
+                                          r"one mapping \(first on line 10\)$"):
+        config.load(write(tmp_path, text))
+    with pytest.raises(ConfigError, match="expected a mapping or list of mappings for merging"):
+        config.load(write(tmp_path, BASE + "noise:\n  <<: 3\n"))
 
 

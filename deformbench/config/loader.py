@@ -13,7 +13,7 @@ from deformbench.config.errors import ConfigError, from_validation, show
 from deformbench.config.models import SIMULATORS, Config
 from deformbench.config.overrides import Override, apply
 from deformbench.config.overrides import parse as parse_override
-from deformbench.config.yamlio import Loader
+from deformbench.config.yamlio import Loader, describe
 from deformbench.registry import did_you_mean
 
 __all__ = ["load", "read", "scale_times", "validate"]
@@ -34,13 +34,8 @@ def read(path: str | Path) -> dict:
         raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
     try:
         raw = yaml.load(text, Loader=Loader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        problem = exc.problem or exc.context or "unreadable"
-        raise ConfigError(f"{path}: {where}invalid YAML: {problem}") from None
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: invalid YAML: {exc}") from None
+        raise ConfigError(f"{path}: {describe(exc)}") from None
     if raw is None:
         raise ConfigError(f"{path}: the file is empty: an experiment needs at least duration, dt "
                           "and team (deformbench schema lists every key)")
@@ -66,7 +61,7 @@ def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] 
     simulator = raw.get("simulator", "kinematic")
     if not isinstance(simulator, str) or simulator not in SIMULATORS:
         known = ", ".join(SIMULATORS)
-        hint = did_you_mean(simulator, SIMULATORS)
+        hint = did_you_mean(simulator, SIMULATORS) if isinstance(simulator, str) else ""
         raise ConfigError(f"{source}: simulator: unknown simulator {show(simulator)}{hint}; allowed: {known}")
     try:
         return SIMULATORS[simulator].model_validate(raw)

@@ -14,8 +14,8 @@ from typing import Any
 
 import yaml
 
-from deformbench.config.errors import ConfigError, format_path
-from deformbench.config.yamlio import Loader
+from deformbench.config.errors import ConfigError, format_path, show
+from deformbench.config.yamlio import LimitError, Loader
 
 __all__ = ["Override", "apply", "parse"]
 
@@ -49,9 +49,11 @@ def parse(expr: str) -> Override:
     path = tuple(int(i) if i else name for name, i in _PART.findall(key))
     try:
         value = yaml.load(text, Loader=Loader)
+    except LimitError as exc:
+        raise ConfigError(f"--set {expr}: the value is refused ({exc.problem})") from None
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ConfigError(f"--set {expr}: the value {text!r} is not valid YAML ({problem}); "
+        raise ConfigError(f"--set {expr}: the value {show(text)} is not valid YAML ({problem}); "
                           "quote text that holds ':', '#', '[' or '{'") from None
     return Override(expr, path, value)
 
@@ -94,4 +96,4 @@ def _kind(value) -> str:
         return "a mapping"
     if isinstance(value, list):
         return "a list"
-    return f"the value {value!r}"
+    return f"the value {show(value)}"

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import yaml
 
+from deformbench.config.errors import show
 from deformbench.config.yamlio import Loader
 
 __all__ = ["Point", "axis", "expand", "int_range", "parse_axis", "point_name", "yaml_text"]
@@ -35,14 +36,14 @@ def axis(key: str, values: Sequence) -> tuple[str, list]:
     ``values`` a non-empty list without repeats. ValueError saying what is wrong otherwise.
     """
     if not _KEY.match(key):
-        raise ValueError(f"{key!r} is not a key path like controller.gain or phases[0].size")
+        raise ValueError(f"{show(key)} is not a key path like controller.gain or phases[0].size")
     if key == "sweep" or key.startswith(("sweep.", "sweep[")):
-        raise ValueError(f"{key!r}: a sweep cannot vary its own grid")
+        raise ValueError(f"{show(key)}: a sweep cannot vary its own grid")
     values = list(values)
     if not values:
-        raise ValueError(f"{key!r} has no values")
+        raise ValueError(f"{show(key)} has no values")
     if len(set(map(repr, values))) != len(values):
-        raise ValueError(f"{key!r} repeats a value")
+        raise ValueError(f"{show(key)} repeats a value")
     return key, values
 
 
@@ -87,8 +88,9 @@ def _value(item: str, expr: str):
         raise ValueError(f"grid axis {expr!r} has an empty value (two commas in a row?)")
     try:
         return yaml.load(item, Loader=Loader)
-    except yaml.YAMLError:
-        raise ValueError(f"grid axis {expr!r}: {item.strip()!r} is not a valid YAML value") from None
+    except yaml.YAMLError as exc:
+        problem = getattr(exc, "problem", None) or "unreadable"
+        raise ValueError(f"grid axis {expr!r}: {show(item.strip())} is not a valid YAML value ({problem})") from None
 
 
 @dataclass(frozen=True)
