@@ -28,10 +28,19 @@ def shipped() -> dict[str, Path]:
 def resolve(name: str) -> Path:
     """The experiment file for a path or a shipped experiment's name; ConfigError if neither."""
     path = Path(name)
-    if path.exists():
+    if _exists(path):
         return path
     known = shipped()
     if name in known:
         return known[name]
     hint = did_you_mean(path.stem, known, what="the shipped experiment")
     raise ConfigError(f"{name}: no such file{hint}; `deformbench list` shows the shipped experiments")
+
+
+def _exists(path: Path) -> bool:
+    """Whether ``path`` may name a file: a name the system cannot look up (too long, say) counts
+    as one, so that reading it says why it cannot be read."""
+    try:
+        return path.exists()
+    except OSError:
+        return True

@@ -132,6 +132,26 @@ def test_integers_too_long_for_python(tmp_path, capsys):
     refused(capsys, "validate", long, fragments=["seed: must be <= 4.29497e+09, got an integer of 4000 digits"])
 
 
+@pytest.mark.parametrize("name", ["validate", "run"])
+def test_files_that_are_not_regular_files(tmp_path, capsys, name):
+    fifo = tmp_path / "fifo.yaml"
+    os.mkfifo(fifo)
+    for path, problem in [("/dev/zero", "not a regular file"), (fifo, "not a regular file"),
+                          (tmp_path, "is a folder, not an experiment file")]:
+        start = time.perf_counter()
+        refused(capsys, *command(name, path, tmp_path), fragments=[f"{path}: {problem}"])
+        assert time.perf_counter() - start < 1.0
+    refused(capsys, name, "x" * 5000, fragments=["cannot be read (File name too long)"])
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_file_too_large(tmp_path, capsys):
+    path = tmp_path / "big.yaml"
+    with open(path, "wb") as f:
+        f.truncate(config.loader.MAX_FILE_BYTES + 1)
+    refused(capsys, "validate", path, fragments=[f"{path}: 16 MiB is too large for an experiment file"])
+
+
 # ----------------------------------------------------------------- 3. merge keys
 
 #: An experiment with a phase merged from the one before and noise merged from two mappings.

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import stat
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -19,13 +20,15 @@ from deformbench.registry import did_you_mean
 __all__ = ["load", "read", "scale_times", "validate"]
 
 
+#: Largest experiment file read, bytes (the largest schema-valid files are a few MiB).
+MAX_FILE_BYTES = 16 * 2**20
+
+
 def read(path: str | Path) -> dict:
-    """The raw mapping of a YAML experiment file; ConfigError for a missing, empty or bad file."""
+    """The raw mapping of a YAML experiment file; ConfigError for a missing, empty or bad file
+    (not a regular file, too large, not text, YAML that is invalid or too big once expanded)."""
     path = Path(path)
-    if not path.exists():
-        raise ConfigError(f"{path}: no such file")
-    if path.is_dir():
-        raise ConfigError(f"{path}: is a folder, not an experiment file")
+    _check_file(path)
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
@@ -43,6 +46,24 @@ def read(path: str | Path) -> dict:
         raise ConfigError(f"{path}: the file must hold a mapping of keys (duration: ..., team: ...), "
                           f"got {type(raw).__name__} {show(raw)}")
     return raw
+
+
+def _check_file(path: Path) -> None:
+    """ConfigError unless ``path`` is a regular file small enough to be an experiment (a
+    device such as /dev/zero or a pipe would be read forever)."""
+    try:
+        info = path.stat()
+    except OSError as exc:
+        problem = "no such file" if isinstance(exc, FileNotFoundError) else f"cannot be read ({exc.strerror})"
+        raise ConfigError(f"{path}: {problem}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise ConfigError(f"{path}: is a folder, not an experiment file")
+    if not stat.S_ISREG(info.st_mode):
+        raise ConfigError(f"{path}: not a regular file (a device, pipe or socket): give an experiment "
+                          "YAML file")
+    if info.st_size > MAX_FILE_BYTES:
+        raise ConfigError(f"{path}: {info.st_size / 2**20:.0f} MiB is too large for an experiment file "
+                          f"(at most {MAX_FILE_BYTES // 2**20} MiB): is it the right file?")
 
 
 def scale_times(raw: dict, factor: float) -> dict:
