@@ -132,6 +132,24 @@ def test_integers_too_long_for_python(tmp_path, capsys):
     refused(capsys, "validate", long, fragments=["seed: must be <= 4.29497e+09, got an integer of 4000 digits"])
 
 
+def test_huge_grids_are_counted_not_expanded(tmp_path, capsys):
+    path = write(tmp_path, BASE)
+    start = time.perf_counter()
+    refused(capsys, "sweep", path, "--grid", "seed=0:4294967296", "--out", tmp_path / "out", fragments=[
+        "grid axis 'seed=0:4294967296': the range 0:4294967296:1 has 4294967296 values, more than the "
+        f"{grid.MAX_POINTS} points a sweep may have"])
+    in_file = write(tmp_path, BASE + "sweep:\n  grid:\n    seed: {start: 0, stop: 4294967296}\n", "grid.yaml")
+    for name in ("run", "validate", "sweep"):
+        refused(capsys, *[a for a in command(name, in_file, tmp_path) if a not in ("--grid", "seed=0,1")],
+                fragments=[f"{in_file}: sweep.grid.seed: the range 0:4294967296:1 has 4294967296 values"])
+    product = "".join(f"    a{i}: [0, 1]\n" for i in range(32))
+    many = write(tmp_path, BASE + "sweep:\n  grid:\n" + product, "many.yaml")
+    refused(capsys, "validate", many, fragments=[
+        f"{many}: sweep.grid: the grid has 4294967296 points (2 x 2 x", "more than the 10000"])
+    assert time.perf_counter() - start < 2.0
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize("name", ["validate", "run"])
 def test_files_that_are_not_regular_files(tmp_path, capsys, name):
     fifo = tmp_path / "fifo.yaml"

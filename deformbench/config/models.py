@@ -417,6 +417,10 @@ class SweepSection(Section):
                 self._axis(key)
             except ValueError as exc:
                 raise fail(str(exc), "grid", key) from None
+        try:
+            grid.check_size(self.axes())
+        except ValueError as exc:
+            raise fail(str(exc), "grid") from None
         return self
 
     def _axis(self, key: str) -> tuple[str, list]:

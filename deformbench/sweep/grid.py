@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -18,17 +19,38 @@ import yaml
 from deformbench.config.errors import show
 from deformbench.config.yamlio import Loader
 
-__all__ = ["Point", "axis", "expand", "int_range", "parse_axis", "point_name", "yaml_text"]
+__all__ = ["MAX_POINTS", "Point", "axis", "check_size", "expand", "int_range", "parse_axis", "point_name",
+           "yaml_text"]
 
 _RANGE = re.compile(r"^\s*(-?\d+)\s*:\s*(-?\d+)\s*(?::\s*(-?\d+)\s*)?$")
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?)*$")
 
 
+#: Most points a sweep may have. Planning validates every point (3 to 5 ms each: up to a minute
+#: for 10 000), and each gets a run folder and a row of results.csv.
+MAX_POINTS = 10_000
+
+
 def int_range(start: int, stop: int, step: int = 1) -> list[int]:
-    """start, start + step, ... below stop; ValueError unless start < stop and step > 0."""
+    """start, start + step, ... below stop; ValueError unless start < stop, step > 0 and the
+    range has at most MAX_POINTS values (counted before any is made)."""
     if step <= 0 or stop <= start:
         raise ValueError(f"a range start:stop[:step] needs start < stop and step > 0, got {start}:{stop}:{step}")
-    return list(range(start, stop, step))
+    values = range(start, stop, step)
+    if len(values) > MAX_POINTS:
+        raise ValueError(f"the range {start}:{stop}:{step} has {len(values)} values, more than the "
+                         f"{MAX_POINTS} points a sweep may have: raise the step or split the sweep")
+    return list(values)
+
+
+def check_size(axes: Sequence[tuple[str, list]]) -> int:
+    """The number of points of the axes' product; ValueError if it passes MAX_POINTS."""
+    count = math.prod(len(v) for _, v in axes)
+    if count > MAX_POINTS:
+        sizes = " x ".join(str(len(v)) for _, v in axes)
+        raise ValueError(f"the grid has {count} points ({sizes}), more than the {MAX_POINTS} a sweep "
+                         "may have: give fewer values or split the sweep")
+    return count
 
 
 def axis(key: str, values: Sequence) -> tuple[str, list]:
@@ -135,12 +157,14 @@ def point_name(params: Mapping[str, object]) -> str:
 def expand(axes: Sequence[tuple[str, list]]) -> list[Point]:
     """The Cartesian product of the axes, in order (the last axis varies fastest).
 
-    Raises ValueError if an axis key repeats or two points would share a folder name.
+    Raises ValueError if an axis key repeats, the grid has more than MAX_POINTS points or two
+    points would share a folder name.
     """
     keys = [k for k, _ in axes]
     if len(set(keys)) != len(keys):
         dup = next(k for k in keys if keys.count(k) > 1)
         raise ValueError(f"grid axis {dup!r} is given twice: merge its values into one --grid")
+    check_size(axes)
     combos = [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in axes))]
     named = [Point(params, point_name(params)) for params in combos]
     names = [p.name for p in named]
