@@ -151,6 +151,21 @@ def test_huge_grids_are_counted_not_expanded(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name", ["validate", "run"])
+def test_a_vertex_too_light_for_mujoco(tmp_path, capsys, name):
+    refused(capsys, *command(name, ROD, tmp_path), "--set", "object.mass=1e-12", fragments=[
+        f"{ROD}: object.mass: 1e-12 kg over 40 vertices is 2.5e-14 kg a vertex, lighter than the 1e-10 kg "
+        "MuJoCo can simulate: use object.mass >= 4e-09 kg or fewer vertices (set by --set object.mass=1e-12)"])
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_lightest_vertex_allowed_builds():
+    from deformbench import physics
+
+    cfg = config.load(ROD, ["object.mass=4e-9", "render.enabled=false"])
+    physics.MujocoPlant(physics.build(cfg.scene_spec()))
+
+
+@pytest.mark.parametrize("name", ["validate", "run"])
 def test_files_that_are_not_regular_files(tmp_path, capsys, name):
     fifo = tmp_path / "fifo.yaml"
     os.mkfifo(fifo)
@@ -203,5 +218,16 @@ def test_real_duplicates_are_still_refused(tmp_path):
         config.load(write(tmp_path, text))
     with pytest.raises(ConfigError, match="expected a mapping or list of mappings for merging"):
         config.load(write(tmp_path, BASE + "noise:\n  <<: 3\n"))
+
+
+# ----------------------------------------------------------------- 4. accepted but never finishing
+
+def test_a_sheet_too_large_to_build(tmp_path, capsys):
+    sets = ["object.kind=sheet", "object.vertices=400", "object.length=20", "object.start=null",
+            "team.shape.points=[[0, 0], [1, 0], [1, 1], [0, 1]]"]
+    refused(capsys, "validate", ROD, *(a for s in sets for a in ("--set", s)), fragments=[
+        f"{ROD}: object.vertices: a sheet of 400 x 400 vertices takes hours to build", "2 s at 80",
+        "use at most 80 vertices per side (set by --set object.vertices=400)"])
+    config.load(ROD, [*sets[:1], "object.vertices=80", *sets[2:]])  # the largest is accepted
 
 

@@ -26,9 +26,17 @@ from deformbench.config.models import (
     fail,
 )
 
-__all__ = ["FloorSection", "GrippersSection", "MujocoConfig", "ObjectSection", "RenderSection",
-           "StartSection"]
+__all__ = ["MAX_SHEET_SIDE", "MIN_VERTEX_MASS", "FloorSection", "GrippersSection", "MujocoConfig",
+           "ObjectSection", "RenderSection", "StartSection"]
 
+#: Most vertices per side of a sheet. Building the scene (compile and first forward pass) took
+#: 0.1, 0.5, 1.8 and 13 s at 40, 60, 80 and 120 per side (this machine), growing as the fifth
+#: power of the side: an hour and a half at 400; at 160 MuJoCo's default arena overflows.
+MAX_SHEET_SIDE = 80
+#: Lightest object vertex, kg. MuJoCo gives each flexcomp vertex the rotational inertia m / 60000
+#: kg m^2 (its inertiabox) and refuses a body whose inertia is below mjMINVAL = 1e-15: below
+#: 6e-11 kg a vertex the model does not compile.
+MIN_VERTEX_MASS = 1e-10
 
 class StartSection(Section):
     """The object's start shape: exactly one of ``arc_deg`` (rod) or ``points``."""
@@ -76,6 +84,26 @@ class ObjectSection(Section):
     contact: Annotated[bool, Field(description=(
         "the object collides with itself and with the grippers' jaw pads (false: the "
         "contact-free object of deformbench 0.1)"))] = True
+
+    @property
+    def vertex_count(self) -> int:
+        """V, the number of vertices (a sheet's side squared)."""
+        return self.vertices**2 if self.kind == "sheet" else self.vertices
+
+    @model_validator(mode="after")
+    def _buildable(self):
+        """Refuse an object MuJoCo cannot build, or builds only in hours."""
+        if self.kind == "sheet" and self.vertices > MAX_SHEET_SIDE:
+            raise fail(f"a sheet of {self.vertices} x {self.vertices} vertices takes hours to build "
+                       "(MuJoCo's build time grows as the fifth power of the side: 2 s at 80, an hour "
+                       f"and a half at 400): use at most {MAX_SHEET_SIDE} vertices per side", "vertices")
+        each = self.mass / self.vertex_count
+        if each < MIN_VERTEX_MASS:
+            raise fail(f"{self.mass:g} kg over {self.vertex_count} vertices is {each:.3g} kg a vertex, "
+                       f"lighter than the {MIN_VERTEX_MASS:g} kg MuJoCo can simulate: use object.mass "
+                       f">= {MIN_VERTEX_MASS * self.vertex_count:.3g} kg or fewer vertices", "mass")
+        return self
+
 
 
 class FloorSection(Section):
