@@ -14,7 +14,7 @@ render, and an initial team taken from the object).
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal, Union
 
 import numpy as np
 from pydantic import (
@@ -435,6 +435,11 @@ class SweepSection(Section):
 class Config(Section):
     """An experiment, common to every simulator (DESIGN.md section 5)."""
 
+    #: Most integration steps a run may take, and the measured wall time of one, s (the
+    #: fastest: N = 4 standard law, docs/performance.md): 1e9 steps are about 2 hours.
+    max_steps: ClassVar[int] = 10**9
+    step_time: ClassVar[float] = 7.4e-6
+
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=100,
                                description="run name (default: the file's stem)")] = "experiment"
     description: Annotated[str, Field(pattern=r"^[^\n]*$", max_length=200,
@@ -465,6 +470,11 @@ class Config(Section):
         n = self.team.N
         _set(self, "control_dt", self.dt if self.control_dt is None else self.control_dt)
         _multiple(self.duration, self.dt, "duration", "dt")
+        if self.steps > self.max_steps:
+            raise fail(f"{self.duration:g} s in steps of dt = {self.dt:g} s is {self.steps:.3g} steps, more "
+                       f"than the {self.max_steps:.0e} a {self.simulator} run may take (about "
+                       f"{self.max_steps * self.step_time / 3600:.0f} hours at {self.step_time * 1e6:.0f} us a "
+                       "step): raise dt or shorten the run", "duration")
         _multiple(self.control_dt, self.dt, "control_dt", "dt")
         _set(self.record, "every", self.control_dt if self.record.every is None else self.record.every)
         if self.record.every > self.duration:

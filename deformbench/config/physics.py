@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, PrivateAttr, model_validator
@@ -169,6 +169,9 @@ class MujocoConfig(Config):
                                                description="the grippers")]
     render: Annotated[RenderSection, Field(default_factory=RenderSection, description="video")]
     _spec: object = PrivateAttr(None)
+    #: 1e8 steps of a 40-vertex rod run (105 us each, docs/performance.md) are about 3 hours.
+    max_steps: ClassVar[int] = 10**8
+    step_time: ClassVar[float] = 105e-6
 
     @model_validator(mode="after")
     def _physics(self):
