@@ -244,3 +244,78 @@ def test_too_many_steps(capsys, path, sets, fragment):
     refused(capsys, "validate", path, *(a for s in sets for a in ("--set", s)), fragments=[fragment])
 
 
+# ----------------------------------------------------------------- 5. the memory guard
+
+@pytest.mark.parametrize("sets, fragment", [
+    (["duration=10000"], "record.every: 500001 samples of 4 robots and a 40-vertex rod need 1.9 GiB: raise "
+                         "record.every or shorten the run (duration 10000 s; a recording takes at most 1 GiB)"),
+    (["duration=10000", "object.vertices=400", "object.length=5", "object.start=null"],
+     "500001 samples of 4 robots and a 400-vertex rod need 9.9 GiB"),
+])
+def test_long_physics_recordings_are_refused(capsys, sets, fragment):
+    refused(capsys, "validate", ROD, *(a for s in sets for a in ("--set", s)), fragments=[fragment])
+
+
+PHYSICS_CASES = {
+    "rod, mocap": [],
+    "ring, servos, floor": ["object.kind=ring", "object.start=null", "grippers.actuation=position", "floor={}"],
+    "rod, floor": ["floor={}"],
+    "sheet": ["object.kind=sheet", "object.vertices=9", "object.length=0.4", "object.start=null",
+              "team.shape.points=[[0, 0], [1, 0], [1, 1], [0, 1]]"],
+}
+
+
+def allocated(cfg) -> int:
+    """Bytes the recording of a run of ``cfg`` allocates (tracemalloc): the recorder's arrays
+    and, for physics, the testbed's (with the raw buffers)."""
+    from deformbench import testbed
+    from deformbench.env.build import environment
+
+    env = environment(cfg, reward=False)
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        recorder = Recorder(cfg.samples, cfg.N)
+        kept = testbed.recording(env.plant, cfg.team.shape.geometry, recorder) if cfg.simulator == "mujoco" else None
+        assert kept is not None or cfg.simulator == "kinematic"
+        return tracemalloc.get_traced_memory()[0] - before
+    finally:
+        tracemalloc.stop()
+
+
+KINEMATIC_50 = (EXPERIMENTS / "paper_fig3_pentagon.yaml",
+                ["team.shape.polygon.sides=50", "team.initial={random: {spread: 2}}", "noise.bias=null",
+                 "duration=20"])
+
+
+@pytest.mark.parametrize("sets", PHYSICS_CASES.values(), ids=PHYSICS_CASES)
+def test_the_estimate_is_what_a_physics_recording_allocates(sets):
+    cfg = config.load(ROD, ["duration=2", "phases=[{strategy: standard}]", "render.enabled=false",
+                            "record.every=0.01", *sets])
+    real = allocated(cfg)
+    assert abs(cfg.record_bytes - real) <= 0.2 * real, (cfg.record_bytes, real)
+
+
+def test_the_estimate_is_what_a_kinematic_recording_allocates():
+    cfg = config.load(*KINEMATIC_50)
+    real = allocated(cfg)
+    assert abs(cfg.record_bytes - real) <= 0.2 * real, (cfg.record_bytes, real)
+
+
+@pytest.mark.parametrize("path, sets", [
+    (ROD, ["duration=10", "phases=[{strategy: standard}]", "render.enabled=false", "record.every=0.01"]),
+    KINEMATIC_50,
+], ids=["rod", "kinematic N = 50"])
+def test_a_run_peaks_at_a_few_times_its_recording(path, sets):
+    """MAX_RECORD_BYTES's rationale: deriving the records after the loop needs 2.5 to 5 times the
+    recording (measured: 3.0 for the rod, 2.7 for N = 50)."""
+    cfg = config.load(path, sets)
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        runner.execute(cfg)
+        peak = tracemalloc.get_traced_memory()[1] - before
+    finally:
+        tracemalloc.stop()
+    assert cfg.record_bytes < peak < 5 * cfg.record_bytes, (peak, cfg.record_bytes)
+

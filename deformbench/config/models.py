@@ -8,7 +8,12 @@ and angles in radians from degrees.
 
 A simulator is one subclass of :class:`Config` registered in :data:`SIMULATORS`; it fixes
 ``simulator`` to its name and adds its own sections (the MuJoCo layer adds object, grippers and
-render, and an initial team taken from the object).
+render, and an initial team taken from the object), its cross-key checks
+(``_resolve_simulator``), what one recorded sample holds (``_sample_values``, for the memory
+guard) and its step budget (``max_steps``).
+
+What would not finish is refused here too: more than ``max_steps`` steps, a recording larger
+than :data:`MAX_RECORD_BYTES`.
 """
 
 from __future__ import annotations
@@ -62,8 +67,11 @@ __all__ = [
 
 #: Relative tolerance for "an integer multiple of" checks on periods.
 _PERIOD_RTOL = 1e-9
-#: Largest timeseries.npz a config may ask for, bytes (a guard against typos in record.every).
-MAX_RECORD_BYTES = 4 * 2**30
+#: Largest recording a config may ask for, bytes (:attr:`Config.record_bytes`: timeseries.npz
+#: and the physics buffers it is derived from); a guard against typos in record.every. A run
+#: needs 2.5 to 5 times its recording at its peak, when it derives the records after the loop
+#: (tracemalloc, tests/test_hostile_input.py), so 1 GiB keeps a run within about 5 GiB.
+MAX_RECORD_BYTES = 2**30
 
 
 def fail(message: str, *at: str | int) -> PydanticCustomError:
@@ -489,11 +497,27 @@ class Config(Section):
             raise fail(f"robot {bias.robot} does not exist: the team has robots 0..{n - 1}",
                        "noise", "bias", "robot")
         self._resolve_phases()
-        size = self.samples * (3 * n * n + 4 * n + 13) * 8  # distances, q and u, the scalars
-        if size > MAX_RECORD_BYTES:
-            raise fail(f"{self.samples} samples of {n} robots need {size / 2**30:.1f} GiB: "
-                       "raise record.every or shorten the run", "record", "every")
+        self._resolve_simulator()
+        if self.record_bytes > MAX_RECORD_BYTES:
+            raise fail(f"{self.samples} samples of {self._recorded()} need {self.record_bytes / 2**30:.1f} "
+                       f"GiB: raise record.every or shorten the run (duration {self.duration:g} s; a "
+                       f"recording takes at most {MAX_RECORD_BYTES / 2**30:g} GiB)", "record", "every")
         return self
+
+    def _resolve_simulator(self) -> None:
+        """A simulator's own cross-key checks, after the common ones and before the recording's
+        size is checked (none for the base)."""
+
+    def _sample_values(self) -> int:
+        """Numbers one sample of the recording holds (8 bytes each, :class:`~deformbench.recorder.
+        Recorder`): t, phase, q and u, the fit (gamma, s_h, alpha_h, s_d, s_q, centroid, H) and
+        the N x N distances with their Prop. 3 bounds."""
+        n = self.N
+        return 3 * n * n + 4 * n + 13
+
+    def _recorded(self) -> str:
+        """What a sample records, for messages: '4 robots'."""
+        return f"{self.N} robots"
 
     def _resolve_phases(self) -> None:
         if not self.phases:
@@ -566,6 +590,12 @@ class Config(Section):
     def samples(self) -> int:
         """Number of rows of a completed run's timeseries.npz."""
         return self.steps // self.record_every + 1
+
+    @property
+    def record_bytes(self) -> int:
+        """Bytes of a complete run's recording, allocated when the run starts: timeseries.npz
+        and, for physics, the raw buffers its records are derived from."""
+        return 8 * self.samples * self._sample_values()
 
 
 class KinematicConfig(Config):

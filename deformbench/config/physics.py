@@ -37,6 +37,11 @@ MAX_SHEET_SIDE = 80
 #: kg m^2 (its inertiabox) and refuses a body whose inertia is below mjMINVAL = 1e-15: below
 #: 6e-11 kg a vertex the model does not compile.
 MIN_VERTEX_MASS = 1e-10
+#: Numbers a sample records per gripper: ghost 2, theta, grasp_force 2, grasp_moment,
+#: grasp_error, and the raw buffers grasp_connect 6, grasp_arm 6, grasp_pads 10, gripper_xpos 3,
+#: gripper_yaw.
+_PER_GRIPPER = 33
+
 
 class StartSection(Section):
     """The object's start shape: exactly one of ``arc_deg`` (rod) or ``points``."""
@@ -103,7 +108,6 @@ class ObjectSection(Section):
                        f"lighter than the {MIN_VERTEX_MASS:g} kg MuJoCo can simulate: use object.mass "
                        f">= {MIN_VERTEX_MASS * self.vertex_count:.3g} kg or fewer vertices", "mass")
         return self
-
 
 
 class FloorSection(Section):
@@ -173,8 +177,8 @@ class MujocoConfig(Config):
     max_steps: ClassVar[int] = 10**8
     step_time: ClassVar[float] = 105e-6
 
-    @model_validator(mode="after")
-    def _physics(self):
+    def _resolve_simulator(self) -> None:
+        """The physics keys' cross-checks, then the scene spec (whose errors name their key)."""
         period = 1.0 / self.render.fps
         if self.render.enabled and self.record.every > period * (1 + 1e-9):
             raise fail(f"{self.record.every:g} s between samples is too coarse for {self.render.fps} "
@@ -194,7 +198,20 @@ class MujocoConfig(Config):
             self._spec = self._build_spec()
         except ValueError as exc:  # the spec's messages start with the key they are about
             raise fail(*_locate(str(exc))) from None
-        return self
+
+    def _sample_values(self) -> int:
+        """The kinematic numbers of a sample plus the physics ones (deformbench.testbed): the
+        render state, the vertices (V, 3), the edge strains (E,), the per-gripper readouts and
+        raw buffers, the overstretched flag, the floor's force (with a floor) and the rod's
+        bending energy."""
+        spec = self._spec
+        return (super()._sample_values() + _render_state(spec) + 3 * spec.object.vertex_count
+                + _edges(spec.object) + _PER_GRIPPER * self.N + 1 + 3 * (spec.floor is not None)
+                + (spec.object.kind == "rod"))
+
+    def _recorded(self) -> str:
+        """What a sample records, for messages: '4 robots and a 40-vertex rod'."""
+        return f"{self.N} robots and a {self.object.vertex_count}-vertex {self.object.kind}"
 
     def scene_spec(self):
         """The :class:`deformbench.physics.SceneSpec` this experiment describes."""
@@ -229,6 +246,29 @@ class MujocoConfig(Config):
         )
         tangent_edges(spec.object, spec.object.grasp or default_grasp(spec.object, self.N))
         return spec
+
+
+def _render_state(spec) -> int:
+    """S, the length of the render state: qpos (2 or 3 slides per vertex, the V - 1 twist hinges
+    of a rod in 3D, the x, y and yaw joints of servo grippers) and a position and a quaternion
+    (7 numbers) per mocap body (the ghosts, mocap grippers)."""
+    o, n = spec.object, spec.robots
+    v = o.vertex_count
+    qpos = (2 if spec.planar else 3) * v + (v - 1 if o.kind == "rod" and not spec.planar else 0)
+    mocap = n if spec.ghosts else 0
+    if spec.grippers.actuation == "mocap":
+        mocap += n
+    else:
+        qpos += 3 * n
+    return qpos + 7 * mocap
+
+
+def _edges(o) -> int:
+    """E, the object's edges: a rod's V - 1, a ring's V, a sheet's rows, columns and diagonals."""
+    if o.kind == "sheet":
+        side = o.vertices - 1
+        return 2 * o.vertices * side + side * side
+    return o.vertices - 1 if o.kind == "rod" else o.vertices
 
 
 def _locate(message: str) -> tuple[str, ...]:
