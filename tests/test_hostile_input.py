@@ -138,6 +138,10 @@ def test_huge_grids_are_counted_not_expanded(tmp_path, capsys):
     refused(capsys, "sweep", path, "--grid", "seed=0:4294967296", "--out", tmp_path / "out", fragments=[
         "grid axis 'seed=0:4294967296': the range 0:4294967296:1 has 4294967296 values, more than the "
         f"{grid.MAX_POINTS} points a sweep may have"])
+    past_ssize = "9" * 20  # len(range()) overflows
+    refused(capsys, "sweep", path, "--grid", f"seed=0:{past_ssize}",
+            fragments=[f"the range 0:{past_ssize}:1 has {past_ssize} values"])
+    refused(capsys, "sweep", path, "--grid", "seed=0:" + "9" * 5000, fragments=["seed: expected an integer, got '0:999"])
     in_file = write(tmp_path, BASE + "sweep:\n  grid:\n    seed: {start: 0, stop: 4294967296}\n", "grid.yaml")
     for name in ("run", "validate", "sweep"):
         refused(capsys, *[a for a in command(name, in_file, tmp_path) if a not in ("--grid", "seed=0,1")],

@@ -22,7 +22,7 @@ from deformbench.config.yamlio import Loader
 __all__ = ["MAX_POINTS", "Point", "axis", "check_size", "expand", "int_range", "parse_axis", "point_name",
            "yaml_text"]
 
-_RANGE = re.compile(r"^\s*(-?\d+)\s*:\s*(-?\d+)\s*(?::\s*(-?\d+)\s*)?$")
+_RANGE = re.compile(r"^\s*(-?\d{1,20})\s*:\s*(-?\d{1,20})\s*(?::\s*(-?\d{1,20})\s*)?$")
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?)*$")
 
 
@@ -36,11 +36,11 @@ def int_range(start: int, stop: int, step: int = 1) -> list[int]:
     range has at most MAX_POINTS values (counted before any is made)."""
     if step <= 0 or stop <= start:
         raise ValueError(f"a range start:stop[:step] needs start < stop and step > 0, got {start}:{stop}:{step}")
-    values = range(start, stop, step)
-    if len(values) > MAX_POINTS:
-        raise ValueError(f"the range {start}:{stop}:{step} has {len(values)} values, more than the "
+    count = -(-(stop - start) // step)  # len(range(...)) without its limit to sys.maxsize
+    if count > MAX_POINTS:
+        raise ValueError(f"the range {start}:{stop}:{step} has {count} values, more than the "
                          f"{MAX_POINTS} points a sweep may have: raise the step or split the sweep")
-    return list(values)
+    return list(range(start, stop, step))
 
 
 def check_size(axes: Sequence[tuple[str, list]]) -> int:
