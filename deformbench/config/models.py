@@ -377,7 +377,8 @@ class RecordSection(Section):
     """Sampling of timeseries.npz."""
 
     every: Annotated[Time | None, Field(
-        description="sampling period, s: an integer multiple of control_dt (null: control_dt)")] = None
+        description="sampling period, s: an integer multiple of control_dt (null: control_dt); a "
+                    f"run's recording may take at most {MAX_RECORD_BYTES / 2**30:g} GiB")] = None
 
 
 class RewardSection(Section):
@@ -453,7 +454,8 @@ class Config(Section):
     description: Annotated[str, Field(pattern=r"^[^\n]*$", max_length=200,
                                       description="one line shown by `deformbench list`")] = ""
     seed: Annotated[int, Field(ge=0, le=2**32 - 1, description="seed of every random draw")] = 0
-    duration: Annotated[Time, Field(description="simulated time, s: a whole number of steps dt")]
+    duration: Annotated[Time, Field(description="simulated time, s: a whole number of steps dt, at most "
+                                                "1e9 of them (mujoco: 1e8)")]
     simulator: Annotated[str, Field(description="which simulator runs the file (a key of SIMULATORS)")]
     dt: Annotated[_between(0.0, 1.0, lo_open=True), Field(description="integration step, s")]
     control_dt: Annotated[_between(0.0, 10.0, lo_open=True) | None, Field(

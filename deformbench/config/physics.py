@@ -69,13 +69,14 @@ class ObjectSection(Section):
     length: Annotated[Size, Field(description=(
         "rest length, m: the rod's length, the ring's circumference, the sheet's side"))] = 1.0
     vertices: Annotated[int, Field(ge=3, le=400, description=(
-        "vertex count (rod, ring), or vertices per side (sheet)"))] = 40
+        f"vertex count (rod, ring), or vertices per side (sheet, at most {MAX_SHEET_SIDE})"))] = 40
     radius: Annotated[Size, Field(description="tube radius (half the sheet's thickness), m")] = 0.005
     young: Annotated[_between(0.0, 1e12, lo_open=True), Field(
         description="Young's modulus, Pa: bending of rod and ring, stretching of the sheet")] = 1.0e6
     poisson: Annotated[_between(0.0, 0.5, hi_open=True), Field(description="Poisson's ratio")] = 0.3
     damping: Annotated[_between(0.0, 1e3), Field(description="elastic damping, s")] = 0.01
-    mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(description="total mass, kg")] = 0.1
+    mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(
+        description=f"total mass, kg: at least {MIN_VERTEX_MASS:g} kg a vertex")] = 0.1
     grasp: Annotated[list[Annotated[int, Field(ge=0)]] | None, Field(description=(
         "vertex each robot holds, in chain order (null: spread evenly; the sheet's corners for 4)"))] = None
     start: Annotated[StartSection | None, Field(description=(
