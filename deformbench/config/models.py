@@ -8,13 +8,18 @@ and angles in radians from degrees.
 
 A simulator is one subclass of :class:`Config` registered in :data:`SIMULATORS`; it fixes
 ``simulator`` to its name and adds its own sections (the MuJoCo layer adds object, grippers and
-render, and an initial team taken from the object).
+render, and an initial team taken from the object), its cross-key checks
+(``_resolve_simulator``), what one recorded sample holds (``_sample_values``, for the memory
+guard) and its step budget (``max_steps``).
+
+What would not finish is refused here too: more than ``max_steps`` steps, a recording larger
+than :data:`MAX_RECORD_BYTES`.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal, Union
 
 import numpy as np
 from pydantic import (
@@ -62,8 +67,11 @@ __all__ = [
 
 #: Relative tolerance for "an integer multiple of" checks on periods.
 _PERIOD_RTOL = 1e-9
-#: Largest timeseries.npz a config may ask for, bytes (a guard against typos in record.every).
-MAX_RECORD_BYTES = 4 * 2**30
+#: Largest recording a config may ask for, bytes (:attr:`Config.record_bytes`: timeseries.npz
+#: and the physics buffers it is derived from); a guard against typos in record.every. A run
+#: needs 2.5 to 5 times its recording at its peak, when it derives the records after the loop
+#: (tracemalloc, tests/test_hostile_input.py), so 1 GiB keeps a run within about 5 GiB.
+MAX_RECORD_BYTES = 2**30
 
 
 def fail(message: str, *at: str | int) -> PydanticCustomError:
@@ -369,7 +377,8 @@ class RecordSection(Section):
     """Sampling of timeseries.npz."""
 
     every: Annotated[Time | None, Field(
-        description="sampling period, s: an integer multiple of control_dt (null: control_dt)")] = None
+        description="sampling period, s: an integer multiple of control_dt (null: control_dt); a "
+                    f"run's recording may take at most {MAX_RECORD_BYTES / 2**30:g} GiB")] = None
 
 
 class RewardSection(Section):
@@ -417,6 +426,10 @@ class SweepSection(Section):
                 self._axis(key)
             except ValueError as exc:
                 raise fail(str(exc), "grid", key) from None
+        try:
+            grid.check_size(self.axes())
+        except ValueError as exc:
+            raise fail(str(exc), "grid") from None
         return self
 
     def _axis(self, key: str) -> tuple[str, list]:
@@ -431,12 +444,18 @@ class SweepSection(Section):
 class Config(Section):
     """An experiment, common to every simulator (DESIGN.md section 5)."""
 
+    #: Most integration steps a run may take, and the measured wall time of one, s (the
+    #: fastest: N = 4 standard law, docs/performance.md): 1e9 steps are about 2 hours.
+    max_steps: ClassVar[int] = 10**9
+    step_time: ClassVar[float] = 7.4e-6
+
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=100,
                                description="run name (default: the file's stem)")] = "experiment"
     description: Annotated[str, Field(pattern=r"^[^\n]*$", max_length=200,
                                       description="one line shown by `deformbench list`")] = ""
     seed: Annotated[int, Field(ge=0, le=2**32 - 1, description="seed of every random draw")] = 0
-    duration: Annotated[Time, Field(description="simulated time, s: a whole number of steps dt")]
+    duration: Annotated[Time, Field(description="simulated time, s: a whole number of steps dt, at most "
+                                                "1e9 of them (mujoco: 1e8)")]
     simulator: Annotated[str, Field(description="which simulator runs the file (a key of SIMULATORS)")]
     dt: Annotated[_between(0.0, 1.0, lo_open=True), Field(description="integration step, s")]
     control_dt: Annotated[_between(0.0, 10.0, lo_open=True) | None, Field(
@@ -461,6 +480,11 @@ class Config(Section):
         n = self.team.N
         _set(self, "control_dt", self.dt if self.control_dt is None else self.control_dt)
         _multiple(self.duration, self.dt, "duration", "dt")
+        if self.steps > self.max_steps:
+            raise fail(f"{self.duration:g} s in steps of dt = {self.dt:g} s is {self.steps:.3g} steps, more "
+                       f"than the {self.max_steps:.0e} a {self.simulator} run may take (about "
+                       f"{self.max_steps * self.step_time / 3600:.0f} hours at {self.step_time * 1e6:.0f} us a "
+                       "step): raise dt or shorten the run", "duration")
         _multiple(self.control_dt, self.dt, "control_dt", "dt")
         _set(self.record, "every", self.control_dt if self.record.every is None else self.record.every)
         if self.record.every > self.duration:
@@ -475,11 +499,27 @@ class Config(Section):
             raise fail(f"robot {bias.robot} does not exist: the team has robots 0..{n - 1}",
                        "noise", "bias", "robot")
         self._resolve_phases()
-        size = self.samples * (3 * n * n + 4 * n + 13) * 8  # distances, q and u, the scalars
-        if size > MAX_RECORD_BYTES:
-            raise fail(f"{self.samples} samples of {n} robots need {size / 2**30:.1f} GiB: "
-                       "raise record.every or shorten the run", "record", "every")
+        self._resolve_simulator()
+        if self.record_bytes > MAX_RECORD_BYTES:
+            raise fail(f"{self.samples} samples of {self._recorded()} need {self.record_bytes / 2**30:.1f} "
+                       f"GiB: raise record.every or shorten the run (duration {self.duration:g} s; a "
+                       f"recording takes at most {MAX_RECORD_BYTES / 2**30:g} GiB)", "record", "every")
         return self
+
+    def _resolve_simulator(self) -> None:
+        """A simulator's own cross-key checks, after the common ones and before the recording's
+        size is checked (none for the base)."""
+
+    def _sample_values(self) -> int:
+        """Numbers one sample of the recording holds (8 bytes each, :class:`~deformbench.recorder.
+        Recorder`): t, phase, q and u, the fit (gamma, s_h, alpha_h, s_d, s_q, centroid, H) and
+        the N x N distances with their Prop. 3 bounds."""
+        n = self.N
+        return 3 * n * n + 4 * n + 13
+
+    def _recorded(self) -> str:
+        """What a sample records, for messages: '4 robots'."""
+        return f"{self.N} robots"
 
     def _resolve_phases(self) -> None:
         if not self.phases:
@@ -553,6 +593,12 @@ class Config(Section):
         """Number of rows of a completed run's timeseries.npz: every record.every, and the final
         state at the duration when record.every does not divide it."""
         return self.steps // self.record_every + 1 + (self.steps % self.record_every > 0)
+
+    @property
+    def record_bytes(self) -> int:
+        """Bytes of a complete run's recording, allocated when the run starts: timeseries.npz
+        and, for physics, the raw buffers its records are derived from."""
+        return 8 * self.samples * self._sample_values()
 
 
 class KinematicConfig(Config):

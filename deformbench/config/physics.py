@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, PrivateAttr, model_validator
@@ -26,8 +26,21 @@ from deformbench.config.models import (
     fail,
 )
 
-__all__ = ["FloorSection", "GrippersSection", "MujocoConfig", "ObjectSection", "RenderSection",
-           "StartSection"]
+__all__ = ["MAX_SHEET_SIDE", "MIN_VERTEX_MASS", "FloorSection", "GrippersSection", "MujocoConfig",
+           "ObjectSection", "RenderSection", "StartSection"]
+
+#: Most vertices per side of a sheet. Building the scene (compile and first forward pass) took
+#: 0.1, 0.5, 1.8 and 13 s at 40, 60, 80 and 120 per side (this machine), growing as the fifth
+#: power of the side: an hour and a half at 400; at 160 MuJoCo's default arena overflows.
+MAX_SHEET_SIDE = 80
+#: Lightest object vertex, kg. MuJoCo gives each flexcomp vertex the rotational inertia m / 60000
+#: kg m^2 (its inertiabox) and refuses a body whose inertia is below mjMINVAL = 1e-15: below
+#: 6e-11 kg a vertex the model does not compile.
+MIN_VERTEX_MASS = 1e-10
+#: Numbers a sample records per gripper: ghost 2, theta, grasp_force 2, grasp_moment,
+#: grasp_error, and the raw buffers grasp_connect 6, grasp_arm 6, grasp_pads 10, gripper_xpos 3,
+#: gripper_yaw.
+_PER_GRIPPER = 33
 
 
 class StartSection(Section):
@@ -56,13 +69,14 @@ class ObjectSection(Section):
     length: Annotated[Size, Field(description=(
         "rest length, m: the rod's length, the ring's circumference, the sheet's side"))] = 1.0
     vertices: Annotated[int, Field(ge=3, le=400, description=(
-        "vertex count (rod, ring), or vertices per side (sheet)"))] = 40
+        f"vertex count (rod, ring), or vertices per side (sheet, at most {MAX_SHEET_SIDE})"))] = 40
     radius: Annotated[Size, Field(description="tube radius (half the sheet's thickness), m")] = 0.005
     young: Annotated[_between(0.0, 1e12, lo_open=True), Field(
         description="Young's modulus, Pa: bending of rod and ring, stretching of the sheet")] = 1.0e6
     poisson: Annotated[_between(0.0, 0.5, hi_open=True), Field(description="Poisson's ratio")] = 0.3
     damping: Annotated[_between(0.0, 1e3), Field(description="elastic damping, s")] = 0.01
-    mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(description="total mass, kg")] = 0.1
+    mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(
+        description=f"total mass, kg: at least {MIN_VERTEX_MASS:g} kg a vertex")] = 0.1
     grasp: Annotated[list[Annotated[int, Field(ge=0)]] | None, Field(description=(
         "vertex each robot holds, in chain order (null: spread evenly; the sheet's corners for 4)"))] = None
     start: Annotated[StartSection | None, Field(description=(
@@ -76,6 +90,25 @@ class ObjectSection(Section):
     contact: Annotated[bool, Field(description=(
         "the object collides with itself and with the grippers' jaw pads (false: the "
         "contact-free object of deformbench 0.1)"))] = True
+
+    @property
+    def vertex_count(self) -> int:
+        """V, the number of vertices (a sheet's side squared)."""
+        return self.vertices**2 if self.kind == "sheet" else self.vertices
+
+    @model_validator(mode="after")
+    def _buildable(self):
+        """Refuse an object MuJoCo cannot build, or builds only in hours."""
+        if self.kind == "sheet" and self.vertices > MAX_SHEET_SIDE:
+            raise fail(f"a sheet of {self.vertices} x {self.vertices} vertices takes hours to build "
+                       "(MuJoCo's build time grows as the fifth power of the side: 2 s at 80, an hour "
+                       f"and a half at 400): use at most {MAX_SHEET_SIDE} vertices per side", "vertices")
+        each = self.mass / self.vertex_count
+        if each < MIN_VERTEX_MASS:
+            raise fail(f"{self.mass:g} kg over {self.vertex_count} vertices is {each:.3g} kg a vertex, "
+                       f"lighter than the {MIN_VERTEX_MASS:g} kg MuJoCo can simulate: use object.mass "
+                       f">= {MIN_VERTEX_MASS * self.vertex_count:.3g} kg or fewer vertices", "mass")
+        return self
 
 
 class FloorSection(Section):
@@ -141,9 +174,12 @@ class MujocoConfig(Config):
                                                description="the grippers")]
     render: Annotated[RenderSection, Field(default_factory=RenderSection, description="video")]
     _spec: object = PrivateAttr(None)
+    #: 1e8 steps of a 40-vertex rod run (105 us each, docs/performance.md) are about 3 hours.
+    max_steps: ClassVar[int] = 10**8
+    step_time: ClassVar[float] = 105e-6
 
-    @model_validator(mode="after")
-    def _physics(self):
+    def _resolve_simulator(self) -> None:
+        """The physics keys' cross-checks, then the scene spec (whose errors name their key)."""
         period = 1.0 / self.render.fps
         if self.render.enabled and self.record.every > period * (1 + 1e-9):
             raise fail(f"{self.record.every:g} s between samples is too coarse for {self.render.fps} "
@@ -163,7 +199,20 @@ class MujocoConfig(Config):
             self._spec = self._build_spec()
         except ValueError as exc:  # the spec's messages start with the key they are about
             raise fail(*_locate(str(exc))) from None
-        return self
+
+    def _sample_values(self) -> int:
+        """The kinematic numbers of a sample plus the physics ones (deformbench.testbed): the
+        render state, the vertices (V, 3), the edge strains (E,), the per-gripper readouts and
+        raw buffers, the overstretched flag, the floor's force (with a floor) and the rod's
+        bending energy."""
+        spec = self._spec
+        return (super()._sample_values() + _render_state(spec) + 3 * spec.object.vertex_count
+                + _edges(spec.object) + _PER_GRIPPER * self.N + 1 + 3 * (spec.floor is not None)
+                + (spec.object.kind == "rod"))
+
+    def _recorded(self) -> str:
+        """What a sample records, for messages: '4 robots and a 40-vertex rod'."""
+        return f"{self.N} robots and a {self.object.vertex_count}-vertex {self.object.kind}"
 
     def scene_spec(self):
         """The :class:`deformbench.physics.SceneSpec` this experiment describes."""
@@ -198,6 +247,29 @@ class MujocoConfig(Config):
         )
         tangent_edges(spec.object, spec.object.grasp or default_grasp(spec.object, self.N))
         return spec
+
+
+def _render_state(spec) -> int:
+    """S, the length of the render state: qpos (2 or 3 slides per vertex, the V - 1 twist hinges
+    of a rod in 3D, the x, y and yaw joints of servo grippers) and a position and a quaternion
+    (7 numbers) per mocap body (the ghosts, mocap grippers)."""
+    o, n = spec.object, spec.robots
+    v = o.vertex_count
+    qpos = (2 if spec.planar else 3) * v + (v - 1 if o.kind == "rod" and not spec.planar else 0)
+    mocap = n if spec.ghosts else 0
+    if spec.grippers.actuation == "mocap":
+        mocap += n
+    else:
+        qpos += 3 * n
+    return qpos + 7 * mocap
+
+
+def _edges(o) -> int:
+    """E, the object's edges: a rod's V - 1, a ring's V, a sheet's rows, columns and diagonals."""
+    if o.kind == "sheet":
+        side = o.vertices - 1
+        return 2 * o.vertices * side + side * side
+    return o.vertices - 1 if o.kind == "rod" else o.vertices
 
 
 def _locate(message: str) -> tuple[str, ...]:
