@@ -17,14 +17,17 @@ def did_you_mean(name: object, choices: Iterable[str], *, what: str = "") -> str
     """The hint for a misspelt ``name``: " (did you mean 'x'?)" with the closest of ``choices``.
 
     Args:
-        name: what the user gave; any value, compared as ``str(name)``.
+        name: what the user gave; only text is compared (any other value gets no hint, and is
+            never converted: it may be huge).
         choices: the valid names.
         what: words put before the suggestion, e.g. "the shipped experiment".
 
     Returns:
         The hint, starting with a space, or "" when no choice is close enough.
     """
-    close = difflib.get_close_matches(str(name), list(choices), n=1)
+    if not isinstance(name, str) or len(name) > 200:
+        return ""
+    close = difflib.get_close_matches(name, list(choices), n=1)
     if not close:
         return ""
     return f" (did you mean {what + ' ' if what else ''}{close[0]!r}?)"

@@ -64,7 +64,8 @@ def test_did_you_mean():
     assert did_you_mean("kinematc", ["kinematic", "mujoco"]) == " (did you mean 'kinematic'?)"
     assert did_you_mean("xyz", ["kinematic", "mujoco"]) == ""
     assert did_you_mean(None, ["kinematic"]) == ""
-    assert did_you_mean(12, ["12", "34"]) == " (did you mean '12'?)"
+    assert did_you_mean(12, ["12", "34"]) == ""  # only text is compared (a value may be huge)
+    assert did_you_mean("x" * 10_000, ["x"]) == ""
     assert did_you_mean("pentagn", ["pentagon"], what="the shipped experiment") == \
         " (did you mean the shipped experiment 'pentagon'?)"
 

@@ -291,18 +291,22 @@ class MujocoPlant:
         copy each per step); then raise Diverged if MuJoCo found the simulation unstable."""
         m, d, step = self.model, self.data, mujoco.mj_step
         writes = self.schedule(n)
-        if not writes:
-            step(m, d, n)
-        elif len(writes) == 1:
-            (target, values), = writes
-            for j in range(n):
-                target[:] = values[j]
-                step(m, d)
-        else:
-            for j in range(n):
-                for target, values in writes:
+        try:
+            if not writes:
+                step(m, d, n)
+            elif len(writes) == 1:
+                (target, values), = writes
+                for j in range(n):
                     target[:] = values[j]
-                step(m, d)
+                    step(m, d)
+            else:
+                for j in range(n):
+                    for target, values in writes:
+                        target[:] = values[j]
+                    step(m, d)
+        except mujoco.FatalError as exc:  # e.g. its arena overflowed: the simulation cannot go on
+            self.k += n
+            raise Diverged(self.k, self.t, f"MuJoCo stopped: {str(exc).strip().splitlines()[0]}") from None
         if self.mocap and self._turning:
             self._yaw += n * self._step[:, 2]
         self.k += n

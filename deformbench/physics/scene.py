@@ -50,6 +50,7 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
+from deformbench.errors import PhysicsError
 from deformbench.physics import topology
 from deformbench.physics.spec import SceneSpec
 
@@ -127,7 +128,10 @@ class Scene:
     def compile(self) -> mujoco.MjModel:
         """Compile the MJCF with MuJoCo into a plain MjModel (a ring with a straight rest
         shape: see :func:`_straight_rest_ring`)."""
-        m = mujoco.MjModel.from_xml_string(self.mjcf.to_xml_string(), self.mjcf.get_assets())
+        try:
+            m = mujoco.MjModel.from_xml_string(self.mjcf.to_xml_string(), self.mjcf.get_assets())
+        except (ValueError, mujoco.FatalError) as exc:  # what validation could not foresee
+            raise PhysicsError(f"MuJoCo cannot build this scene: {str(exc).strip().splitlines()[0]}") from None
         if self.spec.object.kind == "ring":
             _straight_rest_ring(m, self.spec.object.vertices)
         return m
