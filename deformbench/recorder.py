@@ -32,7 +32,15 @@ import numpy as np
 
 from deformbench.shape import Shape, distance_bounds, distances
 
-__all__ = ["Recorder"]
+__all__ = ["BLOCK_ROWS", "Recorder", "blocks"]
+
+#: Rows derived at once after a run: the derivations' temporaries are a few times the rows' size.
+BLOCK_ROWS = 1024
+
+
+def blocks(rows: int) -> list[slice]:
+    """Slices of at most BLOCK_ROWS rows covering rows 0 .. rows - 1."""
+    return [slice(i, min(i + BLOCK_ROWS, rows)) for i in range(0, rows, BLOCK_ROWS)]
 
 
 class Recorder:
@@ -85,16 +93,18 @@ class Recorder:
         return i
 
     def derive(self, shape: Shape) -> None:
-        """Fill the shape metrics (gamma ... distance_upper) of every recorded row from q, at once."""
-        a, n = self._arrays, self.rows
-        q = self._q[:n]
-        f = shape.fit_rows(q)
-        a["gamma"][:n], a["s_h"][:n], a["s_d"][:n], a["s_q"][:n] = f.gamma, f.s_h, f.s_d, f.s_q
-        if f.alpha_h is not None:
-            a["alpha_h"][:n] = f.alpha_h
-        a["centroid"][:n], a["H"][:n] = f.q_o, f.H
-        a["distance"][:n] = distances(q)
-        a["distance_lower"][:n], a["distance_upper"][:n] = distance_bounds(f)
+        """Fill the shape metrics (gamma ... distance_upper) of every recorded row from q, a block
+        of rows at a time (:func:`blocks`: the temporaries stay small)."""
+        a = self._arrays
+        for rows in blocks(self.rows):
+            q = self._q[rows]
+            f = shape.fit_rows(q)
+            a["gamma"][rows], a["s_h"][rows], a["s_d"][rows], a["s_q"][rows] = f.gamma, f.s_h, f.s_d, f.s_q
+            if f.alpha_h is not None:
+                a["alpha_h"][rows] = f.alpha_h
+            a["centroid"][rows], a["H"][rows] = f.q_o, f.H
+            a["distance"][rows] = distances(q)
+            a["distance_lower"][rows], a["distance_upper"][rows] = distance_bounds(f)
 
     def __getitem__(self, key: str) -> np.ndarray:
         """The recorded rows of ``key``, (rows, ...) (a view)."""

@@ -35,7 +35,7 @@ import numpy as np
 from deformbench.config import MujocoConfig
 from deformbench.errors import RunFolderError
 from deformbench.rundir import writable
-from deformbench.recorder import Recorder
+from deformbench.recorder import Recorder, blocks
 from deformbench.shape import Shape
 
 __all__ = ["extras", "recording", "render"]
@@ -65,12 +65,13 @@ def recording(plant, shape: Shape, recorder: Recorder):
             arrays[key][row] = value
 
     def derive(rows: int) -> None:
-        for key, value in plant.readouts({k: arrays[k][:rows] for k in raw}).items():
-            arrays[key][:rows] = value
-        ghost = shape.fit_rows(recorder["q"][:rows]).destination
-        arrays["ghost"][:rows] = ghost
-        if plant.ghost_columns is not None:
-            arrays["render_state"][:rows, plant.ghost_columns] = ghost
+        for block in blocks(rows):  # a block of rows at a time: the temporaries stay small
+            for key, value in plant.readouts({k: arrays[k][block] for k in raw}).items():
+                arrays[key][block] = value
+            ghost = shape.fit_rows(recorder["q"][block]).destination
+            arrays["ghost"][block] = ghost
+            if plant.ghost_columns is not None:
+                arrays["render_state"][block, plant.ghost_columns] = ghost
 
     return sample, derive
 

@@ -15,7 +15,7 @@ from conftest import EXPERIMENTS, write
 from deformbench import cli, config, runner
 from deformbench.config import ConfigError, yamlio
 from deformbench.config.errors import SHOWN, show
-from deformbench.recorder import Recorder
+from deformbench.recorder import BLOCK_ROWS, Recorder
 from deformbench.sweep import grid
 
 BASE = """\
@@ -307,19 +307,30 @@ def test_the_estimate_is_what_a_kinematic_recording_allocates():
 
 
 @pytest.mark.parametrize("path, sets", [
-    (ROD, ["duration=10", "phases=[{strategy: standard}]", "render.enabled=false", "record.every=0.01"]),
-    KINEMATIC_50,
-], ids=["rod", "kinematic N = 50"])
-def test_a_run_peaks_at_a_few_times_its_recording(path, sets):
-    """MAX_RECORD_BYTES's rationale: deriving the records after the loop needs 2.5 to 5 times the
-    recording (measured: 3.0 for the rod, 2.7 for N = 50)."""
+    (ROD, ["duration=10", "phases=[{strategy: standard}]", "render.enabled=false", "record.every=0.002",
+           "control_dt=0.002"]),
+    (EXPERIMENTS / "kinematic_rotate.yaml", ["duration=100", "dt=0.005", "record.every=0.005",
+                                             "phases=[{strategy: standard}]"]),
+], ids=["rod", "kinematic"])
+def test_a_long_recording_needs_little_beyond_itself(path, sets):
+    """The records are derived after the loop a block of rows at a time (recorder.BLOCK_ROWS), so
+    what a run allocates once its recorder exists (derivations, then the summary's metrics) stays
+    under the recording itself when the recording spans many blocks: a run peaks under twice its
+    recording, whatever its length (measured here: 0.33 of it for the rod, 0.82 for N = 4 kinematic,
+    whose metrics take (T, N, N) temporaries; 1.6 for a single block)."""
     cfg = config.load(path, sets)
+    assert cfg.samples > 4 * BLOCK_ROWS
+    mark = {}
+
+    def started():
+        mark["at"] = tracemalloc.get_traced_memory()[0]
+        tracemalloc.reset_peak()
+
     tracemalloc.start()
     try:
-        before = tracemalloc.get_traced_memory()[0]
-        runner.execute(cfg)
-        peak = tracemalloc.get_traced_memory()[1] - before
+        runner.execute(cfg, started=started)
+        extra = tracemalloc.get_traced_memory()[1] - mark["at"]
     finally:
         tracemalloc.stop()
-    assert cfg.record_bytes < peak < 5 * cfg.record_bytes, (peak, cfg.record_bytes)
+    assert extra < cfg.record_bytes, (extra, cfg.record_bytes)
 
