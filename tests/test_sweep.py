@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import csv
 import json
+import multiprocessing
 import os
 import signal
 import subprocess
 import sys
 import threading
 import time
-from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import pytest
@@ -166,22 +166,26 @@ def stubborn(x: int) -> bytes:
     return b"x" * 2**20
 
 
-def test_a_killed_worker_ends_the_stream_without_hanging():
+def test_a_killed_worker_costs_only_its_task_and_a_stream_stopped_early_does_not_hang():
     out: dict = {}
 
     def consume():
         with backends.LocalBackend(2) as backend:
             out.update(backend.map(stubborn, list(range(6))))
+            stream = backend.map(stubborn, [0, 1])
+            out["first"] = next(stream)
+            stream.close()  # the other worker is inside its task, catching SIGTERM
 
     thread = threading.Thread(target=consume, daemon=True)
     thread.start()
     thread.join(timeout=60)
-    assert not thread.is_alive(), "the backend hung after a worker died"
-    assert sorted(out) == list(range(6))  # every task is reported: a result or the failure
-    assert isinstance(out[2], BrokenProcessPool)
-    # a result still in flight when the pool broke is lost with it (ProcessPoolExecutor marks
-    # every unread future broken), so each task is one or the other, never anything else
-    assert all(v == b"x" * 2**20 or isinstance(v, BrokenProcessPool) for v in out.values())
+    assert not thread.is_alive(), "the backend hung"
+    died = out.pop(2)
+    assert isinstance(died, backends.WorkerDied) and died.exitcode == -signal.SIGKILL
+    assert str(died) == "the worker process running this point died (killed by SIGKILL)"
+    assert out.pop("first")[1] == b"x" * 2**20
+    assert out == {i: b"x" * 2**20 for i in (0, 1, 3, 4, 5)}  # the others ran, some on the replacement
+    assert not [p for p in multiprocessing.active_children() if p.name == "deformbench-worker"]
 
 
 def worker_state(_) -> tuple[int, bool, list[str]]:

@@ -9,16 +9,18 @@ exception instead of a result, and the caller records it.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
+import multiprocessing.connection
 import os
 import signal
+import threading
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 
 from deformbench.errors import BackendError
 
-__all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "check", "default_workers", "make_backend"]
+__all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "WorkerDied", "check", "default_workers",
+           "make_backend"]
 
 BACKENDS = ("local", "dask")
 
@@ -54,67 +56,139 @@ class Backend:
         self.close()
 
 
+class WorkerDied(Exception):
+    """A local worker process ended while it ran a task (killed by a signal, or exited)."""
+
+    def __init__(self, exitcode: int):
+        super().__init__(f"the worker process running this point died ({_ending(exitcode)})")
+        self.exitcode = exitcode
+
+
+def _ending(exitcode: int) -> str:
+    """How a process ended, from its exit code (negative: the signal that killed it)."""
+    if exitcode >= 0:
+        return f"exit status {exitcode}"
+    try:
+        return f"killed by {signal.Signals(-exitcode).name}"
+    except ValueError:  # a signal without a name (real-time)
+        return f"killed by signal {-exitcode}"
+
+
 class LocalBackend(Backend):
     """Processes on this machine. One worker runs in this process, with no pool at all.
 
-    Workers are forked from a ``forkserver``: a fresh interpreter that the first pool of this
+    Workers are forked from a ``forkserver``: a fresh interpreter that the first worker of this
     process starts, which imports :data:`PRELOAD` once and then forks a worker per request. So
     no OpenGL or MuJoCo state of the caller reaches a worker (plain ``fork`` would copy it: a
     child forked from a process that has rendered hangs when it renders), and the imports a run
     needs (about 1 s of CPU) are paid once per process rather than in every ``spawn``-ed worker
     of every sweep. Where there is no forkserver (Windows), workers are spawned.
 
-    Workers ignore SIGINT between tasks (a Ctrl-C in the terminal reaches the whole process
-    group): a run in progress catches it itself and ends as interrupted, and the parent decides
-    what happens next.
-
-    When the caller stops reading before every task finished (an interrupted sweep), or a
-    worker died (the pool is broken), the results still in flight are not wanted: the
-    remaining workers are killed rather than waited for. (Waiting could deadlock: a worker
-    inside a run catches the pool's SIGTERM, ends its run, then blocks sending a result that
-    no one reads.)
+    Each worker runs one task at a time over its own pipe, so a worker that dies costs only its
+    own task (reported as :class:`WorkerDied`): a new worker takes its place, and the other
+    tasks go on. Workers ignore SIGINT between tasks (a Ctrl-C in the terminal reaches the
+    whole process group): a run in progress catches it itself and ends as interrupted, and the
+    parent decides what happens next. Workers end with the process that started them, however
+    it ends: each watches a pipe that only that process writes to, and exits at its EOF (the
+    forkserver and multiprocessing's resource tracker then exit too, as their last clients are
+    gone). When the caller stops reading (an interrupted sweep), the workers still running are
+    killed rather than waited for: their results are not wanted.
     """
 
     def __init__(self, workers: int = 1):
         if int(workers) != workers or workers < 1:
             raise BackendError(f"workers must be an integer >= 1, got {workers!r}")
         self.workers = int(workers)
-        self._pool = None
-        self._processes: set = set()
 
     def map(self, fn, tasks):
         if self.workers == 1:
             for i, task in enumerate(tasks):
                 yield i, fn(task)
             return
-        if self._pool is None:
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=_context(), initializer=_ignore_sigint)
-        before = set(multiprocessing.active_children())
-        futures = {self._pool.submit(fn, task): i for i, task in enumerate(tasks)}
-        self._processes |= set(multiprocessing.active_children()) - before  # spawned by the submits
-        broken = False
-        try:
-            for fut in as_completed(futures):
-                result = _outcome(fut)
-                broken = broken or isinstance(result, BrokenProcessPool)
-                yield futures[fut], result
-        finally:
-            for fut in futures:
-                fut.cancel()
-            if broken or not all(fut.done() for fut in futures):
-                self._abandon()
+        todo = list(enumerate(tasks))[::-1]
+        busy = {}  # worker -> the index of its task
 
-    def _abandon(self) -> None:
-        """Kill this pool's workers and drop the pool (a later map starts a new one)."""
-        for process in self._processes:
-            process.kill()
-        self._processes = set()
-        self.close()
+        def give(worker: _Worker) -> None:
+            busy[worker], task = todo.pop()
+            worker.send(task)
 
-    def close(self):
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+        with contextlib.closing(_Pool(fn)) as pool:
+            for _ in range(min(self.workers, len(todo))):
+                give(pool.start())
+            while busy:
+                for worker in _ready(busy):
+                    index, result = busy.pop(worker), worker.receive()
+                    if todo:
+                        give(pool.start() if isinstance(result, WorkerDied) else worker)
+                    yield index, result
+
+
+class _Pool:
+    """The worker processes of one :meth:`LocalBackend.map`; closing it kills those still there."""
+
+    def __init__(self, fn: Callable):
+        self.fn, self.context, self.workers = fn, _context(), []
+        self.lifeline, self._held = self.context.Pipe(duplex=False)  # _held never leaves this process
+
+    def start(self) -> _Worker:
+        self.workers.append(_Worker(self.context, self.fn, self.lifeline))
+        return self.workers[-1]
+
+    def close(self) -> None:
+        for worker in self.workers:
+            worker.process.kill()
+            worker.process.join()
+        self._held.close()
+        self.lifeline.close()
+
+
+def _ready(busy) -> list[_Worker]:
+    """The busy workers that sent a result or ended (blocks until there is one)."""
+    ready = set(multiprocessing.connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+    return [w for w in busy if w.conn in ready or w.process.sentinel in ready]
+
+
+class _Worker:
+    """A local worker process and the pipe it receives tasks from and sends results back on."""
+
+    def __init__(self, context, fn: Callable, lifeline):
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=_serve, args=(fn, child, lifeline), name="deformbench-worker")
+        self.process.start()
+        child.close()
+
+    def send(self, task) -> None:
+        with contextlib.suppress(OSError):  # it died idle: its sentinel says so, and receive() reports it
+            self.conn.send(task)
+
+    def receive(self) -> object:
+        """The result of the task sent last, or WorkerDied when the process ended before sending it."""
+        with contextlib.suppress(EOFError, OSError):
+            if self.conn.poll():
+                return self.conn.recv()
+        self.process.join()
+        return WorkerDied(self.process.exitcode)
+
+
+def _serve(fn: Callable, conn, lifeline) -> None:
+    """A worker's loop: ``fn(task)`` for every task received, until the pipe closes."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # SIGINT between tasks is the parent's business
+    threading.Thread(target=_exit_with_caller, args=(lifeline,), daemon=True).start()
+    with contextlib.suppress(EOFError):
+        while True:
+            task = conn.recv()
+            try:
+                result = fn(task)
+            except Exception as exc:  # the worker failed, not the run (run_point never raises)
+                result = exc
+            conn.send(result)
+
+
+def _exit_with_caller(lifeline) -> None:
+    """A worker's thread: end the worker when the process that started it has ended (the only
+    holder of the lifeline's write end: its EOF)."""
+    lifeline.poll(None)  # readable only at EOF: nothing is ever written
+    os._exit(1)
 
 
 def _context():
@@ -132,11 +206,6 @@ def _outcome(future):
         return future.result()
     except Exception as exc:  # the worker failed, not the run (run_point never raises)
         return exc
-
-
-def _ignore_sigint() -> None:
-    """Pool worker initializer: SIGINT between tasks is the parent's business."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 #: Seconds to wait for a Dask scheduler given by address.

@@ -16,7 +16,8 @@ video.mp4, rendered here, when the point's experiment renders). results.csv is r
 atomically as runs finish.
 
 Statuses: ``completed`` and ``diverged`` are finished (a run is deterministic for its seed: a
-rerun would diverge again); ``error`` (the run raised, or its worker died), ``interrupted``
+rerun would diverge again); ``error`` (the run raised, or its worker died: error.txt has the
+traceback, or how the worker ended), ``interrupted``
 (SIGINT / SIGTERM) and ``pending`` (not run yet) are not. A point's summary.json is written last,
 so a folder whose summary.json says finished and whose config.yaml is the planned experiment
 holds a finished run; ``resume`` runs every other point and nothing else.
@@ -226,8 +227,7 @@ def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, r
             with finished as stream:
                 for i, result in stream:
                     if isinstance(result, BaseException):
-                        message = f"worker failed: {type(result).__name__}: {result}".splitlines()[0]
-                        result = Result(todo[i].name, "error", message)
+                        result = _failed(todo[i].name, result)
                     summary = _store(runs / result.name, result, figures)
                     rows[result.name] = _row(points[result.name], summary)
                     results.write(throttle=True)
@@ -260,6 +260,12 @@ def summary_table(report: Report) -> str:
     if len(groups) > TABLE_ROWS:
         text += f"\n... and {len(groups) - TABLE_ROWS} more: see {report.folder / RESULTS}"
     return text
+
+
+def _failed(name: str, exc: BaseException) -> Result:
+    """The error of a point whose worker failed (it died, or the cluster lost it)."""
+    message = f"{type(exc).__name__}: {exc}".splitlines()[0]
+    return Result(name, "error", message, error="".join(traceback.format_exception(exc)))
 
 
 def _prepare(out: Path, resume: bool, force: bool) -> None:

@@ -1,0 +1,157 @@
+"""Sweeps under faults: a worker killed in a run, a run raising in a worker, and the sweep's own
+process killed. After each, results.csv says what happened."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from contextlib import suppress
+from pathlib import Path
+from unittest import mock
+
+import pytest
+
+from conftest import write
+from deformbench import cli, runner
+from deformbench.sweep import backends, engine, grid
+
+SCRIPT = Path(sys.executable).parent / "deformbench"
+
+TINY = """\
+duration: 0.5
+dt: 0.01
+team:
+  shape: {polygon: {sides: 4}}
+  initial: {random: {spread: 2.0}}
+noise: {actuation_std: 0.01}
+record: {every: 0.05}
+"""
+KILLED_SEED, RAISING_SEED = 1, 2
+
+
+def rows(folder: Path) -> list[dict]:
+    with open(folder / "results.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def explode(cfg, *args, **kwargs):
+    raise RuntimeError("simulated crash inside a worker")
+
+
+def faulty_point(task: engine.Task) -> engine.Result:
+    """engine.run_point, except that the run of KILLED_SEED kills its worker process and the
+    run of RAISING_SEED raises."""
+    seed = task.config["seed"]
+    if seed == KILLED_SEED:
+        os.kill(os.getpid(), signal.SIGKILL)
+    if seed == RAISING_SEED:
+        with mock.patch.object(runner, "execute", explode):
+            return engine.run_point(task)
+    return engine.run_point(task)
+
+
+class Faulty(backends.LocalBackend):
+    """Local workers that run faulty_point instead of engine.run_point."""
+
+    def map(self, fn, tasks):
+        return super().map(faulty_point, tasks)
+
+
+def test_a_killed_worker_fails_only_its_own_point(tmp_path):
+    plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0,1,3,4,5")])
+    out = tmp_path / "killed"
+    report = engine.execute(plan, out, lambda n: Faulty(2))
+    table = rows(out)
+    assert {r["point"]: r["status"] for r in table} == {
+        "seed-0": "completed", "seed-1": "error", "seed-3": "completed", "seed-4": "completed", "seed-5": "completed"}
+    died = "WorkerDied: the worker process running this point died (killed by SIGKILL)"
+    assert table[1]["message"] == died and table[1]["gamma_ratio"] == ""
+    assert died in (out / "runs" / "seed-1" / "error.txt").read_text()
+    assert all(float(r["gamma_ratio"]) > 0 for r in table if r["status"] == "completed")
+    assert report.counts == {"completed": 4, "error": 1} and report.exit_code == 1
+
+
+def test_a_runs_traceback_in_a_worker_reaches_error_txt(tmp_path):
+    plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis(f"seed=0,{RAISING_SEED}")])
+    out = tmp_path / "raised"
+    engine.execute(plan, out, lambda n: Faulty(2))
+    assert [(r["point"], r["status"]) for r in rows(out)] == [("seed-0", "completed"), ("seed-2", "error")]
+    assert rows(out)[1]["message"] == "RuntimeError: simulated crash inside a worker"
+    error = (out / "runs" / "seed-2" / "error.txt").read_text()
+    assert error.startswith("Traceback") and "in explode" in error and "in run_point" in error
+    assert json.loads((out / "runs" / "seed-2" / "summary.json").read_text())["status"] == "error"
+
+
+def family(pid: int) -> set[int]:
+    """The descendants of process ``pid`` (Linux /proc)."""
+    found, todo = set(), [pid]
+    while todo:
+        for children in Path(f"/proc/{todo.pop()}/task").glob("*/children"):
+            with suppress(OSError):  # it ended meanwhile
+                kids = {int(k) for k in children.read_text().split()} - found
+                found |= kids
+                todo += kids
+    return found
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie has ended: only its parent's wait is missing)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def command_line(pid: int) -> str:
+    with suppress(OSError):
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+    return ""
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="finds the processes in Linux's /proc")
+def test_killing_the_sweep_ends_its_workers_forkserver_and_resource_tracker(tmp_path):
+    # every run says it started, then waits forever: the kill finds both workers inside a run
+    gate = tmp_path / "gate"
+    gate.mkdir()
+    (gate / "sitecustomize.py").write_text(
+        "import os, threading\nfrom deformbench import runner\n"
+        "def execute(cfg, *a, **k):\n"
+        f"    open(os.path.join({str(gate)!r}, f'started-{{cfg.seed}}'), 'w').close()\n"
+        "    threading.Event().wait()\n"
+        "runner.execute = execute\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(gate), os.environ.get("PYTHONPATH", "")])}
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen([str(SCRIPT), "sweep", str(write(tmp_path, TINY)), "--grid", "seed=0:4",
+                             "--workers", "2", "--out", str(out)], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    descendants: set[int] = set()
+    try:
+        deadline = time.monotonic() + 60
+        while len(list(gate.glob("started-*"))) < 2 and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        assert proc.poll() is None, f"the sweep ended before it could be killed: {proc.stderr.read()}"
+        descendants = family(proc.pid)
+        lines = [command_line(pid) for pid in descendants]
+        assert len(descendants) >= 4, lines  # two workers, the forkserver, the resource tracker
+        assert any("resource_tracker" in line for line in lines) and any("forkserver" in line for line in lines)
+        proc.kill()
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        while any(alive(pid) for pid in descendants) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not [command_line(pid) for pid in descendants if alive(pid)]
+        # results.csv was written before the runs started: every point is still pending
+        assert [(r["point"], r["status"]) for r in rows(out)] == [(f"seed-{k}", "pending") for k in range(4)]
+    finally:
+        for pid in [proc.pid, *descendants]:
+            with suppress(OSError):
+                if alive(pid):
+                    os.kill(pid, signal.SIGKILL)
+        proc.stderr.close()
