@@ -1,5 +1,6 @@
-"""Sweeps under faults: a worker killed in a run, a run raising in a worker, and the sweep's own
-process killed. After each, results.csv says what happened."""
+"""Sweeps under faults: a worker killed in a run, a run raising in a worker, the sweep's own
+process killed, and a backend that cannot start. After each, results.csv says what happened
+(or nothing was written at all)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import csv
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -155,3 +157,24 @@ def test_killing_the_sweep_ends_its_workers_forkserver_and_resource_tracker(tmp_
                 if alive(pid):
                     os.kill(pid, signal.SIGKILL)
         proc.stderr.close()
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--scheduler", "not a url"], "'not a url' is not a Dask scheduler address: give tcp://HOST:PORT"),
+    (["--backend", "dask", "--address", "tcp://host:port"], "'tcp://host:port' is not a Dask scheduler address"),
+    (["--scheduler", "UNREACHABLE"], "cannot reach the Dask scheduler at tcp://127.0.0.1:"),
+])
+def test_a_bad_or_unreachable_scheduler_writes_nothing(tmp_path, capsys, monkeypatch, args, message):
+    monkeypatch.setattr(backends, "CONNECT_TIMEOUT", 0.5)
+    args = [f"tcp://127.0.0.1:{free_port()}" if a == "UNREACHABLE" else a for a in args]
+    out = tmp_path / "never"
+    assert cli.main(["sweep", str(write(tmp_path, TINY)), "--grid", "seed=0:2", *args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+    assert not out.exists()

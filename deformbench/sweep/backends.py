@@ -15,6 +15,7 @@ import multiprocessing.connection
 import os
 import signal
 import threading
+import urllib.parse
 from collections.abc import Callable, Iterator, Sequence
 
 from deformbench.errors import BackendError
@@ -23,6 +24,8 @@ __all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "WorkerDied
            "make_backend"]
 
 BACKENDS = ("local", "dask")
+#: The protocols of a Dask scheduler's address.
+SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
 
 #: What every run imports (the experiment models, the runner, MuJoCo and dm_control, the figure,
 #: the BLAS routines of the loop):
@@ -236,7 +239,7 @@ class DaskBackend(Backend):
         else:
             try:
                 self._client = Client(address, timeout=CONNECT_TIMEOUT)
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, ValueError) as exc:
                 raise BackendError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
         self.workers = len(self._client.scheduler_info()["workers"]) or workers
 
@@ -258,11 +261,26 @@ class DaskBackend(Backend):
 
 
 def check(name: str, address: str | None = None) -> None:
-    """BackendError unless ``name`` is a backend and ``address`` fits it (only dask takes one)."""
+    """BackendError unless ``name`` is a backend and ``address`` fits it (only dask takes one,
+    of the form PROTOCOL://HOST:PORT). Whether the address answers is found when connecting."""
     if name not in BACKENDS:
         raise BackendError(f"unknown backend {name!r}; allowed: {', '.join(BACKENDS)}")
     if name == "local" and address is not None:
         raise BackendError("--address is for the dask backend: add --backend dask")
+    if address is not None and not _is_address(address):
+        raise BackendError(f"{address!r} is not a Dask scheduler address: give tcp://HOST:PORT "
+                           f"(protocols: {', '.join(SCHEMES)})")
+
+
+def _is_address(address: str) -> bool:
+    """Whether ``address`` reads PROTOCOL://HOST:PORT and nothing else."""
+    try:
+        parts = urllib.parse.urlsplit(address)
+        port = parts.port
+    except ValueError:  # a port out of range or not a number, a bad IPv6 literal
+        return False
+    return (parts.scheme in SCHEMES and bool(parts.hostname) and port is not None and not parts.username
+            and not any(c.isspace() for c in address) and not (parts.path or parts.query or parts.fragment))
 
 
 def make_backend(name: str, workers: int = 1, address: str | None = None) -> Backend:

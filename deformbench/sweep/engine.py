@@ -8,6 +8,9 @@ a backend (:mod:`deformbench.sweep.backends`) and writes the sweep folder::
     OUT/results.csv          one row per point: point, parameters, status, message, metrics
     OUT/runs/<point name>/   the point's run folder (DESIGN.md section 4)
 
+Nothing is written before the folder is checked and the backend has started, so a refused
+folder or an unreachable cluster leaves no trace.
+
 Workers receive the point's resolved experiment as plain data, run it in memory with
 :func:`deformbench.runner.execute` and send the :class:`~deformbench.runner.RunResult` back;
 only the process that owns the sweep folder writes into it (workers on other hosts need no
@@ -200,24 +203,28 @@ def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, r
         figures: draw each point's figure.png.
         log: receives one-line status messages (what is kept, what runs where).
 
+    Raises SweepFolderError for a folder that cannot be used as asked, and whatever the backend
+    raises when it cannot start (BackendError), before writing anything.
     SIGINT and SIGTERM stop the sweep after recording what finished (``Report.signal``).
     """
     out = Path(out)
-    _prepare(out, resume, force)
+    _check_folder(out, resume, force)
     runs = out / RUNS
     summaries = {p.name: _finished_summary(runs / p.name, plan.configs[p.name]) if resume else {}
                  for p in plan.points}
     todo = [p for p in plan.points if not summaries[p.name]]
     rows = {p.name: _row(p, summaries[p.name]) for p in plan.points}
     results = _Results(out / RESULTS, plan.keys, rows)
-    results.write()
     kept = len(plan.points) - len(todo)
     if not todo:
+        results.write()
         log(f"nothing to do: all {kept} points of {out} are finished (--force reruns them)")
         return Report(out, plan, list(rows.values()), 0, kept, None)
     points = {p.name: p for p in todo}
     stopped = None
     with backend(len(todo)) as engine, _signals() as caught:
+        _create(out)
+        results.write()
         log(f"{plan.name}: {len(todo)} of {len(plan.points)} points to run"
             + (f" ({kept} finished kept)" if kept else "")
             + f" on {type(engine).__name__} with {engine.workers} worker{'s' if engine.workers > 1 else ''}")
@@ -268,7 +275,8 @@ def _failed(name: str, exc: BaseException) -> Result:
     return Result(name, "error", message, error="".join(traceback.format_exception(exc)))
 
 
-def _prepare(out: Path, resume: bool, force: bool) -> None:
+def _check_folder(out: Path, resume: bool, force: bool) -> None:
+    """SweepFolderError unless ``out`` is missing, empty, or to be resumed or forced."""
     if resume and force:
         raise SweepFolderError("--resume keeps finished runs and --force reruns them: pass only one")
     if out.exists() and not out.is_dir():
@@ -276,6 +284,10 @@ def _prepare(out: Path, resume: bool, force: bool) -> None:
     if out.exists() and any(out.iterdir()) and not (resume or force):
         raise SweepFolderError(f"{out} exists and is not empty: pass --resume to continue the sweep in it, "
                                "--force to rerun every point, or pick another --out")
+
+
+def _create(out: Path) -> None:
+    """Make the sweep folder and its runs/."""
     (out / RUNS).mkdir(parents=True, exist_ok=True)
 
 
