@@ -1,6 +1,6 @@
 """Sweeps under faults: a worker killed in a run, a run raising in a worker, the sweep's own
-process killed, and a backend that cannot start. After each, results.csv says what happened
-(or nothing was written at all)."""
+process killed, a backend that cannot start, and a folder that is not a sweep's. After each,
+results.csv says what happened (or nothing was written at all)."""
 
 from __future__ import annotations
 
@@ -178,3 +178,29 @@ def test_a_bad_or_unreachable_scheduler_writes_nothing(tmp_path, capsys, monkeyp
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1, err
     assert not out.exists()
+
+
+def snapshot(folder: Path) -> dict[str, tuple[bytes, int]]:
+    return {str(p.relative_to(folder)): (p.read_bytes(), p.stat().st_mtime_ns) for p in folder.rglob("*") if p.is_file()}
+
+
+def test_resume_and_force_refuse_a_folder_that_is_not_a_sweep(tmp_path, capsys):
+    path = write(tmp_path, TINY)
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "results.csv").write_text("experiment,score\nmy own,42\n")
+    (mine / "notes.txt").write_text("do not lose this\n")
+    before = snapshot(mine)
+    for flag in (["--resume"], ["--force"], []):
+        assert cli.main(["sweep", str(path), "--grid", "seed=0:2", "--workers", "1", "--out", str(mine), *flag]) == 2
+        err = capsys.readouterr().err
+        assert f"{mine} is not empty and not a sweep folder (it has no sweep.json)" in err and err.count("\n") == 1
+        assert snapshot(mine) == before, flag
+    # a folder a sweep made is marked, and resumes
+    made = tmp_path / "made"
+    assert cli.main(["sweep", str(path), "--grid", "seed=0:2", "--workers", "1", "--out", str(made)]) == 0
+    marker = json.loads((made / "sweep.json").read_text())
+    assert marker["kind"] == "deformbench sweep" and marker["grid"] == ["seed"]
+    capsys.readouterr()
+    assert cli.main(["sweep", str(path), "--grid", "seed=0:2", "--workers", "1", "--out", str(made), "--resume"]) == 0
+    assert "nothing to do: all 2 points" in capsys.readouterr().out

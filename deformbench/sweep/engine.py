@@ -5,6 +5,7 @@ A sweep is an experiment file, base ``--set`` overrides and the points of a grid
 anything runs (a bad point is a ConfigError, exit status 2); :func:`execute` runs the points on
 a backend (:mod:`deformbench.sweep.backends`) and writes the sweep folder::
 
+    OUT/sweep.json           marks the folder as a sweep's (only such a folder is resumed or forced)
     OUT/results.csv          one row per point: point, parameters, status, message, metrics
     OUT/runs/<point name>/   the point's run folder (DESIGN.md section 4)
 
@@ -32,6 +33,7 @@ import contextlib
 import csv
 import dataclasses
 import io
+import json
 import signal
 import sys
 import time
@@ -40,7 +42,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from deformbench import config, metrics, rundir, runner, signals
+from deformbench import __version__, config, metrics, rundir, runner, signals
 from deformbench.config import ConfigError
 from deformbench.config import overrides as _overrides
 from deformbench.sweep import grid
@@ -53,6 +55,9 @@ __all__ = ["FINISHED", "Plan", "Report", "Result", "SweepFolderError", "Task", "
 
 RESULTS = "results.csv"
 RUNS = "runs"
+#: The file that marks a sweep folder, and its ``kind``.
+MARKER = "sweep.json"
+KIND = "deformbench sweep"
 ERROR_FILE = "error.txt"
 #: Statuses of a run that a resumed sweep keeps.
 FINISHED = ("completed", "diverged")
@@ -198,13 +203,13 @@ def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, r
         backend: called with the number of runs to do (not at all when there are none) to make
             the backend that runs them; it is closed at the end.
         resume: keep the finished runs of an existing sweep folder and run the others.
-        force: run every point, replacing the run files of an existing folder.
+        force: run every point, replacing the run files of an existing sweep folder.
         progress: a tqdm bar of runs on stderr (done, failed, remaining, time left).
         figures: draw each point's figure.png.
         log: receives one-line status messages (what is kept, what runs where).
 
-    Raises SweepFolderError for a folder that cannot be used as asked, and whatever the backend
-    raises when it cannot start (BackendError), before writing anything.
+    Raises SweepFolderError for a folder that is not a sweep's or not to be reused as asked,
+    and whatever the backend raises when it cannot start (BackendError), before writing anything.
     SIGINT and SIGTERM stop the sweep after recording what finished (``Report.signal``).
     """
     out = Path(out)
@@ -223,7 +228,7 @@ def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, r
     points = {p.name: p for p in todo}
     stopped = None
     with backend(len(todo)) as engine, _signals() as caught:
-        _create(out)
+        _create(out, plan)
         results.write()
         log(f"{plan.name}: {len(todo)} of {len(plan.points)} points to run"
             + (f" ({kept} finished kept)" if kept else "")
@@ -276,19 +281,37 @@ def _failed(name: str, exc: BaseException) -> Result:
 
 
 def _check_folder(out: Path, resume: bool, force: bool) -> None:
-    """SweepFolderError unless ``out`` is missing, empty, or to be resumed or forced."""
+    """SweepFolderError unless ``out`` is missing, empty, or a sweep folder to resume or force."""
     if resume and force:
         raise SweepFolderError("--resume keeps finished runs and --force reruns them: pass only one")
     if out.exists() and not out.is_dir():
         raise SweepFolderError(f"{out} exists and is not a folder: pick another --out")
-    if out.exists() and any(out.iterdir()) and not (resume or force):
+    if not out.exists() or not any(out.iterdir()):
+        return
+    if not _is_sweep(out):
+        raise SweepFolderError(f"{out} is not empty and not a sweep folder (it has no {MARKER}): "
+                               "pick another --out")
+    if not (resume or force):
         raise SweepFolderError(f"{out} exists and is not empty: pass --resume to continue the sweep in it, "
                                "--force to rerun every point, or pick another --out")
 
 
-def _create(out: Path) -> None:
-    """Make the sweep folder and its runs/."""
-    (out / RUNS).mkdir(parents=True, exist_ok=True)
+def _is_sweep(out: Path) -> bool:
+    """Whether ``out`` holds the marker a sweep writes when it creates its folder."""
+    try:
+        marker = json.loads((out / MARKER).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(marker, dict) and marker.get("kind") == KIND
+
+
+def _create(out: Path, plan: Plan) -> None:
+    """Make the sweep folder, marked as a sweep's first (when it is new), and its runs/."""
+    out.mkdir(parents=True, exist_ok=True)
+    if not _is_sweep(out):
+        rundir.write_json(out / MARKER, {"kind": KIND, "deformbench": __version__, "experiment": plan.name,
+                                         "file": plan.source, "grid": list(plan.keys)})
+    (out / RUNS).mkdir(exist_ok=True)
 
 
 def _finished_summary(folder: Path, planned: dict) -> dict:
