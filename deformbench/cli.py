@@ -388,7 +388,8 @@ def _sweep(args) -> int:
         axes = [grid.parse_axis(expr) for expr in args.grid] or None
     except ValueError as exc:
         raise config.ConfigError(str(exc)) from None
-    plan = engine.plan(catalog.resolve(args.file), axes, args.set)
+    bars = not args.quiet and sys.stderr.isatty()
+    plan = engine.plan(catalog.resolve(args.file), axes, args.set, progress=bars)
     out, report = _execute(args, plan, "sweep")
     if args.quiet:
         print(out)
@@ -417,8 +418,9 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
 def _compare(args) -> int:
     from deformbench import compare, laws
 
-    names = [n.strip() for n in args.laws.split(",")] if args.laws else laws.available()
-    plan = compare.plan(catalog.resolve(args.file), names, range(args.seeds), args.set)
+    names = laws.available() if args.laws is None else [n.strip() for n in args.laws.split(",")]
+    bars = not args.quiet and sys.stderr.isatty()
+    plan = compare.plan(catalog.resolve(args.file), names, range(args.seeds), args.set, progress=bars)
     out, report = _execute(args, plan, "compare")
     command = " ".join(["deformbench compare", args.file, "--laws", ",".join(names), "--seeds",
                         str(args.seeds), *(f"--set '{s}'" for s in args.set)])

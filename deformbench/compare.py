@@ -36,13 +36,19 @@ TABLE = "table.md"
 FIGURE = "compare.png"
 
 
-def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides: Sequence[str] = ()) -> engine.Plan:
+def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides: Sequence[str] = (),
+         progress: bool = False) -> engine.Plan:
     """The sweep of a comparison: every law in ``names`` at every seed, validated.
 
-    Raises ConfigError for an unknown or repeated law, no seeds, or a point the config refuses
-    (e.g. a baseline with a ``rotate`` phase, ``affine`` with fewer than 4 robots).
+    Raises ConfigError for an empty, unknown or repeated law, no seeds, more than
+    :data:`engine.MAX_POINTS <deformbench.sweep.engine.MAX_POINTS>` runs, or a point the config
+    refuses (e.g. a baseline with a ``rotate`` phase, ``affine`` with fewer than 4 robots).
+    ``progress``: a bar while validating (see :func:`engine.plan <deformbench.sweep.engine.plan>`).
     """
     for name in names:
+        if not name.strip():
+            raise ConfigError(f"--laws: an empty name in {','.join(names)!r}; allowed: "
+                              + ", ".join(laws.available()))
         try:
             laws.get(name)
         except ValueError as exc:
@@ -51,8 +57,20 @@ def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides
         raise ConfigError(f"--laws: give each law once, got {','.join(names) or 'none'}")
     if not seeds:
         raise ConfigError("--seeds: give at least one seed")
+    _check_size(names, seeds)
     return engine.plan(path, [(LAW_KEY, list(names)), ("seed", list(seeds))], overrides,
-                       option={LAW_KEY: "--laws", "seed": "--seeds"})
+                       option={LAW_KEY: "--laws", "seed": "--seeds"}, progress=progress)
+
+
+def _check_size(names: Sequence[str], seeds: Sequence[int]) -> None:
+    """ConfigError for more runs than one sweep takes, saying how many seeds fit."""
+    runs = len(names) * len(seeds)
+    if runs > engine.MAX_POINTS:
+        fit = engine.MAX_POINTS // len(names)
+        raise ConfigError(f"--seeds: {len(names)} laws x {len(seeds)} seeds = {runs} runs, more than the "
+                          f"{engine.MAX_POINTS} one comparison takes: give --seeds {fit} or less, or fewer --laws; "
+                          "split more seeds over sweeps of seed ranges, each with its own --out "
+                          f"(deformbench sweep FILE --grid {LAW_KEY}=... --grid seed={fit}:{2 * fit})")
 
 
 def write(report: engine.Report, command: str | None = None) -> str:

@@ -1,6 +1,7 @@
 """Sweeps under faults: a worker killed in a run, a run raising in a worker, the sweep's own
-process killed, a backend that cannot start, and a folder that is not a sweep's. After each,
-results.csv says what happened (or nothing was written at all)."""
+process killed, a backend that cannot start, a folder that is not a sweep's, and grids or
+comparisons too large to plan or naming an empty law. After each, results.csv says what happened
+(or nothing was written at all)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from unittest import mock
 import pytest
 
 from conftest import write
-from deformbench import cli, runner
+from deformbench import cli, laws, runner
 from deformbench.sweep import backends, engine, grid
 
 SCRIPT = Path(sys.executable).parent / "deformbench"
@@ -204,3 +205,30 @@ def test_resume_and_force_refuse_a_folder_that_is_not_a_sweep(tmp_path, capsys):
     capsys.readouterr()
     assert cli.main(["sweep", str(path), "--grid", "seed=0:2", "--workers", "1", "--out", str(made), "--resume"]) == 0
     assert "nothing to do: all 2 points" in capsys.readouterr().out
+
+
+def test_too_large_grids_and_comparisons_and_empty_laws_are_refused(tmp_path, capsys):
+    path = write(tmp_path, TINY)
+    out = tmp_path / "never"
+    n = len(laws.available())
+    allowed = ", ".join(laws.available())
+    for argv, message in [
+        (["compare", "--seeds", "1000000"], f"--seeds: {n} laws x 1000000 seeds = {n * 1000000} runs, more than "
+                                            f"the 100000 one comparison takes: give --seeds {100000 // n} or less"),
+        (["compare", "--laws", ""], f"--laws: an empty name in ''; allowed: {allowed}"),
+        (["compare", "--laws", "deformation, ,distance"], "--laws: an empty name in 'deformation,,distance'"),
+        (["compare", "--laws", "deformaton"], "unknown law 'deformaton' (did you mean 'deformation'?)"),
+        (["sweep", "--grid", "controller.gain=1,2", "--grid", "seed=0:50001"],
+         "--grid: the grid has 100002 points, more than the 100000 one sweep takes: split seed (50001 values) "
+         "over several sweeps, each with its own --out"),
+    ]:
+        assert cli.main([argv[0], str(path), *argv[1:], "--out", str(out)]) == 2, argv
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err
+    assert not out.exists()
+
+
+def test_planning_shows_its_progress(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(engine, "PLAN_BAR_DELAY", 0)
+    engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0:3")], progress=True)
+    assert "planning" in capsys.readouterr().err
