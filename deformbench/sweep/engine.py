@@ -5,8 +5,12 @@ A sweep is an experiment file, base ``--set`` overrides and the points of a grid
 anything runs (a bad point is a ConfigError, exit status 2); :func:`execute` runs the points on
 a backend (:mod:`deformbench.sweep.backends`) and writes the sweep folder::
 
+    OUT/sweep.json           marks the folder as a sweep's (only such a folder is resumed or forced)
     OUT/results.csv          one row per point: point, parameters, status, message, metrics
     OUT/runs/<point name>/   the point's run folder (DESIGN.md section 4)
+
+Nothing is written before the folder is checked and the backend has started, so a refused
+folder or an unreachable cluster leaves no trace.
 
 Workers receive the point's resolved experiment as plain data, run it in memory with
 :func:`deformbench.runner.execute` and send the :class:`~deformbench.runner.RunResult` back;
@@ -16,7 +20,8 @@ video.mp4, rendered here, when the point's experiment renders). results.csv is r
 atomically as runs finish.
 
 Statuses: ``completed`` and ``diverged`` are finished (a run is deterministic for its seed: a
-rerun would diverge again); ``error`` (the run raised, or its worker died), ``interrupted``
+rerun would diverge again); ``error`` (the run raised, or its worker died: error.txt has the
+traceback, or how the worker ended), ``interrupted``
 (SIGINT / SIGTERM) and ``pending`` (not run yet) are not. A point's summary.json is written last,
 so a folder whose summary.json says finished and whose config.yaml is the planned experiment
 holds a finished run; ``resume`` runs every other point and nothing else.
@@ -28,6 +33,8 @@ import contextlib
 import csv
 import dataclasses
 import io
+import json
+import math
 import signal
 import sys
 import time
@@ -36,7 +43,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from deformbench import config, metrics, rundir, runner, signals
+from deformbench import __version__, config, metrics, rundir, runner, signals
 from deformbench.config import ConfigError
 from deformbench.config import overrides as _overrides
 from deformbench.sweep import grid
@@ -49,6 +56,9 @@ __all__ = ["FINISHED", "Plan", "Report", "Result", "SweepFolderError", "Task", "
 
 RESULTS = "results.csv"
 RUNS = "runs"
+#: The file that marks a sweep folder, and its ``kind``.
+MARKER = "sweep.json"
+KIND = "deformbench sweep"
 ERROR_FILE = "error.txt"
 #: Statuses of a run that a resumed sweep keeps.
 FINISHED = ("completed", "diverged")
@@ -60,6 +70,12 @@ HEADLINE = ("gamma_ratio", "time_to_1pct", "path_length", "control_effort")
 WRITE_EVERY = 1.0
 #: Most groups the end-of-sweep table shows (results.csv has them all).
 TABLE_ROWS = 40
+#: Most points one sweep takes. Planning validates every point's experiment (about 2 ms each)
+#: and results.csv is rewritten whole as runs finish (about 25 us a row): 100 000 points are
+#: over 3 minutes of planning and 2.5 s a rewrite. Larger grids are split over several sweeps.
+MAX_POINTS = 100_000
+#: Seconds of planning before its progress bar shows.
+PLAN_BAR_DELAY = 1.0
 
 
 class SweepFolderError(rundir.RunFolderError):
@@ -123,7 +139,7 @@ class Plan:
 
 
 def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overrides: Sequence[str] = (),
-         option: str | Mapping[str, str] = "--grid") -> Plan:
+         option: str | Mapping[str, str] = "--grid", progress: bool = False) -> Plan:
     """Expand the grid and validate the experiment of every point.
 
     Args:
@@ -132,8 +148,10 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
         overrides: ``--set`` expressions applied before each point's parameters.
         option: how the axes were given, named in errors (``(set by --grid seed=3)``); one
             name, or one per key path.
+        progress: a tqdm bar on stderr while validating, once it takes PLAN_BAR_DELAY.
 
-    Raises ConfigError (one line: file, key path, what is wrong, the option that set it).
+    Raises ConfigError (one line: file, key path, what is wrong, the option that set it), also
+    for a grid of more than MAX_POINTS points.
     """
     if axes is None:
         base = config.load(path, overrides)
@@ -142,12 +160,13 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
                               "(see deformbench schema)")
         axes, option = base.sweep.axes(), "sweep.grid"
     label = (lambda key: option[key]) if isinstance(option, Mapping) else (lambda key: option)
+    _check_size(axes, label)
     try:
         points = grid.expand(axes)
     except ValueError as exc:
         raise ConfigError(f"{label(axes[0][0])}: {exc}") from None
     configs, name = {}, None
-    for point in points:
+    for point in _planning(points, progress):
         sets = [*overrides, *(dataclasses.replace(_overrides.parse(e), option=label(key))
                               for key, e in zip(point.params, point.overrides))]
         cfg = config.load(path, sets)
@@ -156,6 +175,25 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
         resolved.pop("sweep", None)  # a point is one run
         configs[point.name] = resolved
     return Plan(str(path), name, tuple(k for k, _ in axes), tuple(points), configs)
+
+
+def _check_size(axes: Sequence[tuple[str, list]], label: Callable[[str], str]) -> None:
+    """ConfigError for a grid of more than MAX_POINTS points, naming its longest axis."""
+    count = math.prod(len(values) for _, values in axes)
+    if count > MAX_POINTS:
+        key, values = max(axes, key=lambda axis: len(axis[1]))
+        raise ConfigError(f"{label(key)}: the grid has {count} points, more than the {MAX_POINTS} one sweep "
+                          f"takes: split {key} ({len(values)} values) over several sweeps, each with its "
+                          "own --out")
+
+
+def _planning(points: list[Point], progress: bool):
+    """The points, through a progress bar when asked."""
+    if not progress:
+        return points
+    from tqdm import tqdm
+
+    return tqdm(points, desc="planning", unit="point", file=sys.stderr, leave=False, delay=PLAN_BAR_DELAY)
 
 
 @dataclass(frozen=True)
@@ -194,29 +232,33 @@ def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, r
         backend: called with the number of runs to do (not at all when there are none) to make
             the backend that runs them; it is closed at the end.
         resume: keep the finished runs of an existing sweep folder and run the others.
-        force: run every point, replacing the run files of an existing folder.
+        force: run every point, replacing the run files of an existing sweep folder.
         progress: a tqdm bar of runs on stderr (done, failed, remaining, time left).
         figures: draw each point's figure.png.
         log: receives one-line status messages (what is kept, what runs where).
 
+    Raises SweepFolderError for a folder that is not a sweep's or not to be reused as asked,
+    and whatever the backend raises when it cannot start (BackendError), before writing anything.
     SIGINT and SIGTERM stop the sweep after recording what finished (``Report.signal``).
     """
     out = Path(out)
-    _prepare(out, resume, force)
+    _check_folder(out, resume, force)
     runs = out / RUNS
     summaries = {p.name: _finished_summary(runs / p.name, plan.configs[p.name]) if resume else {}
                  for p in plan.points}
     todo = [p for p in plan.points if not summaries[p.name]]
     rows = {p.name: _row(p, summaries[p.name]) for p in plan.points}
     results = _Results(out / RESULTS, plan.keys, rows)
-    results.write()
     kept = len(plan.points) - len(todo)
     if not todo:
+        results.write()
         log(f"nothing to do: all {kept} points of {out} are finished (--force reruns them)")
         return Report(out, plan, list(rows.values()), 0, kept, None)
     points = {p.name: p for p in todo}
     stopped = None
     with backend(len(todo)) as engine, _signals() as caught:
+        _create(out, plan)
+        results.write()
         log(f"{plan.name}: {len(todo)} of {len(plan.points)} points to run"
             + (f" ({kept} finished kept)" if kept else "")
             + f" on {type(engine).__name__} with {engine.workers} worker{'s' if engine.workers > 1 else ''}")
@@ -226,8 +268,7 @@ def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, r
             with finished as stream:
                 for i, result in stream:
                     if isinstance(result, BaseException):
-                        message = f"worker failed: {type(result).__name__}: {result}".splitlines()[0]
-                        result = Result(todo[i].name, "error", message)
+                        result = _failed(todo[i].name, result)
                     summary = _store(runs / result.name, result, figures)
                     rows[result.name] = _row(points[result.name], summary)
                     results.write(throttle=True)
@@ -262,15 +303,44 @@ def summary_table(report: Report) -> str:
     return text
 
 
-def _prepare(out: Path, resume: bool, force: bool) -> None:
+def _failed(name: str, exc: BaseException) -> Result:
+    """The error of a point whose worker failed (it died, or the cluster lost it)."""
+    message = f"{type(exc).__name__}: {exc}".splitlines()[0]
+    return Result(name, "error", message, error="".join(traceback.format_exception(exc)))
+
+
+def _check_folder(out: Path, resume: bool, force: bool) -> None:
+    """SweepFolderError unless ``out`` is missing, empty, or a sweep folder to resume or force."""
     if resume and force:
         raise SweepFolderError("--resume keeps finished runs and --force reruns them: pass only one")
     if out.exists() and not out.is_dir():
         raise SweepFolderError(f"{out} exists and is not a folder: pick another --out")
-    if out.exists() and any(out.iterdir()) and not (resume or force):
+    if not out.exists() or not any(out.iterdir()):
+        return
+    if not _is_sweep(out):
+        raise SweepFolderError(f"{out} is not empty and not a sweep folder (it has no {MARKER}): "
+                               "pick another --out")
+    if not (resume or force):
         raise SweepFolderError(f"{out} exists and is not empty: pass --resume to continue the sweep in it, "
                                "--force to rerun every point, or pick another --out")
-    (out / RUNS).mkdir(parents=True, exist_ok=True)
+
+
+def _is_sweep(out: Path) -> bool:
+    """Whether ``out`` holds the marker a sweep writes when it creates its folder."""
+    try:
+        marker = json.loads((out / MARKER).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(marker, dict) and marker.get("kind") == KIND
+
+
+def _create(out: Path, plan: Plan) -> None:
+    """Make the sweep folder, marked as a sweep's first (when it is new), and its runs/."""
+    out.mkdir(parents=True, exist_ok=True)
+    if not _is_sweep(out):
+        rundir.write_json(out / MARKER, {"kind": KIND, "deformbench": __version__, "experiment": plan.name,
+                                         "file": plan.source, "grid": list(plan.keys)})
+    (out / RUNS).mkdir(exist_ok=True)
 
 
 def _finished_summary(folder: Path, planned: dict) -> dict:
