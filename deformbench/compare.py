@@ -26,7 +26,7 @@ import numpy as np
 
 from deformbench import laws, metrics, rundir
 from deformbench.config import ConfigError
-from deformbench.sweep import engine
+from deformbench.sweep import engine, grid
 from deformbench.sweep.stats import Estimate, format_number, mean_ci
 
 __all__ = ["LAW_KEY", "figure", "plan", "table", "write"]
@@ -41,7 +41,7 @@ def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides
     """The sweep of a comparison: every law in ``names`` at every seed, validated.
 
     Raises ConfigError for an empty, unknown or repeated law, no seeds, more than
-    :data:`engine.MAX_POINTS <deformbench.sweep.engine.MAX_POINTS>` runs, or a point the config
+    :data:`grid.MAX_POINTS <deformbench.sweep.grid.MAX_POINTS>` runs, or a point the config
     refuses (e.g. a baseline with a ``rotate`` phase, ``affine`` with fewer than 4 robots).
     ``progress``: a bar while validating (see :func:`engine.plan <deformbench.sweep.engine.plan>`).
     """
@@ -65,10 +65,10 @@ def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides
 def _check_size(names: Sequence[str], seeds: Sequence[int]) -> None:
     """ConfigError for more runs than one sweep takes, saying how many seeds fit."""
     runs = len(names) * len(seeds)
-    if runs > engine.MAX_POINTS:
-        fit = engine.MAX_POINTS // len(names)
+    if runs > grid.MAX_POINTS:
+        fit = grid.MAX_POINTS // len(names)
         raise ConfigError(f"--seeds: {len(names)} laws x {len(seeds)} seeds = {runs} runs, more than the "
-                          f"{engine.MAX_POINTS} one comparison takes: give --seeds {fit} or less, or fewer --laws; "
+                          f"{grid.MAX_POINTS} one comparison takes: give --seeds {fit} or less, or fewer --laws; "
                           "split more seeds over sweeps of seed ranges, each with its own --out "
                           f"(deformbench sweep FILE --grid {LAW_KEY}=... --grid seed={fit}:{2 * fit})")
 

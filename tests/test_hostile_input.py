@@ -149,7 +149,7 @@ def test_huge_grids_are_counted_not_expanded(tmp_path, capsys):
     product = "".join(f"    a{i}: [0, 1]\n" for i in range(32))
     many = write(tmp_path, BASE + "sweep:\n  grid:\n" + product, "many.yaml")
     refused(capsys, "validate", many, fragments=[
-        f"{many}: sweep.grid: the grid has 4294967296 points (2 x 2 x", "more than the 10000"])
+        f"{many}: sweep.grid: the grid has 4294967296 points (2 x 2 x", f"more than the {grid.MAX_POINTS}"])
     assert time.perf_counter() - start < 2.0
     assert not (tmp_path / "out").exists()
 

@@ -219,8 +219,8 @@ def test_too_large_grids_and_comparisons_and_empty_laws_are_refused(tmp_path, ca
         (["compare", "--laws", "deformation, ,distance"], "--laws: an empty name in 'deformation,,distance'"),
         (["compare", "--laws", "deformaton"], "unknown law 'deformaton' (did you mean 'deformation'?)"),
         (["sweep", "--grid", "controller.gain=1,2", "--grid", "seed=0:50001"],
-         "--grid: the grid has 100002 points, more than the 100000 one sweep takes: split seed (50001 values) "
-         "over several sweeps, each with its own --out"),
+         "--grid: the grid has 100002 points (2 x 50001), more than the 100000 a sweep may have: split seed "
+         "(50001 values) over several sweeps, each with its own --out"),
     ]:
         assert cli.main([argv[0], str(path), *argv[1:], "--out", str(out)]) == 2, argv
         err = capsys.readouterr().err

@@ -34,7 +34,6 @@ import csv
 import dataclasses
 import io
 import json
-import math
 import signal
 import sys
 import time
@@ -70,10 +69,6 @@ HEADLINE = ("gamma_ratio", "time_to_1pct", "path_length", "control_effort")
 WRITE_EVERY = 1.0
 #: Most groups the end-of-sweep table shows (results.csv has them all).
 TABLE_ROWS = 40
-#: Most points one sweep takes. Planning validates every point's experiment (about 2 ms each)
-#: and results.csv is rewritten whole as runs finish (about 25 us a row): 100 000 points are
-#: over 3 minutes of planning and 2.5 s a rewrite. Larger grids are split over several sweeps.
-MAX_POINTS = 100_000
 #: Seconds of planning before its progress bar shows.
 PLAN_BAR_DELAY = 1.0
 
@@ -151,7 +146,7 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
         progress: a tqdm bar on stderr while validating, once it takes PLAN_BAR_DELAY.
 
     Raises ConfigError (one line: file, key path, what is wrong, the option that set it), also
-    for a grid of more than MAX_POINTS points.
+    for a grid of more than :data:`~deformbench.sweep.grid.MAX_POINTS` points.
     """
     if axes is None:
         base = config.load(path, overrides)
@@ -160,7 +155,6 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
                               "(see deformbench schema)")
         axes, option = base.sweep.axes(), "sweep.grid"
     label = (lambda key: option[key]) if isinstance(option, Mapping) else (lambda key: option)
-    _check_size(axes, label)
     try:
         points = grid.expand(axes)
     except ValueError as exc:
@@ -175,16 +169,6 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
         resolved.pop("sweep", None)  # a point is one run
         configs[point.name] = resolved
     return Plan(str(path), name, tuple(k for k, _ in axes), tuple(points), configs)
-
-
-def _check_size(axes: Sequence[tuple[str, list]], label: Callable[[str], str]) -> None:
-    """ConfigError for a grid of more than MAX_POINTS points, naming its longest axis."""
-    count = math.prod(len(values) for _, values in axes)
-    if count > MAX_POINTS:
-        key, values = max(axes, key=lambda axis: len(axis[1]))
-        raise ConfigError(f"{label(key)}: the grid has {count} points, more than the {MAX_POINTS} one sweep "
-                          f"takes: split {key} ({len(values)} values) over several sweeps, each with its "
-                          "own --out")
 
 
 def _planning(points: list[Point], progress: bool):

@@ -26,9 +26,10 @@ _RANGE = re.compile(r"^\s*(-?\d{1,20})\s*:\s*(-?\d{1,20})\s*(?::\s*(-?\d{1,20})\
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?)*$")
 
 
-#: Most points a sweep may have. Planning validates every point (3 to 5 ms each: up to a minute
-#: for 10 000), and each gets a run folder and a row of results.csv.
-MAX_POINTS = 10_000
+#: Most points a sweep (or a comparison) may have. Planning validates every point (2 to 5 ms
+#: each: minutes for 100 000, with a progress bar), each gets a run folder and a row of
+#: results.csv (rewritten whole: 2.5 s at 100 000 rows).
+MAX_POINTS = 100_000
 
 
 def int_range(start: int, stop: int, step: int = 1) -> list[int]:
@@ -47,9 +48,11 @@ def check_size(axes: Sequence[tuple[str, list]]) -> int:
     """The number of points of the axes' product; ValueError if it passes MAX_POINTS."""
     count = math.prod(len(v) for _, v in axes)
     if count > MAX_POINTS:
+        key, values = max(axes, key=lambda a: len(a[1]))
         sizes = " x ".join(str(len(v)) for _, v in axes)
         raise ValueError(f"the grid has {count} points ({sizes}), more than the {MAX_POINTS} a sweep "
-                         "may have: give fewer values or split the sweep")
+                         f"may have: split {key} ({len(values)} values) over several sweeps, each with "
+                         "its own --out")
     return count
 
 
