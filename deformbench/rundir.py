@@ -37,6 +37,7 @@ __all__ = [
     "RunFolderError",
     "commit",
     "check_arrays",
+    "creating",
     "default_folder",
     "discard",
     "logging_to",
@@ -81,6 +82,20 @@ def default_folder(name: str, root: str | Path = "runs") -> Path:
     raise AssertionError("unreachable")
 
 
+@contextlib.contextmanager
+def creating(folder: Path):
+    """Make a failure to look at or create ``folder`` inside the block a one-line RunFolderError
+    (a dangling link, a file in the way, no permission, a name too long ...)."""
+    try:
+        if folder.is_symlink() and not folder.exists():
+            raise RunFolderError(f"{folder} is a dangling symbolic link: remove it or pick another --out")
+        if folder.exists() and not folder.is_dir():
+            raise RunFolderError(f"{folder} exists and is not a folder: pick another --out")
+        yield
+    except OSError as exc:
+        raise _failed("create the folder", folder, exc) from None
+
+
 def prepare(folder: Path, force: bool) -> Path:
     """Check ``folder`` and create it; return where the new run's files go.
 
@@ -90,11 +105,7 @@ def prepare(folder: Path, force: bool) -> Path:
     removed first.
     """
     folder = Path(folder)
-    try:
-        if folder.is_symlink() and not folder.exists():
-            raise RunFolderError(f"{folder} is a dangling symbolic link: remove it or pick another --out")
-        if folder.exists() and not folder.is_dir():
-            raise RunFolderError(f"{folder} exists and is not a folder: pick another --out")
+    with creating(folder):
         folder.mkdir(parents=True, exist_ok=True)
         _remove_leftovers(folder)
         if not any(folder.iterdir()):
@@ -105,8 +116,6 @@ def prepare(folder: Path, force: bool) -> Path:
         staging = folder / f"{_STAGING}{os.getpid()}"
         staging.mkdir()
         return staging
-    except OSError as exc:
-        raise _failed("create the run folder", folder, exc) from None
 
 
 def commit(staging: Path, folder: Path) -> None:

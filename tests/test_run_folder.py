@@ -132,19 +132,21 @@ def test_the_last_sample_is_at_the_duration(tmp_path):
     assert result.summary["t_final"] == pytest.approx(1.05, abs=1e-12)
 
 
+@pytest.mark.parametrize("command", [["run"], ["sweep", "--grid", "seed=0,1"], ["compare", "--seeds", "1"]])
 @pytest.mark.parametrize("where, needle", [
-    ("file/run", "cannot create the run folder"),
-    ("/proc/deformbench-run", "cannot create the run folder"),
-    ("x" * 300, "cannot create the run folder"),
+    ("file/run", "cannot create the folder"),
+    ("/proc/deformbench-run", "cannot create the folder"),
+    ("x" * 300, "cannot create the folder"),
     ("dangling", "dangling symbolic link"),
 ])
-def test_bad_out_folders_are_one_line(tmp_path, capsys, monkeypatch, where, needle):
+def test_bad_out_folders_are_one_line(tmp_path, capsys, monkeypatch, command, where, needle):
     monkeypatch.chdir(tmp_path)
     Path("file").write_text("a file")
     os.symlink(tmp_path / "nowhere", "dangling")
-    code, err = main(capsys, "run", "kinematic_rotate", "--set", "duration=0.05", "--set",
+    code, err = main(capsys, command[0], "kinematic_rotate", *command[1:], "--set", "duration=0.05", "--set",
                      "phases=[{until: 0.05, strategy: standard}]", "--out", where, "--quiet")
     one_line_error(code, err, needle)
+    assert not Path("nowhere").exists()
 
 
 @pytest.fixture(scope="module")

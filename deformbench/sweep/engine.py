@@ -297,10 +297,9 @@ def _check_folder(out: Path, resume: bool, force: bool) -> None:
     """SweepFolderError unless ``out`` is missing, empty, or a sweep folder to resume or force."""
     if resume and force:
         raise SweepFolderError("--resume keeps finished runs and --force reruns them: pass only one")
-    if out.exists() and not out.is_dir():
-        raise SweepFolderError(f"{out} exists and is not a folder: pick another --out")
-    if not out.exists() or not any(out.iterdir()):
-        return
+    with rundir.creating(out):
+        if not out.exists() or not any(out.iterdir()):
+            return
     if not _is_sweep(out):
         raise SweepFolderError(f"{out} is not empty and not a sweep folder (it has no {MARKER}): "
                                "pick another --out")
@@ -320,7 +319,8 @@ def _is_sweep(out: Path) -> bool:
 
 def _create(out: Path, plan: Plan) -> None:
     """Make the sweep folder, marked as a sweep's first (when it is new), and its runs/."""
-    out.mkdir(parents=True, exist_ok=True)
+    with rundir.creating(out):
+        out.mkdir(parents=True, exist_ok=True)
     if not _is_sweep(out):
         rundir.write_json(out / MARKER, {"kind": KIND, "deformbench": __version__, "experiment": plan.name,
                                          "file": plan.source, "grid": list(plan.keys)})
