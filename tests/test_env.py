@@ -541,3 +541,11 @@ def test_simulate_is_a_rollout_through_the_environment(noise):
         ts = env.step(action)
     assert len(t) == 21
     assert np.array_equal(traj.t, t) and np.array_equal(traj.q, q) and np.array_equal(traj.u, u)
+
+
+def test_an_action_that_is_not_numbers_is_a_value_error_naming_the_shape():
+    env = dm.make("paper_fig3_pentagon")
+    env.reset()
+    for bad in ("abc", {"velocity": 1}, [[1, "x"]]):
+        with pytest.raises(ValueError, match=r"^the action must be \(N, d\) = \(5, 2\) velocities, m/s"):
+            env.step(bad)

@@ -183,7 +183,11 @@ class Environment(dm_env.Environment):
             if omega.shape != (N,):
                 raise ValueError(f"turn_rate must have shape ({N},), got {omega.shape}")
             action = action["velocity"]
-        v = np.asarray(action, dtype=np.float64)
+        try:
+            v = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"the action must be (N, d) = ({N}, {d}) velocities, m/s; got "
+                             f"{type(action).__name__} that is not an array of numbers") from None
         if v.shape != (N, d):
             raise ValueError(f"the action must be (N, d) = ({N}, {d}) velocities, m/s; got shape {v.shape}")
         if self.max_speed is not None:
@@ -191,7 +195,8 @@ class Environment(dm_env.Environment):
             if x @ x > self._max_speed2:  # some robot may be too fast (each is when all are slow)
                 speed = np.hypot.reduce(v, axis=1)  # no overflow, even at 1e200 m/s
                 if speed.max() > self._speed_bound:  # scale the faster ones down, directions kept
-                    v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
+                    with np.errstate(invalid="ignore"):  # an infinite speed: NaN, then divergence
+                        v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
         return Command(v, omega)
 
     # ----------------------------------------------------------------- sensing
