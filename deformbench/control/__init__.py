@@ -1,6 +1,7 @@
 """Control laws: one interface (``u = controller(q, t)``), registered by name.
 
-See :mod:`deformbench.control.deformation` for the paper's laws and
+See :mod:`deformbench.control.deformation` for the paper's laws,
+:mod:`deformbench.control.spatial` for the strategies in 3D and
 :mod:`deformbench.control.orientation` for the gripper orientation law (eq. 31).
 """
 
@@ -18,6 +19,7 @@ from deformbench.control.deformation import (
 )
 from deformbench.control.orientation import desired_orientations, orientation_rates
 from deformbench.control.phased import Phased
+from deformbench.control.spatial import FixSize3, Rotate3, Spin3
 
 __all__ = [
     "Affine",
@@ -28,11 +30,14 @@ __all__ = [
     "Distance",
     "adjacency",
     "FixSize",
+    "FixSize3",
     "Phased",
     "Rotate",
+    "Rotate3",
     "RotationPreserving",
     "ScalePreserving",
     "Spin",
+    "Spin3",
     "Standard",
     "Track",
     "available",

@@ -17,7 +17,8 @@ spin                   eq. 24 with z_i = -omega / k_i: gyration at rate omega   
 =====================  =========================================================  ============
 
 The guarantees (H and the centroid constant, Props. 4-6) hold for a common gain k_c; the laws
-accept individual gains all the same, as eq. 11 does. Only ``standard`` works in 3D.
+accept individual gains all the same, as eq. 11 does. Only ``standard`` works in 3D here; the
+3D forms of S1, S2 and gyration are in :mod:`deformbench.control.spatial`.
 """
 
 from __future__ import annotations

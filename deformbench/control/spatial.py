@@ -1,0 +1,169 @@
+"""The deformation-based strategies in 3D: S1, S2 and gyration for a team in R^3.
+
+In 3D the optimal similarity is H = s_h R_h with R_h a proper rotation (Umeyama's fit of
+:func:`deformbench.shape.umeyama`): with Sigma = sum_i q_io c_io^T = R_h S its polar
+decomposition (S symmetric) and C = sum_i c_io c_io^T, s_h = tr(S) / c_s. Two facts carry the
+2D strategies over (derivations in docs/spatial.md):
+
+- a motion whose effect on Sigma is R_h times a symmetric matrix leaves R_h unchanged, exactly:
+  the standard law gives dSigma/dt = k R_h (s_h C - S), and adding w H c_0o to the special robot
+  adds w s_h R_h c_0o c_0o^T. So S1 (eq. 20 with w_0 = s_1 / s_h) keeps the rotation in 3D as in
+  2D, and ds_h/dt = k |c_0o|^2 / c_s (s_1 - s_h).
+- a rigid turn of the fitted shape, u_i += omega x H c_io for every robot, changes
+  tr(R_h^T Sigma) by tr(R_h^T [omega]x R_h s_h C) = 0 (a skew matrix against a symmetric one):
+  the scale is kept to first order, and gamma still decays at 2 k (the fitted rotation is
+  torque-free, sum_i H c_io x q_io = 0). At the shape (gamma = 0) R_h turns at exactly omega.
+  In 2D this is eq. 24 with z_i = -omega / k_i for every robot; in 3D one special robot cannot
+  turn the team about its own direction, so every robot takes part.
+
+=========  ===================================================================  ==============
+name       law (d_i = H c_io - q_io)                                            2D counterpart
+=========  ===================================================================  ==============
+fix_size3  u_i = k d_i, u_0 += k (s_1 / s_h - 1) H c_0o                         fix_size (S1)
+spin3      u_i = k d_i + omega x H c_io, omega = rate * axis                    spin
+rotate3    spin3 with omega = -k_r log(R_1 R_h^T), k_r < 0: R_h to R_1          rotate (S2)
+=========  ===================================================================  ==============
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from deformbench.control.base import Controller, register
+from deformbench.shape import Fit
+
+__all__ = ["FixSize3", "Rotate3", "Spin3", "axis_angle", "rotation"]
+
+
+def _unit(axis, what: str = "axis") -> np.ndarray:
+    a = np.array(axis, dtype=float)
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be three finite numbers, got {axis!r}")
+    n = float(np.linalg.norm(a))
+    if n <= 1e-12:
+        raise ValueError(f"{what} has zero length: give a direction such as [0, 0, 1]")
+    return a / n
+
+
+def rotation(axis, angle: float) -> np.ndarray:
+    """(3, 3) rotation by ``angle`` (rad) about ``axis`` (any nonzero length), Rodrigues' formula."""
+    k = _unit(axis)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
+
+def axis_angle(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (3,) of a rotation matrix R: axis times angle in [0, pi] (log map)."""
+    c = max(-1.0, min(1.0, (float(np.trace(R)) - 1.0) / 2.0))
+    angle = math.acos(c)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-8:
+        return 0.5 * w  # R ~ I + [w]x
+    if math.pi - angle < 1e-6:  # near a half turn: the axis from the symmetric part
+        B = (R + np.eye(3)) / 2.0
+        k = B[:, int(np.argmax(np.diag(B)))]
+        return angle * k / np.linalg.norm(k)
+    return angle / (2.0 * math.sin(angle)) * w
+
+
+class _Spatial(Controller):
+    """A 3D law: the standard law u_i = k_i d_i (eq. 11, Umeyama's H) plus :meth:`_add`."""
+
+    dims = (3,)
+
+    def velocity(self, q, t):
+        f = self.shape.fit(q)
+        u = self.k * f.d  # d is read-only: this is a new array
+        self._add(u, f, t)
+        return u
+
+    def _add(self, u: np.ndarray, fit: Fit, t: float) -> None:
+        """Adjust u, (N, 3), in place."""
+
+
+def _special(shape, robot: int) -> int:
+    if not (isinstance(robot, (int, np.integer)) and 0 <= robot < shape.N):
+        raise ValueError(f"special robot must be an index in 0..{shape.N - 1}, got {robot!r}")
+    if float(np.sum(shape.c_io[robot] ** 2)) <= 1e-24 * shape.c_s:
+        raise ValueError(f"robot {robot} sits at the centroid of the desired shape (c_io = 0) and cannot "
+                         "steer H: pick another special robot")
+    return int(robot)
+
+
+@register("fix_size3")
+class FixSize3(_Spatial):
+    """S1 in 3D: the team size to a target without rotating (R_h constant, exactly).
+
+    Args:
+        size: the target team size s_d, m (> 0); s_1 = size / sqrt(c_s / N) (eq. 7).
+        robot: index of the special robot (default 0).
+    """
+
+    def __init__(self, shape, *, size: float, robot: int = 0, **kwargs):
+        super().__init__(shape, **kwargs)
+        self.robot = _special(self.shape, robot)
+        if not (np.isfinite(size) and size > 0):
+            raise ValueError(f"target size must be a positive number of metres, got {size!r}")
+        self.size = float(size)
+        self.s_1 = self.size / math.sqrt(self.shape.c_s / self.shape.N)
+
+    def _add(self, u, fit, t):
+        r = self.robot
+        k = self.k if isinstance(self.k, float) else float(self.k[r, 0])
+        c = self.shape.c_io[r]
+        if fit.s_h > 0.0:
+            u[r] += k * (self.s_1 / fit.s_h - 1.0) * (fit.H @ c)
+        else:  # no rotation to keep: grow along c_0o (R_h = I)
+            u[r] += k * self.s_1 * c
+
+
+@register("spin3")
+class Spin3(_Spatial):
+    """Gyration in 3D: the fitted shape turns about ``axis`` at ``rate`` rad/s, scale kept.
+
+    Args:
+        rate: omega, rad/s (right-handed about the axis).
+        axis: the (3,) axis, any nonzero length.
+    """
+
+    def __init__(self, shape, *, rate: float, axis, **kwargs):
+        super().__init__(shape, **kwargs)
+        if not np.isfinite(rate):
+            raise ValueError(f"spin rate must be a finite number of rad/s, got {rate!r}")
+        self.rate, self.axis = float(rate), _unit(axis)
+        self.omega = self.rate * self.axis
+
+    def _add(self, u, fit, t):
+        u += np.cross(self.omega, fit.q_io + fit.d)  # omega x H c_io
+
+
+@register("rotate3")
+class Rotate3(_Spatial):
+    """S2 in 3D: R_h to a target rotation R_1 without rescaling.
+
+    omega = -k_r log(R_1 R_h^T) (a rotation vector) turns the fitted shape as :class:`Spin3`
+    does; at the shape the rotation error then decays as exp(k_r t) about a fixed axis.
+
+    Args:
+        target: the (3, 3) rotation R_1 (see :func:`rotation`).
+        k_r: the (negative) rotation gain, default -1.
+    """
+
+    def __init__(self, shape, *, target, k_r: float = -1.0, **kwargs):
+        super().__init__(shape, **kwargs)
+        R = np.array(target, dtype=float)
+        if R.shape != (3, 3) or not np.all(np.isfinite(R)) or not np.allclose(R @ R.T, np.eye(3), atol=1e-9) \
+                or np.linalg.det(R) < 0:
+            raise ValueError("target must be a (3, 3) proper rotation; build one with "
+                             "deformbench.control.spatial.rotation(axis, angle)")
+        if not (np.isfinite(k_r) and k_r < 0):
+            raise ValueError(f"k_r must be a negative number (S2 needs k_r < 0), got {k_r!r}")
+        self.target, self.k_r = R, float(k_r)
+
+    def _add(self, u, fit, t):
+        if fit.s_h <= 0.0:
+            return
+        omega = -self.k_r * axis_angle(self.target @ (fit.H / fit.s_h).T)
+        u += np.cross(omega, fit.q_io + fit.d)
