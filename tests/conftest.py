@@ -41,6 +41,19 @@ def random_similarity_image(rng, c, *, scale_range=(0.1, 10.0)):
     return c @ (s * R).T + t, s, R, t
 
 
+def team_file(*, duration: float = 2.0, sides: int = 5, noise: str | None = None,
+              record: float | None = None) -> str:
+    """YAML text of a small kinematic experiment: a regular ``sides``-gon team from a random
+    start, dt = 0.01 s; ``noise`` a YAML mapping for the noise section, ``record`` record.every."""
+    text = (f"duration: {duration}\ndt: 0.01\nteam:\n  shape: {{polygon: {{sides: {sides}}}}}\n"
+            "  initial: {random: {spread: 2.0}}\n")
+    if noise is not None:
+        text += f"noise: {noise}\n"
+    if record is not None:
+        text += f"record: {{every: {record}}}\n"
+    return text
+
+
 def write(tmp_path: Path, text: str, name: str = "exp.yaml") -> Path:
     """An experiment file ``name`` holding ``text`` in ``tmp_path``."""
     path = tmp_path / name

@@ -9,22 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import write
+from conftest import team_file, write
 from deformbench import cli, compare, config, metrics, rundir, runner
 from deformbench.sweep import engine, grid
 from deformbench.sweep.stats import mean_ci
 
 REPO = Path(__file__).resolve().parent.parent
 
-TINY = """\
-duration: 1.0
-dt: 0.01
-team:
-  shape: {polygon: {sides: 5}}
-  initial: {random: {spread: 2.0}}
-noise: {actuation_std: 0.01}
-record: {every: 0.05}
-"""
+TINY = team_file(duration=1.0, noise="{actuation_std: 0.01}", record=0.05)
 
 
 

@@ -9,20 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import write
+from conftest import team_file, write
 from deformbench import config
 from deformbench.config import ConfigError, overrides
 
 REPO = Path(__file__).resolve().parent.parent
 SHIPPED = sorted((REPO / "experiments").glob("*.yaml"))
 
-BASE = """\
-duration: 2.0
-dt: 0.01
-team:
-  shape: {polygon: {sides: 5}}
-  initial: {random: {spread: 2.0}}
-"""
+BASE = team_file()
 
 
 

@@ -11,20 +11,14 @@ import tracemalloc
 
 import pytest
 
-from conftest import EXPERIMENTS, write
+from conftest import EXPERIMENTS, team_file, write
 from deformbench import cli, config, runner
 from deformbench.config import ConfigError, yamlio
 from deformbench.config.errors import SHOWN, show
 from deformbench.recorder import BLOCK_ROWS, Recorder
 from deformbench.sweep import grid
 
-BASE = """\
-duration: 2.0
-dt: 0.01
-team:
-  shape: {polygon: {sides: 5}}
-  initial: {random: {spread: 2.0}}
-"""
+BASE = team_file()
 ROD = EXPERIMENTS / "paper_fig2_rod.yaml"
 #: Options that make a command write: its folder is under tmp_path / "out".
 WRITERS = {"validate": [], "run": ["--out"], "sweep": ["--grid", "seed=0,1", "--out"]}

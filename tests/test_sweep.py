@@ -18,17 +18,11 @@ import pytest
 from deformbench import cli, config, runner
 from deformbench.sweep import backends, engine, grid
 
+from conftest import team_file
+
 SCRIPT = Path(sys.executable).parent / "deformbench"
 
-TINY = """\
-duration: 1.0
-dt: 0.01
-team:
-  shape: {polygon: {sides: 4}}
-  initial: {random: {spread: 2.0}}
-noise: {measurement_std: 0.01, actuation_std: 0.01}
-record: {every: 0.05}
-"""
+TINY = team_file(duration=1.0, sides=4, noise="{measurement_std: 0.01, actuation_std: 0.01}", record=0.05)
 
 
 @pytest.fixture

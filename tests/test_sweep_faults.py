@@ -19,21 +19,13 @@ from unittest import mock
 
 import pytest
 
-from conftest import write
+from conftest import team_file, write
 from deformbench import cli, laws, runner
 from deformbench.sweep import backends, engine, grid
 
 SCRIPT = Path(sys.executable).parent / "deformbench"
 
-TINY = """\
-duration: 0.5
-dt: 0.01
-team:
-  shape: {polygon: {sides: 4}}
-  initial: {random: {spread: 2.0}}
-noise: {actuation_std: 0.01}
-record: {every: 0.05}
-"""
+TINY = team_file(duration=0.5, sides=4, noise="{actuation_std: 0.01}", record=0.05)
 KILLED_SEED, RAISING_SEED = 1, 2
 
 
