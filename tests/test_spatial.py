@@ -90,7 +90,7 @@ def test_s2_reaches_the_target_rotation_without_rescaling(seed):
     rng = np.random.default_rng(100 + seed)
     target = rotation(rng.normal(size=3), rng.uniform(0.5, 2.5))
     law = control.Rotate3(c, target=target, k_r=-2.0, gain=2.0)
-    traj = simulate(law, q0, dt=2e-3, duration=8.0)
+    traj = simulate(law, q0, dt=5e-3, duration=8.0, record_every=1600)
     first, last = S.fit(traj.q[0]), S.fit(traj.q[-1])
     assert np.linalg.norm(axis_angle(target @ rot(last).T)) < 1e-4
     assert last.s_h == pytest.approx(first.s_h, rel=0.02)
