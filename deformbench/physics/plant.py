@@ -55,9 +55,10 @@ GRASP_ERROR_LIMIT = 0.005  # m
 
 #: Keys of :meth:`MujocoPlant.raw` that only feed :meth:`MujocoPlant.readouts` (not recorded):
 #: grasp_connect (N, 2, 3) grasp constraint forces on the clamped vertices, N; grasp_arm
-#: (N, 2, 3) those vertices minus the gripper origin at the same step, m; grasp_pads (N, 10) each gripper's contact sensor (found, force, torque, position: the net
-#: wrench of its jaw pads on the object); gripper_xpos (N, 3) the gripper origins at that step,
-#: m; gripper_yaw (N,) gripper turns since the start, rad.
+#: (N, 2, 3) those vertices minus the gripper origin at the same step, m; grasp_pads (N, 10)
+#: each gripper's contact sensor (found, force, torque, position: the net wrench of its jaw
+#: pads on the object); gripper_xpos (N, 3) the gripper origins at that step, m; gripper_yaw
+#: (N,) gripper turns since the start, rad.
 RAW_ONLY = ("grasp_connect", "grasp_arm", "grasp_pads", "gripper_xpos", "gripper_yaw")
 
 
