@@ -18,7 +18,6 @@ from __future__ import annotations
 import contextlib
 import datetime as _dt
 import io
-import itertools
 import json
 import logging
 import math
@@ -68,18 +67,18 @@ def default_folder(name: str, root: str | Path = "runs") -> Path:
     started at once never share it."""
     stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     base = Path(root) / f"{name}-{stamp}"
+    folder, k = base, 1
     try:
         base.parent.mkdir(parents=True, exist_ok=True)
-        for k in itertools.count(1):
-            folder = base if k == 1 else base.with_name(f"{base.name}-{k}")
+        while True:
             try:
                 folder.mkdir()  # atomic: exactly one process creates it
                 return folder
             except FileExistsError:
-                continue
+                k += 1
+                folder = base.with_name(f"{base.name}-{k}")
     except OSError as exc:
-        raise _failed("create the run folder", base, exc) from None
-    raise AssertionError("unreachable")
+        raise _failed("create the run folder", folder, exc) from None
 
 
 @contextlib.contextmanager

@@ -119,6 +119,21 @@ class Controller(abc.ABC):
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.shape!r})"
 
+    def gain_of(self, robot: int) -> float:
+        """The gain k_i of one robot."""
+        return self.k if isinstance(self.k, float) else float(self.k[robot, 0])
+
+    def special_robot(self, robot: int) -> int:
+        """Validate the index of a special robot: in range, with c_0o != 0 (Sec. V-B)."""
+        if not (isinstance(robot, (int, np.integer)) and 0 <= robot < self.shape.N):
+            raise ValueError(f"special robot must be an index in 0..{self.shape.N - 1}, got {robot!r}")
+        if float(np.sum(self.shape.c_io[robot] ** 2)) <= 1e-24 * self.shape.c_s:
+            raise ValueError(
+                f"robot {robot} sits at the centroid of the desired shape (c_io = 0) and cannot "
+                "steer H: pick another special robot"
+            )
+        return int(robot)
+
     def reset(self) -> None:
         """Forget internal state before a new run. Stateless laws keep this no-op."""
 

@@ -89,26 +89,16 @@ class _Planar(Controller):
         self._matrix = (np.vstack([_linear_matrix(s, self._a, self._b, self.k), s.h_basis])
                         if s.N <= DENSE_MAX_N else None)
 
-    def _gain_of(self, robot: int) -> float:
-        """The gain k_i of one robot."""
-        return self.k if isinstance(self.k, float) else float(self.k[robot, 0])
-
     def _image(self, h1: float, h2: float) -> tuple[float, float]:
         """H c_io of the special robot, as two floats."""
         cx, cy = self._c_special
         return h1 * cx - h2 * cy, h2 * cx + h1 * cy
 
     def _special(self, robot: int) -> int:
-        """Validate the index of the special robot: in range, with c_0o != 0 (Sec. V-B)."""
-        if not (isinstance(robot, (int, np.integer)) and 0 <= robot < self.shape.N):
-            raise ValueError(f"special robot must be an index in 0..{self.shape.N - 1}, got {robot!r}")
-        if float(np.sum(self.shape.c_io[robot] ** 2)) <= 1e-24 * self.shape.c_s:
-            raise ValueError(
-                f"robot {robot} sits at the centroid of the desired shape (c_io = 0) and cannot "
-                "steer H: pick another special robot"
-            )
+        """:meth:`special_robot`, remembering its c_0o as two floats."""
+        robot = self.special_robot(robot)
         self._c_special = tuple(float(x) for x in self.shape.c_io[robot])
-        return int(robot)
+        return robot
 
     def velocity(self, q, t):
         s = self.shape
@@ -230,12 +220,12 @@ class Track(_Planar):
     @property
     def k_f1(self) -> float:
         """The tracking rate k_c |c_0o|^2 / c_s of Prop. 6 (with the special robot's gain)."""
-        return self._gain_of(self.robot) * float(np.sum(self.shape.c_io[self.robot] ** 2)) / self.shape.c_s
+        return self.gain_of(self.robot) * float(np.sum(self.shape.c_io[self.robot] ** 2)) / self.shape.c_s
 
     def _correct(self, u, h1, h2, t):
         # u_0 = k (H_1 c_0o - q_0o): replace H c_0o by H_1 c_0o
         H1 = self.H1(t) if callable(self.H1) else self.H1
-        k = self._gain_of(self.robot)
+        k = self.gain_of(self.robot)
         x, y = self._image(h1, h2)
         (h11, h12), (h21, h22) = H1.tolist()
         cx, cy = self._c_special
@@ -267,7 +257,7 @@ class FixSize(_Planar):
 
     def _correct(self, u, h1, h2, t):
         # w_0 H c_0o - H c_0o = (s_1 / s_h - 1) H c_0o, or s_1 c_0o at s_h = 0 (where H c_0o = 0)
-        r, k = self.robot, self._gain_of(self.robot)
+        r, k = self.robot, self.gain_of(self.robot)
         s_h = math.hypot(h1, h2)
         x, y = self._image(h1, h2) if s_h > 0.0 else self._c_special
         f = k * (self.s_1 / s_h - 1.0) if s_h > 0.0 else k * self.s_1
@@ -302,7 +292,7 @@ class Rotate(_Planar):
         # -k_0 z_0 (H c_0o)^perp with z_0 = k_r wrap(alpha_1 - alpha_h)
         alpha_h = math.atan2(h2, h1) if (h1 or h2) else 0.0
         r = self.robot
-        f = self._gain_of(r) * self.k_r * wrap_angle(self.angle - alpha_h)
+        f = self.gain_of(r) * self.k_r * wrap_angle(self.angle - alpha_h)
         x, y = self._image(h1, h2)
         u[r, 0] += f * y
         u[r, 1] -= f * x

@@ -83,15 +83,6 @@ class _Spatial(Controller):
         """Adjust u, (N, 3), in place."""
 
 
-def _special(shape, robot: int) -> int:
-    if not (isinstance(robot, (int, np.integer)) and 0 <= robot < shape.N):
-        raise ValueError(f"special robot must be an index in 0..{shape.N - 1}, got {robot!r}")
-    if float(np.sum(shape.c_io[robot] ** 2)) <= 1e-24 * shape.c_s:
-        raise ValueError(f"robot {robot} sits at the centroid of the desired shape (c_io = 0) and cannot "
-                         "steer H: pick another special robot")
-    return int(robot)
-
-
 @register("fix_size3")
 class FixSize3(_Spatial):
     """S1 in 3D: the team size to a target without rotating (R_h constant, exactly).
@@ -103,7 +94,7 @@ class FixSize3(_Spatial):
 
     def __init__(self, shape, *, size: float, robot: int = 0, **kwargs):
         super().__init__(shape, **kwargs)
-        self.robot = _special(self.shape, robot)
+        self.robot = self.special_robot(robot)
         if not (np.isfinite(size) and size > 0):
             raise ValueError(f"target size must be a positive number of metres, got {size!r}")
         self.size = float(size)
@@ -111,8 +102,7 @@ class FixSize3(_Spatial):
 
     def _add(self, u, fit, t):
         r = self.robot
-        k = self.k if isinstance(self.k, float) else float(self.k[r, 0])
-        c = self.shape.c_io[r]
+        k, c = self.gain_of(r), self.shape.c_io[r]
         if fit.s_h > 0.0:
             u[r] += k * (self.s_1 / fit.s_h - 1.0) * (fit.H @ c)
         else:  # no rotation to keep: grow along c_0o (R_h = I)

@@ -68,9 +68,14 @@ def _orientation(config: Config) -> OrientationLaw | None:
     return OrientationLaw(config.grippers.orientation_gain, closed=config.object.kind != "rod")
 
 
+def _turned_by_policy(config: Config) -> bool:
+    """Whether the experiment hands the gripper orientation to the policy."""
+    return config.simulator == "mujoco" and config.grippers.orientation == "policy"
+
+
 def build_task(config: Config, reward: bool = True) -> Task:
     """The config's :class:`~deformbench.env.task.Task` (without a reward if not ``reward``)."""
-    by_policy = config.simulator == "mujoco" and config.grippers.orientation == "policy"
+    by_policy = _turned_by_policy(config)
     r = config.reward
     return Task(config.team.shape.geometry, initial=_initial(config),
                 orientation=None if by_policy else _orientation(config), turn_by_policy=by_policy,
@@ -85,8 +90,7 @@ def environment(config: Config, *, seed=None, observations=None, reward: bool = 
         observations: observation keys (default: all the plant has).
         reward: compute the reward (False: 0.0 at every step).
     """
-    by_policy = config.simulator == "mujoco" and config.grippers.orientation == "policy"
-    policy = ControllerPolicy(build_controller(config), _orientation(config) if by_policy else None)
+    policy = ControllerPolicy(build_controller(config), _orientation(config) if _turned_by_policy(config) else None)
     return Environment(build_plant(config), build_task(config, reward), control_every=config.control_every,
                        steps=config.steps, noise=build_noise(config),
                        seed=config.seed if seed is None else seed, observations=observations,

@@ -128,7 +128,6 @@ class MujocoPlant:
                        if spec.ghosts else None)
 
         self._command = np.zeros((N, 3))  # vx, vy, omega
-        self._step = np.zeros((N, 3))  # dt * command
         self._step_pos = np.zeros((N, 3))  # dt (u_x, u_y, 0): a mocap position's change per step
         self._half_step = np.zeros(N)  # dt omega / 2: the change of half the yaw per step
         self._yaw = np.zeros(N)
@@ -245,18 +244,17 @@ class MujocoPlant:
         if v.shape != (self.N, 2):
             raise ValueError(f"velocity commands must have shape ({self.N}, 2), got {v.shape}")
         self._command[:, :2] = v
-        if omega is None:
-            self._command[:, 2] = 0.0
-            self._turning = False
-        else:
-            self._command[:, 2] = omega
-            self._turning = bool(self._command[:, 2].any())
-        np.multiply(self._command, self.dt, out=self._step)
-        self._step_pos[:, :2] = self._step[:, :2]
-        np.multiply(self._step[:, 2], 0.5, out=self._half_step)
+        self._command[:, 2] = 0.0 if omega is None else omega
+        self._hold()
         if not self.mocap:
             self._ctrl[:, :3] = self._command  # integrated into the setpoints
             self._ctrl[:, 3:] = self._command  # and fed forward
+
+    def _hold(self) -> None:
+        """The per-step increments of the held command (what :meth:`schedule` reads)."""
+        np.multiply(self._command[:, :2], self.dt, out=self._step_pos[:, :2])
+        np.multiply(self._command[:, 2], 0.5 * self.dt, out=self._half_step)
+        self._turning = bool(self._command[:, 2].any())
 
     def step(self) -> None:
         """Advance one physics step dt (:meth:`advance` of 1)."""
@@ -308,7 +306,7 @@ class MujocoPlant:
             self.k += n
             raise Diverged(self.k, self.t, f"MuJoCo stopped: {str(exc).strip().splitlines()[0]}") from None
         if self.mocap and self._turning:
-            self._yaw += n * self._step[:, 2]
+            self._yaw += 2.0 * n * self._half_step
         self.k += n
         self._check_warnings(n)
 
@@ -538,10 +536,7 @@ class MujocoPlant:
         """Return to a snapshot taken by :meth:`save`; stepping then repeats bit for bit."""
         mujoco.mj_setState(self.model, self.data, state.physics, _INTEGRATION)
         self._command[:] = state.command
-        np.multiply(self._command, self.dt, out=self._step)
-        self._step_pos[:, :2] = self._step[:, :2]
-        np.multiply(self._step[:, 2], 0.5, out=self._half_step)
-        self._turning = bool(np.any(self._command[:, 2]))
+        self._hold()
         self._yaw[:] = state.yaw
         self.k = state.k
         self._warnings[:] = state.warnings
