@@ -26,10 +26,13 @@ __all__ = [
     "Fit",
     "Shape",
     "as_points",
+    "direction",
     "distance_bounds",
     "distances",
     "fit",
     "perp",
+    "rotation",
+    "rotation_vector",
     "similarity",
     "umeyama",
 ]
@@ -48,6 +51,42 @@ def similarity(scale: float, angle: float) -> np.ndarray:
     """The 2D similarity s R(alpha) as a (2, 2) matrix [[h1, -h2], [h2, h1]] (eqs. 3, 5, 6)."""
     c, s = scale * math.cos(angle), scale * math.sin(angle)
     return np.array([[c, -s], [s, c]])
+
+
+def direction(axis, what: str = "axis") -> np.ndarray:
+    """The unit vector (3,) along ``axis`` (three finite numbers, nonzero length), else a
+    ValueError naming ``what``."""
+    a = np.array(axis, dtype=float)
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be three finite numbers, got {axis!r}")
+    n = float(np.linalg.norm(a))
+    if n <= 1e-12:
+        raise ValueError(f"{what} has zero length: give a direction such as [0, 0, 1]")
+    return a / n
+
+
+def rotation(axis, angle: float) -> np.ndarray:
+    """(3, 3) rotation by ``angle`` (rad, right-handed) about ``axis`` (any nonzero length),
+    Rodrigues' formula R = I + sin(a) K + (1 - cos(a)) K^2, K = [axis]x."""
+    k = direction(axis)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
+
+def rotation_vector(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (3,) of a (3, 3) rotation R: axis times angle, angle in [0, pi] (the
+    log map, inverse of :func:`rotation`)."""
+    c = max(-1.0, min(1.0, (float(np.trace(R)) - 1.0) / 2.0))
+    angle = math.acos(c)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-8:
+        return 0.5 * w  # R ~ I + [w]x
+    if math.pi - angle < 1e-6:  # near a half turn: the axis from the symmetric part
+        B = (R + np.eye(3)) / 2.0
+        k = B[:, int(np.argmax(np.diag(B)))]
+        k = k / np.linalg.norm(k)
+        return angle * (k if k @ w >= 0.0 else -k)
+    return angle / (2.0 * math.sin(angle)) * w
 
 
 def as_points(x, name: str, *, n: int | None = None, dim: int | None = None) -> np.ndarray:
@@ -83,6 +122,8 @@ class Fit:
         H: (d, d) optimal similarity s_h R_h (eq. 3 in 2D, Umeyama in 3D).
         s_h: its scale (eq. 5).
         alpha_h: its angle atan2(h2, h1) in radians (eq. 6); 0 when s_h = 0; None in 3D.
+        rotation: in 3D, the (3,) rotation vector of R_h (:func:`rotation_vector`; zero when
+            s_h = 0), the 3D counterpart of alpha_h; None in 2D.
         gamma: the deformation 1/2 sum_i |q_io - H c_io|^2 (eq. 4).
         s_d: size of the destination configuration s_h sqrt(c_s / N) (eq. 7).
         s_q: size of the current configuration sqrt(sum_i |q_io|^2 / N) (eq. 8).
@@ -97,6 +138,7 @@ class Fit:
     H: np.ndarray
     s_h: float
     alpha_h: float | None
+    rotation: np.ndarray | None
     gamma: float
     s_d: float
     s_q: float
@@ -189,7 +231,7 @@ class Shape:
         if self.dim == 3:
             fits = [self.fit(row) for row in q]
             return Fit(H=np.array([f.H for f in fits]).reshape(-1, 3, 3), s_h=np.array([f.s_h for f in fits]),
-                       alpha_h=None, gamma=np.array([f.gamma for f in fits]),
+                       alpha_h=None, rotation=np.array([f.rotation for f in fits]).reshape(-1, 3), gamma=np.array([f.gamma for f in fits]),
                        s_d=np.array([f.s_d for f in fits]), s_q=np.array([f.s_q for f in fits]),
                        c_s=self.c_s, q_o=q.mean(axis=1), c_o=self.c_o, q_io=q - q.mean(axis=1)[:, None],
                        c_io=self.c_io, d=np.array([f.d for f in fits]).reshape(q.shape))
@@ -200,7 +242,7 @@ class Shape:
         H = np.stack([h1, -h2, h2, h1], axis=-1).reshape(-1, 2, 2)
         d = (h @ self.h_image.T).reshape(q.shape) - q_io
         s_h = np.sqrt(h1 * h1 + h2 * h2)
-        return Fit(H=H, s_h=s_h, alpha_h=np.where(s_h > 0.0, np.arctan2(h2, h1), 0.0),
+        return Fit(H=H, s_h=s_h, alpha_h=np.where(s_h > 0.0, np.arctan2(h2, h1), 0.0), rotation=None,
                    gamma=0.5 * np.einsum("tij,tij->t", d, d), s_d=s_h * math.sqrt(self.c_s / self.N),
                    s_q=np.sqrt(np.einsum("tij,tij->t", q_io, q_io) / self.N), c_s=self.c_s, q_o=q_o,
                    c_o=self.c_o, q_io=q_io, c_io=self.c_io, d=d)
@@ -214,15 +256,17 @@ class Shape:
         d = self.c_io @ H.T - q_io
         s_h = _similarity_scale(H)
         if self.dim == 2:
-            alpha_h = math.atan2(H[1, 0], H[0, 0]) if s_h > 0.0 else 0.0
+            alpha_h, rotation = (math.atan2(H[1, 0], H[0, 0]) if s_h > 0.0 else 0.0), None
         else:
             alpha_h = None
-        for a in (H, q_o, q_io, d):
+            rotation = rotation_vector(H / s_h) if s_h > 0.0 else np.zeros(3)
+        for a in (H, q_o, q_io, d) + ((rotation,) if rotation is not None else ()):
             a.flags.writeable = False
         return Fit(
             H=H,
             s_h=s_h,
             alpha_h=alpha_h,
+            rotation=rotation,
             gamma=0.5 * float(np.sum(d * d)),
             s_d=s_h * math.sqrt(self.c_s / self.N),
             s_q=math.sqrt(float(np.sum(q_io * q_io)) / self.N),

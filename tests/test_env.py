@@ -446,7 +446,7 @@ def test_policy_orientation_takes_the_turn_rates_from_the_action():
     assert env.task.turn_by_policy and env.task.orientation is None
     env.reset()
     message = ('this experiment hands the gripper orientation to the policy: the action must be '
-               '{"velocity": (N, 2), "turn_rate": (N,)}')
+               '{"velocity": (4, 2), "turn_rate": (4,)}')
     for bad in (np.zeros((4, 2)), {"velocity": np.zeros((4, 2))},
                 {"velocity": np.zeros((4, 2)), "turn_rate": np.zeros(4), "grip": 1.0}):
         with pytest.raises(ValueError) as info:

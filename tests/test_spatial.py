@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from deformbench import control, shape
-from deformbench.control.spatial import axis_angle, rotation
+from deformbench.shape import rotation, rotation_vector
 from deformbench.kinematic import simulate
 
 SEEDS = range(12)
@@ -36,7 +36,7 @@ def test_rotation_and_its_log_map_are_inverse(seed):
         R = rotation(axis, angle)
         np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-14)
         assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-14)
-        v = axis_angle(R)
+        v = rotation_vector(R)
         np.testing.assert_allclose(rotation(v, np.linalg.norm(v)) if np.linalg.norm(v) > 0 else np.eye(3), R,
                                    atol=1e-6 if math.pi - angle < 1e-6 else 1e-12)
 
@@ -92,7 +92,7 @@ def test_s2_reaches_the_target_rotation_without_rescaling(seed):
     law = control.Rotate3(c, target=target, k_r=-2.0, gain=2.0)
     traj = simulate(law, q0, dt=5e-3, duration=8.0, record_every=1600)
     first, last = S.fit(traj.q[0]), S.fit(traj.q[-1])
-    assert np.linalg.norm(axis_angle(target @ rot(last).T)) < 1e-4
+    assert np.linalg.norm(rotation_vector(target @ rot(last).T)) < 1e-4
     assert last.s_h == pytest.approx(first.s_h, rel=0.02)
     assert last.gamma < 1e-8 * max(1.0, first.gamma)
 

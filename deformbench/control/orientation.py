@@ -84,6 +84,9 @@ class OrientationLaw:
     (q (N, 2), theta (N,)) -> (N,) to turn the grippers differently.
     """
 
+    #: The observation key of what it turns (deformbench.env.policy.ControllerPolicy).
+    observes = "theta"
+
     def __init__(self, gain: float, *, closed: bool = False):
         if not (math.isfinite(gain) and gain > 0):
             raise ValueError(f"orientation gain k_a must be a positive number, got {gain!r}")

@@ -32,40 +32,9 @@ import math
 import numpy as np
 
 from deformbench.control.base import Controller, register
-from deformbench.shape import Fit
+from deformbench.shape import Fit, direction, rotation_vector
 
-__all__ = ["FixSize3", "Rotate3", "Spin3", "axis_angle", "rotation"]
-
-
-def _unit(axis, what: str = "axis") -> np.ndarray:
-    a = np.array(axis, dtype=float)
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{what} must be three finite numbers, got {axis!r}")
-    n = float(np.linalg.norm(a))
-    if n <= 1e-12:
-        raise ValueError(f"{what} has zero length: give a direction such as [0, 0, 1]")
-    return a / n
-
-
-def rotation(axis, angle: float) -> np.ndarray:
-    """(3, 3) rotation by ``angle`` (rad) about ``axis`` (any nonzero length), Rodrigues' formula."""
-    k = _unit(axis)
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
-
-
-def axis_angle(R: np.ndarray) -> np.ndarray:
-    """The rotation vector (3,) of a rotation matrix R: axis times angle in [0, pi] (log map)."""
-    c = max(-1.0, min(1.0, (float(np.trace(R)) - 1.0) / 2.0))
-    angle = math.acos(c)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-8:
-        return 0.5 * w  # R ~ I + [w]x
-    if math.pi - angle < 1e-6:  # near a half turn: the axis from the symmetric part
-        B = (R + np.eye(3)) / 2.0
-        k = B[:, int(np.argmax(np.diag(B)))]
-        return angle * k / np.linalg.norm(k)
-    return angle / (2.0 * math.sin(angle)) * w
+__all__ = ["FixSize3", "Rotate3", "Spin3"]
 
 
 class _Spatial(Controller):
@@ -122,7 +91,7 @@ class Spin3(_Spatial):
         super().__init__(shape, **kwargs)
         if not np.isfinite(rate):
             raise ValueError(f"spin rate must be a finite number of rad/s, got {rate!r}")
-        self.rate, self.axis = float(rate), _unit(axis)
+        self.rate, self.axis = float(rate), direction(axis)
         self.omega = self.rate * self.axis
 
     def _add(self, u, fit, t):
@@ -147,7 +116,7 @@ class Rotate3(_Spatial):
         if R.shape != (3, 3) or not np.all(np.isfinite(R)) or not np.allclose(R @ R.T, np.eye(3), atol=1e-9) \
                 or np.linalg.det(R) < 0:
             raise ValueError("target must be a (3, 3) proper rotation; build one with "
-                             "deformbench.control.spatial.rotation(axis, angle)")
+                             "deformbench.shape.rotation(axis, angle)")
         if not (np.isfinite(k_r) and k_r < 0):
             raise ValueError(f"k_r must be a negative number (S2 needs k_r < 0), got {k_r!r}")
         self.target, self.k_r = R, float(k_r)
@@ -155,5 +124,5 @@ class Rotate3(_Spatial):
     def _add(self, u, fit, t):
         if fit.s_h <= 0.0:
             return
-        omega = -self.k_r * axis_angle(self.target @ (fit.H / fit.s_h).T)
+        omega = -self.k_r * rotation_vector(self.target @ (fit.H / fit.s_h).T)
         u += np.cross(omega, fit.q_io + fit.d)

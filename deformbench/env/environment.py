@@ -1,8 +1,8 @@
 """A dm_env environment of one experiment: any controller drives the team, step by step.
 
 ``reset()`` starts an episode and ``step(action)`` runs one controller period (``control_every``
-physics steps, which run inside). The action is the (N, 2) velocity command, m/s (a dict
-``{"velocity": (N, 2), "turn_rate": (N,)}`` when the experiment hands the gripper orientation
+physics steps, which run inside). The action is the (N, d) velocity command, m/s (a dict
+``{"velocity": (N, d), "turn_rate": (N,) or (N, 3)}`` when the experiment hands the gripper orientation
 to the policy); a command faster than ``max_speed`` is scaled down to it, keeping its
 direction. The experiment's actuation noise and bias perturb it before it reaches the plant;
 the observation's ``q`` carries its measurement noise.
@@ -42,7 +42,8 @@ class Command(NamedTuple):
 
     Attributes:
         velocity: (N, d) velocities, m/s, each robot's speed bounded by max_speed.
-        turn_rate: (N,) gripper turn rates, rad/s, when the policy turns them; else None.
+        turn_rate: gripper turn rates, rad/s ((N,) about z in the plane, (N, 3) angular
+            velocities in 3D), when the policy turns them; else None.
     """
 
     velocity: np.ndarray
@@ -82,6 +83,8 @@ class Environment(dm_env.Environment):
         self.noise = noise or Noise()
         self.N, self.dim = plant.positions().shape
         self.noise.validate(self.N, self.dim)
+        # gripper turn rates: about z in the plane, angular velocity vectors (world frame) in 3D
+        self._turn_shape = (self.N,) if self.dim == 2 else (self.N, 3)
         self.max_speed = max_speed
         # a command at the bound up to rounding (the laws saturate there themselves) passes as it is
         self._speed_bound = None if max_speed is None else max_speed * (1.0 + 1e-12)
@@ -178,10 +181,10 @@ class Environment(dm_env.Environment):
         if self.task.turn_by_policy:
             if not isinstance(action, dict) or set(action) != {"velocity", "turn_rate"}:
                 raise ValueError("this experiment hands the gripper orientation to the policy: the action "
-                                 'must be {"velocity": (N, 2), "turn_rate": (N,)}')
+                                 f'must be {{"velocity": {(N, d)}, "turn_rate": {self._turn_shape}}}')
             omega = np.asarray(action["turn_rate"], dtype=np.float64)
-            if omega.shape != (N,):
-                raise ValueError(f"turn_rate must have shape ({N},), got {omega.shape}")
+            if omega.shape != self._turn_shape:
+                raise ValueError(f"turn_rate must have shape {self._turn_shape}, got {omega.shape}")
             action = action["velocity"]
         try:
             v = np.asarray(action, dtype=np.float64)
@@ -231,7 +234,7 @@ class Environment(dm_env.Environment):
     def action_spec(self):
         """(N, 2) velocities, m/s, within +-max_speed per coordinate when it is set (the
         environment also bounds each robot's speed by it); with policy orientation a dict that
-        adds ``turn_rate`` (N,), rad/s."""
+        adds ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s."""
         N, d = self.N, self.dim
         if self.max_speed is None:
             velocity = specs.Array((N, d), np.float64, name="velocity")
@@ -239,7 +242,7 @@ class Environment(dm_env.Environment):
             velocity = specs.BoundedArray((N, d), np.float64, -self.max_speed, self.max_speed, name="velocity")
         if not self.task.turn_by_policy:
             return velocity
-        return {"velocity": velocity, "turn_rate": specs.Array((N,), np.float64, name="turn_rate")}
+        return {"velocity": velocity, "turn_rate": specs.Array(self._turn_shape, np.float64, name="turn_rate")}
 
     def observation_spec(self) -> dict[str, specs.Array]:
         """The observation keys (see :mod:`deformbench.env.task`) and their specs."""

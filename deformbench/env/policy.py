@@ -12,8 +12,6 @@ from __future__ import annotations
 import dm_env
 import numpy as np
 
-from deformbench.control.orientation import OrientationLaw
-
 __all__ = ["ControllerPolicy"]
 
 
@@ -23,14 +21,16 @@ class ControllerPolicy:
     Args:
         controller: callable (q (N, 2), t) -> u (N, 2), e.g. a
             :class:`~deformbench.control.Controller` or :class:`~deformbench.control.Phased`.
-        orientation: an :class:`~deformbench.control.orientation.OrientationLaw` for an
-            experiment that hands the gripper orientation to the policy: the action then also
-            carries its turn rates, from the observed q and theta.
+        orientation: an orientation law (:class:`~deformbench.control.orientation.OrientationLaw`)
+            for an experiment that hands the gripper orientation to the policy: the action then
+            also carries its turn rates, from the observed q and the observation key the law
+            names in its ``observes`` attribute (the planar law: theta).
     """
 
-    def __init__(self, controller, orientation: OrientationLaw | None = None):
+    def __init__(self, controller, orientation=None):
         self.controller, self.orientation = controller, orientation
-        self.observations = ("q", "t") if orientation is None else ("q", "t", "theta")
+        self._heading = None if orientation is None else orientation.observes
+        self.observations = ("q", "t") if orientation is None else ("q", "t", self._heading)
 
     def reset(self) -> None:
         if hasattr(self.controller, "reset"):
@@ -48,5 +48,5 @@ class ControllerPolicy:
         if self.orientation is None:
             return u
         if timestep.first():
-            self.orientation.reset(obs["q"], obs["theta"])  # eq. 31 on a closed chain: its offsets
-        return {"velocity": u, "turn_rate": np.asarray(self.orientation(obs["q"], obs["theta"]))}
+            self.orientation.reset(obs["q"], obs[self._heading])  # eq. 31 on a closed chain: its offsets
+        return {"velocity": u, "turn_rate": np.asarray(self.orientation(obs["q"], obs[self._heading]))}

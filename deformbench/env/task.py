@@ -5,7 +5,7 @@ of an experiment that is not physics: the desired shape c, how an episode starts
 policy observes, the reward, and the gripper orientation law (eq. 31), which is a replaceable
 part of the task rather than of the plant.
 
-Observations (N robots, V object vertices, E object edges; float64):
+Observations (N robots in d = 2 or 3 dimensions, V object vertices, E object edges; float64):
 
 ============  ========  ================================================================
 key           shape     meaning
@@ -15,12 +15,18 @@ t             ()        time, s
 c             (N, d)    the desired shape
 gamma         ()        deformation of the measured positions (eq. 4), m^2
 s_d           ()        destination size s_h sqrt(c_s / N) (eq. 7), m
-alpha_h       ()        angle of H (eq. 6), rad
-theta         (N,)      gripper angles (physics), rad
-object        (V, 3)    object vertex positions (physics), m
-grasp_force   (N, 2)    force each gripper exerts on the object over the last step (physics), N
-grasp_moment  (N,)      moment about z of each gripper on the object (physics), N m
-strain        (E,)      edge stretch relative to rest length (physics)
+alpha_h       ()        angle of H (eq. 6), rad (2D teams)
+rotation      (3,)      rotation vector of R_h, axis times angle, rad (3D teams, in place of alpha_h)
+============  ========  ================================================================
+
+A physics plant adds its readouts (``plant.observables``: key -> readout); the planar testbed's:
+
+============  ========  ================================================================
+theta         (N,)      gripper angles, rad
+object        (V, 3)    object vertex positions, m
+grasp_force   (N, 2)    force each gripper exerts on the object over the last step, N
+grasp_moment  (N,)      moment about z of each gripper on the object, N m
+strain        (E,)      edge stretch relative to rest length
 ============  ========  ================================================================
 
 The reward of a step is taken at its end, from the true state:
@@ -38,14 +44,13 @@ from dataclasses import dataclass
 import numpy as np
 from dm_env import specs
 
-from deformbench.control.orientation import OrientationLaw
 from deformbench.shape import Shape
 
 __all__ = ["OBSERVATIONS", "PHYSICS_OBSERVATIONS", "Reward", "Task"]
 
 #: Observation keys of every simulator.
 OBSERVATIONS = ("q", "t", "c", "gamma", "s_d", "alpha_h")
-#: Observation keys a physics plant adds.
+#: Observation keys the planar physics plant adds (a plant lists its own in ``observables``).
 PHYSICS_OBSERVATIONS = ("theta", "object", "grasp_force", "grasp_moment", "strain")
 
 
@@ -72,9 +77,10 @@ class Task:
             points; None for a controller without one (observations q and t only, no reward).
         initial: draws the initial positions (N, 2) from a Generator at each reset; None starts
             the plant where it was built (the physics plant: where the grippers hold the object).
-        orientation: the gripper turn rates, (q (N, 2), theta (N,)) -> (N,) rad/s, called at
-            every step with the true positions and angles; None holds the angles. Ignored when
-            ``turn_by_policy``.
+        orientation: the gripper turn rates, (q (N, d), heading) -> rad/s, called at every step
+            with the true positions and the plant's ``heading()`` (planar: angles (N,), turn
+            rates (N,)); with a ``reset`` method it is reset from the same at each episode;
+            None holds the grippers' orientation. Ignored when ``turn_by_policy``.
         turn_by_policy: the action carries the gripper turn rates (physics only).
         reward: the reward weights; None computes no reward (0.0: what the runner uses, to
             spend no time on it).
@@ -93,32 +99,34 @@ class Task:
             plant.reset()
         else:
             plant.reset(self.initial(rng))
-        if isinstance(self.orientation, OrientationLaw):
-            self.orientation.reset(plant.positions(), plant.angles())
+        if hasattr(self.orientation, "reset"):
+            self.orientation.reset(plant.positions(), plant.heading())
 
     def turn_rates(self, plant):
         """(N,) gripper turn rates of the orientation law now, or None (angles held)."""
         if self.orientation is None or not _physics(plant):
             return None
-        return self.orientation(plant.positions(), plant.angles(wrapped=False))
+        return self.orientation(plant.positions(), plant.heading())
 
     # ----------------------------------------------------------------- observation
     def observation_spec(self, plant, keys: Sequence[str]) -> dict[str, specs.Array]:
         """dm_env specs of the observation keys ``keys`` for this plant."""
         N, d = plant.positions().shape
-        shapes = {"q": (N, d), "t": (), "c": (N, d), "gamma": (), "s_d": (), "alpha_h": ()}
+        shapes = {"q": (N, d), "t": (), "c": (N, d), "gamma": (), "s_d": (), "alpha_h": (), "rotation": (3,)}
         if _physics(plant):
-            shapes |= {"theta": (N,), "object": plant.vertices().shape, "grasp_force": (N, 2),
-                       "grasp_moment": (N,), "strain": plant.strain().shape}
+            shapes |= {key: np.shape(readout()) for key, readout in plant.observables.items()}
         return {k: specs.Array(shapes[k], np.float64, name=k) for k in keys}
 
     def available(self, plant) -> tuple[str, ...]:
         """Every observation key this plant supports (q and t alone without a shape)."""
-        own = OBSERVATIONS if self.shape is not None else OBSERVATIONS[:2]
-        return own + (PHYSICS_OBSERVATIONS if _physics(plant) else ())
+        if self.shape is None:
+            own = OBSERVATIONS[:2]
+        else:
+            own = OBSERVATIONS if self.shape.dim == 2 else OBSERVATIONS[:-1] + ("rotation",)
+        return own + (tuple(plant.observables) if _physics(plant) else ())
 
     def observe(self, plant, q: np.ndarray, t: float, keys: Sequence[str]) -> dict[str, np.ndarray]:
-        """The observation ``keys`` for measured positions q (N, 2) at time t (new arrays)."""
+        """The observation ``keys`` for measured positions q (N, d) at time t (new arrays)."""
         out: dict[str, np.ndarray] = {}
         fit = None
         for key in keys:
@@ -131,16 +139,11 @@ class Task:
             elif key in ("gamma", "s_d", "alpha_h"):
                 fit = fit or self.shape.fit(q)
                 out[key] = np.float64(getattr(fit, key))
-            elif key == "theta":
-                out[key] = plant.angles()
-            elif key == "object":
-                out[key] = plant.vertices()
-            elif key == "grasp_force":
-                out[key] = plant.grasp_force()
-            elif key == "grasp_moment":
-                out[key] = plant.grasp_moment()
-            elif key == "strain":
-                out[key] = plant.strain()
+            elif key == "rotation":
+                fit = fit or self.shape.fit(q)
+                out[key] = fit.rotation.copy()
+            else:
+                out[key] = plant.observables[key]()
         return out
 
     # ----------------------------------------------------------------- reward

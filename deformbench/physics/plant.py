@@ -322,6 +322,17 @@ class MujocoPlant:
         yaw = self._yaw if self.mocap else self.data.qpos[self._gq[:, 2]]
         return wrap(self.scene.theta0 + yaw) if wrapped else self.scene.theta0 + yaw
 
+    def heading(self) -> np.ndarray:
+        """What the orientation law turns: the (N,) gripper angles, unwrapped (theta0 plus the
+        turns since the start), rad."""
+        return self.angles(wrapped=False)
+
+    @property
+    def observables(self) -> dict:
+        """Observation key -> the readout that computes it (a new array; :mod:`deformbench.env.task`)."""
+        return {"theta": self.angles, "object": self.vertices, "grasp_force": self.grasp_force,
+                "grasp_moment": self.grasp_moment, "strain": self.strain}
+
     def vertices(self) -> np.ndarray:
         """(V, 3) object vertex positions, m."""
         x = self._v0.copy()
