@@ -1,22 +1,26 @@
-"""Formation-control baselines that the deformation-based law is compared against (2D).
+"""Formation-control baselines that the deformation-based law is compared against (2D and 3D).
 
-All use the same desired geometry {c_i} and a sensing graph given as ``edges`` (pairs (i, j),
-undirected, unit weights; the complete graph by default). The laws that fix the scale use
-``scale`` s (in the units of s_h, eq. 5); with ``scale=None`` they take the s_h of the first
-configuration they see, so every law aims at the same size. That first-seen state is forgotten by
-:meth:`~deformbench.control.Controller.reset`.
+All use the same desired geometry {c_i}, (N, d) with d = 2 or 3, and a sensing graph given as
+``edges`` (pairs (i, j), undirected, unit weights; the complete graph by default). The laws that
+fix the scale use ``scale`` s (in the units of s_h, eq. 5); with ``scale=None`` they take the s_h
+of the first configuration they see (eq. 3 in 2D, Umeyama's fit in 3D), so every law aims at the
+same size. That first-seen state is forgotten by :meth:`~deformbench.control.Controller.reset`.
+One code path serves both dimensions: only the optimal similarity (:meth:`Shape.H_of
+<deformbench.shape.Shape.H_of>`) differs.
 
 ==================  =====================================================================
-name                law (S = quarter turn, L the graph Laplacian)
+name                law (L the graph Laplacian, q_ij = q_i - q_j)
 ==================  =====================================================================
 displacement        u_i = k sum_j a_ij [(q_j - q_i) - s (c_j - c_i)]
                     (Oh, Park, Ahn, Automatica 2015): orientation and size fixed in the world
 distance            u_i = -k sum_j a_ij (|q_ij|^2 - s^2 |c_ij|^2) q_ij
                     (Krick, Broucke, Francis, IJC 2009): rotation free, only locally stable
-coordinate_free     u_i = k sum_j a_ij (q_ji - s R c_ji), R = R(alpha) the best rotation of the
-                    edges (Aranda, Lopez-Nicolas, Sagues, Zavlanos, Automatica 2015)
-affine              u_i = -k sum_j w_ij (q_i - q_j), Omega = [w_ij] PSD of rank N - 3 with
-                    Omega [c, 1] = 0 (Zhao, IEEE TAC 2018): converges to an affine image of c
+coordinate_free     u_i = k sum_j a_ij (q_ji - s R c_ji), R the proper rotation maximising
+                    sum over edges of q_ji . R c_ji (Aranda, Lopez-Nicolas, Sagues, Zavlanos,
+                    Automatica 2015)
+affine              u_i = -k sum_j w_ij (q_i - q_j), Omega = [w_ij] PSD with kernel
+                    span{c_io columns, 1} (Zhao, IEEE TAC 2018): converges to an affine
+                    image of c
 anchored            u_i = k (p_i - q_i), p_i = s R_0 c_io + q_o(0) fixed at the first call
 ==================  =====================================================================
 """
@@ -28,9 +32,9 @@ import math
 import numpy as np
 
 from deformbench.control.base import Controller, register
-from deformbench.shape import perp, similarity
+from deformbench.shape import Shape
 
-__all__ = ["Affine", "Anchored", "CoordinateFree", "Displacement", "Distance", "adjacency"]
+__all__ = ["Affine", "Anchored", "CoordinateFree", "Displacement", "Distance", "adjacency", "best_similarity"]
 
 
 def adjacency(n: int, edges=None) -> np.ndarray:
@@ -64,10 +68,20 @@ def adjacency(n: int, edges=None) -> np.ndarray:
     return A
 
 
-class _Baseline(Controller):
-    """A 2D baseline on a sensing graph with a fixed scale s (first-seen s_h by default)."""
+def best_similarity(shape: Shape, p: np.ndarray) -> tuple[float, np.ndarray]:
+    """(s, R): the similarity s R, R a proper rotation, that best maps c_io onto the rows of p, (N, d).
 
-    dims = (2,)
+    R maximises sum_i p_i . R c_io and s = that maximum / c_s: for positions p = q this is the
+    fit H = s_h R_h (eq. 3 in 2D, Umeyama in 3D). As sum_i c_io = 0, p need not be centred.
+    R = I when s = 0.
+    """
+    H = shape.H_of(p)
+    s = math.hypot(*H[:, 0])
+    return s, (H / s if s > 0.0 else np.eye(shape.dim))
+
+
+class _Baseline(Controller):
+    """A baseline on a sensing graph with a fixed scale s (first-seen s_h by default)."""
 
     def __init__(self, shape, *, edges=None, scale: float | None = None, **kwargs):
         super().__init__(shape, **kwargs)
@@ -84,7 +98,7 @@ class _Baseline(Controller):
     def _scale(self, q: np.ndarray) -> float:
         """The scale s: the configured one, else the s_h of the first positions seen."""
         if self._s is None:
-            self._s = math.hypot(*self.shape.h(q))
+            self._s = best_similarity(self.shape, q)[0]
         return self._s
 
 
@@ -98,7 +112,10 @@ class Displacement(_Baseline):
 
 @register("distance")
 class Distance(_Baseline):
-    """Distance-based gradient: u_i = -k sum_j a_ij (|q_ij|^2 - s^2 |c_ij|^2) q_ij."""
+    """Distance-based gradient: u_i = -k sum_j a_ij (|q_ij|^2 - s^2 |c_ij|^2) q_ij.
+
+    This is u = -k grad V of V = 1/4 sum over edges of (|q_ij|^2 - s^2 |c_ij|^2)^2.
+    """
 
     def __init__(self, shape, **kwargs):
         super().__init__(shape, **kwargs)
@@ -118,39 +135,50 @@ class CoordinateFree(_Baseline):
     On the complete graph this is N k (s R_h c_io - q_io): the paper's law with the scale frozen.
     """
 
+    def __init__(self, shape, **kwargs):
+        super().__init__(shape, **kwargs)
+        self._Lc = self.L @ self.shape.c  # sum_j a_ij c_ij, (N, d)
+
+    def rotation(self, q: np.ndarray) -> np.ndarray:
+        """(d, d) the proper rotation R maximising sum over edges of q_ji . R c_ji for q, (N, d).
+
+        That sum is 1/2 sum_i (L q)_i . R c_io, so R is the rotation of the best similarity of
+        c_io onto L q (the closed form of eq. 3 in 2D, Kabsch/Umeyama in 3D).
+        """
+        return best_similarity(self.shape, self.L @ q)[1]
+
     def velocity(self, q, t):
         s = self._scale(q)
-        Lq = self.L @ q  # sum_j a_ij q_ij
-        Lc = self.L @ self.shape.c
-        # alpha maximises sum over edges of q_jk . R c_jk = 1/2 sum_i (L q)_i . R c_i
-        num = float(np.sum(Lq * perp(self.shape.c)))
-        den = float(np.sum(Lq * self.shape.c))
-        R = similarity(1.0, math.atan2(num, den) if (num or den) else 0.0)
-        return self.k * (s * Lc @ R.T - Lq)
+        return self.k * (s * self._Lc @ self.rotation(q).T - self.L @ q)
 
 
 @register("affine")
 class Affine(_Baseline):
-    """Stress-matrix (affine) formation: u = -k Omega q, Omega PSD with kernel span{c_x, c_y, 1}.
+    """Stress-matrix (affine) formation: u = -k Omega q, Omega PSD with kernel span{c_io columns, 1}.
 
-    Omega = Q Q^T with Q an orthonormal basis of the complement of span{c_x, c_y, 1}: positive
-    semidefinite, rank N - 3, and sum_j w_ij (c_i - c_j) = 0 for every i. Needs N >= 4, a desired
-    shape that is not collinear, and the complete graph (stresses on a sparse graph would need a
-    semidefinite program). It keeps the centroid; shape converges only to an affine image of c.
+    Omega = Q Q^T with Q an orthonormal basis of the complement of span{c_io columns, 1}: positive
+    semidefinite, rank N - r - 1 with r the rank of c_io, and sum_j w_ij (c_i - c_j) = 0 for
+    every i. For a 2D shape r = 2 (N >= 4); for a 3D shape r = 3 (N >= 5), or r = 2 when the
+    desired shape is planar (a cloth square: N >= 4), whose affine images are then the 3D
+    affine maps of that plane (planar, possibly tilted or sheared). Collinear shapes (r = 1) are
+    refused. Needs the complete graph (stresses on a sparse graph would need a semidefinite
+    program). It keeps the centroid; shape converges only to an affine image of c.
     """
 
     def __init__(self, shape, *, edges=None, **kwargs):
         super().__init__(shape, edges=None, **kwargs)
-        n = self.shape.N
-        if n < 4:
-            raise ValueError(f"the affine law needs N >= 4 robots for a non-trivial stress in 2D, got N = {n}")
+        n, c_io = self.shape.N, self.shape.c_io
         if edges is not None and not np.array_equal(adjacency(n, edges), self.A):
             raise ValueError("the affine law supports only the complete sensing graph: remove controller.edges")
-        basis = np.column_stack([self.shape.c_io, np.ones(n)])
-        if np.linalg.matrix_rank(basis, tol=1e-9 * math.sqrt(self.shape.c_s)) < 3:
+        r = int(np.sum(np.linalg.svd(c_io, compute_uv=False) > 1e-9 * math.sqrt(self.shape.c_s)))
+        if r < 2:
             raise ValueError("the affine law needs a desired shape that is not collinear")
-        U, _, _ = np.linalg.svd(basis, full_matrices=True)
-        Q = U[:, 3:]
+        if n < r + 2:
+            planar = " on a non-coplanar 3D shape (N >= 4 on a planar one)" if r == 3 else ""
+            raise ValueError(f"the affine law needs N >= {r + 2} robots for a non-trivial stress{planar}, "
+                             f"got N = {n}: add robots or use another law")
+        U, _, _ = np.linalg.svd(np.column_stack([c_io, np.ones(n)]), full_matrices=True)
+        Q = U[:, r + 1:]
         self.omega = Q @ Q.T  # (N, N) stress matrix
 
     def velocity(self, q, t):
@@ -171,7 +199,6 @@ class Anchored(_Baseline):
 
     def velocity(self, q, t):
         if self.targets is None:
-            h1, h2 = self.shape.h(q)
-            H0 = similarity(self._scale(q), math.atan2(h2, h1) if (h1 or h2) else 0.0)
-            self.targets = self.shape.c_io @ H0.T + q.mean(axis=0)  # (N, 2), fixed
+            R0 = best_similarity(self.shape, q)[1]
+            self.targets = self._scale(q) * self.shape.c_io @ R0.T + q.mean(axis=0)  # (N, d), fixed
         return self.k * (self.targets - q)
