@@ -1,12 +1,18 @@
 """Run metrics, defined once: summary.json, `deformbench compare` and sweeps all read them here.
 
-Each metric is a function of a recorded timeseries (the keys of DESIGN.md section 4: ``t`` (T,),
-``q`` and ``u`` (T, N, 2), ``gamma``, ``s_d``, ``alpha_h`` (T,), ``centroid`` (T, 2),
-``distance``, ``distance_lower``, ``distance_upper`` (T, N, N); physics runs add ``grasp_force``
-(T, N, 2), ``grasp_error`` (T, N), ``strain`` (T, E), ``overstretched`` (T,) and
-``bending_energy`` (T,)). A metric whose inputs are missing, or
-that is undefined for the run (no time to 1 % when gamma never got there), is None, which JSON
-and CSV writers show as null / empty.
+Each metric is a function of a recorded timeseries (the keys of DESIGN.md section 4, d = 2 or 3
+the team's dimension: ``t`` (T,), ``q`` and ``u`` (T, N, d), ``gamma``, ``s_d`` (T,), the
+orientation of H as ``alpha_h`` (T,) for a 2D team or ``rotation`` (T, 3), the rotation vector of
+R_h = H / s_h, for a 3D one, ``centroid`` (T, d), ``distance``, ``distance_lower``,
+``distance_upper`` (T, N, N); physics runs add ``grasp_force`` (T, N, d), ``grasp_error`` (T, N),
+``strain`` (T, E), ``overstretched`` (T,) and ``bending_energy`` (T,)). A metric whose inputs are
+missing, or that is undefined for the run (no time to 1 % when gamma never got there), is None,
+which JSON and CSV writers show as null / empty.
+
+``alpha_change`` is the turn of H over the run: in 2D |alpha_h(end) - alpha_h(0)| with alpha_h
+unwrapped (two full turns count 4 pi); in 3D the angle of R_h(end) R_h(0)^T, the net rotation
+between the first and the last sample, in [0, pi] (a full turn counts 0: there is no unwrapping
+of a 3D rotation).
 
 Integrals use the trapezoidal rule over the recorded samples and path lengths the straight
 segments between them, so both depend on the recording period: compare runs at the same one.
@@ -18,6 +24,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
+
+from deformbench.shape import rotation, rotation_vector
 
 __all__ = ["METRICS", "Metric", "summarize"]
 
@@ -33,9 +41,13 @@ class Metric:
 
     name: str
     description: str
-    needs: tuple[str, ...]
+    needs: tuple[str | tuple[str, ...], ...]  #: timeseries keys read; a tuple: any one of its keys
     compute: Callable[[Series], float | None]
     better: str | None = "lower"
+
+    def defined_for(self, ts: Series) -> bool:
+        """Whether ``ts`` holds every key this metric needs."""
+        return all(any(k in ts for k in need) if isinstance(need, tuple) else need in ts for need in self.needs)
 
 
 def _gamma_ratio(ts: Series) -> float | None:
@@ -64,9 +76,18 @@ def _centroid_drift(ts: Series) -> float:
     return float(np.max(np.sqrt(np.sum((c - c[0]) ** 2, axis=-1))))
 
 
+def _rotation_matrix(v: np.ndarray) -> np.ndarray:
+    """(3, 3) rotation of a rotation vector v, (3,) (the exp map; the identity below 1e-12 rad)."""
+    angle = float(np.linalg.norm(v))
+    return rotation(v, angle) if angle > 1e-12 else np.eye(3)
+
+
 def _alpha_change(ts: Series) -> float:
-    a = np.unwrap(ts["alpha_h"])
-    return float(abs(a[-1] - a[0]))
+    if "alpha_h" in ts:
+        a = np.unwrap(ts["alpha_h"])
+        return float(abs(a[-1] - a[0]))
+    R0, R1 = (_rotation_matrix(ts["rotation"][k]) for k in (0, -1))
+    return float(np.linalg.norm(rotation_vector(R1 @ R0.T)))
 
 
 def _size_change(ts: Series) -> float:
@@ -128,7 +149,8 @@ METRICS: tuple[Metric, ...] = (
     Metric("control_effort", "integral of sum_i |u_i|^2 dt, m^2/s", ("t", "u"), _effort),
     Metric("centroid_drift", "largest distance of the centroid from its start, m", ("centroid",),
            _centroid_drift),
-    Metric("alpha_change", "|alpha_h(end) - alpha_h(0)|, unwrapped, rad", ("alpha_h",), _alpha_change),
+    Metric("alpha_change", "turn of H: 2D |alpha_h(end) - alpha_h(0)| unwrapped; 3D the angle of "
+           "R_h(end) R_h(0)^T, rad", (("alpha_h", "rotation"),), _alpha_change),
     Metric("size_change", "|s_d(end) - s_d(0)|, m", ("s_d",), _size_change),
     Metric("min_distance", "smallest inter-robot distance over the run, m", ("distance",), _min_distance,
            better="higher"),
@@ -158,5 +180,5 @@ def summarize(ts: Series) -> dict[str, float | None]:
     out: dict[str, float | None] = {}
     enough = len(ts.get("t", ())) >= 2
     for m in METRICS:
-        out[m.name] = m.compute(ts) if enough and all(k in ts for k in m.needs) else None
+        out[m.name] = m.compute(ts) if enough and m.defined_for(ts) else None
     return out

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from deformbench import metrics
+from deformbench import metrics, shape
 
 
 def two_robot_run():
@@ -67,3 +67,48 @@ def test_every_metric_is_documented_and_named_once():
     names = [m.name for m in metrics.METRICS]
     assert len(names) == len(set(names))
     assert all(m.description and m.better in ("lower", "higher", None) for m in metrics.METRICS)
+
+
+def three_d_run():
+    """Robot 0 walks 3-4-12 steps in 3D, robot 1 stays; H turns by 90 degrees about x, then y."""
+    t = np.array([0.0, 1.0, 2.0])
+    q = np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, 20.0]], [[3.0, 4.0, 12.0], [0.0, 0.0, 20.0]],
+                  [[6.0, 8.0, 24.0], [0.0, 0.0, 20.0]]])
+    d = np.linalg.norm(q[:, :, None] - q[:, None, :], axis=-1)
+    return {
+        "t": t, "q": q, "u": np.zeros_like(q), "gamma": np.array([2.0, 1.0, 0.01]), "s_d": np.ones(3),
+        "rotation": np.array([[math.pi / 2, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, math.pi / 2, 0.0]]),
+        "centroid": q.mean(axis=1), "distance": d, "distance_lower": d - 1.0, "distance_upper": d + 1.0,
+        "grasp_force": np.tile([[[2.0, 3.0, 6.0], [0.0, 0.0, 0.0]]], (3, 1, 1)),
+    }
+
+
+def test_metrics_on_a_hand_computed_3d_run():
+    m = metrics.summarize(three_d_run())
+    assert m["path_length"] == pytest.approx(26.0)
+    assert m["centroid_drift"] == pytest.approx(13.0)
+    assert m["min_distance"] == pytest.approx(math.sqrt(9 + 16 + 64))  # the middle sample
+    assert m["bound_violations"] == 0
+    assert m["peak_grasp_force"] == pytest.approx(7.0) and m["mean_grasp_force"] == pytest.approx(3.5)
+    # a quarter turn about y after one about x: R_y R_x^T turns by 120 degrees
+    assert m["alpha_change"] == pytest.approx(2 * math.pi / 3, abs=1e-12)
+    assert m["time_to_1pct"] == 2.0 and m["gamma_ratio"] == pytest.approx(0.005)
+    missing = {k: v for k, v in three_d_run().items() if k != "rotation"}
+    assert metrics.summarize(missing)["alpha_change"] is None
+
+
+@pytest.mark.parametrize("first, last, change", [
+    ((0, 0, 1, 170), (0, 0, 1, -170), 20),  # across the half turn: the short way round
+    ((1, 1, 0, 0), (1, 1, 0, 0), 0),  # no turn (a zero rotation vector)
+    ((1, 2, 3, 40), (1, 2, 3, 100), 60),  # about one axis: the difference of the angles
+])
+def test_3d_alpha_change_is_the_angle_between_the_first_and_last_rotation(first, last, change):
+    from deformbench.shape import rotation, rotation_vector
+
+    c = shape.Shape(np.random.default_rng(0).normal(size=(5, 3)))
+    ends = [c.c @ (2.0 * rotation(r[:3], math.radians(r[3]))).T + 1.0 for r in (first, last)]
+    fits = c.fit_rows(np.array(ends))  # the recorder's fit of each row, Umeyama's rotation
+    np.testing.assert_allclose(fits.rotation[0], rotation_vector(rotation(first[:3], math.radians(first[3]))),
+                               atol=1e-12)
+    ts = {"t": np.array([0.0, 1.0]), "rotation": fits.rotation}
+    assert metrics.summarize(ts)["alpha_change"] == pytest.approx(math.radians(change), abs=1e-9)
