@@ -15,10 +15,13 @@ through the deformation gradient, which the baselines do not have: the config re
 Baselines sense along a graph (``controller.edges``, complete by default); the deformation law
 fits every robot at once (eq. 3) and takes no graph.
 
-A strategy maps a validated phase to ``(control-law name, options)``, where the options are the
-keyword arguments of that control law. Phases carry their quantities in paper units, converted
-once at load: ``size`` (target team size s_d, m), ``s_1`` (the matching target scale s_h, eq. 7),
-``angle`` (rad), ``k_r``, ``rate`` (rad/s), ``centroid_velocity`` ((2,) m/s or None).
+A strategy maps a validated phase and the team's dimension d (2 or 3) to ``(control-law name,
+options)``, where the options are the keyword arguments of that control law: the deformation
+law picks the planar laws of :mod:`deformbench.control.deformation` or their 3D forms of
+:mod:`deformbench.control.spatial`. Phases carry their quantities in paper units, converted once
+at load: ``size`` (target team size s_d, m), ``s_1`` (the matching target scale s_h, eq. 7),
+``angle`` (rad), ``k_r``, ``rate`` (rad/s), ``centroid_velocity`` ((d,) m/s or None), and for 3D
+teams ``target`` ((3, 3) rotation) and ``axis``.
 """
 
 from __future__ import annotations
@@ -33,8 +36,8 @@ from deformbench.shape import Shape, similarity
 
 __all__ = ["Law", "available", "get", "register"]
 
-#: A strategy: phase -> (name of a registered control law, its keyword options).
-Strategy = Callable[[Any], tuple[str, dict]]
+#: A strategy: (phase, d) -> (name of a registered control law, its keyword options).
+Strategy = Callable[[Any, int], tuple[str, dict]]
 
 
 @dataclass(frozen=True)
@@ -51,7 +54,7 @@ class Law:
 
         Args:
             phase: a validated phase (see the module docstring for its attributes).
-            shape: the desired geometry, (N, 2).
+            shape: the desired geometry, (N, d).
             gain: k_c, or a list of N gains k_i.
             max_speed: per-robot speed limit (m/s) or None.
             edges: sensing graph as [i, j] pairs (None: complete); only for graph laws.
@@ -59,7 +62,7 @@ class Law:
         Raises ValueError when the law cannot run this team (edges given to a global law, or
         what the control law itself refuses, e.g. ``affine`` with N < 4).
         """
-        name, options = self.strategies[phase.strategy](phase)
+        name, options = self.strategies[phase.strategy](phase, shape.dim)
         if self.graph:
             options["edges"] = edges
         elif edges is not None:
@@ -89,13 +92,16 @@ def get(name: str) -> Law:
 
 register(Law(
     name="deformation",
-    description="the paper's deformation-gradient laws (eqs. 11, 20, 24, 28; S1, S2)",
+    description="the paper's deformation-gradient laws (eqs. 11, 20, 24, 28; S1, S2; their 3D forms)",
     strategies={
-        "standard": lambda p: ("standard", {}),
-        "fix_size": lambda p: ("fix_size", {"size": p.size}),
-        "rotate": lambda p: ("rotate", {"angle": p.angle, "k_r": p.k_r}),
-        "track": lambda p: ("track", {"H1": similarity(p.s_1, p.angle)}),
-        "spin": lambda p: ("spin", {"rate": p.rate}),
+        "standard": lambda p, d: ("standard", {}),
+        "fix_size": lambda p, d: ("fix_size" if d == 2 else "fix_size3", {"size": p.size}),
+        "rotate": lambda p, d: (("rotate", {"angle": p.angle, "k_r": p.k_r}) if d == 2
+                                else ("rotate3", {"target": p.target, "k_r": p.k_r})),
+        "track": lambda p, d: (("track", {"H1": similarity(p.s_1, p.angle)}) if d == 2
+                               else ("track3", {"H1": p.s_1 * p.target})),
+        "spin": lambda p, d: (("spin", {"rate": p.rate}) if d == 2
+                              else ("spin3", {"rate": p.rate, "axis": p.axis})),
     },
 ))
 
@@ -106,8 +112,8 @@ def _baseline(name: str, description: str) -> Law:
         name=name,
         description=description,
         strategies={
-            "standard": lambda p: (name, {"scale": None}),
-            "fix_size": lambda p: (name, {"scale": p.s_1}),
+            "standard": lambda p, d: (name, {"scale": None}),
+            "fix_size": lambda p, d: (name, {"scale": p.s_1}),
         },
         graph=True,
     ))

@@ -6,20 +6,21 @@ metrics of every recorded row at once, so the hot loop carries no fitting. Simul
 of their own with :meth:`Recorder.add` (the physics layer: theta (T, N), grasp_force (T, N, 2),
 object (T, V, 3)) and fill row ``i`` after ``append`` returned it.
 
-Keys (T rows, N robots, d = 2):
+Keys (T rows, N robots, d = 2 or 3):
 
 =================  ===========  ====================================================  ========
 key                shape        meaning                                               paper
 =================  ===========  ====================================================  ========
 t                  (T,)         time, s
-q                  (T, N, 2)    robot positions                                       eq. 1
-u                  (T, N, 2)    commanded velocities (before actuation noise)
+q                  (T, N, d)    robot positions                                       eq. 1
+u                  (T, N, d)    commanded velocities (before actuation noise)
 phase              (T,)         index of the active phase (int)
 gamma              (T,)         deformation                                           eq. 4
-s_h, alpha_h       (T,)         scale and angle (rad) of H                            eqs. 5-6
+s_h, alpha_h       (T,)         scale and angle (rad) of H (alpha_h: 2D only)         eqs. 5-6
+rotation           (T, 3)       rotation vector of R_h = H / s_h, rad (3D only)
 s_d, s_q           (T,)         destination and current team sizes, m                 eqs. 7-8
-centroid           (T, 2)       q_o
-H                  (T, 2, 2)    optimal similarity                                    eq. 3
+centroid           (T, d)       q_o
+H                  (T, d, d)    optimal similarity (Umeyama's in 3D)                  eq. 3
 distance           (T, N, N)    |q_ij|
 distance_lower     (T, N, N)    s_h |c_ij| - e, e = 2 sqrt(N) sqrt(gamma)             eq. 19
 distance_upper     (T, N, N)    s_h |c_ij| + e                                        eq. 19
@@ -49,7 +50,7 @@ class Recorder:
     Args:
         capacity: the number of samples a complete run records.
         n: number of robots N.
-        dim: space dimension d (2 for every simulator so far).
+        dim: space dimension d, 2 or 3.
     """
 
     def __init__(self, capacity: int, n: int, dim: int = 2):
@@ -60,7 +61,8 @@ class Recorder:
         self._q = self.add("q", (n, dim))
         self._u = self.add("u", (n, dim))
         self._phase = self.add("phase", (), np.int64)
-        for key, shape in (("gamma", ()), ("s_h", ()), ("alpha_h", ()), ("s_d", ()), ("s_q", ()),
+        angle = ("alpha_h", ()) if dim == 2 else ("rotation", (3,))
+        for key, shape in (("gamma", ()), ("s_h", ()), angle, ("s_d", ()), ("s_q", ()),
                            ("centroid", (dim,)), ("H", (dim, dim)), ("distance", (n, n)),
                            ("distance_lower", (n, n)), ("distance_upper", (n, n))):
             self.add(key, shape)
@@ -102,6 +104,8 @@ class Recorder:
             a["gamma"][rows], a["s_h"][rows], a["s_d"][rows], a["s_q"][rows] = f.gamma, f.s_h, f.s_d, f.s_q
             if f.alpha_h is not None:
                 a["alpha_h"][rows] = f.alpha_h
+            else:
+                a["rotation"][rows] = f.rotation
             a["centroid"][rows], a["H"][rows] = f.q_o, f.H
             a["distance"][rows] = distances(q)
             a["distance_lower"][rows], a["distance_upper"][rows] = distance_bounds(f)

@@ -124,7 +124,7 @@ def execute(config: Config, policy=None, *, progress: bool = False,
     policy = env.default_policy() if policy is None else policy
     if getattr(policy, "observations", None) is not None:
         env.select(policy.observations)  # compute only what the policy reads
-    recorder = Recorder(config.samples, config.N)
+    recorder = Recorder(config.samples, config.N, config.dim)
     sample = derive = None
     if config.simulator == "mujoco":
         from deformbench import testbed
@@ -226,6 +226,17 @@ def _interrupted_writing(result: RunResult, folder: Path, stop) -> RunResult:
     return dataclasses.replace(result, status=Status.INTERRUPTED, message=message, summary=summary)
 
 
+def _final_rotation(data: dict[str, np.ndarray], dim: int) -> dict:
+    """The final rotation of H: its angle alpha_h (2D); its angle and unit axis (3D)."""
+    rows = len(data["t"])
+    if dim == 2:
+        return {"alpha_h_final_deg": math.degrees(data["alpha_h"][-1]) if rows else None}
+    w = data["rotation"][-1] if rows else None
+    angle = None if w is None else float(np.linalg.norm(w))
+    return {"rotation_final_deg": None if w is None else math.degrees(angle),
+            "rotation_axis_final": None if not angle else (w / angle).tolist()}
+
+
 def summarize(data: dict[str, np.ndarray], config: Config, status: str, message: str,
               wall_time: float) -> dict:
     """summary.json: the run, its final state and every metric of :mod:`deformbench.metrics`."""
@@ -254,7 +265,8 @@ def summarize(data: dict[str, np.ndarray], config: Config, status: str, message:
         "gamma_final": at("gamma", -1),
         "s_d_final": at("s_d", -1),
         "s_q_final": at("s_q", -1),
-        "alpha_h_final_deg": math.degrees(data["alpha_h"][-1]) if rows else None,
+        "dimension": config.dim,
+        **_final_rotation(data, config.dim),
         "peak_speed": float(np.max(np.linalg.norm(data["u"], axis=-1))) if rows else None,
         **metrics.summarize(data),
     }

@@ -154,8 +154,11 @@ ERRORS = [
      ["team.shape: give exactly one of 'polygon' or 'points'"]),
     ("one point", BASE.replace("{polygon: {sides: 5}}", "{points: [[0, 0]]}"),
      ["team.shape.points: needs at least 2 items, got 1"]),
-    ("point of three numbers", BASE.replace("{polygon: {sides: 5}}", "{points: [[0, 0], [1, 0, 2]]}"),
-     ["team.shape.points[1]: takes at most 2 items, got 3"]),
+    ("mixed 2D and 3D points", BASE.replace("{polygon: {sides: 5}}", "{points: [[0, 0], [1, 0, 2]]}"),
+     ["team.shape.points[1]: desired point 1 has 3 coordinates but desired point 0 has 2: give every "
+      "point [x, y] (a planar team) or every one [x, y, z] (a 3D team)"]),
+    ("point of four numbers", BASE.replace("{polygon: {sides: 5}}", "{points: [[0, 0, 0, 1], [1, 0, 2, 0]]}"),
+     ["team.shape.points[0]: takes at most 3 items, got 4"]),
     ("control_dt not a multiple", BASE + "control_dt: 0.015\n",
      ["control_dt: 0.015 s is not an integer multiple of dt = 0.01 s (ratio 1.5)"]),
     ("duration not a multiple", BASE.replace("duration: 2.0", "duration: 2.005"),

@@ -34,7 +34,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from deformbench import control, laws
-from deformbench.shape import Shape, distances
+from deformbench.shape import Shape, direction, distances, rotation
 from deformbench.sweep import grid
 
 __all__ = [
@@ -104,12 +104,33 @@ def _between(lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = Fal
 
 
 Coordinate = _between(-1e4, 1e4)
-Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
-Velocity = Annotated[list[_between(-1e3, 1e3)], Field(min_length=2, max_length=2)]
+#: A point [x, y] of a planar team, or [x, y, z] of a 3D one.
+Point = Annotated[list[Coordinate], Field(min_length=2, max_length=3)]
+Velocity = Annotated[list[_between(-1e3, 1e3)], Field(min_length=2, max_length=3)]
+#: A rotation axis [x, y, z] (any nonzero length).
+Axis = Annotated[list[_between(-1e3, 1e3)], Field(min_length=3, max_length=3)]
+#: A rotation matrix, three rows [[r11, r12, r13], ...].
+Matrix3 = Annotated[list[Annotated[list[_between(-2.0, 2.0)], Field(min_length=3, max_length=3)]],
+                    Field(min_length=3, max_length=3)]
 Gain = _between(0.0, 1e3, lo_open=True)
 Size = _between(0.0, 1e4, lo_open=True)
 AngleDeg = _between(-360.0, 360.0)
 Time = _between(0.0, 1e6, lo_open=True)
+
+
+def _same_dimension(points: list[list[float]], what: str, key: str) -> None:
+    """Refuse a list that mixes points [x, y] and [x, y, z]."""
+    d = len(points[0])
+    for i, p in enumerate(points):
+        if len(p) != d:
+            raise fail(f"{what} {i} has {len(p)} coordinates but {what} 0 has {d}: give every point "
+                       "[x, y] (a planar team) or every one [x, y, z] (a 3D team)", key, i)
+
+
+def _dimension_mismatch(key: str, got: int, dim: int) -> str:
+    """The message for a vector of ``got`` coordinates given to a team in ``dim`` dimensions."""
+    team = "a 3D team (desired points [x, y, z])" if dim == 3 else "a planar team (desired points [x, y])"
+    return f"{key} has {got} coordinates but the team is {team}: give {dim}"
 
 
 class Polygon(Section):
@@ -127,11 +148,12 @@ class Polygon(Section):
 
 
 class ShapeSection(Section):
-    """The desired geometry {c_i}: exactly one of ``polygon`` or ``points``."""
+    """The desired geometry {c_i}: exactly one of ``polygon`` or ``points``. Points with three
+    coordinates make a 3D team (robots in R^3, eq. 1)."""
 
-    polygon: Annotated[Polygon | None, Field(description="a regular polygon")] = None
-    points: Annotated[list[Point] | None, Field(min_length=2, max_length=1000,
-                                                description="N points [[x, y], ...], m")] = None
+    polygon: Annotated[Polygon | None, Field(description="a regular polygon (planar team)")] = None
+    points: Annotated[list[Point] | None, Field(min_length=2, max_length=1000, description=(
+        "N points [[x, y], ...] (planar team) or [[x, y, z], ...] (3D team), m"))] = None
     _shape: Shape = PrivateAttr()
 
     @model_validator(mode="after")
@@ -139,6 +161,8 @@ class ShapeSection(Section):
         if (self.polygon is None) == (self.points is None):
             raise fail("give exactly one of 'polygon' or 'points'")
         key = "polygon" if self.points is None else "points"
+        if self.points is not None:
+            _same_dimension(self.points, "desired point", "points")
         c = self.polygon.points() if self.points is None else np.array(self.points, dtype=float)
         d = distances(c)
         np.fill_diagonal(d, np.inf)
@@ -173,25 +197,38 @@ class Team(Section):
         """Number of robots."""
         return self.shape.geometry.N
 
+    @property
+    def dim(self) -> int:
+        """Space dimension d: 2, or 3 for desired points [x, y, z]."""
+        return self.shape.geometry.dim
+
 
 class RandomInitial(Section):
-    """Initial positions drawn uniformly in a square (from the run's seed)."""
+    """Initial positions drawn uniformly in a square (planar team) or a cube (3D team), from
+    the run's seed."""
 
-    spread: Annotated[Size, Field(description="side of the square, m")]
-    center: Annotated[Point, Field(description="centre of the square [x, y], m")] = [0.0, 0.0]
+    spread: Annotated[Size, Field(description="side of the square or cube, m")]
+    center: Annotated[Point | None, Field(description=(
+        "its centre [x, y] or [x, y, z], m (null: the origin)"))] = None
+
+    def origin(self, dim: int) -> np.ndarray:
+        """The (dim,) centre of the draw."""
+        return np.zeros(dim) if self.center is None else np.array(self.center, dtype=float)
 
 
 class KinematicInitial(Section):
     """Initial robot positions: exactly one of ``points`` or ``random``."""
 
-    points: Annotated[list[Point] | None, Field(min_length=2, max_length=1000,
-                                                description="N positions [[x, y], ...], m")] = None
+    points: Annotated[list[Point] | None, Field(min_length=2, max_length=1000, description=(
+        "N positions [[x, y], ...], or [[x, y, z], ...] for a 3D team, m"))] = None
     random: Annotated[RandomInitial | None, Field(description="positions drawn from the seed")] = None
 
     @model_validator(mode="after")
     def _one(self):
         if (self.points is None) == (self.random is None):
             raise fail("give exactly one of 'points' or 'random'")
+        if self.points is not None:
+            _same_dimension(self.points, "initial point", "points")
         return self
 
 
@@ -202,11 +239,18 @@ class KinematicTeam(Team):
 
     @model_validator(mode="after")
     def _count(self):
-        if self.initial.points is not None and len(self.initial.points) != self.N:
+        points, random = self.initial.points, self.initial.random
+        if points is not None and len(points) != self.N:
             key = ("polygon", "sides") if self.shape.polygon is not None else ("points",)
             raise fail(f"the desired shape has {self.N} points but team.initial.points places "
-                       f"{len(self.initial.points)} robots: give one desired point per robot",
+                       f"{len(points)} robots: give one desired point per robot",
                        "shape", *key)
+        if points is not None and len(points[0]) != self.dim:
+            raise fail(_dimension_mismatch("team.initial.points", len(points[0]), self.dim),
+                       "initial", "points")
+        if random is not None and random.center is not None and len(random.center) != self.dim:
+            raise fail(_dimension_mismatch("team.initial.random.center", len(random.center), self.dim),
+                       "initial", "random", "center")
         return self
 
 
@@ -247,8 +291,45 @@ class PhaseBase(Section):
     until: Annotated[Time | None, Field(description="end time, s; phase i runs while t < until; "
                                                     "the last may omit it (= duration)")] = None
     centroid_velocity: Annotated[Velocity | None, Field(
-        description="[vx, vy] m/s added to every robot's command: moves the team without "
-                    "changing H or gamma (transport)")] = None
+        description="[vx, vy] (3D team: [vx, vy, vz]) m/s added to every robot's command: moves "
+                    "the team without changing H or gamma (transport)")] = None
+
+    def _check_dimension(self, dim: int) -> None:
+        """Refuse options of the other dimension (the config calls this with the team's d)."""
+        v = self.centroid_velocity
+        if v is not None and len(v) != dim:
+            raise fail(_dimension_mismatch("centroid_velocity", len(v), dim), "centroid_velocity")
+
+
+class _Turning(PhaseBase):
+    """A phase whose rotation is about z for a planar team and about ``axis`` for a 3D one."""
+
+    axis: Annotated[Axis | None, Field(description=(
+        "3D teams: the rotation axis [x, y, z] (any nonzero length, right-handed); planar teams "
+        "turn about z and take none"))] = None
+    _axis: np.ndarray | None = PrivateAttr(None)
+
+    @model_validator(mode="after")
+    def _direction(self):
+        if self.axis is not None:
+            try:
+                self._axis = direction(self.axis)
+            except ValueError as exc:
+                raise fail(str(exc), "axis") from None
+        return self
+
+    def _check_dimension(self, dim: int) -> None:
+        super()._check_dimension(dim)
+        if dim == 2 and self.axis is not None:
+            raise fail("a planar team turns about z: remove axis (it is for teams with desired "
+                       "points [x, y, z])", "axis")
+        if dim == 3 and self.axis is None and self._needs_axis():
+            raise fail(f"a 3D team needs the axis of the {self._turn}: add axis: [x, y, z]", "axis")
+
+    _turn: ClassVar[str] = "rotation"
+
+    def _needs_axis(self) -> bool:
+        return True
 
 
 class StandardPhase(PhaseBase):
@@ -270,34 +351,77 @@ class FixSizePhase(PhaseBase):
         return self._s_1
 
 
-class RotatePhase(PhaseBase):
-    """S2: rotate the team to ``angle_deg`` without rescaling (eq. 24, Sec. V-B)."""
+class RotatePhase(_Turning):
+    """S2: rotate the team to a target without rescaling (eq. 24, Sec. V-B; 3D: docs/spatial.md).
+
+    Planar teams: the target angle ``angle_deg`` of H. 3D teams: the target rotation of H,
+    ``angle_deg`` about ``axis``, or the matrix ``rotation``."""
 
     strategy: Literal["rotate"]
-    angle_deg: Annotated[AngleDeg, Field(description="target angle alpha_1 of H, degrees (eq. 6)")]
+    angle_deg: Annotated[AngleDeg | None, Field(description=(
+        "target angle alpha_1 of H, degrees (eq. 6); 3D teams: the angle about axis"))] = None
+    rotation: Annotated[Matrix3 | None, Field(description=(
+        "3D teams: the target rotation of H as three rows [[r11, r12, r13], ...] (instead of "
+        "angle_deg and axis)"))] = None
     k_r: Annotated[_between(-1e3, 0.0, hi_open=True), Field(description="rotation gain, < 0")] = -1.0
-    _angle: float = PrivateAttr()
+    _angle: float = PrivateAttr(math.nan)
+    _target: np.ndarray | None = PrivateAttr(None)
 
-    def model_post_init(self, context) -> None:
+    @model_validator(mode="after")
+    def _targets(self):
+        if self.rotation is not None:
+            if self.angle_deg is not None or self.axis is not None:
+                raise fail("give the target as angle_deg (with axis in 3D) or as rotation, not both",
+                           "rotation")
+            self._target = _proper_rotation(self.rotation)
+            return self
+        if self.angle_deg is None:
+            raise fail("missing: the target angle_deg (or, for a 3D team, a rotation matrix)", "angle_deg")
         self._angle = math.radians(self.angle_deg)
+        if self._axis is not None:
+            self._target = rotation(self._axis, self._angle)
+        return self
+
+    def _check_dimension(self, dim: int) -> None:
+        if dim == 2 and self.rotation is not None:
+            raise fail("a planar team's target is angle_deg: rotation is for 3D teams", "rotation")
+        super()._check_dimension(dim)
+
+    def _needs_axis(self) -> bool:
+        return self.rotation is None
 
     @property
     def angle(self) -> float:
-        """Target angle alpha_1, radians."""
+        """Target angle alpha_1, radians (planar teams)."""
         return self._angle
 
+    @property
+    def target(self) -> np.ndarray | None:
+        """The (3, 3) target rotation R_1 of a 3D team (None for a planar one)."""
+        return self._target
 
-class TrackPhase(PhaseBase):
-    """Special robot 0 enforces H_1 = s_1 R(angle) (eq. 28, Prop. 6); the others run eq. 11."""
+
+class TrackPhase(_Turning):
+    """Special robot 0 enforces H_1 = s_1 R(angle) (eq. 28, Prop. 6); the others run eq. 11.
+    3D teams: two special robots enforce H_1 = s_1 R(axis, angle) (docs/spatial.md)."""
 
     strategy: Literal["track"]
     size: Annotated[Size, Field(description="target team size s_d, m (eq. 7)")]
-    angle_deg: Annotated[AngleDeg, Field(description="target angle of H, degrees (eq. 6)")] = 0.0
+    angle_deg: Annotated[AngleDeg, Field(description=(
+        "target angle of H, degrees (eq. 6); 3D teams: about axis"))] = 0.0
     _s_1: float = PrivateAttr(math.nan)
     _angle: float = PrivateAttr()
 
     def model_post_init(self, context) -> None:
         self._angle = math.radians(self.angle_deg)
+
+    def _needs_axis(self) -> bool:
+        return self.angle_deg != 0.0
+
+    @property
+    def target(self) -> np.ndarray:
+        """The (3, 3) rotation of H_1 for a 3D team (the identity without an axis)."""
+        return np.eye(3) if self._axis is None else rotation(self._axis, self._angle)
 
     @property
     def s_1(self) -> float:
@@ -310,16 +434,23 @@ class TrackPhase(PhaseBase):
         return self._angle
 
 
-class SpinPhase(PhaseBase):
-    """Scale-preserving gyration at ``rate_deg_s`` (eq. 24, Prop. 5)."""
+class SpinPhase(_Turning):
+    """Scale-preserving gyration at ``rate_deg_s`` (eq. 24, Prop. 5; 3D: about ``axis``)."""
 
     strategy: Literal["spin"]
-    rate_deg_s: Annotated[_between(-3600.0, 3600.0),
-                          Field(description="angular rate of alpha_h, degrees/s (counter-clockwise > 0)")]
+    rate_deg_s: Annotated[_between(-3600.0, 3600.0), Field(description=(
+        "angular rate of alpha_h, degrees/s (counter-clockwise > 0); 3D teams: about axis, "
+        "right-handed"))]
     _rate: float = PrivateAttr()
+    _turn: ClassVar[str] = "spin"
 
     def model_post_init(self, context) -> None:
         self._rate = math.radians(self.rate_deg_s)
+
+    @property
+    def omega(self) -> np.ndarray | None:
+        """The (3,) angular velocity rate * axis of a 3D team, rad/s (None for a planar one)."""
+        return None if self._axis is None else self._rate * self._axis
 
     @property
     def rate(self) -> float:
@@ -359,8 +490,8 @@ class Bias(Section):
     """A systematic velocity error on one robot (the paper's Fig. 3)."""
 
     robot: Annotated[int, Field(ge=0, le=999, description="index of the robot (0-based)")]
-    velocity: Annotated[list[_between(-100.0, 100.0)], Field(min_length=2, max_length=2,
-                                                            description="[vx, vy] added to its velocity, m/s")]
+    velocity: Annotated[list[_between(-100.0, 100.0)], Field(min_length=2, max_length=3, description=(
+        "[vx, vy] (3D team: [vx, vy, vz]) added to its velocity, m/s"))]
 
 
 class NoiseSection(Section):
@@ -498,6 +629,9 @@ class Config(Section):
         if bias is not None and bias.robot >= n:
             raise fail(f"robot {bias.robot} does not exist: the team has robots 0..{n - 1}",
                        "noise", "bias", "robot")
+        if bias is not None and len(bias.velocity) != self.dim:
+            raise fail(_dimension_mismatch("noise.bias.velocity", len(bias.velocity), self.dim),
+                       "noise", "bias", "velocity")
         self._resolve_phases()
         self._resolve_simulator()
         if self.record_bytes > MAX_RECORD_BYTES:
@@ -512,10 +646,10 @@ class Config(Section):
 
     def _sample_values(self) -> int:
         """Numbers one sample of the recording holds (8 bytes each, :class:`~deformbench.recorder.
-        Recorder`): t, phase, q and u, the fit (gamma, s_h, alpha_h, s_d, s_q, centroid, H) and
-        the N x N distances with their Prop. 3 bounds."""
-        n = self.N
-        return 3 * n * n + 4 * n + 13
+        Recorder`): t, phase, q and u, the fit (gamma, s_h, s_d, s_q, alpha_h or the 3D rotation
+        vector, centroid, H) and the N x N distances with their Prop. 3 bounds."""
+        n, d = self.N, self.dim
+        return 3 * n * n + 2 * n * d + 6 + (1 if d == 2 else 3) + d + d * d
 
     def _recorded(self) -> str:
         """What a sample records, for messages: '4 robots'."""
@@ -545,6 +679,10 @@ class Config(Section):
                 raise fail(f"{phase.until:g} s is after the end of the run (duration {self.duration:g} s)",
                            "phases", i, "until")
             previous = phase.until
+            try:
+                phase._check_dimension(self.dim)
+            except PydanticCustomError as exc:
+                raise fail(exc.message(), "phases", i, *exc.context["at"]) from None
             if isinstance(phase, (FixSizePhase, TrackPhase)):
                 phase._s_1 = phase.size / math.sqrt(shape.c_s / shape.N)
         self._check_law(law, shape)
@@ -572,6 +710,11 @@ class Config(Section):
     def N(self) -> int:
         """Number of robots."""
         return self.team.N
+
+    @property
+    def dim(self) -> int:
+        """Space dimension d of the team: 2, or 3 when the desired points have three coordinates."""
+        return self.team.dim
 
     @property
     def steps(self) -> int:
@@ -618,6 +761,19 @@ class KinematicConfig(Config):
 
 #: Simulator name -> its config model. ``simulator`` picks the model a file is validated with.
 SIMULATORS: dict[str, type[Config]] = {"kinematic": KinematicConfig}
+
+
+def _proper_rotation(rows: list[list[float]]) -> np.ndarray:
+    """The (3, 3) rotation a user wrote as three rows, made exactly orthonormal (its polar
+    factor), if it is one to 1e-6; else a located error."""
+    R = np.array(rows, dtype=float)
+    error = float(np.max(np.abs(R @ R.T - np.eye(3))))
+    if error > 1e-6 or np.linalg.det(R) <= 0:
+        what = "a reflection (det < 0)" if error <= 1e-6 else f"not orthonormal (R R^T - I up to {error:.2g})"
+        raise fail(f"rotation is {what}: give the rows of a proper rotation matrix, or the target "
+                   "as angle_deg about axis", "rotation")
+    U, _, Vt = np.linalg.svd(R)
+    return U @ Vt
 
 
 def _set(model: BaseModel, key: str, value) -> None:

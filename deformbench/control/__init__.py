@@ -19,7 +19,7 @@ from deformbench.control.deformation import (
 )
 from deformbench.control.orientation import desired_orientations, orientation_rates
 from deformbench.control.phased import Phased
-from deformbench.control.spatial import FixSize3, Rotate3, Spin3
+from deformbench.control.spatial import FixSize3, Rotate3, Spin3, Track3
 
 __all__ = [
     "Affine",
@@ -40,6 +40,7 @@ __all__ = [
     "Spin3",
     "Standard",
     "Track",
+    "Track3",
     "available",
     "desired_orientations",
     "get",

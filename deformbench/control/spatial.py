@@ -16,12 +16,17 @@ decomposition (S symmetric) and C = sum_i c_io c_io^T, s_h = tr(S) / c_s. Two fa
   In 2D this is eq. 24 with z_i = -omega / k_i for every robot; in 3D one special robot cannot
   turn the team about its own direction, so every robot takes part.
 
+- one special robot steers H only through H c_0o: in 3D that leaves the turn about c_0o free
+  (every H = H_1 R(c_0o, phi) is an equilibrium of eq. 28), so the 3D form of Prop. 6 gives
+  two special robots, with non-parallel c_io, the target H_1 c_io.
+
 =========  ===================================================================  ==============
 name       law (d_i = H c_io - q_io)                                            2D counterpart
 =========  ===================================================================  ==============
 fix_size3  u_i = k d_i, u_0 += k (s_1 / s_h - 1) H c_0o                         fix_size (S1)
 spin3      u_i = k d_i + omega x H c_io, omega = rate * axis                    spin
 rotate3    spin3 with omega = -k_r log(R_1 R_h^T), k_r < 0: R_h to R_1          rotate (S2)
+track3     u_i = k (H_1 c_io - q_io) for the special robots i in S, k d_i else  track (eq. 28)
 =========  ===================================================================  ==============
 """
 
@@ -34,7 +39,7 @@ import numpy as np
 from deformbench.control.base import Controller, register
 from deformbench.shape import Fit, direction, rotation_vector
 
-__all__ = ["FixSize3", "Rotate3", "Spin3"]
+__all__ = ["FixSize3", "Rotate3", "Spin3", "Track3"]
 
 
 class _Spatial(Controller):
@@ -126,3 +131,48 @@ class Rotate3(_Spatial):
             return
         omega = -self.k_r * rotation_vector(self.target @ (fit.H / fit.s_h).T)
         u += np.cross(omega, fit.q_io + fit.d)
+
+
+@register("track3")
+class Track3(_Spatial):
+    """Prop. 6 in 3D: special robots enforce a target similarity H_1 = s_1 R_1 (eq. 28 each).
+
+    Args:
+        H1: the (3, 3) target s_1 R_1 (R_1 a proper rotation, s_1 > 0), or a callable t -> H1.
+        robots: the special robots, at least two whose c_io are not parallel (default: robot 0
+            and the first robot whose c_io is not parallel to c_0o).
+    """
+
+    def __init__(self, shape, *, H1, robots=None, **kwargs):
+        super().__init__(shape, **kwargs)
+        c = self.shape.c_io
+        if robots is None:
+            unit = c[0] / max(float(np.linalg.norm(c[0])), 1e-300)
+            rest = [j for j in range(1, self.shape.N)
+                    if np.linalg.norm(np.cross(unit, c[j])) > 1e-9 * math.sqrt(self.shape.c_s)]
+            robots = [0, *rest[:1]]
+        self.robots = [self.special_robot(r) for r in robots]
+        if len(set(self.robots)) != len(self.robots) or np.linalg.matrix_rank(
+                c[self.robots], tol=1e-9 * math.sqrt(self.shape.c_s)) < 2:
+            raise ValueError(f"robots {self.robots} cannot set a 3D similarity: give two or more distinct "
+                             "special robots whose desired points c_io are not parallel (one robot "
+                             "leaves the turn about its own c_io free)")
+        self.H1 = H1 if callable(H1) else _similarity3(H1)
+        self._k = np.array([self.gain_of(r) for r in self.robots])[:, None]
+
+    def _add(self, u, fit, t):
+        H1 = self.H1(t) if callable(self.H1) else self.H1
+        r = self.robots
+        u[r] = self._k * (self.shape.c_io[r] @ H1.T - fit.q_io[r])  # eq. 28 for each special robot
+
+
+def _similarity3(H1) -> np.ndarray:
+    """Check a (3, 3) similarity s R (s > 0, R proper) and return it as a float array."""
+    H = np.array(H1, dtype=float)
+    if H.shape != (3, 3) or not np.all(np.isfinite(H)):
+        raise ValueError(f"H1 must be a (3, 3) array of finite numbers, got {H1!r}")
+    s2 = float(np.trace(H @ H.T)) / 3.0
+    if not (s2 > 0 and np.allclose(H @ H.T, s2 * np.eye(3), atol=1e-9 * s2) and np.linalg.det(H) > 0):
+        raise ValueError("H1 must be a similarity s R with s > 0 and R a proper rotation: build it as "
+                         "s * deformbench.shape.rotation(axis, angle)")
+    return H

@@ -45,7 +45,7 @@ def build_plant(config: Config):
     from deformbench.kinematic import KinematicPlant
 
     initial = config.team.initial
-    q0 = np.zeros((config.N, 2)) if initial.points is None else np.array(initial.points, dtype=float)
+    q0 = np.zeros((config.N, config.dim)) if initial.points is None else np.array(initial.points, dtype=float)
     return KinematicPlant(q0, config.dt)
 
 
@@ -57,8 +57,8 @@ def _initial(config: Config):
     if initial.points is not None:
         points = np.array(initial.points, dtype=float)
         return lambda rng: points
-    half, center = initial.random.spread / 2.0, np.asarray(initial.random.center)
-    return lambda rng: center + rng.uniform(-half, half, size=(config.N, 2))
+    half, center = initial.random.spread / 2.0, initial.random.origin(config.dim)
+    return lambda rng: center + rng.uniform(-half, half, size=(config.N, config.dim))
 
 
 def _orientation(config: Config) -> OrientationLaw | None:
