@@ -4,7 +4,9 @@ A comparison is a sweep (:mod:`deformbench.sweep.engine`) over ``controller.law`
 At one seed every law starts from the same initial positions and sees the same noise draws: the
 runner draws both from independent streams spawned from the seed, whatever the law. Seeds only
 perturb what is random in the experiment (``team.initial.random``, noise): give random starts,
-or every seed repeats one scene.
+or every seed repeats one scene. Planar and 3D experiment files compare alike: the baselines run
+in both dimensions (the ``standard`` and ``fix_size`` phases only) and the metrics read a 3D
+team's ``rotation`` where a planar one has ``alpha_h``.
 
 Besides the sweep's results.csv and runs/, the comparison folder holds:
 
@@ -42,7 +44,8 @@ def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides
 
     Raises ConfigError for an empty, unknown or repeated law, no seeds, more than
     :data:`grid.MAX_POINTS <deformbench.sweep.grid.MAX_POINTS>` runs, or a point the config
-    refuses (e.g. a baseline with a ``rotate`` phase, ``affine`` with fewer than 4 robots).
+    refuses (e.g. a baseline with a ``rotate`` phase, ``affine`` with fewer than 4 robots, or 5 on a
+    non-coplanar 3D shape).
     ``progress``: a bar while validating (see :func:`engine.plan <deformbench.sweep.engine.plan>`).
     """
     for name in names:

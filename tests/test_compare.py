@@ -136,3 +136,48 @@ def test_shipped_comparison_validates_for_every_law():
     path = REPO / "experiments" / "compare_kinematic.yaml"
     plan = compare.plan(path, compare.laws.available(), range(2))
     assert len(plan.points) == 2 * len(compare.laws.available()) == 12
+
+
+TINY_3D = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nnoise: {actuation_std: 0.01}\nteam:\n"
+           "  shape: {points: [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]]}\n"
+           "  initial: {random: {spread: 2.0, center: [0, 0, 1]}}\n"
+           "phases:\n  - {until: 0.5, strategy: standard}\n  - {strategy: fix_size, size: 0.5}\n")
+
+
+def test_compare_on_a_3d_team(tmp_path):
+    out = tmp_path / "cmp3"
+    names = ["deformation", "coordinate_free", "affine", "anchored"]
+    code = cli.main(["compare", str(write(tmp_path, TINY_3D)), "--laws", ",".join(names), "--seeds", "2",
+                     "--workers", "1", "--out", str(out)])
+    assert code == 0
+    table = (out / "table.md").read_text()
+    assert "| runs completed | | 2/2 | 2/2 | 2/2 | 2/2 |" in table
+    assert "`alpha_change`" in table and "`peak_grasp_force`" not in table
+    with open(out / "results.csv", newline="") as f:
+        results = list(csv.DictReader(f))
+    q0 = {}
+    for r in results:
+        ts = rundir.read_timeseries(out / "runs" / r["point"], ["q", "rotation"])
+        assert ts["q"].shape[1:] == (5, 3) and ts["rotation"].shape[1:] == (3,)
+        q0[r["controller.law"], r["seed"]] = ts["q"][0]
+        # none of these laws turns H (affine keeps it exactly: Omega q is orthogonal to c_io)
+        assert float(r["alpha_change"]) < 0.05, (r["point"], r["alpha_change"])
+    for law in names:  # one start per seed, whatever the law
+        np.testing.assert_array_equal(q0[law, "0"], q0["deformation", "0"])
+    assert not np.array_equal(q0["deformation", "0"], q0["deformation", "1"])
+    # the baselines' fix_size phase holds s_1, the scale of the deformation law's target size
+    cfg = config.load(write(tmp_path, TINY_3D), ["controller.law=coordinate_free"])
+    standard, fix = runner.build_controller(cfg).controllers
+    assert standard.scale is None and math.isclose(fix.scale, cfg.phases[1].s_1)
+
+
+def test_3d_baselines_refuse_what_they_cannot_run(tmp_path):
+    path = write(tmp_path, TINY_3D)
+    rotate = TINY_3D.replace("{strategy: fix_size, size: 0.5}", "{strategy: rotate, angle_deg: 30, axis: [0, 0, 1]}")
+    with pytest.raises(config.ConfigError, match=r"phases\[1\]\.strategy: strategy 'rotate' is not available"):
+        compare.plan(write(tmp_path, rotate, "rotate.yaml"), ["deformation", "coordinate_free"], range(2))
+    four = TINY_3D.replace(", [1, 1, 1]]", "]")  # a tetrahedron: no stress on 4 non-coplanar points
+    with pytest.raises(config.ConfigError, match="the affine law needs N >= 5 robots"):
+        compare.plan(write(tmp_path, four, "four.yaml"), ["affine"], range(1))
+    plan = compare.plan(path, compare.laws.available(), range(2))
+    assert len(plan.points) == 2 * len(compare.laws.available())
