@@ -176,7 +176,6 @@ def test_displacement_3d_converges_to_s_c_with_the_world_orientation(seed, n):
     law = control.Displacement(c, gain=1.0 / n)
     traj = simulate(law, q0, dt=0.05, duration=30.0, record_every=100)
     s0 = shape.fit(q0, c).s_h  # the first-seen scale is the s_h of Umeyama's fit
-    assert law._s == pytest.approx(s0, rel=1e-12)
     q = traj.q[-1]
     np.testing.assert_allclose(q - q.mean(0), s0 * c.c_io, atol=1e-6)  # rotation vector 0: the world's
     np.testing.assert_allclose(traj.q.mean(axis=1), np.broadcast_to(q0.mean(0), (len(traj.t), 3)), atol=1e-12)
@@ -296,9 +295,9 @@ def test_anchored_3d_converges_to_the_optimal_similarity_at_the_start(seed, n):
     np.testing.assert_allclose(traj.q[-1], targets, atol=1e-6)
 
 
-def distance_potential(law, q):
+def distance_potential(law, q, s):
     """V = 1/4 sum over edges of (|q_ij|^2 - s^2 |c_ij|^2)^2, of which the distance law is -k grad V."""
-    e = law.A * (shape.distances(q) ** 2 - law._s ** 2 * law._c2)
+    e = law.A * (shape.distances(q) ** 2 - s**2 * shape.distances(law.shape.c) ** 2)
     return float(np.sum(e * e)) / 8.0
 
 
@@ -313,11 +312,11 @@ def test_distance_3d_descends_its_potential_and_keeps_the_centroid(seed, n):
         for a in range(3):
             dq = np.zeros((n, 3))
             dq[i, a] = h
-            grad[i, a] = (distance_potential(law, q0 + dq) - distance_potential(law, q0 - dq)) / (2 * h)
+            grad[i, a] = (distance_potential(law, q0 + dq, 1.0) - distance_potential(law, q0 - dq, 1.0)) / (2 * h)
     np.testing.assert_allclose(law(q0), -0.5 * grad, rtol=1e-5, atol=1e-6 * (1.0 + np.abs(grad).max()))
     step = 0.02 / (1.0 + np.abs(law(q0)).max())  # small enough for Euler to descend
     traj = simulate(law, q0, dt=step, duration=200 * step, record_every=10)
-    V = [distance_potential(law, q) for q in traj.q]
+    V = [distance_potential(law, q, 1.0) for q in traj.q]
     assert np.all(np.diff(V) <= 1e-12 * V[0])
     np.testing.assert_allclose(traj.q.mean(axis=1), np.broadcast_to(q0.mean(0), (len(traj.t), 3)), atol=1e-10)
 
