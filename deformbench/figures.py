@@ -7,6 +7,13 @@ square in both; the angle alpha_h of H (thick) with the team sizes s_q and s_d (
 the deformation gamma (eq. 4). Second main row: the desired geometry {c_i}; robot speeds |u_i|;
 distances between neighbouring robots with their Prop. 3 bounds (eq. 19). Phase boundaries are
 dotted lines labelled with their strategy. Drawn with matplotlib's Agg canvas (no display).
+
+A 3D team (desired points [x, y, z]) shares the layout; its first column holds two 3D views
+(equal aspect), the team at the first and at the last sample, each with the fitted desired
+shape H c_io + q_o of that sample (Fig. 1) and the object when it is recorded (no snapshot
+row); in place of alpha_h the angle |rotation| of R_h = H / s_h, degrees, with the target angle
+of a ``rotate`` or ``track`` phase (that of R_1). A 3D physics run's last row shows the sag of
+the object where the grasp errors of a planar one are.
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ import math
 import numpy as np
 
 from deformbench.config import Config
+from deformbench.shape import rotation_vector
 
 __all__ = ["draw", "png"]
 
@@ -26,14 +34,15 @@ MAX_PAIRS = 6
 
 def shapes(config: Config) -> dict[str, tuple]:
     """The timeseries keys :func:`draw` reads and their shapes (None: the samples axis)."""
-    N = config.N
-    out = {"t": (None,), "q": (None, N, 2), "u": (None, N, 2), "phase": (None,), "gamma": (None,),
-           "s_d": (None,), "s_q": (None,), "alpha_h": (None,), "centroid": (None, 2),
+    N, d = config.N, config.dim
+    out = {"t": (None,), "q": (None, N, d), "u": (None, N, d), "phase": (None,), "gamma": (None,),
+           "s_d": (None,), "s_q": (None,), "centroid": (None, d),
            "distance": (None, N, N), "distance_lower": (None, N, N), "distance_upper": (None, N, N)}
+    out |= {"alpha_h": (None,)} if d == 2 else {"rotation": (None, 3), "H": (None, 3, 3)}
     if config.simulator == "mujoco":
         spec = config.scene_spec()
-        out |= {"ghost": (None, N, 2), "grasp_error": (None, N), "grasp_force": (None, N, 2),
-                "object": (None, spec.object.vertex_count, 3)}
+        out |= {"ghost": (None, N, d), "grasp_force": (None, N, d), "object": (None, spec.object.vertex_count, 3)}
+        out |= {"grasp_error": (None, N)} if d == 2 else {"sag": (None,)}
     return out
 
 
@@ -52,26 +61,34 @@ def draw(data: dict[str, np.ndarray], config: Config, status: str = "completed")
     """
     from matplotlib.figure import Figure
 
+    planar = config.dim == 2
     physics = "object" in data and len(data["t"]) > 0
-    rows = [0.75, 1, 1, 1] if physics else [1, 1]
+    snapshots = physics and planar  # a 3D team's object is drawn in its 3D views
+    rows = [0.75] * snapshots + [1, 1] + [1] * physics
     fig = Figure(figsize=(16, 9.5 / 2 * sum(rows)))
     outer = fig.add_gridspec(len(rows), 1, height_ratios=rows, left=0.05, right=0.96,
                              top=1 - 1.15 / fig.get_figheight(), bottom=0.06 * 9.5 / fig.get_figheight(),
                              hspace=0.38)
-    first = 1 if physics else 0  # the snapshot row comes first in a physics figure
+    first = int(snapshots)  # the snapshot row comes first in a planar physics figure
     main = [outer[first + i].subgridspec(1, 3, wspace=0.4) for i in range(2)]
-    ax = {key: fig.add_subplot(main[i][j]) for key, (i, j) in {
-        "shapes": (0, 0), "sizes": (0, 1), "gamma": (0, 2),
-        "desired": (1, 0), "speeds": (1, 1), "distances": (1, 2)}.items()}
-    if physics:
+    views = ("shapes", "desired") if planar else ("initial", "final")
+    ax = {key: fig.add_subplot(main[i][j], projection=None if planar or key not in views else "3d")
+          for key, (i, j) in {views[0]: (0, 0), "sizes": (0, 1), "gamma": (0, 2),
+                              views[1]: (1, 0), "speeds": (1, 1), "distances": (1, 2)}.items()}
+    if snapshots:
         _snapshots(fig, outer[0], data, config)
-        force_row = outer[3].subgridspec(1, 3, wspace=0.4)
+    if physics:
+        force_row = outer[first + 2].subgridspec(1, 3, wspace=0.4)
         ax.update({key: fig.add_subplot(force_row[j]) for j, key in
-                   enumerate(("grasp_force", "strain", "grasp_error"))})
+                   enumerate(("grasp_force", "strain", "grasp_error" if planar else "sag"))})
     colors = [f"C{i % 10}" for i in range(config.N)]
-    fig.suptitle(_title(data, config, status), fontsize=12)
-    _shapes(ax["shapes"], data, colors)
-    _desired(ax["desired"], config, colors)
+    fig.suptitle(_title(data, config, status), fontsize=12, y=1 - 0.19 / fig.get_figheight())  # 0.19 in from the top
+    if planar:
+        _shapes(ax["shapes"], data, colors)
+        _desired(ax["desired"], config, colors)
+    else:
+        _view(ax["initial"], data, config, 0, colors)
+        _view(ax["final"], data, config, -1, colors)
     if len(data["t"]):
         _sizes(ax["sizes"], data, config)
         _gamma(ax["gamma"], data)
@@ -80,7 +97,7 @@ def draw(data: dict[str, np.ndarray], config: Config, status: str = "completed")
         timed = ["sizes", "gamma", "speeds", "distances"]
         if physics:
             _physics(ax, data, colors)
-            timed += ["grasp_force", "strain", "grasp_error"]
+            timed += ["grasp_force", "strain", "grasp_error" if planar else "sag"]
         span = (data["t"][0], max(data["t"][-1], data["t"][0] + config.dt))
         for key in timed:
             ax[key].set_xlim(*span)
@@ -102,15 +119,9 @@ def _snapshots(fig, cell, data, config: Config) -> None:
     xy = np.concatenate([obj[picks, :, :2].reshape(-1, 2), q[picks].reshape(-1, 2)])
     lo, hi = xy.min(axis=0), xy.max(axis=0)
     centre, half = (lo + hi) / 2, 0.55 * float(np.max(hi - lo)) + 1e-3
-    kind = getattr(getattr(config, "object", None), "kind", "rod")
     for n, k in enumerate(picks):
         ax = fig.add_subplot(cells[n])
-        v = obj[k, :, :2]
-        if kind == "sheet":
-            ax.plot(v[:, 0], v[:, 1], ".", color="C1", ms=2)
-        else:
-            line = np.vstack([v, v[:1]]) if kind == "ring" else v
-            ax.plot(line[:, 0], line[:, 1], "-", color="C1", lw=2)
+        _object(ax, obj[k, :, :2], config)
         ax.scatter(q[k, 1:, 0], q[k, 1:, 1], s=30, color="C0", zorder=3, edgecolors="k", linewidths=0.5)
         ax.scatter(q[k, :1, 0], q[k, :1, 1], s=45, marker="s", color="C0", zorder=4, edgecolors="k")
         if "ghost" in data:
@@ -125,8 +136,19 @@ def _snapshots(fig, cell, data, config: Config) -> None:
             ax.set_xlabel("orange: object; dots: robots (square: 0); x: H c_io + q_o", fontsize=8)
 
 
+def _object(ax, v: np.ndarray, config: Config) -> None:
+    """The object's vertices v, (V, 2) on a planar axes or (V, 3) on a 3D one: a line along a rod,
+    a closed line around a ring, dots over a sheet."""
+    kind = getattr(getattr(config, "object", None), "kind", "rod")
+    if kind == "sheet":
+        ax.plot(*v.T, ".", color="C1", ms=2)
+    else:
+        ax.plot(*(np.vstack([v, v[:1]]) if kind == "ring" else v).T, "-", color="C1", lw=2)
+
+
 def _physics(ax, data, colors) -> None:
-    """Grasp force per gripper, peak edge strain and grasp error over time (physics runs)."""
+    """Grasp force per gripper, peak edge strain and, planar, the grasp error or, 3D, the sag of
+    the object over time (physics runs)."""
     t = data["t"]
     force = np.linalg.norm(data["grasp_force"], axis=-1)
     a = ax["grasp_force"]
@@ -139,11 +161,17 @@ def _physics(ax, data, colors) -> None:
     a.set_title("largest edge strain |stretch / rest length|")
     a.plot(t, np.abs(data["strain"]).max(axis=1), color="C3", lw=1)
     a.set_ylabel("strain")
-    a = ax["grasp_error"]
-    a.set_title("grasp error (gripper to held vertices)")
-    for i, c in enumerate(colors):
-        a.plot(t, 1e3 * data["grasp_error"][:, i], color=c, lw=1)
-    a.set_ylabel("error (mm)")
+    if "grasp_error" in ax:
+        a = ax["grasp_error"]
+        a.set_title("grasp error (gripper to held vertices)")
+        for i, c in enumerate(colors):
+            a.plot(t, 1e3 * data["grasp_error"][:, i], color=c, lw=1)
+        a.set_ylabel("error (mm)")
+    else:
+        a = ax["sag"]
+        a.set_title("sag of the object")
+        a.plot(t, 1e3 * data["sag"], color="C1", lw=1)
+        a.set_ylabel("sag (mm)")
 
 
 def _title(data, config: Config, status: str) -> str:
@@ -196,6 +224,44 @@ def _shapes(ax, data, colors) -> None:
     ax.legend(loc="best", fontsize=8)
 
 
+def _view(ax, data, config: Config, k: int, colors) -> None:
+    """3D view of the team at sample k (0 or -1) with the fitted desired shape H c_io + q_o of that
+    sample (dashed) and the object if recorded; the final view adds the robots' paths."""
+    q = data["q"]
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    if not len(q):
+        ax.set_title("team shape")
+        ax.text2D(0.5, 0.5, "no samples recorded", ha="center", transform=ax.transAxes)
+        return
+    ax.set_title(f"{'initial' if k == 0 else 'final'} team (t = {data['t'][k]:.3g} s), "
+                 "fitted desired shape (dashed)", fontsize=10)
+    c = config.team.shape.c
+    fitted = (c - c.mean(axis=0)) @ data["H"][k].T + data["centroid"][k]  # H c_io + q_o (Fig. 1)
+    seen = [q[k], fitted]
+    if "object" in data:
+        _object(ax, data["object"][k], config)
+        seen.append(data["object"][k])
+    if k == -1:
+        for i, color in enumerate(colors):
+            ax.plot(*q[:, i].T, color=color, lw=0.8, alpha=0.45)
+        seen.append(q.reshape(-1, 3))
+    ax.plot(*_outline(fitted).T, "--", color="0.45", lw=1.3, label="H c_io + q_o")
+    ax.plot(*_outline(q[k]).T, "-", color="0.2", lw=1.6, label="team")
+    ax.scatter(*q[k, 1:].T, c=colors[1:], s=40, edgecolors="k", linewidths=0.6, depthshade=False)
+    ax.scatter(*q[k, :1].T, c=colors[:1], marker="s", s=80, edgecolors="k", depthshade=False, label="robot 0")
+    points = np.concatenate(seen)
+    points = points[np.all(np.isfinite(points), axis=1)]
+    if len(points):  # a cube around everything drawn: equal aspect
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        centre, half = (lo + hi) / 2, 0.55 * float(np.max(hi - lo)) + 1e-3
+        ax.set(xlim=(centre[0] - half, centre[0] + half), ylim=(centre[1] - half, centre[1] + half),
+               zlim=(centre[2] - half, centre[2] + half))
+    ax.set_box_aspect((1, 1, 1))
+    ax.legend(loc="upper left", fontsize=8)
+
+
 def _desired(ax, config: Config, colors) -> None:
     c = config.team.shape.c
     ax.set_title("desired geometry {c_i}")
@@ -219,7 +285,9 @@ def _desired(ax, config: Config, colors) -> None:
 
 def _sizes(ax, data, config: Config) -> None:
     t = data["t"]
-    ax.set_title("team sizes s_q, s_d (thin) and angle alpha_h (thick)")
+    planar = "alpha_h" in data
+    name = "alpha_h" if planar else "|rotation| of R_h"
+    ax.set_title(f"team sizes s_q, s_d (thin) and angle {name} (thick)")
     ax.plot(t, data["s_q"], color="C0", lw=1.0, label="s_q (current)")
     ax.plot(t, data["s_d"], color="C1", lw=1.0, label="s_d (destination)")
     targets = np.array([getattr(p, "size", np.nan) for p in config.phases])[data["phase"]]
@@ -228,17 +296,31 @@ def _sizes(ax, data, config: Config) -> None:
     ax.set_ylabel("size (m)")
     _min_span(ax, np.concatenate([data["s_q"], data["s_d"]]), 0.1)
     twin = ax.twinx()
-    alpha = np.degrees(np.unwrap(data["alpha_h"]))
-    twin.plot(t, alpha, color="C3", lw=2.6, label="alpha_h (unwrapped)")
-    angles = np.array([getattr(p, "angle_deg", np.nan) for p in config.phases])[data["phase"]]
-    if np.isfinite(angles).any():  # each target on the turn of alpha_h it is approached on
-        angles += 360.0 * np.round((alpha - angles) / 360.0)
+    if planar:
+        alpha = np.degrees(np.unwrap(data["alpha_h"]))
+        twin.plot(t, alpha, color="C3", lw=2.6, label="alpha_h (unwrapped)")
+    else:
+        alpha = np.degrees(np.linalg.norm(data["rotation"], axis=-1))
+        twin.plot(t, alpha, color="C3", lw=2.6, label="angle of R_h")
+    angles = np.array([_target_angle(p, planar) for p in config.phases])[data["phase"]]
+    if np.isfinite(angles).any():
+        if planar:  # each target on the turn of alpha_h it is approached on
+            angles += 360.0 * np.round((alpha - angles) / 360.0)
         twin.plot(t, angles, ":", color="C3", lw=1.2, label="target angle")
     _min_span(twin, alpha, 10.0)
-    twin.set_ylabel("alpha_h (deg)", color="C3")
+    twin.set_ylabel(f"{name} (deg)", color="C3")
     twin.tick_params(axis="y", colors="C3")
     lines = ax.get_lines() + twin.get_lines()
     twin.legend(lines, [line.get_label() for line in lines], loc="best", fontsize=8)
+
+
+def _target_angle(phase, planar: bool) -> float:
+    """The target angle of H a phase steers to, degrees: alpha_1 (planar), the angle of R_1 (3D);
+    NaN for a phase without one."""
+    if planar:
+        return getattr(phase, "angle_deg", math.nan)
+    target = getattr(phase, "target", None)
+    return math.nan if target is None else math.degrees(float(np.linalg.norm(rotation_vector(target))))
 
 
 def _min_span(ax, values: np.ndarray, span: float) -> None:
