@@ -99,7 +99,7 @@ register(Law(
         "rotate": lambda p, d: (("rotate", {"angle": p.angle, "k_r": p.k_r}) if d == 2
                                 else ("rotate3", {"target": p.target, "k_r": p.k_r})),
         "track": lambda p, d: (("track", {"H1": similarity(p.s_1, p.angle)}) if d == 2
-                               else ("track3", {"H1": p.s_1 * p.target})),
+                               else ("track3", {"H1": p.s_1 * p.target, "k_r": p.rotation_gain})),
         "spin": lambda p, d: (("spin", {"rate": p.rate}) if d == 2
                               else ("spin3", {"rate": p.rate, "axis": p.axis})),
     },

@@ -109,3 +109,77 @@ def test_bad_3d_input_says_what_is_wrong(make, message):
     c = np.random.default_rng(0).normal(size=(4, 3))
     with pytest.raises(ValueError, match=message):
         make(c)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_standard_law_keeps_H_and_the_centroid_and_gamma_decays_per_step(seed):
+    """Prop. 2 and Theorem 1 in 3D: each Euler step moves every q_io along H c_io - q_io, so
+    Sigma = sum q_io c_io^T changes by k dt (H C - Sigma), which Umeyama maps to the same H; the
+    centroid is fixed and gamma shrinks by exactly (1 - k dt)^2 per step."""
+    c, q0 = team(seed)
+    S = shape.Shape(c)
+    k, dt = 1.7, 0.02
+    traj = simulate(control.Standard(c, gain=k), q0, dt=dt, duration=60 * dt)
+    fits = [S.fit(q) for q in traj.q]
+    assert max(np.abs(f.H - fits[0].H).max() for f in fits) < 1e-12
+    assert max(np.abs(f.q_o - fits[0].q_o).max() for f in fits) < 1e-12
+    np.testing.assert_allclose([f.gamma for f in fits], fits[0].gamma * (1 - k * dt) ** (2 * np.arange(61)),
+                               rtol=1e-9)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_track3_enforces_the_target_similarity(seed):
+    """Prop. 6 in 3D: H goes to H_1 = s_1 R_1 and gamma to 0 from random starts (a random team,
+    a random target). At the shape, the scale error shrinks by (1 - k dt |c_0o|^2 / c_s) per
+    step as in S1, to Euler's O(dt^2), and the rotation error's angle as exp(k_r t)."""
+    c, q0 = team(seed)
+    S = shape.Shape(c)
+    rng = np.random.default_rng(200 + seed)
+    s_1, R_1 = rng.uniform(0.5, 2.0), rotation(rng.normal(size=3), rng.uniform(0.0, 3.0))
+    k, k_r, dt = 5.0, -1.2, 2e-3
+    robot = int(np.argmax(np.sum(S.c_io**2, axis=1)))  # the scale's rate is k |c_0o|^2 / c_s >= k / N
+    law = control.Track3(c, H1=s_1 * R_1, k_r=k_r, gain=k, robot=robot)
+    traj = simulate(law, q0, dt=dt, duration=30.0, record_every=5000)
+    last = S.fit(traj.q[-1])
+    np.testing.assert_allclose(last.H, s_1 * R_1, atol=1e-8)
+    assert last.gamma < 1e-14
+    # at the shape: both errors decay at their rates
+    q = S.c_io @ (0.9 * s_1 * R_1 @ rotation(rng.normal(size=3), 0.4)).T
+    f0 = S.fit(q)
+    traj = simulate(law, q, dt=dt, duration=1.0, record_every=500)
+    f1 = S.fit(traj.q[-1])
+    rate = 1 - k * dt * float(np.sum(S.c_io[robot] ** 2)) / S.c_s
+    assert (f1.s_h - s_1) / (f0.s_h - s_1) == pytest.approx(rate ** 500, rel=0.02)
+    angle = [np.linalg.norm(rotation_vector(R_1 @ (f.H / f.s_h).T)) for f in (f0, f1)]
+    assert angle[1] / angle[0] == pytest.approx(math.exp(k_r * 1.0), rel=0.03)
+
+
+def test_one_special_robot_leaves_the_turn_about_its_point_free():
+    """Why track3 does not steer the rotation by one special robot (docs/spatial.md): with
+    eq. 28 on robot 0 alone, every H = H_1 R(c_0o, phi) is an equilibrium (every command is
+    zero) though H != H_1."""
+    rng = np.random.default_rng(7)
+    c = rng.normal(size=(5, 3))
+    S = shape.Shape(c)
+    H1 = 1.2 * rotation(rng.normal(size=3), 0.9)
+    for phi in (0.3, 1.0, 2.5):
+        H = H1 @ rotation(S.c_io[0], phi)
+        q = S.c_io @ H.T + 3.0
+        f = S.fit(q)
+        np.testing.assert_allclose(f.H, H, atol=1e-12)
+        u = 1.0 * f.d
+        u[0] = H1 @ S.c_io[0] - f.q_io[0]  # eq. 28 on robot 0
+        np.testing.assert_allclose(u, 0.0, atol=1e-12)
+        assert np.abs(H - H1).max() > 0.1
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda c: control.Track3(c, H1=np.diag([1.0, 1.0, -1.0])), "proper rotation"),
+    (lambda c: control.Track3(c, H1=np.diag([1.0, 2.0, 1.0])), "similarity"),
+    (lambda c: control.Track3(c, H1=np.eye(3), k_r=0.5), "negative"),
+    (lambda c: control.Track3(c, H1=np.eye(3), robot=9), "0..3"),
+])
+def test_bad_track3_input_says_what_is_wrong(make, message):
+    c = np.random.default_rng(0).normal(size=(4, 3))
+    with pytest.raises(ValueError, match=message):
+        make(c)

@@ -403,12 +403,15 @@ class RotatePhase(_Turning):
 
 class TrackPhase(_Turning):
     """Special robot 0 enforces H_1 = s_1 R(angle) (eq. 28, Prop. 6); the others run eq. 11.
-    3D teams: two special robots enforce H_1 = s_1 R(axis, angle) (docs/spatial.md)."""
+    3D teams: H_1 = s_1 R(axis, angle), the scale by robot 0 (S1) and the rotation by the team
+    (S2) at once (docs/spatial.md)."""
 
     strategy: Literal["track"]
     size: Annotated[Size, Field(description="target team size s_d, m (eq. 7)")]
     angle_deg: Annotated[AngleDeg, Field(description=(
         "target angle of H, degrees (eq. 6); 3D teams: about axis"))] = 0.0
+    k_r: Annotated[_between(-1e3, 0.0, hi_open=True) | None, Field(description=(
+        "3D teams: the rotation gain of the turn to the target, < 0 (null: -1)"))] = None
     _s_1: float = PrivateAttr(math.nan)
     _angle: float = PrivateAttr()
 
@@ -417,6 +420,17 @@ class TrackPhase(_Turning):
 
     def _needs_axis(self) -> bool:
         return self.angle_deg != 0.0
+
+    def _check_dimension(self, dim: int) -> None:
+        if dim == 2 and self.k_r is not None:
+            raise fail("a planar team tracks H_1 by eq. 28 at the rate k_f1 of Prop. 6: remove k_r "
+                       "(it is for 3D teams)", "k_r")
+        super()._check_dimension(dim)
+
+    @property
+    def rotation_gain(self) -> float:
+        """k_r of a 3D team's turn to the target (-1 by default)."""
+        return -1.0 if self.k_r is None else self.k_r
 
     @property
     def target(self) -> np.ndarray:

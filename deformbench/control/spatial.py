@@ -17,8 +17,8 @@ decomposition (S symmetric) and C = sum_i c_io c_io^T, s_h = tr(S) / c_s. Two fa
   turn the team about its own direction, so every robot takes part.
 
 - one special robot steers H only through H c_0o: in 3D that leaves the turn about c_0o free
-  (every H = H_1 R(c_0o, phi) is an equilibrium of eq. 28), so the 3D form of Prop. 6 gives
-  two special robots, with non-parallel c_io, the target H_1 c_io.
+  (every H = H_1 R(c_0o, phi) is an equilibrium of eq. 28). The 3D form of Prop. 6 therefore
+  sets the scale with the special robot (S1) and the rotation with the team (S2).
 
 =========  ===================================================================  ==============
 name       law (d_i = H c_io - q_io)                                            2D counterpart
@@ -26,7 +26,7 @@ name       law (d_i = H c_io - q_io)                                            
 fix_size3  u_i = k d_i, u_0 += k (s_1 / s_h - 1) H c_0o                         fix_size (S1)
 spin3      u_i = k d_i + omega x H c_io, omega = rate * axis                    spin
 rotate3    spin3 with omega = -k_r log(R_1 R_h^T), k_r < 0: R_h to R_1          rotate (S2)
-track3     u_i = k (H_1 c_io - q_io) for the special robots i in S, k d_i else  track (eq. 28)
+track3     fix_size3 to s_1 and rotate3 to R_1 at once: H to H_1 = s_1 R_1     track (eq. 28)
 =========  ===================================================================  ==============
 """
 
@@ -75,12 +75,7 @@ class FixSize3(_Spatial):
         self.s_1 = self.size / math.sqrt(self.shape.c_s / self.shape.N)
 
     def _add(self, u, fit, t):
-        r = self.robot
-        k, c = self.gain_of(r), self.shape.c_io[r]
-        if fit.s_h > 0.0:
-            u[r] += k * (self.s_1 / fit.s_h - 1.0) * (fit.H @ c)
-        else:  # no rotation to keep: grow along c_0o (R_h = I)
-            u[r] += k * self.s_1 * c
+        _grow(u, fit, self.gain_of(self.robot), self.s_1, self.shape.c_io, self.robot)
 
 
 @register("spin3")
@@ -122,48 +117,58 @@ class Rotate3(_Spatial):
                 or np.linalg.det(R) < 0:
             raise ValueError("target must be a (3, 3) proper rotation; build one with "
                              "deformbench.shape.rotation(axis, angle)")
-        if not (np.isfinite(k_r) and k_r < 0):
-            raise ValueError(f"k_r must be a negative number (S2 needs k_r < 0), got {k_r!r}")
-        self.target, self.k_r = R, float(k_r)
+        self.target, self.k_r = R, _rotation_gain(k_r)
 
     def _add(self, u, fit, t):
-        if fit.s_h <= 0.0:
-            return
-        omega = -self.k_r * rotation_vector(self.target @ (fit.H / fit.s_h).T)
-        u += np.cross(omega, fit.q_io + fit.d)
+        _turn(u, fit, self.k_r, self.target)
 
 
 @register("track3")
 class Track3(_Spatial):
-    """Prop. 6 in 3D: special robots enforce a target similarity H_1 = s_1 R_1 (eq. 28 each).
+    """Prop. 6 in 3D: the team enforces a target similarity H_1 = s_1 R_1.
+
+    The special robot drives the scale to s_1 as in :class:`FixSize3` (which keeps R_h) and the
+    team turns R_h to R_1 as in :class:`Rotate3` (which keeps s_h to first order): in 3D one
+    special robot cannot set the rotation (see the module docstring).
 
     Args:
         H1: the (3, 3) target s_1 R_1 (R_1 a proper rotation, s_1 > 0), or a callable t -> H1.
-        robots: the special robots, at least two whose c_io are not parallel (default: robot 0
-            and the first robot whose c_io is not parallel to c_0o).
+        k_r: the (negative) rotation gain, default -1.
+        robot: index of the special robot (default 0).
     """
 
-    def __init__(self, shape, *, H1, robots=None, **kwargs):
+    def __init__(self, shape, *, H1, k_r: float = -1.0, robot: int = 0, **kwargs):
         super().__init__(shape, **kwargs)
-        c = self.shape.c_io
-        if robots is None:
-            unit = c[0] / max(float(np.linalg.norm(c[0])), 1e-300)
-            rest = [j for j in range(1, self.shape.N)
-                    if np.linalg.norm(np.cross(unit, c[j])) > 1e-9 * math.sqrt(self.shape.c_s)]
-            robots = [0, *rest[:1]]
-        self.robots = [self.special_robot(r) for r in robots]
-        if len(set(self.robots)) != len(self.robots) or np.linalg.matrix_rank(
-                c[self.robots], tol=1e-9 * math.sqrt(self.shape.c_s)) < 2:
-            raise ValueError(f"robots {self.robots} cannot set a 3D similarity: give two or more distinct "
-                             "special robots whose desired points c_io are not parallel (one robot "
-                             "leaves the turn about its own c_io free)")
+        self.robot = self.special_robot(robot)
         self.H1 = H1 if callable(H1) else _similarity3(H1)
-        self._k = np.array([self.gain_of(r) for r in self.robots])[:, None]
+        self.k_r = _rotation_gain(k_r)
 
     def _add(self, u, fit, t):
-        H1 = self.H1(t) if callable(self.H1) else self.H1
-        r = self.robots
-        u[r] = self._k * (self.shape.c_io[r] @ H1.T - fit.q_io[r])  # eq. 28 for each special robot
+        H1 = _similarity3(self.H1(t)) if callable(self.H1) else self.H1
+        s_1 = math.sqrt(float(np.trace(H1 @ H1.T)) / 3.0)
+        _grow(u, fit, self.gain_of(self.robot), s_1, self.shape.c_io, self.robot)
+        _turn(u, fit, self.k_r, H1 / s_1)
+
+
+def _grow(u: np.ndarray, fit: Fit, k: float, s_1: float, c_io: np.ndarray, robot: int) -> None:
+    """S1's term on the special robot: u_0 += k (s_1 / s_h - 1) H c_0o (R_h kept exactly)."""
+    if fit.s_h > 0.0:
+        u[robot] += k * (s_1 / fit.s_h - 1.0) * (fit.H @ c_io[robot])
+    else:  # no rotation to keep: grow along c_0o (R_h = I)
+        u[robot] += k * s_1 * c_io[robot]
+
+
+def _turn(u: np.ndarray, fit: Fit, k_r: float, target: np.ndarray) -> None:
+    """S2's term on every robot: u_i += omega x H c_io, omega = -k_r log(R_1 R_h^T)."""
+    if fit.s_h > 0.0:
+        omega = -k_r * rotation_vector(target @ (fit.H / fit.s_h).T)
+        u += np.cross(omega, fit.q_io + fit.d)
+
+
+def _rotation_gain(k_r: float) -> float:
+    if not (np.isfinite(k_r) and k_r < 0):
+        raise ValueError(f"k_r must be a negative number (S2 needs k_r < 0), got {k_r!r}")
+    return float(k_r)
 
 
 def _similarity3(H1) -> np.ndarray:
