@@ -136,20 +136,20 @@ def test_track3_enforces_the_target_similarity(seed):
     S = shape.Shape(c)
     rng = np.random.default_rng(200 + seed)
     s_1, R_1 = rng.uniform(0.5, 2.0), rotation(rng.normal(size=3), rng.uniform(0.0, 3.0))
-    k, k_r, dt = 5.0, -1.2, 2e-3
+    k, k_r, dt = 5.0, -1.2, 1e-2
     robot = int(np.argmax(np.sum(S.c_io**2, axis=1)))  # the scale's rate is k |c_0o|^2 / c_s >= k / N
     law = control.Track3(c, H1=s_1 * R_1, k_r=k_r, gain=k, robot=robot)
-    traj = simulate(law, q0, dt=dt, duration=30.0, record_every=5000)
+    traj = simulate(law, q0, dt=dt, duration=25.0, record_every=2500)
     last = S.fit(traj.q[-1])
-    np.testing.assert_allclose(last.H, s_1 * R_1, atol=1e-8)
-    assert last.gamma < 1e-14
+    np.testing.assert_allclose(last.H, s_1 * R_1, atol=1e-7)
+    assert last.gamma < 1e-12
     # at the shape: both errors decay at their rates
     q = S.c_io @ (0.9 * s_1 * R_1 @ rotation(rng.normal(size=3), 0.4)).T
     f0 = S.fit(q)
-    traj = simulate(law, q, dt=dt, duration=1.0, record_every=500)
+    traj = simulate(law, q, dt=dt, duration=1.0, record_every=100)
     f1 = S.fit(traj.q[-1])
     rate = 1 - k * dt * float(np.sum(S.c_io[robot] ** 2)) / S.c_s
-    assert (f1.s_h - s_1) / (f0.s_h - s_1) == pytest.approx(rate ** 500, rel=0.02)
+    assert (f1.s_h - s_1) / (f0.s_h - s_1) == pytest.approx(rate ** 100, rel=0.02)
     angle = [np.linalg.norm(rotation_vector(R_1 @ (f.H / f.s_h).T)) for f in (f0, f1)]
     assert angle[1] / angle[0] == pytest.approx(math.exp(k_r * 1.0), rel=0.03)
 

@@ -93,9 +93,10 @@ class Spin3(_Spatial):
             raise ValueError(f"spin rate must be a finite number of rad/s, got {rate!r}")
         self.rate, self.axis = float(rate), direction(axis)
         self.omega = self.rate * self.axis
+        self._turn = _cross_matrix(self.omega).T
 
     def _add(self, u, fit, t):
-        u += np.cross(self.omega, fit.q_io + fit.d)  # omega x H c_io
+        u += (fit.q_io + fit.d) @ self._turn  # omega x H c_io, every row
 
 
 @register("rotate3")
@@ -162,7 +163,12 @@ def _turn(u: np.ndarray, fit: Fit, k_r: float, target: np.ndarray) -> None:
     """S2's term on every robot: u_i += omega x H c_io, omega = -k_r log(R_1 R_h^T)."""
     if fit.s_h > 0.0:
         omega = -k_r * rotation_vector(target @ (fit.H / fit.s_h).T)
-        u += np.cross(omega, fit.q_io + fit.d)
+        u += (fit.q_io + fit.d) @ _cross_matrix(omega).T
+
+
+def _cross_matrix(w: np.ndarray) -> np.ndarray:
+    """(3, 3) [w]x, with [w]x x = w x x (rows x of an (N, 3) array: x @ [w]x^T)."""
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
 def _rotation_gain(k_r: float) -> float:
