@@ -56,9 +56,10 @@ def test_run_folder_contract(runs):
     for name, (cfg, outcome, ts, folder) in runs.items():
         assert outcome.status == Status.COMPLETED
         assert sorted(os.listdir(folder)) == FILES  # no temporary files left behind
-        T, N = cfg.samples, cfg.N
-        shapes = {"t": (T,), "q": (T, N, 2), "u": (T, N, 2), "phase": (T,), "gamma": (T,), "s_h": (T,),
-                  "alpha_h": (T,), "s_d": (T,), "s_q": (T,), "centroid": (T, 2), "H": (T, 2, 2),
+        T, N, d = cfg.samples, cfg.N, cfg.dim
+        angle = {"alpha_h": (T,)} if d == 2 else {"rotation": (T, 3)}  # 3D: the rotation vector of R_h
+        shapes = {"t": (T,), "q": (T, N, d), "u": (T, N, d), "phase": (T,), "gamma": (T,), "s_h": (T,),
+                  **angle, "s_d": (T,), "s_q": (T,), "centroid": (T, d), "H": (T, d, d),
                   "distance": (T, N, N), "distance_lower": (T, N, N), "distance_upper": (T, N, N)}
         assert {k: v.shape for k, v in ts.items()} == shapes
         assert ts["phase"].dtype == np.int64 and all(np.isfinite(v).all() for v in ts.values())
