@@ -142,7 +142,7 @@ class CoordinateFree(_Baseline):
     def rotation(self, q: np.ndarray) -> np.ndarray:
         """(d, d) the proper rotation R maximising sum over edges of q_ji . R c_ji for q, (N, d).
 
-        That sum is 1/2 sum_i (L q)_i . R c_io, so R is the rotation of the best similarity of
+        That sum is sum_i (L q)_i . R c_io, so R is the rotation of the best similarity of
         c_io onto L q (the closed form of eq. 3 in 2D, Kabsch/Umeyama in 3D).
         """
         return best_similarity(self.shape, self.L @ q)[1]
