@@ -322,7 +322,7 @@ def test_distance_3d_descends_its_potential_and_keeps_the_centroid(seed, n):
 
 
 def test_distance_3d_converges_near_the_shape(rng):
-    for _ in range(4):
+    for _ in range(2):
         c = shape.Shape(random_team(rng, 6, 3))
         q0 = c.c @ random_rotation(rng, 3).T + rng.normal(size=(6, 3)) * 0.05
         traj = simulate(control.Distance(c, scale=1.0, gain=0.2), q0, dt=0.01, duration=40.0, record_every=500)

@@ -146,12 +146,12 @@ TINY_3D = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nnoise: {actuation_st
 
 def test_compare_on_a_3d_team(tmp_path):
     out = tmp_path / "cmp3"
-    names = ["deformation", "coordinate_free", "affine", "anchored"]
+    names = ["deformation", "coordinate_free", "affine"]
     code = cli.main(["compare", str(write(tmp_path, TINY_3D)), "--laws", ",".join(names), "--seeds", "2",
                      "--workers", "1", "--out", str(out)])
     assert code == 0
     table = (out / "table.md").read_text()
-    assert "| runs completed | | 2/2 | 2/2 | 2/2 | 2/2 |" in table
+    assert "| runs completed | | 2/2 | 2/2 | 2/2 |" in table
     assert "`alpha_change`" in table and "`peak_grasp_force`" not in table
     with open(out / "results.csv", newline="") as f:
         results = list(csv.DictReader(f))

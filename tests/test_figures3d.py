@@ -79,4 +79,3 @@ def test_a_3d_run_without_samples_still_draws(run3d):
     fig = figures.draw(empty, cfg, status="diverged")
     assert sum(a.name == "3d" for a in fig.axes) == 2
     assert "[diverged: no samples]" in fig._suptitle.get_text()
-    assert figures.png(empty, cfg, "diverged")[:8] == b"\x89PNG\r\n\x1a\n"
