@@ -5,7 +5,8 @@ the team's dimension: ``t`` (T,), ``q`` and ``u`` (T, N, d), ``gamma``, ``s_d`` 
 orientation of H as ``alpha_h`` (T,) for a 2D team or ``rotation`` (T, 3), the rotation vector of
 R_h = H / s_h, for a 3D one, ``centroid`` (T, d), ``distance``, ``distance_lower``,
 ``distance_upper`` (T, N, N); physics runs add ``grasp_force`` (T, N, d), ``grasp_error`` (T, N),
-``strain`` (T, E), ``overstretched`` (T,) and ``bending_energy`` (T,)). A metric whose inputs are
+``strain`` (T, E), ``overstretched`` (T,) and ``bending_energy`` (T,); runs with a safety filter
+``safety_change`` and ``safety_slack`` (T,)). A metric whose inputs are
 missing, or that is undefined for the run (no time to 1 % when gamma never got there), is None,
 which JSON and CSV writers show as null / empty.
 
@@ -142,6 +143,21 @@ def _peak_bending(ts: Series) -> float:
     return float(np.max(ts["bending_energy"]))
 
 
+def _safety_share(ts: Series) -> float:
+    return float(np.mean(ts["safety_change"] > SAFETY_TOLERANCE))
+
+
+def _safety_peak(ts: Series) -> float:
+    return float(np.max(ts["safety_change"]))
+
+
+def _safety_infeasible(ts: Series) -> float:
+    return float(np.count_nonzero(ts["safety_slack"] > 0.0))
+
+
+#: A command the safety filter changed by less than this, m/s, counts as passed unchanged.
+SAFETY_TOLERANCE = 1e-9
+
 METRICS: tuple[Metric, ...] = (
     Metric("gamma_ratio", "final gamma / gamma(0)", ("gamma",), _gamma_ratio),
     Metric("time_to_1pct", "first time gamma <= 1 % of gamma(0), s", ("t", "gamma"), _time_to_1pct),
@@ -169,6 +185,13 @@ METRICS: tuple[Metric, ...] = (
            "check-physics validates the object's linear axial law", ("overstretched",), _overstretched),
     Metric("peak_bending_energy", "largest bending energy of the object, J", ("bending_energy",),
            _peak_bending),
+    Metric("safety_share", "share of samples whose command the safety filter changed",
+           ("safety_change",), _safety_share),
+    Metric("safety_peak_change", "largest change of a robot's command by the safety filter, m/s",
+           ("safety_change",), _safety_peak),
+    Metric("safety_infeasible", "samples at which no command met every safety bound (the measured "
+           "state was outside them; the filter allowed the least violation)", ("safety_slack",),
+           _safety_infeasible),
 )
 
 

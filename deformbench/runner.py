@@ -63,7 +63,9 @@ class RunResult:
 
 class Recording:
     """The observer that records a run: every ``every`` physics steps and at the end (the final
-    state at the duration), the state and the command.
+    state at the duration), the state and the command; with a safety filter, what it did to the
+    command (``safety_change``, max_i |u_i - u_nom,i|, m/s; ``safety_slack``, the violation it
+    had to allow, 0 when every bound held).
 
     Args:
         env: the environment rolled out.
@@ -76,6 +78,8 @@ class Recording:
     def __init__(self, env, policy, recorder: Recorder, every: int, sample: Callable[[int], None] | None = None):
         self.env, self.recorder, self.every, self.sample = env, recorder, every, sample
         self.phase = getattr(policy, "phase", lambda t: 0)
+        self.safety = None if env.safety is None else (recorder.add("safety_change", ()),
+                                                       recorder.add("safety_slack", ()))
 
     def __call__(self, timestep, command) -> None:
         env = self.env
@@ -83,6 +87,8 @@ class Recording:
             return
         t = env.t
         row = self.recorder.append(t, env.plant.positions(), command.velocity, self.phase(t))
+        if self.safety is not None:
+            self.safety[0][row], self.safety[1][row] = command.safety.change, command.safety.slack
         if self.sample is not None:
             self.sample(row)
 

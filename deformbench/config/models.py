@@ -55,6 +55,7 @@ __all__ = [
     "RandomInitial",
     "RecordSection",
     "RotatePhase",
+    "SafetySection",
     "Section",
     "ShapeSection",
     "SpinPhase",
@@ -540,6 +541,44 @@ class RewardSection(Section):
         description="reward of the step on which the simulation diverges (the episode ends)")] = -1000.0
 
 
+class SafetySection(Section):
+    """The safety filter on every command of every law (deformbench.control.safety): the
+    smallest change of the command that keeps the inter-robot distances within bounds and the
+    speeds below a limit, by control-barrier constraints solved as a conic program."""
+
+    min_distance: Annotated[Size | None, Field(description=(
+        "smallest distance between any two robots, m (collision avoidance; null: none)"))] = None
+    max_distance: Annotated[Size | Literal["object"] | None, Field(description=(
+        "largest distance between any two robots, m, or 'object' (physics: for each pair of "
+        "grippers the rest length of the object between their grasps, so it is never asked to "
+        "stretch); null: none"))] = None
+    max_speed: Annotated[_between(0.0, 1e3, lo_open=True) | None, Field(description=(
+        "per-robot speed limit, m/s (null: team.max_speed, if set)"))] = None
+    rate: Annotated[_between(0.0, 1.0, lo_open=True), Field(description=(
+        "barrier rate as a fraction of 1 / control_dt: the share of its remaining margin a pair "
+        "may close in one control period"))] = 0.5
+
+    @model_validator(mode="before")
+    @classmethod
+    def _max_distance(cls, data):
+        value = data.get("max_distance") if isinstance(data, dict) else None
+        if isinstance(value, str) and value != "object" or isinstance(value, bool):
+            raise PydanticCustomError("config", f"expected a number of metres or 'object', got {value!r}",
+                                      {"at": ("max_distance",)})
+        return data
+
+    @model_validator(mode="after")
+    def _something(self):
+        if self.min_distance is None and self.max_distance is None and self.max_speed is None:
+            raise fail("the safety section bounds nothing: give min_distance, max_distance or "
+                       "max_speed (or remove the section)")
+        if isinstance(self.max_distance, float) and self.min_distance is not None \
+                and self.min_distance >= self.max_distance:
+            raise fail(f"min_distance {self.min_distance:g} m is not below max_distance "
+                       f"{self.max_distance:g} m: no two robots could satisfy both", "min_distance")
+        return self
+
+
 class SweepRange(Section):
     """Integers start, start + step, ... below stop (as Python's range), e.g. seeds."""
 
@@ -616,6 +655,8 @@ class Config(Section):
                                            description="sampling of timeseries.npz")]
     reward: Annotated[RewardSection, Field(default_factory=RewardSection,
                                            description="the reward of deformbench.env")]
+    safety: Annotated[SafetySection | None, Field(description=(
+        "a safety filter on every command (null: none)"))] = None
     sweep: Annotated[SweepSection | None, Field(description=(
         "parameter grid for `deformbench sweep` (null: none; `--grid` replaces it)"))] = None
 
@@ -648,11 +689,37 @@ class Config(Section):
                        "noise", "bias", "velocity")
         self._resolve_phases()
         self._resolve_simulator()
+        self._check_safety()
         if self.record_bytes > MAX_RECORD_BYTES:
             raise fail(f"{self.samples} samples of {self._recorded()} need {self.record_bytes / 2**30:.1f} "
                        f"GiB: raise record.every or shorten the run (duration {self.duration:g} s; a "
                        f"recording takes at most {MAX_RECORD_BYTES / 2**30:g} GiB)", "record", "every")
         return self
+
+    def _check_safety(self) -> None:
+        """Refuse distance bounds that the desired shape itself cannot meet at the sizes the
+        phases aim at (or at any size, when the bounds' ratio is narrower than the shape's)."""
+        safety = self.safety
+        if safety is None:
+            return
+        c = distances(self.team.shape.c)[np.triu_indices(self.N, 1)]
+        low, high = safety.min_distance, safety.max_distance if isinstance(safety.max_distance, float) else None
+        if low is not None and high is not None and high / low < c.max() / c.min():
+            raise fail(f"the desired shape's distances span a ratio of {c.max() / c.min():.3g} (from "
+                       f"{c.min():.3g} to {c.max():.3g} m at scale 1), more than max_distance / min_distance "
+                       f"= {high / low:.3g}: no size of the shape meets both bounds", "safety")
+        for i, phase in enumerate(self.phases):
+            if not isinstance(phase, (FixSizePhase, TrackPhase)):
+                continue
+            scale = phase.s_1
+            if low is not None and scale * c.min() < low:
+                raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts two "
+                           f"robots {scale * c.min():.3g} m apart, below safety.min_distance {low:g} m: "
+                           "raise the size or lower the bound", "safety", "min_distance")
+            if high is not None and scale * c.max() > high:
+                raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts two "
+                           f"robots {scale * c.max():.3g} m apart, above safety.max_distance {high:g} m: "
+                           "lower the size or raise the bound", "safety", "max_distance")
 
     def _resolve_simulator(self) -> None:
         """A simulator's own cross-key checks, after the common ones and before the recording's
@@ -661,9 +728,10 @@ class Config(Section):
     def _sample_values(self) -> int:
         """Numbers one sample of the recording holds (8 bytes each, :class:`~deformbench.recorder.
         Recorder`): t, phase, q and u, the fit (gamma, s_h, s_d, s_q, alpha_h or the 3D rotation
-        vector, centroid, H) and the N x N distances with their Prop. 3 bounds."""
+        vector, centroid, H), the N x N distances with their Prop. 3 bounds and, with a safety
+        filter, its change and slack."""
         n, d = self.N, self.dim
-        return 3 * n * n + 2 * n * d + 6 + (1 if d == 2 else 3) + d + d * d
+        return 3 * n * n + 2 * n * d + 6 + (1 if d == 2 else 3) + d + d * d + 2 * (self.safety is not None)
 
     def _recorded(self) -> str:
         """What a sample records, for messages: '4 robots'."""
@@ -770,6 +838,9 @@ class KinematicConfig(Config):
         for key in ("strain", "force"):
             if getattr(self.reward, key):
                 raise fail("point robots hold no object: this weight is for simulator: mujoco", "reward", key)
+        if self.safety is not None and self.safety.max_distance == "object":
+            raise fail("point robots hold no object: give max_distance in metres (or 'object' with "
+                       "simulator: mujoco)", "safety", "max_distance")
         return self
 
 

@@ -8,12 +8,13 @@ from deformbench import laws
 from deformbench.config import Config
 from deformbench.control import Phased
 from deformbench.control.orientation import OrientationLaw
+from deformbench.control.safety import SafetyFilter
 from deformbench.env.environment import Environment
 from deformbench.env.policy import ControllerPolicy
 from deformbench.env.task import Reward, Task
 from deformbench.noise import Noise
 
-__all__ = ["build_controller", "build_noise", "build_plant", "build_task", "environment"]
+__all__ = ["build_controller", "build_noise", "build_plant", "build_safety", "build_task", "environment"]
 
 
 def build_controller(config: Config) -> Phased:
@@ -82,6 +83,21 @@ def build_task(config: Config, reward: bool = True) -> Task:
                 reward=Reward(r.gamma, r.strain, r.force, r.diverged) if reward else None)
 
 
+def build_safety(config: Config) -> SafetyFilter | None:
+    """The config's safety filter on every command (None without a safety section)."""
+    safety = config.safety
+    if safety is None:
+        return None
+    high = safety.max_distance
+    if high == "object":
+        from deformbench.physics.topology import grasp_rest_distances
+
+        high = grasp_rest_distances(config.scene_spec())
+    return SafetyFilter(config.N, config.dim, period=config.control_dt, min_distance=safety.min_distance,
+                        max_distance=high, rate=safety.rate,
+                        max_speed=safety.max_speed if safety.max_speed is not None else config.team.max_speed)
+
+
 def environment(config: Config, *, seed=None, observations=None, reward: bool = True) -> Environment:
     """The :class:`~deformbench.env.Environment` of a validated experiment.
 
@@ -94,4 +110,4 @@ def environment(config: Config, *, seed=None, observations=None, reward: bool = 
     return Environment(build_plant(config), build_task(config, reward), control_every=config.control_every,
                        steps=config.steps, noise=build_noise(config),
                        seed=config.seed if seed is None else seed, observations=observations,
-                       max_speed=config.team.max_speed, default_policy=policy)
+                       max_speed=config.team.max_speed, default_policy=policy, safety=build_safety(config))

@@ -27,6 +27,7 @@ import numpy as np
 from dm_env import specs
 
 from deformbench import blas
+from deformbench.control.safety import Intervention, SafetyFilter
 from deformbench.env.task import Task
 from deformbench.errors import Diverged
 from deformbench.noise import Noise
@@ -44,10 +45,12 @@ class Command(NamedTuple):
         velocity: (N, d) velocities, m/s, each robot's speed bounded by max_speed.
         turn_rate: gripper turn rates, rad/s ((N,) about z in the plane, (N, 3) angular
             velocities in 3D), when the policy turns them; else None.
+        safety: what the environment's safety filter did to the velocities (None: no filter).
     """
 
     velocity: np.ndarray
     turn_rate: np.ndarray | None = None
+    safety: Intervention | None = None
 
 
 class Environment(dm_env.Environment):
@@ -65,6 +68,8 @@ class Environment(dm_env.Environment):
         observations: the observation keys (default: all the plant supports).
         max_speed: per-robot speed limit of the action, m/s (None: none).
         default_policy: what :meth:`default_policy` returns (the experiment's own law).
+        safety: a :class:`~deformbench.control.safety.SafetyFilter` every command passes
+            through, fed the measured positions (None: commands go as they are).
 
     Attributes:
         diverged: the :class:`~deformbench.errors.Diverged` that ended the episode, or None.
@@ -73,7 +78,7 @@ class Environment(dm_env.Environment):
 
     def __init__(self, plant, task: Task, *, control_every: int, steps: int, noise: Noise | None = None,
                  seed: int | np.random.SeedSequence | np.random.Generator = 0, observations=None,
-                 max_speed: float | None = None, default_policy=None):
+                 max_speed: float | None = None, default_policy=None, safety: SafetyFilter | None = None):
         if int(control_every) != control_every or control_every < 1:
             raise ValueError(f"control_every must be an integer >= 1, got {control_every!r}")
         if int(steps) != steps or steps < 0:
@@ -91,6 +96,8 @@ class Environment(dm_env.Environment):
         self._max_speed2 = None if max_speed is None else self._speed_bound**2
         self.select(observations)
         self._default_policy = default_policy
+        self.safety = safety
+        self._measured: np.ndarray | None = None  # what the sensors saw last: the filter's input
         self.seed(seed)
         self.k = 0
         self.diverged: Diverged | None = None
@@ -142,8 +149,8 @@ class Environment(dm_env.Environment):
         """Run one controller period under ``action``; a LAST step ends the episode (reset next)."""
         if self._needs_reset:
             return self.reset()
-        v, omega = self.command(action)
-        v = self.noise.actuate(v, self._rng)
+        command = self.command(action)
+        v, omega = self.noise.actuate(command.velocity, self._rng), command.turn_rate
         if omega is None and not self.task.turn_by_policy:
             omega = self.task.turn_rates(self.plant)
         if omega is None:
@@ -200,7 +207,10 @@ class Environment(dm_env.Environment):
                 if speed.max() > self._speed_bound:  # scale the faster ones down, directions kept
                     with np.errstate(invalid="ignore"):  # an infinite speed: NaN, then divergence
                         v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
-        return Command(v, omega)
+        if self.safety is None:
+            return Command(v, omega)
+        v = self.safety(self._measured, v)
+        return Command(v, omega, self.safety.last)
 
     # ----------------------------------------------------------------- sensing
     def _sense(self) -> np.ndarray:
@@ -225,7 +235,7 @@ class Environment(dm_env.Environment):
             if "t" in out:
                 out["t"] = np.float64(self.t)
             return out
-        y = self.noise.measure(q, self._rng)
+        y = self._measured = self.noise.measure(q, self._rng)
         if y is q:  # the plant's own array (the kinematic plant's): the observation keeps a copy
             y = q.copy()
         return self.task.observe(self.plant, y, self.t, self.observations)

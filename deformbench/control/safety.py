@@ -1,0 +1,219 @@
+"""A safety filter for any team law: the smallest change of a command that keeps the team safe.
+
+For measured positions q, (N, d), and a command u_nom, (N, d), held for one control period T,
+the filter returns the u closest to u_nom (least squares) under
+
+- **minimum distance** d_min between every pair (collision avoidance), a control-barrier
+  constraint on h_ij = |q_ij|^2 - d_min^2 (Ames et al., IEEE TAC 2017; for deformation-based
+  control, Herguedas et al., ICRA 2022):  2 q_ij . (u_i - u_j) >= -(rate / T) h_ij;
+- **maximum distance** D_ij per pair (so the object is never asked to stretch), exactly at the
+  end of the period:  |q_ij + T (u_i - u_j)| <= D_ij;
+- **speed**  |u_i| <= v_max.
+
+Why these keep the bounds for the whole period, not only at its ends (robots move in straight
+lines under a held command): along q_ij + tau u_ij, h_ij = |q_ij|^2 - d_min^2 gains
+2 tau q_ij . u_ij + tau^2 |u_ij|^2 >= -tau (rate / T) h_ij, so h_ij(tau) >= (1 - rate tau / T)
+h_ij >= 0 for rate <= 1; and |q_ij + tau u_ij| is convex in tau, so it stays below D_ij inside
+the period when it does at both ends.
+
+The program (a quadratic cost, linear and second-order-cone constraints) is solved by Clarabel
+(Goulart and Chen, 2024), an interior-point conic solver. Its solution meets the constraints to
+its tolerance; the filter then scales it by the largest lambda in [0, 1] that meets every
+constraint exactly in floating point. Since u = 0 is feasible whenever the measured state is
+inside its bounds, the command sent is then safe to rounding whatever the solver returned (at
+worst, on a solver failure, it is u = 0).
+
+When the measured state is already outside its bounds (noise, a start outside them, a physics
+plant pushed by the object) no command may satisfy every constraint: the filter then solves the
+program with a slack on each distance constraint (an exact L1 penalty: the least total
+violation, the speed limit kept) and reports it (:attr:`Intervention.slack` > 0).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import clarabel
+import numpy as np
+from scipy import sparse
+
+__all__ = ["Intervention", "SafetyFilter"]
+
+#: Weight of the L1 slack of the relaxed program, relative to the cost's scale: larger than any
+#: constraint multiplier the filter meets, so a feasible program keeps zero slack.
+_PENALTY = 1e6
+
+
+@dataclass(frozen=True)
+class Intervention:
+    """What the filter did to one command.
+
+    Attributes:
+        change: max_i |u_i - u_nom,i|, m/s (0: the command passed unchanged).
+        slack: the total violation the relaxed program had to allow (0: every bound holds; > 0:
+            the measured state was outside its bounds and no command could keep all of them).
+    """
+
+    change: float
+    slack: float
+
+
+class SafetyFilter:
+    """Minimum and maximum inter-robot distances and a speed limit on the command of any law.
+
+    Args:
+        n: number of robots N. dim: space dimension d (2 or 3).
+        period: the control period T the command is held for, s.
+        min_distance: d_min, m, for every pair (None: no minimum).
+        max_distance: D_ij, m: a number for every pair, or an (N, N) symmetric array (inf: no
+            bound on that pair); None: no maximum.
+        max_speed: per-robot speed limit, m/s (None: none).
+        rate: the barrier's rate as a fraction of 1 / T, in (0, 1] (1: a pair may close all its
+            remaining margin within one period).
+
+    Call ``u = filter(q, u_nom)`` with (N, d) arrays; :attr:`last` is the
+    :class:`Intervention` of that call.
+    """
+
+    def __init__(self, n: int, dim: int, *, period: float, min_distance: float | None = None,
+                 max_distance=None, max_speed: float | None = None, rate: float = 0.5):
+        if not (math.isfinite(period) and period > 0):
+            raise ValueError(f"period must be a positive number of seconds, got {period!r}")
+        if not (0.0 < rate <= 1.0):
+            raise ValueError(f"rate must be in (0, 1], got {rate!r}")
+        for name, value in (("min_distance", min_distance), ("max_speed", max_speed)):
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number or None, got {value!r}")
+        self.n, self.dim, self.period, self.rate = n, dim, float(period), float(rate)
+        self.min_distance, self.max_speed = min_distance, max_speed
+        i, j = np.triu_indices(n, 1)
+        self._pairs = (i, j)
+        D = None if max_distance is None else np.broadcast_to(np.asarray(max_distance, dtype=float), (n, n))
+        if D is not None and (np.any(D[i, j] <= 0) or np.any(np.isnan(D))):
+            raise ValueError("max_distance must be positive (inf: no bound on a pair)")
+        bounded = np.zeros(len(i), bool) if D is None else np.isfinite(D[i, j])
+        self._far = (i[bounded], j[bounded], None if D is None else D[i, j][bounded])
+        self._settings = clarabel.DefaultSettings()
+        self._settings.verbose = False
+        self._settings.tol_gap_abs = self._settings.tol_gap_rel = 1e-10
+        self._settings.tol_feas = 1e-10
+        self.last = Intervention(0.0, 0.0)
+
+    # ----------------------------------------------------------------- constraints
+    def _program(self, q: np.ndarray):
+        """The constraints A u + s = b, s in the cones, for u flattened to (N d,): (A dense,
+        b, cones, rows of the distance constraints that may take a slack)."""
+        n, d, T = self.n, self.dim, self.period
+        A, b, cones, soft = [], [], [], []
+        if self.min_distance is not None:  # 2 q_ij . u_ij >= -(rate / T) h_ij, as A u <= b
+            i, j = self._pairs
+            qij = q[i] - q[j]
+            A.append(_pair_rows(n, d, i, j, -2.0 * qij))
+            b.append((self.rate / T) * (np.einsum("pk,pk->p", qij, qij) - self.min_distance**2))
+            cones.append(clarabel.NonnegativeConeT(len(i)))
+            soft.extend(range(len(i)))
+        i, j, D = self._far
+        if len(i):  # (D_ij, q_ij + T u_ij) in a second-order cone per pair
+            rows = np.zeros((len(i), d + 1, n * d))
+            rows[:, 1:] = _pair_rows(n, d, np.repeat(i, d), np.repeat(j, d),
+                                     np.tile(-T * np.eye(d), (len(i), 1))).reshape(len(i), d, n * d)
+            start = sum(len(x) for x in b)
+            A.append(rows.reshape(-1, n * d))
+            b.append(np.concatenate([D[:, None], q[i] - q[j]], axis=1).reshape(-1))
+            cones.extend(clarabel.SecondOrderConeT(d + 1) for _ in range(len(i)))
+            soft.extend(start + (d + 1) * np.arange(len(i)))  # the slack widens the cone: D + s
+        if self.max_speed is not None:  # (v_max, u_i) in a second-order cone per robot
+            rows = np.zeros((n, d + 1, n * d))
+            rows[:, 1:] = -np.eye(n * d).reshape(n, d, n * d)
+            A.append(rows.reshape(-1, n * d))
+            b.append(np.tile(np.concatenate([[self.max_speed], np.zeros(d)]), n))
+            cones.extend(clarabel.SecondOrderConeT(d + 1) for _ in range(n))
+        if not A:
+            return None
+        return np.concatenate(A), np.concatenate(b), cones, np.array(soft, dtype=int)
+
+    # ----------------------------------------------------------------- filter
+    def __call__(self, q: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
+        """The safe command, (N, d), closest to u_nom, (N, d), for measured positions q, (N, d).
+        A non-finite command passes as it is (the simulation diverges on it)."""
+        if not np.all(np.isfinite(u_nom)) or self._inside(q, u_nom) >= 1.0:  # safe already: passed unchanged
+            self.last = Intervention(0.0, 0.0)
+            return u_nom
+        A, b, cones, soft = self._program(q)
+        x0 = u_nom.reshape(-1)
+        slack = 0.0
+        if self._within_bounds(q):  # u = 0 is feasible: the solver's answer, scaled inside exactly
+            result = clarabel.DefaultSolver(sparse.identity(x0.size, format="csc"), -x0, sparse.csc_matrix(A), b,
+                                            cones, self._settings).solve()
+            u = np.array(result.x).reshape(q.shape)
+            u = self._inside(q, u) * u if np.all(np.isfinite(u)) else np.zeros_like(u)
+        else:  # no command may meet every bound: the least violation
+            x, slack = self._relaxed(x0, A, b, cones, soft)
+            u = x.reshape(q.shape)
+            if self.max_speed is not None:  # the speed limit exactly, whatever the tolerance
+                speed = np.linalg.norm(u, axis=1)
+                u = u * np.minimum(1.0, self.max_speed / np.maximum(speed, 1e-300))[:, None]
+        self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack)
+        return u
+
+    def _relaxed(self, x0, A, b, cones, soft):
+        """The program with an L1 slack on every distance constraint (the speed limit kept):
+        (u flattened, total slack)."""
+        m, k = x0.size, len(soft)
+        S = np.zeros((A.shape[0], k))
+        S[soft, np.arange(k)] = -1.0  # a linear row: a u - s <= b; a cone: its radius D + s
+        A = np.block([[A, S], [np.zeros((k, m)), -np.eye(k)]])  # and s >= 0
+        P = sparse.block_diag([sparse.identity(m), sparse.csc_matrix((k, k))], format="csc")
+        weight = _PENALTY * (1.0 + float(np.abs(x0).max(initial=0.0)) ** 2)
+        result = clarabel.DefaultSolver(P, np.concatenate([-x0, np.full(k, weight)]), sparse.csc_matrix(A),
+                                        np.concatenate([b, np.zeros(k)]), [*cones, clarabel.NonnegativeConeT(k)],
+                                        self._settings).solve()
+        x = np.array(result.x)
+        return x[:m], float(np.sum(np.maximum(x[m:], 0.0)))
+
+    def _within_bounds(self, q: np.ndarray) -> bool:
+        """Whether the positions q meet the distance bounds (so u = 0 is a safe command)."""
+        if self.min_distance is not None:
+            i, j = self._pairs
+            if np.any(np.einsum("pk,pk->p", q[i] - q[j], q[i] - q[j]) < self.min_distance**2):
+                return False
+        i, j, D = self._far
+        return not len(i) or bool(np.all(np.einsum("pk,pk->p", q[i] - q[j], q[i] - q[j]) <= D * D))
+
+    def _inside(self, q: np.ndarray, u: np.ndarray) -> float:
+        """The largest lambda in [0, 1] for which lambda u meets every constraint exactly (0 when
+        the measured state itself is outside a bound)."""
+        T, best = self.period, 1.0
+        if self.min_distance is not None:
+            i, j = self._pairs
+            qij, uij = q[i] - q[j], u[i] - u[j]
+            lhs = -2.0 * np.einsum("pk,pk->p", qij, uij)  # lambda lhs <= rhs
+            rhs = (self.rate / T) * (np.einsum("pk,pk->p", qij, qij) - self.min_distance**2)
+            over = lhs > rhs
+            if np.any(over):
+                best = min(best, float(np.min(np.where(over, np.maximum(rhs, 0.0) / np.where(over, lhs, 1.0), 1.0))))
+        i, j, D = self._far
+        if len(i):
+            a, w = q[i] - q[j], T * (u[i] - u[j])  # |a + lambda w| <= D: lambda <= the positive root
+            ww, aw, aa = (np.einsum("pk,pk->p", x, y) for x, y in ((w, w), (a, w), (a, a)))
+            end = aa + 2 * aw + ww
+            over = end > D * D
+            if np.any(over):
+                disc = np.maximum(aw * aw - ww * (aa - D * D), 0.0)
+                root = np.where(over, (-aw + np.sqrt(disc)) / np.where(over, ww, 1.0), 1.0)
+                best = min(best, float(np.min(np.clip(root, 0.0, 1.0))))
+        if self.max_speed is not None:
+            speed = float(np.max(np.linalg.norm(u, axis=1)))
+            if speed > self.max_speed:
+                best = min(best, self.max_speed / speed)
+        return math.nextafter(best, 0.0) if best < 1.0 else best  # the root, rounded inwards
+
+
+def _pair_rows(n: int, d: int, i: np.ndarray, j: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """(len(i), n d) rows: row r holds coef[r] (d,) at robot i[r]'s block and -coef[r] at j[r]'s."""
+    rows = np.zeros((len(i), n, d))
+    r = np.arange(len(i))
+    rows[r, i] = coef
+    rows[r, j] = -coef
+    return rows.reshape(len(i), n * d)

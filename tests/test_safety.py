@@ -1,0 +1,132 @@
+"""The safety filter (deformbench.control.safety): its guarantees in kinematic runs of every
+law, its least change of the command, what it reports when the bounds cannot hold, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import write
+from deformbench import config, runner
+from deformbench.config import ConfigError
+from deformbench.control.safety import SafetyFilter
+from deformbench.shape import distances
+
+LAWS = ["deformation", "displacement", "distance", "coordinate_free", "affine", "anchored"]
+
+
+def start(rng, n: int, dim: int, low: float, high: float, spread: float) -> np.ndarray:
+    """Random positions in a cube of side ``spread`` whose pairwise distances lie in [low, high]."""
+    while True:
+        q = rng.uniform(-spread / 2, spread / 2, size=(n, dim))
+        d = distances(q)[np.triu_indices(n, 1)]
+        if d.min() > low and d.max() < high:
+            return q
+
+
+def experiment(q0: np.ndarray, law: str, safety: str, shape: str, phase: str = "{strategy: standard}",
+               duration: float = 3.0) -> str:
+    return (f"duration: {duration}\ndt: 0.01\nteam:\n  shape: {shape}\n  initial: {{points: {q0.tolist()}}}\n"
+            f"controller: {{law: {law}, gain: 2.0}}\nphases: [{phase}]\nsafety: {safety}\n")
+
+
+def run(tmp_path, text):
+    return runner.execute(config.load(write(tmp_path, text)))
+
+
+def check_bounds(data, low=None, high=None):
+    d = data["distance"][:, *np.triu_indices(data["q"].shape[1], 1)]
+    if low is not None:
+        assert d.min() >= low * (1 - 1e-12)
+    if high is not None:
+        assert d.max() <= high * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_no_law_brings_two_robots_closer_than_the_minimum(tmp_path, law):
+    """Six robots from random starts outside each other's 0.35 m, a desired hexagon much smaller
+    than that (every law drives them together); the filter keeps every pair apart at every step
+    and every recorded sample, to rounding, and needs no slack."""
+    rng = np.random.default_rng(LAWS.index(law))
+    for _ in range(2):
+        q0 = start(rng, 6, 2, 0.35, 10.0, 3.0)
+        text = experiment(q0, law, "{min_distance: 0.35, max_speed: 2.0}", "{polygon: {sides: 6, radius: 1.0}}",
+                          "{strategy: fix_size, size: 0.5}")
+        data = run(tmp_path, text).data
+        check_bounds(data, low=0.35)
+        assert np.all(data["safety_slack"] == 0.0)
+        assert np.max(np.linalg.norm(data["u"], axis=-1)) <= 2.0 * (1 + 1e-12)
+        assert np.any(data["safety_change"] > 1e-3)  # it did act
+
+
+def test_the_maximum_distance_holds_in_3d_and_the_minimum_too(tmp_path):
+    """A 3D team held within [0.3, 1.6] m while the distance law (a random start) and the paper's
+    S1 take the shape: every pair stays in the band."""
+    rng = np.random.default_rng(11)
+    shape = "{points: [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]]}"
+    for law, phase in (("distance", "{strategy: fix_size, size: 0.6}"), ("deformation", "{strategy: fix_size, size: 0.6}")):
+        q0 = start(rng, 5, 3, 0.3, 1.6, 1.4)
+        data = run(tmp_path, experiment(q0, law, "{min_distance: 0.3, max_distance: 1.6}", shape, phase)).data
+        check_bounds(data, low=0.3, high=1.6)
+
+
+def test_a_safe_command_passes_unchanged(tmp_path):
+    """Bounds that never bind leave the run bit for bit what it is without the filter."""
+    q0 = np.array([[0.0, 0.0], [1.0, 0.1], [1.1, 1.0], [0.0, 1.2]])
+    text = experiment(q0, "deformation", "{min_distance: 0.01, max_distance: 100.0}", "{polygon: {sides: 4}}")
+    with_filter = run(tmp_path, text).data
+    without = run(tmp_path, text.replace("safety: {min_distance: 0.01, max_distance: 100.0}", "")).data
+    np.testing.assert_array_equal(with_filter["q"], without["q"])
+    assert np.all(with_filter["safety_change"] == 0.0)
+
+
+def test_the_change_is_the_least_squares_projection():
+    """Two robots head-on: one active constraint a . u <= b, so the safe command is u_nom minus
+    its violation along a / |a|^2 (the projection), and the pair then closes exactly at the
+    barrier's rate."""
+    T, low, rate = 0.01, 0.5, 0.5
+    f = SafetyFilter(2, 2, period=T, min_distance=low, rate=rate)
+    q = np.array([[-0.3, 0.05], [0.3, -0.05]])
+    u_nom = np.array([[6.0, 0.5], [-5.0, 0.2]])
+    u = f(q, u_nom)
+    qij = q[0] - q[1]
+    a = np.concatenate([-2 * qij, 2 * qij])
+    b = rate / T * (qij @ qij - low**2)
+    x = u_nom.reshape(-1)
+    expected = x - (a @ x - b) / (a @ a) * a
+    np.testing.assert_allclose(u.reshape(-1), expected, atol=1e-8)
+    assert a @ x > b and a @ u.reshape(-1) <= b  # it was active, and now holds
+    assert f.last.change == pytest.approx(np.max(np.linalg.norm(u - u_nom, axis=1)))
+
+
+def test_bounds_that_cannot_hold_are_reported_not_ignored(tmp_path):
+    """Two robots start 0.1 m apart under a 0.5 m minimum with a 0.05 m/s speed limit: no
+    command restores the bound within a period, so the filter allows the least violation (slack
+    > 0, the samples counted in summary.json), keeps the speed limit, and the robots separate."""
+    q0 = np.array([[0.0, 0.0], [0.1, 0.0], [2.0, 0.0], [2.0, 2.0]])
+    text = experiment(q0, "displacement", "{min_distance: 0.5, max_speed: 0.05}", "{polygon: {sides: 4, radius: 1.5}}")
+    result = run(tmp_path, text)
+    data = result.data
+    assert data["safety_slack"][0] > 0 and result.summary["safety_infeasible"] > 0
+    assert np.max(np.linalg.norm(data["u"], axis=-1)) <= 0.05 * (1 + 1e-9)
+    assert data["distance"][-1, 0, 1] > data["distance"][0, 0, 1]
+
+
+@pytest.mark.parametrize("safety, fragment", [
+    ("{}", "safety: the safety section bounds nothing: give min_distance, max_distance or max_speed"),
+    ("{min_distance: 1.0, max_distance: 0.5}", "safety.min_distance: min_distance 1 m is not below max_distance 0.5 m"),
+    ("{min_distance: 0.5, max_distance: 0.6}", "safety: the desired shape's distances span a ratio of 1.41"),
+    ("{max_distance: object}", "safety.max_distance: point robots hold no object: give max_distance in metres"),
+    ("{max_distance: far}", "safety.max_distance: expected a number of metres or 'object', got 'far'"),
+    ("{min_distance: 0.9}", "safety.min_distance: at the target size 0.5 m of phases[0] the desired shape puts two "
+                            "robots 0.707 m apart, below safety.min_distance 0.9 m"),
+    ("{max_distance: 0.9}", "safety.max_distance: at the target size 0.5 m of phases[0] the desired shape puts two "
+                            "robots 1 m apart, above safety.max_distance 0.9 m"),
+    ("{min_distance: 0.1, rate: 1.5}", "safety.rate"),
+])
+def test_bad_safety_input_is_one_located_line(tmp_path, safety, fragment):
+    q0 = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
+    text = experiment(q0, "deformation", safety, "{polygon: {sides: 4}}", "{strategy: fix_size, size: 0.5}")
+    with pytest.raises(ConfigError) as info:
+        config.load(write(tmp_path, text))
+    assert fragment in str(info.value) and "\n" not in str(info.value)
