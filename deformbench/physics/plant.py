@@ -37,7 +37,8 @@ from deformbench.physics import log, readout, scene as names
 from deformbench.physics.energy import rod_bending_energy
 from deformbench.physics.scene import Scene
 
-__all__ = ["GRASP_ERROR_LIMIT", "MujocoPlant", "PlantState", "RAW_ONLY", "RENDER_STATE", "STRAIN_LIMIT"]
+__all__ = ["BENDING", "GRASP_ERROR_LIMIT", "FlexPlant", "MujocoPlant", "PlantState", "RAW_ONLY", "RENDER_STATE",
+           "STRAIN_LIMIT"]
 
 #: mjtState signature of what a frame depends on: qpos and the mocap poses (grippers, ghosts).
 RENDER_STATE = int(mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_MOCAP_POS
@@ -50,7 +51,10 @@ _EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
 #: strain a rod or ring leaves the range in which ``deformbench check-physics`` validates its
 #: axial law (axial force = E A strain), and an "inextensible" one is being torn. A sheet's
 #: limit marks a large membrane deformation (10 %).
-STRAIN_LIMIT = {"rod": 0.01, "ring": 0.01, "sheet": 0.10}
+STRAIN_LIMIT = {"rod": 0.01, "ring": 0.01, "sheet": 0.10, "cable": 0.01, "cloth": 0.10}
+#: Objects whose bending energy :func:`~deformbench.physics.energy.rod_bending_energy` gives
+#: (open 1D flexes with a straight rest shape).
+BENDING = ("rod", "cable")
 GRASP_ERROR_LIMIT = 0.005  # m
 
 #: Keys of :meth:`MujocoPlant.raw` that only feed :meth:`MujocoPlant.readouts` (not recorded):
@@ -68,21 +72,25 @@ class PlantState:
 
     Attributes:
         physics: the mjSTATE_INTEGRATION vector (includes mjSTATE_PLASTIC: a rod's twist frames).
-        command: (N, 3) held command (vx, vy, omega).
-        yaw: (N,) gripper yaws theta - theta0 of mocap grippers (kept exactly, not via quaternions).
+        command: (N, C) held command (planar: vx, vy, omega; 3D: v (3), omega (3)).
+        pose: (N, P) exact orientation state of mocap grippers (planar: the yaw theta - theta0,
+            kept exactly, not via quaternions; 3D: the unit quaternion w, x, y, z).
         k: the step count.
         warnings: MjData's warning counters (a restored state has the warnings it had).
     """
 
     physics: np.ndarray
     command: np.ndarray
-    yaw: np.ndarray
+    pose: np.ndarray
     k: int
     warnings: np.ndarray
 
 
-class MujocoPlant:
-    """A :class:`~deformbench.physics.scene.Scene` compiled and ready to step.
+class FlexPlant:
+    """What every MuJoCo plant shares: a built scene compiled and stepped under held commands,
+    with its grasp readouts, warnings and snapshots. :class:`MujocoPlant` (planar grippers) and
+    :class:`deformbench.physics.plant3d.SpatialPlant` (3D grippers) add how commands move the
+    grippers and what their orientation is.
 
     Args:
         scene: the built scene (its start shape and grasp give the initial robot positions).
@@ -90,7 +98,14 @@ class MujocoPlant:
     Attributes:
         dt: the physics step, s. model, data: the plain MjModel / MjData. scene: the scene.
         k: steps taken since the start (or the restored snapshot's count).
+        N: the number of grippers. mocap: whether they are mocap bodies.
     """
+
+    #: Numbers of a held command per gripper, of a gripper's exact orientation state (subclasses).
+    COMMAND: int
+    POSE: int
+    #: Keys of :meth:`raw` that only feed :meth:`readouts` (not recorded).
+    RAW_ONLY: tuple[str, ...]
 
     def __init__(self, scene: Scene):
         self.scene = scene
@@ -105,15 +120,15 @@ class MujocoPlant:
 
         self._lookup_vertices()
         self._lookup_grippers()
-        self._conn_eq = np.array([m.equality(names.grasp(i, k)).id for i in range(N) for k in (0, 1)])
+        self._clamped = scene.clamped  # (N, K) vertices per gripper, the held one first
+        K = self._clamped.shape[1]
+        self._conn_eq = np.array([m.equality(names.grasp(i, k)).id for i in range(N) for k in range(K)])
         self._grip_body = np.array([m.body(names.gripper(i)).id for i in range(N)])
         held = np.array(scene.grasp)
-        other = scene.edges.sum(axis=1) - held
-        self._clamped = np.column_stack([held, other])  # (N, 2) vertices per gripper
-        self._offset = scene.rest[self._clamped] - scene.rest[held][:, None, :]  # (N, 2, 3)
-        self._clamped_body = np.array([[m.body(names.vertex(v)).id for v in pair] for pair in self._clamped])
+        self._offset = scene.rest[self._clamped] - scene.rest[held][:, None, :]  # (N, K, 3)
+        self._clamped_body = np.array([[m.body(names.vertex(v)).id for v in row] for row in self._clamped])
         self._conn_slot = np.full(m.neq, -1)
-        self._conn_slot[self._conn_eq] = np.arange(2 * N)  # eq id -> 2 i + k
+        self._conn_slot[self._conn_eq] = np.arange(K * N)  # eq id -> K i + k
         self._conn_rows = self._conn_row_ids = None  # efc rows of the grasps, found at first use
         self._conn_rows_end = 0
         self._edge = m.flex_edge[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
@@ -127,10 +142,8 @@ class MujocoPlant:
         self._ghost = (np.array([m.body_mocapid[m.body(names.ghost(i)).id] for i in range(N)])
                        if spec.ghosts else None)
 
-        self._command = np.zeros((N, 3))  # vx, vy, omega
-        self._step_pos = np.zeros((N, 3))  # dt (u_x, u_y, 0): a mocap position's change per step
-        self._half_step = np.zeros(N)  # dt omega / 2: the change of half the yaw per step
-        self._yaw = np.zeros(N)
+        self._command = np.zeros((N, self.COMMAND))  # held velocities and turn rates
+        self._pose = np.zeros((N, self.POSE))  # exact orientations of mocap grippers (or targets)
         self._turning = False
         self._buffers: dict[int, tuple] = {}  # n -> the arrays of schedule(n)
         self._warnings = d.warning.number  # a live view of this MjData's warning counters
@@ -140,7 +153,6 @@ class MujocoPlant:
         self._place_start()
         self._initial = self.save()
 
-    # ----------------------------------------------------------------- lookups (once)
     def _lookup_vertices(self) -> None:
         m, scene = self.model, self.scene
         V = len(scene.rest)
@@ -159,6 +171,229 @@ class MujocoPlant:
         if not np.allclose(self._v0, scene.rest, atol=1e-9):
             raise RuntimeError("MuJoCo placed the flexcomp vertices differently from "
                                "deformbench.physics.topology.rest_vertices (MuJoCo version change?)")
+
+    def step(self) -> None:
+        """Advance one physics step dt (:meth:`advance` of 1)."""
+        self.advance(1)
+
+    def advance(self, n: int) -> None:
+        """Take n physics steps under the held commands (the inputs of :meth:`schedule`, one
+        copy each per step); then raise Diverged if MuJoCo found the simulation unstable."""
+        m, d, step = self.model, self.data, mujoco.mj_step
+        writes = self.schedule(n)
+        try:
+            if not writes:
+                step(m, d, n)
+            elif len(writes) == 1:
+                (target, values), = writes
+                for j in range(n):
+                    target[:] = values[j]
+                    step(m, d)
+            else:
+                for j in range(n):
+                    for target, values in writes:
+                        target[:] = values[j]
+                    step(m, d)
+        except mujoco.FatalError as exc:  # e.g. its arena overflowed: the simulation cannot go on
+            self.k += n
+            raise Diverged(self.k, self.t, f"MuJoCo stopped: {str(exc).strip().splitlines()[0]}") from None
+        self._advanced(n)
+        self.k += n
+        self._check_warnings(n)
+
+    def _advanced(self, n: int) -> None:
+        """Bring the exact mocap orientations up to date after n steps (subclasses)."""
+
+    @property
+    def t(self) -> float:
+        """Simulated time k dt, s."""
+        return self.k * self.dt
+
+    def vertices(self) -> np.ndarray:
+        """(V, 3) object vertex positions, m."""
+        x = self._v0.copy()
+        x[:, :self._vdim] += self.data.qpos[self._vq]
+        return x
+
+    def strain(self) -> np.ndarray:
+        """(E,) edge strain |x_a - x_b| / rest length - 1 of every flex edge (> 0: stretched)."""
+        return readout.strain(self.vertices(), self._edge, self._edge_rest)
+
+    def bending_energy(self) -> float:
+        """Elastic bending energy of the rod or cable, J (straight rest shape: see
+        :mod:`deformbench.physics.energy`)."""
+        if self._kind not in BENDING:
+            raise ValueError(f"bending_energy is defined for the rod and the cable, not for a {self._kind} (whose "
+                             "rest shape is curved or whose elasticity is in-plane stretching)")
+        obj = self.scene.spec.object
+        return float(rod_bending_energy(self.vertices(), obj.young, obj.radius, self._edge_rest))
+
+    def _connect_forces(self) -> np.ndarray:
+        """(N, K, 3) world-frame force of each grasp connect on its vertex, from the gripper, N.
+
+        MuJoCo puts the equality rows first in efc and keeps them while the equalities stay
+        active, so the grasps' rows are searched once and then only checked.
+        """
+        d, rows = self.data, self._conn_rows
+        if rows is None or self._conn_rows_end > d.nefc or not self._rows_still_grasps(rows):
+            rows = self._find_connect_rows()
+        return d.efc_force[rows].reshape(self.N, *self._clamped.shape[1:], 3)
+
+    def _rows_still_grasps(self, rows: np.ndarray) -> bool:
+        """Whether the cached rows are still the grasps' (their equality ids and types, checked
+        at the first and last row: rows enter and leave in blocks)."""
+        d, ids = self.data, self._conn_row_ids
+        first, last = rows[0], rows[-1]
+        return bool(d.efc_id[first] == ids[0] and d.efc_id[last] == ids[-1]
+                    and d.efc_type[first] == _EQUALITY and d.efc_type[last] == _EQUALITY)
+
+    def _find_connect_rows(self) -> np.ndarray:
+        d = self.data
+        eq = np.flatnonzero(d.efc_type[:d.nefc] == _EQUALITY)
+        slot = self._conn_slot[d.efc_id[eq]]
+        sel, slot = eq[slot >= 0], slot[slot >= 0]
+        if sel.size != 3 * self._clamped.size:
+            raise RuntimeError(f"expected {3 * self._clamped.size} grasp constraint rows, found {sel.size}: "
+                               "call step() (or mj_forward) first")
+        self._conn_rows = rows = sel[np.argsort(slot, kind="stable")]
+        self._conn_row_ids = d.efc_id[rows].copy()
+        self._conn_rows_end = int(rows.max()) + 1
+        return rows
+
+    def _arm(self) -> np.ndarray:
+        """(N, K, 3) each clamped vertex minus its gripper origin, m, at the last step's
+        configuration (that of ``efc_force``)."""
+        x = self.data.xpos
+        return x[self._clamped_body] - x[self._grip_body][:, None, :]
+
+    def _contact_wrench(self) -> np.ndarray:
+        """(N, 2, 3) force (N) and moment about the gripper origin (N m) of each gripper's
+        jaw-pad contacts on the object, world frame, at the last step (zero without any)."""
+        return readout.pad_wrench(self._pads, self.data.xpos[self._grip_body])
+
+    def grasp_wrench(self) -> tuple[np.ndarray, np.ndarray]:
+        """Force (N, 3), N, and moment (N, 3), N m, each gripper exerts ON the object.
+
+        World frame; the moment is about the gripper origin. From the connect equality rows of
+        the last step (``efc_force``) and the gripper's jaw-pad contacts with the object,
+        evaluated at that step's configuration.
+        """
+        return readout.wrench(self._connect_forces(), self._arm(), self._contact_wrench())
+
+    def floor_force(self) -> np.ndarray:
+        """(3,) total contact force of the floor on the object (normal + friction), world, N."""
+        m, d = self.model, self.data
+        total = np.zeros(3)
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if self._floor not in (c.geom[0], c.geom[1]):
+                continue
+            mujoco.mj_contactForce(m, d, i, f6)
+            world = c.frame.reshape(3, 3).T @ f6[:3]  # force of geom[0] on geom[1]
+            total += world if c.geom[0] == self._floor else -world
+        return total
+
+    def overstretched(self, strain: float | None = None, grasp_error: float = GRASP_ERROR_LIMIT) -> bool:
+        """Whether the commands over-stretch the object now: max |edge strain| > ``strain``
+        (default: STRAIN_LIMIT of the object's kind) or max grasp error > ``grasp_error`` (m)."""
+        limit = STRAIN_LIMIT[self._kind] if strain is None else strain
+        return bool(readout.overstretched(self.strain(), self.grasp_error(), limit, grasp_error))
+
+    def sample(self) -> dict[str, np.ndarray]:
+        """Everything a physics run records per sample, as new arrays keyed for timeseries.npz.
+
+        render_state (S,) (what re-rendering needs); floor_force (3,) N (only with a floor);
+        and the :meth:`readouts` of this state (theta, object, forces, strain, ...).
+        """
+        raw = self.raw()
+        return {k: v for k, v in raw.items() if k not in RAW_ONLY} | self.readouts(raw)
+
+    def warnings(self) -> dict[str, int]:
+        """MuJoCo's warning counters of this MjData that are non-zero, by warning name."""
+        out = {}
+        for name, w in mujoco.mjtWarning.__members__.items():
+            if name != "mjNWARNING" and self.data.warning[int(w)].number:
+                out[name] = int(self.data.warning[int(w)].number)
+        return out
+
+    def _check_warnings(self, n: int) -> None:
+        """Diverged if a bad-physics counter of this MjData rose during the last n steps."""
+        count = self._warnings
+        a, b, c = self._bad
+        total = int(count[a] + count[b] + count[c])
+        if total == self._bad_total:
+            return
+        self._bad_total = total
+        names = [_BAD[w] for w in self._bad if count[w]]
+        first = self.k - n + 1
+        where = f"step {first}" if n == 1 else f"one of steps {first}..{self.k}"
+        raise Diverged(self.k, self.t, f"MuJoCo found the simulation unstable (warning "
+                                       f"{', '.join(names)} in {where})")
+
+    def set_ghosts(self, points: np.ndarray) -> None:
+        """Place the ghost markers at points, (N, d) m: the desired shape H c_io + q_o (Fig. 1)."""
+        if self._ghost is None:
+            raise ValueError("this scene has no ghosts: build it with SceneSpec(ghosts=True)")
+        self.data.mocap_pos[self._ghost, :np.shape(points)[1]] = points
+
+    def render_state(self) -> np.ndarray:
+        """(S,) what a frame depends on (qpos, mocap poses): record it to re-render exactly."""
+        out = np.empty(mujoco.mj_stateSize(self.model, RENDER_STATE))
+        mujoco.mj_getState(self.model, self.data, out, RENDER_STATE)
+        return out
+
+    def save(self) -> PlantState:
+        """Snapshot the whole plant (mjSTATE_INTEGRATION plus the held command)."""
+        phys = np.empty(mujoco.mj_stateSize(self.model, _INTEGRATION))
+        mujoco.mj_getState(self.model, self.data, phys, _INTEGRATION)
+        return PlantState(physics=phys, command=self._command.copy(), pose=self._pose.copy(), k=self.k,
+                          warnings=self._warnings.copy())
+
+    def restore(self, state: PlantState) -> None:
+        """Return to a snapshot taken by :meth:`save`; stepping then repeats bit for bit."""
+        mujoco.mj_setState(self.model, self.data, state.physics, _INTEGRATION)
+        self._command[:] = state.command
+        self._hold()
+        self._pose[:] = state.pose
+        self.k = state.k
+        self._warnings[:] = state.warnings
+        self._bad_total = int(sum(self._warnings[w] for w in self._bad))
+        mujoco.mj_forward(self.model, self.data)
+
+    def reset(self) -> None:
+        """Back to the start shape at t = 0, with no command held."""
+        self.restore(self._initial)
+
+
+class MujocoPlant(FlexPlant):
+    """A planar :class:`~deformbench.physics.scene.Scene` compiled and ready to step: grippers
+    that move in the plane and turn about z.
+
+    Args:
+        scene: the built scene (its start shape and grasp give the initial robot positions).
+
+    Attributes:
+        dt: the physics step, s. model, data: the plain MjModel / MjData. scene: the scene.
+        k: steps taken since the start (or the restored snapshot's count).
+    """
+
+    COMMAND, POSE = 3, 1  # vx, vy, omega; the yaw theta - theta0
+    RAW_ONLY = RAW_ONLY  # the module's (see its comment)
+
+    def __init__(self, scene: Scene):
+        self._step_pos = np.zeros((scene.N, 3))  # dt (u_x, u_y, 0): a mocap position's change per step
+        self._half_step = np.zeros(scene.N)  # dt omega / 2: the change of half the yaw per step
+        super().__init__(scene)
+
+    @property
+    def _yaw(self) -> np.ndarray:
+        """(N,) yaws theta - theta0 of mocap grippers, rad (a view of the exact pose state)."""
+        return self._pose[:, 0]
+
+    def _advanced(self, n: int) -> None:
+        if self.mocap and self._turning:
+            self._yaw[:] += 2.0 * n * self._half_step
 
     def _lookup_grippers(self) -> None:
         m, d, N = self.model, self.data, self.N
@@ -198,7 +433,6 @@ class MujocoPlant:
         self.ghost_columns = (None if self._ghost is None else
                               mocap_pos + 3 * self._ghost[:, None] + np.arange(2))  # (N, 2)
 
-    # ----------------------------------------------------------------- start
     def _place_start(self) -> None:
         m, d, scene = self.model, self.data, self.scene
         mujoco.mj_resetData(m, d)
@@ -225,7 +459,6 @@ class MujocoPlant:
         self._mquat[:, 0] = np.cos(0.5 * self._yaw)
         self._mquat[:, 3] = np.sin(0.5 * self._yaw)
 
-    # ----------------------------------------------------------------- Plant protocol
     def positions(self) -> np.ndarray:
         """(N, 2) gripper positions q_i in the world plane, m (a new array)."""
         if self.mocap:
@@ -256,10 +489,6 @@ class MujocoPlant:
         np.multiply(self._command[:, 2], 0.5 * self.dt, out=self._half_step)
         self._turning = bool(self._command[:, 2].any())
 
-    def step(self) -> None:
-        """Advance one physics step dt (:meth:`advance` of 1)."""
-        self.advance(1)
-
     def schedule(self, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
         """The inputs of the next n physics steps under the held commands: (target, values)
         pairs, ``target`` an MjData array (a view) and ``values`` (n, *target.shape) what it
@@ -284,38 +513,6 @@ class MujocoPlant:
         np.sin(half, out=qz)
         return [(self._mpos, out), (self._mquat, quat)]
 
-    def advance(self, n: int) -> None:
-        """Take n physics steps under the held commands (the inputs of :meth:`schedule`, one
-        copy each per step); then raise Diverged if MuJoCo found the simulation unstable."""
-        m, d, step = self.model, self.data, mujoco.mj_step
-        writes = self.schedule(n)
-        try:
-            if not writes:
-                step(m, d, n)
-            elif len(writes) == 1:
-                (target, values), = writes
-                for j in range(n):
-                    target[:] = values[j]
-                    step(m, d)
-            else:
-                for j in range(n):
-                    for target, values in writes:
-                        target[:] = values[j]
-                    step(m, d)
-        except mujoco.FatalError as exc:  # e.g. its arena overflowed: the simulation cannot go on
-            self.k += n
-            raise Diverged(self.k, self.t, f"MuJoCo stopped: {str(exc).strip().splitlines()[0]}") from None
-        if self.mocap and self._turning:
-            self._yaw += 2.0 * n * self._half_step
-        self.k += n
-        self._check_warnings(n)
-
-    @property
-    def t(self) -> float:
-        """Simulated time k dt, s."""
-        return self.k * self.dt
-
-    # ----------------------------------------------------------------- readouts
     def angles(self, wrapped: bool = True) -> np.ndarray:
         """(N,) gripper angles theta_i (the object's tangent angle at the grasp), rad: wrapped to
         (-pi, pi], or (not ``wrapped``) theta0 plus the turns since the start."""
@@ -332,24 +529,6 @@ class MujocoPlant:
         """Observation key -> the readout that computes it (a new array; :mod:`deformbench.env.task`)."""
         return {"theta": self.angles, "object": self.vertices, "grasp_force": self.grasp_force,
                 "grasp_moment": self.grasp_moment, "strain": self.strain}
-
-    def vertices(self) -> np.ndarray:
-        """(V, 3) object vertex positions, m."""
-        x = self._v0.copy()
-        x[:, :self._vdim] += self.data.qpos[self._vq]
-        return x
-
-    def strain(self) -> np.ndarray:
-        """(E,) edge strain |x_a - x_b| / rest length - 1 of every flex edge (> 0: stretched)."""
-        return readout.strain(self.vertices(), self._edge, self._edge_rest)
-
-    def bending_energy(self) -> float:
-        """Elastic bending energy of the rod, J (rods only: see :mod:`deformbench.physics.energy`)."""
-        if self._kind != "rod":
-            raise ValueError(f"bending_energy is defined for the rod, not for a {self._kind} (whose "
-                             "rest shape is curved or whose elasticity is in-plane stretching)")
-        obj = self.scene.spec.object
-        return float(rod_bending_energy(self.vertices(), obj.young, obj.radius, self._edge_rest))
 
     def grasp_error(self) -> np.ndarray:
         """(N,) per gripper, the largest distance (m) between a clamped vertex and its grasp point.
@@ -368,58 +547,6 @@ class MujocoPlant:
         """(N,) gripper turns since the start (theta - theta0 unwrapped), rad."""
         return self._yaw.copy() if self.mocap else self.data.qpos[self._gq[:, 2]]
 
-    def _connect_forces(self) -> np.ndarray:
-        """(N, 2, 3) world-frame force of each grasp connect on its vertex, from the gripper, N.
-
-        MuJoCo puts the equality rows first in efc and keeps them while the equalities stay
-        active, so the grasps' rows are searched once and then only checked.
-        """
-        d, rows = self.data, self._conn_rows
-        if rows is None or self._conn_rows_end > d.nefc or not self._rows_still_grasps(rows):
-            rows = self._find_connect_rows()
-        return d.efc_force[rows].reshape(self.N, 2, 3)
-
-    def _rows_still_grasps(self, rows: np.ndarray) -> bool:
-        """Whether the cached rows are still the grasps' (their equality ids and types, checked
-        at the first and last row: rows enter and leave in blocks)."""
-        d, ids = self.data, self._conn_row_ids
-        first, last = rows[0], rows[-1]
-        return bool(d.efc_id[first] == ids[0] and d.efc_id[last] == ids[-1]
-                    and d.efc_type[first] == _EQUALITY and d.efc_type[last] == _EQUALITY)
-
-    def _find_connect_rows(self) -> np.ndarray:
-        d = self.data
-        eq = np.flatnonzero(d.efc_type[:d.nefc] == _EQUALITY)
-        slot = self._conn_slot[d.efc_id[eq]]
-        sel, slot = eq[slot >= 0], slot[slot >= 0]
-        if sel.size != 6 * self.N:
-            raise RuntimeError(f"expected {6 * self.N} grasp constraint rows, found {sel.size}: "
-                               "call step() (or mj_forward) first")
-        self._conn_rows = rows = sel[np.argsort(slot, kind="stable")]
-        self._conn_row_ids = d.efc_id[rows].copy()
-        self._conn_rows_end = int(rows.max()) + 1
-        return rows
-
-    def _arm(self) -> np.ndarray:
-        """(N, 2, 3) each clamped vertex minus its gripper origin, m, at the last step's
-        configuration (that of ``efc_force``)."""
-        x = self.data.xpos
-        return x[self._clamped_body] - x[self._grip_body][:, None, :]
-
-    def _contact_wrench(self) -> np.ndarray:
-        """(N, 2, 3) force (N) and moment about the gripper origin (N m) of each gripper's
-        jaw-pad contacts on the object, world frame, at the last step (zero without any)."""
-        return readout.pad_wrench(self._pads, self.data.xpos[self._grip_body])
-
-    def grasp_wrench(self) -> tuple[np.ndarray, np.ndarray]:
-        """Force (N, 3), N, and moment (N, 3), N m, each gripper exerts ON the object.
-
-        World frame; the moment is about the gripper origin. From the connect equality rows of
-        the last step (``efc_force``) and the gripper's jaw-pad contacts with the object,
-        evaluated at that step's configuration.
-        """
-        return readout.wrench(self._connect_forces(), self._arm(), self._contact_wrench())
-
     def grasp_force(self) -> np.ndarray:
         """(N, 2) planar force each gripper exerts on the object, world frame, N."""
         return self.grasp_wrench()[0][:, :2]
@@ -427,26 +554,6 @@ class MujocoPlant:
     def grasp_moment(self) -> np.ndarray:
         """(N,) moment about z each gripper exerts on the object (about its origin), N m."""
         return self.grasp_wrench()[1][:, 2]
-
-    def floor_force(self) -> np.ndarray:
-        """(3,) total contact force of the floor on the object (normal + friction), world, N."""
-        m, d = self.model, self.data
-        total = np.zeros(3)
-        f6 = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            if self._floor not in (c.geom[0], c.geom[1]):
-                continue
-            mujoco.mj_contactForce(m, d, i, f6)
-            world = c.frame.reshape(3, 3).T @ f6[:3]  # force of geom[0] on geom[1]
-            total += world if c.geom[0] == self._floor else -world
-        return total
-
-    def overstretched(self, strain: float | None = None, grasp_error: float = GRASP_ERROR_LIMIT) -> bool:
-        """Whether the commands over-stretch the object now: max |edge strain| > ``strain``
-        (default: STRAIN_LIMIT of the object's kind) or max grasp error > ``grasp_error`` (m)."""
-        limit = STRAIN_LIMIT[self._kind] if strain is None else strain
-        return bool(readout.overstretched(self.strain(), self.grasp_error(), limit, grasp_error))
 
     def raw(self) -> dict[str, np.ndarray]:
         """The state a run records per sample, as new arrays: gathers only (the derivations are
@@ -491,69 +598,3 @@ class MujocoPlant:
             obj = self.scene.spec.object
             out["bending_energy"] = rod_bending_energy(x, obj.young, obj.radius, self._edge_rest)
         return out
-
-    def sample(self) -> dict[str, np.ndarray]:
-        """Everything a physics run records per sample, as new arrays keyed for timeseries.npz.
-
-        render_state (S,) (what re-rendering needs); floor_force (3,) N (only with a floor);
-        and the :meth:`readouts` of this state (theta, object, forces, strain, ...).
-        """
-        raw = self.raw()
-        return {k: v for k, v in raw.items() if k not in RAW_ONLY} | self.readouts(raw)
-
-    def warnings(self) -> dict[str, int]:
-        """MuJoCo's warning counters of this MjData that are non-zero, by warning name."""
-        out = {}
-        for name, w in mujoco.mjtWarning.__members__.items():
-            if name != "mjNWARNING" and self.data.warning[int(w)].number:
-                out[name] = int(self.data.warning[int(w)].number)
-        return out
-
-    def _check_warnings(self, n: int) -> None:
-        """Diverged if a bad-physics counter of this MjData rose during the last n steps."""
-        count = self._warnings
-        a, b, c = self._bad
-        total = int(count[a] + count[b] + count[c])
-        if total == self._bad_total:
-            return
-        self._bad_total = total
-        names = [_BAD[w] for w in self._bad if count[w]]
-        first = self.k - n + 1
-        where = f"step {first}" if n == 1 else f"one of steps {first}..{self.k}"
-        raise Diverged(self.k, self.t, f"MuJoCo found the simulation unstable (warning "
-                                       f"{', '.join(names)} in {where})")
-
-    # ----------------------------------------------------------------- ghosts, state
-    def set_ghosts(self, points: np.ndarray) -> None:
-        """Place the ghost markers at points, (N, 2) m: the desired shape H c_io + q_o (Fig. 1)."""
-        if self._ghost is None:
-            raise ValueError("this scene has no ghosts: build it with SceneSpec(ghosts=True)")
-        self.data.mocap_pos[self._ghost, :2] = points
-
-    def render_state(self) -> np.ndarray:
-        """(S,) what a frame depends on (qpos, mocap poses): record it to re-render exactly."""
-        out = np.empty(mujoco.mj_stateSize(self.model, RENDER_STATE))
-        mujoco.mj_getState(self.model, self.data, out, RENDER_STATE)
-        return out
-
-    def save(self) -> PlantState:
-        """Snapshot the whole plant (mjSTATE_INTEGRATION plus the held command)."""
-        phys = np.empty(mujoco.mj_stateSize(self.model, _INTEGRATION))
-        mujoco.mj_getState(self.model, self.data, phys, _INTEGRATION)
-        return PlantState(physics=phys, command=self._command.copy(), yaw=self._yaw.copy(), k=self.k,
-                          warnings=self._warnings.copy())
-
-    def restore(self, state: PlantState) -> None:
-        """Return to a snapshot taken by :meth:`save`; stepping then repeats bit for bit."""
-        mujoco.mj_setState(self.model, self.data, state.physics, _INTEGRATION)
-        self._command[:] = state.command
-        self._hold()
-        self._yaw[:] = state.yaw
-        self.k = state.k
-        self._warnings[:] = state.warnings
-        self._bad_total = int(sum(self._warnings[w] for w in self._bad))
-        mujoco.mj_forward(self.model, self.data)
-
-    def reset(self) -> None:
-        """Back to the start shape at t = 0, with no command held."""
-        self.restore(self._initial)

@@ -52,7 +52,7 @@ from dm_control import mjcf
 
 from deformbench.errors import PhysicsError
 from deformbench.physics import topology
-from deformbench.physics.spec import SceneSpec
+from deformbench.physics.spec import GRIDS, SceneSpec
 
 __all__ = ["ASSETS", "Scene", "build"]
 
@@ -61,6 +61,15 @@ ASSETS = Path(str(resources.files("deformbench") / "assets"))
 
 OBJECT = "object"
 CAMERA = "top"
+#: The perspective camera: from the front (-y), ELEVATION degrees above the horizon, aimed
+#: VIEW_RAISE view above the object's rest plane, PERSPECTIVE_DISTANCE times as far as the top
+#: camera is high.
+PERSPECTIVE, ELEVATION, VIEW_RAISE, PERSPECTIVE_DISTANCE = "perspective", 35.0, 0.3, 1.3
+#: Flex elasticity of the 2D objects: the sheet stretches in its plane; the cloth also bends
+#: (without bending it crumples into sharp creases: see docs/physics.md).
+ELASTIC2D = {"sheet": "stretch", "cloth": "both"}
+#: The six Cartesian servo axes of a 3D position gripper: translations, then rotations.
+AXES = ("x", "y", "z", "rx", "ry", "rz")
 FLOOR = "floor"
 DOFS = ("x", "y", "yaw")
 GHOST_RADIUS = 0.012
@@ -87,6 +96,10 @@ def pad_sensor(i: int) -> str:
     return f"{gripper(i)}_contacts"
 
 
+def target_body(i: int) -> str:
+    return f"{gripper(i)}_target"
+
+
 def ghost(i: int) -> str:
     return f"ghost_{i}"
 
@@ -108,6 +121,8 @@ class Scene:
         mjcf: the dm_control.mjcf RootElement (edit freely before :meth:`compile`).
         grasp: (N,) the vertex each gripper holds, in chain order.
         edges: (N, 2) the clamped tangent edge (from, to) of each gripper.
+        clamped: (N, K) the vertices each gripper's connects hold, its held vertex first (K = 2;
+            3 for the cloth: :func:`~deformbench.physics.topology.clamped`).
         rest: (V, 3) rest vertex positions (the model's reference configuration), m.
         start: (V, 3) vertex positions at t = 0 (the spec's start shape, or ``rest``), m.
         theta0: (N,) rest angle of each gripper's tangent edge, rad.
@@ -117,6 +132,7 @@ class Scene:
     mjcf: mjcf.RootElement
     grasp: tuple[int, ...]
     edges: np.ndarray
+    clamped: np.ndarray
     rest: np.ndarray
     start: np.ndarray
     theta0: np.ndarray
@@ -164,11 +180,12 @@ def build(spec: SceneSpec) -> Scene:
     obj = spec.object
     grasp_v = obj.grasp if obj.grasp is not None else topology.default_grasp(obj, spec.robots)
     edges = topology.tangent_edges(obj, grasp_v)
+    held = topology.clamped(obj, grasp_v, edges)
     rest = topology.rest_vertices(obj)
     start = rest if obj.start is None else np.array(obj.start)
     d = rest[edges[:, 1]] - rest[edges[:, 0]]
     theta0 = np.arctan2(d[:, 1], d[:, 0])
-    for a in (edges, rest, start, theta0):
+    for a in (edges, held, rest, start, theta0):
         a.flags.writeable = False
 
     grasp_spring = spec.grasp_spring
@@ -178,14 +195,15 @@ def build(spec: SceneSpec) -> Scene:
     _floor_and_camera(root, spec, view)
     _object(root, spec)
     for i, v in enumerate(grasp_v):
-        body = _gripper(root, spec, i, rest[v], theta0[i])
-        if obj.contact and obj.kind != "sheet":
+        body = (_spatial_gripper if obj.spatial else _gripper)(root, spec, i, rest[v])
+        _look(body, i, theta0[i])
+        if obj.contact and obj.kind in ("rod", "ring"):
             _jaw_pads(body, spec, i, theta0[i], 1.0 if edges[i, 0] == v else -1.0)
         # the net wrench of the gripper's contacts (its jaw pads) on the object, found by MuJoCo
         # at each step: (found, force, torque, position), world frame, from the gripper on it
         root.sensor.add("contact", name=pad_sensor(i), subtree1=body, data="found force torque pos",
                         reduce="netforce")
-        for k, w in enumerate((v, int(edges[i].sum() - v))):
+        for k, w in enumerate(held[i].tolist()):
             root.equality.add("connect", name=grasp(i, k), body1=vertex(w), body2=body,
                               anchor=[0, 0, 0], solref=list(grasp_spring.solref),
                               solimp=list(grasp_spring.solimp))
@@ -197,7 +215,7 @@ def build(spec: SceneSpec) -> Scene:
     if spec.floor is not None and obj.kind == "rod":
         for name in _twist_joints(obj.vertices):
             root.equality.add("joint", joint1=name)
-    return Scene(spec=spec, mjcf=root, grasp=tuple(grasp_v), edges=edges, rest=rest,
+    return Scene(spec=spec, mjcf=root, grasp=tuple(grasp_v), edges=edges, clamped=held, rest=rest,
                  start=start, theta0=theta0)
 
 
@@ -230,21 +248,27 @@ def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
     height = half / math.tan(math.radians(FOVY) / 2)
     root.worldbody.add("camera", name=CAMERA, pos=[0, 0, height], xyaxes=[1, 0, 0, 0, 1, 0],
                        fovy=FOVY)
+    # from the front (-y), above at ELEVATION, aimed at the point VIEW_RAISE view over the object
+    e = math.radians(ELEVATION)
+    aim = np.array([0.0, 0.0, spec.object.radius + spec.object.height + VIEW_RAISE * view])
+    back = PERSPECTIVE_DISTANCE * height * np.array([0.0, -math.cos(e), math.sin(e)])
+    root.worldbody.add("camera", name=PERSPECTIVE, pos=aim + back,
+                       xyaxes=[1, 0, 0, 0, math.sin(e), math.cos(e)], fovy=FOVY)
 
 
 def _object(root, spec: SceneSpec) -> None:
     obj = spec.object
     fc = root.worldbody.add("flexcomp", name=OBJECT, radius=obj.radius, mass=obj.mass,
-                            material="object", pos=[0, 0, obj.radius],
+                            material="object", pos=[0, 0, obj.radius + obj.height],
                             dof="2d" if spec.planar else "full")
     n, h = obj.vertices, obj.spacing
-    if obj.kind == "sheet":
+    if obj.kind in GRIDS:
         fc.type, fc.dim, fc.count, fc.spacing = "grid", 2, [n, n, 1], [h, h, h]
-        fc.elasticity.elastic2d = "stretch"
+        fc.elasticity.elastic2d = ELASTIC2D[obj.kind]
         fc.elasticity.thickness = 2 * obj.radius
     else:
         fc.dim = 1
-        fc.type, fc.count = ("grid", [n, 1, 1]) if obj.kind == "rod" else ("circle", [n + 1, 1, 1])
+        fc.type, fc.count = ("circle", [n + 1, 1, 1]) if obj.kind == "ring" else ("grid", [n, 1, 1])
         fc.spacing = [h, h, h]
         edge = spec.edge_spring
         fc.edge.equality = "true"
@@ -264,7 +288,9 @@ def _object(root, spec: SceneSpec) -> None:
     c.solref = [2.0 * spec.dt, 1.0]  # the stiffest contact MuJoCo's refsafe allows
 
 
-def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray, theta0: float):
+def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
+    """Planar gripper i at ``pos``: a mocap body, or a body on slides x, y and hinge z with
+    position servos and velocity feed-forward."""
     g = spec.grippers
     name = gripper(i)
     if g.actuation == "mocap":
@@ -289,11 +315,44 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray, theta0: float):
             kp = g.kp * (g.inertia / g.mass if dof == "yaw" else 1.0)
             kv = 2.0 * g.damping_ratio * math.sqrt(kp * inertia)
             root.actuator.add("velocity", name=f"{name}_{dof}_vel", joint=f"{name}_{dof}", kv=kv)
-    look = mjcf.from_path(str(ASSETS / "gripper.xml"))
-    look.model = f"{name}_look"
-    mount = body.add("site", name=f"{name}_mount", euler=[0, 0, theta0], size=[0.001], group=5)
-    mount.attach(look)
     return body
+
+
+def _spatial_gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
+    """3D gripper i at ``pos``, world-aligned: a mocap body, or a free body (gravity
+    compensated) pulled toward its own mocap target ``gripper_<i>_target`` by six Cartesian
+    servos ``gripper_<i>_<axis>`` (site transmission from its site to the target's site, the
+    ``refsite``: the length is the offset (x, y, z) and the rotation vector (rx, ry, rz) of the
+    gripper in the target's frame). Each servo's force is kv (ctrl - velocity) - kp length,
+    ctrl the commanded velocity along its axis, within the force (torque) limit."""
+    g = spec.grippers
+    name = gripper(i)
+    if g.actuation == "mocap":
+        return root.worldbody.add("body", name=name, mocap=True, pos=pos)
+    target = root.worldbody.add("body", name=target_body(i), mocap=True, pos=pos)
+    target.add("site", name=target_body(i), size=[0.001], group=5)
+    body = root.worldbody.add("body", name=name, pos=pos, gravcomp=1)
+    body.add("freejoint", name=name)
+    body.add("inertial", pos=[0, 0, 0], mass=g.mass, diaginertia=[g.inertia] * 3)
+    body.add("site", name=name, size=[0.001], group=5)
+    for k, axis in enumerate(AXES):
+        rotational = k >= 3
+        inertia = g.inertia if rotational else g.mass
+        kp = g.kp * (g.inertia / g.mass if rotational else 1.0)
+        kv = 2.0 * g.damping_ratio * math.sqrt(kp * inertia)
+        limit = g.torque_limit if rotational else g.force_limit
+        root.actuator.add("general", name=f"{name}_{axis}", site=name, refsite=target_body(i),
+                          gear=np.eye(6)[k].tolist(), gaintype="fixed", gainprm=[kv, 0, 0],
+                          biastype="affine", biasprm=[0, -kp, -kv], forcerange=[-limit, limit])
+    return body
+
+
+def _look(body, i: int, theta0: float) -> None:
+    """The visual gripper of assets/gripper.xml on ``body``, its jaws along the held edge."""
+    look = mjcf.from_path(str(ASSETS / "gripper.xml"))
+    look.model = f"{gripper(i)}_look"
+    mount = body.add("site", name=f"{gripper(i)}_mount", euler=[0, 0, theta0], size=[0.001], group=5)
+    mount.attach(look)
 
 
 def _jaw_pads(body, spec: SceneSpec, i: int, theta0: float, side: float) -> None:

@@ -14,9 +14,14 @@ import numpy as np
 
 from deformbench.physics import stiffness
 
-__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "KINDS", "ACTUATIONS", "STRETCH"]
+__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "KINDS", "ACTUATIONS", "GRIDS", "SPATIAL",
+           "STRETCH"]
 
-KINDS = ("rod", "ring", "sheet")
+KINDS = ("rod", "ring", "sheet", "cloth", "cable")
+#: The 3D objects: they hang and drape under gravity, held by grippers that move and turn in 3D.
+SPATIAL = ("cloth", "cable")
+#: The objects made of vertices on a square grid (vertices per side).
+GRIDS = ("sheet", "cloth")
 ACTUATIONS = ("mocap", "position")
 #: How rod and ring edges resist stretching: E A / l0 from the material, or the stiffest the
 #: time step allows (see :mod:`deformbench.physics.stiffness`).
@@ -37,28 +42,33 @@ def _positive(owner: str, name: str, value, *, allow_zero: bool = False) -> floa
 
 @dataclass(frozen=True, eq=False)
 class ObjectSpec:
-    """The deformable object: a 1D rod, a closed ring or a 2D sheet (MuJoCo flexcomp).
+    """The deformable object: a 1D rod, a closed ring or a 2D sheet in the plane (MuJoCo
+    flexcomp), or, in 3D, a cloth or a cable.
 
     Attributes:
         kind: "rod" (open elastic rod), "ring" (closed elastic loop) or "sheet" (square
-            elastic sheet, in-plane stretching).
-        size: the rod's length, the ring's radius or the sheet's side, m.
-        vertices: vertex count (rod, ring), or vertices per side (sheet: vertices**2 in all).
-        radius: tube radius of rod and ring, half the thickness of the sheet, m. The vertex
-            spacing must exceed 2 * radius.
-        young: Young's modulus E, Pa (bending and stretching of rod and ring, stretching of the
-            sheet).
+            elastic sheet, in-plane stretching), planar; "cloth" (square 2D flex in 3D that
+            stretches and bends) or "cable" (open 1D flex in 3D), spatial (:data:`SPATIAL`).
+        size: the rod's or cable's length, the ring's radius or the sheet's or cloth's side, m.
+        vertices: vertex count (rod, ring, cable), or vertices per side (sheet, cloth:
+            vertices**2 in all).
+        radius: tube radius of rod, ring and cable, half the thickness of sheet and cloth, m.
+            The vertex spacing must exceed 2 * radius.
+        young: Young's modulus E, Pa (bending and stretching of rod, ring and cable, stretching
+            of the sheet, stretching and bending of the cloth).
         poisson: Poisson's ratio in [0, 0.5).
         damping: Rayleigh damping of the elasticity, s (>= 0).
         mass: total mass, kg, spread evenly over the vertices.
         grasp: the vertex each robot holds, one per robot in chain order (None: spread along the
             object; see :func:`deformbench.physics.topology.default_grasp`).
-        start: optional (V, 2) or (V, 3) vertex positions of the start shape (rod and ring
-            edges must keep their rest length within 2 %); None starts straight (rod),
-            circular (ring) or flat (sheet), centred at the origin.
-        stretch: "material" (rod and ring edges are springs of axial stiffness E A / l0,
+        start: optional (V, 2) or (V, 3) vertex positions of the start shape (rod, ring and
+            cable edges must keep their rest length within 2 %); None starts straight (rod,
+            cable), circular (ring) or flat (sheet, cloth), centred at the origin.
+        height: height of the rest shape above its resting height, m (>= 0): the object's rest
+            plane is z = radius + height (0: lying on the floor).
+        stretch: "material" (rod, ring and cable edges are springs of axial stiffness E A / l0,
             A = pi r^2, clamped to the stiffest the time step allows) or "inextensible" (that
-            stiffest spring); the sheet's stretching always comes from E.
+            stiffest spring); the sheet's and cloth's stretching always comes from E.
         contact: whether the object collides with itself and with the grippers' jaws (it
             always collides with a floor). False reproduces the contact-free object of
             deformbench 0.1.
@@ -77,6 +87,7 @@ class ObjectSpec:
     mass: float = 0.1
     grasp: tuple[int, ...] | None = None
     start: np.ndarray | None = field(default=None, repr=False)
+    height: float = 0.0
     stretch: str = "material"
     contact: bool = True
     clamp: bool = True
@@ -95,11 +106,12 @@ class ObjectSpec:
         _positive(own, "young", self.young)
         _positive(own, "damping", self.damping, allow_zero=True)
         _positive(own, "mass", self.mass)
+        _positive(own, "height", self.height, allow_zero=True)
         if not (isinstance(self.poisson, (int, float)) and 0.0 <= self.poisson < 0.5):
             raise ValueError(f"object.poisson must be in [0, 0.5), got {self.poisson!r}")
-        least = {"rod": 3, "ring": 6, "sheet": 3}[self.kind]
+        least = 6 if self.kind == "ring" else 3
         if not isinstance(self.vertices, (int, np.integer)) or self.vertices < least:
-            per = " per side" if self.kind == "sheet" else ""
+            per = " per side" if self.kind in GRIDS else ""
             raise ValueError(f"object.vertices ({self.kind}) must be an integer >= {least}{per}, "
                              f"got {self.vertices!r}")
         if self.spacing <= 2.0 * self.radius:
@@ -119,9 +131,14 @@ class ObjectSpec:
             object.__setattr__(self, "start", self._checked_start(self.start))
 
     @property
+    def spatial(self) -> bool:
+        """Whether this is a 3D object (cloth, cable): grippers move and turn in 3D."""
+        return self.kind in SPATIAL
+
+    @property
     def vertex_count(self) -> int:
         """V, the number of flex vertices."""
-        return self.vertices**2 if self.kind == "sheet" else self.vertices
+        return self.vertices**2 if self.kind in GRIDS else self.vertices
 
     @property
     def vertex_mass(self) -> float:
@@ -135,9 +152,7 @@ class ObjectSpec:
 
     @property
     def spacing(self) -> float:
-        """Rest distance between neighbouring vertices (the sheet's grid step), m."""
-        if self.kind == "rod":
-            return self.size / (self.vertices - 1)
+        """Rest distance between neighbouring vertices (the grid step of sheet and cloth), m."""
         if self.kind == "ring":
             return 2.0 * self.size * math.sin(math.pi / self.vertices)
         return self.size / (self.vertices - 1)
@@ -154,8 +169,8 @@ class ObjectSpec:
         if not np.all(np.isfinite(a)):
             raise ValueError("object.start must be finite")
         if a.shape[1] == 2:
-            a = np.column_stack([a, np.full(V, self.radius)])
-        if self.kind != "sheet":
+            a = np.column_stack([a, np.full(V, self.radius + self.height)])
+        if self.kind not in GRIDS:
             loop = np.vstack([a, a[:1]]) if self.kind == "ring" else a
             stretch = np.linalg.norm(np.diff(loop, axis=0), axis=1) / self.spacing - 1.0
             worst = int(np.argmax(np.abs(stretch)))
@@ -175,14 +190,16 @@ class GripperSpec:
 
     Attributes:
         actuation: "mocap" (kinematic: the gripper follows the commanded velocity exactly) or
-            "position" (a body on slide x, slide y, hinge z driven by position servos on the
-            integrated velocity targets plus velocity feed-forward, so the object can push back).
-        kp: position gain of the slide servos, N/m. The hinge servo gets kp I / m (the same
-            natural frequency).
+            "position" (servos on the integrated velocity targets plus velocity feed-forward, so
+            the object can push back: in the plane a body on slide x, slide y, hinge z; in 3D a
+            free body pulled toward its own mocap target pose by Cartesian servos, see
+            :mod:`deformbench.physics.scene`).
+        kp: position gain of the translational servos, N/m. The rotational servos get kp I / m
+            (the same natural frequency).
         damping_ratio: damping ratio of the servos; kv = 2 zeta sqrt(kp m) acts on the velocity
             error (commanded minus actual), so steady motion has no lag.
-        force_limit: bound on the servo force of each slide, N.
-        torque_limit: bound on the servo torque of the hinge, N m.
+        force_limit: bound on the servo force of each translational axis, N.
+        torque_limit: bound on the servo torque of each rotational axis, N m.
         mass: gripper mass m, kg (position actuation).
 
     How the grippers turn is the task's (eq. 31: :class:`deformbench.control.orientation.OrientationLaw`),
@@ -213,7 +230,8 @@ class GripperSpec:
 
     @property
     def inertia(self) -> float:
-        """Moment of inertia about the vertical axis, m r^2 / 2 with r = SIZE, kg m^2."""
+        """Moment of inertia about the vertical axis, m r^2 / 2 with r = SIZE, kg m^2 (the same
+        about every axis in 3D: the gripper's inertia is isotropic)."""
         return 0.5 * self.mass * self.SIZE**2
 
 
@@ -245,6 +263,7 @@ class SceneSpec:
         dt: the physics step, s.
         gravity: (3,) gravitational acceleration, m/s^2; zero by default (a top-down planar
             workspace). With a floor, gravity is (0, 0, -floor.gravity) and this must stay zero.
+            A 3D object (cloth, cable) without a floor can hang in any gravity given here.
         floor: optional :class:`Floor` (enables object-floor contact, locks the rod's twist).
         width, height: the largest off-screen frame, pixels.
         view: half the side of the square the top camera frames, m (None: fit the object).
@@ -301,12 +320,12 @@ class SceneSpec:
 
     @property
     def edge_spring(self) -> stiffness.Spring | None:
-        """The rod's or ring's edge rows as a spring (None for the sheet, whose stretching is
-        the flex elasticity): E A / l0 ("material", clamped to the stiffest the step allows)
+        """The rod's, ring's or cable's edge rows as a spring (None for sheet and cloth, whose
+        stretching is the flex elasticity): E A / l0 ("material", clamped to the stiffest the step allows)
         or the stiffest ("inextensible"). An edge row's inverse weight (MuJoCo's diagApprox,
         ``flexedge_invweight0``) is the inverse vertex mass."""
         obj = self.object
-        if obj.kind == "sheet":
+        if obj.kind in GRIDS:
             return None
         inv_vertex = 1.0 / obj.vertex_mass
         if obj.stretch == "inextensible":
@@ -317,22 +336,26 @@ class SceneSpec:
     def grasp_spring(self) -> stiffness.Spring:
         """A grasp connect as the stiffest spring the step allows. Its inverse weight is the
         vertex's plus the gripper's translational ``body_invweight0``: 0 for a mocap gripper,
-        2 / (3 m) for one on two slides and a hinge (MuJoCo averages over the three axes)."""
+        2 / (3 m) for one on two slides and a hinge (MuJoCo averages over the three axes), 1 / m
+        for a free one (3D)."""
         g = self.grippers
-        inv_gripper = 0.0 if g.actuation == "mocap" else 2.0 / (3.0 * g.mass)
+        if g.actuation == "mocap":
+            inv_gripper = 0.0
+        else:
+            inv_gripper = (1.0 if self.object.spatial else 2.0 / 3.0) / g.mass
         return stiffness.stiffest(1.0 / self.object.vertex_mass + inv_gripper, self.dt)
 
     @property
     def axial_stiffness(self) -> float | None:
-        """The edges' effective axial stiffness E A, N (rod and ring; None for the sheet)."""
+        """The edges' effective axial stiffness E A, N (rod, ring, cable; None for sheet, cloth)."""
         edge = self.edge_spring
         return None if edge is None else edge.stiffness * self.object.spacing
 
     @property
     def planar(self) -> bool:
         """Whether the object's vertices move in the plane only (flexcomp ``dof="2d"``): no
-        floor and no vertical gravity."""
-        return self.floor is None and self.gravity[2] == 0.0
+        floor and no vertical gravity, and a planar object."""
+        return not self.object.spatial and self.floor is None and self.gravity[2] == 0.0
 
     @property
     def effective_gravity(self) -> tuple[float, float, float]:

@@ -1,13 +1,15 @@
 """Where the object's vertices are and which of them the grippers hold.
 
-The vertex numbering is MuJoCo's flexcomp numbering: a rod's vertices run from x = -L/2 to
-x = +L/2; a ring's run counter-clockwise from (R, 0); a sheet's index is ix * n + iy for the
-grid point (-S/2 + ix h, -S/2 + iy h). All objects lie in the plane z = radius.
+The vertex numbering is MuJoCo's flexcomp numbering: a rod's (and a cable's) vertices run
+from x = -L/2 to x = +L/2; a ring's run counter-clockwise from (R, 0); a sheet's (and a
+cloth's) index is ix * n + iy for the grid point (-S/2 + ix h, -S/2 + iy h). At rest all objects
+lie in the plane z = radius + height.
 
-A gripper holds two adjacent vertices (a rigid grasp: position and tangent). Its *held* vertex
-is the grasp vertex, where the gripper's origin sits; the *tangent* edge (from, to) gives the
-gripper's orientation theta = angle of x_to - x_from, the rod's tangent angle at the robot
-(Sec. VI of the paper).
+A gripper holds two adjacent vertices (a rigid grasp: position and tangent), a cloth's gripper
+three (the held vertex and its neighbours along both grid directions: position and the whole
+local frame; :func:`clamped`). Its *held* vertex is the grasp vertex, where the gripper's
+origin sits; the *tangent* edge (from, to) gives the gripper's orientation theta = angle of
+x_to - x_from, the rod's tangent angle at the robot (Sec. VI of the paper).
 """
 
 from __future__ import annotations
@@ -18,13 +20,17 @@ import numpy as np
 
 from deformbench.physics.spec import ObjectSpec
 
-__all__ = ["arc", "contour", "default_grasp", "rest_vertices", "tangent_edges"]
+__all__ = ["arc", "clamped", "contour", "default_grasp", "rest_vertices", "tangent_edges"]
+
+#: Objects whose vertices form a chain from end to end.
+_OPEN = ("rod", "cable")
 
 
 def rest_vertices(obj: ObjectSpec) -> np.ndarray:
-    """(V, 3) rest positions of the vertices, m: straight, circular or flat, centred at 0."""
-    n, z = obj.vertices, obj.radius
-    if obj.kind == "rod":
+    """(V, 3) rest positions of the vertices, m: straight, circular or flat, centred at 0 in
+    the plane z = radius + height."""
+    n, z = obj.vertices, obj.radius + obj.height
+    if obj.kind in _OPEN:
         x = np.linspace(-obj.size / 2, obj.size / 2, n)
         return np.column_stack([x, np.zeros(n), np.full(n, z)])
     if obj.kind == "ring":
@@ -54,9 +60,9 @@ def arc(length: float, vertices: int, turn: float) -> np.ndarray:
 
 
 def contour(obj: ObjectSpec) -> np.ndarray:
-    """Vertex indices of the object's boundary, counter-clockwise (a rod: end to end)."""
+    """Vertex indices of the object's boundary, counter-clockwise (a rod, a cable: end to end)."""
     n = obj.vertices
-    if obj.kind != "sheet":
+    if obj.kind not in ("sheet", "cloth"):
         return np.arange(n)
     k = np.arange(n - 1)
     bottom = k * n  # iy = 0, ix increasing
@@ -69,11 +75,11 @@ def contour(obj: ObjectSpec) -> np.ndarray:
 def default_grasp(obj: ObjectSpec, robots: int) -> tuple[int, ...]:
     """One vertex per robot, in chain order, spread along the object.
 
-    Rod: evenly from end to end (both ends included). Ring: evenly around the loop. Sheet: the
-    four corners (counter-clockwise from (-S/2, -S/2)) for 4 robots, evenly along the contour
-    otherwise.
+    Rod, cable: evenly from end to end (both ends included). Ring: evenly around the loop.
+    Sheet, cloth: the four corners (counter-clockwise from (-S/2, -S/2)) for 4 robots, evenly
+    along the contour otherwise.
     """
-    if obj.kind == "rod":
+    if obj.kind in _OPEN:
         return tuple(int(v) for v in np.rint(np.linspace(0, obj.vertices - 1, robots)))
     c = contour(obj)
     return tuple(int(c[int(round(k * len(c) / robots)) % len(c)]) for k in range(robots))
@@ -82,25 +88,50 @@ def default_grasp(obj: ObjectSpec, robots: int) -> tuple[int, ...]:
 def tangent_edges(obj: ObjectSpec, grasp) -> np.ndarray:
     """(N, 2) vertex pairs (from, to): the edge each gripper clamps, oriented along the chain.
 
-    Rod: (v, v+1), or (v-1, v) at the last vertex. Ring and sheet: v to the next contour
-    vertex counter-clockwise. Raises ValueError when two grippers would hold one vertex.
+    Rod, cable: (v, v+1), or (v-1, v) at the last vertex. Ring, sheet, cloth: v to the next
+    contour vertex counter-clockwise. Raises ValueError when two grippers would hold one vertex.
     """
     c = contour(obj)
     pos = {int(v): k for k, v in enumerate(c)}
     edges = []
     for i, v in enumerate(grasp):
-        if obj.kind == "rod":
+        if obj.kind in _OPEN:
             edges.append((v, v + 1) if v < obj.vertices - 1 else (v - 1, v))
         elif v not in pos:
-            raise ValueError(f"object.grasp[{i}] = {v} is not on the sheet's contour; grasp a "
+            raise ValueError(f"object.grasp[{i}] = {v} is not on the {obj.kind}'s contour; grasp a "
                              f"boundary vertex (ix or iy in {{0, {obj.vertices - 1}}})")
         else:
             edges.append((v, int(c[(pos[v] + 1) % len(c)])))
     e = np.array(edges, dtype=int)
-    held = e.ravel()
-    if len(set(held.tolist())) != held.size:
-        raise ValueError(
-            f"object.grasp {tuple(grasp)}: each gripper clamps its vertex and the next one, so two "
-            "grippers would share a vertex; keep grasp vertices at least 2 apart"
-        )
+    _unshared(e, grasp, "its vertex and the next one")
     return e
+
+
+def clamped(obj: ObjectSpec, grasp, edges: np.ndarray) -> np.ndarray:
+    """(N, K) the vertices each gripper holds by a connect, its held vertex first.
+
+    K = 2 (held vertex and the other end of its tangent edge ``edges``, (N, 2)) but for the
+    cloth, where K = 3: the held vertex (ix, iy) and its grid neighbours (ix +- 1, iy) and
+    (ix, iy +- 1) toward the interior, so that the grasp keeps the cloth's whole local frame.
+    Raises ValueError when two grippers would hold one vertex.
+    """
+    held = np.asarray(grasp, dtype=int)
+    if obj.kind != "cloth":
+        return np.column_stack([held, edges.sum(axis=1) - held])
+    n = obj.vertices
+    ix, iy = np.divmod(held, n)
+    along_x = np.where(ix < n - 1, ix + 1, ix - 1) * n + iy
+    along_y = ix * n + np.where(iy < n - 1, iy + 1, iy - 1)
+    out = np.column_stack([held, along_x, along_y])
+    _unshared(out, grasp, "its vertex and its two grid neighbours")
+    return out
+
+
+def _unshared(held: np.ndarray, grasp, what: str) -> None:
+    """ValueError if two grippers' clamped vertices (rows of ``held``) overlap."""
+    flat = held.ravel()
+    if len(set(flat.tolist())) != flat.size:
+        raise ValueError(
+            f"object.grasp {tuple(grasp)}: each gripper clamps {what}, so two grippers would "
+            "share a vertex; keep grasp vertices at least 2 apart"
+        )
