@@ -9,7 +9,10 @@ else none; see :mod:`deformbench.physics.gl`) and routes MuJoCo's warnings to th
 - :mod:`~deformbench.physics.stiffness`: solref/solimp that make edges and grasps springs of a
   chosen stiffness (E A / l0 from the material, or the stiffest the step allows).
 - :mod:`~deformbench.physics.scene`: :func:`build` a spec into an MJCF :class:`Scene`.
-- :mod:`~deformbench.physics.plant`: :class:`MujocoPlant`, the loop's Plant on the compiled model.
+- :mod:`~deformbench.physics.plant`: :class:`MujocoPlant`, the loop's Plant on the compiled model
+  (planar grippers), on the shared :class:`~deformbench.physics.plant.FlexPlant`.
+- :mod:`~deformbench.physics.plant3d`: :class:`SpatialPlant`, grippers that move and turn in 3D
+  holding a cloth or a cable; :func:`plant` picks the plant of a scene.
 - :mod:`~deformbench.physics.readout`: strain, grasp errors and wrenches, batched over samples.
 - :mod:`~deformbench.physics.energy`: the rod's bending energy (MuJoCo's discrete elastic rod).
 - :mod:`~deformbench.physics.render`: off-screen frames, video.mp4, re-rendering recorded states.
@@ -55,10 +58,18 @@ from deformbench.physics.plant import (  # noqa: E402
     MujocoPlant,
     PlantState,
 )
+from deformbench.physics.plant3d import SpatialPlant  # noqa: E402
 from deformbench.physics.scene import Scene, build  # noqa: E402
 from deformbench.physics.spec import Floor, GripperSpec, ObjectSpec, SceneSpec  # noqa: E402
 
 _log.install()  # after dm_control's import, which installs a warning callback of its own
+
+
+def plant(scene: Scene) -> MujocoPlant | SpatialPlant:
+    """The plant of a built scene: :class:`SpatialPlant` for a 3D object (cloth, cable),
+    :class:`MujocoPlant` (planar grippers) otherwise."""
+    return (SpatialPlant if scene.spec.object.spatial else MujocoPlant)(scene)
+
 
 __all__ = [
     "GRASP_ERROR_LIMIT",
@@ -72,5 +83,7 @@ __all__ = [
     "PlantState",
     "Scene",
     "SceneSpec",
+    "SpatialPlant",
     "build",
+    "plant",
 ]

@@ -353,9 +353,9 @@ class FlexPlant:
     def restore(self, state: PlantState) -> None:
         """Return to a snapshot taken by :meth:`save`; stepping then repeats bit for bit."""
         mujoco.mj_setState(self.model, self.data, state.physics, _INTEGRATION)
+        self._pose[:] = state.pose
         self._command[:] = state.command
         self._hold()
-        self._pose[:] = state.pose
         self.k = state.k
         self._warnings[:] = state.warnings
         self._bad_total = int(sum(self._warnings[w] for w in self._bad))

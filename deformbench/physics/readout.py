@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["grasp_error", "overstretched", "strain", "wrench"]
+__all__ = ["frame_error", "grasp_error", "overstretched", "pad_wrench", "sag", "strain", "wrench"]
 
 
 def strain(x: np.ndarray, edges: np.ndarray, rest: np.ndarray) -> np.ndarray:
@@ -25,30 +25,55 @@ def strain(x: np.ndarray, edges: np.ndarray, rest: np.ndarray) -> np.ndarray:
 
 def grasp_error(origin: np.ndarray, yaw: np.ndarray, x: np.ndarray, clamped: np.ndarray,
                 offset: np.ndarray) -> np.ndarray:
-    """(..., N) per gripper, the largest distance (m) from a clamped vertex to its grasp point.
-
-    The grasp points of gripper i are its origin plus its start offsets ``offset[i]`` turned by
-    its yaw about z, so slips in position and in tangent both show.
+    """(..., N) per planar gripper, the largest distance (m) from a clamped vertex to its grasp
+    point: :func:`frame_error` with the gripper turned by its yaw about z.
 
     Args:
         origin: (..., N, 3) gripper origins, m. yaw: (..., N) gripper turns since the start, rad.
-        x: (..., V, 3) vertex positions, m. clamped: (N, 2) vertices each gripper holds.
-        offset: (N, 2, 3) those vertices' start offsets from the gripper origin, m.
+        x: (..., V, 3) vertex positions, m. clamped: (N, K) vertices each gripper holds.
+        offset: (N, K, 3) those vertices' start offsets from the gripper origin, m.
     """
-    c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]  # (..., N, 1)
-    ox, oy = offset[..., 0], offset[..., 1]  # (N, 2)
-    rx, ry = c * ox - s * oy, s * ox + c * oy  # (..., N, 2)
-    turned = np.stack([rx, ry, np.broadcast_to(offset[..., 2], rx.shape)], axis=-1)
+    c, s = np.cos(yaw), np.sin(yaw)
+    zero, one = np.zeros_like(c), np.ones_like(c)
+    turn = np.stack([np.stack([c, -s, zero], axis=-1), np.stack([s, c, zero], axis=-1),
+                     np.stack([zero, zero, one], axis=-1)], axis=-2)
+    return frame_error(origin, turn, x, clamped, offset)
+
+
+def frame_error(origin: np.ndarray, rotation: np.ndarray, x: np.ndarray, clamped: np.ndarray,
+                offset: np.ndarray) -> np.ndarray:
+    """(..., N) per gripper, the largest distance (m) from a clamped vertex to its grasp point.
+
+    The grasp points of gripper i are its origin plus its rest offsets ``offset[i]`` turned by
+    its rotation since the rest configuration, so slips in position and in the held frame
+    (tangent, or the cloth's whole local frame) all show.
+
+    Args:
+        origin: (..., N, 3) gripper origins, m. rotation: (..., N, 3, 3) gripper rotations.
+        x: (..., V, 3) vertex positions, m. clamped: (N, K) vertices each gripper holds.
+        offset: (N, K, 3) those vertices' rest offsets from the gripper origin, m.
+    """
+    turned = np.einsum("...ij,...kj->...ki", rotation, offset)  # (..., N, K, 3)
     e = x[..., clamped, :] - origin[..., None, :] - turned
     return np.sqrt(np.einsum("...i,...i->...", e, e)).max(axis=-1)
+
+
+def sag(x: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """(...,) how far the object's lowest vertex hangs below the lowest gripper origin, m
+    (negative when the whole object is above every gripper).
+
+    Args:
+        x: (..., V, 3) vertex positions, m. origin: (..., N, 3) gripper origins, m.
+    """
+    return origin[..., 2].min(axis=-1) - x[..., 2].min(axis=-1)
 
 
 def wrench(force: np.ndarray, arm: np.ndarray, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Force (..., N, 3), N, and moment (..., N, 3), N m, of each gripper on the object.
 
     Args:
-        force: (..., N, 2, 3) force of each grasp constraint on its vertex, N.
-        arm: (..., N, 2, 3) each such vertex minus its gripper's origin, m (moments about it).
+        force: (..., N, K, 3) force of each grasp constraint on its vertex, N.
+        arm: (..., N, K, 3) each such vertex minus its gripper's origin, m (moments about it).
         contact: (..., N, 2, 3) force (N) and moment about the gripper's origin (N m) of each
             gripper's contacts with the object (its jaw pads), already summed.
     """
