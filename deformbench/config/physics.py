@@ -18,7 +18,7 @@ from pydantic import Field, PrivateAttr, model_validator
 from deformbench.config.models import (
     SIMULATORS,
     Config,
-    Point,
+    Coordinate,
     Section,
     Size,
     Team,
@@ -37,22 +37,34 @@ MAX_SHEET_SIDE = 80
 #: kg m^2 (its inertiabox) and refuses a body whose inertia is below mjMINVAL = 1e-15: below
 #: 6e-11 kg a vertex the model does not compile.
 MIN_VERTEX_MASS = 1e-10
-#: Numbers a sample records per gripper: ghost 2, theta, grasp_force 2, grasp_moment,
+#: Numbers a sample records per planar gripper: ghost 2, theta, grasp_force 2, grasp_moment,
 #: grasp_error, and the raw buffers grasp_connect 6, grasp_arm 6, grasp_pads 10, gripper_xpos 3,
 #: gripper_yaw.
 _PER_GRIPPER = 33
+#: Per 3D gripper: ghost 3, orientation 4, grasp_force 3, grasp_moment 3, grasp_error, and the
+#: raw grasp_pads 10, gripper_xpos 3; plus 6 for each clamped vertex (grasp_connect, grasp_arm).
+_PER_GRIPPER_3D = 27
+#: A 3D object's default height of its rest shape above the floor, m: the cloth lies on it,
+#: the cable starts straight at this height.
+DEFAULT_HEIGHT = {"cloth": 0.0, "cable": 0.3}
+#: Object kinds of a 3D team (desired points with 3 coordinates).
+SPATIAL_KINDS = ("cloth", "cable")
+#: A start vertex: [x, y] (at the rest height) or [x, y, z], m.
+Vertex = Annotated[list[Coordinate], Field(min_length=2, max_length=3)]
 
 
 class StartSection(Section):
     """The object's start shape: exactly one of ``arc_deg`` (rod) or ``points``."""
 
     arc_deg: Annotated[_between(-350.0, 350.0) | None, Field(
-        description="rod bent into a circular arc whose tangent turns counter-clockwise by this "
-                    "angle, degrees, from first to last vertex (positive: a U sagging towards -y); "
-                    "its chord lies on the x axis, centred at 0")] = None
-    points: Annotated[list[Point] | None, Field(min_length=3, max_length=10_000, description=(
-        "every vertex [x, y], m, in vertex order (rod and ring edges must keep their rest "
-        "length within 2 %)"))] = None
+        description="rod (cable) bent into a circular arc whose tangent turns by this angle, "
+                    "degrees, from first to last vertex: in the plane counter-clockwise (positive: "
+                    "a U sagging towards -y); the cable's arc lies in the vertical x-z plane "
+                    "(positive: a U sagging towards -z) at object.height; the chord lies along x, "
+                    "centred at 0")] = None
+    points: Annotated[list[Vertex] | None, Field(min_length=3, max_length=10_000, description=(
+        "every vertex [x, y] or [x, y, z], m, in vertex order (rod, ring and cable edges must "
+        "keep their rest length within 2 %)"))] = None
 
     @model_validator(mode="after")
     def _one(self):
@@ -64,15 +76,23 @@ class StartSection(Section):
 class ObjectSection(Section):
     """The deformable object the grippers hold (a MuJoCo flexcomp)."""
 
-    kind: Annotated[Literal["rod", "ring", "sheet"], Field(
-        description="rod (open elastic rod), ring (closed elastic loop) or sheet (square membrane)")] = "rod"
+    kind: Annotated[Literal["rod", "ring", "sheet", "cloth", "cable"], Field(
+        description="in the plane (a team with 2D desired points): rod (open elastic rod), ring "
+                    "(closed elastic loop) or sheet (square membrane); in 3D (3D desired points, "
+                    "gravity on): cloth (square sheet that stretches and bends, lying on the "
+                    "floor at the start) or cable (open elastic rod)")] = "rod"
     length: Annotated[Size, Field(description=(
-        "rest length, m: the rod's length, the ring's circumference, the sheet's side"))] = 1.0
+        "rest length, m: the rod's or cable's length, the ring's circumference, the sheet's or "
+        "cloth's side"))] = 1.0
     vertices: Annotated[int, Field(ge=3, le=400, description=(
-        f"vertex count (rod, ring), or vertices per side (sheet, at most {MAX_SHEET_SIDE})"))] = 40
-    radius: Annotated[Size, Field(description="tube radius (half the sheet's thickness), m")] = 0.005
+        f"vertex count (rod, ring, cable), or vertices per side (sheet, cloth, at most {MAX_SHEET_SIDE})"))] = 40
+    radius: Annotated[Size, Field(description="tube radius (half the sheet's or cloth's thickness), m")] = 0.005
+    height: Annotated[_between(0.0, 100.0) | None, Field(description=(
+        "height of the rest shape above the floor, m (null: 0 in the plane and for the cloth, "
+        "which lies on the floor; 0.3 for the cable)"))] = None
     young: Annotated[_between(0.0, 1e12, lo_open=True), Field(
-        description="Young's modulus, Pa: bending of rod and ring, stretching of the sheet")] = 1.0e6
+        description="Young's modulus, Pa: bending of rod, ring and cable, stretching of the "
+                    "sheet, stretching and bending of the cloth")] = 1.0e6
     poisson: Annotated[_between(0.0, 0.5, hi_open=True), Field(description="Poisson's ratio")] = 0.3
     damping: Annotated[_between(0.0, 1e3), Field(description="elastic damping, s")] = 0.01
     mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(
@@ -82,7 +102,7 @@ class ObjectSection(Section):
     start: Annotated[StartSection | None, Field(description=(
         "start shape (null: straight rod, circular ring, flat sheet, centred at 0)"))] = None
     stretch: Annotated[Literal["material", "inextensible"], Field(description=(
-        "rod and ring edges: material (axial stiffness E A / l0, A = pi r^2, clamped to the "
+        "rod, ring and cable edges: material (axial stiffness E A / l0, A = pi r^2, clamped to the "
         "stiffest the time step allows) or inextensible (that stiffest spring)"))] = "material"
     clamp: Annotated[bool, Field(description=(
         "stretch: material only: clamp a stiffness the time step cannot hold to the stiffest "
@@ -93,14 +113,19 @@ class ObjectSection(Section):
 
     @property
     def vertex_count(self) -> int:
-        """V, the number of vertices (a sheet's side squared)."""
-        return self.vertices**2 if self.kind == "sheet" else self.vertices
+        """V, the number of vertices (a sheet's or cloth's side squared)."""
+        return self.vertices**2 if self.kind in ("sheet", "cloth") else self.vertices
+
+    @property
+    def rest_height(self) -> float:
+        """The rest shape's height above the floor, m (``height``, or its default)."""
+        return self.height if self.height is not None else DEFAULT_HEIGHT.get(self.kind, 0.0)
 
     @model_validator(mode="after")
     def _buildable(self):
         """Refuse an object MuJoCo cannot build, or builds only in hours."""
-        if self.kind == "sheet" and self.vertices > MAX_SHEET_SIDE:
-            raise fail(f"a sheet of {self.vertices} x {self.vertices} vertices takes hours to build "
+        if self.kind in ("sheet", "cloth") and self.vertices > MAX_SHEET_SIDE:
+            raise fail(f"a {self.kind} of {self.vertices} x {self.vertices} vertices takes hours to build "
                        "(MuJoCo's build time grows as the fifth power of the side: 2 s at 80, an hour "
                        f"and a half at 400): use at most {MAX_SHEET_SIDE} vertices per side", "vertices")
         each = self.mass / self.vertex_count
@@ -112,30 +137,37 @@ class ObjectSection(Section):
 
 
 class FloorSection(Section):
-    """A floor under the object, with gravity (null: none, zero gravity: a top-down workspace)."""
+    """A floor at z = 0 under the object, with gravity (null: none and zero gravity in the plane,
+    a top-down workspace; in 3D the default floor, gravity on)."""
 
+    enabled: Annotated[bool, Field(description=(
+        "false: no floor; a 3D object still feels the gravity below (in the plane: use floor: null)"))] = True
     friction: Annotated[_between(0.0, 10.0), Field(description="sliding friction coefficient")] = 0.5
     gravity: Annotated[_between(0.0, 100.0, lo_open=True), Field(description="gravity, m/s^2")] = 9.81
 
 
 class GrippersSection(Section):
-    """How velocity commands drive the grippers, and their orientation (eq. 31)."""
+    """How velocity commands drive the grippers, and their orientation (eq. 31 in the plane; in
+    3D each keeps its start orientation relative to the team's fitted rotation)."""
 
     actuation: Annotated[Literal["mocap", "position"], Field(description=(
         "mocap: follow the commands exactly; position: servos on the integrated commands, so "
-        "the object can push back"))] = "mocap"
+        "the object can push back (in 3D: a free gripper pulled toward its target pose by six "
+        "Cartesian servos)"))] = "mocap"
     orientation_gain: Annotated[_between(0.0, 1e3), Field(
-        description="k_a of eq. 31, 1/s (0 keeps the gripper angles fixed)")] = 2.0
+        description="k_a of the orientation law, 1/s (eq. 31 in the plane; in 3D omega_i = "
+                    "k_a log(R_h B_i R_i^T), docs/physics.md; 0 keeps the orientations fixed)")] = 2.0
     orientation: Annotated[Literal["law", "policy"], Field(description=(
         "law: the task turns the grippers by eq. 31; policy: the environment's action holds "
         "their turn rates (deformbench.env)"))] = "law"
-    kp: Annotated[_between(0.0, 1e8, lo_open=True), Field(description="servo gain, N/m (position)")] = 2.0e4
+    kp: Annotated[_between(0.0, 1e8, lo_open=True), Field(
+        description="servo gain, N/m (position; rotations get kp I / m)")] = 2.0e4
     damping_ratio: Annotated[_between(0.0, 100.0, lo_open=True), Field(
         description="servo damping ratio (position)")] = 1.0
     force_limit: Annotated[_between(0.0, 1e6, lo_open=True), Field(
         description="servo force limit per axis, N (position)")] = 200.0
     torque_limit: Annotated[_between(0.0, 1e6, lo_open=True), Field(
-        description="servo torque limit, N m (position)")] = 20.0
+        description="servo torque limit per axis, N m (position)")] = 20.0
     mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(description="gripper mass, kg (position)")] = 1.0
 
 
@@ -147,11 +179,18 @@ class RenderSection(Section):
         "frames per second of simulated time; needs record.every <= 1 / fps"))] = 30
     width: Annotated[int, Field(ge=16, le=4096, description="frame width, pixels")] = 640
     height: Annotated[int, Field(ge=16, le=4096, description="frame height, pixels")] = 480
-    camera: Annotated[Literal["top"], Field(description="the top-down camera")] = "top"
+    camera: Annotated[Literal["top", "perspective"] | None, Field(description=(
+        "top (looking down) or perspective (from the front and above at 35 degrees); null: top "
+        "in the plane, perspective in 3D"))] = None
     shadows: Annotated[bool, Field(description="draw shadows (about 5x slower)")] = False
     forces: Annotated[bool, Field(description="draw grasp-force arrows")] = False
     view: Annotated[Size | None, Field(description=(
-        "half the side of the square the camera frames, m (null: fit the object)"))] = None
+        "half the side of the square the camera frames, m (null: fit the object); the "
+        "perspective camera frames about the same region"))] = None
+
+    def chosen(self, spatial: bool) -> str:
+        """The camera's name in the scene: ``camera``, or its default."""
+        return self.camera or ("perspective" if spatial else "top")
 
 
 class MujocoTeam(Team):
@@ -162,14 +201,17 @@ class MujocoTeam(Team):
 
 
 class MujocoConfig(Config):
-    """An experiment in the MuJoCo 4 testbed: N planar grippers rigidly grasping a flex object."""
+    """An experiment in the MuJoCo 4 testbed: N grippers rigidly grasping a flex object, in the
+    plane (rod, ring, sheet) or in 3D (cloth, cable; the team's desired points have 3
+    coordinates)."""
 
     simulator: Annotated[Literal["mujoco"], Field(
         description="which simulator runs the file: mujoco (physics testbed)")] = "mujoco"
     dt: Annotated[_between(0.0, 0.01, lo_open=True), Field(description="physics step, s")]
     team: Annotated[MujocoTeam, Field(description="the robots")]
     object: Annotated[ObjectSection, Field(default_factory=ObjectSection, description="the object")]
-    floor: Annotated[FloorSection | None, Field(description="floor with gravity (null: none)")] = None
+    floor: Annotated[FloorSection | None, Field(description=(
+        "floor with gravity (null: none in the plane; the default floor in 3D)"))] = None
     grippers: Annotated[GrippersSection, Field(default_factory=GrippersSection,
                                                description="the grippers")]
     render: Annotated[RenderSection, Field(default_factory=RenderSection, description="video")]
@@ -185,6 +227,7 @@ class MujocoConfig(Config):
             raise fail(f"{self.record.every:g} s between samples is too coarse for {self.render.fps} "
                        f"frames per second: set record.every <= {period:.4g} s or lower render.fps",
                        "record", "every")
+        self._check_dimension()
         if self.N < 2 and self.grippers.orientation_gain > 0:
             raise fail("eq. 31 aims each gripper at its neighbours: it needs at least 2 robots; set "
                        "grippers.orientation_gain: 0 for a single gripper", "grippers", "orientation_gain")
@@ -192,23 +235,47 @@ class MujocoConfig(Config):
             raise fail(f"{len(self.object.grasp)} grasp vertices for a team of {self.N} robots: "
                        "give one per robot", "object", "grasp")
         if self.object.start is not None and self.object.start.arc_deg is not None \
-                and self.object.kind != "rod":
-            raise fail(f"an arc start shape is for the rod, not the {self.object.kind}: "
+                and self.object.kind not in ("rod", "cable"):
+            raise fail(f"an arc start shape is for the rod and the cable, not the {self.object.kind}: "
                        "give start.points instead", "object", "start", "arc_deg")
+        if self.object.start is not None and self.object.start.points is not None \
+                and not self.spatial and any(len(p) == 3 for p in self.object.start.points):
+            raise fail(f"a {self.object.kind} lies in the plane: give its start points as [x, y]",
+                       "object", "start", "points")
         try:
             self._spec = self._build_spec()
         except ValueError as exc:  # the spec's messages start with the key they are about
             raise fail(*_locate(str(exc))) from None
 
+    @property
+    def spatial(self) -> bool:
+        """Whether this is a 3D experiment (the team's desired points have 3 coordinates)."""
+        return self.team.shape.geometry.dim == 3
+
+    def _check_dimension(self) -> None:
+        """cloth and cable need a 3D team, rod, ring and sheet a planar one."""
+        kind, dim = self.object.kind, self.team.shape.geometry.dim
+        if kind in SPATIAL_KINDS and dim != 3:
+            raise fail(f"a {kind} is a 3D object: give team.shape.points with 3 coordinates [x, y, z] "
+                       "(or use a rod, ring or sheet in the plane)", "object", "kind")
+        if kind not in SPATIAL_KINDS and dim != 2:
+            raise fail(f"a {kind} lies in the plane: give team.shape 2D points [x, y] (or use a cloth "
+                       "or cable in 3D)", "object", "kind")
+        if self.floor is not None and not self.floor.enabled and kind not in SPATIAL_KINDS:
+            raise fail("floor.enabled: false is for 3D objects; in the plane use floor: null",
+                       "floor", "enabled")
+
     def _sample_values(self) -> int:
         """The kinematic numbers of a sample plus the physics ones (deformbench.testbed): the
         render state, the vertices (V, 3), the edge strains (E,), the per-gripper readouts and
-        raw buffers, the overstretched flag, the floor's force (with a floor) and the rod's
-        bending energy."""
+        raw buffers, the overstretched flag, the floor's force (with a floor), the rod's or
+        cable's bending energy and a 3D object's sag."""
         spec = self._spec
-        return (super()._sample_values() + _render_state(spec) + 3 * spec.object.vertex_count
-                + _edges(spec.object) + _PER_GRIPPER * self.N + 1 + 3 * (spec.floor is not None)
-                + (spec.object.kind == "rod"))
+        o = spec.object
+        per = _PER_GRIPPER_3D + 6 * (3 if o.kind == "cloth" else 2) if o.spatial else _PER_GRIPPER
+        return (super()._sample_values() + _render_state(spec) + 3 * o.vertex_count
+                + _edges(o) + per * self.N + 1 + 3 * (spec.floor is not None)
+                + (o.kind in ("rod", "cable")) + o.spatial)
 
     def _recorded(self) -> str:
         """What a sample records, for messages: '4 robots and a 40-vertex rod'."""
@@ -220,7 +287,7 @@ class MujocoConfig(Config):
 
     def _build_spec(self):
         from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec
-        from deformbench.physics.topology import arc, default_grasp, tangent_edges
+        from deformbench.physics.topology import arc, clamped, default_grasp, tangent_edges
 
         o, g, r = self.object, self.grippers, self.render
         if o.kind == "ring":  # circumference of the V-gon with chord spacing = length / V
@@ -230,34 +297,49 @@ class MujocoConfig(Config):
         start = None
         if o.start is not None:
             start = (arc(o.length, o.vertices, math.radians(o.start.arc_deg))
-                     if o.start.arc_deg is not None else np.array(o.start.points, dtype=float))
+                     if o.start.arc_deg is not None else _vertices(o.start.points, o.radius + o.rest_height))
+            if o.kind == "cable" and o.start.arc_deg is not None:  # the arc's plane is x-z
+                start = np.column_stack([start[:, 0], np.zeros(len(start)), o.radius + o.rest_height + start[:, 1]])
+        floor = self.floor if self.floor is not None else (FloorSection() if self.spatial else None)
+        on = floor is not None and floor.enabled
         spec = SceneSpec(
             object=ObjectSpec(kind=o.kind, size=size, vertices=o.vertices, radius=o.radius,
                               young=o.young, poisson=o.poisson, damping=o.damping, mass=o.mass,
                               grasp=None if o.grasp is None else tuple(o.grasp), start=start,
-                              stretch=o.stretch, contact=o.contact, clamp=o.clamp),
+                              height=o.rest_height, stretch=o.stretch, contact=o.contact, clamp=o.clamp),
             robots=self.N,
             grippers=GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
                                  force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass),
             dt=self.dt,
-            floor=None if self.floor is None else Floor(self.floor.friction, self.floor.gravity),
+            floor=Floor(floor.friction, floor.gravity) if on else None,
+            gravity=(0.0, 0.0, -floor.gravity) if floor is not None and not on else (0.0, 0.0, 0.0),
             width=r.width,
             height=r.height,
             view=r.view,
         )
-        tangent_edges(spec.object, spec.object.grasp or default_grasp(spec.object, self.N))
+        grasp = spec.object.grasp or default_grasp(spec.object, self.N)
+        clamped(spec.object, grasp, tangent_edges(spec.object, grasp))
         return spec
+
+
+def _vertices(points, z: float) -> np.ndarray:
+    """(V, 3) start vertices from [x, y] (at height z) or [x, y, z] rows, m."""
+    return np.array([[*p, z] if len(p) == 2 else p for p in points], dtype=float)
 
 
 def _render_state(spec) -> int:
     """S, the length of the render state: qpos (2 or 3 slides per vertex, the V - 1 twist hinges
-    of a rod in 3D, the x, y and yaw joints of servo grippers) and a position and a quaternion
-    (7 numbers) per mocap body (the ghosts, mocap grippers)."""
+    of a rod or cable in 3D, the x, y and yaw joints of planar servo grippers, the free joints
+    (7 numbers) of 3D ones) and a position and a quaternion (7 numbers) per mocap body (the
+    ghosts, mocap grippers, the targets of 3D servo grippers)."""
     o, n = spec.object, spec.robots
     v = o.vertex_count
-    qpos = (2 if spec.planar else 3) * v + (v - 1 if o.kind == "rod" and not spec.planar else 0)
+    qpos = (2 if spec.planar else 3) * v + (v - 1 if o.kind in ("rod", "cable") and not spec.planar else 0)
     mocap = n if spec.ghosts else 0
     if spec.grippers.actuation == "mocap":
+        mocap += n
+    elif o.spatial:
+        qpos += 7 * n
         mocap += n
     else:
         qpos += 3 * n
@@ -265,11 +347,12 @@ def _render_state(spec) -> int:
 
 
 def _edges(o) -> int:
-    """E, the object's edges: a rod's V - 1, a ring's V, a sheet's rows, columns and diagonals."""
-    if o.kind == "sheet":
+    """E, the object's edges: a rod's or cable's V - 1, a ring's V, a sheet's or cloth's rows,
+    columns and diagonals."""
+    if o.kind in ("sheet", "cloth"):
         side = o.vertices - 1
         return 2 * o.vertices * side + side * side
-    return o.vertices - 1 if o.kind == "rod" else o.vertices
+    return o.vertices if o.kind == "ring" else o.vertices - 1
 
 
 def _locate(message: str) -> tuple[str, ...]:

@@ -1,4 +1,6 @@
-"""Gripper orientation law (eq. 31): each gripper turns toward the local chain direction.
+"""Gripper orientation laws: eq. 31 in the plane (:class:`OrientationLaw`: each gripper turns
+toward the local chain direction) and its 3D counterpart (:class:`FrameLaw`: each gripper
+keeps its start orientation relative to the team's fitted rotation).
 
 d(theta_i)/dt = k_a (theta_i^d - theta_i), with the angle error wrapped to (-pi, pi] and
 theta_i^d the direction of q_{i,i-1}/|q_{i,i-1}| + q_{i+1,i}/|q_{i+1,i}| inside the chain,
@@ -18,7 +20,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["OrientationLaw", "chain_directions", "desired_orientations", "orientation_rates", "turn_rates",
+from deformbench import quaternion
+from deformbench.shape import rotation, rotation_vector
+
+__all__ = ["FrameLaw", "OrientationLaw", "chain_directions", "desired_orientations", "orientation_rates", "turn_rates",
            "wrap"]
 
 
@@ -112,3 +117,56 @@ class OrientationLaw:
                 raise RuntimeError("call reset(q, theta) at the start of the episode first")
             targets = [d + o for d, o in zip(targets, self._offset)]
         return turn_rates(targets, theta.tolist(), self.gain)
+
+
+class FrameLaw:
+    """The 3D gripper orientation law: each gripper keeps its start orientation relative to
+    the team's fitted rotation R_h, so the grippers turn with the shape.
+
+    With R_i the rotation of gripper i (its quaternion, :meth:`SpatialPlant.heading
+    <deformbench.physics.plant3d.SpatialPlant.heading>`) and R_h the rotation of the optimal
+    similarity H = s_h R_h of the desired shape onto the positions (Umeyama), :meth:`reset`
+    stores each gripper's orientation in the team's frame, B_i = R_h(0)^T R_i(0), and the law
+    turns gripper i toward R_i^d = R_h B_i at the world-frame angular velocity
+
+        omega_i = k_a log(R_i^d R_i^T)   (rad/s; log: the rotation vector, angle in [0, pi]),
+
+    which turns R_i about a fixed axis toward R_i^d, the angle error decaying as exp(-k_a t)
+    while R_h holds still. In the plane (axis z) this is eq. 31's first-order law with the
+    chain direction replaced by the team's fitted angle.
+
+    Args:
+        gain: k_a > 0, 1/s.
+        shape: the desired geometry c (a 3D :class:`~deformbench.shape.Shape`).
+    """
+
+    #: The observation key of what it turns (deformbench.env.policy.ControllerPolicy).
+    observes = "orientation"
+
+    def __init__(self, gain: float, shape):
+        if not (math.isfinite(gain) and gain > 0):
+            raise ValueError(f"orientation gain k_a must be a positive number, got {gain!r}")
+        if shape.dim != 3:
+            raise ValueError(f"FrameLaw is the 3D orientation law: the shape has d = {shape.dim}; "
+                             "use OrientationLaw in the plane")
+        self.gain, self.shape = float(gain), shape
+        self._body: np.ndarray | None = None
+
+    def _team(self, q: np.ndarray) -> np.ndarray:
+        """(3, 3) R_h of positions q (N, 3) (the identity when the fit has no scale)."""
+        r = self.shape.fit(q).rotation
+        angle = float(np.linalg.norm(r))
+        return np.eye(3) if angle == 0.0 else rotation(r, angle)
+
+    def reset(self, q: np.ndarray, quats: np.ndarray) -> None:
+        """Remember each gripper's orientation in the team's frame, B_i = R_h^T R_i."""
+        self._body = np.einsum("ji,njk->nik", self._team(q), quaternion.to_matrix(quats))
+
+    def __call__(self, q: np.ndarray, quats: np.ndarray) -> np.ndarray:
+        """(N, 3) world-frame angular velocities k_a log(R_h B_i R_i^T), rad/s, for positions
+        q (N, 3) and gripper orientations ``quats`` (N, 4), unit quaternions (w, x, y, z)."""
+        if self._body is None:
+            raise RuntimeError("call reset(q, quats) at the start of the episode first")
+        desired = self._team(q) @ self._body  # (N, 3, 3)
+        error = desired @ np.swapaxes(quaternion.to_matrix(quats), -1, -2)
+        return self.gain * np.array([rotation_vector(e) for e in error])

@@ -7,7 +7,7 @@ import numpy as np
 from deformbench import laws
 from deformbench.config import Config
 from deformbench.control import Phased
-from deformbench.control.orientation import OrientationLaw
+from deformbench.control.orientation import FrameLaw, OrientationLaw
 from deformbench.env.environment import Environment
 from deformbench.env.policy import ControllerPolicy
 from deformbench.env.task import Reward, Task
@@ -41,7 +41,7 @@ def build_plant(config: Config):
     if config.simulator == "mujoco":
         from deformbench import physics
 
-        return physics.MujocoPlant(physics.build(config.scene_spec()))
+        return physics.plant(physics.build(config.scene_spec()))
     from deformbench.kinematic import KinematicPlant
 
     initial = config.team.initial
@@ -61,10 +61,13 @@ def _initial(config: Config):
     return lambda rng: center + rng.uniform(-half, half, size=(config.N, 2))
 
 
-def _orientation(config: Config) -> OrientationLaw | None:
-    """Eq. 31 with the config's k_a (None: no grippers, or k_a = 0 holds the angles)."""
+def _orientation(config: Config) -> OrientationLaw | FrameLaw | None:
+    """The gripper orientation law with the config's k_a: eq. 31 in the plane, the frame law
+    in 3D (None: no grippers, or k_a = 0 holds the orientations)."""
     if config.simulator != "mujoco" or config.grippers.orientation_gain == 0:
         return None
+    if config.spatial:
+        return FrameLaw(config.grippers.orientation_gain, config.team.shape.geometry)
     return OrientationLaw(config.grippers.orientation_gain, closed=config.object.kind != "rod")
 
 
