@@ -1,27 +1,33 @@
 """The MuJoCo testbed as the runner drives it: plant, per-sample physics records, video.
 
-:func:`recording` gives the runner's recording of a :class:`~deformbench.physics.MujocoPlant`:
+:func:`recording` gives the runner's recording of a :class:`~deformbench.physics.MujocoPlant`
+(planar) or :class:`~deformbench.physics.SpatialPlant` (3D):
 a sampler that stores the plant's readouts in the timeseries (keys below) and the step that
 derives the rest after the loop; :func:`render` writes video.mp4 from the recorded render
 states, so a live run and ``deformbench render RUN_DIR`` produce the same frames.
 
-Keys a physics run adds (T samples, N grippers, V vertices, E edges, S the render state):
+Keys a physics run adds (T samples, N grippers, V vertices, E edges, S the render state;
+d = 2 in the plane, 3 in 3D):
 
-================  ===========  ============================================================
-key               shape        meaning
-================  ===========  ============================================================
-theta             (T, N)       gripper angles (eq. 31), rad
-grasp_force       (T, N, 2)    force each gripper exerts on the object, world frame, N
-grasp_moment      (T, N)       moment about z each gripper exerts on the object, N m
-grasp_error       (T, N)       distance gripper to held vertices, m
-object            (T, V, 3)    object vertex positions, m
-strain            (T, E)       edge stretch relative to rest length
-overstretched     (T,)         1 where strain or grasp error passed its limit (see physics)
-bending_energy    (T,)         rod bending energy, J (rods)
-floor_force       (T, 3)       contact force of the floor on the object, N (with a floor)
-ghost             (T, N, 2)    the desired shape H c_io + q_o shown in the video, m
-render_state      (T, S)       qpos and mocap poses: what a frame depends on
-================  ===========  ============================================================
+================  ============  ===========================================================
+key               shape         meaning
+================  ============  ===========================================================
+theta             (T, N)        gripper angles (eq. 31), rad (planar)
+orientation       (T, N, 4)     gripper orientations, unit quaternions w, x, y, z: rotation
+                                since the rest configuration (3D)
+grasp_force       (T, N, d)     force each gripper exerts on the object, world frame, N
+grasp_moment      (T, N)        moment about z each gripper exerts on the object, N m
+                  (T, N, 3)     in 3D: the moment vector about the gripper origin, N m
+grasp_error       (T, N)        distance gripper to held vertices (position and frame), m
+object            (T, V, 3)     object vertex positions, m
+strain            (T, E)        edge stretch relative to rest length
+overstretched     (T,)          1 where strain or grasp error passed its limit (see physics)
+bending_energy    (T,)          rod or cable bending energy, J (rod, cable)
+sag               (T,)          lowest vertex below the lowest gripper origin, m (3D)
+floor_force       (T, 3)        contact force of the floor on the object, N (with a floor)
+ghost             (T, N, d)     the desired shape H c_io + q_o shown in the video, m
+render_state      (T, S)        qpos and mocap poses: what a frame depends on
+================  ============  ===========================================================
 """
 
 from __future__ import annotations
@@ -52,13 +58,11 @@ def recording(plant, shape: Shape, recorder: Recorder):
     ghost markers: the desired shape H c_io + q_o of each recorded q, also written into the
     render states so that the video shows them.
     """
-    from deformbench import physics
-
     raw = plant.raw()
     derived = plant.readouts(raw)
-    stored = {k: v for k, v in raw.items() if k not in physics.RAW_ONLY} | {"ghost": plant.positions()}
+    stored = {k: v for k, v in raw.items() if k not in plant.RAW_ONLY} | {"ghost": plant.positions()}
     arrays = {k: recorder.add(k, v.shape, v.dtype) for k, v in (stored | derived).items()}
-    arrays |= {k: np.empty((recorder.capacity, *raw[k].shape)) for k in physics.RAW_ONLY}
+    arrays |= {k: np.empty((recorder.capacity, *raw[k].shape)) for k in plant.RAW_ONLY}
 
     def sample(row: int) -> None:
         for key, value in plant.raw().items():
@@ -123,7 +127,8 @@ def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str
     try:
         video.rerender(model, data["render_state"][frames], tmp, r.fps,
                        forces=data["grasp_force"][frames] if r.forces else None,
-                       width=r.width, height=r.height, shadows=r.shadows)
+                       width=r.width, height=r.height, shadows=r.shadows,
+                       camera=r.chosen(config.spatial))
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

@@ -18,7 +18,7 @@ from pydantic import Field, PrivateAttr, model_validator
 from deformbench.config.models import (
     SIMULATORS,
     Config,
-    Coordinate,
+    Point,
     Section,
     Size,
     Team,
@@ -49,8 +49,7 @@ _PER_GRIPPER_3D = 27
 DEFAULT_HEIGHT = {"cloth": 0.0, "cable": 0.3}
 #: Object kinds of a 3D team (desired points with 3 coordinates).
 SPATIAL_KINDS = ("cloth", "cable")
-#: A start vertex: [x, y] (at the rest height) or [x, y, z], m.
-Vertex = Annotated[list[Coordinate], Field(min_length=2, max_length=3)]
+
 
 
 class StartSection(Section):
@@ -62,7 +61,7 @@ class StartSection(Section):
                     "a U sagging towards -y); the cable's arc lies in the vertical x-z plane "
                     "(positive: a U sagging towards -z) at object.height; the chord lies along x, "
                     "centred at 0")] = None
-    points: Annotated[list[Vertex] | None, Field(min_length=3, max_length=10_000, description=(
+    points: Annotated[list[Point] | None, Field(min_length=3, max_length=10_000, description=(
         "every vertex [x, y] or [x, y, z], m, in vertex order (rod, ring and cable edges must "
         "keep their rest length within 2 %)"))] = None
 
@@ -250,11 +249,11 @@ class MujocoConfig(Config):
     @property
     def spatial(self) -> bool:
         """Whether this is a 3D experiment (the team's desired points have 3 coordinates)."""
-        return self.team.shape.geometry.dim == 3
+        return self.dim == 3
 
     def _check_dimension(self) -> None:
         """cloth and cable need a 3D team, rod, ring and sheet a planar one."""
-        kind, dim = self.object.kind, self.team.shape.geometry.dim
+        kind, dim = self.object.kind, self.dim
         if kind in SPATIAL_KINDS and dim != 3:
             raise fail(f"a {kind} is a 3D object: give team.shape.points with 3 coordinates [x, y, z] "
                        "(or use a rod, ring or sheet in the plane)", "object", "kind")

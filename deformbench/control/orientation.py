@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from deformbench import quaternion
-from deformbench.shape import rotation, rotation_vector
+from deformbench.shape import rotation_vector
 
 __all__ = ["FrameLaw", "OrientationLaw", "chain_directions", "desired_orientations", "orientation_rates", "turn_rates",
            "wrap"]
@@ -154,9 +154,7 @@ class FrameLaw:
 
     def _team(self, q: np.ndarray) -> np.ndarray:
         """(3, 3) R_h of positions q (N, 3) (the identity when the fit has no scale)."""
-        r = self.shape.fit(q).rotation
-        angle = float(np.linalg.norm(r))
-        return np.eye(3) if angle == 0.0 else rotation(r, angle)
+        return quaternion.to_matrix(quaternion.from_rotation_vector(self.shape.fit(q).rotation))
 
     def reset(self, q: np.ndarray, quats: np.ndarray) -> None:
         """Remember each gripper's orientation in the team's frame, B_i = R_h^T R_i."""

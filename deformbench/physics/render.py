@@ -36,7 +36,8 @@ def available() -> gl.GLStatus:
 
 
 class Renderer:
-    """Frames of a compiled scene model from a camera (the top-down ``top`` by default).
+    """Frames of a compiled scene model from a camera (the top-down ``top`` by default, or the
+    ``perspective`` one that frames a 3D scene from the front and above).
 
     Args:
         model: the scene's MjModel (``plant.model``, or ``scene.compile()`` to re-render).
@@ -155,16 +156,18 @@ def write_video(path, frames: Iterable[np.ndarray], fps: float) -> Path:
 
 def rerender(model: mujoco.MjModel, states: np.ndarray, path, fps: float, *,
              forces: np.ndarray | None = None, width: int = 640, height: int = 480,
-             shadows: bool = False, force_scale: float = 0.01) -> Path:
+             shadows: bool = False, force_scale: float = 0.01, camera: str = names.CAMERA) -> Path:
     """Re-render recorded samples into a video.
 
     Args:
         model: the compiled scene model (rebuild it from the run's spec: ``build(spec).compile()``).
         states: (T, S) recorded ``plant.render_state()`` rows.
         path: the mp4 to write. fps: its frame rate.
-        forces: optional (T, N, 2) recorded grasp forces, N, for arrows.
+        forces: optional (T, N, 2) or (T, N, 3) recorded grasp forces, N, for arrows.
+        camera: the camera's name: ``top`` (looking down) or ``perspective`` (from the front
+            and above, the default of 3D scenes; see :mod:`deformbench.physics.scene`).
     """
-    with Renderer(model, width, height, shadows=shadows, force_scale=force_scale) as r:
+    with Renderer(model, width, height, shadows=shadows, force_scale=force_scale, camera=camera) as r:
         frames = (r.frame(s, None if forces is None else forces[k]) for k, s in enumerate(states))
         return write_video(path, frames, fps)
 
