@@ -73,6 +73,8 @@ AXES = ("x", "y", "z", "rx", "ry", "rz")
 FLOOR = "floor"
 DOFS = ("x", "y", "yaw")
 GHOST_RADIUS = 0.012
+#: Half side of the ground plane, in views (wide enough to reach the perspective camera's horizon).
+FLOOR_SIZE = 12.0
 FOVY = 45.0
 #: Contact bits (contype, conaffinity): the flex meets the floor, itself and the jaw pads;
 #: pads meet only the flex.
@@ -240,7 +242,7 @@ def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
     collide = spec.floor is not None
     friction = spec.floor.friction if collide else 1.0
     contype, conaffinity = FLOOR_BITS if collide else (0, 0)
-    root.worldbody.add("geom", name=FLOOR, type="plane", size=[4 * view, 4 * view, 0.1],
+    root.worldbody.add("geom", name=FLOOR, type="plane", size=[FLOOR_SIZE * view, FLOOR_SIZE * view, 0.1],
                        material="ground", contype=contype, conaffinity=conaffinity,
                        condim=3, friction=[friction, 0.005, 0.0001])
     aspect = spec.width / spec.height
@@ -286,6 +288,8 @@ def _object(root, spec: SceneSpec) -> None:
     friction = spec.floor.friction if spec.floor is not None else OBJECT_FRICTION[0]
     c.friction = [friction, *OBJECT_FRICTION[1:]]
     c.solref = [2.0 * spec.dt, 1.0]  # the stiffest contact MuJoCo's refsafe allows
+    if obj.spatial:  # contacts found a radius early, active only at touch: no step of delay
+        c.margin = c.gap = obj.radius
 
 
 def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):

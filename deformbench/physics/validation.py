@@ -1,7 +1,9 @@
 """Textbook checks of the MuJoCo physics layer (``deformbench check-physics``).
 
-Every case builds a small zero-gravity scene through :class:`~deformbench.physics.SceneSpec`,
-:func:`~deformbench.physics.build` and :class:`~deformbench.physics.MujocoPlant`, holds or moves
+Every planar case builds a small zero-gravity scene through :class:`~deformbench.physics.SceneSpec`,
+:func:`~deformbench.physics.build` and :class:`~deformbench.physics.MujocoPlant` (the 3D cases,
+cable_weight .. grasp_frame_3d, a cable or cloth under gravity, on a table or in zero gravity,
+with :class:`~deformbench.physics.SpatialPlant`), holds or moves
 the object with mocap grippers (``plant.apply`` + ``plant.step``), loads a vertex body
 (``plant.data.xfrc_applied``) where the case needs a load, reads the public readouts (grasp
 wrench, strain, vertices) and compares one measured number with a textbook formula, corrected
@@ -41,9 +43,12 @@ import numpy as np
 from deformbench.loop import Diverged
 from deformbench.physics import scene as names
 from deformbench.physics.energy import second_moment
+from deformbench import quaternion
 from deformbench.physics.plant import MujocoPlant
+from deformbench.physics.plant3d import SpatialPlant, align
 from deformbench.physics.scene import build
-from deformbench.physics.spec import ObjectSpec, SceneSpec
+from deformbench.physics.spec import Floor, ObjectSpec, SceneSpec
+from deformbench.shape import rotation_vector
 
 __all__ = ["CASES", "Case", "Measurement", "Result", "discrete_arc", "format_table", "run",
            "segment_distances", "select", "write_json"]
@@ -554,6 +559,149 @@ def ring_path_energy(memo: Memo) -> list[Measurement]:
                         float(drop[k] / top.max()), 0.0, f"energy {e[-1]:.3g} J at the end of the path")]
 
 
+# --------------------------------------------------------------------------- 3D
+GRAVITY = 9.81
+CABLE = {"length": 1.0, "span": 0.8, "vertices": 31, "radius": 0.005, "young": 1e4, "mass": 0.1,
+         "damping": 0.2, "height": 0.5}
+CLOTH = {"size": 0.4, "vertices": 9, "radius": 0.003, "young": 1e5, "mass": 0.1, "damping": 0.05}
+#: The 3D grasp-frame check: one gripper turns by TURN_DEG about TURN_AXIS in TURN_TIME.
+TURN_DEG, TURN_AXIS, TURN_TIME = 60.0, (1.0, 1.0, 1.0), 1.0
+
+
+def catenary(length: float, span: float) -> float:
+    """The parameter a (m) of the catenary of ``length`` hanging between supports ``span``
+    apart at one height: length = 2 a sinh(span / (2 a)) (solved by bisection; span < length)."""
+    lo, hi = span / 1e3, 1e3 * length
+    for _ in range(200):
+        a = math.sqrt(lo * hi)
+        lo, hi = (a, hi) if 2 * a * math.sinh(span / (2 * a)) > length else (lo, a)
+    return math.sqrt(lo * hi)
+
+
+def _spatial(obj: ObjectSpec, robots: int, *, gravity: float = GRAVITY, floor=None) -> SpatialPlant:
+    """A 3D plant of ``obj`` held by ``robots`` mocap grippers at rest (no ghosts), under
+    gravity (0, 0, -gravity) or on ``floor``."""
+    plant = SpatialPlant(build(SceneSpec(object=obj, robots=robots, ghosts=False, floor=floor,
+                                         gravity=(0.0, 0.0, 0.0) if floor else (0.0, 0.0, -gravity))))
+    plant.apply(np.zeros((robots, 3)))
+    return plant
+
+
+def _hanging_cable() -> dict:
+    """A cable hanging at rest between two grippers at one height, settled: its sag, the sum
+    of the vertical grasp forces, the catenary's sag and a note.
+
+    L = 1 m, span s = 0.8 m, V = 31, E = 10 kPa (bending length sqrt(E I / T) = 5 mm, so the
+    cable is nearly flexible), inextensible edges. It starts on the catenary sampled at equal
+    arc length (x = a asinh(s_k / a), z = sqrt(a^2 + s_k^2)), the grippers along its end
+    edges, and settles under Rayleigh damping 0.2 s."""
+    c = CABLE
+    a = catenary(c["length"], c["span"])
+    arc = np.linspace(-c["length"] / 2, c["length"] / 2, c["vertices"])
+    z = np.sqrt(a**2 + arc**2)
+    start = np.column_stack([a * np.arcsinh(arc / a), np.zeros_like(arc), c["height"] + z - z[0]])
+    obj = ObjectSpec(kind="cable", size=c["length"], vertices=c["vertices"], radius=c["radius"],
+                     young=c["young"], mass=c["mass"], damping=c["damping"], start=start,
+                     stretch="inextensible")
+    plant = _spatial(obj, 2)
+    sag, note = _settle(plant, plant.sag, rtol=1e-4)
+    return {"sag": sag, "lift": float(plant.grasp_force()[:, 2].sum()), "note": note,
+            "catenary": a * (math.cosh(c["span"] / (2 * a)) - 1.0),
+            "label": f"L = {c['length']:g} m, span {c['span']:g} m, V = {c['vertices']}"}
+
+
+def cable_weight(memo: Memo) -> list[Measurement]:
+    """The hanging cable's grippers carry its weight: sum_i F_z,i = m g (Newton's first law)."""
+    c = _once(memo, "cable", _hanging_cable)
+    return [Measurement(c["label"], "sum of vertical grasp forces, N", c["lift"], CABLE["mass"] * GRAVITY,
+                        c["note"])]
+
+
+def cable_sag(memo: Memo) -> list[Measurement]:
+    """The hanging cable sags as the inextensible chain: by a (cosh(s / (2 a)) - 1) below its
+    supports, with L = 2 a sinh(s / (2 a)) (the catenary of a flexible cable under its own
+    weight; H. M. Irvine, *Cable Structures*, 1981, ch. 1)."""
+    c = _once(memo, "cable", _hanging_cable)
+    return [Measurement(c["label"], "sag below the grippers, m", c["sag"], c["catenary"], c["note"])]
+
+
+def _cloth(**kw) -> ObjectSpec:
+    return ObjectSpec(kind="cloth", **CLOTH, **kw)
+
+
+def cloth_weight(memo: Memo) -> list[Measurement]:
+    """A cloth held at its 4 corners at rest: the grippers carry its weight, sum_i F_z,i = m g
+    (Newton's first law). S = 0.4 m, 9 x 9 vertices, E = 100 kPa, 6 mm thick, at 0.3 m in
+    gravity without a floor; the corners first move 10 % of their distance inward in 0.5 s so
+    that the cloth hangs slack, then hold."""
+    plant = _spatial(_cloth(height=0.3), 4)
+    q = plant.positions()
+    inward = np.column_stack([-0.2 * q[:, :2], np.zeros(4)])  # 10 % in 0.5 s
+    plant.apply(inward)
+    plant.advance(round(0.5 / plant.dt))
+    plant.apply(np.zeros((4, 3)))
+    _, note = _settle(plant, lambda: float(plant.grasp_force()[:, 2].sum()), rtol=1e-5)
+    return [Measurement("4 corners", "sum of vertical grasp forces, N", float(plant.grasp_force()[:, 2].sum()),
+                        CLOTH["mass"] * GRAVITY, note)]
+
+
+def cloth_table(memo: Memo) -> list[Measurement]:
+    """No interpenetration of cloth and table: the cloth lies on the floor (friction 0.5),
+    held at its corners; the grippers drag it 0.1 m along x in 1 s, then lift it 0.1 m while
+    closing by 10 % in 1 s. Measured every 10 steps: the deepest penetration r - min_v z_v
+    (the vertices are spheres of radius r, half the thickness) relative to the thickness 2 r."""
+    plant = _spatial(_cloth(), 4, floor=Floor())
+    r, deepest = CLOTH["radius"], -math.inf
+    q = plant.positions()
+    steps = round(1.0 / plant.dt)
+    for v in (np.tile([0.1, 0.0, 0.0], (4, 1)),
+              np.column_stack([-0.1 * (q[:, :2] - q[:, :2].mean(axis=0)), np.full(4, 0.1)])):
+        plant.apply(v)
+        for _ in range(steps // 10):
+            plant.advance(10)
+            deepest = max(deepest, r - float(plant.vertices()[:, 2].min()))
+    return [Measurement("dragged 0.1 m, lifted 0.1 m", "deepest penetration / thickness",
+                        deepest / (2 * r), 0.0, f"lowest vertex {r - deepest:.4g} m, r = {r:g} m")]
+
+
+def _turn(plant: SpatialPlant) -> np.ndarray:
+    """Turn gripper 0 of ``plant`` by TURN_DEG about TURN_AXIS in TURN_TIME and hold it 0.2 s;
+    returns the commanded rotation (3, 3)."""
+    angle = math.radians(TURN_DEG)
+    axis = np.array(TURN_AXIS) / np.linalg.norm(TURN_AXIS)
+    plant.apply(np.zeros((1, 3)), (angle / TURN_TIME * axis)[None])
+    plant.advance(round(TURN_TIME / plant.dt))
+    plant.apply(np.zeros((1, 3)))
+    plant.advance(round(0.2 / plant.dt))
+    return quaternion.to_matrix(quaternion.from_rotation_vector(angle * axis))
+
+
+def grasp_frame_3d(memo: Memo) -> list[Measurement]:
+    """The 3D grasp keeps the held frame: one gripper (zero gravity) turns by 60 degrees about
+    (1, 1, 1); the held frame must turn with it. Cable (V = 21, the gripper on edge (0, 1)):
+    the angle between the held edge and the turned rest tangent. Cloth corner (9 x 9, the
+    gripper on vertex 0 and its two grid neighbours): the angle of the rotation that best
+    turns the rest offsets of the neighbours into the measured ones (Kabsch) relative to the
+    commanded one. Both relative to the turn angle."""
+    out = []
+    cable = ObjectSpec(kind="cable", size=0.5, vertices=21, radius=0.005, young=1e6, mass=0.05, damping=0.1)
+    for label, obj in (("cable end edge", cable), ("cloth corner frame", _cloth())):
+        plant = _spatial(obj, 1, gravity=0.0)
+        rows = plant.scene.clamped[0]
+        rest = plant.scene.rest[rows[1:]] - plant.scene.rest[rows[0]]
+        R = _turn(plant)
+        x = plant.vertices()
+        now = x[rows[1:]] - x[rows[0]]
+        if len(rest) == 1:
+            want = R @ rest[0]
+            error = math.acos(min(1.0, float(now[0] @ want) / (np.linalg.norm(now[0]) * np.linalg.norm(want))))
+        else:
+            error = float(np.linalg.norm(rotation_vector(align(rest, now) @ R.T)))
+        out.append(Measurement(label, "frame angle error / turn angle", error / math.radians(TURN_DEG), 0.0,
+                               f"error {math.degrees(error):.3g} deg"))
+    return out
+
+
 # --------------------------------------------------------------------------- the table
 @dataclass(frozen=True)
 class Case:
@@ -601,6 +749,20 @@ CASES: dict[str, Case] = {c.name: c for c in (
          ring_path_force),
     Case("ring_path_energy", "energy never dips along the path", 1e-6, "zero",
          "any dip is a wrong energy; 1e-6 is round-off in the trapezoidal sum", ring_path_energy),
+    Case("cable_weight", "sum_i F_z,i = m g (3D cable at rest)", 1e-3, "ratio",
+         "Newton's first law: the grasp connects carry all of it (measured 1 + 1e-8); a missed "
+         "load path would show as O(1)", cable_weight),
+    Case("cable_sag", "sag = a (cosh(s / 2a) - 1), L = 2 a sinh(s / 2a)", 0.01, "ratio",
+         "the discrete chain converges to the catenary as 1/V^2 and its bending length (5 mm) "
+         "is 1 % of the span; measured 6e-4", cable_sag),
+    Case("cloth_weight", "sum_i F_z,i = m g (cloth held at 4 corners)", 1e-3, "ratio",
+         "Newton's first law, as cable_weight (measured 1 - 3e-6)", cloth_weight),
+    Case("cloth_table", "max (r - min_v z_v) / (2 r) ~ 0 (no penetration of the table)", 0.1, "zero",
+         "contact is soft: allow a tenth of the thickness. Without the early contact margin "
+         "(margin = gap = r) the lift reached 0.17 of it; with it the cloth stays above", cloth_table),
+    Case("grasp_frame_3d", "held frame turns with the gripper (angle error / turn angle ~ 0)", 0.01, "zero",
+         "the connects are the stiffest springs the step allows; under 1 % of the turn "
+         "(measured 1e-5 for the cable's edge, 4e-5 for the cloth's corner frame)", grasp_frame_3d),
 )}
 
 
