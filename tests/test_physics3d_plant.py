@@ -52,7 +52,8 @@ def test_readouts_have_their_3d_shapes():
 
 def test_hanging_cable_weighs_m_g_on_its_grippers():
     """Two grippers 0.3 m apart hold a 0.4 m cable that starts on its catenary: after 1 s the
-    vertical grasp forces sum to m g (Newton) within 1e-3 and the horizontal ones cancel."""
+    vertical grasp forces sum to m g (Newton) within 1e-3 (measured 1 - 4e-7) and the
+    horizontal ones cancel."""
     a = catenary(0.4, 0.3)
     s = np.linspace(-0.2, 0.2, 11)
     start = np.column_stack([a * np.arcsinh(s / a), np.zeros(11), 0.5 + np.sqrt(a**2 + s**2)])
@@ -101,7 +102,8 @@ def test_mocap_turns_are_exact_and_snapshots_repeat_bit_for_bit():
 
 def test_servo_grippers_follow_their_commands_without_lag():
     """Position grippers (free bodies on Cartesian servos toward a mocap target) moving at
-    5 cm/s and turning at 0.4 rad/s about x track the commanded pose (measured 1e-5 m, 3e-4 rad)."""
+    5 cm/s and turning at 0.4 rad/s about x track the commanded pose after 0.5 s (measured
+    3e-5 m and 1.1e-3 rad, the servos' compliance under the cable's pull)."""
     p = spatial(cable(), 2, actuation="position")
     q0 = p.positions()
     v, w = np.array([0.0, 0.03, 0.04]), np.array([0.4, 0.0, 0.0])

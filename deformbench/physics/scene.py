@@ -3,8 +3,10 @@
 The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
 
 - the object ``object``: a flexcomp (rod: 1D grid with bending elasticity and edge-length
-  equalities; ring: 1D circle; sheet: 2D grid with ``elastic2d="stretch"``), vertex bodies
-  ``object_<v>``, lying in the plane z = radius at rest (straight, circular or flat). Rod and
+  equalities; ring: 1D circle; sheet: 2D grid with ``elastic2d="stretch"``; in 3D the cable,
+  a rod with ``dof="full"``, and the cloth, a 2D grid with ``elastic2d="both"``, stretching and
+  bending), vertex bodies ``object_<v>``, lying in the plane z = radius + height at rest
+  (straight, circular or flat). Rod and
   ring edges are springs of axial stiffness E A / l0 (or the stiffest the step allows), their
   equality rows' solref/solimp from :attr:`SceneSpec.edge_spring
   <deformbench.physics.spec.SceneSpec.edge_spring>`. In a planar
@@ -19,6 +21,13 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   grasp). Rod and ring only: a sheet's grasp is at its contour, where a pad would cut into the
   membrane. Contact bits: the flex has contype 1, conaffinity 3, the floor 1 / 1 and the pads
   2 / 0, so pads touch the object only and never the floor or each other;
+- in 3D, N grippers ``gripper_<i>`` that move and turn in space: mocap bodies (position and
+  quaternion), or free bodies (gravity compensated) driven toward a mocap target
+  ``gripper_<i>_target`` by six Cartesian servos (:func:`_spatial_gripper`); their connects
+  hold the held vertex and its neighbour (cable: position and tangent; the cable's twist is
+  its own) or, on a cloth, the held vertex and its two grid neighbours (position and the
+  whole local frame). No jaw pads: the held cloth or cable is stopped by its own contacts;
+  3D flex contacts are found a radius early (margin = gap = radius), active only at touch;
 - N planar grippers ``gripper_<i>`` at their held vertices: mocap bodies, or bodies with
   ``gripper_<i>_x``/``_y`` slides and a ``gripper_<i>_yaw`` hinge (declared in that order, so
   the slides stay world-aligned) driven by position servos ``gripper_<i>_<dof>_pos`` plus
@@ -30,7 +39,8 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   allows, so the grasp's stiffness does not fall with the edge length. A weld to a flex
   vertex is never used (vertex bodies cannot rotate);
 - mocap ghost markers ``ghost_<i>`` (a non-colliding site each) for the desired shape;
-- a top-down camera ``top``, a ground plane ``floor`` (colliding only with a Floor, which also
+- a top-down camera ``top`` and a ``perspective`` one (from the front and above, for 3D
+  scenes), a ground plane ``floor`` (colliding only with a Floor, which also
   locks the rod's twist joints and selects the elliptic friction cone);
 - options: the discrete integrator with Newton (the only pairing MuJoCo 4 supports for flex
   elasticity), the step dt and gravity (zero by default).
