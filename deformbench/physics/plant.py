@@ -1,5 +1,9 @@
 """The MuJoCo plant: a built scene stepped with velocity commands (the loop's Plant protocol).
 
+:class:`FlexPlant` is what every MuJoCo plant shares (stepping under held commands, the grasp
+wrench from the connect rows and contact sensors, warnings, snapshots); :class:`MujocoPlant`
+is the planar one described here, :class:`deformbench.physics.plant3d.SpatialPlant` the 3D one.
+
 Velocity commands u_i (eq. 1), shape (N, 2) in m/s, are held until the next :meth:`apply`.
 
 Gripper turn rates omega_i, (N,) rad/s, come with them (zero when not given); the
