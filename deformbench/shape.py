@@ -308,10 +308,19 @@ def umeyama(q_io: np.ndarray, c_io: np.ndarray, c_s: float) -> np.ndarray:
     sigma = q_io.T @ c_io  # cross-covariance sum_i q_io c_io^T, (d, d)
     U, D, Vt = np.linalg.svd(sigma)
     S = np.ones(len(D))
-    if np.linalg.det(U) * np.linalg.det(Vt) < 0.0:
+    if _det(U) * _det(Vt) < 0.0:
         S[-1] = -1.0  # reflection correction: a proper rotation
     R = (U * S) @ Vt
     return (float(np.dot(D, S)) / c_s) * R  # D sorted descending: the scale is >= 0
+
+
+def _det(M: np.ndarray) -> float:
+    """det M of a (2, 2) or (3, 3) matrix by cofactors (np.linalg.det costs 10 us a call)."""
+    if len(M) == 2:
+        (a, b), (c, d) = M.tolist()
+        return a * d - b * c
+    (a, b, c), (d, e, f), (g, h, i) = M.tolist()
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
 
 
 def distances(q) -> np.ndarray:

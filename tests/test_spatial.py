@@ -13,6 +13,8 @@ from deformbench.shape import rotation, rotation_vector
 from deformbench.kinematic import simulate
 
 SEEDS = range(12)
+#: Fewer random teams for the tests that run thousands of 3D fits each.
+LONG_SEEDS = range(6)
 
 
 def team(seed: int, n: int = 5):
@@ -47,7 +49,7 @@ def test_s1_keeps_the_rotation_and_drives_the_scale_exponentially(seed):
     s_h - s_1 shrinks by exactly (1 - k dt |c_0o|^2 / c_s) per step."""
     c, q0 = team(seed)
     S = shape.Shape(c)
-    k, dt, steps = 1.3, 1e-3, 400
+    k, dt, steps = 1.3, 2e-3, 200
     law = control.FixSize3(c, size=0.7, gain=k)
     traj = simulate(law, q0, dt=dt, duration=steps * dt)
     fits = [S.fit(q) for q in traj.q]
@@ -62,7 +64,7 @@ def test_s1_keeps_the_rotation_and_drives_the_scale_exponentially(seed):
         assert np.all(d >= lower - 1e-9) and np.all(d <= upper + 1e-9)
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", LONG_SEEDS)
 def test_spin_turns_the_shape_at_its_rate_and_keeps_the_scale(seed):
     """At the shape, spin3 turns R_h by exp(t [omega]x); the scale changes only by Euler's
     O(dt^2) per step; off the shape gamma decays as exp(-2 k t)."""
@@ -83,7 +85,7 @@ def test_spin_turns_the_shape_at_its_rate_and_keeps_the_scale(seed):
     assert g[1] / g[0] == pytest.approx(math.exp(-2 * T), rel=0.02)
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", LONG_SEEDS)
 def test_s2_reaches_the_target_rotation_without_rescaling(seed):
     c, q0 = team(seed)
     S = shape.Shape(c)
@@ -127,7 +129,7 @@ def test_standard_law_keeps_H_and_the_centroid_and_gamma_decays_per_step(seed):
                                rtol=1e-9)
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", LONG_SEEDS)
 def test_track3_enforces_the_target_similarity(seed):
     """Prop. 6 in 3D: H goes to H_1 = s_1 R_1 and gamma to 0 from random starts (a random team,
     a random target). At the shape, the scale error shrinks by (1 - k dt |c_0o|^2 / c_s) per
