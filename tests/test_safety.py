@@ -120,8 +120,8 @@ def test_bounds_that_cannot_hold_are_reported_not_ignored(tmp_path):
     ("{max_distance: far}", "safety.max_distance: expected a number of metres or 'object', got 'far'"),
     ("{min_distance: 0.9}", "safety.min_distance: at the target size 0.5 m of phases[0] the desired shape puts two "
                             "robots 0.707 m apart, below safety.min_distance 0.9 m"),
-    ("{max_distance: 0.9}", "safety.max_distance: at the target size 0.5 m of phases[0] the desired shape puts two "
-                            "robots 1 m apart, above safety.max_distance 0.9 m"),
+    ("{max_distance: 0.9}", "safety.max_distance: at the target size 0.5 m of phases[0] the desired shape puts "
+                            "robots 0 and 2 1 m apart, above their safety.max_distance 0.9 m"),
     ("{min_distance: 0.1, rate: 1.5}", "safety.rate"),
 ])
 def test_bad_safety_input_is_one_located_line(tmp_path, safety, fragment):
@@ -130,3 +130,40 @@ def test_bad_safety_input_is_one_located_line(tmp_path, safety, fragment):
     with pytest.raises(ConfigError) as info:
         config.load(write(tmp_path, text))
     assert fragment in str(info.value) and "\n" not in str(info.value)
+
+
+def test_object_bounds_keep_the_rod_from_being_torn(tmp_path):
+    """compare_rod under the affine law tears the rod (strain above 100 %) unless the filter
+    bounds each pair of grippers by the rod's free length between their grasps: then the strain
+    stays below the over-stretch limit of 1 % at every sample."""
+    from conftest import shortened
+    from deformbench import physics
+    from deformbench.physics.topology import grasp_rest_distances
+
+    sets = ["controller.law=affine", "noise.measurement_std=0", "noise.actuation_std=0"]
+    torn = runner.execute(shortened("compare_rod", 0.6, sets))
+    held = runner.execute(shortened("compare_rod", 0.6, [*sets, "safety={max_distance: object}"]))
+    assert torn.summary["peak_strain"] > 0.5
+    assert held.summary["peak_strain"] < physics.STRAIN_LIMIT["rod"] and held.summary["overstretched_samples"] == 0
+    D = grasp_rest_distances(held.config.scene_spec())
+    l0 = 1.0 / 39
+    np.testing.assert_allclose(D[0, 1] / l0, 12.0)  # 13 edges, one of them clamped by gripper 0
+    np.testing.assert_allclose(D[2, 3] / l0, 11.0)  # 13 edges, both ends' clamped edges on it
+    np.testing.assert_allclose(D[0, 3] / l0, 37.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_minimum_holds_from_many_random_starts(tmp_path, dim):
+    """Twenty random starts inside the bounds for every law, planar and 3D teams: no pair ever
+    comes closer than the minimum nor farther than the maximum, and no slack is needed."""
+    rng = np.random.default_rng(100 + dim)
+    shape = ("{polygon: {sides: 6, radius: 1.0}}" if dim == 2 else
+             "{points: [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]]}")
+    for law in LAWS:
+        for _ in range(20):
+            q0 = start(rng, 6, dim, 0.3, 2.5, 2.0)
+            data = run(tmp_path, experiment(q0, law, "{min_distance: 0.3, max_distance: 2.5, max_speed: 1.5}",
+                                            shape, "{strategy: fix_size, size: 0.5}", duration=2.0)).data
+            check_bounds(data, low=0.3, high=2.5)
+            assert np.all(data["safety_slack"] == 0.0)

@@ -702,12 +702,13 @@ class Config(Section):
         safety = self.safety
         if safety is None:
             return
-        c = distances(self.team.shape.c)[np.triu_indices(self.N, 1)]
-        low, high = safety.min_distance, safety.max_distance if isinstance(safety.max_distance, float) else None
-        if low is not None and high is not None and high / low < c.max() / c.min():
+        pairs = np.triu_indices(self.N, 1)
+        c = distances(self.team.shape.c)[pairs]
+        low, high = safety.min_distance, self.max_distances()
+        if low is not None and isinstance(safety.max_distance, float) and safety.max_distance / low < c.max() / c.min():
             raise fail(f"the desired shape's distances span a ratio of {c.max() / c.min():.3g} (from "
                        f"{c.min():.3g} to {c.max():.3g} m at scale 1), more than max_distance / min_distance "
-                       f"= {high / low:.3g}: no size of the shape meets both bounds", "safety")
+                       f"= {safety.max_distance / low:.3g}: no size of the shape meets both bounds", "safety")
         for i, phase in enumerate(self.phases):
             if not isinstance(phase, (FixSizePhase, TrackPhase)):
                 continue
@@ -716,10 +717,26 @@ class Config(Section):
                 raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts two "
                            f"robots {scale * c.min():.3g} m apart, below safety.min_distance {low:g} m: "
                            "raise the size or lower the bound", "safety", "min_distance")
-            if high is not None and scale * c.max() > high:
-                raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts two "
-                           f"robots {scale * c.max():.3g} m apart, above safety.max_distance {high:g} m: "
-                           "lower the size or raise the bound", "safety", "max_distance")
+            over = scale * c - (np.inf if high is None else high[pairs])
+            if np.any(over > 0):
+                k = int(np.argmax(over))
+                a, b = int(pairs[0][k]), int(pairs[1][k])
+                raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts robots {a} "
+                           f"and {b} {scale * c[k]:.3g} m apart, above their safety.max_distance "
+                           f"{high[a, b]:.3g} m: lower the size or raise the bound", "safety", "max_distance")
+
+    def max_distances(self) -> np.ndarray | None:
+        """(N, N) the safety filter's largest distance of each pair, m (inf on the diagonal and
+        on unbounded pairs), or None without one."""
+        high = None if self.safety is None else self.safety.max_distance
+        if high is None:
+            return None
+        if high == "object":
+            raise fail("point robots hold no object: give max_distance in metres (or 'object' with "
+                       "simulator: mujoco)", "safety", "max_distance")
+        D = np.full((self.N, self.N), float(high))
+        np.fill_diagonal(D, np.inf)
+        return D
 
     def _resolve_simulator(self) -> None:
         """A simulator's own cross-key checks, after the common ones and before the recording's
@@ -838,9 +855,6 @@ class KinematicConfig(Config):
         for key in ("strain", "force"):
             if getattr(self.reward, key):
                 raise fail("point robots hold no object: this weight is for simulator: mujoco", "reward", key)
-        if self.safety is not None and self.safety.max_distance == "object":
-            raise fail("point robots hold no object: give max_distance in metres (or 'object' with "
-                       "simulator: mujoco)", "safety", "max_distance")
         return self
 
 

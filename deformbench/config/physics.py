@@ -284,6 +284,16 @@ class MujocoConfig(Config):
         """The :class:`deformbench.physics.SceneSpec` this experiment describes."""
         return self._spec
 
+    def max_distances(self) -> np.ndarray | None:
+        """As for every simulator; ``max_distance: object`` is, for each pair of grippers, the
+        object's rest length between their grasps (:func:`~deformbench.physics.topology.
+        grasp_rest_distances`)."""
+        if self.safety is None or self.safety.max_distance != "object":
+            return super().max_distances()
+        from deformbench.physics.topology import grasp_rest_distances
+
+        return grasp_rest_distances(self._spec)
+
     def _build_spec(self):
         from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec
         from deformbench.physics.topology import arc, clamped, default_grasp, tangent_edges

@@ -197,8 +197,9 @@ class SafetyFilter:
         if len(i):
             a, w = q[i] - q[j], T * (u[i] - u[j])  # |a + lambda w| <= D: lambda <= the positive root
             ww, aw, aa = (np.einsum("pk,pk->p", x, y) for x, y in ((w, w), (a, w), (a, a)))
-            end = aa + 2 * aw + ww
-            over = end > D * D
+            if np.any(aa > D * D):  # already outside: no scaling of u is safe
+                return 0.0
+            over = aa + 2 * aw + ww > D * D  # then ww > 0, and the roots bracket lambda = 0
             if np.any(over):
                 disc = np.maximum(aw * aw - ww * (aa - D * D), 0.0)
                 root = np.where(over, (-aw + np.sqrt(disc)) / np.where(over, ww, 1.0), 1.0)

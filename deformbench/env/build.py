@@ -91,13 +91,8 @@ def build_safety(config: Config) -> SafetyFilter | None:
     safety = config.safety
     if safety is None:
         return None
-    high = safety.max_distance
-    if high == "object":
-        from deformbench.physics.topology import grasp_rest_distances
-
-        high = grasp_rest_distances(config.scene_spec())
     return SafetyFilter(config.N, config.dim, period=config.control_dt, min_distance=safety.min_distance,
-                        max_distance=high, rate=safety.rate,
+                        max_distance=config.max_distances(), rate=safety.rate,
                         max_speed=safety.max_speed if safety.max_speed is not None else config.team.max_speed)
 
 

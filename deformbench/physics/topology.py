@@ -20,7 +20,7 @@ import numpy as np
 
 from deformbench.physics.spec import ObjectSpec
 
-__all__ = ["arc", "clamped", "contour", "default_grasp", "rest_vertices", "tangent_edges"]
+__all__ = ["arc", "clamped", "contour", "default_grasp", "grasp_rest_distances", "rest_vertices", "tangent_edges"]
 
 #: Objects whose vertices form a chain from end to end.
 _OPEN = ("rod", "cable")
@@ -135,3 +135,55 @@ def _unshared(held: np.ndarray, grasp, what: str) -> None:
             f"object.grasp {tuple(grasp)}: each gripper clamps {what}, so two grippers would "
             "share a vertex; keep grasp vertices at least 2 apart"
         )
+
+
+def grasp_rest_distances(spec) -> np.ndarray:
+    """(N, N) the farthest each pair of grippers may be apart without asking the object to
+    stretch, m (the safety filter's ``max_distance: object``); inf on the diagonal.
+
+    On a chain (rod, cable, ring: along the shorter way round) between held vertices g_i and g_j
+    the rest length is L = |g_j - g_i| l0 (l0 an edge's rest length). A gripper's clamped edge
+    that lies on that stretch is rigid, so what can stretch is the free part between the clamped
+    ends, of rest length L - k l0 with k (0 to 2) such edges: the bound is that free length.
+    Held along the line between the grippers, the clamped ends are then k l0 inside it (slack);
+    turned fully away from it they can be k l0 beyond it (the triangle inequality), which only
+    the bound L - 2 k l0 excludes, and that refuses unstretched configurations such as the Fig. 2
+    rod's start. Measured on compare_rod with the affine law: peak strain 107 % without the
+    filter, 0.84 % with it (2.6 % with the bound L, 1.01 % with L - 2 k l0). On a sheet or cloth
+    it is the distance across the flat rest sheet (a necessary condition only).
+
+    Args:
+        spec: a :class:`~deformbench.physics.SceneSpec` (its object, robots and grasp).
+    """
+    obj = spec.object
+    grasp = np.array(obj.grasp or default_grasp(obj, spec.robots))
+    rest = rest_vertices(obj)
+    if obj.kind in ("sheet", "cloth"):
+        diff = rest[grasp][:, None, :] - rest[grasp][None, :, :]
+        D = np.sqrt(np.sum(diff * diff, axis=-1))
+        np.fill_diagonal(D, np.inf)
+        return D
+    l0 = float(np.linalg.norm(rest[1] - rest[0]))
+    other = clamped(obj, grasp, tangent_edges(obj, grasp))[:, 1]  # the other end of each clamped edge
+    V, n = len(rest), len(grasp)
+    D = np.full((n, n), np.inf)
+    for i in range(n):
+        for j in range(n):
+            if i != j:
+                D[i, j] = _free_chain(grasp[i], grasp[j], other[i], other[j], V, obj.kind == "ring") * l0
+    return D
+
+
+def _free_chain(a: int, b: int, a_other: int, b_other: int, V: int, closed: bool) -> float:
+    """Edges between vertices a and b along the chain (the shorter way on a closed one) minus
+    the clamped edges (a, a_other), (b, b_other) that lie on that stretch."""
+    def on(x, lo, steps, forward):  # vertex x within the stretch from lo, ``steps`` edges long
+        k = (x - lo) % V if forward else (lo - x) % V
+        return 0 < k <= steps if closed else (lo < x <= lo + steps if forward else lo - steps <= x < lo)
+
+    forward = (b - a) % V if closed else b - a
+    if closed and forward > V - forward or (not closed and forward < 0):
+        a, b, a_other, b_other = b, a, b_other, a_other  # walk from the lower end (or the shorter way)
+        forward = (b - a) % V if closed else b - a
+    inside = int(on(a_other, a, forward, True)) + int(on(b_other, b, forward, False))
+    return float(forward - inside)
