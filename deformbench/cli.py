@@ -409,6 +409,9 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
                    f"(default: all: {','.join(laws.available())})")
     p.add_argument("--seeds", type=_positive_int, default=10, metavar="N",
                    help="run every law at seeds 0..N-1 (default: 10)")
+    p.add_argument("--with", dest="variants", action="append", default=[], metavar="KEY=V1,V2",
+                   help="also compare every law at each of these values of KEY (repeatable; a "
+                        "column per law and value past the first), e.g. 'safety=null,{min_distance: 0.3}'")
     _many_arguments(p)
 
 
@@ -416,16 +419,24 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
     deformbench compare experiments/compare_kinematic.yaml --seeds 10
     deformbench compare compare_kinematic --laws deformation,distance,anchored --seeds 5 --workers 2
     deformbench compare compare_kinematic --out runs/cmp --resume
+    deformbench compare compare_ring --seeds 10 --with 'safety=null,{min_distance: 0.1}' --with 'force_feedback=null,{limit: 1.0}'
     """, _compare_arguments)
 def _compare(args) -> int:
     from deformbench import compare, laws
+    from deformbench.sweep import grid
 
     names = laws.available() if args.laws is None else [n.strip() for n in args.laws.split(",")]
     bars = not args.quiet and sys.stderr.isatty()
-    plan = compare.plan(catalog.resolve(args.file), names, range(args.seeds), args.set, progress=bars)
+    try:
+        variants = [grid.parse_axis(v) for v in args.variants]
+    except ValueError as exc:
+        raise config.ConfigError(f"--with: {exc}") from None
+    plan = compare.plan(catalog.resolve(args.file), names, range(args.seeds), args.set, progress=bars,
+                        variants=variants)
     out, report = _execute(args, plan, "compare")
     command = " ".join(["deformbench compare", args.file, "--laws", ",".join(names), "--seeds",
-                        str(args.seeds), *(f"--set '{s}'" for s in args.set)])
+                        str(args.seeds), *(f"--with '{v}'" for v in args.variants),
+                        *(f"--set '{s}'" for s in args.set)])
     table = compare.write(report, command)
     if args.quiet:
         print(out)

@@ -1,6 +1,10 @@
 """`deformbench compare`: team laws measured against each other on the same scenes, over seeds.
 
-A comparison is a sweep (:mod:`deformbench.sweep.engine`) over ``controller.law`` x ``seed``.
+A comparison is a sweep (:mod:`deformbench.sweep.engine`) over ``controller.law`` x ``seed``,
+and over the values of any ``--with`` axes between them (``--with 'safety=null,{min_distance:
+0.3}'``: every law without and with the safety filter): a column of the table is a law with one
+value of each such axis, named ``law`` for the first values and ``law +key`` (``law +key=value``
+when an axis has more than two values) for the others.
 At one seed every law starts from the same initial positions and sees the same noise draws: the
 runner draws both from independent streams spawned from the seed, whatever the law. Seeds only
 perturb what is random in the experiment (``team.initial.random``, noise): give random starts,
@@ -39,8 +43,9 @@ FIGURE = "compare.png"
 
 
 def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides: Sequence[str] = (),
-         progress: bool = False) -> engine.Plan:
-    """The sweep of a comparison: every law in ``names`` at every seed, validated.
+         progress: bool = False, variants: Sequence[tuple[str, list]] = ()) -> engine.Plan:
+    """The sweep of a comparison: every law in ``names`` at every seed, validated; with
+    ``variants``, (key path, values) axes, at each of their values too (``--with``).
 
     Raises ConfigError for an empty, unknown or repeated law, no seeds, more than
     :data:`grid.MAX_POINTS <deformbench.sweep.grid.MAX_POINTS>` runs, or a point the config
@@ -60,9 +65,13 @@ def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides
         raise ConfigError(f"--laws: give each law once, got {','.join(names) or 'none'}")
     if not seeds:
         raise ConfigError("--seeds: give at least one seed")
-    _check_size(names, seeds)
-    return engine.plan(path, [(LAW_KEY, list(names)), ("seed", list(seeds))], overrides,
-                       option={LAW_KEY: "--laws", "seed": "--seeds"}, progress=progress)
+    for key, _ in variants:
+        if key in (LAW_KEY, "seed"):
+            raise ConfigError(f"--with {key}: the laws and seeds are --laws and --seeds")
+    _check_size([*names] * math.prod(len(v) for _, v in variants), seeds)
+    option = {LAW_KEY: "--laws", "seed": "--seeds", **{key: "--with" for key, _ in variants}}
+    return engine.plan(path, [(LAW_KEY, list(names)), *variants, ("seed", list(seeds))], overrides,
+                       option=option, progress=progress)
 
 
 def _check_size(names: Sequence[str], seeds: Sequence[int]) -> None:
@@ -84,20 +93,44 @@ def write(report: engine.Report, command: str | None = None) -> str:
     return text
 
 
-def _laws(report: engine.Report) -> list[str]:
-    return list(dict.fromkeys(row[LAW_KEY] for row in report.rows))
+def _variant_keys(report: engine.Report) -> list[str]:
+    return [k for k in report.plan.keys if k not in (LAW_KEY, "seed")]
 
 
-def _completed(report: engine.Report, law: str) -> list[dict]:
-    return [r for r in report.rows if r[LAW_KEY] == law and r["status"] == "completed"]
+def _columns(report: engine.Report) -> dict[str, str]:
+    """point name -> its table column: its law, and the ``--with`` values past each axis's first
+    (read from the plan's points: rows resumed from results.csv hold their values as text)."""
+    keys = _variant_keys(report)
+    planned = {p.name: p.params for p in report.plan.points}
+    params = [planned.get(row["point"], row) for row in report.rows]
+    values = {key: list(dict.fromkeys(grid.yaml_text(p[key]) for p in params)) for key in keys}
+    out = {}
+    for row, p in zip(report.rows, params):
+        label = p[LAW_KEY]
+        for key in keys:
+            value = grid.yaml_text(p[key])
+            if value != values[key][0]:
+                label += f" +{key.split('.')[-1]}" + (f"={value}" if len(values[key]) > 2 else "")
+        out[row["point"]] = label
+    return out
 
 
-def _estimates(report: engine.Report) -> list[tuple[metrics.Metric, dict[str, Estimate]]]:
+def _laws(report: engine.Report, columns: dict[str, str]) -> list[str]:
+    """The table's columns (laws, with their --with variants), in plan order."""
+    return list(dict.fromkeys(columns[row["point"]] for row in report.rows))
+
+
+def _completed(report: engine.Report, columns: dict[str, str], law: str) -> list[dict]:
+    return [r for r in report.rows if columns[r["point"]] == law and r["status"] == "completed"]
+
+
+def _estimates(report: engine.Report, columns: dict[str, str]) -> list[tuple[metrics.Metric, dict[str, Estimate]]]:
     """(metric, law -> estimate) for every metric that some completed run defines."""
-    names = _laws(report)
+    names = _laws(report, columns)
+    done = {law: _completed(report, columns, law) for law in names}
     out = []
     for m in metrics.METRICS:
-        per_law = {law: mean_ci(r[m.name] for r in _completed(report, law)) for law in names}
+        per_law = {law: mean_ci(r[m.name] for r in done[law]) for law in names}
         if any(e.n for e in per_law.values()):
             out.append((m, per_law))
     return out
@@ -115,9 +148,11 @@ def _best(metric: metrics.Metric, per_law: dict[str, Estimate]) -> set[str]:
 
 def table(report: engine.Report, command: str | None = None) -> str:
     """table.md: metrics as rows, laws as columns, mean ± 95 % CI half-width, best in bold."""
-    names = _laws(report)
+    columns = _columns(report)
+    names = _laws(report, columns)
     seeds = len({row["seed"] for row in report.rows})
-    lines = [f"# {report.plan.name}: {len(names)} laws x {seeds} seeds", ""]
+    what = "laws" if not _variant_keys(report) else "laws and variants"
+    lines = [f"# {report.plan.name}: {len(names)} {what} x {seeds} seeds", ""]
     if command:
         lines += [f"Produced by `{command}`.", ""]
     lines += [
@@ -128,15 +163,15 @@ def table(report: engine.Report, command: str | None = None) -> str:
         "| metric | better | " + " | ".join(names) + " |",
         "|---|---|" + "---|" * len(names),
     ]
-    totals = {law: sum(r[LAW_KEY] == law for r in report.rows) for law in names}
-    lines.append("| runs completed | | " + " | ".join(f"{len(_completed(report, law))}/{totals[law]}"
-                                                    for law in names) + " |")
+    totals = {law: sum(columns[r["point"]] == law for r in report.rows) for law in names}
+    completed = {law: len(_completed(report, columns, law)) for law in names}
+    lines.append("| runs completed | | " + " | ".join(f"{completed[law]}/{totals[law]}" for law in names) + " |")
     legend = []
-    for m, per_law in _estimates(report):
+    for m, per_law in _estimates(report, columns):
         best = _best(m, per_law)
         cells = []
         for law in names:
-            e, done = per_law[law], len(_completed(report, law))
+            e, done = per_law[law], completed[law]
             cell = e.format() + (f" ({e.n}/{done})" if e.n < done else "")
             cells.append(f"**{cell}**" if law in best else cell)
         lines.append(f"| `{m.name}` | {m.better or ''} | " + " | ".join(cells) + " |")
@@ -149,11 +184,11 @@ def table(report: engine.Report, command: str | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _gamma_ratios(report: engine.Report, law: str) -> tuple[np.ndarray, np.ndarray] | None:
+def _gamma_ratios(report: engine.Report, columns: dict[str, str], law: str) -> tuple[np.ndarray, np.ndarray] | None:
     """(t (T,), gamma / gamma(0) (S, T)) over the seeds of a law that ran, NaN past a run's end."""
     series = []
     for row in report.rows:
-        if row[LAW_KEY] == law and row["status"] in engine.FINISHED:
+        if columns[row["point"]] == law and row["status"] in engine.FINISHED:
             ts = rundir.read_timeseries(report.folder / engine.RUNS / row["point"], ("t", "gamma"))
             if len(ts["t"]) and ts["gamma"][0] > 0:
                 series.append((ts["t"], ts["gamma"] / ts["gamma"][0]))
@@ -170,17 +205,18 @@ def figure(report: engine.Report) -> bytes:
     """compare.png: gamma / gamma(0) over time per law (mean, min-max band), metric box plots."""
     from matplotlib.figure import Figure
 
-    names = _laws(report)
-    colors = {law: f"C{k}" for k, law in enumerate(names)}
+    columns = _columns(report)
+    names = _laws(report, columns)
+    colors = {law: f"C{k % 10}" for k, law in enumerate(names)}
     dashes = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2))]  # overlapping laws stay visible
-    estimates = _estimates(report)
+    estimates = _estimates(report, columns)
     cols = 5
     rows = math.ceil(len(estimates) / cols)
     fig = Figure(figsize=(17, 5.0 + 3.3 * rows), layout="constrained")
     grid = fig.add_gridspec(1 + rows, cols, height_ratios=[1.7] + [1] * rows)
     ax = fig.add_subplot(grid[0, :])
     for law in names:
-        data = _gamma_ratios(report, law)
+        data = _gamma_ratios(report, columns, law)
         if data is None:
             continue
         t, ratios = data
@@ -198,7 +234,7 @@ def figure(report: engine.Report) -> bytes:
         ax.legend(loc="best", fontsize=9)
     for k, (m, _) in enumerate(estimates):
         box = fig.add_subplot(grid[1 + k // cols, k % cols])
-        values = [[r[m.name] for r in _completed(report, law) if r[m.name] is not None] for law in names]
+        values = [[r[m.name] for r in _completed(report, columns, law) if r[m.name] is not None] for law in names]
         parts = box.boxplot([v if v else [np.nan] for v in values], patch_artist=True, widths=0.6,
                             medianprops={"color": "black"})
         for patch, law in zip(parts["boxes"], names):

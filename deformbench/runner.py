@@ -33,6 +33,7 @@ import numpy as np
 
 from deformbench import __version__, figures, metrics, rundir, signals
 from deformbench.config import Config, dump
+from deformbench.control.force import ForceFeedback
 from deformbench.env import build_controller, build_noise, environment
 from deformbench.errors import Status
 from deformbench.loop import rollout
@@ -65,7 +66,8 @@ class Recording:
     """The observer that records a run: every ``every`` physics steps and at the end (the final
     state at the duration), the state and the command; with a safety filter, what it did to the
     command (``safety_change``, max_i |u_i - u_nom,i|, m/s; ``safety_slack``, the violation it
-    had to allow, 0 when every bound held).
+    had to allow, 0 when every bound held); with force feedback, the scale sigma
+    (``feedback_scale``).
 
     Args:
         env: the environment rolled out.
@@ -80,6 +82,8 @@ class Recording:
         self.phase = getattr(policy, "phase", lambda t: 0)
         self.safety = None if env.safety is None else (recorder.add("safety_change", ()),
                                                        recorder.add("safety_slack", ()))
+        self.policy = policy if isinstance(policy, ForceFeedback) else None
+        self.scale = None if self.policy is None else recorder.add("feedback_scale", ())
 
     def __call__(self, timestep, command) -> None:
         env = self.env
@@ -89,6 +93,8 @@ class Recording:
         row = self.recorder.append(t, env.plant.positions(), command.velocity, self.phase(t))
         if self.safety is not None:
             self.safety[0][row], self.safety[1][row] = command.safety.change, command.safety.slack
+        if self.scale is not None:
+            self.scale[row] = self.policy.scale
         if self.sample is not None:
             self.sample(row)
 

@@ -61,7 +61,7 @@ def test_mean_and_confidence_interval_by_hand():
 
 
 def fake_report(rows) -> engine.Report:
-    points = tuple(grid.Point({}, r["point"]) for r in rows)
+    points = tuple(grid.Point({"controller.law": r["controller.law"], "seed": r["seed"]}, r["point"]) for r in rows)
     plan = engine.Plan("x.yaml", "fake", ("controller.law", "seed"), points, {})
     full = [{"status": "completed", "message": "", **{m.name: None for m in metrics.METRICS}, **r} for r in rows]
     return engine.Report(Path("/nonexistent"), plan, full, len(rows), 0, None)
@@ -181,3 +181,22 @@ def test_3d_baselines_refuse_what_they_cannot_run(tmp_path):
         compare.plan(write(tmp_path, four, "four.yaml"), ["affine"], range(1))
     plan = compare.plan(path, compare.laws.available(), range(2))
     assert len(plan.points) == 2 * len(compare.laws.available())
+
+
+def test_with_adds_a_column_per_law_and_variant(tmp_path):
+    """--with 'safety=null,{...}': every law without and with the filter, a column each; the
+    filtered columns define the safety metrics, the others do not."""
+    path = write(tmp_path, TINY)
+    plan = compare.plan(path, ["deformation", "anchored"], range(2),
+                        variants=[grid.parse_axis("safety=null,{min_distance: 0.05}")])
+    assert len(plan.points) == 8
+    with pytest.raises(config.ConfigError, match="--with seed: the laws and seeds are --laws and --seeds"):
+        compare.plan(path, ["deformation"], range(2), variants=[grid.parse_axis("seed=1,2")])
+    from deformbench.sweep import backends
+
+    report = engine.execute(plan, tmp_path / "cmp", lambda n: backends.LocalBackend(1))
+    table = compare.table(report)
+    assert "| metric | better | deformation | deformation +safety | anchored | anchored +safety |" in table
+    assert "| runs completed | | 2/2 | 2/2 | 2/2 | 2/2 |" in table
+    row = next(line for line in table.splitlines() if line.startswith("| `safety_share`"))
+    assert row.count("(0/2)") == 2

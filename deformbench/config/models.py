@@ -45,6 +45,7 @@ __all__ = [
     "Config",
     "ControllerSection",
     "FixSizePhase",
+    "ForceFeedbackSection",
     "KinematicConfig",
     "KinematicInitial",
     "KinematicTeam",
@@ -211,6 +212,8 @@ class RandomInitial(Section):
     spread: Annotated[Size, Field(description="side of the square or cube, m")]
     center: Annotated[Point | None, Field(description=(
         "its centre [x, y] or [x, y, z], m (null: the origin)"))] = None
+    min_distance: Annotated[_between(0.0, 1e4) | None, Field(description=(
+        "redraw until no two robots are closer than this, m (null: any draw)"))] = None
 
     def origin(self, dim: int) -> np.ndarray:
         """The (dim,) centre of the draw."""
@@ -579,6 +582,17 @@ class SafetySection(Section):
         return self
 
 
+class ForceFeedbackSection(Section):
+    """Force feedback on the team's scale for any law (deformbench.control.force): the law runs
+    in a world scaled by sigma, which yields while a grasp force passes the limit."""
+
+    limit: Annotated[_between(0.0, 1e6, lo_open=True), Field(description="largest grasp force to allow, N")]
+    gain: Annotated[_between(0.0, 1e3, lo_open=True), Field(description=(
+        "how fast the scale yields above the limit, 1/s (per unit of relative excess force)"))] = 1.0
+    recover: Annotated[_between(0.0, 1e3), Field(description=(
+        "how fast the scale returns to the nominal one below the limit, 1/s"))] = 0.2
+
+
 class SweepRange(Section):
     """Integers start, start + step, ... below stop (as Python's range), e.g. seeds."""
 
@@ -657,6 +671,8 @@ class Config(Section):
                                            description="the reward of deformbench.env")]
     safety: Annotated[SafetySection | None, Field(description=(
         "a safety filter on every command (null: none)"))] = None
+    force_feedback: Annotated[ForceFeedbackSection | None, Field(description=(
+        "force feedback on the team's scale (simulator: mujoco; null: none)"))] = None
     sweep: Annotated[SweepSection | None, Field(description=(
         "parameter grid for `deformbench sweep` (null: none; `--grid` replaces it)"))] = None
 
@@ -746,9 +762,10 @@ class Config(Section):
         """Numbers one sample of the recording holds (8 bytes each, :class:`~deformbench.recorder.
         Recorder`): t, phase, q and u, the fit (gamma, s_h, s_d, s_q, alpha_h or the 3D rotation
         vector, centroid, H), the N x N distances with their Prop. 3 bounds and, with a safety
-        filter, its change and slack."""
+        filter, its change and slack, with force feedback its scale."""
         n, d = self.N, self.dim
-        return 3 * n * n + 2 * n * d + 6 + (1 if d == 2 else 3) + d + d * d + 2 * (self.safety is not None)
+        return (3 * n * n + 2 * n * d + 6 + (1 if d == 2 else 3) + d + d * d + 2 * (self.safety is not None)
+                + (self.force_feedback is not None))
 
     def _recorded(self) -> str:
         """What a sample records, for messages: '4 robots'."""
@@ -855,6 +872,9 @@ class KinematicConfig(Config):
         for key in ("strain", "force"):
             if getattr(self.reward, key):
                 raise fail("point robots hold no object: this weight is for simulator: mujoco", "reward", key)
+        if self.force_feedback is not None:
+            raise fail("force feedback reads the grasp forces, and point robots hold no object: use "
+                       "simulator: mujoco (or remove the section)", "force_feedback")
         return self
 
 

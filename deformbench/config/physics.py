@@ -227,6 +227,9 @@ class MujocoConfig(Config):
                        f"frames per second: set record.every <= {period:.4g} s or lower render.fps",
                        "record", "every")
         self._check_dimension()
+        if self.force_feedback is not None and self.grippers.orientation == "policy":
+            raise fail("force feedback is a policy of its own and turns the grippers by the law: set "
+                       "grippers.orientation: law", "force_feedback")
         if self.N < 2 and self.grippers.orientation_gain > 0:
             raise fail("eq. 31 aims each gripper at its neighbours: it needs at least 2 robots; set "
                        "grippers.orientation_gain: 0 for a single gripper", "grippers", "orientation_gain")

@@ -1,4 +1,5 @@
-"""An experiment's config turned into the parts of its environment: plant, task, policy, noise."""
+"""An experiment's config turned into the parts of its environment: plant, task, policy, noise,
+safety filter."""
 
 from __future__ import annotations
 
@@ -8,13 +9,17 @@ from deformbench import laws
 from deformbench.config import Config
 from deformbench.control import Phased
 from deformbench.control.orientation import FrameLaw, OrientationLaw
+from deformbench.control.force import ForceFeedback
 from deformbench.control.safety import SafetyFilter
 from deformbench.env.environment import Environment
 from deformbench.env.policy import ControllerPolicy
 from deformbench.env.task import Reward, Task
+from deformbench.errors import ConfigError
 from deformbench.noise import Noise
+from deformbench.shape import distances
 
-__all__ = ["build_controller", "build_noise", "build_plant", "build_safety", "build_task", "environment"]
+__all__ = ["build_controller", "build_noise", "build_plant", "build_policy", "build_safety", "build_task",
+           "environment"]
 
 
 def build_controller(config: Config) -> Phased:
@@ -50,6 +55,10 @@ def build_plant(config: Config):
     return KinematicPlant(q0, config.dt)
 
 
+#: Draws of a random start with a minimum distance before the config is refused.
+MAX_DRAWS = 10_000
+
+
 def _initial(config: Config):
     """Draws the initial positions of a kinematic team at each reset (None: the plant's own)."""
     if config.simulator == "mujoco":
@@ -58,8 +67,22 @@ def _initial(config: Config):
     if initial.points is not None:
         points = np.array(initial.points, dtype=float)
         return lambda rng: points
-    half, center = initial.random.spread / 2.0, initial.random.origin(config.dim)
-    return lambda rng: center + rng.uniform(-half, half, size=(config.N, config.dim))
+    random = initial.random
+    half, center, shape = random.spread / 2.0, random.origin(config.dim), (config.N, config.dim)
+    if random.min_distance is None:
+        return lambda rng: center + rng.uniform(-half, half, size=shape)
+    pairs = np.triu_indices(config.N, 1)
+
+    def draw(rng: np.random.Generator) -> np.ndarray:
+        for _ in range(MAX_DRAWS):
+            q = center + rng.uniform(-half, half, size=shape)
+            if distances(q)[pairs].min() >= random.min_distance:
+                return q
+        raise ConfigError(f"team.initial.random: {MAX_DRAWS} draws of {config.N} robots in a "
+                          f"{random.spread:g} m {'square' if config.dim == 2 else 'cube'} all put two robots closer "
+                          f"than min_distance {random.min_distance:g} m: widen spread or lower min_distance")
+
+    return draw
 
 
 def _orientation(config: Config) -> OrientationLaw | FrameLaw | None:
@@ -86,6 +109,17 @@ def build_task(config: Config, reward: bool = True) -> Task:
                 reward=Reward(r.gamma, r.strain, r.force, r.diverged) if reward else None)
 
 
+def build_policy(config: Config):
+    """The experiment's own policy: its phases of laws, with force feedback on the team's scale
+    when the config asks for it, and the gripper turn rates when the policy sets them."""
+    controller = build_controller(config)
+    feedback = config.force_feedback
+    if feedback is not None:
+        return ForceFeedback(controller, limit=feedback.limit, gain=feedback.gain, recover=feedback.recover,
+                             period=config.control_dt)
+    return ControllerPolicy(controller, _orientation(config) if _turned_by_policy(config) else None)
+
+
 def build_safety(config: Config) -> SafetyFilter | None:
     """The config's safety filter on every command (None without a safety section)."""
     safety = config.safety
@@ -104,7 +138,7 @@ def environment(config: Config, *, seed=None, observations=None, reward: bool = 
         observations: observation keys (default: all the plant has).
         reward: compute the reward (False: 0.0 at every step).
     """
-    policy = ControllerPolicy(build_controller(config), _orientation(config) if _turned_by_policy(config) else None)
+    policy = build_policy(config)
     return Environment(build_plant(config), build_task(config, reward), control_every=config.control_every,
                        steps=config.steps, noise=build_noise(config),
                        seed=config.seed if seed is None else seed, observations=observations,
