@@ -85,6 +85,8 @@ class ForceFeedback:
         rate = self.rate(q, obs["grasp_force"])
         new = min(hi, max(lo, self.scale + self.period * rate))
         rate, self.scale = (new - self.scale) / self.period, new
+        if self.scale == 1.0 and rate == 0.0:  # the nominal world: the law's command as it is
+            return self.controller(q, t)
         q_o = q.mean(axis=0)
         q_io = q - q_o
         u = self.scale * self.controller(q_o + q_io / self.scale, t)
