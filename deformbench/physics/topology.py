@@ -149,8 +149,9 @@ def grasp_rest_distances(spec) -> np.ndarray:
     turned fully away from it they can be k l0 beyond it (the triangle inequality), which only
     the bound L - 2 k l0 excludes, and that refuses unstretched configurations such as the Fig. 2
     rod's start. Measured on compare_rod with the affine law: peak strain 107 % without the
-    filter, 0.84 % with it (2.6 % with the bound L, 1.01 % with L - 2 k l0). On a sheet or cloth
-    it is the distance across the flat rest sheet (a necessary condition only).
+    filter, 0.84 % with it (2.6 % with the bound L, 1.01 % with L - 2 k l0; docs/safety.md).
+    On a sheet or cloth it is the distance across the flat rest sheet (a necessary condition
+    only).
 
     Args:
         spec: a :class:`~deformbench.physics.SceneSpec` (its object, robots and grasp).
