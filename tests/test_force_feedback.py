@@ -20,12 +20,17 @@ def feedback(controller, **kw):
 
 def test_the_scale_yields_to_tension_and_compression_and_recovers():
     """Eq. 2: above the limit the scale falls when the grippers pull outward and rises when they
-    push inward, at g (F - F_max) / F_max; below it, it returns to 1 at rate k."""
+    push inward, at g w (F - F_max) / F_max (w the outward share of the forces); below it, it
+    returns to 1 at rate k."""
     q = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
     ff = feedback(control.Standard(q))
     outward = 1.5 * q  # |f| = 1.5 N on every gripper, along q_io
-    assert ff.rate(q, outward) == pytest.approx(-2.0 * 0.5)
+    assert ff.rate(q, outward) == pytest.approx(-2.0 * 0.5)  # every force outward: w = 1
     assert ff.rate(q, -outward) == pytest.approx(2.0 * 0.5)
+    mixed = outward * np.array([[1.0], [-1.0], [1.0], [-1.0]])  # two pull, two push: no net pull
+    assert ff.rate(q, mixed) == 0.0
+    half = outward * np.array([[1.0], [1.0], [1.0], [-1.0]])  # w = (3 - 1) / 4
+    assert ff.rate(q, half) == pytest.approx(-2.0 * 0.5 * 0.5)
     ff.scale = 0.8
     assert ff.rate(q, 0.5 * outward) == pytest.approx(0.5 * 0.2)
 

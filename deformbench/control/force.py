@@ -11,12 +11,14 @@ a scale-free one (the standard law, S2) grows or shrinks with sigma. sigma follo
 grasp forces f_i (the force each gripper exerts on the object) as an admittance with a spring
 back to the nominal scale 1:
 
-    dsigma/dt = -g sgn(r) (F - F_max) / F_max     while F > F_max,
-    dsigma/dt =  k (1 - sigma)                    else,                                    (2)
+    dsigma/dt = -g w (F - F_max) / F_max     while F > F_max,
+    dsigma/dt =  k (1 - sigma)               else,                                         (2)
 
-with F = max_i |f_i| and r = sum_i f_i . q_io / |q_io| the grippers' net outward pull: the team
-shrinks when it stretches the object (r > 0) and widens when it compresses it. sigma is kept in
-[1/4, 4].
+with F = max_i |f_i| and w = sum_i f_i . q_io / |q_io| / sum_i |f_i| in [-1, 1] the share of
+the grasp forces that pulls outward: the team shrinks when it stretches the object (w > 0),
+widens when it compresses it, and holds its scale when the forces have no net pull (a sign of
+w instead of w made the distance law chatter: 6.5 N and 166 over-stretched samples on
+compare_rod, against 1.15 N and none). sigma is kept in [1/4, 4].
 """
 
 from __future__ import annotations
@@ -73,8 +75,8 @@ class ForceFeedback:
             return self.recover * (1.0 - self.scale)
         q_io = q - q.mean(axis=0)
         outward = q_io / np.maximum(np.linalg.norm(q_io, axis=1, keepdims=True), 1e-12)
-        pull = float(np.sum(f * outward))
-        return -self.gain * math.copysign(1.0, pull) * (F - self.limit) / self.limit
+        share = float(np.sum(f * outward)) / float(np.sum(np.linalg.norm(f, axis=1)))  # in [-1, 1]
+        return -self.gain * share * (F - self.limit) / self.limit
 
     def __call__(self, timestep: dm_env.TimeStep) -> np.ndarray:
         if timestep.first():
