@@ -177,7 +177,8 @@ class Environment(dm_env.Environment):
 
     def command(self, action) -> Command:
         """The :class:`Command` of ``action`` (which :meth:`step` also takes as its action):
-        velocities (N, d), saturated at ``max_speed``, and the turn rates (N,) or None.
+        velocities (N, d), saturated at ``max_speed`` and then passed through the safety
+        filter (if any, with what it did), and the turn rates or None.
         ValueError if the action does not fit :meth:`action_spec`. A Command is taken as it
         is (it is the environment's own). Speeds above max_speed by less than 1e-12 of it (the
         rounding of a law that saturates at the bound itself) are left as they are."""
