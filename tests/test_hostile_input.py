@@ -301,8 +301,8 @@ def test_the_estimate_is_what_a_kinematic_recording_allocates():
 
 
 @pytest.mark.parametrize("path, sets", [
-    (ROD, ["duration=10", "phases=[{strategy: standard}]", "render.enabled=false", "record.every=0.002",
-           "control_dt=0.002"]),
+    pytest.param(ROD, ["duration=10", "phases=[{strategy: standard}]", "render.enabled=false",
+                       "record.every=0.002", "control_dt=0.002"], marks=pytest.mark.slow),
     (EXPERIMENTS / "kinematic_rotate.yaml", ["duration=100", "dt=0.005", "record.every=0.005",
                                              "phases=[{strategy: standard}]"]),
 ], ids=["rod", "kinematic"])

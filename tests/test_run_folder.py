@@ -75,6 +75,7 @@ def test_a_rerun_removes_what_a_killed_run_left_and_keeps_the_users_files(tmp_pa
                                           "timeseries.npz"]
 
 
+@pytest.mark.slow
 def test_run_log_is_replaced_only_when_it_is_deformbenchs(tmp_path):
     cfg = shortened("kinematic_rotate", 0.05)
     mine, ours = tmp_path / "mine", tmp_path / "ours"

@@ -265,6 +265,7 @@ def test_recorder_takes_extra_keys():
     assert list(rec.data())[:4] == ["t", "q", "u", "phase"] and "theta" in rec.data()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_signal_stops_a_run_cleanly(tmp_path, signum, code):
     folder = tmp_path / "run"

@@ -160,6 +160,7 @@ def stubborn(x: int) -> bytes:
     return b"x" * 2**20
 
 
+@pytest.mark.slow
 def test_a_killed_worker_costs_only_its_task_and_a_stream_stopped_early_does_not_hang():
     out: dict = {}
 

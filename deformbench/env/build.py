@@ -10,7 +10,6 @@ from deformbench.config import Config
 from deformbench.control import Phased
 from deformbench.control.orientation import FrameLaw, OrientationLaw
 from deformbench.control.force import ForceFeedback
-from deformbench.control.safety import SafetyFilter
 from deformbench.env.environment import Environment
 from deformbench.env.policy import ControllerPolicy
 from deformbench.env.task import Reward, Task
@@ -120,11 +119,14 @@ def build_policy(config: Config):
     return ControllerPolicy(controller, _orientation(config) if _turned_by_policy(config) else None)
 
 
-def build_safety(config: Config) -> SafetyFilter | None:
-    """The config's safety filter on every command (None without a safety section)."""
+def build_safety(config: Config):
+    """The config's :class:`~deformbench.control.safety.SafetyFilter` on every command (None
+    without a safety section; its conic solver is imported only then)."""
     safety = config.safety
     if safety is None:
         return None
+    from deformbench.control.safety import SafetyFilter
+
     return SafetyFilter(config.N, config.dim, period=config.control_dt, min_distance=safety.min_distance,
                         max_distance=config.max_distances(), rate=safety.rate,
                         max_speed=safety.max_speed if safety.max_speed is not None else config.team.max_speed)

@@ -20,17 +20,19 @@ with seed s bit for bit.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import dm_env
 import numpy as np
 from dm_env import specs
 
 from deformbench import blas
-from deformbench.control.safety import Intervention, SafetyFilter
 from deformbench.env.task import Task
 from deformbench.errors import Diverged
 from deformbench.noise import Noise
+
+if TYPE_CHECKING:  # the filter's solver loads only for experiments with a safety section
+    from deformbench.control.safety import Intervention, SafetyFilter
 
 __all__ = ["POSITION_BOUND", "Command", "Environment"]
 
