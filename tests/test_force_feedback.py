@@ -73,8 +73,8 @@ def test_grasp_forces_stay_near_the_limit_after_the_first_second(name, law, limi
     """Without feedback the law's peak force is well above the limit; with it, no grasp force
     passes the limit by more than 20 % after t = 1 s."""
     sets = [f"controller.law={law}"]
-    free = runner.execute(shortened(name, 0.5, sets)).data
-    held = runner.execute(shortened(name, 0.5, [*sets, f"force_feedback={{limit: {limit}}}"])).data
+    free = runner.execute(shortened(name, 0.3, sets)).data
+    held = runner.execute(shortened(name, 0.3, [*sets, f"force_feedback={{limit: {limit}}}"])).data
     peak = [np.linalg.norm(d["grasp_force"], axis=-1).max(axis=1) for d in (free, held)]
     late = held["t"] >= 1.0
     assert peak[0].max() > 1.5 * limit

@@ -43,7 +43,7 @@ def test_rotation_and_its_log_map_are_inverse(seed):
                                    atol=1e-6 if math.pi - angle < 1e-6 else 1e-12)
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", LONG_SEEDS)
 def test_s1_keeps_the_rotation_and_drives_the_scale_exponentially(seed):
     """Each Euler step adds R_h times a symmetric matrix to Sigma: R_h stays, and
     s_h - s_1 shrinks by exactly (1 - k dt |c_0o|^2 / c_s) per step."""
