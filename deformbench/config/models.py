@@ -591,6 +591,9 @@ class ForceFeedbackSection(Section):
         "how fast the scale yields above the limit, 1/s (per unit of relative excess force)"))] = 1.0
     recover: Annotated[_between(0.0, 1e3), Field(description=(
         "how fast the scale returns to the nominal one below the limit, 1/s"))] = 0.2
+    compliance: Annotated[_between(0.0, 1e3), Field(description=(
+        "how fast each gripper yields to its own grasp force's excess over the limit, (m/s)/N "
+        "(0: the scale alone)"))] = 0.2
 
 
 class SweepRange(Section):

@@ -19,6 +19,13 @@ the grasp forces that pulls outward: the team shrinks when it stretches the obje
 widens when it compresses it, and holds its scale when the forces have no net pull (a sign of
 w instead of w made the distance law chatter: 6.5 N and 166 over-stretched samples on
 compare_rod, against 1.15 N and none). sigma is kept in [1/4, 4].
+
+A scale cannot undo a stretch in one direction (the affine law's), so each gripper also yields
+to its own force's excess, the destination admittance
+
+    u_i -= c (|f_i| - F_max)_+ f_i / |f_i|                                                 (3)
+
+(f_i is the force the gripper exerts on the object: moving against it relieves it).
 """
 
 from __future__ import annotations
@@ -43,6 +50,7 @@ class ForceFeedback:
         gain: g of eq. 2, 1/s: how fast sigma yields above the limit.
         recover: k of eq. 2, 1/s: how fast sigma returns to 1 below it.
         period: the control period, s (sigma is integrated over it).
+        compliance: c of eq. 3, (m/s)/N: how fast a gripper yields to its own force's excess.
 
     Attributes:
         scale: sigma now (1 at the start of each episode).
@@ -50,13 +58,16 @@ class ForceFeedback:
 
     observations = ("q", "t", "grasp_force")
 
-    def __init__(self, controller, *, limit: float, gain: float, recover: float, period: float):
+    def __init__(self, controller, *, limit: float, gain: float, recover: float, period: float,
+                 compliance: float = 0.0):
         for name, value in (("limit", limit), ("gain", gain), ("period", period)):
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive number, got {value!r}")
-        if not (math.isfinite(recover) and recover >= 0):
-            raise ValueError(f"recover must be a number >= 0, got {recover!r}")
+        for name, value in (("recover", recover), ("compliance", compliance)):
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a number >= 0, got {value!r}")
         self.controller, self.limit, self.gain, self.recover, self.period = controller, limit, gain, recover, period
+        self.compliance = compliance
         self.scale = 1.0
 
     def reset(self) -> None:
@@ -92,4 +103,7 @@ class ForceFeedback:
         q_o = q.mean(axis=0)
         q_io = q - q_o
         u = self.scale * self.controller(q_o + q_io / self.scale, t)
-        return u + (rate / self.scale) * q_io
+        f = obs["grasp_force"]
+        F = np.linalg.norm(f, axis=1, keepdims=True)
+        over = np.maximum(F - self.limit, 0.0)
+        return u + (rate / self.scale) * q_io - self.compliance * over * f / np.maximum(F, 1e-12)  # eq. 3

@@ -115,7 +115,7 @@ def build_policy(config: Config):
     feedback = config.force_feedback
     if feedback is not None:
         return ForceFeedback(controller, limit=feedback.limit, gain=feedback.gain, recover=feedback.recover,
-                             period=config.control_dt)
+                             compliance=feedback.compliance, period=config.control_dt)
     return ControllerPolicy(controller, _orientation(config) if _turned_by_policy(config) else None)
 
 
