@@ -35,6 +35,22 @@ def test_the_scale_yields_to_tension_and_compression_and_recovers():
     assert ff.rate(q, 0.5 * outward) == pytest.approx(0.5 * 0.2)
 
 
+def test_a_gripper_above_the_limit_yields_along_its_own_force():
+    """Eq. 3: beyond the scale's term, a gripper whose force passes F_max moves against it by
+    c (|f_i| - F_max); the others do not."""
+    q = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+    f = np.zeros((4, 2))
+    f[1] = [0.0, 3.0]  # robot 1 pulls outward with 3 N; w = 3 / 3 = 1
+    law = control.Standard(q)  # at the shape: the law commands nothing
+    ff = feedback(law, compliance=0.4, recover=0.0)
+    u = ff(dm_env.restart({"q": q, "t": np.float64(0.0), "grasp_force": f}))
+    rate = -2.0 * 1.0 * (3.0 - 1.0) / 1.0  # eq. 2
+    scale = 1.0 + 0.01 * rate
+    expected = (rate / scale) * q  # the team shrinks with sigma ...
+    expected[1] -= 0.4 * (3.0 - 1.0) * np.array([0.0, 1.0])  # ... and robot 1 yields (eq. 3)
+    np.testing.assert_allclose(u, expected, atol=1e-12)
+
+
 def test_the_law_runs_in_the_scaled_world():
     """Eq. 1: u = sigma C(q_o + q_io / sigma) + (dsigma/dt / sigma) q_io, so S1 brings the team
     to sigma times its target size."""
@@ -68,6 +84,7 @@ def test_a_limit_never_reached_changes_nothing():
     ("compare_ring", "deformation", 1.0),
     ("compare_rod", "deformation", 0.5),
     ("compare_rod", "anchored", 0.5),
+    ("compare_rod", "affine", 0.5),  # a stretch in one direction: the grippers' own yielding (eq. 3)
 ])
 def test_grasp_forces_stay_near_the_limit_after_the_first_second(name, law, limit):
     """Without feedback the law's peak force is well above the limit; with it, no grasp force
