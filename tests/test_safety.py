@@ -167,3 +167,9 @@ def test_the_minimum_holds_from_many_random_starts(tmp_path, dim):
                                             shape, "{strategy: fix_size, size: 0.5}", duration=2.0)).data
             check_bounds(data, low=0.3, high=2.5)
             assert np.all(data["safety_slack"] == 0.0)
+
+
+def test_a_team_too_large_for_the_filter_is_refused(tmp_path):
+    text = "duration: 1.0\ndt: 0.01\nteam:\n  shape: {polygon: {sides: 101}}\n  initial: {random: {spread: 50.0}}\n"
+    with pytest.raises(ConfigError, match="it takes at most 100 robots"):
+        config.load(write(tmp_path, text + "safety: {min_distance: 0.01}\n"))

@@ -74,6 +74,9 @@ _PERIOD_RTOL = 1e-9
 #: needs 2.5 to 5 times its recording at its peak, when it derives the records after the loop
 #: (tracemalloc, tests/test_hostile_input.py), so 1 GiB keeps a run within about 5 GiB.
 MAX_RECORD_BYTES = 2**30
+#: Most robots a safety filter takes: its program has a row per pair, solved every control step
+#: (7 ms at N = 20, 29 ms at 50, 0.12 s at 100 on this project's machines).
+MAX_SAFETY_ROBOTS = 100
 
 
 def fail(message: str, *at: str | int) -> PydanticCustomError:
@@ -721,6 +724,10 @@ class Config(Section):
         safety = self.safety
         if safety is None:
             return
+        if self.N > MAX_SAFETY_ROBOTS:
+            raise fail(f"the safety filter solves a program over every pair of robots at each control step: "
+                       f"{self.N} robots are {self.N * (self.N - 1) // 2} pairs; it takes at most "
+                       f"{MAX_SAFETY_ROBOTS} robots (0.12 s a step at 100)", "safety")
         pairs = np.triu_indices(self.N, 1)
         c = distances(self.team.shape.c)[pairs]
         low, high = safety.min_distance, self.max_distances()
