@@ -129,15 +129,13 @@ class SafetyFilter:
             A.append(rows.reshape(-1, n * d))
             b.append(np.tile(np.concatenate([[self.max_speed], np.zeros(d)]), n))
             cones.extend(clarabel.SecondOrderConeT(d + 1) for _ in range(n))
-        if not A:
-            return None
         return np.concatenate(A), np.concatenate(b), cones, np.array(soft, dtype=int)
 
     # ----------------------------------------------------------------- filter
     def __call__(self, q: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
         """The safe command, (N, d), closest to u_nom, (N, d), for measured positions q, (N, d).
         A non-finite command passes as it is (the simulation diverges on it)."""
-        if not np.all(np.isfinite(u_nom)) or self._inside(q, u_nom) >= 1.0:  # safe already: passed unchanged
+        if not np.all(np.isfinite(u_nom)) or self._inside(q, u_nom) >= 1.0:  # safe already: unchanged
             self.last = Intervention(0.0, 0.0)
             return u_nom
         A, b, cones, soft = self._program(q)
@@ -170,6 +168,8 @@ class SafetyFilter:
                                         np.concatenate([b, np.zeros(k)]), [*cones, clarabel.NonnegativeConeT(k)],
                                         self._settings).solve()
         x = np.array(result.x)
+        if not np.all(np.isfinite(x)):  # a solver failure: stop rather than guess
+            return np.zeros(m), float("inf")
         return x[:m], float(np.sum(np.maximum(x[m:], 0.0)))
 
     def _within_bounds(self, q: np.ndarray) -> bool:
