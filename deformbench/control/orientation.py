@@ -154,7 +154,8 @@ class FrameLaw:
 
     def _team(self, q: np.ndarray) -> np.ndarray:
         """(3, 3) R_h of positions q (N, 3) (the identity when the fit has no scale)."""
-        return quaternion.to_matrix(quaternion.from_rotation_vector(self.shape.fit(q).rotation))
+        fit = self.shape.fit(q)
+        return fit.H / fit.s_h if fit.s_h > 0.0 else np.eye(3)
 
     def reset(self, q: np.ndarray, quats: np.ndarray) -> None:
         """Remember each gripper's orientation in the team's frame, B_i = R_h^T R_i."""
