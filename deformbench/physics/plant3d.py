@@ -29,6 +29,7 @@ from deformbench.physics import readout, scene as names
 from deformbench.physics.energy import rod_bending_energy
 from deformbench.physics.plant import BENDING, GRASP_ERROR_LIMIT, STRAIN_LIMIT, FlexPlant
 from deformbench.physics.scene import AXES, Scene
+from deformbench.shape import rotation
 
 __all__ = ["SpatialPlant", "align"]
 
@@ -49,7 +50,7 @@ def align(rest: np.ndarray, now: np.ndarray) -> np.ndarray:
             # a half turn about any axis normal to a
             axis = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
             sin = np.linalg.norm(axis)
-        return quaternion.to_matrix(quaternion.from_rotation_vector(axis / sin * np.arctan2(sin, cos)))
+        return rotation(axis, float(np.arctan2(sin, cos)))
     u, _, vt = np.linalg.svd(now.T @ rest)
     fix = np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))])
     return u @ fix @ vt
