@@ -3,7 +3,7 @@
 A law turns every phase strategy it supports into a :class:`~deformbench.control.Controller`.
 The config validates ``controller.law`` and each ``phases[i].strategy`` against this registry;
 the runner builds the controllers from it. Registered here: ``deformation`` (the paper's laws,
-every strategy) and the five baselines of DESIGN.md section 2 (``displacement``, ``distance``,
+every strategy) and the five baselines of docs/design.md section 2 (``displacement``, ``distance``,
 ``coordinate_free``, ``affine``, ``anchored``; :mod:`deformbench.control.baselines`), which
 support two strategies:
 
@@ -107,7 +107,7 @@ register(Law(
 
 
 def _baseline(name: str, description: str) -> Law:
-    """A baseline of DESIGN.md section 2: ``standard`` holds the phase-start s_h, ``fix_size`` s_1."""
+    """A baseline of docs/design.md section 2: ``standard`` holds the phase-start s_h, ``fix_size`` s_1."""
     return register(Law(
         name=name,
         description=description,

@@ -1,6 +1,6 @@
 """Run metrics, defined once: summary.json, `deformbench compare` and sweeps all read them here.
 
-Each metric is a function of a recorded timeseries (the keys of DESIGN.md section 4, d = 2 or 3
+Each metric is a function of a recorded timeseries (the keys of docs/design.md section 4, d = 2 or 3
 the team's dimension: ``t`` (T,), ``q`` and ``u`` (T, N, d), ``gamma``, ``s_d`` (T,), the
 orientation of H as ``alpha_h`` (T,) for a 2D team or ``rotation`` (T, 3), the rotation vector of
 R_h = H / s_h, for a 3D one, ``centroid`` (T, d), ``distance``, ``distance_lower``,

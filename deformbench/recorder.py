@@ -1,4 +1,4 @@
-"""Preallocated timeseries of a run: the keys of DESIGN.md section 4, one row per sample.
+"""Preallocated timeseries of a run: the keys of docs/design.md section 4, one row per sample.
 
 The loop writes the raw state of each sample with :meth:`Recorder.append` (t, q, u, phase:
 copies into preallocated rows, nothing else); :meth:`Recorder.derive` then computes the shape

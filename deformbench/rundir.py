@@ -1,4 +1,4 @@
-"""The run folder (DESIGN.md section 4): where it goes, and files written atomically.
+"""The run folder (docs/design.md section 4): where it goes, and files written atomically.
 
 Every file is written under a temporary name in the same folder and renamed into place
 (``os.replace``), so a reader never sees a half-written file under its final name.

@@ -1,6 +1,6 @@
 """Run a validated experiment: in memory (:func:`execute`), then into a run folder (:func:`save`).
 
-The pipeline of DESIGN.md section 3 for one experiment: the config builds an environment
+The pipeline of docs/design.md section 3 for one experiment: the config builds an environment
 (:mod:`deformbench.env`), :func:`deformbench.loop.rollout` drives it with a policy (the
 experiment's own law by default) while a :class:`Recording` observer fills the timeseries, and
 :func:`execute` returns it all as a :class:`RunResult` without touching disk. :func:`save`
@@ -50,7 +50,7 @@ class RunResult:
     Attributes:
         config: the experiment.
         status: how it ended; message: one line saying so.
-        data: timeseries.npz's arrays (DESIGN.md section 4; physics keys in
+        data: timeseries.npz's arrays (docs/design.md section 4; physics keys in
             :mod:`deformbench.testbed`), one row per recorded sample.
         summary: summary.json's keys (:func:`summarize`, with the simulator's extras).
     """

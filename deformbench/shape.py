@@ -1,7 +1,7 @@
 """Procrustes shape fitting: the optimal similarity H and the deformation gamma.
 
 Everything here follows Aranda, Corrales, Mezouar, "Deformation-based shape control with a
-multirobot system" (``shared/paper.md``); equation numbers refer to that paper. Robots are
+multirobot system"; equation numbers refer to that paper (docs/design.md lists them). Robots are
 0-based (the paper's robot 1 is index 0). Arrays are (N, d) point sets with d = 2 or 3.
 
 - :class:`Shape` holds a desired geometry {c_i} with what can be precomputed from it once

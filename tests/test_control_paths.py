@@ -1,6 +1,6 @@
 """The 2D laws evaluate one formula two ways: a dense matrix for small teams, O(N) passes above.
 
-Both must give the law's definition (DESIGN.md section 2, the paper's eqs. 20, 24, 28 and the
+Both must give the law's definition (docs/design.md section 2, the paper's eqs. 20, 24, 28 and the
 strategies of Sec. V-B), written here once more from the fit of eq. 3.
 """
 

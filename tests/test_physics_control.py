@@ -21,7 +21,7 @@ def arc(span: float, s: np.ndarray) -> np.ndarray:
 
 def bent_rod(actuation="mocap", gain=0.0) -> SceneSpec:
     """A soft 1 m rod that starts bent (an arc turning 3 rad): the standard law can then reach an
-    arc turning 1 rad without stretching it (from a straight start it cannot, see DESIGN.md). It
+    arc turning 1 rad without stretching it (from a straight start it cannot, see docs/design.md). It
     shrinks the team, so the spans buckle: soft (E = 1e5 Pa) keeps the buckling loads small.
     Inextensible edges: with E A from the material the spans take their 0.5 N loads as about
     1 % of compression (strain = N / E A, the same at any E), which is physics, not a slip."""

@@ -1,6 +1,6 @@
 """Experiment files: the typed schema, loading with ``--set`` overrides, and clear errors.
 
-``load(path)`` reads a YAML experiment (DESIGN.md section 5) and returns the validated
+``load(path)`` reads a YAML experiment (docs/design.md section 5) and returns the validated
 :class:`Config` of its simulator, or raises :class:`ConfigError` with one line naming the file,
 the key path (``phases[1].size``), what is wrong and what is allowed. ``schema_markdown()``
 documents every key, generated from the models.

@@ -1,4 +1,4 @@
-"""The experiment schema (DESIGN.md section 5) as typed pydantic models.
+"""The experiment schema (docs/design.md section 5) as typed pydantic models.
 
 Every section forbids unknown keys and range-checks every number. Values are stored as the
 user wrote them (so a dump is a valid, fully resolved file); what the simulation needs is
@@ -646,7 +646,7 @@ class SweepSection(Section):
 
 
 class Config(Section):
-    """An experiment, common to every simulator (DESIGN.md section 5)."""
+    """An experiment, common to every simulator (docs/design.md section 5)."""
 
     #: Most integration steps a run may take, and the measured wall time of one, s (the
     #: fastest: N = 4 standard law, docs/performance.md): 1e9 steps are about 2 hours.

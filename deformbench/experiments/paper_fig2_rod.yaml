@@ -3,7 +3,7 @@
 # desired shape is a square; robot 0 (the leftmost, the paper's robot 1) is the special robot.
 # Three phases: S1 to a size, S1 to a smaller size, S2 to a rotation; eq. 31 turns the grippers.
 # Sizes keep s_h |c_i,i+1| (0.25 m, then 0.20 m) below the 0.33 m of rod between grasps, so
-# the commands never ask the "inextensible" rod to stretch (DESIGN.md section 1).
+# the commands never ask the "inextensible" rod to stretch (docs/design.md section 1).
 description: "Fig. 2: four grippers on an elastic rod, S1, S1 smaller, then S2 (physics)"
 simulator: mujoco
 seed: 0

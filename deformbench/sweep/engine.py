@@ -7,7 +7,7 @@ a backend (:mod:`deformbench.sweep.backends`) and writes the sweep folder::
 
     OUT/sweep.json           marks the folder as a sweep's (only such a folder is resumed or forced)
     OUT/results.csv          one row per point: point, parameters, status, message, metrics
-    OUT/runs/<point name>/   the point's run folder (DESIGN.md section 4)
+    OUT/runs/<point name>/   the point's run folder (docs/design.md section 4)
 
 Nothing is written before the folder is checked and the backend has started, so a refused
 folder or an unreachable cluster leaves no trace.
