@@ -311,7 +311,52 @@ class FlexPlant:
         and the :meth:`readouts` of this state (theta, object, forces, strain, ...).
         """
         raw = self.raw()
-        return {k: v for k, v in raw.items() if k not in RAW_ONLY} | self.readouts(raw)
+        return {k: v for k, v in raw.items() if k not in self.RAW_ONLY} | self.readouts(raw)
+
+    def raw(self) -> dict[str, np.ndarray]:
+        """The state a run records per sample, as new arrays: gathers only (the derivations are
+        :meth:`readouts`, for all samples at once). render_state (S,) (qpos and mocap poses:
+        what a frame depends on, and where the vertices and grippers are), floor_force (3,) N
+        with a floor, and the :attr:`RAW_ONLY` keys."""
+        out = {
+            "render_state": self.render_state(),
+            "grasp_connect": self._connect_forces(),
+            "grasp_arm": self._arm(),
+            "grasp_pads": self._pads.copy(),
+            "gripper_xpos": self.data.xpos[self._grip_body],
+            **self._raw_pose(),
+        }
+        if self.scene.spec.floor is not None:
+            out["floor_force"] = self.floor_force()
+        return out
+
+    def _raw_pose(self) -> dict[str, np.ndarray]:
+        """The gripper orientation state :meth:`raw` gathers beyond the render state (subclasses)."""
+        return {}
+
+    def _object_readouts(self, raw: dict[str, np.ndarray], error: np.ndarray) -> dict[str, np.ndarray]:
+        """The readouts every plant derives alike from :meth:`raw` records (any leading sample
+        axes) and the grasp error (..., N): object (..., V, 3) m, force and moment (..., N, 3)
+        on the object from each gripper (world frame, about the gripper origin), grasp_error,
+        strain (..., E), overstretched (...) int8 and, for a rod or cable, bending_energy J."""
+        x = self._vertices_of(raw["render_state"])
+        pads = readout.pad_wrench(raw["grasp_pads"], raw["gripper_xpos"])
+        force, moment = readout.wrench(raw["grasp_connect"], raw["grasp_arm"], pads)
+        strain = readout.strain(x, self._edge, self._edge_rest)
+        over = readout.overstretched(strain, error, STRAIN_LIMIT[self._kind], GRASP_ERROR_LIMIT)
+        out = {"object": x, "grasp_force": force, "grasp_moment": moment, "grasp_error": error,
+               "strain": strain, "overstretched": over.astype(np.int8)}
+        if self._kind in BENDING:
+            obj = self.scene.spec.object
+            out["bending_energy"] = rod_bending_energy(x, obj.young, obj.radius, self._edge_rest)
+        return out
+
+    def _vertices_of(self, state: np.ndarray) -> np.ndarray:
+        """(..., V, 3) vertex positions, m, of render states (..., S)."""
+        lead = state.shape[:-1]
+        x = np.broadcast_to(self._v0, (*lead, *self._v0.shape)).copy()
+        x[..., :self._vdim] += state[..., self._vq_flat].reshape(*lead, *self._vq.shape)
+        return x
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo's warning counters of this MjData that are non-zero, by warning name."""
@@ -559,22 +604,8 @@ class MujocoPlant(FlexPlant):
         """(N,) moment about z each gripper exerts on the object (about its origin), N m."""
         return self.grasp_wrench()[1][:, 2]
 
-    def raw(self) -> dict[str, np.ndarray]:
-        """The state a run records per sample, as new arrays: gathers only (the derivations are
-        :meth:`readouts`, for all samples at once). render_state (S,) (qpos and mocap poses:
-        what a frame depends on, and where the vertices and grippers are), floor_force (3,) N
-        with a floor, and the RAW_ONLY keys."""
-        out = {
-            "render_state": self.render_state(),
-            "grasp_connect": self._connect_forces(),
-            "grasp_arm": self._arm(),
-            "grasp_pads": self._pads.copy(),
-            "gripper_xpos": self.data.xpos[self._grip_body],
-            "gripper_yaw": self._turned(),
-        }
-        if self.scene.spec.floor is not None:
-            out["floor_force"] = self.floor_force()
-        return out
+    def _raw_pose(self) -> dict[str, np.ndarray]:
+        return {"gripper_yaw": self._turned()}
 
     def readouts(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """What :meth:`sample` derives, from :meth:`raw` records with any leading sample axes.
@@ -585,20 +616,10 @@ class MujocoPlant(FlexPlant):
         (rods only).
         """
         state = raw["render_state"]
-        lead = state.shape[:-1]
-        x = np.broadcast_to(self._v0, (*lead, *self._v0.shape)).copy()
-        x[..., :self._vdim] += state[..., self._vq_flat].reshape(*lead, *self._vq.shape)
-        origin = np.broadcast_to(self._origin_base, (*lead, self.N, 3)).copy()
+        origin = np.broadcast_to(self._origin_base, (*state.shape[:-1], self.N, 3)).copy()
         origin[..., :self._origin_col.shape[1]] += state[..., self._origin_col]
-        pads = readout.pad_wrench(raw["grasp_pads"], raw["gripper_xpos"])
-        force, moment = readout.wrench(raw["grasp_connect"], raw["grasp_arm"], pads)
-        strain = readout.strain(x, self._edge, self._edge_rest)
-        error = readout.grasp_error(origin, raw["gripper_yaw"], x, self._clamped, self._offset)
-        over = readout.overstretched(strain, error, STRAIN_LIMIT[self._kind], GRASP_ERROR_LIMIT)
-        out = {"theta": wrap(self.scene.theta0 + raw["gripper_yaw"]), "object": x,
-               "grasp_force": force[..., :2], "grasp_moment": moment[..., 2], "grasp_error": error,
-               "strain": strain, "overstretched": over.astype(np.int8)}
-        if self._kind == "rod":
-            obj = self.scene.spec.object
-            out["bending_energy"] = rod_bending_energy(x, obj.young, obj.radius, self._edge_rest)
-        return out
+        error = readout.grasp_error(origin, raw["gripper_yaw"], self._vertices_of(state), self._clamped,
+                                    self._offset)
+        out = self._object_readouts(raw, error)
+        out["grasp_force"], out["grasp_moment"] = out["grasp_force"][..., :2], out["grasp_moment"][..., 2]
+        return {"theta": wrap(self.scene.theta0 + raw["gripper_yaw"]), **out}

@@ -26,8 +26,7 @@ import numpy as np
 
 from deformbench import quaternion
 from deformbench.physics import readout, scene as names
-from deformbench.physics.energy import rod_bending_energy
-from deformbench.physics.plant import BENDING, GRASP_ERROR_LIMIT, STRAIN_LIMIT, FlexPlant
+from deformbench.physics.plant import FlexPlant
 from deformbench.physics.scene import AXES, Scene
 from deformbench.shape import rotation
 
@@ -230,21 +229,6 @@ class SpatialPlant(FlexPlant):
         """How far the lowest vertex hangs below the lowest gripper, m (:func:`readout.sag`)."""
         return float(readout.sag(self.vertices(), self.positions()))
 
-    def raw(self) -> dict[str, np.ndarray]:
-        """The state a run records per sample, as new arrays (gathers only): render_state (S,)
-        (qpos and mocap poses: where the vertices and grippers are and how they are turned),
-        floor_force (3,) N with a floor, and the :attr:`RAW_ONLY` keys."""
-        out = {
-            "render_state": self.render_state(),
-            "grasp_connect": self._connect_forces(),
-            "grasp_arm": self._arm(),
-            "grasp_pads": self._pads.copy(),
-            "gripper_xpos": self.data.xpos[self._grip_body],
-        }
-        if self.scene.spec.floor is not None:
-            out["floor_force"] = self.floor_force()
-        return out
-
     def readouts(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """What :meth:`sample` derives, from :meth:`raw` records with any leading sample axes.
 
@@ -254,21 +238,10 @@ class SpatialPlant(FlexPlant):
         overstretched (...) int8; sag (...) m; bending_energy (...) J (cable only).
         """
         state = raw["render_state"]
-        lead = state.shape[:-1]
-        x = np.broadcast_to(self._v0, (*lead, *self._v0.shape)).copy()
-        x[..., :self._vdim] += state[..., self._vq_flat].reshape(*lead, *self._vq.shape)
         origin = state[..., self._origin_col]
         quat = state[..., self._quat_col]
         quat = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
-        pads = readout.pad_wrench(raw["grasp_pads"], raw["gripper_xpos"])
-        force, moment = readout.wrench(raw["grasp_connect"], raw["grasp_arm"], pads)
-        strain = readout.strain(x, self._edge, self._edge_rest)
-        error = readout.frame_error(origin, quaternion.to_matrix(quat), x, self._clamped, self._offset)
-        over = readout.overstretched(strain, error, STRAIN_LIMIT[self._kind], GRASP_ERROR_LIMIT)
-        out = {"orientation": quat, "object": x, "grasp_force": force, "grasp_moment": moment,
-               "grasp_error": error, "strain": strain, "overstretched": over.astype(np.int8),
-               "sag": readout.sag(x, origin)}
-        if self._kind in BENDING:
-            obj = self.scene.spec.object
-            out["bending_energy"] = rod_bending_energy(x, obj.young, obj.radius, self._edge_rest)
-        return out
+        error = readout.frame_error(origin, quaternion.to_matrix(quat), self._vertices_of(state), self._clamped,
+                                    self._offset)
+        out = self._object_readouts(raw, error)
+        return {"orientation": quat, **out, "sag": readout.sag(out["object"], origin)}
