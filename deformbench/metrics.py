@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from deformbench.shape import rotation, rotation_vector
+from deformbench.shape import rotation_of, rotation_vector
 
 __all__ = ["METRICS", "Metric", "summarize"]
 
@@ -77,17 +77,11 @@ def _centroid_drift(ts: Series) -> float:
     return float(np.max(np.sqrt(np.sum((c - c[0]) ** 2, axis=-1))))
 
 
-def _rotation_matrix(v: np.ndarray) -> np.ndarray:
-    """(3, 3) rotation of a rotation vector v, (3,) (the exp map; the identity below 1e-12 rad)."""
-    angle = float(np.linalg.norm(v))
-    return rotation(v, angle) if angle > 1e-12 else np.eye(3)
-
-
 def _alpha_change(ts: Series) -> float:
     if "alpha_h" in ts:
         a = np.unwrap(ts["alpha_h"])
         return float(abs(a[-1] - a[0]))
-    R0, R1 = (_rotation_matrix(ts["rotation"][k]) for k in (0, -1))
+    R0, R1 = (rotation_of(ts["rotation"][k]) for k in (0, -1))
     return float(np.linalg.norm(rotation_vector(R1 @ R0.T)))
 
 

@@ -32,6 +32,7 @@ __all__ = [
     "fit",
     "perp",
     "rotation",
+    "rotation_of",
     "rotation_vector",
     "similarity",
     "umeyama",
@@ -71,6 +72,13 @@ def rotation(axis, angle: float) -> np.ndarray:
     k = direction(axis)
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
+
+def rotation_of(w) -> np.ndarray:
+    """(3, 3) the rotation of a rotation vector w (3,) (the exp map, inverse of
+    :func:`rotation_vector`); the identity below 1e-12 rad."""
+    angle = float(np.linalg.norm(w))
+    return rotation(w, angle) if angle > 1e-12 else np.eye(3)
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:

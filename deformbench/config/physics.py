@@ -47,9 +47,10 @@ _PER_GRIPPER_3D = 27
 #: A 3D object's default height of its rest shape above the floor, m: the cloth lies on it,
 #: the cable starts straight at this height.
 DEFAULT_HEIGHT = {"cloth": 0.0, "cable": 0.3}
-#: Object kinds of a 3D team (desired points with 3 coordinates).
+#: Object kinds of a 3D team (desired points with 3 coordinates), and those on a square grid
+#: (deformbench.physics.spec.SPATIAL and GRIDS, not imported: this module must not load MuJoCo).
 SPATIAL_KINDS = ("cloth", "cable")
-
+GRID_KINDS = ("sheet", "cloth")
 
 
 class StartSection(Section):
@@ -113,7 +114,7 @@ class ObjectSection(Section):
     @property
     def vertex_count(self) -> int:
         """V, the number of vertices (a sheet's or cloth's side squared)."""
-        return self.vertices**2 if self.kind in ("sheet", "cloth") else self.vertices
+        return self.vertices**2 if self.kind in GRID_KINDS else self.vertices
 
     @property
     def rest_height(self) -> float:
@@ -123,7 +124,7 @@ class ObjectSection(Section):
     @model_validator(mode="after")
     def _buildable(self):
         """Refuse an object MuJoCo cannot build, or builds only in hours."""
-        if self.kind in ("sheet", "cloth") and self.vertices > MAX_SHEET_SIDE:
+        if self.kind in GRID_KINDS and self.vertices > MAX_SHEET_SIDE:
             raise fail(f"a {self.kind} of {self.vertices} x {self.vertices} vertices takes hours to build "
                        "(MuJoCo's build time grows as the fifth power of the side: 2 s at 80, an hour "
                        f"and a half at 400): use at most {MAX_SHEET_SIDE} vertices per side", "vertices")
@@ -361,7 +362,7 @@ def _render_state(spec) -> int:
 def _edges(o) -> int:
     """E, the object's edges: a rod's or cable's V - 1, a ring's V, a sheet's or cloth's rows,
     columns and diagonals."""
-    if o.kind in ("sheet", "cloth"):
+    if o.kind in GRID_KINDS:
         side = o.vertices - 1
         return 2 * o.vertices * side + side * side
     return o.vertices if o.kind == "ring" else o.vertices - 1

@@ -43,12 +43,11 @@ import numpy as np
 from deformbench.loop import Diverged
 from deformbench.physics import scene as names
 from deformbench.physics.energy import second_moment
-from deformbench import quaternion
 from deformbench.physics.plant import MujocoPlant
 from deformbench.physics.plant3d import SpatialPlant, align
 from deformbench.physics.scene import build
 from deformbench.physics.spec import Floor, ObjectSpec, SceneSpec
-from deformbench.shape import rotation_vector
+from deformbench.shape import rotation, rotation_vector
 
 __all__ = ["CASES", "Case", "Measurement", "Result", "discrete_arc", "format_table", "run",
            "segment_distances", "select", "write_json"]
@@ -673,7 +672,7 @@ def _turn(plant: SpatialPlant) -> np.ndarray:
     plant.advance(round(TURN_TIME / plant.dt))
     plant.apply(np.zeros((1, 3)))
     plant.advance(round(0.2 / plant.dt))
-    return quaternion.to_matrix(quaternion.from_rotation_vector(angle * axis))
+    return rotation(axis, angle)
 
 
 def grasp_frame_3d(memo: Memo) -> list[Measurement]:
