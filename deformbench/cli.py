@@ -78,6 +78,12 @@ def _run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-figure", action="store_true", help="do not draw figure.png (deformbench plot draws it later)")
 
 
+def _print_notes(cfg: config.Config) -> None:
+    """What loading changed that the file does not say (:attr:`Config.notes`), on stderr."""
+    for note in cfg.notes:
+        print(f"deformbench: {note}", file=sys.stderr)
+
+
 def exit_status(status: Status, stop: signals.Stop) -> int:
     """A run's exit status: 0 completed, 1 diverged, 128 + signal interrupted."""
     if status == Status.INTERRUPTED:
@@ -93,6 +99,7 @@ def exit_status(status: Status, stop: signals.Stop) -> int:
     """, _run_arguments)
 def _run(args) -> int:
     cfg = config.load(catalog.resolve(args.file), args.set, args.seed)
+    _print_notes(cfg)
     folder = Path(args.out) if args.out else rundir.default_folder(cfg.name)
     stop = signals.Stop()
     with signals.handled(stop.handler):
@@ -146,6 +153,7 @@ def _validate(args) -> int:
             print(f"deformbench: error: {exc}", file=sys.stderr)
             status = EXIT_USAGE
             continue
+        _print_notes(cfg)
         print(f"ok: {name} ({cfg.simulator}, {cfg.N} robots, {cfg.duration:g} s, "
               f"{len(cfg.phases)} phase{'s' if len(cfg.phases) > 1 else ''}, {cfg.samples} samples)")
     return status
@@ -389,7 +397,7 @@ def _sweep(args) -> int:
     try:
         axes = [grid.parse_axis(expr) for expr in args.grid] or None
     except ValueError as exc:
-        raise config.ConfigError(str(exc)) from None
+        raise config.ConfigError(f"--grid: {exc}") from None
     bars = not args.quiet and sys.stderr.isatty()
     plan = engine.plan(catalog.resolve(args.file), axes, args.set, progress=bars)
     out, report = _execute(args, plan, "sweep")

@@ -208,6 +208,14 @@ class Shape:
     def __repr__(self) -> str:
         return f"Shape(N={self.N}, d={self.dim}, c_s={self.c_s:.6g})"
 
+    @property
+    def line(self) -> np.ndarray | None:
+        """The unit direction a, (d,), of the line every desired point lies on (a collinear
+        shape: the rotation of H about a is unobservable in 3D), or None when the points span a
+        plane or more."""
+        singular, axes = np.linalg.svd(self.c_io, full_matrices=False)[1:]
+        return axes[0] if singular[1] <= 1e-9 * singular[0] else None
+
     def check(self, q) -> np.ndarray:
         """Validate positions q against this shape: (N, d), finite. Returns a float array."""
         return as_points(q, "positions q", n=self.N, dim=self.dim)

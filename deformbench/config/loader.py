@@ -11,7 +11,7 @@ import yaml
 from pydantic import ValidationError
 
 from deformbench.config.errors import ConfigError, from_validation, show
-from deformbench.config.models import SIMULATORS, Config
+from deformbench.config.models import SHORTENED_BY, SIMULATORS, Config
 from deformbench.config.overrides import Override, apply
 from deformbench.config.overrides import parse as parse_override
 from deformbench.config.yamlio import Loader, describe
@@ -76,7 +76,8 @@ def scale_times(raw: dict, factor: float) -> dict:
 
 
 def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] = ()) -> Config:
-    """Validate a raw mapping (after applying ``overrides``) with its simulator's model."""
+    """Validate a raw mapping (after applying ``overrides``) with its simulator's model. An
+    override of ``duration`` fits the phases into it (:attr:`Config.notes` says how)."""
     overrides = list(overrides)
     raw = apply(raw, overrides, source)
     simulator = raw.get("simulator", "kinematic")
@@ -84,8 +85,10 @@ def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] 
         known = ", ".join(SIMULATORS)
         hint = did_you_mean(simulator, SIMULATORS) if isinstance(simulator, str) else ""
         raise ConfigError(f"{source}: simulator: unknown simulator {show(simulator)}{hint}; allowed: {known}")
+    duration = [o for o in overrides if o.path == ("duration",)]
+    context = {SHORTENED_BY: str(duration[-1])} if duration else None
     try:
-        return SIMULATORS[simulator].model_validate(raw)
+        return SIMULATORS[simulator].model_validate(raw, context=context)
     except ValidationError as exc:
         raise from_validation(exc, source, {o.path: str(o) for o in overrides}) from None
 

@@ -29,6 +29,7 @@ from pydantic import (
     Field,
     PrivateAttr,
     Tag,
+    ValidationInfo,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
@@ -39,6 +40,7 @@ from deformbench.sweep import grid
 
 __all__ = [
     "MAX_RECORD_BYTES",
+    "SHORTENED_BY",
     "SIMULATORS",
     "STRATEGIES",
     "Bias",
@@ -74,6 +76,9 @@ _PERIOD_RTOL = 1e-9
 #: needs 2.5 to 5 times its recording at its peak, when it derives the records after the loop
 #: (tracemalloc, tests/test_hostile_input.py), so 1 GiB keeps a run within about 5 GiB.
 MAX_RECORD_BYTES = 2**30
+#: Key of the validation context naming the override that set ``duration`` (its phases are then
+#: fitted into it: :meth:`Config._shorten_phases`).
+SHORTENED_BY = "shortened_by"
 #: Most robots a safety filter takes: its program has a row per pair, solved every control step
 #: (7 ms at N = 20, 29 ms at 50, 0.12 s at 100 on this project's machines).
 MAX_SAFETY_ROBOTS = 100
@@ -681,11 +686,24 @@ class Config(Section):
         "force feedback on the team's scale (simulator: mujoco; null: none)"))] = None
     sweep: Annotated[SweepSection | None, Field(description=(
         "parameter grid for `deformbench sweep` (null: none; `--grid` replaces it)"))] = None
+    _notes: tuple[str, ...] = PrivateAttr(())
+
+    @property
+    def notes(self) -> tuple[str, ...]:
+        """What loading changed that the file does not say, one line each: the phases that a
+        shorter ``duration`` override cut or dropped (the CLI prints these)."""
+        return self._notes
 
     @model_validator(mode="after")
-    def _resolve(self):
-        """Cross-key checks; fill the defaults that depend on other keys; convert sizes."""
+    def _resolve(self, info: ValidationInfo):
+        """Cross-key checks; fill the defaults that depend on other keys; convert sizes.
+
+        With ``context={SHORTENED_BY: option}`` (the loader's, when an override sets
+        ``duration``) the phases are fitted into the new duration rather than refused."""
         n = self.team.N
+        shortened_by = (info.context or {}).get(SHORTENED_BY)
+        if shortened_by is not None:
+            self._shorten_phases(shortened_by)
         _set(self, "control_dt", self.dt if self.control_dt is None else self.control_dt)
         _multiple(self.duration, self.dt, "duration", "dt")
         if self.steps > self.max_steps:
@@ -781,6 +799,24 @@ class Config(Section):
         """What a sample records, for messages: '4 robots'."""
         return f"{self.N} robots"
 
+    def _shorten_phases(self, option: str) -> None:
+        """Run the phases up to ``duration``: a phase ending after it ends there, a phase that
+        would start at or after it is dropped; :attr:`notes` names each one and ``option``."""
+        kept, changed, start = [], [], 0.0
+        for i, phase in enumerate(self.phases):
+            label, end = f"phases[{i}] ({phase.strategy})", phase.until
+            if start >= self.duration:
+                changed.append(f"{label}, from {start:g} s, dropped")
+            else:
+                if end is not None and end > self.duration:
+                    changed.append(f"{label} cut at {self.duration:g} s (was until {end:g} s)")
+                    _set(phase, "until", self.duration)
+                kept.append(phase)
+            start = self.duration if end is None else end
+        if changed:
+            _set(self, "phases", kept)
+            self._notes = (f"{option}: the run ends at {self.duration:g} s: {'; '.join(changed)}",)
+
     def _resolve_phases(self) -> None:
         if not self.phases:
             _set(self, "phases", [StandardPhase(strategy="standard")])
@@ -809,6 +845,7 @@ class Config(Section):
                 phase._check_dimension(self.dim)
             except PydanticCustomError as exc:
                 raise fail(exc.message(), "phases", i, *exc.context["at"]) from None
+            _check_observable(phase, shape, i)
             if isinstance(phase, (FixSizePhase, TrackPhase)):
                 phase._s_1 = phase.size / math.sqrt(shape.c_s / shape.N)
         self._check_law(law, shape)
@@ -890,6 +927,22 @@ class KinematicConfig(Config):
 
 #: Simulator name -> its config model. ``simulator`` picks the model a file is validated with.
 SIMULATORS: dict[str, type[Config]] = {"kinematic": KinematicConfig}
+
+
+def _check_observable(phase: PhaseBase, shape: Shape, i: int) -> None:
+    """Refuse a 3D target rotation about a collinear desired shape's own line (docs/spatial.md,
+    "Collinear shapes"): H c_io is then blind to it, so the fit cannot tell it from no turn."""
+    if shape.dim != 3 or not isinstance(phase, (RotatePhase, TrackPhase)) or shape.line is None:
+        return
+    a, R = shape.line, phase.target
+    if np.allclose(R, np.eye(3), atol=1e-9) or not np.allclose(R @ a, a, atol=1e-9):
+        return
+    key = "rotation" if getattr(phase, "rotation", None) is not None else "axis"
+    line = "[" + ", ".join(f"{x:.4g}" for x in a + 0.0) + "]"
+    raise fail(f"a rotation about a collinear shape's own axis is unobservable: every desired point lies on "
+               f"the line along {line}, and this target turns about that line, so the fit cannot tell it from "
+               "no rotation and the team would never reach it; turn about an axis across the line, or give "
+               "team.shape a point off the line", "phases", i, key)
 
 
 def _proper_rotation(rows: list[list[float]]) -> np.ndarray:

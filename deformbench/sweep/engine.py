@@ -155,10 +155,14 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
                               "(see deformbench schema)")
         axes, option = base.sweep.axes(), "sweep.grid"
     label = (lambda key: option[key]) if isinstance(option, Mapping) else (lambda key: option)
+    dup = grid.repeated_key(axes)
+    if dup is not None:
+        raise ConfigError(f"{label(dup)} {dup}: given twice: merge its values into one "
+                          f"{label(dup)} {dup}=V1,V2")
     try:
         points = grid.expand(axes)
-    except ValueError as exc:
-        raise ConfigError(f"{label(axes[0][0])}: {exc}") from None
+    except ValueError as exc:  # too many points, or two sharing a folder name: every option shares it
+        raise ConfigError(f"{', '.join(dict.fromkeys(label(k) for k, _ in axes))}: {exc}") from None
     configs, name = {}, None
     for point in _planning(points, progress):
         sets = [*overrides, *(dataclasses.replace(_overrides.parse(e), option=label(key))

@@ -20,7 +20,7 @@ from deformbench.config.errors import show
 from deformbench.config.yamlio import Loader
 
 __all__ = ["MAX_POINTS", "Point", "axis", "check_size", "expand", "int_range", "parse_axis", "point_name",
-           "yaml_text"]
+           "repeated_key", "yaml_text"]
 
 _RANGE = re.compile(r"^\s*(-?\d{1,20})\s*:\s*(-?\d{1,20})\s*(?::\s*(-?\d{1,20})\s*)?$")
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?)*$")
@@ -94,16 +94,30 @@ def parse_axis(expr: str) -> tuple[str, list]:
 
 
 def _split(values: str) -> list[str]:
-    """Split at the commas outside brackets and braces."""
-    items, depth, cur = [], 0, ""
+    """Split at the commas outside brackets, braces and YAML quotes ('...' or "...", opened where
+    YAML opens them: at the start of a value or after [ { , or :)."""
+    items, depth, cur, quote, closed = [], 0, "", None, None
     for ch in values:
-        depth += ch in "[{"
-        depth -= ch in "]}"
-        if ch == "," and depth == 0:
+        if quote is not None:
+            escaped = quote == '"' and (len(cur) - len(cur.rstrip("\\"))) % 2 == 1
+            if ch == quote and not escaped:
+                quote, closed = None, ch
+                cur += ch
+                continue
+        elif ch == "'" and closed == "'":  # '' inside a single-quoted scalar: a quote, still inside
+            quote = ch
+        elif ch in "'\"" and cur.rstrip()[-1:] in ("", "[", "{", ",", ":"):
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+        elif ch in "]}":
+            depth -= 1
+        elif ch == "," and depth == 0:
             items.append(cur)
-            cur = ""
-        else:
-            cur += ch
+            cur, closed = "", None
+            continue
+        closed = None
+        cur += ch
     items.append(cur)
     return items
 
@@ -157,16 +171,22 @@ def point_name(params: Mapping[str, object]) -> str:
     return name
 
 
+def repeated_key(axes: Sequence[tuple[str, list]]) -> str | None:
+    """The first key path that more than one axis varies, or None."""
+    keys = [k for k, _ in axes]
+    return next((k for k in keys if keys.count(k) > 1), None)
+
+
 def expand(axes: Sequence[tuple[str, list]]) -> list[Point]:
     """The Cartesian product of the axes, in order (the last axis varies fastest).
 
     Raises ValueError if an axis key repeats, the grid has more than MAX_POINTS points or two
     points would share a folder name.
     """
+    dup = repeated_key(axes)
+    if dup is not None:
+        raise ValueError(f"grid axis {dup!r} is given twice: merge its values into one axis")
     keys = [k for k, _ in axes]
-    if len(set(keys)) != len(keys):
-        dup = next(k for k in keys if keys.count(k) > 1)
-        raise ValueError(f"grid axis {dup!r} is given twice: merge its values into one --grid")
     check_size(axes)
     combos = [dict(zip(keys, combo)) for combo in itertools.product(*(v for _, v in axes))]
     named = [Point(params, point_name(params)) for params in combos]
