@@ -6,11 +6,12 @@ its message as one line with exit status 2):
 - :class:`ConfigError`: an experiment file, override or argument that cannot be used;
 - :class:`RunFolderError`: a run or sweep folder that cannot be written as asked;
 - :class:`BackendError`: a sweep backend that is missing or unreachable;
+- :class:`ActionError`: an environment action of the wrong shape or kind (not real numbers);
 - :class:`PhysicsError`: a model that cannot be built or stepped as configured; its subclass
   :class:`Diverged` is a simulation that went wrong on the way (non-finite state, unstable
   physics) and ends a run with :attr:`Status.DIVERGED`.
 
-The first three are also ``ValueError`` (bad input), so code written against the builtin keeps
+The first four are also ``ValueError`` (bad input), so code written against the builtin keeps
 working.
 """
 
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 import enum
 
-__all__ = ["BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RunFolderError", "Status"]
+__all__ = ["ActionError", "BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RunFolderError", "Status"]
 
 
 class Error(Exception):
@@ -35,6 +36,11 @@ class RunFolderError(Error, ValueError):
 
 class BackendError(Error, ValueError):
     """A sweep backend that is not installed or cannot be reached."""
+
+
+class ActionError(Error, ValueError):
+    """An action :class:`deformbench.env.Environment` cannot take (wrong shape, keys or dtype);
+    the message names the action spec it expects."""
 
 
 class PhysicsError(Error):

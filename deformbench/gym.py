@@ -25,7 +25,7 @@ try:
 except ModuleNotFoundError as exc:
     raise ImportError("deformbench.gym needs gymnasium: pip install 'deformbench[gym]'") from exc
 
-from deformbench import catalog
+from deformbench import catalog, seeds
 from deformbench import env as dm
 
 __all__ = ["DeformbenchEnv", "register"]
@@ -43,8 +43,10 @@ class DeformbenchEnv(gymnasium.Env):
 
     Args:
         experiment: a YAML path or a shipped experiment's name.
-        overrides: ``KEY=VALUE`` expressions, as ``deformbench run --set`` takes.
-        seed: replaces the experiment's seed until ``reset(seed=...)`` gives another.
+        overrides: ``KEY=VALUE`` expressions, as ``deformbench run --set`` takes (a single str
+            is one expression).
+        seed: replaces the experiment's seed until ``reset(seed=...)`` gives another (a Python
+            or NumPy integer).
         observations: the observation keys (default: all the simulator has).
         render_mode: None only; videos come from ``deformbench run`` or ``deformbench render``.
 
@@ -62,7 +64,7 @@ class DeformbenchEnv(gymnasium.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, experiment: str, overrides: Sequence[str] = (), seed: int | None = None,
+    def __init__(self, experiment: str, overrides: str | Sequence[str] = (), seed: int | None = None,
                  observations: Sequence[str] | None = None, render_mode: str | None = None):
         if render_mode is not None:
             raise ValueError(f"render_mode must be None, got {render_mode!r}: videos come from "
@@ -83,7 +85,10 @@ class DeformbenchEnv(gymnasium.Env):
         return {k: v.copy() for k, v in self._obs.items()}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode: (observation, {"t": 0.0}); ``seed`` re-seeds this and later episodes."""
+        """Start an episode: (observation, {"t": 0.0}); ``seed`` (a Python or NumPy integer from
+        0 to 2**32 - 1; ConfigError otherwise) re-seeds this and later episodes."""
+        if seed is not None:
+            seed = seeds.check(seed)  # gymnasium itself takes Python ints only
         super().reset(seed=seed)
         if seed is not None:
             self.env.seed(seed)

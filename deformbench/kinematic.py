@@ -33,6 +33,15 @@ class KinematicPlant:
         self._blocks = blas.blocks(self._q.size)
         self._q0 = self.q.copy()
 
+    def __getstate__(self) -> dict:
+        """The positions, step, held velocities and start: not the BLAS routine nor the flat
+        view of q (``__setstate__`` rebuilds them; a pickled view would be a copy)."""
+        return {"q": self.q, "dt": self.dt, "v": self._v, "q0": self._q0}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["q"], state["dt"])
+        self._v, self._q0 = state["v"], state["q0"]
+
     def reset(self, q0=None) -> None:
         """Back to the initial positions (or to q0, (N, d), which become the initial ones), at rest."""
         if q0 is not None:

@@ -358,27 +358,32 @@ def test_the_divergence_penalty_is_the_experiments():
 
 
 def test_a_nan_velocity_diverges_as_non_finite():
+    """A NaN command ends the episode where it is given, before the plant runs (it used to run
+    the plant and find non-finite positions one step later)."""
     env = make(NOISELESS)
     env.reset()
+    env.step(np.zeros((5, 2)))
     velocity = np.zeros((5, 2))
     velocity[3, 1] = np.nan
     ts = env.step(velocity)
     assert ts.last() and (ts.discount, ts.reward) == (0.0, -1000.0)
-    assert str(env.diverged) == "robot positions became non-finite at step 1 (t = 0.01 s)"
-    assert env.diverged.reason == "robot positions became non-finite"
+    assert str(env.diverged) == "the action held non-finite velocities at step 1 (t = 0.01 s)"
+    assert env.diverged.reason == "the action held non-finite velocities"
+    assert env.k == 1
     diverged_observation_is_nan(env, ts.observation)
 
 
-def test_the_rod_diverges_on_a_nan_velocity_in_every_episode():
+def test_the_rod_diverges_on_mujocos_warning_in_every_episode():
     """MuJoCo's bad-physics warning ends the episode, and must do so in a later episode of the
     same env too. MuJoCo's mj_checkAcc resets the MjData (warning counters included) before it
     counts the warning, so the BADQACC counter reads 1 after every such event; the plant
     (physics/plant.py, _check_warnings and restore) compares the counters' sum with the sum
-    at the last reset, 1 once one episode has diverged, and sees no new warning."""
-    env = make(ROD)
+    at the last reset, 1 once one episode has diverged, and sees no new warning. (1e10 m/s
+    without a speed limit: a NaN command no longer reaches MuJoCo.)"""
+    env = make(ROD, ("team.max_speed=null",))
     for _ in range(2):
         env.reset()
-        ts = env.step(np.full((4, 2), np.nan))
+        ts = env.step(np.full((4, 2), 1e10))
         assert ts.last() and (ts.discount, ts.reward) == (0.0, -1000.0)
         assert isinstance(env.diverged, Diverged)
         assert str(env.diverged).startswith("MuJoCo found the simulation unstable (warning BADQACC")
@@ -446,13 +451,17 @@ def test_policy_orientation_takes_the_turn_rates_from_the_action():
     assert env.task.turn_by_policy and env.task.orientation is None
     env.reset()
     message = ('this experiment hands the gripper orientation to the policy: the action must be '
-               '{"velocity": (4, 2), "turn_rate": (4,)}')
-    for bad in (np.zeros((4, 2)), {"velocity": np.zeros((4, 2))},
-                {"velocity": np.zeros((4, 2)), "turn_rate": np.zeros(4), "grip": 1.0}):
+               '{"velocity": (4, 2), "turn_rate": (4,)} (velocities, m/s; turn rates, rad/s); got GOT. Expected '
+               'real numbers: a float or integer dtype, not bool, complex, object or text; a robot faster than '
+               'max_speed = 0.2 m/s is slowed to it')
+    for bad, got in ((np.zeros((4, 2)), "ndarray"), ({"velocity": np.zeros((4, 2))}, "keys ['velocity']"),
+                     ({"velocity": np.zeros((4, 2)), "turn_rate": np.zeros(4), "grip": 1.0},
+                      "keys ['grip', 'turn_rate', 'velocity']")):
         with pytest.raises(ValueError) as info:
             env.step(bad)
-        assert str(info.value) == message
-    with pytest.raises(ValueError, match=re.escape("turn_rate must have shape (4,), got (3,)")):
+        assert str(info.value) == message.replace("GOT", got)
+    with pytest.raises(ValueError, match=re.escape('the action\'s "turn_rate" must be (4,) turn rates, rad/s; '
+                                                   'got shape (3,)')):
         env.step({"velocity": np.zeros((4, 2)), "turn_rate": np.zeros(3)})
     with pytest.raises(ValueError, match=re.escape("(N, d) = (4, 2)")):
         env.step({"velocity": np.zeros(8), "turn_rate": np.zeros(4)})

@@ -187,4 +187,8 @@ def test_divergence_is_found_in_any_robot_of_a_large_team():
         assert env.diverged is None
         timestep = env.step(policy(timestep))
     assert timestep.last() and timestep.discount == 0.0
-    assert str(env.diverged) == "robot positions became non-finite at step 4 (t = 0.4 s)"
+    assert str(env.diverged) == "the action held non-finite velocities at step 3 (t = 0.3 s)"
+    env.reset()  # and non-finite positions of the last robot (a NaN command no longer makes them)
+    env.plant.q[-1, 1] = np.nan
+    timestep = env.step(np.zeros_like(c))
+    assert timestep.last() and str(env.diverged) == "robot positions became non-finite at step 1 (t = 0.1 s)"

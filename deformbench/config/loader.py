@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 import stat
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import yaml
@@ -17,7 +17,7 @@ from deformbench.config.overrides import parse as parse_override
 from deformbench.config.yamlio import Loader, describe
 from deformbench.registry import did_you_mean
 
-__all__ = ["load", "read", "scale_times", "validate"]
+__all__ = ["load", "parse_overrides", "read", "scale_times", "validate"]
 
 
 #: Largest experiment file read, bytes (the largest schema-valid files are a few MiB).
@@ -75,6 +75,23 @@ def scale_times(raw: dict, factor: float) -> dict:
     return out
 
 
+def parse_overrides(overrides: str | Override | Iterable[str | Override]) -> list[Override]:
+    """The :class:`Override` s of ``overrides``: one ``key.path=value`` str or Override, or an
+    iterable of them; ConfigError for anything else (a mapping, bytes, a number, ...)."""
+    if isinstance(overrides, (str, Override)):
+        overrides = [overrides]
+    elif isinstance(overrides, (bytes, Mapping)) or not isinstance(overrides, Iterable):
+        raise ConfigError(f"overrides: expected a KEY=VALUE str or a list of them, as --set takes (e.g. "
+                          f"['seed=3', 'duration=5']), got {type(overrides).__name__} {show(overrides)}")
+    parsed = []
+    for o in overrides:
+        if not isinstance(o, (str, Override)):
+            raise ConfigError(f"overrides: each override must be a KEY=VALUE str, as --set takes (e.g. "
+                              f"'duration=5'), got {type(o).__name__} {show(o)}")
+        parsed.append(o if isinstance(o, Override) else parse_override(o))
+    return parsed
+
+
 def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] = ()) -> Config:
     """Validate a raw mapping (after applying ``overrides``) with its simulator's model."""
     overrides = list(overrides)
@@ -90,18 +107,20 @@ def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] 
         raise from_validation(exc, source, {o.path: str(o) for o in overrides}) from None
 
 
-def load(path: str | Path, overrides: Iterable[str | Override] = (), seed: int | None = None) -> Config:
+def load(path: str | Path, overrides: str | Override | Iterable[str | Override] = (),
+         seed: int | None = None) -> Config:
     """Load and validate an experiment file.
 
     Args:
         path: the YAML file. Its stem is the default ``name`` (made file-name safe).
         overrides: ``key.path=value`` expressions (the CLI's ``--set``) or parsed
-            :class:`Override` s (which name their own option, e.g. ``--grid``), applied in order.
-        seed: replaces ``seed`` when given (the CLI's ``--seed``).
+            :class:`Override` s (which name their own option, e.g. ``--grid``), applied in order;
+            a single str is one expression.
+        seed: replaces ``seed`` when given (the CLI's ``--seed``): a Python or NumPy integer.
 
     Raises ConfigError with a one-line message naming the file and the key path.
     """
-    parsed = [o if isinstance(o, Override) else parse_override(o) for o in overrides]
+    parsed = parse_overrides(overrides)
     if seed is not None:
         parsed.append(Override(str(seed), ("seed",), seed, option="--seed"))
     raw = read(path)

@@ -24,6 +24,7 @@ from typing import Annotated, Any, ClassVar, Literal, Union
 import numpy as np
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Discriminator,
     Field,
@@ -33,7 +34,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from deformbench import control, laws
+from deformbench import control, laws, seeds
 from deformbench.shape import Shape, direction, distances, rotation
 from deformbench.sweep import grid
 
@@ -657,7 +658,8 @@ class Config(Section):
                                description="run name (default: the file's stem)")] = "experiment"
     description: Annotated[str, Field(pattern=r"^[^\n]*$", max_length=200,
                                       description="one line shown by `deformbench list`")] = ""
-    seed: Annotated[int, Field(ge=0, le=2**32 - 1, description="seed of every random draw")] = 0
+    seed: Annotated[int, BeforeValidator(seeds.plain),  # a NumPy integer is the integer it holds
+                    Field(ge=0, le=seeds.MAX_SEED, description="seed of every random draw")] = 0
     duration: Annotated[Time, Field(description="simulated time, s: a whole number of steps dt, at most "
                                                 "1e9 of them (mujoco: 1e8)")]
     simulator: Annotated[str, Field(description="which simulator runs the file (a key of SIMULATORS)")]

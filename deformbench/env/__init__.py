@@ -2,8 +2,9 @@
 
 One experiment (a YAML path or a shipped name, as ``deformbench run`` takes) becomes a
 ``dm_env.Environment`` (:class:`Environment`): ``reset()`` and ``step(action)`` return
-``TimeStep``s, one step per controller period; the action is the team's (N, 2) velocity
-command; observations, reward and episode ends are documented in
+``TimeStep``s, one step per controller period; the action is the team's (N, d) velocity
+command (or a dict adding the gripper turn rates); observations, reward, episode ends, what
+an action may be (:class:`~deformbench.errors.ActionError`), pickling and seeds are documented in
 :mod:`deformbench.env.task` and :mod:`deformbench.env.environment`. ::
 
     from deformbench import env
@@ -19,7 +20,7 @@ Gymnasium users: ``import deformbench.gym`` registers ``deformbench/<experiment>
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 from deformbench.env.build import build_controller, build_noise, build_plant, build_task, environment
 from deformbench.env.environment import POSITION_BOUND, Command, Environment
@@ -31,14 +32,15 @@ __all__ = ["OBSERVATIONS", "PHYSICS_OBSERVATIONS", "POSITION_BOUND", "Command", 
            "make"]
 
 
-def make(experiment: str, overrides: Sequence[str] = (), seed: int | None = None, *,
+def make(experiment: str, overrides: str | Iterable[str] = (), seed: int | None = None, *,
          observations: Sequence[str] | None = None, reward: bool = True) -> Environment:
     """The environment of an experiment file or shipped experiment name.
 
     Args:
         experiment: a YAML path, or a shipped experiment's name (``deformbench list``).
-        overrides: ``KEY=VALUE`` expressions, as ``deformbench run --set`` takes.
-        seed: replaces the file's seed.
+        overrides: ``KEY=VALUE`` expressions, as ``deformbench run --set`` takes (a single str
+            is one expression).
+        seed: replaces the file's seed (a Python or NumPy integer from 0 to 2**32 - 1).
         observations: observation keys to compute (default: all).
         reward: compute the reward (False: 0.0 at every step, for speed).
 
@@ -46,5 +48,5 @@ def make(experiment: str, overrides: Sequence[str] = (), seed: int | None = None
     """
     from deformbench import catalog, config
 
-    cfg = config.load(catalog.resolve(experiment), list(overrides), seed)
+    cfg = config.load(catalog.resolve(experiment), overrides, seed)
     return environment(cfg, observations=observations, reward=reward)

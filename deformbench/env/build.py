@@ -3,6 +3,8 @@ safety filter."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from deformbench import laws
@@ -17,8 +19,8 @@ from deformbench.errors import ConfigError
 from deformbench.noise import Noise
 from deformbench.shape import distances
 
-__all__ = ["build_controller", "build_noise", "build_plant", "build_policy", "build_safety", "build_task",
-           "environment"]
+__all__ = ["FixedStart", "RandomStart", "build_controller", "build_noise", "build_plant", "build_policy",
+           "build_safety", "build_task", "environment"]
 
 
 def build_controller(config: Config) -> Phased:
@@ -64,24 +66,44 @@ def _initial(config: Config):
         return None
     initial = config.team.initial
     if initial.points is not None:
-        points = np.array(initial.points, dtype=float)
-        return lambda rng: points
+        return FixedStart(np.array(initial.points, dtype=float))
     random = initial.random
-    half, center, shape = random.spread / 2.0, random.origin(config.dim), (config.N, config.dim)
-    if random.min_distance is None:
-        return lambda rng: center + rng.uniform(-half, half, size=shape)
-    pairs = np.triu_indices(config.N, 1)
+    return RandomStart(random.origin(config.dim), random.spread, (config.N, config.dim), random.min_distance)
 
-    def draw(rng: np.random.Generator) -> np.ndarray:
+
+@dataclass(frozen=True, eq=False)
+class FixedStart:
+    """The same initial positions, ``points`` (N, d), at every reset."""
+
+    points: np.ndarray
+
+    def __call__(self, rng: np.random.Generator) -> np.ndarray:
+        return self.points
+
+
+@dataclass(frozen=True, eq=False)
+class RandomStart:
+    """Initial positions (N, d) drawn uniformly in the square (cube) of side ``spread``, m,
+    around ``center`` (d,), redrawn until no two are closer than ``min_distance`` (None: any)."""
+
+    center: np.ndarray
+    spread: float
+    shape: tuple[int, int]
+    min_distance: float | None
+
+    def __call__(self, rng: np.random.Generator) -> np.ndarray:
+        half = self.spread / 2.0
+        if self.min_distance is None:
+            return self.center + rng.uniform(-half, half, size=self.shape)
+        pairs = np.triu_indices(self.shape[0], 1)
         for _ in range(MAX_DRAWS):
-            q = center + rng.uniform(-half, half, size=shape)
-            if distances(q)[pairs].min() >= random.min_distance:
+            q = self.center + rng.uniform(-half, half, size=self.shape)
+            if distances(q)[pairs].min() >= self.min_distance:
                 return q
-        raise ConfigError(f"team.initial.random: {MAX_DRAWS} draws of {config.N} robots in a "
-                          f"{random.spread:g} m {'square' if config.dim == 2 else 'cube'} all put two robots closer "
-                          f"than min_distance {random.min_distance:g} m: widen spread or lower min_distance")
-
-    return draw
+        N, dim = self.shape
+        raise ConfigError(f"team.initial.random: {MAX_DRAWS} draws of {N} robots in a "
+                          f"{self.spread:g} m {'square' if dim == 2 else 'cube'} all put two robots closer "
+                          f"than min_distance {self.min_distance:g} m: widen spread or lower min_distance")
 
 
 def _orientation(config: Config) -> OrientationLaw | FrameLaw | None:

@@ -1,16 +1,40 @@
 """A dm_env environment of one experiment: any controller drives the team, step by step.
 
 ``reset()`` starts an episode and ``step(action)`` runs one controller period (``control_every``
-physics steps, which run inside). The action is the (N, d) velocity command, m/s (a dict
-``{"velocity": (N, d), "turn_rate": (N,) or (N, 3)}`` when the experiment hands the gripper orientation
-to the policy); a command faster than ``max_speed`` is scaled down to it, keeping its
-direction. The experiment's actuation noise and bias perturb it before it reaches the plant;
-the observation's ``q`` carries its measurement noise.
+physics steps, which run inside). The experiment's actuation noise and bias perturb the
+command before it reaches the plant; the observation's ``q`` carries its measurement noise.
+
+Actions take one path, whatever their form (:meth:`Environment.command` shows its result):
+
+1. **Form.** The (N, d) velocity command, m/s; a dict ``{"velocity": (N, d), "turn_rate": (N,)
+   or (N, 3)}`` (rad/s) when the experiment hands the gripper orientation to the policy; or a
+   :class:`Command`, taken apart into those same parts (its ``safety`` is never read).
+2. **Validation.** Each part must have its shape and a real numeric dtype: any float or
+   integer dtype (converted to float64); bool, complex, object and text are refused.
+   Otherwise :class:`~deformbench.errors.ActionError` names the spec it expects (shapes, keys,
+   dtype, the speed limit) and nothing runs: a malformed action is the caller's mistake.
+3. **Finiteness.** A well-formed action holding NaN or inf (a law that overflowed) is a failed
+   control, not a malformed call: the step ends the episode as diverged ("the action held
+   non-finite velocities", or turn rates) without running the plant, as any divergence does.
+4. **Saturation.** A robot faster than ``max_speed`` is slowed to it, its direction kept.
+5. **Safety.** The safety filter (if any) turns the velocities into safe ones, fed the
+   environment's private copy of the measured positions; ``Command.safety`` is what it did.
+
+The :class:`Command` that :meth:`Environment.command` returns holds read-only arrays, and
+:meth:`Environment.step` executes that very object as it is (it is what the one loop,
+:func:`deformbench.loop.rollout`, steps with); any other Command goes the whole path again.
 
 An episode ends with a LAST step at ``duration`` (discount 1: a time limit, not a terminal
 state) or when the simulation diverges (discount 0; :attr:`Environment.diverged` holds the
-reason). Divergence is: non-finite positions, positions whose mean absolute coordinate passes
-:data:`POSITION_BOUND`, or MuJoCo's bad-physics warnings.
+reason). Divergence is: a non-finite action, non-finite positions, positions whose mean absolute
+coordinate passes :data:`POSITION_BOUND`, or MuJoCo's bad-physics warnings.
+
+Observations are new arrays at every step: the environment keeps no reference to them (what
+the safety filter reads is its own copy), so a policy may change them in place.
+
+Environments pickle and deep-copy at any point of an episode (the BLAS routines, MuJoCo's
+model and data and the filter's solver settings are rebuilt on the way back): a copy steps on
+exactly as the original does, bit for bit.
 
 Random draws come from two streams spawned for each episode from the seed: the initial
 positions, then the noise. The first episode of seed s therefore matches ``deformbench run``
@@ -19,16 +43,18 @@ with seed s bit for bit.
 
 from __future__ import annotations
 
+import copyreg
 import math
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, NamedTuple
 
 import dm_env
 import numpy as np
 from dm_env import specs
 
-from deformbench import blas
+from deformbench import blas, seeds
 from deformbench.env.task import Task
-from deformbench.errors import Diverged
+from deformbench.errors import ActionError, Diverged
 from deformbench.noise import Noise
 
 if TYPE_CHECKING:  # the filter's solver loads only for experiments with a safety section
@@ -38,16 +64,23 @@ __all__ = ["POSITION_BOUND", "Command", "Environment"]
 
 #: Positions whose mean absolute coordinate passes this many metres have diverged.
 POSITION_BOUND = 1.0e6
+#: dtype kinds an action may have: floating point, signed and unsigned integers.
+_REAL = "fiu"
+#: What every part of an action must hold.
+_NUMBERS = "real numbers: a float or integer dtype, not bool, complex, object or text"
 
 
 class Command(NamedTuple):
-    """An action as the environment accepted it (:meth:`Environment.command`).
+    """An action as the environment accepted it (:meth:`Environment.command`), or an action
+    in this form (its parts are then validated, saturated and filtered like any action's).
 
     Attributes:
-        velocity: (N, d) velocities, m/s, each robot's speed bounded by max_speed.
+        velocity: (N, d) velocities, m/s, each robot's speed bounded by max_speed (read-only
+            when the environment made it).
         turn_rate: gripper turn rates, rad/s ((N,) about z in the plane, (N, 3) angular
             velocities in 3D), when the policy turns them; else None.
-        safety: what the environment's safety filter did to the velocities (None: no filter).
+        safety: what the environment's safety filter did to the velocities (None: no filter);
+            the environment computes it, it never reads it from an action.
     """
 
     velocity: np.ndarray
@@ -65,8 +98,8 @@ class Environment(dm_env.Environment):
         control_every: physics steps per environment step (>= 1).
         steps: physics steps of an episode (its duration / dt).
         noise: measurement and actuation perturbations (none by default).
-        seed: an int or SeedSequence (each episode spawns its own streams from it), or a
-            Generator every draw of every episode comes from.
+        seed: an integer (Python or NumPy, 0 to 2**32 - 1) or SeedSequence (each episode
+            spawns its own streams from it), or a Generator every draw of every episode comes from.
         observations: the observation keys (default: all the plant supports).
         max_speed: per-robot speed limit of the action, m/s (None: none).
         default_policy: what :meth:`default_policy` returns (the experiment's own law).
@@ -99,7 +132,8 @@ class Environment(dm_env.Environment):
         self.select(observations)
         self._default_policy = default_policy
         self.safety = safety
-        self._measured: np.ndarray | None = None  # what the sensors saw last: the filter's input
+        self._measured: np.ndarray | None = None  # what the sensors saw last (a private copy): the filter's input
+        self._issued: tuple[Command, str | None] | None = None  # command()'s last result, until the next step
         self.seed(seed)
         self.k = 0
         self.diverged: Diverged | None = None
@@ -109,13 +143,30 @@ class Environment(dm_env.Environment):
         self._bound = POSITION_BOUND * self.N * self.dim
         self._needs_reset = True
 
+    # ----------------------------------------------------------------- pickling
+    def __getstate__(self) -> dict:
+        """Everything but the BLAS routine (rebuilt by ``__setstate__``) and command()'s last
+        Command (a copy is another object: it takes the whole action path)."""
+        if self.safety is not None:
+            _picklable_solver_settings()
+        state = self.__dict__.copy()
+        del state["_asum"]
+        state["_issued"] = None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._asum = blas.routine("dasum")
+
     # ----------------------------------------------------------------- episode
     def seed(self, seed: int | np.random.SeedSequence | np.random.Generator) -> None:
-        """Seed the next episodes (an int or SeedSequence spawns two streams per episode)."""
+        """Seed the next episodes (an integer or SeedSequence spawns two streams per episode).
+        ConfigError for an integer outside [0, 2**32 - 1] or anything else."""
         if isinstance(seed, np.random.Generator):
             self._seeds, self._generator = None, seed
         else:
-            self._seeds = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+            self._seeds = (seed if isinstance(seed, np.random.SeedSequence)
+                           else np.random.SeedSequence(seeds.check(seed)))
             self._generator = None
 
     def select(self, observations=None) -> None:
@@ -144,14 +195,19 @@ class Environment(dm_env.Environment):
         else:
             init_rng, self._rng = (np.random.default_rng(s) for s in self._seeds.spawn(2))
         self.task.initialize(self.plant, init_rng)
-        self.k, self.diverged, self._needs_reset = 0, None, False
+        self.k, self.diverged, self._needs_reset, self._issued = 0, None, False, None
         return dm_env.restart(self._observe(self._sense()))
 
     def step(self, action) -> dm_env.TimeStep:
-        """Run one controller period under ``action``; a LAST step ends the episode (reset next)."""
+        """Run one controller period under ``action``; a LAST step ends the episode (reset next).
+        ActionError (nothing runs) for an action that does not fit :meth:`action_spec`; a
+        non-finite one ends the episode as diverged."""
         if self._needs_reset:
             return self.reset()
-        command = self.command(action)
+        command, problem = self._accept(action)
+        self._issued = None
+        if problem is not None:
+            return self._diverge(Diverged(self.k, self.t, problem))
         v, omega = self.noise.actuate(command.velocity, self._rng), command.turn_rate
         if omega is None and not self.task.turn_by_policy:
             omega = self.task.turn_rates(self.plant)
@@ -167,9 +223,7 @@ class Environment(dm_env.Environment):
                 self.k += n
             q = self._sense()
         except Diverged as exc:
-            self.diverged, self._needs_reset = exc, True
-            penalty = 0.0 if self.task.reward_weights is None else self.task.reward_weights.diverged
-            return dm_env.termination(penalty, self._observe(q=None))
+            return self._diverge(exc)
         observation = self._observe(q)
         reward = self.task.reward(self.plant)
         if self.k >= self.steps:
@@ -177,71 +231,141 @@ class Environment(dm_env.Environment):
             return dm_env.truncation(reward, observation)
         return dm_env.transition(reward, observation)
 
+    def _diverge(self, exc: Diverged) -> dm_env.TimeStep:
+        """End the episode on ``exc``: a LAST step of discount 0, the divergence penalty and a
+        NaN observation."""
+        self.diverged, self._needs_reset = exc, True
+        penalty = 0.0 if self.task.reward_weights is None else self.task.reward_weights.diverged
+        return dm_env.termination(penalty, self._observe(q=None))
+
     def command(self, action) -> Command:
-        """The :class:`Command` of ``action`` (which :meth:`step` also takes as its action):
-        velocities (N, d), saturated at ``max_speed`` and then passed through the safety
-        filter (if any, with what it did), and the turn rates or None.
-        ValueError if the action does not fit :meth:`action_spec`. A Command is taken as it
-        is (it is the environment's own). Speeds above max_speed by less than 1e-12 of it (the
-        rounding of a law that saturates at the bound itself) are left as they are."""
-        if isinstance(action, Command):
-            return action
+        """The :class:`Command` that :meth:`step` would execute for ``action`` (an array, a dict
+        or a Command: see the module's docstring): new read-only velocities (N, d), saturated
+        at ``max_speed`` and passed through the safety filter (if any, with what it did), and
+        the turn rates or None. ActionError if the action does not fit :meth:`action_spec`.
+        A non-finite action is returned as it is (unsaturated; :meth:`step` ends the episode
+        on it). Speeds above max_speed by less than 1e-12 of it (the rounding of a law that
+        saturates at the bound itself) are left as they are."""
+        self._issued = self._accept(action)
+        return self._issued[0]
+
+    def _accept(self, action) -> tuple[Command, str | None]:
+        """(the Command of ``action``, why it cannot run: the reason of a divergence, or None)."""
+        if self._issued is not None and action is self._issued[0]:
+            return self._issued  # this environment's own, for this state, read-only
+        v, omega = self._parts(action)
+        if not self._finite(v):
+            problem = "the action held non-finite velocities"
+        elif omega is not None and not np.isfinite(omega).all():
+            problem = "the action held non-finite turn rates"
+        else:
+            problem, v = None, self._saturate(v)
+        safety = None
+        if self.safety is not None:  # (it passes a non-finite command as it is)
+            v, safety = self.safety(self._measured, v), self.safety.last
+        for part in (v, omega):
+            if part is not None:
+                part.flags.writeable = False
+        return Command(v, omega, safety), problem
+
+    def _parts(self, action) -> tuple[np.ndarray, np.ndarray | None]:
+        """The velocities (N, d) and turn rates (or None) of ``action``, validated: new float64
+        arrays. ActionError naming the expected spec otherwise."""
         N, d = self.N, self.dim
-        omega = None
-        if self.task.turn_by_policy:
-            if not isinstance(action, dict) or set(action) != {"velocity", "turn_rate"}:
-                raise ValueError("this experiment hands the gripper orientation to the policy: the action "
-                                 f'must be {{"velocity": {(N, d)}, "turn_rate": {self._turn_shape}}}')
-            omega = np.asarray(action["turn_rate"], dtype=np.float64)
-            if omega.shape != self._turn_shape:
-                raise ValueError(f"turn_rate must have shape {self._turn_shape}, got {omega.shape}")
-            action = action["velocity"]
+        if isinstance(action, Command):
+            if self.task.turn_by_policy:
+                action = {"velocity": action.velocity, "turn_rate": action.turn_rate}
+            elif action.turn_rate is not None:
+                raise ActionError("this experiment turns the grippers itself (its orientation law, or it holds "
+                                  "them): a Command's turn_rate must be None, got "
+                                  f"{type(action.turn_rate).__name__}")
+            else:
+                action = action.velocity
+        if not self.task.turn_by_policy:
+            return self._numbers(action, "the action", f"(N, d) = {(N, d)} velocities, m/s", (N, d)), None
+        if not isinstance(action, Mapping) or set(action) != {"velocity", "turn_rate"}:
+            got = f"keys {sorted(map(str, action))}" if isinstance(action, Mapping) else type(action).__name__
+            raise ActionError("this experiment hands the gripper orientation to the policy: the action must be "
+                              f'{{"velocity": {(N, d)}, "turn_rate": {self._turn_shape}}} (velocities, m/s; '
+                              f"turn rates, rad/s); got {got}. {self._expected()}")
+        return (self._numbers(action["velocity"], 'the action\'s "velocity"', f"(N, d) = {(N, d)} velocities, m/s",
+                              (N, d)),
+                self._numbers(action["turn_rate"], 'the action\'s "turn_rate"',
+                              f"{self._turn_shape} turn rates, rad/s", self._turn_shape))
+
+    def _expected(self) -> str:
+        """What every part of an action must hold, and the speed limit."""
+        limit = ("speeds are not limited" if self.max_speed is None
+                 else f"a robot faster than max_speed = {self.max_speed:g} m/s is slowed to it")
+        return f"Expected {_NUMBERS}; {limit}"
+
+    def _numbers(self, value, what: str, spec: str, shape: tuple[int, ...]) -> np.ndarray:
+        """``value`` as a new float64 array of ``shape``; ActionError saying that ``what``
+        must be ``spec`` and what it got otherwise."""
         try:
-            v = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"the action must be (N, d) = ({N}, {d}) velocities, m/s; got "
-                             f"{type(action).__name__} that is not an array of numbers") from None
-        if v.shape != (N, d):
-            raise ValueError(f"the action must be (N, d) = ({N}, {d}) velocities, m/s; got shape {v.shape}")
-        if self.max_speed is not None:
-            x = v.reshape(-1)
-            if x @ x > self._max_speed2:  # some robot may be too fast (each is when all are slow)
-                speed = np.hypot.reduce(v, axis=1)  # no overflow, even at 1e200 m/s
-                if speed.max() > self._speed_bound:  # scale the faster ones down, directions kept
-                    with np.errstate(invalid="ignore"):  # an infinite speed: NaN, then divergence
-                        v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
-        if self.safety is None:
-            return Command(v, omega)
-        v = self.safety(self._measured, v)
-        return Command(v, omega, self.safety.last)
+            a = np.asarray(value)
+        except (TypeError, ValueError):  # ragged nested sequences
+            raise ActionError(f"{what} must be {spec}; got a ragged {type(value).__name__}. "
+                              f"{self._expected()}") from None
+        kind = a.dtype.kind
+        if kind not in _REAL:
+            got = {"b": "bool values", "c": f"complex numbers ({a.dtype})", "U": "text", "S": "text",
+                   "O": f"{type(value).__name__} that is not an array of numbers"}.get(kind, f"dtype {a.dtype}")
+        elif a.shape != shape:
+            got = f"shape {a.shape}"
+        else:
+            return a.astype(np.float64)
+        raise ActionError(f"{what} must be {spec}; got {got}. {self._expected()}")
+
+    def _saturate(self, v: np.ndarray) -> np.ndarray:
+        """Finite velocities (N, d) with each robot's speed at most max_speed, directions kept
+        (``v`` itself when none is faster)."""
+        if self.max_speed is None:
+            return v
+        x = v.reshape(-1)
+        if x @ x > self._max_speed2:  # some robot may be too fast (each is when all are slow)
+            speed = np.hypot.reduce(v, axis=1)  # no overflow, even at 1e200 m/s
+            if speed.max() > self._speed_bound:  # scale the faster ones down, directions kept
+                v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
+        return v
+
+    def _finite(self, v: np.ndarray) -> bool:
+        """Whether every number of v (N, d) is finite: sum |v| by BLAS (one pass), exactly
+        element by element only when that sum is not finite (it may overflow)."""
+        return math.isfinite(self._abs_sum(v.reshape(-1))) or bool(np.isfinite(v).all())
+
+    def _abs_sum(self, x: np.ndarray) -> float:
+        """sum |x_i| of a flat (N d,) array by BLAS, block by block (finite exactly when every
+        x_i is, unless it overflows)."""
+        total, asum = 0.0, self._asum
+        for i, m in self._blocks:
+            total += asum(x, m, i, 1)
+        return total
 
     # ----------------------------------------------------------------- sensing
     def _sense(self) -> np.ndarray:
-        """The true positions (N, 2), checked: Diverged if non-finite or out of bounds."""
+        """The true positions (N, d), checked: Diverged if non-finite or out of bounds."""
         q = self.plant.positions()
-        x, asum = q.reshape(-1), self._asum
-        total = 0.0  # sum |q_ij| by BLAS: one pass, finite exactly when every q_ij is
-        for i, m in self._blocks:
-            total += asum(x, m, i, 1)
+        total = self._abs_sum(q.reshape(-1))  # (bounded positions cannot overflow it)
         if not math.isfinite(total):
             raise Diverged(self.k, self.t, "robot positions became non-finite")
         if total > self._bound:
             raise Diverged(self.k, self.t, f"robot positions left the bound: mean |coordinate| "
-                                           f"{total / x.size:.3g} m > {POSITION_BOUND:g} m")
+                                           f"{total / q.size:.3g} m > {POSITION_BOUND:g} m")
         return q
 
     def _observe(self, q: np.ndarray | None) -> dict[str, np.ndarray]:
-        """The observation of measured q; without q (after a divergence) NaN in every key."""
+        """The observation of true positions q (N, d), measured with the noise, in new arrays;
+        without q (after a divergence) NaN in every key."""
         if q is None:
             out = {k: np.full(s.shape, np.nan) if s.shape else np.float64(np.nan)
                    for k, s in self.observation_spec().items()}
             if "t" in out:
                 out["t"] = np.float64(self.t)
             return out
-        y = self._measured = self.noise.measure(q, self._rng)
-        if y is q:  # the plant's own array (the kinematic plant's): the observation keeps a copy
-            y = q.copy()
-        return self.task.observe(self.plant, y, self.t, self.observations)
+        y = self.noise.measure(q, self._rng)
+        self._measured = q.copy() if y is q else y  # not the plant's array (the kinematic one's is updated in place)
+        return self.task.observe(self.plant, self._measured.copy(), self.t, self.observations)
 
     # ----------------------------------------------------------------- specs
     def action_spec(self):
@@ -273,3 +397,27 @@ class Environment(dm_env.Environment):
             raise ValueError("this environment was built without a default policy: build it with "
                              "deformbench.env.make(experiment)")
         return self._default_policy
+
+
+def _picklable_solver_settings() -> None:
+    """Let clarabel's solver settings (what a safety filter solves with) pickle and deep-copy,
+    as the values of their public attributes."""
+    import clarabel
+
+    copyreg.pickle(clarabel.DefaultSettings, _reduce_settings)
+
+
+def _reduce_settings(settings):
+    values = {k: getattr(settings, k) for k in dir(settings)
+              if not k.startswith("_") and not callable(getattr(settings, k))}
+    return _solver_settings, (values,)
+
+
+def _solver_settings(values: dict):
+    """clarabel.DefaultSettings with ``values`` (what :func:`_reduce_settings` kept)."""
+    import clarabel
+
+    settings = clarabel.DefaultSettings()
+    for key, value in values.items():
+        setattr(settings, key, value)
+    return settings

@@ -402,13 +402,30 @@ class FlexPlant:
     def restore(self, state: PlantState) -> None:
         """Return to a snapshot taken by :meth:`save`; stepping then repeats bit for bit."""
         mujoco.mj_setState(self.model, self.data, state.physics, _INTEGRATION)
+        self._resume(state)
+        mujoco.mj_forward(self.model, self.data)
+
+    def _resume(self, state: PlantState) -> None:
+        """The plant's own part of a snapshot: held command, exact orientations, step count,
+        warning counters."""
         self._pose[:] = state.pose
         self._command[:] = state.command
         self._hold()
         self.k = state.k
         self._warnings[:] = state.warnings
         self._bad_total = int(sum(self._warnings[w] for w in self._bad))
-        mujoco.mj_forward(self.model, self.data)
+
+    def __getstate__(self) -> dict:
+        """The scene, the whole MjData and the plant's own state. The plant holds views into
+        its MjData, which a pickle would turn into copies, so ``__setstate__`` builds the plant
+        anew from the scene (the model is compiled again: edits made to ``model`` after
+        building are not kept) and copies the data into it: a copy steps on bit for bit."""
+        return {"scene": self.scene, "data": self.data, "state": self.save()}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["scene"])
+        self._resume(state["state"])
+        mujoco.mj_copyData(self.data, self.model, state["data"])  # after _resume: its exact ctrl too
 
     def reset(self) -> None:
         """Back to the start shape at t = 0, with no command held."""

@@ -153,6 +153,11 @@ class Scene:
     def N(self) -> int:
         return len(self.grasp)
 
+    def __reduce__(self):
+        """A scene pickles as its spec and is built again from it (dm_control's MJCF elements
+        do not unpickle): edits made to ``mjcf`` after :func:`build` are not kept."""
+        return build, (self.spec,)
+
     def compile(self) -> mujoco.MjModel:
         """Compile the MJCF with MuJoCo into a plain MjModel (a ring with a straight rest
         shape: see :func:`_straight_rest_ring`)."""
