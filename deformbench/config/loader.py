@@ -81,8 +81,10 @@ def parse_overrides(overrides: str | Override | Iterable[str | Override]) -> lis
     if isinstance(overrides, (str, Override)):
         overrides = [overrides]
     elif isinstance(overrides, (bytes, Mapping)) or not isinstance(overrides, Iterable):
+        kind = type(overrides).__name__
+        got = f"a {kind}" if isinstance(overrides, (bytes, Mapping)) else f"{kind} {show(overrides)}"
         raise ConfigError(f"overrides: expected a KEY=VALUE str or a list of them, as --set takes (e.g. "
-                          f"['seed=3', 'duration=5']), got {type(overrides).__name__} {show(overrides)}")
+                          f"['seed=3', 'duration=5']), got {got}")
     parsed = []
     for o in overrides:
         if not isinstance(o, (str, Override)):
