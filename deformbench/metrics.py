@@ -6,7 +6,7 @@ orientation of H as ``alpha_h`` (T,) for a 2D team or ``rotation`` (T, 3), the r
 R_h = H / s_h, for a 3D one, ``centroid`` (T, d), ``distance``, ``distance_lower``,
 ``distance_upper`` (T, N, N); physics runs add ``grasp_force`` (T, N, d), ``grasp_error`` (T, N),
 ``strain`` (T, E), ``overstretched`` (T,) and ``bending_energy`` (T,); runs with a safety filter
-``safety_change`` and ``safety_slack`` (T,)). A metric whose inputs are
+``safety_change``, ``safety_slack`` and ``safety_status`` (T,)). A metric whose inputs are
 missing, or that is undefined for the run (no time to 1 % when gamma never got there), is None,
 which JSON and CSV writers show as null / empty.
 
@@ -28,7 +28,7 @@ import numpy as np
 
 from deformbench.shape import rotation_of, rotation_vector
 
-__all__ = ["METRICS", "Metric", "summarize"]
+__all__ = ["METRICS", "Metric", "safety_summary", "summarize"]
 
 Series = Mapping[str, np.ndarray]
 
@@ -199,3 +199,27 @@ def summarize(ts: Series) -> dict[str, float | None]:
     for m in METRICS:
         out[m.name] = m.compute(ts) if enough and m.defined_for(ts) else None
     return out
+
+
+def safety_summary(ts: Series, counts: np.ndarray, max_distances: np.ndarray | None) -> dict:
+    """summary.json's keys of a run with a safety filter (docs/safety.md):
+
+    - ``safety_status_counts``: {"ok": n, "active": n, "relaxed": n, "fallback": n}, the commands
+      that ended in each status, from ``counts`` (4,) indexed by status code (every control
+      period's, not only the samples');
+    - ``safety_min_pair_distance``: the smallest inter-robot distance over the samples, m (None
+      without a sample or a pair);
+    - ``safety_max_stretch``: the largest |q_ij| / D_ij over the samples and the pairs with a
+      finite bound in ``max_distances`` (N, N) (None without one).
+    """
+    from deformbench.control.safety import SafetyStatus  # loaded with the filter already
+
+    d = _off_diagonal(ts["distance"])
+    stretch = None
+    if max_distances is not None:
+        bounded = np.isfinite(max_distances) & ~np.eye(len(max_distances), dtype=bool)
+        if d.size and np.any(bounded):
+            stretch = float(np.max(ts["distance"][:, bounded] / max_distances[bounded]))
+    return {"safety_status_counts": {status.value: int(counts[status.code]) for status in SafetyStatus},
+            "safety_min_pair_distance": float(np.min(d)) if d.size else None,
+            "safety_max_stretch": stretch}

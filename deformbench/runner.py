@@ -66,8 +66,11 @@ class Recording:
     """The observer that records a run: every ``every`` physics steps and at the end (the final
     state at the duration), the state and the command; with a safety filter, what it did to the
     command (``safety_change``, max_i |u_i - u_nom,i|, m/s; ``safety_slack``, the violation it
-    had to allow, 0 when every bound held); with force feedback, the scale sigma
-    (``feedback_scale``).
+    had to allow, 0 when every bound held; ``safety_status``, int8, the code of
+    :data:`deformbench.control.safety.STATUS_CODES`: 0 ok, 1 active, 2 relaxed, 3 fallback, the
+    most severe of the control periods since the previous sample) and :attr:`safety_counts`,
+    how many commands ended in each status (every control period's, not only the samples');
+    with force feedback, the scale sigma (``feedback_scale``).
 
     Args:
         env: the environment rolled out.
@@ -81,18 +84,27 @@ class Recording:
         self.env, self.recorder, self.every, self.sample = env, recorder, every, sample
         self.phase = getattr(policy, "phase", lambda t: 0)
         self.safety = None if env.safety is None else (recorder.add("safety_change", ()),
-                                                       recorder.add("safety_slack", ()))
+                                                       recorder.add("safety_slack", ()),
+                                                       recorder.add("safety_status", (), np.int8))
+        #: Commands per safety status code (0 ok ... 3 fallback), (4,); None without a filter.
+        self.safety_counts = None if env.safety is None else np.zeros(4, dtype=np.int64)
+        self._worst = 0  # the most severe status code since the previous sample
         self.policy = policy if isinstance(policy, ForceFeedback) else None
         self.scale = None if self.policy is None else recorder.add("feedback_scale", ())
 
     def __call__(self, timestep, command) -> None:
         env = self.env
+        if self.safety is not None:
+            code = command.safety.status.code
+            self.safety_counts[code] += 1
+            self._worst = max(self._worst, code)
         if env.k % self.every and not timestep.last():
             return
         t = env.t
         row = self.recorder.append(t, env.plant.positions(), command.velocity, self.phase(t))
         if self.safety is not None:
             self.safety[0][row], self.safety[1][row] = command.safety.change, command.safety.slack
+            self.safety[2][row], self._worst = self._worst, 0
         if self.scale is not None:
             self.scale[row] = self.policy.scale
         if self.sample is not None:
@@ -142,7 +154,8 @@ def execute(config: Config, policy=None, *, progress: bool = False,
         from deformbench import testbed
 
         sample, derive = testbed.recording(env.plant, config.team.shape.geometry, recorder)
-    observers = [Recording(env, policy, recorder, config.record_every, sample)]
+    recording = Recording(env, policy, recorder, config.record_every, sample)
+    observers = [recording]
     bar = _Progress(config) if progress else None
     if bar is not None:
         observers.append(bar.observer(env))
@@ -158,7 +171,7 @@ def execute(config: Config, policy=None, *, progress: bool = False,
             derive(recorder.rows)
     wall = time.perf_counter() - start  # the loop and the records derived from it
     data = recorder.data()
-    summary = summarize(data, config, status, message, wall)
+    summary = summarize(data, config, status, message, wall, recording.safety_counts)
     if config.simulator == "mujoco":
         summary |= testbed.extras(env.plant)
     return RunResult(config, status, message, data, summary)
@@ -250,8 +263,10 @@ def _final_rotation(data: dict[str, np.ndarray], dim: int) -> dict:
 
 
 def summarize(data: dict[str, np.ndarray], config: Config, status: str, message: str,
-              wall_time: float) -> dict:
-    """summary.json: the run, its final state and every metric of :mod:`deformbench.metrics`."""
+              wall_time: float, safety_counts: np.ndarray | None = None) -> dict:
+    """summary.json: the run, its final state and every metric of :mod:`deformbench.metrics`;
+    with a safety section, :func:`deformbench.metrics.safety_summary` of ``safety_counts``
+    (:attr:`Recording.safety_counts`, (4,) commands per status code)."""
     rows = len(data["t"])
     t_final = float(data["t"][-1]) if rows else 0.0
 
@@ -281,4 +296,5 @@ def summarize(data: dict[str, np.ndarray], config: Config, status: str, message:
         **_final_rotation(data, config.dim),
         "peak_speed": float(np.max(np.linalg.norm(data["u"], axis=-1))) if rows else None,
         **metrics.summarize(data),
+        **({} if config.safety is None else metrics.safety_summary(data, safety_counts, config.max_distances())),
     }

@@ -27,10 +27,29 @@ When the measured state is already outside its bounds (noise, a start outside th
 plant pushed by the object) no command may satisfy every constraint: the filter then solves the
 program with a slack on each distance constraint (an exact L1 penalty: the least total
 violation, the speed limit kept) and reports it (:attr:`Intervention.slack` > 0).
+
+Every call ends in one :class:`SafetyStatus`, held in :attr:`Intervention.status`, with its
+code in the run's ``safety_status`` record (:data:`STATUS_CODES`, in order of severity):
+
+- ``ok`` (0): the command passed unchanged, bit for bit (every constraint held already);
+- ``active`` (1): the command was changed, and every bound holds over the period;
+- ``relaxed`` (2): the measured state was already outside a bound: the command is the
+  least-violation program's (u_nom itself when it already meets every constraint, which then
+  brings the state back at the barrier's rate);
+- ``fallback`` (3): q or u_nom was not finite, or the solver failed: the command is the stop,
+  u = 0 (these robots are single integrators), never NaN.
+
+Coincident robots (|q_ij| below :data:`COINCIDENT` d_min) leave the barrier no gradient (2 q_ij
+vanishes): the filter then writes the pair's constraint as if it were at the bound d_min along a
+fixed direction e_ij = (p_i - p_j) / |p_i - p_j|, where p_k is robot k's vertex of a regular
+N-gon in the first two coordinates (p_k = (cos 2 pi k / N, sin 2 pi k / N, 0)): deterministic,
+different for different pairs, and consistent, so any number of coincident robots spread apart
+(towards their N-gon vertices) instead of stalling.
 """
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 
@@ -38,11 +57,35 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-__all__ = ["Intervention", "SafetyFilter"]
+__all__ = ["COINCIDENT", "STATUS_CODES", "Intervention", "SafetyFilter", "SafetyStatus"]
 
 #: Weight of the L1 slack of the relaxed program, relative to the cost's scale: larger than any
 #: constraint multiplier the filter meets, so a feasible program keeps zero slack.
 _PENALTY = 1e6
+#: A pair closer than this share of d_min counts as coincident: its barrier gradient is taken
+#: along the pair's fixed direction (the module's docstring).
+COINCIDENT = 1e-6
+#: Clarabel's statuses whose solution the filter uses (any other is a solver failure).
+_SOLVED = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
+
+
+class SafetyStatus(str, enum.Enum):
+    """How one filter call ended (the module's docstring); a ``str``, written as its value."""
+
+    OK = "ok"
+    ACTIVE = "active"
+    RELAXED = "relaxed"
+    FALLBACK = "fallback"
+
+    @property
+    def code(self) -> int:
+        """Its int8 code in the ``safety_status`` record (:data:`STATUS_CODES`)."""
+        return STATUS_CODES[self]
+
+
+#: Status -> code of the ``safety_status`` record, in order of severity (a sample keeps the most
+#: severe status of the control periods since the previous sample).
+STATUS_CODES = {status: code for code, status in enumerate(SafetyStatus)}
 
 
 @dataclass(frozen=True)
@@ -50,13 +93,17 @@ class Intervention:
     """What the filter did to one command.
 
     Attributes:
-        change: max_i |u_i - u_nom,i|, m/s (0: the command passed unchanged).
+        change: max_i |u_i - u_nom,i|, m/s (0: the command passed unchanged; inf for a
+            non-finite u_nom).
         slack: the total violation the relaxed program had to allow (0: every bound holds; > 0:
-            the measured state was outside its bounds and no command could keep all of them).
+            the measured state was outside its bounds and no command could keep all of them;
+            inf: on a fallback whose stop is not known to keep every bound).
+        status: the :class:`SafetyStatus` of the call.
     """
 
     change: float
     slack: float
+    status: SafetyStatus = SafetyStatus.OK
 
 
 class SafetyFilter:
@@ -89,6 +136,11 @@ class SafetyFilter:
         self.min_distance, self.max_speed = min_distance, max_speed
         i, j = np.triu_indices(n, 1)
         self._pairs = (i, j)
+        vertex = 2.0 * np.pi * np.arange(n) / n
+        p = np.zeros((n, dim))
+        p[:, 0], p[:, 1] = np.cos(vertex), np.sin(vertex)
+        apart = p[i] - p[j]
+        self._apart = apart / np.linalg.norm(apart, axis=1, keepdims=True)  # (P, d) e_ij
         D = None if max_distance is None else np.broadcast_to(np.asarray(max_distance, dtype=float), (n, n))
         if D is not None and (np.any(D[i, j] <= 0) or np.any(np.isnan(D))):
             raise ValueError("max_distance must be positive (inf: no bound on a pair)")
@@ -101,6 +153,12 @@ class SafetyFilter:
         self.last = Intervention(0.0, 0.0)
 
     # ----------------------------------------------------------------- constraints
+    def _gradient_pairs(self, qij: np.ndarray) -> np.ndarray:
+        """q_ij, (P, d), with each coincident pair's (|q_ij| < COINCIDENT d_min) replaced by
+        d_min e_ij: the direction the barrier pushes that pair apart along."""
+        close = np.einsum("pk,pk->p", qij, qij) < (COINCIDENT * self.min_distance) ** 2
+        return np.where(close[:, None], self.min_distance * self._apart, qij)
+
     def _program(self, q: np.ndarray):
         """The constraints A u + s = b, s in the cones, for u flattened to (N d,): (A dense,
         b, cones, rows of the distance constraints that may take a slack)."""
@@ -109,7 +167,7 @@ class SafetyFilter:
         if self.min_distance is not None:  # 2 q_ij . u_ij >= -(rate / T) h_ij, as A u <= b
             i, j = self._pairs
             qij = q[i] - q[j]
-            A.append(_pair_rows(n, d, i, j, -2.0 * qij))
+            A.append(_pair_rows(n, d, i, j, -2.0 * self._gradient_pairs(qij)))
             b.append((self.rate / T) * (np.einsum("pk,pk->p", qij, qij) - self.min_distance**2))
             cones.append(clarabel.NonnegativeConeT(len(i)))
             soft.extend(range(len(i)))
@@ -133,43 +191,56 @@ class SafetyFilter:
 
     # ----------------------------------------------------------------- filter
     def __call__(self, q: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
-        """The safe command, (N, d), closest to u_nom, (N, d), for measured positions q, (N, d).
-        A non-finite command passes as it is (the simulation diverges on it)."""
-        if not np.all(np.isfinite(u_nom)) or self._inside(q, u_nom) >= 1.0:  # safe already: unchanged
-            self.last = Intervention(0.0, 0.0)
+        """The safe command, (N, d), closest to u_nom, (N, d), for measured positions q, (N, d);
+        :attr:`last` says how (its status: the module's docstring)."""
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(u_nom))):
+            return self._stop(q, u_nom)
+        inside = self._within_bounds(q)
+        if self._inside(q, u_nom) >= 1.0:  # every constraint holds already: unchanged
+            self.last = Intervention(0.0, 0.0, SafetyStatus.OK if inside else SafetyStatus.RELAXED)
             return u_nom
         A, b, cones, soft = self._program(q)
         x0 = u_nom.reshape(-1)
-        slack = 0.0
-        if self._within_bounds(q):  # u = 0 is feasible: the solver's answer, scaled inside exactly
-            result = clarabel.DefaultSolver(sparse.identity(x0.size, format="csc"), -x0, sparse.csc_matrix(A), b,
-                                            cones, self._settings).solve()
-            u = np.array(result.x).reshape(q.shape)
-            u = self._inside(q, u) * u if np.all(np.isfinite(u)) else np.zeros_like(u)
-        else:  # no command may meet every bound: the least violation
-            x, slack = self._relaxed(x0, A, b, cones, soft)
+        if inside:  # u = 0 is feasible: the solver's answer, scaled inside exactly
+            x = _solve(sparse.identity(x0.size, format="csc"), -x0, A, b, cones, self._settings)
+            if x is None:
+                return self._stop(q, u_nom)
             u = x.reshape(q.shape)
+            u, slack, status = self._inside(q, u) * u, 0.0, SafetyStatus.ACTIVE
+        else:  # no command may meet every bound: the least violation
+            relaxed = self._relaxed(x0, A, b, cones, soft)
+            if relaxed is None:
+                return self._stop(q, u_nom)
+            x, slack = relaxed
+            u, status = x.reshape(q.shape), SafetyStatus.RELAXED
             if self.max_speed is not None:  # the speed limit exactly, whatever the tolerance
                 speed = np.linalg.norm(u, axis=1)
                 u = u * np.minimum(1.0, self.max_speed / np.maximum(speed, 1e-300))[:, None]
-        self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack)
+        self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack, status)
         return u
+
+    def _stop(self, q: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
+        """The fallback: u = 0, (N, d). Its slack is 0 when the stop keeps every bound (finite q
+        within them), inf otherwise; its change max_i |u_nom,i| (inf for a non-finite u_nom)."""
+        finite = bool(np.all(np.isfinite(q)))
+        kept = finite and self._within_bounds(q)
+        change = float(np.max(np.linalg.norm(u_nom, axis=1))) if np.all(np.isfinite(u_nom)) else math.inf
+        self.last = Intervention(change, 0.0 if kept else math.inf, SafetyStatus.FALLBACK)
+        return np.zeros(q.shape)
 
     def _relaxed(self, x0, A, b, cones, soft):
         """The program with an L1 slack on every distance constraint (the speed limit kept):
-        (u flattened, total slack)."""
+        (u flattened, total slack), or None on a solver failure."""
         m, k = x0.size, len(soft)
         S = np.zeros((A.shape[0], k))
         S[soft, np.arange(k)] = -1.0  # a linear row: a u - s <= b; a cone: its radius D + s
         A = np.block([[A, S], [np.zeros((k, m)), -np.eye(k)]])  # and s >= 0
         P = sparse.block_diag([sparse.identity(m), sparse.csc_matrix((k, k))], format="csc")
         weight = _PENALTY * (1.0 + float(np.abs(x0).max(initial=0.0)) ** 2)
-        result = clarabel.DefaultSolver(P, np.concatenate([-x0, np.full(k, weight)]), sparse.csc_matrix(A),
-                                        np.concatenate([b, np.zeros(k)]), [*cones, clarabel.NonnegativeConeT(k)],
-                                        self._settings).solve()
-        x = np.array(result.x)
-        if not np.all(np.isfinite(x)):  # a solver failure: stop rather than guess
-            return np.zeros(m), float("inf")
+        x = _solve(P, np.concatenate([-x0, np.full(k, weight)]), A, np.concatenate([b, np.zeros(k)]),
+                   [*cones, clarabel.NonnegativeConeT(k)], self._settings)
+        if x is None:
+            return None
         return x[:m], float(np.sum(np.maximum(x[m:], 0.0)))
 
     def _within_bounds(self, q: np.ndarray) -> bool:
@@ -191,6 +262,8 @@ class SafetyFilter:
             lhs = -2.0 * np.einsum("pk,pk->p", qij, uij)  # lambda lhs <= rhs
             rhs = (self.rate / T) * (np.einsum("pk,pk->p", qij, qij) - self.min_distance**2)
             over = lhs > rhs
+            if np.any(over & (rhs < 0.0)):  # closer than d_min and not parting fast enough
+                return 0.0
             if np.any(over):
                 best = min(best, float(np.min(np.where(over, np.maximum(rhs, 0.0) / np.where(over, lhs, 1.0), 1.0))))
         i, j, D = self._far
@@ -209,6 +282,14 @@ class SafetyFilter:
             if speed > self.max_speed:
                 best = min(best, self.max_speed / speed)
         return math.nextafter(best, 0.0) if best < 1.0 else best  # the root, rounded inwards
+
+
+def _solve(P, c, A: np.ndarray, b: np.ndarray, cones, settings) -> np.ndarray | None:
+    """Clarabel's x minimising x P x / 2 + c x under A x + s = b, s in the cones; None unless it
+    solved the program (:data:`_SOLVED`) with a finite x."""
+    result = clarabel.DefaultSolver(P, c, sparse.csc_matrix(A), b, cones, settings).solve()
+    x = np.array(result.x)
+    return x if result.status in _SOLVED and x.size == c.size and np.all(np.isfinite(x)) else None
 
 
 def _pair_rows(n: int, d: int, i: np.ndarray, j: np.ndarray, coef: np.ndarray) -> np.ndarray:
