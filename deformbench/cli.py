@@ -123,6 +123,14 @@ def _run(args) -> int:
                   f"{s['peak_strain']:.3g}, peak grasp error {s['peak_grasp_error'] * 1e3:.3g} mm, "
                   f"over-stretched samples {s['overstretched_samples']:.0f}, MuJoCo warnings "
                   f"{s['mujoco_warnings']}")
+        counts = s.get("safety_status_counts")
+        if counts is not None and (counts["relaxed"] or counts["fallback"]):
+            low, closest, stretch = cfg.safety.min_distance, s["safety_min_pair_distance"], s["safety_max_stretch"]
+            print(f"  safety:     {counts['relaxed']} relaxed, {counts['fallback']} fallback of "
+                  f"{sum(counts.values())} filtered commands"
+                  + ("" if closest is None else f"; closest pair {closest:.3g} m")
+                  + ("" if low is None else f" (min_distance {low:g} m)")
+                  + ("" if stretch is None else f"; largest stretch {stretch:.3g} x max_distance"))
     if outcome.status != Status.COMPLETED:
         print(f"deformbench: {outcome.message}; the samples before it are in {folder}", file=sys.stderr)
     return exit_status(outcome.status, stop)

@@ -118,8 +118,8 @@ def test_bounds_that_cannot_hold_are_reported_not_ignored(tmp_path):
     ("{min_distance: 0.5, max_distance: 0.6}", "safety: the desired shape's distances span a ratio of 1.41"),
     ("{max_distance: object}", "safety.max_distance: point robots hold no object: give max_distance in metres"),
     ("{max_distance: far}", "safety.max_distance: expected a number of metres or 'object', got 'far'"),
-    ("{min_distance: 0.9}", "safety.min_distance: at the target size 0.5 m of phases[0] the desired shape puts two "
-                            "robots 0.707 m apart, below safety.min_distance 0.9 m"),
+    ("{min_distance: 0.9}", "safety.min_distance: at the target size 0.5 m of phases[0] the desired shape puts "
+                            "robots 0 and 1 0.707 m apart, below safety.min_distance 0.9 m"),
     ("{max_distance: 0.9}", "safety.max_distance: at the target size 0.5 m of phases[0] the desired shape puts "
                             "robots 0 and 2 1 m apart, above their safety.max_distance 0.9 m"),
     ("{min_distance: 0.1, rate: 1.5}", "safety.rate"),

@@ -554,10 +554,12 @@ class SafetySection(Section):
 
     min_distance: Annotated[Size | None, Field(description=(
         "smallest distance between any two robots, m (collision avoidance; null: none)"))] = None
-    max_distance: Annotated[Size | Literal["object"] | None, Field(description=(
-        "largest distance between any two robots, m, or 'object' (physics: for each pair of "
-        "grippers the rest length of the object between their grasps, so it is never asked to "
-        "stretch); null: none"))] = None
+    max_distance: Annotated[Annotated[
+        Union[Annotated[Size, Tag("as:metres")], Annotated[Literal["object"], Tag("as:object")]],
+        Discriminator(lambda v: "as:object" if v == "object" else "as:metres")] | None, Field(description=(
+            "largest distance between any two robots, m, or 'object' (physics: for each pair of "
+            "grippers the rest length of the object between their grasps, so it is never asked to "
+            "stretch); null: none"))] = None
     max_speed: Annotated[_between(0.0, 1e3, lo_open=True) | None, Field(description=(
         "per-robot speed limit, m/s (null: team.max_speed, if set)"))] = None
     rate: Annotated[_between(0.0, 1.0, lo_open=True), Field(description=(
@@ -569,8 +571,10 @@ class SafetySection(Section):
     def _max_distance(cls, data):
         value = data.get("max_distance") if isinstance(data, dict) else None
         if isinstance(value, str) and value != "object" or isinstance(value, bool):
-            raise PydanticCustomError("config", f"expected a number of metres or 'object', got {value!r}",
-                                      {"at": ("max_distance",)})
+            raise fail(f"expected a number of metres or 'object', got {value!r}", "max_distance")
+        if isinstance(value, float) and not math.isfinite(value):  # null is the one "no bound"
+            raise fail(f"{value!r} is not a distance: give a number of metres or 'object', or leave "
+                       "max_distance out (null) for no maximum", "max_distance")
         return data
 
     @model_validator(mode="after")
@@ -719,8 +723,10 @@ class Config(Section):
         return self
 
     def _check_safety(self) -> None:
-        """Refuse distance bounds that the desired shape itself cannot meet at the sizes the
-        phases aim at (or at any size, when the bounds' ratio is narrower than the shape's)."""
+        """Refuse distance bounds that no placement of two robots meets (a pair's max_distance at
+        or below min_distance), that the desired shape cannot meet at any size (the bounds'
+        ratio narrower than the shape's), or at the sizes the phases aim at; each names the
+        pair of robots and the numbers."""
         safety = self.safety
         if safety is None:
             return
@@ -731,25 +737,38 @@ class Config(Section):
         pairs = np.triu_indices(self.N, 1)
         c = distances(self.team.shape.c)[pairs]
         low, high = safety.min_distance, self.max_distances()
-        if low is not None and isinstance(safety.max_distance, float) and safety.max_distance / low < c.max() / c.min():
-            raise fail(f"the desired shape's distances span a ratio of {c.max() / c.min():.3g} (from "
-                       f"{c.min():.3g} to {c.max():.3g} m at scale 1), more than max_distance / min_distance "
-                       f"= {safety.max_distance / low:.3g}: no size of the shape meets both bounds", "safety")
+        bound = None if high is None else high[pairs]
+
+        def pair(k) -> str:
+            return f"robots {pairs[0][k]} and {pairs[1][k]}"
+
+        near = int(np.argmin(c))  # the pair a min_distance binds first
+        if low is not None and bound is not None:
+            tight = int(np.argmin(bound))
+            if bound[tight] <= low:
+                raise fail(f"safety.max_distance ({safety.max_distance}) allows {pair(tight)} at most "
+                           f"{bound[tight]:.3g} m apart, not above safety.min_distance {low:g} m: no two "
+                           "robots could satisfy both; lower min_distance", "safety", "min_distance")
+            far = int(np.argmin(bound / c))  # the pair a max_distance binds first
+            if bound[far] / low < c[far] / c[near]:
+                raise fail(f"the desired shape's distances span a ratio of {c[far] / c[near]:.3g} (from "
+                           f"{c[near]:.3g} m, {pair(near)}, to {c[far]:.3g} m, {pair(far)}, at scale 1), more "
+                           f"than their max_distance / min_distance = {bound[far] / low:.3g}: no size of the "
+                           "shape meets both bounds", "safety")
         for i, phase in enumerate(self.phases):
             if not isinstance(phase, (FixSizePhase, TrackPhase)):
                 continue
             scale = phase.s_1
-            if low is not None and scale * c.min() < low:
-                raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts two "
-                           f"robots {scale * c.min():.3g} m apart, below safety.min_distance {low:g} m: "
+            if low is not None and scale * c[near] < low:
+                raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts "
+                           f"{pair(near)} {scale * c[near]:.3g} m apart, below safety.min_distance {low:g} m: "
                            "raise the size or lower the bound", "safety", "min_distance")
-            over = scale * c - (np.inf if high is None else high[pairs])
+            over = scale * c - (np.inf if bound is None else bound)
             if np.any(over > 0):
                 k = int(np.argmax(over))
-                a, b = int(pairs[0][k]), int(pairs[1][k])
-                raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts robots {a} "
-                           f"and {b} {scale * c[k]:.3g} m apart, above their safety.max_distance "
-                           f"{high[a, b]:.3g} m: lower the size or raise the bound", "safety", "max_distance")
+                raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts {pair(k)} "
+                           f"{scale * c[k]:.3g} m apart, above their safety.max_distance "
+                           f"{bound[k]:.3g} m: lower the size or raise the bound", "safety", "max_distance")
 
     def max_distances(self) -> np.ndarray | None:
         """(N, N) the safety filter's largest distance of each pair, m (inf on the diagonal and
