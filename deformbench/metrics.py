@@ -201,12 +201,12 @@ def summarize(ts: Series) -> dict[str, float | None]:
     return out
 
 
-def safety_summary(ts: Series, counts: np.ndarray, max_distances: np.ndarray | None) -> dict:
+def safety_summary(ts: Series, counts: np.ndarray | None, max_distances: np.ndarray | None) -> dict:
     """summary.json's keys of a run with a safety filter (docs/safety.md):
 
     - ``safety_status_counts``: {"ok": n, "active": n, "relaxed": n, "fallback": n}, the commands
       that ended in each status, from ``counts`` (4,) indexed by status code (every control
-      period's, not only the samples');
+      period's, not only the samples'; None without counts);
     - ``safety_min_pair_distance``: the smallest inter-robot distance over the samples, m (None
       without a sample or a pair);
     - ``safety_max_stretch``: the largest |q_ij| / D_ij over the samples and the pairs with a
@@ -220,6 +220,7 @@ def safety_summary(ts: Series, counts: np.ndarray, max_distances: np.ndarray | N
         bounded = np.isfinite(max_distances) & ~np.eye(len(max_distances), dtype=bool)
         if d.size and np.any(bounded):
             stretch = float(np.max(ts["distance"][:, bounded] / max_distances[bounded]))
-    return {"safety_status_counts": {status.value: int(counts[status.code]) for status in SafetyStatus},
+    tally = None if counts is None else {status.value: int(counts[status.code]) for status in SafetyStatus}
+    return {"safety_status_counts": tally,
             "safety_min_pair_distance": float(np.min(d)) if d.size else None,
             "safety_max_stretch": stretch}

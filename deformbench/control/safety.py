@@ -222,8 +222,7 @@ class SafetyFilter:
     def _stop(self, q: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
         """The fallback: u = 0, (N, d). Its slack is 0 when the stop keeps every bound (finite q
         within them), inf otherwise; its change max_i |u_nom,i| (inf for a non-finite u_nom)."""
-        finite = bool(np.all(np.isfinite(q)))
-        kept = finite and self._within_bounds(q)
+        kept = bool(np.all(np.isfinite(q))) and self._within_bounds(q)
         change = float(np.max(np.linalg.norm(u_nom, axis=1))) if np.all(np.isfinite(u_nom)) else math.inf
         self.last = Intervention(change, 0.0 if kept else math.inf, SafetyStatus.FALLBACK)
         return np.zeros(q.shape)
