@@ -133,7 +133,7 @@ def _validate_arguments(p: argparse.ArgumentParser) -> None:
     _overrides(p)
 
 
-@command("validate", "check experiment files without running them", """
+@command("validate", "check experiment files as run does up to its first step, without running them", """
     deformbench validate experiments/*.yaml
     deformbench validate my_experiment.yaml --set duration=5
     """, _validate_arguments)
@@ -141,14 +141,29 @@ def _validate(args) -> int:
     status = 0
     for name in args.files:
         try:
-            cfg = config.load(catalog.resolve(name), args.set, args.seed)
-        except config.ConfigError as exc:
+            cfg = _buildable(name, args.set, args.seed)
+        except Error as exc:
             print(f"deformbench: error: {exc}", file=sys.stderr)
             status = EXIT_USAGE
             continue
         print(f"ok: {name} ({cfg.simulator}, {cfg.N} robots, {cfg.duration:g} s, "
               f"{len(cfg.phases)} phase{'s' if len(cfg.phases) > 1 else ''}, {cfg.samples} samples)")
     return status
+
+
+def _buildable(name: str, overrides: list[str], seed: int | None) -> config.Config:
+    """The validated experiment ``name`` after what run does before its first step: its
+    environment built (the MuJoCo model compiled) and reset once (the initial draw), then
+    discarded; an error of that stage names the file as a config error does."""
+    from deformbench.env import environment
+
+    path = catalog.resolve(name)
+    cfg = config.load(path, overrides, seed)
+    try:
+        environment(cfg, reward=False).reset()
+    except Error as exc:
+        raise config.ConfigError(f"{path}: {exc}") from None
+    return cfg
 
 
 @command("list", "show the shipped experiments with their descriptions", """

@@ -173,7 +173,7 @@ def test_video_frames_and_rerender_match(tmp_path):
 
 
 @pytest.mark.parametrize("change, message", [
-    ("object.radius=0.05", "object: vertex spacing"),
+    ("object.radius=0.05", "object.radius: 0.05 m is too thick for the vertex spacing 0.06667 m of 16 vertices"),
     ("object.grasp=[0, 1, 2]", "object.grasp: 3 grasp vertices for a team of 4 robots"),
     ("object.grasp=[0, 1, 8, 15]", "object.grasp: (0, 1, 8, 15): each gripper clamps"),
     ("object.kind=ring", "object.start.arc_deg: an arc start shape is for the rod"),

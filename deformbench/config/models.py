@@ -10,10 +10,11 @@ A simulator is one subclass of :class:`Config` registered in :data:`SIMULATORS`;
 ``simulator`` to its name and adds its own sections (the MuJoCo layer adds object, grippers and
 render, and an initial team taken from the object), its cross-key checks
 (``_resolve_simulator``), what one recorded sample holds (``_sample_values``, for the memory
-guard) and its step budget (``max_steps``).
+guard) and the cost of its step (``_step_cost``, for the run budget).
 
-What would not finish is refused here too: more than ``max_steps`` steps, a recording larger
-than :data:`MAX_RECORD_BYTES`.
+What would not finish is refused here too: a run whose estimated wall time (its steps times the
+step cost of :mod:`deformbench.config.cost`) exceeds ``budget_hours``, a recording larger than
+:data:`MAX_RECORD_BYTES`.
 """
 
 from __future__ import annotations
@@ -34,10 +35,12 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from deformbench import control, laws
+from deformbench.config import cost
 from deformbench.shape import Shape, direction, distances, rotation
 from deformbench.sweep import grid
 
 __all__ = [
+    "MAX_BUDGET_HOURS",
     "MAX_RECORD_BYTES",
     "SIMULATORS",
     "STRATEGIES",
@@ -74,6 +77,8 @@ _PERIOD_RTOL = 1e-9
 #: needs 2.5 to 5 times its recording at its peak, when it derives the records after the loop
 #: (tracemalloc, tests/test_hostile_input.py), so 1 GiB keeps a run within about 5 GiB.
 MAX_RECORD_BYTES = 2**30
+#: The largest run budget, hours (``budget_hours``): about a year.
+MAX_BUDGET_HOURS = 1e4
 #: Most robots a safety filter takes: its program has a row per pair, solved every control step
 #: (7 ms at N = 20, 29 ms at 50, 0.12 s at 100 on this project's machines).
 MAX_SAFETY_ROBOTS = 100
@@ -648,18 +653,16 @@ class SweepSection(Section):
 class Config(Section):
     """An experiment, common to every simulator (docs/design.md section 5)."""
 
-    #: Most integration steps a run may take, and the measured wall time of one, s (the
-    #: fastest: N = 4 standard law, docs/performance.md): 1e9 steps are about 2 hours.
-    max_steps: ClassVar[int] = 10**9
-    step_time: ClassVar[float] = 7.4e-6
-
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=100,
                                description="run name (default: the file's stem)")] = "experiment"
     description: Annotated[str, Field(pattern=r"^[^\n]*$", max_length=200,
                                       description="one line shown by `deformbench list`")] = ""
     seed: Annotated[int, Field(ge=0, le=2**32 - 1, description="seed of every random draw")] = 0
-    duration: Annotated[Time, Field(description="simulated time, s: a whole number of steps dt, at most "
-                                                "1e9 of them (mujoco: 1e8)")]
+    duration: Annotated[Time, Field(description="simulated time, s: a whole number of steps dt, as many "
+                                                "as fit in budget_hours")]
+    budget_hours: Annotated[_between(0.0, MAX_BUDGET_HOURS, lo_open=True), Field(description=(
+        "the longest a run may take, hours of wall time: a run whose estimated step cost "
+        "(docs/physics.md, the cost model) times its steps exceeds it is refused before it starts"))] = 3.0
     simulator: Annotated[str, Field(description="which simulator runs the file (a key of SIMULATORS)")]
     dt: Annotated[_between(0.0, 1.0, lo_open=True), Field(description="integration step, s")]
     control_dt: Annotated[_between(0.0, 10.0, lo_open=True) | None, Field(
@@ -688,11 +691,7 @@ class Config(Section):
         n = self.team.N
         _set(self, "control_dt", self.dt if self.control_dt is None else self.control_dt)
         _multiple(self.duration, self.dt, "duration", "dt")
-        if self.steps > self.max_steps:
-            raise fail(f"{self.duration:g} s in steps of dt = {self.dt:g} s is {self.steps:.3g} steps, more "
-                       f"than the {self.max_steps:.0e} a {self.simulator} run may take (about "
-                       f"{self.max_steps * self.step_time / 3600:.0f} hours at {self.step_time * 1e6:.0f} us a "
-                       "step): raise dt or shorten the run", "duration")
+        self._check_budget()
         _multiple(self.control_dt, self.dt, "control_dt", "dt")
         _set(self.record, "every", self.control_dt if self.record.every is None else self.record.every)
         if self.record.every > self.duration:
@@ -717,6 +716,23 @@ class Config(Section):
                        f"GiB: raise record.every or shorten the run (duration {self.duration:g} s; a "
                        f"recording takes at most {MAX_RECORD_BYTES / 2**30:g} GiB)", "record", "every")
         return self
+
+    def _check_budget(self) -> None:
+        """Refuse a run whose estimated wall time (steps times :meth:`_step_cost`) exceeds
+        ``budget_hours``."""
+        each, what, smaller = self._step_cost()
+        hours = self.steps * each / 3600
+        if hours > self.budget_hours:
+            raise fail(f"{self.duration:g} s in steps of dt = {self.dt:g} s is {self.steps:.3g} steps; at an "
+                       f"estimated {cost.duration(each)} a step ({what}) that is {hours:.3g} hours, more than "
+                       f"budget_hours = {self.budget_hours:g}: raise dt, shorten the run{smaller}"
+                       + (f" or raise budget_hours (to {cost.round_up(hours)} for this one)" if hours <= MAX_BUDGET_HOURS
+                          else f" (budget_hours is at most {MAX_BUDGET_HOURS:g})"), "duration")
+
+    def _step_cost(self) -> tuple[float, str, str]:
+        """(estimated wall seconds of a step, what it is the cost of, ', ' and how to make a step
+        cheaper, for messages): point robots here (:data:`deformbench.config.cost.KINEMATIC_STEP`)."""
+        return cost.KINEMATIC_STEP, "point robots, the fastest measured", ""
 
     def _check_safety(self) -> None:
         """Refuse distance bounds that the desired shape itself cannot meet at the sizes the

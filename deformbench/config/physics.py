@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, ClassVar, Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, PrivateAttr, model_validator
 
+from deformbench.config import cost
 from deformbench.config.models import (
     SIMULATORS,
     Config,
@@ -216,9 +217,6 @@ class MujocoConfig(Config):
                                                description="the grippers")]
     render: Annotated[RenderSection, Field(default_factory=RenderSection, description="video")]
     _spec: object = PrivateAttr(None)
-    #: 1e8 steps of a 40-vertex rod run (105 us each, docs/performance.md) are about 3 hours.
-    max_steps: ClassVar[int] = 10**8
-    step_time: ClassVar[float] = 105e-6
 
     def _resolve_simulator(self) -> None:
         """The physics keys' cross-checks, then the scene spec (whose errors name their key)."""
@@ -279,6 +277,15 @@ class MujocoConfig(Config):
         return (super()._sample_values() + _render_state(spec) + 3 * o.vertex_count
                 + _edges(o) + per * self.N + 1 + 3 * (spec.floor is not None)
                 + (o.kind in ("rod", "cable")) + o.spatial)
+
+    def _step_cost(self) -> tuple[float, str, str]:
+        """The cost model's estimate for this object (:func:`deformbench.config.cost.step_seconds`;
+        a 3D object counts its floor)."""
+        o = self.object
+        floor = self.floor.enabled if self.floor is not None else o.kind in SPATIAL_KINDS
+        return (cost.step_seconds(o.kind, o.vertex_count, floor),
+                f"{cost.describe(o.kind, o.vertex_count, floor)}: docs/physics.md, the cost model",
+                ", use fewer object.vertices")
 
     def _recorded(self) -> str:
         """What a sample records, for messages: '4 robots and a 40-vertex rod'."""

@@ -159,10 +159,19 @@ class Scene:
         try:
             m = mujoco.MjModel.from_xml_string(self.mjcf.to_xml_string(), self.mjcf.get_assets())
         except (ValueError, mujoco.FatalError) as exc:  # what validation could not foresee
-            raise PhysicsError(f"MuJoCo cannot build this scene: {str(exc).strip().splitlines()[0]}") from None
+            raise PhysicsError(_compile_error(self.spec.object.kind, str(exc))) from None
         if self.spec.object.kind == "ring":
             _straight_rest_ring(m, self.spec.object.vertices)
         return m
+
+
+def _compile_error(kind: str, text: str) -> str:
+    """The one-line message of a MuJoCo compile error ``text`` (its first line quoted, with the
+    element it names), located at the object section, whose keys make the model."""
+    lines = [line.strip() for line in text.strip().splitlines() if line.strip()] or ["(no message)"]
+    where = f" ({lines[1]} of the generated model)" if len(lines) > 1 else ""
+    return (f"object: MuJoCo cannot compile the scene of this {kind}: \"{lines[0]}\"{where}; change "
+            "the object section (docs/physics.md lists MuJoCo's compile rules deformbench checks)")
 
 
 def _straight_rest_ring(m: mujoco.MjModel, vertices: int) -> None:
@@ -298,8 +307,8 @@ def _object(root, spec: SceneSpec) -> None:
     friction = spec.floor.friction if spec.floor is not None else OBJECT_FRICTION[0]
     c.friction = [friction, *OBJECT_FRICTION[1:]]
     c.solref = [2.0 * spec.dt, 1.0]  # the stiffest contact MuJoCo's refsafe allows
-    if obj.spatial:  # contacts found a radius early, active only at touch: no step of delay
-        c.margin = c.gap = obj.radius
+    if spec.contact_margin:  # contacts found a radius early, active only at touch: no step of delay
+        c.margin = c.gap = spec.contact_margin
 
 
 def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):

@@ -53,7 +53,8 @@ class ObjectSpec:
         vertices: vertex count (rod, ring, cable), or vertices per side (sheet, cloth:
             vertices**2 in all).
         radius: tube radius of rod, ring and cable, half the thickness of sheet and cloth, m.
-            The vertex spacing must exceed 2 * radius.
+            The vertex spacing must exceed 2 * radius (plus the contact margin, one radius,
+            for a colliding 3D object: :attr:`SceneSpec.contact_margin`).
         young: Young's modulus E, Pa (bending and stretching of rod, ring and cable, stretching
             of the sheet, stretching and bending of the cloth).
         poisson: Poisson's ratio in [0, 0.5).
@@ -114,11 +115,7 @@ class ObjectSpec:
             per = " per side" if self.kind in GRIDS else ""
             raise ValueError(f"object.vertices ({self.kind}) must be an integer >= {least}{per}, "
                              f"got {self.vertices!r}")
-        if self.spacing <= 2.0 * self.radius:
-            raise ValueError(
-                f"object: vertex spacing {self.spacing:.4g} m must exceed 2 * radius = "
-                f"{2 * self.radius:.4g} m: use fewer vertices, a larger size or a thinner radius"
-            )
+        self.check_spacing(0.0)
         if self.grasp is not None:
             g = tuple(self.grasp)
             if not all(isinstance(v, (int, np.integer)) and 0 <= v < self.vertex_count for v in g):
@@ -156,6 +153,32 @@ class ObjectSpec:
         if self.kind == "ring":
             return 2.0 * self.size * math.sin(math.pi / self.vertices)
         return self.size / (self.vertices - 1)
+
+    def most_vertices(self, spacing: float) -> int:
+        """The most vertices (per side for sheet and cloth) whose spacing still exceeds
+        ``spacing`` m at this size (0 if none does)."""
+        if self.kind == "ring":  # chord 2 size sin(pi / V) > spacing
+            x = spacing / (2.0 * self.size)
+            return 0 if x >= 1.0 else math.ceil(math.pi / math.asin(x)) - 1
+        return math.ceil(self.size / spacing)  # size / (V - 1) > spacing
+
+    def check_spacing(self, margin: float) -> None:
+        """MuJoCo's rule for a flexcomp (its compiler's "Spacing must be larger than geometry
+        size"): the vertex spacing must reach 2 * radius + margin, the flex's contact margin, m.
+        ValueError (naming the radius and vertices that would do) unless it exceeds it."""
+        need = 2.0 * self.radius + margin
+        if self.spacing > need:
+            return
+        rule = "2 * radius" + (f" + the contact margin {margin:.4g} m" if margin else "")
+        per = " per side" if self.kind in GRIDS else ""
+        most = self.most_vertices(need)
+        fewer = (f", at most {most} object.vertices{per}" if most >= (6 if self.kind == "ring" else 3)
+                 else "")
+        raise ValueError(
+            f"object.radius: {self.radius:.4g} m is too thick for the vertex spacing {self.spacing:.4g} m of "
+            f"{self.vertices} vertices{per}: the spacing must exceed {rule} = {need:.4g} m (MuJoCo's "
+            f"flexcomp rule): use object.radius < {self.radius * self.spacing / need:.4g} m{fewer} or a "
+            "longer object")
 
     def _checked_start(self, start) -> np.ndarray:
         try:
@@ -303,6 +326,7 @@ class SceneSpec:
             raise ValueError("scene.gravity must stay zero with a floor: the floor sets gravity "
                              "(0, 0, -floor.gravity)")
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
+        self.object.check_spacing(self.contact_margin)
         edge, obj = self.edge_spring, self.object
         if edge is not None and edge.clamped and not obj.clamp:
             largest = stiffness.largest_step(edge.requested, 1.0 / obj.vertex_mass)
@@ -344,6 +368,13 @@ class SceneSpec:
         else:
             inv_gripper = (1.0 if self.object.spatial else 2.0 / 3.0) / g.mass
         return stiffness.stiffest(1.0 / self.object.vertex_mass + inv_gripper, self.dt)
+
+    @property
+    def contact_margin(self) -> float:
+        """The flex's contact margin (and gap), m: one radius for a 3D object that collides
+        with anything (its contacts are found a radius early, active only at touch), else 0."""
+        obj = self.object
+        return obj.radius if obj.spatial and (obj.contact or self.floor is not None) else 0.0
 
     @property
     def axial_stiffness(self) -> float | None:

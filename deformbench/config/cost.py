@@ -1,0 +1,79 @@
+"""The step-cost model: the estimated wall time of one step, for the run budget (``budget_hours``).
+
+A physics step's cost grows with the object's vertices V (V = side**2 for sheet and cloth) and
+with its contacts (a floor under the object), and differs by kind: for each row (kind, floor)
+it is fitted as
+
+    us per step = a + b * V ** p
+
+through the CPU time per step measured at a few sizes (:data:`MEASURED`, fit :data:`FIT`).
+Point robots cost :data:`KINEMATIC_STEP` a step (the fastest team, N = 4; docs/performance.md).
+The 3D objects (cloth, cable) were measured with their floor; without one they cost less, so
+the estimate errs long. Pure Python: config validation imports no MuJoCo.
+
+Measured with ``python -m deformbench.bench.cost`` (:mod:`deformbench.bench.cost`: the shipped
+experiment of each kind at V vertices, the environment stepped by its own policy, CPU time of
+the process, best of two) on :data:`MACHINE`; rerun it there to regenerate both tables.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["FIT", "KINEMATIC_STEP", "MACHINE", "MEASURED", "describe", "duration", "round_up", "step_seconds"]
+
+#: Where :data:`MEASURED` was taken.
+MACHINE = ("a virtual x86_64 machine with 2 cores shared with other jobs, no GPU, Python 3.11, mujoco "
+           "4.0.1, 2026-12-20")
+#: (kind, floor) -> ((V, us per step), ...), measured.
+MEASURED: dict[tuple[str, bool], tuple[tuple[int, float], ...]] = {
+    ('rod', False): ((10, 132.8), (40, 304.6), (100, 598.0), (200, 1008.6), (400, 1787.5)),
+    ('rod', True): ((10, 178.7), (40, 583.3), (100, 1306.3), (200, 3121.2), (400, 6861.5)),
+    ('ring', False): ((10, 132.4), (40, 277.8), (100, 765.8), (200, 1576.6), (400, 3335.4)),
+    ('ring', True): ((10, 211.3), (40, 656.9), (100, 1561.2), (200, 2766.5), (400, 5361.4)),
+    ('sheet', False): ((25, 187.1), (121, 1309.1), (441, 5388.5), (961, 11147.7), (1681, 26657.3)),
+    ('sheet', True): ((25, 275.2), (121, 1614.5), (441, 9061.5), (961, 27324.5), (1681, 44648.1)),
+    ('cloth', True): ((25, 357.3), (121, 2525.4), (441, 23449.5), (961, 106401.8), (1681, 457116.2)),
+    ('cable', True): ((10, 348.9), (40, 591.0), (100, 1097.0), (200, 1765.8), (400, 2927.0)),
+}
+#: (kind, floor) -> (a, b, p) of us per step = a + b V^p, fitted to :data:`MEASURED`.
+FIT: dict[tuple[str, bool], tuple[float, float, float]] = {
+    ('rod', False): (59.7, 10.6, 0.85),
+    ('rod', True): (106.0, 5.102, 1.2),
+    ('ring', False): (71.0, 3.348, 1.15),
+    ('ring', True): (32.0, 21.39, 0.92),
+    ('sheet', False): (63.0, 2.893, 1.22),
+    ('sheet', True): (0.0, 5.431, 1.22),
+    ('cloth', True): (411.7, 0.02714, 2.23),
+    ('cable', True): (191.8, 21.4, 0.81),
+}
+#: Seconds per step of a point-robot run (N = 4, the standard law; docs/performance.md).
+KINEMATIC_STEP = 7.4e-6
+
+
+def step_seconds(kind: str, vertices: int, floor: bool) -> float:
+    """Estimated wall seconds of one physics step of a ``kind`` object with ``vertices``
+    vertices in all (V), on a floor or not (a 3D object always counts its floor)."""
+    a, b, p = FIT[(kind, floor or kind in ("cloth", "cable"))]
+    return (a + b * vertices**p) * 1e-6
+
+
+def duration(seconds: float) -> str:
+    """A time for messages: '12 us', '3.4 ms', '1.2 s', '5.6 hours'."""
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:.3g} us"
+    if seconds < 1.0:
+        return f"{seconds * 1e3:.3g} ms"
+    return f"{seconds:.3g} s" if seconds < 3600 else f"{seconds / 3600:.3g} hours"
+
+
+def describe(kind: str, vertices: int, floor: bool) -> str:
+    """What an estimate is of, for messages: 'a 6400-vertex cloth on a floor'."""
+    return f"a {vertices}-vertex {kind}{' on a floor' if floor else ''}"
+
+
+def round_up(hours: float) -> str:
+    """``hours`` (> 0) rounded up to two significant digits, as a YAML number: 27 for 26.7,
+    0.13 for 0.121 (a budget that admits it)."""
+    step = 10.0 ** (math.floor(math.log10(hours)) - 1)
+    return f"{float(f'{math.ceil(hours / step - 1e-9) * step:.2g}'):.12g}"
