@@ -229,17 +229,20 @@ def test_a_sheet_too_large_to_build(tmp_path, capsys):
     config.load(ROD, [*sets[:1], "object.vertices=80", *sets[2:]])  # the largest is accepted
 
 
-@pytest.mark.parametrize("path, sets, fragment", [
+@pytest.mark.parametrize("path, sets, fragments", [
     (EXPERIMENTS / "kinematic_rotate.yaml", ["duration=1e6", "dt=1e-9", "record.every=1e5"],
-     "duration: 1e+06 s in steps of dt = 1e-09 s is 1e+15 steps, more than the 1e+09 a kinematic run may "
-     "take (about 2 hours at 7 us a step): raise dt or shorten the run"),
+     ["duration: 1e+06 s in steps of dt = 1e-09 s is 1e+15 steps; at an estimated 7.4 us a step (point "
+      "robots, the fastest measured) that is 2.06e+06 hours, more than budget_hours = 3: raise dt, shorten "
+      "the run (budget_hours is at most 10000)"]),
     (ROD, ["duration=1e6", "dt=1e-5", "control_dt=1e-2", "record.every=1e5", "render.enabled=false"],
-     "duration: 1e+06 s in steps of dt = 1e-05 s is 1e+11 steps, more than the 1e+08 a mujoco run may "
-     "take (about 3 hours at 105 us a step)"),
+     ["duration: 1e+06 s in steps of dt = 1e-05 s is 1e+11 steps; at an estimated ",
+      " a step (a 40-vertex rod: docs/physics.md, the cost model) that is ",
+      " hours, more than budget_hours = 3: raise dt, shorten the run, use fewer object.vertices or raise "
+      "budget_hours (to "]),
 ])
-def test_too_many_steps(capsys, path, sets, fragment):
+def test_too_many_steps(capsys, path, sets, fragments):
     sets += ["phases=[{strategy: standard}]"]
-    refused(capsys, "validate", path, *(a for s in sets for a in ("--set", s)), fragments=[fragment])
+    refused(capsys, "validate", path, *(a for s in sets for a in ("--set", s)), fragments=fragments)
 
 
 # ----------------------------------------------------------------- 5. the memory guard

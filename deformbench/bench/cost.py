@@ -33,7 +33,7 @@ EXPERIMENTS = {"rod": "paper_fig2_rod", "ring": "ring_pentagon", "sheet": "sheet
                "cloth": "cloth_lift", "cable": "cable_arc"}
 #: Vertex counts (rod, ring, cable) or vertices per side (sheet, cloth) measured, full and quick.
 SIZES = {"rod": (10, 40, 100, 200, 400), "ring": (10, 40, 100, 200, 400), "cable": (10, 40, 100, 200, 400),
-         "sheet": (5, 11, 21, 41, 61), "cloth": (5, 11, 21, 41, 61)}
+         "sheet": (5, 11, 21, 31, 41, 61), "cloth": (5, 11, 21, 31, 41, 61)}
 QUICK = {"rod": (10, 40, 100), "ring": (10, 40, 100), "cable": (10, 40, 100), "sheet": (5, 11, 21),
          "cloth": (5, 11, 21)}
 #: Rows of the table: (kind, floor). The cloth and the cable always have one (3D objects).
@@ -48,7 +48,7 @@ def case(kind: str, vertices: int, floor: bool) -> config.Config:
     o = base.object
     spacing = o.length / vertices if kind == "ring" else o.length / (vertices - 1)
     sets = [f"object.vertices={vertices}", f"object.radius={min(o.radius, spacing / 4)!r}",
-            "render.enabled=false"]
+            "render.enabled=false", "budget_hours=10000"]  # a few steps are measured, not the run
     if kind in ("rod", "ring", "sheet"):
         sets.append("floor={}" if floor else "floor=null")
     return config.load(path, sets)
