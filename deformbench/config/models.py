@@ -722,12 +722,15 @@ class Config(Section):
         ``budget_hours``."""
         each, what, smaller = self._step_cost()
         hours = self.steps * each / 3600
-        if hours > self.budget_hours:
-            raise fail(f"{self.duration:g} s in steps of dt = {self.dt:g} s is {self.steps:.3g} steps; at an "
-                       f"estimated {cost.duration(each)} a step ({what}) that is {hours:.3g} hours, more than "
-                       f"budget_hours = {self.budget_hours:g}: raise dt, shorten the run{smaller}"
-                       + (f" or raise budget_hours (to {cost.round_up(hours)} for this one)" if hours <= MAX_BUDGET_HOURS
-                          else f" (budget_hours is at most {MAX_BUDGET_HOURS:g})"), "duration")
+        if hours <= self.budget_hours:
+            return
+        if hours <= MAX_BUDGET_HOURS:
+            more = f" or raise budget_hours (to {cost.round_up(hours)} for this one)"
+        else:
+            more = f" (budget_hours is at most {MAX_BUDGET_HOURS:g})"
+        raise fail(f"{self.duration:g} s in steps of dt = {self.dt:g} s is {self.steps:.3g} steps; at an "
+                   f"estimated {cost.duration(each)} a step ({what}) that is {hours:.3g} hours, more than "
+                   f"budget_hours = {self.budget_hours:g}: raise dt, shorten the run{smaller}{more}", "duration")
 
     def _step_cost(self) -> tuple[float, str, str]:
         """(estimated wall seconds of a step, what it is the cost of, ', ' and how to make a step

@@ -164,8 +164,10 @@ class ObjectSpec:
 
     def check_spacing(self, margin: float) -> None:
         """MuJoCo's rule for a flexcomp (its compiler's "Spacing must be larger than geometry
-        size"): the vertex spacing must reach 2 * radius + margin, the flex's contact margin, m.
-        ValueError (naming the radius and vertices that would do) unless it exceeds it."""
+        size"): the vertex spacing must reach 2 * radius + margin, the flex's contact margin, m
+        (0, or one radius: :attr:`SceneSpec.contact_margin`; the radius that fits scales it
+        with the radius). ValueError (naming the radius and vertices that would do) unless the
+        spacing exceeds it (equality too)."""
         need = 2.0 * self.radius + margin
         if self.spacing > need:
             return
