@@ -4,11 +4,11 @@ Each case is a shipped experiment of the object's kind with ``object.vertices`` 
 thin enough for that spacing: a quarter of it at most), with or without a floor, its video off.
 Its cost is the CPU time of this process per physics step of ``Environment.step`` driven by the
 experiment's own policy (what a run's loop does, without the recording), after one controller
-period of warm-up, over about ``seconds`` (at least two periods); the best of ``repeats`` (one when a
-pass takes over twice ``seconds``). CPU
-time rather than wall time, so that other work on the machine does not inflate the figures
-(MuJoCo steps on one thread: on an idle machine the two agree).
-Each row (kind, floor) is then fitted by ``us = a + b V^p`` (:func:`fit`).
+period of warm-up, over about ``seconds`` (at least two periods); the best of ``repeats`` (one
+when a pass takes over twice ``seconds``). CPU time rather than wall time, so that other work on
+the machine does not count (MuJoCo steps on one thread: on an idle machine the two agree); its
+pressure on the caches still does. Each row (kind, floor) is then fitted by ``us = a + b V^p``
+(:func:`fit`).
 
 Run ``python -m deformbench.bench.cost`` (``--quick``: fewer, smaller sizes) and paste the
 printed ``MEASURED`` and ``FIT`` into deformbench/config/cost.py with the machine it ran on.

@@ -61,8 +61,9 @@ KINEMATIC_STEP = 7.4e-6
 
 def step_seconds(kind: str, vertices: int, floor: bool) -> float:
     """Estimated wall seconds of one physics step of a ``kind`` object with ``vertices``
-    vertices in all (V), on a floor or not (a 3D object always counts its floor)."""
-    a, b, p = FIT[(kind, floor or kind in ("cloth", "cable"))]
+    vertices in all (V), on a floor or not (a kind measured only on a floor, the cloth and the
+    cable, is costed as on one: an upper estimate)."""
+    a, b, p = FIT.get((kind, floor)) or FIT[(kind, True)]
     return (a + b * vertices**p) * 1e-6
 
 
@@ -76,8 +77,10 @@ def duration(seconds: float) -> str:
 
 
 def describe(kind: str, vertices: int, floor: bool) -> str:
-    """What an estimate is of, for messages: 'a 6400-vertex cloth on a floor'."""
-    return f"a {vertices}-vertex {kind}{' on a floor' if floor else ''}"
+    """What an estimate is of, for messages: 'a 6400-vertex cloth on a floor', 'a 41-vertex
+    cable, costed as on a floor' (:func:`step_seconds`)."""
+    where = " on a floor" if floor else ", costed as on a floor" if (kind, floor) not in FIT else ""
+    return f"a {vertices}-vertex {kind}{where}"
 
 
 def round_up(hours: float) -> str:

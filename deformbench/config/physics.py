@@ -279,8 +279,8 @@ class MujocoConfig(Config):
                 + (o.kind in ("rod", "cable")) + o.spatial)
 
     def _step_cost(self) -> tuple[float, str, str]:
-        """The cost model's estimate for this object (:func:`deformbench.config.cost.step_seconds`;
-        a 3D object counts its floor)."""
+        """The cost model's estimate for this object (:func:`deformbench.config.cost.step_seconds`),
+        on its floor (the default one of a 3D object) or none."""
         o = self.object
         floor = self.floor.enabled if self.floor is not None else o.kind in SPATIAL_KINDS
         return (cost.step_seconds(o.kind, o.vertex_count, floor),

@@ -153,3 +153,9 @@ def test_the_cost_fit_reproduces_every_measured_step_within_25_percent():
     for (kind, floor), rows in cost.MEASURED.items():
         for vertices, us in rows:
             assert abs(cost.step_seconds(kind, vertices, floor) * 1e6 / us - 1) < 0.25, (kind, floor, vertices)
+
+
+def test_a_hanging_cable_is_costed_as_on_a_floor_and_says_so():
+    assert cost.step_seconds("cable", 41, False) == cost.step_seconds("cable", 41, True)
+    assert cost.describe("cable", 41, False) == "a 41-vertex cable, costed as on a floor"
+    assert cost.describe("rod", 40, False) == "a 40-vertex rod"
