@@ -163,6 +163,7 @@ def stubborn(x: int) -> bytes:
 @pytest.mark.slow
 def test_a_killed_worker_costs_only_its_task_and_a_stream_stopped_early_does_not_hang():
     out: dict = {}
+    before = set(multiprocessing.active_children())
 
     def consume():
         with backends.LocalBackend(2) as backend:
@@ -180,7 +181,7 @@ def test_a_killed_worker_costs_only_its_task_and_a_stream_stopped_early_does_not
     assert str(died) == "the worker process running this point died (killed by SIGKILL)"
     assert out.pop("first")[1] == b"x" * 2**20
     assert out == {i: b"x" * 2**20 for i in (0, 1, 3, 4, 5)}  # the others ran, some on the replacement
-    assert not [p for p in multiprocessing.active_children() if p.name == "deformbench-worker"]
+    assert set(multiprocessing.active_children()) == before  # every worker was ended and reaped
 
 
 def worker_state(_) -> tuple[int, bool, list[str]]:

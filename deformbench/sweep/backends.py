@@ -9,14 +9,15 @@ exception instead of a result, and the caller records it.
 
 from __future__ import annotations
 
-import contextlib
+import concurrent.futures
 import multiprocessing
-import multiprocessing.connection
 import os
 import signal
 import threading
 import urllib.parse
 from collections.abc import Callable, Iterator, Sequence
+
+import pebble
 
 from deformbench.errors import BackendError
 
@@ -78,7 +79,8 @@ def _ending(exitcode: int) -> str:
 
 
 class LocalBackend(Backend):
-    """Processes on this machine. One worker runs in this process, with no pool at all.
+    """Processes on this machine, in a pebble ``ProcessPool``. One worker runs in this process,
+    with no pool at all.
 
     Workers are forked from a ``forkserver``: a fresh interpreter that the first worker of this
     process starts, which imports :data:`PRELOAD` once and then forks a worker per request. So
@@ -87,15 +89,18 @@ class LocalBackend(Backend):
     needs (about 1 s of CPU) are paid once per process rather than in every ``spawn``-ed worker
     of every sweep. Where there is no forkserver (Windows), workers are spawned.
 
-    Each worker runs one task at a time over its own pipe, so a worker that dies costs only its
-    own task (reported as :class:`WorkerDied`): a new worker takes its place, and the other
-    tasks go on. Workers ignore SIGINT between tasks (a Ctrl-C in the terminal reaches the
-    whole process group): a run in progress catches it itself and ends as interrupted, and the
-    parent decides what happens next. Workers end with the process that started them, however
-    it ends: each watches a pipe that only that process writes to, and exits at its EOF (the
-    forkserver and multiprocessing's resource tracker then exit too, as their last clients are
-    gone). When the caller stops reading (an interrupted sweep), the workers still running are
-    killed rather than waited for: their results are not wanted.
+    The pool runs one task at a time in each worker. A worker that dies costs only its own
+    task (pebble's ProcessExpired, reported as :class:`WorkerDied`: how it ended): the pool
+    starts a new worker in its place, and the other tasks go on. A task that raises comes back
+    as its exception, the worker's traceback as its ``__cause__``. Workers ignore SIGINT between
+    tasks (pebble's workers do; a Ctrl-C in the terminal reaches the whole process group): a
+    run in progress catches it itself and ends as interrupted, and the parent decides what
+    happens next. Workers end with the process that started them, however it ends: each
+    watches a pipe that only that process writes to, and exits at its EOF (the forkserver and
+    multiprocessing's resource tracker then exit too, as their last clients are gone). When the
+    caller stops reading (an interrupted sweep), the pool is stopped rather than drained: the
+    workers still running get SIGTERM (a run ends as interrupted), and SIGKILL if still there
+    after pebble's grace of a few seconds.
     """
 
     def __init__(self, workers: int = 1):
@@ -108,88 +113,31 @@ class LocalBackend(Backend):
             for i, task in enumerate(tasks):
                 yield i, fn(task)
             return
-        todo = list(enumerate(tasks))[::-1]
-        busy = {}  # worker -> the index of its task
-
-        def give(worker: _Worker) -> None:
-            busy[worker], task = todo.pop()
-            worker.send(task)
-
-        with contextlib.closing(_Pool(fn)) as pool:
-            for _ in range(min(self.workers, len(todo))):
-                give(pool.start())
-            while busy:
-                for worker in _ready(busy):
-                    index, result = busy.pop(worker), worker.receive()
-                    if todo:
-                        give(pool.start() if isinstance(result, WorkerDied) else worker)
-                    yield index, result
-
-
-class _Pool:
-    """The worker processes of one :meth:`LocalBackend.map`; closing it kills those still there."""
-
-    def __init__(self, fn: Callable):
-        self.fn, self.context, self.workers = fn, _context(), []
-        self.lifeline, self._held = self.context.Pipe(duplex=False)  # _held never leaves this process
-
-    def start(self) -> _Worker:
-        self.workers.append(_Worker(self.context, self.fn, self.lifeline))
-        return self.workers[-1]
-
-    def close(self) -> None:
-        for worker in self.workers:
-            worker.process.kill()
-            worker.process.join()
-        self._held.close()
-        self.lifeline.close()
+        if not tasks:
+            return
+        context = _context()
+        lifeline, held = context.Pipe(duplex=False)  # held never leaves this process
+        pool = pebble.ProcessPool(min(self.workers, len(tasks)), initializer=_start_worker,
+                                  initargs=(lifeline,), context=context)
+        try:
+            futures = {pool.schedule(fn, (task,)): i for i, task in enumerate(tasks)}
+            for future in concurrent.futures.as_completed(futures):
+                yield futures[future], _outcome(future)
+        finally:
+            pool.stop()
+            pool.join()
+            held.close()
+            lifeline.close()
 
 
-def _ready(busy) -> list[_Worker]:
-    """The busy workers that sent a result or ended (blocks until there is one)."""
-    ready = set(multiprocessing.connection.wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
-    return [w for w in busy if w.conn in ready or w.process.sentinel in ready]
-
-
-class _Worker:
-    """A local worker process and the pipe it receives tasks from and sends results back on."""
-
-    def __init__(self, context, fn: Callable, lifeline):
-        self.conn, child = context.Pipe()
-        self.process = context.Process(target=_serve, args=(fn, child, lifeline), name="deformbench-worker")
-        self.process.start()
-        child.close()
-
-    def send(self, task) -> None:
-        with contextlib.suppress(OSError):  # it died idle: its sentinel says so, and receive() reports it
-            self.conn.send(task)
-
-    def receive(self) -> object:
-        """The result of the task sent last, or WorkerDied when the process ended before sending it."""
-        with contextlib.suppress(EOFError, OSError):
-            if self.conn.poll():
-                return self.conn.recv()
-        self.process.join()
-        return WorkerDied(self.process.exitcode)
-
-
-def _serve(fn: Callable, conn, lifeline) -> None:
-    """A worker's loop: ``fn(task)`` for every task received, until the pipe closes."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # SIGINT between tasks is the parent's business
+def _start_worker(lifeline) -> None:
+    """A worker's initializer: a thread that ends the worker when the process that started the
+    pool has ended (the only holder of the lifeline's write end: its EOF)."""
     threading.Thread(target=_exit_with_caller, args=(lifeline,), daemon=True).start()
-    with contextlib.suppress(EOFError):
-        while True:
-            task = conn.recv()
-            try:
-                result = fn(task)
-            except Exception as exc:  # the worker failed, not the run (run_point never raises)
-                result = exc
-            conn.send(result)
 
 
 def _exit_with_caller(lifeline) -> None:
-    """A worker's thread: end the worker when the process that started it has ended (the only
-    holder of the lifeline's write end: its EOF)."""
+    """Block until the lifeline's EOF, then end this process."""
     lifeline.poll(None)  # readable only at EOF: nothing is ever written
     os._exit(1)
 
@@ -204,9 +152,12 @@ def _context():
 
 
 def _outcome(future):
-    """The result of a finished future, or the exception that ended it."""
+    """The result of a finished future, or the exception that ended it (a local worker that
+    died: :class:`WorkerDied`)."""
     try:
         return future.result()
+    except pebble.ProcessExpired as exc:
+        return WorkerDied(exc.exitcode)
     except Exception as exc:  # the worker failed, not the run (run_point never raises)
         return exc
 
