@@ -17,8 +17,6 @@ import threading
 import urllib.parse
 from collections.abc import Callable, Iterator, Sequence
 
-import pebble
-
 from deformbench.errors import BackendError
 
 __all__ = ["Backend", "BackendError", "DaskBackend", "LocalBackend", "WorkerDied", "check", "default_workers",
@@ -28,11 +26,11 @@ BACKENDS = ("local", "dask")
 #: The protocols of a Dask scheduler's address.
 SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
 
-#: What every run imports (the experiment models, the runner, MuJoCo and dm_control, the figure,
-#: the BLAS routines of the loop):
+#: What every worker imports (the pool's worker loop, the experiment models, the runner, MuJoCo
+#: and dm_control, the figure, the BLAS routines of the loop):
 #: the forkserver imports it once, and each worker is forked with it. Video (mediapy) is left out:
 #: not every run renders.
-PRELOAD = ("deformbench.sweep.engine", "deformbench.physics", "matplotlib.figure",
+PRELOAD = ("pebble", "deformbench.sweep.engine", "deformbench.physics", "matplotlib.figure",
            "matplotlib.backends.backend_agg", "scipy.linalg.blas")
 
 
@@ -115,6 +113,8 @@ class LocalBackend(Backend):
             return
         if not tasks:
             return
+        import pebble  # here: one worker needs no pool
+
         context = _context()
         lifeline, held = context.Pipe(duplex=False)  # held never leaves this process
         pool = pebble.ProcessPool(min(self.workers, len(tasks)), initializer=_start_worker,
@@ -122,7 +122,10 @@ class LocalBackend(Backend):
         try:
             futures = {pool.schedule(fn, (task,)): i for i, task in enumerate(tasks)}
             for future in concurrent.futures.as_completed(futures):
-                yield futures[future], _outcome(future)
+                outcome = _outcome(future)
+                if isinstance(outcome, pebble.ProcessExpired):
+                    outcome = WorkerDied(outcome.exitcode)
+                yield futures[future], outcome
         finally:
             pool.stop()
             pool.join()
@@ -152,12 +155,9 @@ def _context():
 
 
 def _outcome(future):
-    """The result of a finished future, or the exception that ended it (a local worker that
-    died: :class:`WorkerDied`)."""
+    """The result of a finished future, or the exception that ended it."""
     try:
         return future.result()
-    except pebble.ProcessExpired as exc:
-        return WorkerDied(exc.exitcode)
     except Exception as exc:  # the worker failed, not the run (run_point never raises)
         return exc
 
