@@ -89,7 +89,9 @@ class LocalBackend(Backend):
 
     The pool runs one task at a time in each worker. A worker that dies costs only its own
     task (pebble's ProcessExpired, reported as :class:`WorkerDied`: how it ended): the pool
-    starts a new worker in its place, and the other tasks go on. A task that raises comes back
+    starts a new worker in its place, and the other tasks go on. (Except exit status 0:
+    pebble takes a worker that exits with 0 for one that retired, so a task whose worker calls
+    ``os._exit(0)`` never finishes.) A task that raises comes back
     as its exception, the worker's traceback as its ``__cause__``. Workers ignore SIGINT between
     tasks (pebble's workers do; a Ctrl-C in the terminal reaches the whole process group): a
     run in progress catches it itself and ends as interrupted, and the parent decides what

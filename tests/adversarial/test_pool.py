@@ -1,20 +1,26 @@
 """The local backend's process pool (pebble) under hostile tasks: a worker that exits on its own
 with a status, a task that raises in the worker rather than returning a failed run, a worker
-that ignores SIGTERM when the caller stops reading, and the pool's size."""
+that ignores SIGTERM when the caller stops reading, the pool's size, and a sweep on two workers
+stopped by SIGINT or SIGTERM."""
 
 from __future__ import annotations
 
 import csv
+import json
 import multiprocessing
 import os
 import signal
+import subprocess
+import sys
 import time
+from contextlib import suppress
 from pathlib import Path
 
 import pytest
 
 from conftest import team_file, write
 from deformbench.sweep import backends, engine, grid
+from test_sweep_faults import alive, family
 
 TINY = team_file(duration=0.5, sides=4, record=0.05)
 FAULTY_SEED = 1
@@ -124,3 +130,76 @@ def test_a_stream_closed_early_ends_a_worker_that_ignores_sigterm(tmp_path):
     assert time.monotonic() - t0 < 15  # SIGTERM, then SIGKILL after pebble's grace (3 s a worker)
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)  # killed and reaped: no such process
+
+
+SCRIPT = Path(sys.executable).parent / "deformbench"
+#: sitecustomize of a sweep whose run of seed 2 and later says it started, waits for its stop
+#: signal, lets a second pass (the parent has stopped reading by then), and runs as interrupted
+GATE = """import os, time
+from deformbench import runner
+_real = runner.execute
+def execute(cfg, *a, stop, **k):
+    if cfg.seed >= 2:
+        open(os.path.join({gate!r}, f"started-{{cfg.seed}}"), "w").close()
+        while stop() is None:
+            time.sleep(0.01)
+        time.sleep(1)
+    return _real(cfg, *a, stop=stop, **k)
+runner.execute = execute
+"""
+
+
+def started(gate: Path, out: Path) -> bool:
+    """Whether seeds 0 and 1 are stored as completed and the two gated runs have started."""
+    done = [json.loads(p.read_text() or "{}").get("status") for p in (out / "runs").glob("seed-[01]/summary.json")]
+    return done == ["completed"] * 2 and len(list(gate.glob("started-*"))) == 2
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="finds the processes in Linux's /proc")
+@pytest.mark.parametrize("signum, group", [(signal.SIGINT, True), (signal.SIGTERM, False)],
+                         ids=["sigint-to-the-group", "sigterm-to-the-sweep"])
+def test_a_signal_stops_a_two_worker_sweep_keeping_its_finished_points(tmp_path, signum, group):
+    # SIGINT as a terminal's Ctrl-C sends it (to the whole process group); SIGTERM to the sweep only
+    gate = tmp_path / "gate"
+    gate.mkdir()
+    (gate / "sitecustomize.py").write_text(GATE.format(gate=str(gate)))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(gate), os.environ.get("PYTHONPATH", "")])}
+    out = tmp_path / "sweep"
+    args = [str(SCRIPT), "sweep", str(write(tmp_path, TINY)), "--grid", "seed=0:8", "--workers", "2",
+            "--out", str(out)]
+    proc = subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    descendants: set[int] = set()
+    try:
+        deadline = time.monotonic() + 60
+        while not started(gate, out) and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        assert proc.poll() is None, f"the sweep ended before the signal: {proc.communicate()}"
+        descendants = family(proc.pid)
+        if group:
+            os.killpg(proc.pid, signum)
+        else:
+            proc.send_signal(signum)
+        printed, err = proc.communicate(timeout=30)
+        assert proc.returncode == 128 + signum, err
+        name = signal.Signals(signum).name
+        assert f"stopped by {name}: finished runs are kept; continue with --resume --out {out}\n" in printed
+        # the two finished runs are kept; the stopped ones left nothing
+        kept = {p.parent.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*/summary.json")}
+        assert sorted(kept) == ["seed-0", "seed-1"]
+        assert [(r["point"], r["status"]) for r in rows(out)][2:] == [(f"seed-{k}", "pending") for k in range(2, 8)]
+        deadline = time.monotonic() + 10
+        while any(alive(pid) for pid in descendants) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not [pid for pid in descendants if alive(pid)]
+    finally:
+        for pid in [proc.pid, *descendants]:
+            with suppress(OSError):
+                if alive(pid):
+                    os.kill(pid, signal.SIGKILL)
+    resumed = subprocess.run([*args, "--resume"], capture_output=True, text=True, timeout=120)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "6 of 8 points to run (2 finished kept)" in resumed.stdout
+    assert {r["status"] for r in rows(out)} == {"completed"} and len(rows(out)) == 8
+    assert {name: (out / "runs" / name / "summary.json").stat().st_mtime_ns for name in kept} == kept
