@@ -162,6 +162,10 @@ def _outcome(future):
         return future.result()
     except Exception as exc:  # the worker failed, not the run (run_point never raises)
         return exc
+    except BaseException as exc:  # SystemExit or KeyboardInterrupt raised in the worker: the
+        # caller must not exit on the task's behalf
+        return RuntimeError(f"the task raised {type(exc).__name__}({', '.join(map(repr, exc.args))}) "
+                            "in its worker")
 
 
 #: Seconds to wait for a Dask scheduler given by address.

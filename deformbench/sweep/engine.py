@@ -117,7 +117,7 @@ def run_point(task: Task) -> Result:
         with signals.handled(stop.handler):
             result = runner.execute(cfg, stop=stop)
         return Result(task.name, str(result.status), result.message, result, signum=stop.signum)
-    except Exception as exc:
+    except (Exception, SystemExit) as exc:  # sys.exit() in a law or policy fails its point, not the sweep
         message = f"{type(exc).__name__}: {exc}".splitlines()[0]
         return Result(task.name, "error", message, error=traceback.format_exc())
 

@@ -83,6 +83,29 @@ def test_a_task_raising_in_a_worker_is_an_error_row_with_the_workers_traceback(t
     assert report.counts == {"completed": 1, "error": 1}
 
 
+def exiting_task(x: int) -> int:
+    """sys.exit(0) for task 1 (a library or a policy that exits), x * 10 for the others."""
+    if x == 1:
+        sys.exit(0)
+    return 10 * x
+
+
+def test_a_task_calling_sys_exit_in_a_worker_fails_that_task_and_not_the_caller():
+    with backends.LocalBackend(2) as backend:
+        outcome = dict(backend.map(exiting_task, [0, 1, 2, 3]))
+    assert {i: outcome[i] for i in (0, 2, 3)} == {0: 0, 2: 20, 3: 30}
+    assert isinstance(outcome[1], RuntimeError)
+    assert str(outcome[1]) == "the task raised SystemExit(0) in its worker"
+
+
+def test_sys_exit_inside_a_run_is_an_error_result_of_that_point(tmp_path, monkeypatch):
+    plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0")])
+    monkeypatch.setattr("deformbench.runner.execute", lambda *a, **k: sys.exit(0))  # a law that exits
+    result = engine.run_point(engine.Task("seed-0", plan.configs["seed-0"]))
+    assert (result.status, result.message) == ("error", "SystemExit: 0")
+    assert result.error.rstrip().endswith("SystemExit: 0")
+
+
 def meet(folder: str) -> int:
     """Say this task started, wait (at most 30 s) until two tasks have, and return this pid."""
     Path(folder, f"started-{os.getpid()}-{time.monotonic_ns()}").touch()
