@@ -146,11 +146,19 @@ class SafetyFilter:
             raise ValueError("max_distance must be positive (inf: no bound on a pair)")
         bounded = np.zeros(len(i), bool) if D is None else np.isfinite(D[i, j])
         self._far = (i[bounded], j[bounded], None if D is None else D[i, j][bounded])
-        self._settings = clarabel.DefaultSettings()
-        self._settings.verbose = False
-        self._settings.tol_gap_abs = self._settings.tol_gap_rel = 1e-10
-        self._settings.tol_feas = 1e-10
+        self._settings = _solver_settings()
         self.last = Intervention(0.0, 0.0)
+
+    def __getstate__(self) -> dict:
+        """Everything but the solver's settings (a clarabel object that does not pickle: rebuilt
+        by ``__setstate__``), so a filter pickles and deep-copies with its environment."""
+        state = self.__dict__.copy()
+        del state["_settings"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._settings = _solver_settings()
 
     # ----------------------------------------------------------------- constraints
     def _gradient_pairs(self, qij: np.ndarray) -> np.ndarray:
@@ -289,6 +297,15 @@ def _solve(P, c, A: np.ndarray, b: np.ndarray, cones, settings) -> np.ndarray | 
     result = clarabel.DefaultSolver(P, c, sparse.csc_matrix(A), b, cones, settings).solve()
     x = np.array(result.x)
     return x if result.status in _SOLVED and x.size == c.size and np.all(np.isfinite(x)) else None
+
+
+def _solver_settings() -> clarabel.DefaultSettings:
+    """Clarabel's settings for the filter's programs: silent, gap and feasibility to 1e-10."""
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = 1e-10
+    settings.tol_feas = 1e-10
+    return settings
 
 
 def _pair_rows(n: int, d: int, i: np.ndarray, j: np.ndarray, coef: np.ndarray) -> np.ndarray:

@@ -43,7 +43,6 @@ with seed s bit for bit.
 
 from __future__ import annotations
 
-import copyreg
 import math
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, NamedTuple
@@ -147,8 +146,6 @@ class Environment(dm_env.Environment):
     def __getstate__(self) -> dict:
         """Everything but the BLAS routine (rebuilt by ``__setstate__``) and command()'s last
         Command (a copy is another object: it takes the whole action path)."""
-        if self.safety is not None:
-            _picklable_solver_settings()
         state = self.__dict__.copy()
         del state["_asum"]
         state["_issued"] = None
@@ -397,27 +394,3 @@ class Environment(dm_env.Environment):
             raise ValueError("this environment was built without a default policy: build it with "
                              "deformbench.env.make(experiment)")
         return self._default_policy
-
-
-def _picklable_solver_settings() -> None:
-    """Let clarabel's solver settings (what a safety filter solves with) pickle and deep-copy,
-    as the values of their public attributes."""
-    import clarabel
-
-    copyreg.pickle(clarabel.DefaultSettings, _reduce_settings)
-
-
-def _reduce_settings(settings):
-    values = {k: getattr(settings, k) for k in dir(settings)
-              if not k.startswith("_") and not callable(getattr(settings, k))}
-    return _solver_settings, (values,)
-
-
-def _solver_settings(values: dict):
-    """clarabel.DefaultSettings with ``values`` (what :func:`_reduce_settings` kept)."""
-    import clarabel
-
-    settings = clarabel.DefaultSettings()
-    for key, value in values.items():
-        setattr(settings, key, value)
-    return settings
