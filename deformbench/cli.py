@@ -85,6 +85,16 @@ def exit_status(status: Status, stop: signals.Stop) -> int:
     return EXIT_DIVERGED if status == Status.DIVERGED else 0
 
 
+def _mujoco_warnings(summary: dict) -> str:
+    """The physics line's MuJoCo warnings: the simulation-warning count and, when MuJoCo
+    printed any message, how many and the first (all of them are in run.log)."""
+    text = f"MuJoCo warnings {summary['mujoco_warnings']}"
+    n = summary["mujoco_messages"]
+    if n:
+        text += f", {n} message{'s' * (n > 1)} in run.log, the first: {summary['mujoco_first_message']}"
+    return text
+
+
 @command("run", "run an experiment and write its run folder", """
     deformbench run experiments/paper_fig3_pentagon.yaml
     deformbench run paper_fig3_pentagon --out runs/demo --force
@@ -121,8 +131,7 @@ def _run(args) -> int:
         if s.get("peak_grasp_force") is not None:
             print(f"  physics:    peak grasp force {s['peak_grasp_force']:.3g} N, peak strain "
                   f"{s['peak_strain']:.3g}, peak grasp error {s['peak_grasp_error'] * 1e3:.3g} mm, "
-                  f"over-stretched samples {s['overstretched_samples']:.0f}, MuJoCo warnings "
-                  f"{s['mujoco_warnings']}")
+                  f"over-stretched samples {s['overstretched_samples']:.0f}, {_mujoco_warnings(s)}")
     if outcome.status != Status.COMPLETED:
         print(f"deformbench: {outcome.message}; the samples before it are in {folder}", file=sys.stderr)
     return exit_status(outcome.status, stop)
@@ -222,11 +231,12 @@ def _render(args) -> int:
         raise config.ConfigError(f"{folder}: a {cfg.simulator} run has no physics states to render")
     data = rundir.read_timeseries(folder)
     if "render_state" not in data:
-        raise rundir.RunFolderError(f"{folder / 'timeseries.npz'}: no render_state recorded")
-    rundir.check_arrays(data, {"t": (None,), "grasp_force": (None, cfg.N, 2)}, folder / "timeseries.npz")
-    out = Path(args.output) if args.output else folder / "video.mp4"
+        raise rundir.RunFolderError(f"{folder / 'timeseries.npz'}: no render_state recorded: the video "
+                                    "needs the states a physics run records (rerun it)")
     from deformbench import testbed
 
+    rundir.check_arrays(data, testbed.shapes(cfg), folder / "timeseries.npz")
+    out = Path(args.output) if args.output else folder / "video.mp4"
     print(f"{out}: {testbed.render(cfg, data, out)}")
     return 0
 

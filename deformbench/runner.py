@@ -21,6 +21,7 @@ noise), so the same config and seed give bit-identical arrays.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import sys
@@ -132,36 +133,47 @@ def execute(config: Config, policy=None, *, progress: bool = False,
         stop: returns a reason to end the run early (checked once per controller period).
         started: called once everything is built, just before the loop starts.
     """
-    env = environment(config, reward=False)
-    policy = env.default_policy() if policy is None else policy
-    if getattr(policy, "observations", None) is not None:
-        env.select(policy.observations)  # compute only what the policy reads
-    recorder = Recorder(config.samples, config.N, config.dim)
-    sample = derive = None
-    if config.simulator == "mujoco":
-        from deformbench import testbed
+    with _warnings(config) as warnings:  # MuJoCo's, from building the scene to the last step
+        env = environment(config, reward=False)
+        policy = env.default_policy() if policy is None else policy
+        if getattr(policy, "observations", None) is not None:
+            env.select(policy.observations)  # compute only what the policy reads
+        recorder = Recorder(config.samples, config.N, config.dim)
+        sample = derive = None
+        if config.simulator == "mujoco":
+            from deformbench import testbed
 
-        sample, derive = testbed.recording(env.plant, config.team.shape.geometry, recorder)
-    observers = [Recording(env, policy, recorder, config.record_every, sample)]
-    bar = _Progress(config) if progress else None
-    if bar is not None:
-        observers.append(bar.observer(env))
-    if started is not None:
-        started()
-    start = time.perf_counter()
-    with np.errstate(over="ignore", invalid="ignore"):
-        status, message = rollout(env, policy, observers=observers, stop=stop)
+            sample, derive = testbed.recording(env.plant, config.team.shape.geometry, recorder)
+        observers = [Recording(env, policy, recorder, config.record_every, sample)]
+        bar = _Progress(config) if progress else None
         if bar is not None:
-            bar.bar.close()
-        recorder.derive(config.team.shape.geometry)
-        if derive is not None:
-            derive(recorder.rows)
-    wall = time.perf_counter() - start  # the loop and the records derived from it
-    data = recorder.data()
-    summary = summarize(data, config, status, message, wall)
+            observers.append(bar.observer(env))
+        if started is not None:
+            started()
+        start = time.perf_counter()
+        with np.errstate(over="ignore", invalid="ignore"):
+            status, message = rollout(env, policy, observers=observers, stop=stop)
+            if bar is not None:
+                bar.bar.close()
+            recorder.derive(config.team.shape.geometry)
+            if derive is not None:
+                derive(recorder.rows)
+        wall = time.perf_counter() - start  # the loop and the records derived from it
+        data = recorder.data()
+        summary = summarize(data, config, status, message, wall)
     if config.simulator == "mujoco":
-        summary |= testbed.extras(env.plant)
+        summary |= testbed.extras(env.plant, warnings)
     return RunResult(config, status, message, data, summary)
+
+
+def _warnings(config: Config):
+    """A :class:`deformbench.physics.log.Tally` of this run's MuJoCo warnings (a physics run;
+    none to count otherwise)."""
+    if config.simulator != "mujoco":
+        return contextlib.nullcontext()
+    from deformbench.physics import log
+
+    return log.tally()
 
 
 def write_config(config: Config, folder: Path) -> None:

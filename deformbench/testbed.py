@@ -4,7 +4,8 @@
 (planar) or :class:`~deformbench.physics.SpatialPlant` (3D):
 a sampler that stores the plant's readouts in the timeseries (keys below) and the step that
 derives the rest after the loop; :func:`render` writes video.mp4 from the recorded render
-states, so a live run and ``deformbench render RUN_DIR`` produce the same frames.
+states (the keys of :func:`shapes`), so a live run and ``deformbench render RUN_DIR`` produce
+the same frames.
 
 Keys a physics run adds (T samples, N grippers, V vertices, E edges, S the render state;
 d = 2 in the plane, 3 in 3D):
@@ -38,13 +39,13 @@ from pathlib import Path
 
 import numpy as np
 
+from deformbench import figures
 from deformbench.config import MujocoConfig
-from deformbench.errors import RunFolderError
 from deformbench.rundir import writable
 from deformbench.recorder import Recorder, blocks
 from deformbench.shape import Shape
 
-__all__ = ["extras", "recording", "render"]
+__all__ = ["extras", "recording", "render", "shapes"]
 
 _LOG = logging.getLogger("deformbench.physics")
 
@@ -80,11 +81,12 @@ def recording(plant, shape: Shape, recorder: Recorder):
     return sample, derive
 
 
-def extras(plant) -> dict:
-    """summary.json keys of a physics run: its MuJoCo warnings, counted by kind (the messages
-    themselves are in the run folder's run.log), and the edges' effective axial stiffness E A
-    (N; null for the sheet) with whether the time step clamped it."""
-    counts = plant.warnings()
+def extras(plant, warnings) -> dict:
+    """summary.json keys of a physics run: its MuJoCo warnings (``warnings``, the run's
+    :class:`~deformbench.physics.log.Tally`: the simulation-warning counters by kind, and the
+    messages MuJoCo printed, compile-time and step-time, with the first; all of them are in
+    the run folder's run.log), and the edges' effective axial stiffness E A (N; null for the
+    sheet) with whether the time step clamped it."""
     spec = plant.scene.spec
     edge = spec.edge_spring
     if edge is not None and edge.clamped:
@@ -92,21 +94,31 @@ def extras(plant) -> dict:
                      "clamped to the stiffest it allows, E A = %.4g N (summary.json "
                      "axial_stiffness): lower dt to reach the material's",
                      edge.requested * spec.object.spacing, spec.axial_stiffness)
-    return {"mujoco_warnings": int(sum(counts.values())), "mujoco_warning_counts": counts,
-            "axial_stiffness": spec.axial_stiffness,
-            "axial_stiffness_clamped": None if edge is None else edge.clamped}
+    return warnings.summary() | {"axial_stiffness": spec.axial_stiffness,
+                                 "axial_stiffness_clamped": None if edge is None else edge.clamped}
+
+
+def shapes(config: MujocoConfig) -> dict[str, tuple]:
+    """The timeseries keys :func:`render` reads and their shapes (None: the samples axis T):
+    t, render_state (T, S) and, when the video draws forces, grasp_force (T, N, d), d = 2 in
+    the plane and 3 in 3D (as :func:`deformbench.figures.shapes` declares it)."""
+    drawn = figures.shapes(config)
+    out = {"t": drawn["t"], "render_state": (None, config.render_state_size())}
+    if config.render.forces:
+        out["grasp_force"] = drawn["grasp_force"]
+    return out
 
 
 def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str:
     """Write the video of a recorded physics run to ``path``; returns a one-line report.
 
-    Frames are the recorded samples nearest to every 1 / render.fps of simulated time. The
-    file is written under a temporary name and renamed, so ``path`` is never half written.
-    Without OpenGL nothing is written and the line says why.
+    ``data`` holds the keys of :func:`shapes` (check a run folder's with
+    :func:`deformbench.rundir.check_arrays` first). Frames are the recorded samples nearest to
+    every 1 / render.fps of simulated time. The file is written under a temporary name and
+    renamed, so ``path`` is never half written. Without OpenGL nothing is written and the
+    line says why.
     """
-    import mujoco
-
-    from deformbench.physics import RENDER_STATE, build, render as video
+    from deformbench.physics import build, render as video
 
     path = writable(path)
     status = video.available()
@@ -120,10 +132,6 @@ def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str
     frames = np.minimum(frames, len(t) - 1)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.mp4")
     model = build(config.scene_spec()).compile()
-    expected = mujoco.mj_stateSize(model, RENDER_STATE)
-    if data["render_state"].shape[1:] != (expected,):
-        raise RunFolderError(f"the recorded states ({data['render_state'].shape[-1]} numbers each) do not "
-                             f"fit the scene of config.yaml ({expected}): was config.yaml edited after the run?")
     try:
         video.rerender(model, data["render_state"][frames], tmp, r.fps,
                        forces=data["grasp_force"][frames] if r.forces else None,

@@ -33,7 +33,7 @@ def test_the_command_and_the_api_pass_every_case_with_the_same_numbers(tmp_path,
     assert list(doc["cases"]) == list(validation.CASES)
     for case in doc["cases"].values():
         assert case["formula"] and case["why"] and case["tolerance"] > 0
-    assert table[0] == "| case | measured | theory | measured/theory | tolerance | ok |"
+    assert table[0] == "| case | measured | theory | measured/theory | tolerance | ok | MuJoCo warnings |"
     assert len(table) == 3 + len(doc["results"])  # header, rule, rows, the count line
     assert doc["ok"] is (status == 0) and status in (0, 1)
 

@@ -288,6 +288,10 @@ class MujocoConfig(Config):
         """The :class:`deformbench.physics.SceneSpec` this experiment describes."""
         return self._spec
 
+    def render_state_size(self) -> int:
+        """S, the numbers of one recorded render state (timeseries.npz ``render_state``)."""
+        return _render_state(self._spec)
+
     def max_distances(self) -> np.ndarray | None:
         """As for every simulator; ``max_distance: object`` is, for each pair of grippers, the
         object's rest length between their grasps (:func:`~deformbench.physics.topology.

@@ -6,35 +6,136 @@ a handler that sends each message to the ``deformbench.mujoco`` logger and count
 the default handler's file output off in case another library restores it. Attach a
 ``logging.FileHandler`` to that logger to put the messages into a run's log.
 
-MuJoCo reports each kind of simulation warning once per MjData (later occurrences only raise
-``MjData.warning[kind].number``); :func:`counts` therefore counts messages, and a plant reads
-its own MjData counters for the totals.
+MuJoCo prints two kinds of warning. The compiler's (and a few of the engine's, such as an
+ill-conditioned flex stiffness) are printed each time they happen. A simulation warning
+(``mjtWarning``: an inertia too close to singular, a bad qacc, ...) is printed the first time
+it happens in an MjData; later occurrences only raise ``MjData.warning[kind].number``, which
+:func:`counters` reads.
+
+What one run (or one check-physics case) caused is a :class:`Tally`: ``with tally() as t:``
+collects the messages printed in this thread while the block runs, and the counters of every
+plant's MjData made meanwhile (:func:`track`), so runs that share a process (a sweep worker, a
+test session) are counted apart. A quiet tally keeps its messages from the logger (check-physics
+reports its cases' counts instead of printing the lines).
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import threading
 from collections import Counter
+from collections.abc import Iterator
 
 import mujoco
 
-__all__ = ["LOGGER", "counts", "install", "total"]
+__all__ = ["LOGGER", "Tally", "counters", "counts", "include", "install", "tally", "total", "track"]
 
 LOGGER = logging.getLogger("deformbench.mujoco")
 
 _lock = threading.Lock()
 _counts: Counter[str] = Counter()
 _total = 0
+_local = threading.local()  # .tallies: the Tally objects open in this thread
+_KINDS = [(name, int(w)) for name, w in mujoco.mjtWarning.__members__.items() if name != "mjNWARNING"]
+
+
+def _kind(text: str) -> str:
+    """A message's kind: its first sentence."""
+    return text.split(". ")[0]
+
+
+class Tally:
+    """MuJoCo's warnings during a :func:`tally` block.
+
+    Attributes:
+        messages: the messages printed, by kind (their first sentence).
+        first: the first message printed (None: none was).
+    """
+
+    def __init__(self, quiet: bool = False):
+        self.messages: Counter[str] = Counter()
+        self.first: str | None = None
+        self.quiet = quiet
+        self._datas: list[mujoco.MjData] = []
+
+    def _add(self, text: str) -> None:
+        self.messages[_kind(text)] += 1
+        if self.first is None:
+            self.first = text
+
+    def _merge(self, other: Tally) -> None:
+        self.messages.update(other.messages)
+        self.first = self.first if self.first is not None else other.first
+        self._datas += other._datas
+
+    def counters(self) -> dict[str, int]:
+        """The non-zero simulation-warning counters of the MjData tracked here, summed by name."""
+        out: Counter[str] = Counter()
+        for data in self._datas:
+            out.update(counters(data))
+        return dict(out)
+
+    def summary(self) -> dict:
+        """summary.json's warning keys: mujoco_warnings (the simulation-warning counters'
+        total), mujoco_warning_counts (by name), mujoco_messages (the messages printed),
+        mujoco_message_counts (by kind), mujoco_first_message (None: no message)."""
+        warnings = self.counters()
+        return {"mujoco_warnings": int(sum(warnings.values())), "mujoco_warning_counts": warnings,
+                "mujoco_messages": int(sum(self.messages.values())),
+                "mujoco_message_counts": dict(self.messages), "mujoco_first_message": self.first}
+
+
+def _open() -> list[Tally]:
+    if not hasattr(_local, "tallies"):
+        _local.tallies = []
+    return _local.tallies
+
+
+@contextlib.contextmanager
+def tally(quiet: bool = False) -> Iterator[Tally]:
+    """A :class:`Tally` of the MuJoCo warnings in this thread while the block runs (nested
+    blocks count in every open tally); ``quiet``: the messages go to the tally only, not to
+    :data:`LOGGER`."""
+    out = Tally(quiet)
+    tallies = _open()
+    tallies.append(out)
+    try:
+        yield out
+    finally:
+        tallies.remove(out)
+
+
+def include(done: Tally) -> None:
+    """Count a closed tally's warnings again in every tally open in this thread (the warnings
+    of a scene that an earlier block built and a later one reuses)."""
+    for t in _open():
+        t._merge(done)
+
+
+def track(data: mujoco.MjData) -> None:
+    """Count ``data``'s simulation-warning counters in every tally open in this thread."""
+    for t in _open():
+        t._datas.append(data)
+
+
+def counters(data: mujoco.MjData) -> dict[str, int]:
+    """The simulation-warning counters of ``data`` that are non-zero, by warning name."""
+    number = data.warning.number
+    return {name: int(number[w]) for name, w in _KINDS if number[w]}
 
 
 def _handle(message: str) -> None:
     global _total
     text = message.strip()
     with _lock:
-        _counts[text.split(". ")[0]] += 1
+        _counts[_kind(text)] += 1
         _total += 1
-    LOGGER.warning("MuJoCo: %s", text)
+    tallies = _open()
+    for t in tallies:
+        t._add(text)
+    if not any(t.quiet for t in tallies):
+        LOGGER.warning("MuJoCo: %s", text)
 
 
 def install() -> None:
@@ -46,11 +147,11 @@ def install() -> None:
 
 
 def total() -> int:
-    """Number of MuJoCo warning messages received since import (a cheap change detector)."""
+    """Number of MuJoCo warning messages received in this process (a cheap change detector)."""
     return _total
 
 
 def counts() -> dict[str, int]:
-    """Warning messages received so far, by their first sentence."""
+    """Warning messages received in this process so far, by kind (their first sentence)."""
     with _lock:
         return dict(_counts)

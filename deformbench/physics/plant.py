@@ -117,6 +117,7 @@ class FlexPlant:
         log.install()  # in case a later import (dm_control) replaced the warning route
         self.model = m = scene.compile()
         self.data = d = mujoco.MjData(m)
+        log.track(d)  # its warning counters count in the open tallies (a run's, a check's)
         self.dt = float(m.opt.timestep)
         self.N = N = scene.N
         self.mocap = spec.grippers.actuation == "mocap"
@@ -360,11 +361,7 @@ class FlexPlant:
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo's warning counters of this MjData that are non-zero, by warning name."""
-        out = {}
-        for name, w in mujoco.mjtWarning.__members__.items():
-            if name != "mjNWARNING" and self.data.warning[int(w)].number:
-                out[name] = int(self.data.warning[int(w)].number)
-        return out
+        return log.counters(self.data)
 
     def _check_warnings(self, n: int) -> None:
         """Diverged if a bad-physics counter of this MjData rose during the last n steps."""

@@ -268,6 +268,11 @@ class SceneSpec:
         width, height: the largest off-screen frame, pixels.
         view: half the side of the square the top camera frames, m (None: fit the object).
         ghosts: add ghost markers for the desired shape.
+        in_plane: hold a planar scene's vertices in the plane (flexcomp ``dof="2d"``); False
+            gives them their vertical slide too (``dof="full"``, as in 3D). Zero gravity keeps
+            such a rod in the plane unless contact pushes it out; MuJoCo's preconditioner of
+            the flex stiffness solve converges where it fails under ``dof="2d"`` on fine, thin
+            rods (docs/physics.md, "MuJoCo's warnings").
     """
 
     object: ObjectSpec = field(default_factory=ObjectSpec)
@@ -280,6 +285,7 @@ class SceneSpec:
     height: int = 480
     view: float | None = None
     ghosts: bool = True
+    in_plane: bool = True
 
     def __post_init__(self):
         if not isinstance(self.object, ObjectSpec):
@@ -354,8 +360,8 @@ class SceneSpec:
     @property
     def planar(self) -> bool:
         """Whether the object's vertices move in the plane only (flexcomp ``dof="2d"``): no
-        floor and no vertical gravity, and a planar object."""
-        return not self.object.spatial and self.floor is None and self.gravity[2] == 0.0
+        floor and no vertical gravity, a planar object, and :attr:`in_plane`."""
+        return self.in_plane and not self.object.spatial and self.floor is None and self.gravity[2] == 0.0
 
     @property
     def effective_gravity(self) -> tuple[float, float, float]:

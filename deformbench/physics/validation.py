@@ -41,7 +41,7 @@ import mujoco
 import numpy as np
 
 from deformbench.loop import Diverged
-from deformbench.physics import scene as names
+from deformbench.physics import log, scene as names
 from deformbench.physics.energy import second_moment
 from deformbench.physics.plant import MujocoPlant
 from deformbench.physics.plant3d import SpatialPlant, align
@@ -81,7 +81,9 @@ class Measurement:
 
 @dataclass(frozen=True)
 class Result:
-    """A measurement judged against its case's tolerance (a row of the table)."""
+    """A measurement judged against its case's tolerance (a row of the table), with the
+    MuJoCo warnings of its case (:class:`deformbench.physics.log.Tally`: the simulation-warning
+    counters' total, the messages printed and the first of them)."""
 
     case: str
     label: str
@@ -91,6 +93,9 @@ class Result:
     tolerance: float
     sense: str
     note: str = ""
+    mujoco_warnings: int = 0
+    mujoco_messages: int = 0
+    mujoco_first_message: str | None = None
 
     @property
     def ratio(self) -> float | None:
@@ -117,15 +122,21 @@ Memo = dict  # per-run store of scenes shared by cases (moment and energy of one
 
 
 def _once(memo: Memo, key, make: Callable):
-    """``memo[key]``, computing it with ``make()`` the first time."""
+    """``memo[key]``, computing it with ``make()`` the first time; the MuJoCo warnings of
+    making it count in every case that uses it."""
     if key not in memo:
-        memo[key] = make()
-    return memo[key]
+        with log.tally() as warnings:
+            memo[key] = make(), warnings
+        return memo[key][0]
+    value, warnings = memo[key]
+    log.include(warnings)
+    return value
 
 
-def _plant(obj: ObjectSpec, robots: int) -> MujocoPlant:
-    """A plant of ``obj`` held by ``robots`` mocap grippers at rest (no ghosts, zero gravity)."""
-    plant = MujocoPlant(build(SceneSpec(object=obj, robots=robots, ghosts=False)))
+def _plant(obj: ObjectSpec, robots: int, in_plane: bool = True) -> MujocoPlant:
+    """A plant of ``obj`` held by ``robots`` mocap grippers at rest (no ghosts, zero gravity;
+    ``in_plane``: :class:`~deformbench.physics.spec.SceneSpec`'s)."""
+    plant = MujocoPlant(build(SceneSpec(object=obj, robots=robots, ghosts=False, in_plane=in_plane)))
     _hold(plant)
     return plant
 
@@ -267,13 +278,15 @@ BEND_VERTICES = (40, 80, 160)
 def _held_arc(V: int) -> dict:
     """Two grippers hold the rod's end edges on the discrete arc of curvature kappa (the rod
     starts there: MuJoCo's rest shape stays straight); measured after settling: the end
-    moment (M_1 - M_0) / 2 and the bending energy, with psi and the note."""
+    moment (M_1 - M_0) / 2 and the bending energy, with psi and the note. The vertices have
+    their vertical slides (``in_plane=False``; zero gravity keeps the arc in the plane): under
+    ``dof="2d"`` MuJoCo's stiffness solve does not converge at V = 160 (docs/physics.md)."""
     p = BEND
     h = p["length"] / (V - 1)
     start, psi = discrete_arc(V, h, p["kappa"])
     obj = ObjectSpec(kind="rod", size=p["length"], vertices=V, radius=p["radius"], young=p["young"],
                       damping=p["damping"], mass=p["mass"], start=start)
-    plant = _plant(obj, 2)
+    plant = _plant(obj, 2, in_plane=False)
 
     def moment() -> float:
         m = plant.grasp_moment()
@@ -784,12 +797,15 @@ def run(names: list[str] | None = None) -> list[Result]:
     memo: Memo = {}
     rows = []
     for case in select(names):
-        try:
-            measured = case.measure(memo)
-        except Diverged as exc:
-            measured = [Measurement("diverged", "", math.nan, math.nan, str(exc))]
+        with log.tally(quiet=True) as warnings:  # counted per case, not printed
+            try:
+                measured = case.measure(memo)
+            except Diverged as exc:
+                measured = [Measurement("diverged", "", math.nan, math.nan, str(exc))]
+        s = warnings.summary()
         rows += [Result(case.name, m.label, m.quantity, m.measured, m.theory, case.tolerance, case.sense,
-                        m.note) for m in measured]
+                        m.note, s["mujoco_warnings"], s["mujoco_messages"], s["mujoco_first_message"])
+                 for m in measured]
     return rows
 
 
@@ -807,19 +823,31 @@ def _bound(r: Result) -> str:
             "at most": f"<= {1 + r.tolerance:g}", "zero": f"abs <= {r.tolerance:g}"}[r.sense]
 
 
+def _warnings(r: Result) -> str:
+    """The MuJoCo warnings cell of a row: the counters' total, with the messages printed."""
+    if not r.mujoco_messages:
+        return f"{r.mujoco_warnings}"
+    return f"{r.mujoco_warnings}, {r.mujoco_messages} message{'s' * (r.mujoco_messages > 1)}"
+
+
 def format_table(results: list[Result]) -> str:
     """The results as one markdown table: case | measured | theory | measured/theory |
-    tolerance | ok, the configuration in the case column."""
-    lines = ["| case | measured | theory | measured/theory | tolerance | ok |", "|---|---|---|---|---|---|"]
+    tolerance | ok | MuJoCo warnings (of the case: see :class:`Result`), the configuration in
+    the case column; below it, the first message of every case that printed one."""
+    lines = ["| case | measured | theory | measured/theory | tolerance | ok | MuJoCo warnings |",
+             "|---|---|---|---|---|---|---|"]
     for r in results:
         lines.append(f"| {r.case} ({r.label}) | {_num(r.measured)} | {_num(r.theory)} | {_num(r.ratio)} | "
-                     f"{_bound(r)} | {'yes' if r.ok else 'NO'} |")
+                     f"{_bound(r)} | {'yes' if r.ok else 'NO'} | {_warnings(r)} |")
+    first = {r.case: r.mujoco_first_message for r in results if r.mujoco_first_message is not None}
+    lines += [f"MuJoCo in {case}: {message}" for case, message in first.items()]
     return "\n".join(lines)
 
 
 def write_json(results: list[Result], path: Path) -> None:
     """The results as JSON, with the table of the cases that ran: {"version", "ok", "cases":
-    {name: {formula, tolerance, sense, why}}, "results": [...]} (non-finite numbers: null)."""
+    {name: {formula, tolerance, sense, why}}, "results": [...]} (non-finite numbers: null;
+    every result has its case's mujoco_warnings, mujoco_messages and mujoco_first_message)."""
     from deformbench import __version__, rundir
 
     ran = dict.fromkeys(r.case for r in results)
