@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import re
 import threading
 from collections import Counter
 from collections.abc import Iterator
@@ -37,19 +38,20 @@ _lock = threading.Lock()
 _counts: Counter[str] = Counter()
 _total = 0
 _local = threading.local()  # .tallies: the Tally objects open in this thread
+_NUMBER = re.compile(r"\b\d[\w.+-]*")
 _KINDS = [(name, int(w)) for name, w in mujoco.mjtWarning.__members__.items() if name != "mjNWARNING"]
 
 
 def _kind(text: str) -> str:
-    """A message's kind: its first sentence."""
-    return text.split(". ")[0]
+    """A message's kind: its first sentence, numbers replaced by # (a residual, a dof index)."""
+    return _NUMBER.sub("#", text.split(". ")[0])
 
 
 class Tally:
     """MuJoCo's warnings during a :func:`tally` block.
 
     Attributes:
-        messages: the messages printed, by kind (their first sentence).
+        messages: the messages printed, by kind (their first sentence, numbers replaced by #).
         first: the first message printed (None: none was).
     """
 
@@ -152,6 +154,7 @@ def total() -> int:
 
 
 def counts() -> dict[str, int]:
-    """Warning messages received in this process so far, by kind (their first sentence)."""
+    """Warning messages received in this process so far, by kind (their first sentence, with
+    numbers replaced by #)."""
     with _lock:
         return dict(_counts)
