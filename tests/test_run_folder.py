@@ -190,7 +190,7 @@ def test_render_after_config_yaml_changed_the_object_is_one_line(tmp_path, capsy
     text = (folder / "config.yaml").read_text().replace("vertices: 40", "vertices: 30")
     (folder / "config.yaml").write_text(text)
     code, err = main(capsys, "render", folder, "--output", tmp_path / "v.mp4")
-    one_line_error(code, err, "do not fit the scene of config.yaml")
+    one_line_error(code, err, "'render_state' has shape", "the run's config.yaml implies")
 
 
 def test_mujoco_warnings_go_to_run_log_only(tmp_path):
