@@ -6,11 +6,11 @@ a handler that sends each message to the ``deformbench.mujoco`` logger and count
 the default handler's file output off in case another library restores it. Attach a
 ``logging.FileHandler`` to that logger to put the messages into a run's log.
 
-MuJoCo prints two kinds of warning. The compiler's (and a few of the engine's, such as an
-ill-conditioned flex stiffness) are printed each time they happen. A simulation warning
-(``mjtWarning``: an inertia too close to singular, a bad qacc, ...) is printed the first time
-it happens in an MjData; later occurrences only raise ``MjData.warning[kind].number``, which
-:func:`counters` reads.
+MuJoCo reports in two ways. It prints messages: the compiler's when a model compiles, and a
+simulation warning (``mjtWarning``: an inertia too close to singular, a bad qacc, ...) the first
+time it happens in an MjData, sometimes after a line explaining it (such as an ill-conditioned
+flex stiffness). And it counts every occurrence of a simulation warning in
+``MjData.warning[kind].number`` without printing again; :func:`counters` reads those.
 
 What one run (or one check-physics case) caused is a :class:`Tally`: ``with tally() as t:``
 collects the messages printed in this thread while the block runs, and the counters of every
@@ -60,6 +60,7 @@ class Tally:
         self.first: str | None = None
         self.quiet = quiet
         self._datas: list[mujoco.MjData] = []
+        self._holds: set[int] = set()  # ids of the tallies whose warnings this one has counted
 
     def _add(self, text: str) -> None:
         self.messages[_kind(text)] += 1
@@ -67,6 +68,9 @@ class Tally:
             self.first = text
 
     def _merge(self, other: Tally) -> None:
+        if id(other) in self._holds:  # it was open inside this one, or merged already
+            return
+        self._holds.add(id(other))
         self.messages.update(other.messages)
         self.first = self.first if self.first is not None else other.first
         self._datas += other._datas
@@ -101,6 +105,8 @@ def tally(quiet: bool = False) -> Iterator[Tally]:
     :data:`LOGGER`."""
     out = Tally(quiet)
     tallies = _open()
+    for t in tallies:
+        t._holds.add(id(out))  # an enclosing tally counts this one's warnings as they come
     tallies.append(out)
     try:
         yield out
@@ -109,8 +115,8 @@ def tally(quiet: bool = False) -> Iterator[Tally]:
 
 
 def include(done: Tally) -> None:
-    """Count a closed tally's warnings again in every tally open in this thread (the warnings
-    of a scene that an earlier block built and a later one reuses)."""
+    """Count a closed tally's warnings in every tally open in this thread that has not counted
+    them yet (the warnings of a scene that an earlier block built and a later one reuses)."""
     for t in _open():
         t._merge(done)
 
