@@ -16,7 +16,7 @@ import pytest
 
 from conftest import EXPERIMENTS, shortened
 from deformbench import cli, config, rundir, runner
-from deformbench.physics import RENDER_STATE, MujocoPlant, ObjectSpec, SceneSpec, build, render, validation
+from deformbench.physics import RENDER_STATE, MujocoPlant, ObjectSpec, SceneSpec, build, log, render, validation
 
 needs_gl = pytest.mark.skipif(not render.available().available, reason=render.available().reason)
 
@@ -157,6 +157,16 @@ def test_a_scene_two_cases_share_counts_in_both(monkeypatch):
     assert counts == {("bending_moment", 6, 6), ("bending_energy", 6, 6)}
 
 
+def test_a_tally_included_twice_or_from_inside_counts_its_warnings_once():
+    with log.tally(quiet=True) as outer:
+        with log.tally() as inner:
+            two_d_arc()  # the start's mj_forward: one counter, two messages
+        log.include(inner)
+        log.include(inner)
+    assert (inner.summary()["mujoco_warnings"], inner.summary()["mujoco_messages"]) == (1, 2)
+    assert outer.summary() == inner.summary()
+
+
 def test_the_shipped_bending_arcs_no_longer_warn():
     rows = validation.run(["bending_moment"])
     assert [(r.label, r.mujoco_warnings, r.mujoco_messages, r.ok) for r in rows] == [
@@ -233,3 +243,4 @@ def test_render_of_a_3d_folder_whose_forces_do_not_fit_the_config_names_the_key_
     assert capsys.readouterr().err == (
         f"deformbench: error: {folder / 'timeseries.npz'}: 'grasp_force' has shape ({T}, 3, 2), the run's "
         f"config.yaml implies ({T}, 3, 3): not a timeseries of this run (rerun it)\n")
+
