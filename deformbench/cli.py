@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from deformbench import __version__, catalog, config, figures, rundir, runner, signals
-from deformbench.errors import Error, Status
+from deformbench.errors import Error, PhysicsError, Status
 
 __all__ = ["COMMANDS", "Command", "command", "exit_status", "main"]
 
@@ -108,13 +108,17 @@ def _mujoco_warnings(summary: dict) -> str:
     deformbench run experiments/kinematic_track.yaml --set noise.measurement_std=0.01 --quiet
     """, _run_arguments)
 def _run(args) -> int:
-    cfg = config.load(catalog.resolve(args.file), args.set, args.seed)
+    path = catalog.resolve(args.file)
+    cfg = config.load(path, args.set, args.seed)
     _print_notes(cfg)
     folder = Path(args.out) if args.out else rundir.default_folder(cfg.name)
     stop = signals.Stop()
     with signals.handled(stop.handler):
-        outcome = runner.run(cfg, folder, force=args.force, progress=not args.quiet and sys.stderr.isatty(),
-                             figure=not args.no_figure, stop=stop)
+        try:
+            outcome = runner.run(cfg, folder, force=args.force, progress=not args.quiet and sys.stderr.isatty(),
+                                 figure=not args.no_figure, stop=stop)
+        except (config.ConfigError, PhysicsError) as exc:  # building the scene or the initial draw
+            raise config.ConfigError(f"{path}: {exc}") from None
     s = outcome.summary
     if args.quiet:
         print(folder)

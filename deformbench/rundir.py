@@ -135,10 +135,14 @@ def commit(staging: Path, folder: Path) -> None:
         raise _failed("replace the run files of", folder, exc) from None
 
 
-def discard(staging: Path, folder: Path) -> None:
-    """Remove a staging folder whose run will not be committed (nothing for a direct run)."""
+def discard(staging: Path, folder: Path, created: bool = False) -> None:
+    """Remove a staging folder whose run will not be committed; for a direct run, remove
+    ``folder`` itself only when ``created`` (this run made it and wrote no run file in it: it
+    failed while being built)."""
     if staging != folder:
         shutil.rmtree(staging, ignore_errors=True)
+    elif created:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _ours(log: Path) -> bool:

@@ -24,6 +24,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import math
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -233,12 +234,17 @@ def run(config: Config, folder: str | Path, *, force: bool = False, progress: bo
         progress, policy, stop: as for :func:`execute`; figure: as for :func:`save`.
     """
     folder = Path(folder)
+    new = not os.path.lexists(folder)  # (a name the system refuses counts as new: prepare says why)
     target = rundir.prepare(folder, force)  # folder, or a staging folder in it (a rerun)
+    began = []
+
+    def started():  # config.yaml as the loop starts: a run killed on the way still says what it was
+        began.append(True)
+        write_config(config, target)
+
     try:
         with rundir.logging_to(target / "run.log"):
-            # config.yaml as the loop starts: a run killed on the way still says what it was
-            result = execute(config, policy, progress=progress, stop=stop,
-                             started=lambda: write_config(config, target))
+            result = execute(config, policy, progress=progress, stop=stop, started=started)
             if isinstance(stop, signals.Stop):
                 stop.loop_ended()  # a signal while the files are written stops at once
             try:
@@ -248,7 +254,7 @@ def run(config: Config, folder: str | Path, *, force: bool = False, progress: bo
                 summary = result.summary
         rundir.commit(target, folder)
     except BaseException:
-        rundir.discard(target, folder)
+        rundir.discard(target, folder, created=new and not began)  # a run that never began leaves nothing
         raise
     return dataclasses.replace(result, summary=summary)
 

@@ -101,7 +101,8 @@ def test_an_unforeseen_mujoco_compile_error_is_one_line_naming_the_object_sectio
             "(docs/physics.md lists MuJoCo's compile rules deformbench checks)\n")
     assert line(capsys, "validate", ROD) == f"deformbench: error: {ROD}: {said}"
     assert list(tmp_path.iterdir()) == []  # validate writes nothing (no MUJOCO_LOG.TXT either)
-    assert line(capsys, "run", ROD, "--out", tmp_path / "run") == f"deformbench: error: {said}"
+    assert line(capsys, "run", ROD, "--out", tmp_path / "run") == f"deformbench: error: {ROD}: {said}"
+    assert list(tmp_path.iterdir()) == []  # run leaves no folder: it failed before it began
 
 
 def test_an_80_by_80_cloth_is_refused_alike_with_its_estimate_and_the_budget_key(capsys, tmp_path):
