@@ -12,9 +12,18 @@ files (:mod:`deformbench.config`, :mod:`deformbench.runner`, the ``deformbench``
 
 from deformbench import control, shape
 from deformbench.errors import Error, Status
-from deformbench.kinematic import Trajectory, simulate
 from deformbench.noise import Noise
 
 __version__ = "0.1.0"
 
 __all__ = ["Error", "Noise", "Status", "Trajectory", "__version__", "control", "shape", "simulate"]
+
+
+def __getattr__(name: str):
+    """``simulate`` and ``Trajectory`` of :mod:`deformbench.kinematic`, imported at first use
+    (they load the environment and the config schema, which ``import deformbench`` does not)."""
+    if name in ("Trajectory", "simulate"):
+        from deformbench import kinematic
+
+        return getattr(kinematic, name)
+    raise AttributeError(f"module 'deformbench' has no attribute {name!r}")

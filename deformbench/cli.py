@@ -20,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from deformbench import __version__, catalog, config, figures, rundir, runner, signals
+from deformbench import __version__, catalog, config, figures, rundir, runner, signals, sim
 from deformbench.errors import Error, PhysicsError, Status
 
 __all__ = ["COMMANDS", "Command", "command", "exit_status", "main"]
@@ -262,17 +262,16 @@ def _render_arguments(p: argparse.ArgumentParser) -> None:
 def _render(args) -> int:
     folder = Path(args.folder)
     cfg = _run_config(folder, [] if args.fps is None else [f"render.fps={args.fps}"])
-    if cfg.simulator != "mujoco":
+    simulator = sim.get(cfg.simulator)
+    if not simulator.capabilities.render:
         raise config.ConfigError(f"{folder}: a {cfg.simulator} run has no physics states to render")
     data = rundir.read_timeseries(folder)
     if "render_state" not in data:
         raise rundir.RunFolderError(f"{folder / 'timeseries.npz'}: no render_state recorded: the video "
                                     "needs the states a physics run records (rerun it)")
-    from deformbench import testbed
-
-    rundir.check_arrays(data, testbed.shapes(cfg), folder / "timeseries.npz")
+    rundir.check_arrays(data, simulator.render_shapes(cfg), folder / "timeseries.npz")
     out = Path(args.output) if args.output else folder / "video.mp4"
-    print(f"{out}: {testbed.render(cfg, data, out)}")
+    print(f"{out}: {simulator.render(cfg, data, out)}")
     return 0
 
 

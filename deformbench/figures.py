@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from deformbench import sim
 from deformbench.config import Config
 from deformbench.shape import rotation_vector
 
@@ -33,17 +34,14 @@ MAX_PAIRS = 6
 
 
 def shapes(config: Config) -> dict[str, tuple]:
-    """The timeseries keys :func:`draw` reads and their shapes (None: the samples axis)."""
+    """The timeseries keys :func:`draw` reads and their shapes (None: the samples axis): the
+    team's, and the simulator's extra panels' (:attr:`deformbench.sim.Simulator.figure_shapes`)."""
     N, d = config.N, config.dim
     out = {"t": (None,), "q": (None, N, d), "u": (None, N, d), "phase": (None,), "gamma": (None,),
            "s_d": (None,), "s_q": (None,), "centroid": (None, d),
            "distance": (None, N, N), "distance_lower": (None, N, N), "distance_upper": (None, N, N)}
     out |= {"alpha_h": (None,)} if d == 2 else {"rotation": (None, 3), "H": (None, 3, 3)}
-    if config.simulator == "mujoco":
-        spec = config.scene_spec()
-        out |= {"ghost": (None, N, d), "grasp_force": (None, N, d), "object": (None, spec.object.vertex_count, 3)}
-        out |= {"grasp_error": (None, N)} if d == 2 else {"sag": (None,)}
-    return out
+    return out | sim.get(config.simulator).figure_shapes(config)
 
 
 def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") -> bytes:

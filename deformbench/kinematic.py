@@ -1,4 +1,8 @@
-"""The paper's point robots: dq_i/dt = u_i (eq. 1), integrated by explicit Euler."""
+"""The paper's point robots, dq_i/dt = u_i (eq. 1), run by a controller: :func:`simulate`.
+
+The plant itself, :class:`KinematicPlant` (explicit Euler), is the kinematic simulator's
+(:mod:`deformbench.sim.kinematic`); :func:`simulate` drives it through the environment.
+"""
 
 from __future__ import annotations
 
@@ -6,78 +10,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from deformbench import blas
+from deformbench.env import ControllerPolicy, Environment, Task
 from deformbench.loop import rollout
 from deformbench.noise import Noise
-from deformbench.shape import as_points
+from deformbench.sim.kinematic import KinematicPlant
 
 __all__ = ["KinematicPlant", "Trajectory", "simulate"]
-
-
-class KinematicPlant:
-    """N point robots integrated with explicit Euler, q <- q + dt v.
-
-    Args:
-        q0: (N, d) initial positions.
-        dt: the integration step, s (> 0).
-    """
-
-    def __init__(self, q0, dt: float):
-        if not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
-        self._axpy = blas.routine("daxpy")
-        self.q = as_points(q0, "initial positions q0").copy()
-        self.dt = float(dt)
-        self._q = self.q.reshape(-1)  # a flat view of q, (N d,)
-        self._v = np.zeros_like(self._q)  # the held velocities, flat, (N d,)
-        self._blocks = blas.blocks(self._q.size)
-        self._q0 = self.q.copy()
-
-    def __getstate__(self) -> dict:
-        """The positions, step, held velocities and start: not the BLAS routine nor the flat
-        view of q (``__setstate__`` rebuilds them; a pickled view would be a copy)."""
-        return {"q": self.q, "dt": self.dt, "v": self._v, "q0": self._q0}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__init__(state["q"], state["dt"])
-        self._v, self._q0 = state["v"], state["q0"]
-
-    def reset(self, q0=None) -> None:
-        """Back to the initial positions (or to q0, (N, d), which become the initial ones), at rest."""
-        if q0 is not None:
-            q0 = as_points(q0, "initial positions q0")
-            if q0.shape != self.q.shape:
-                raise ValueError(f"initial positions must have shape {self.q.shape}, got {q0.shape}")
-            self._q0 = q0.copy()
-        self.q[:] = self._q0
-        self._v = np.zeros_like(self._q)
-
-    def positions(self) -> np.ndarray:
-        """The (N, d) positions: the plant's own array, updated in place by :meth:`step`."""
-        return self.q
-
-    def apply(self, v: np.ndarray) -> None:
-        """Hold the (N, d) velocities v until the next call.
-
-        v is held by reference, not copied (a copy would cost a pass over N d numbers): it must
-        not change before the steps that use it. The loop's commands never do: a controller
-        returns a new array every call.
-        """
-        v = np.asarray(v, dtype=np.float64)
-        if v.shape != self.q.shape:
-            raise ValueError(f"velocities must have shape {self.q.shape}, got {v.shape}")
-        self._v = v.reshape(-1)
-
-    def step(self) -> None:
-        """q <- q + dt v (eq. 1) in place: one pass of BLAS axpy over q and v."""
-        v, q, dt, axpy = self._v, self._q, self.dt, self._axpy
-        for i, m in self._blocks:
-            axpy(v, q, m, dt, i, 1, i, 1)  # q[i:i+m] += dt v[i:i+m]
-
-    def advance(self, n: int) -> None:
-        """n Euler steps under the held velocities."""
-        for _ in range(n):
-            self.step()
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,8 +52,6 @@ def simulate(controller, q0, *, dt: float, duration: float, noise: Noise | None 
         control_every: controller period in steps; record_every: sampling period in steps
             (a multiple of control_every).
     """
-    from deformbench.env import ControllerPolicy, Environment, Task
-
     plant = KinematicPlant(q0, dt)
     if hasattr(controller, "shape") and (controller.shape.N, controller.shape.dim) != plant.q.shape:
         raise ValueError(f"q0 has shape {plant.q.shape}, the controller expects "

@@ -21,7 +21,6 @@ noise), so the same config and seed give bit-identical arrays.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 import os
@@ -33,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deformbench import __version__, figures, metrics, rundir, signals
+from deformbench import __version__, figures, metrics, rundir, signals, sim
 from deformbench.config import Config, dump
 from deformbench.control.force import ForceFeedback
 from deformbench.env import build_controller, build_noise, environment
@@ -146,17 +145,14 @@ def execute(config: Config, policy=None, *, progress: bool = False,
         stop: returns a reason to end the run early (checked once per controller period).
         started: called once everything is built, just before the loop starts.
     """
-    with _warnings(config) as warnings:  # MuJoCo's, from building the scene to the last step
+    simulator = sim.get(config.simulator)
+    with simulator.warnings() as warnings:  # MuJoCo's, from building the scene to the last step
         env = environment(config, reward=False)
         policy = env.default_policy() if policy is None else policy
         if getattr(policy, "observations", None) is not None:
             env.select(policy.observations)  # compute only what the policy reads
         recorder = Recorder(config.samples, config.N, config.dim)
-        sample = derive = None
-        if config.simulator == "mujoco":
-            from deformbench import testbed
-
-            sample, derive = testbed.recording(env.plant, config.team.shape.geometry, recorder)
+        sample, derive = simulator.recording(env.plant, config.team.shape.geometry, recorder)
         recording = Recording(env, policy, recorder, config.record_every, sample)
         observers = [recording]
         bar = _Progress(config) if progress else None
@@ -175,19 +171,8 @@ def execute(config: Config, policy=None, *, progress: bool = False,
         wall = time.perf_counter() - start  # the loop and the records derived from it
         data = recorder.data()
         summary = summarize(data, config, status, message, wall, recording.safety_counts)
-    if config.simulator == "mujoco":
-        summary |= testbed.extras(env.plant, warnings)
+    summary |= simulator.extras(env.plant, warnings)
     return RunResult(config, status, message, data, summary)
-
-
-def _warnings(config: Config):
-    """A :class:`deformbench.physics.log.Tally` of this run's MuJoCo warnings (a physics run;
-    none to count otherwise)."""
-    if config.simulator != "mujoco":
-        return contextlib.nullcontext()
-    from deformbench.physics import log
-
-    return log.tally()
 
 
 def write_config(config: Config, folder: Path) -> None:
@@ -202,19 +187,18 @@ def save(result: RunResult, folder: str | Path, *, figure: bool = True) -> dict:
     """Write ``result`` into the prepared run folder ``folder``; returns the summary written.
 
     config.yaml (fully resolved), timeseries.npz, figure.png (unless not ``figure``), video.mp4
-    (a physics run with render.enabled that was not interrupted; a failed video is reported in
-    the summary's ``video`` and loses nothing else), and summary.json last.
+    (a run of a simulator that renders, with render.enabled, that was not interrupted; a failed
+    video is reported in the summary's ``video`` and loses nothing else), and summary.json last.
     """
     folder, config = Path(folder), result.config
     write_config(config, folder)
     rundir.write_npz(folder / "timeseries.npz", result.data)
     summary = dict(result.summary)
     rundir.write_json(folder / "summary.json", summary)  # now, in case a slow step below is stopped
-    if config.simulator == "mujoco" and config.render.enabled and result.status != Status.INTERRUPTED:
-        from deformbench import testbed
-
+    simulator = sim.get(config.simulator)
+    if simulator.capabilities.render and config.render.enabled and result.status != Status.INTERRUPTED:
         try:
-            summary["video"] = testbed.render(config, result.data, folder / "video.mp4")
+            summary["video"] = simulator.render(config, result.data, folder / "video.mp4")
         except Exception as exc:  # a failed video must not lose the run's data
             summary["video"] = f"failed: {type(exc).__name__}: {exc}"
     if figure:

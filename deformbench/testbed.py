@@ -5,7 +5,8 @@
 a sampler that stores the plant's readouts in the timeseries (keys below) and the step that
 derives the rest after the loop; :func:`render` writes video.mp4 from the recorded render
 states (the keys of :func:`shapes`), so a live run and ``deformbench render RUN_DIR`` produce
-the same frames.
+the same frames; :func:`figure_shapes` lists the keys of the figure's physics rows. These are
+the hooks of the mujoco simulator's entry (:mod:`deformbench.sim.mujoco`).
 
 Keys a physics run adds (T samples, N grippers, V vertices, E edges, S the render state;
 d = 2 in the plane, 3 in 3D):
@@ -39,13 +40,12 @@ from pathlib import Path
 
 import numpy as np
 
-from deformbench import figures
 from deformbench.config import MujocoConfig
 from deformbench.rundir import writable
 from deformbench.recorder import Recorder, blocks
 from deformbench.shape import Shape
 
-__all__ = ["extras", "recording", "render", "shapes"]
+__all__ = ["extras", "figure_shapes", "recording", "render", "shapes"]
 
 _LOG = logging.getLogger("deformbench.physics")
 
@@ -98,14 +98,24 @@ def extras(plant, warnings) -> dict:
                                  "axial_stiffness_clamped": None if edge is None else edge.clamped}
 
 
+def figure_shapes(config: MujocoConfig) -> dict[str, tuple]:
+    """The timeseries keys the figure's physics rows read beyond the team's own (None: the
+    samples axis T): ghost and grasp_force (T, N, d), object (T, V, 3) and grasp_error (T, N)
+    in the plane or sag (T,) in 3D."""
+    N, d = config.N, config.dim
+    spec = config.scene_spec()
+    out = {"ghost": (None, N, d), "grasp_force": (None, N, d), "object": (None, spec.object.vertex_count, 3)}
+    out |= {"grasp_error": (None, N)} if d == 2 else {"sag": (None,)}
+    return out
+
+
 def shapes(config: MujocoConfig) -> dict[str, tuple]:
     """The timeseries keys :func:`render` reads and their shapes (None: the samples axis T):
     t, render_state (T, S) and, when the video draws forces, grasp_force (T, N, d), d = 2 in
-    the plane and 3 in 3D (as :func:`deformbench.figures.shapes` declares it)."""
-    drawn = figures.shapes(config)
-    out = {"t": drawn["t"], "render_state": (None, config.render_state_size())}
+    the plane and 3 in 3D (as :func:`figure_shapes` declares it)."""
+    out = {"t": (None,), "render_state": (None, config.render_state_size())}
     if config.render.forces:
-        out["grasp_force"] = drawn["grasp_force"]
+        out["grasp_force"] = figure_shapes(config)["grasp_force"]
     return out
 
 

@@ -1,26 +1,20 @@
 """An experiment's config turned into the parts of its environment: plant, task, policy, noise,
-safety filter."""
+safety filter. What depends on the simulator (the plant, its initial draw, the gripper
+orientation law) comes from its :class:`~deformbench.sim.Simulator` entry."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-import numpy as np
-
-from deformbench import laws
+from deformbench import laws, sim
 from deformbench.config import Config
 from deformbench.control import Phased
-from deformbench.control.orientation import FrameLaw, OrientationLaw
 from deformbench.control.force import ForceFeedback
 from deformbench.env.environment import Environment
 from deformbench.env.policy import ControllerPolicy
 from deformbench.env.task import Reward, Task
-from deformbench.errors import ConfigError
 from deformbench.noise import Noise
-from deformbench.shape import distances
 
-__all__ = ["FixedStart", "RandomStart", "build_controller", "build_noise", "build_plant", "build_policy",
-           "build_safety", "build_task", "environment"]
+__all__ = ["build_controller", "build_noise", "build_plant", "build_policy", "build_safety", "build_task",
+           "environment"]
 
 
 def build_controller(config: Config) -> Phased:
@@ -43,90 +37,19 @@ def build_noise(config: Config) -> Noise:
     )
 
 
-def build_plant(config: Config):
-    """The plant of the config's simulator: point robots (eq. 1) or the MuJoCo testbed."""
-    if config.simulator == "mujoco":
-        from deformbench import physics
-
-        return physics.plant(physics.build(config.scene_spec()))
-    from deformbench.kinematic import KinematicPlant
-
-    initial = config.team.initial
-    q0 = np.zeros((config.N, config.dim)) if initial.points is None else np.array(initial.points, dtype=float)
-    return KinematicPlant(q0, config.dt)
-
-
-#: Draws of a random start with a minimum distance before the config is refused.
-MAX_DRAWS = 10_000
-
-
-def _initial(config: Config):
-    """Draws the initial positions of a kinematic team at each reset (None: the plant's own)."""
-    if config.simulator == "mujoco":
-        return None
-    initial = config.team.initial
-    if initial.points is not None:
-        return FixedStart(np.array(initial.points, dtype=float))
-    random = initial.random
-    return RandomStart(random.origin(config.dim), random.spread, (config.N, config.dim), random.min_distance)
-
-
-@dataclass(frozen=True, eq=False)
-class FixedStart:
-    """The same initial positions, ``points`` (N, d), at every reset."""
-
-    points: np.ndarray
-
-    def __call__(self, rng: np.random.Generator) -> np.ndarray:
-        return self.points
-
-
-@dataclass(frozen=True, eq=False)
-class RandomStart:
-    """Initial positions (N, d) drawn uniformly in the square (cube) of side ``spread``, m,
-    around ``center`` (d,), redrawn until no two are closer than ``min_distance`` (None: any)."""
-
-    center: np.ndarray
-    spread: float
-    shape: tuple[int, int]
-    min_distance: float | None
-
-    def __call__(self, rng: np.random.Generator) -> np.ndarray:
-        half = self.spread / 2.0
-        if self.min_distance is None:
-            return self.center + rng.uniform(-half, half, size=self.shape)
-        pairs = np.triu_indices(self.shape[0], 1)
-        for _ in range(MAX_DRAWS):
-            q = self.center + rng.uniform(-half, half, size=self.shape)
-            if distances(q)[pairs].min() >= self.min_distance:
-                return q
-        N, dim = self.shape
-        raise ConfigError(f"team.initial.random: {MAX_DRAWS} draws of {N} robots in a "
-                          f"{self.spread:g} m {'square' if dim == 2 else 'cube'} all put two robots closer "
-                          f"than min_distance {self.min_distance:g} m: widen spread or lower min_distance")
-
-
-def _orientation(config: Config) -> OrientationLaw | FrameLaw | None:
-    """The gripper orientation law with the config's k_a: eq. 31 in the plane, the frame law
-    in 3D (None: no grippers, or k_a = 0 holds the orientations)."""
-    if config.simulator != "mujoco" or config.grippers.orientation_gain == 0:
-        return None
-    if config.spatial:
-        return FrameLaw(config.grippers.orientation_gain, config.team.shape.geometry)
-    return OrientationLaw(config.grippers.orientation_gain, closed=config.object.kind != "rod")
-
-
-def _turned_by_policy(config: Config) -> bool:
-    """Whether the experiment hands the gripper orientation to the policy."""
-    return config.simulator == "mujoco" and config.grippers.orientation == "policy"
+def build_plant(config: Config) -> sim.Plant:
+    """The plant of the config's simulator (:attr:`deformbench.sim.Simulator.plant`)."""
+    return sim.get(config.simulator).plant(config)
 
 
 def build_task(config: Config, reward: bool = True) -> Task:
-    """The config's :class:`~deformbench.env.task.Task` (without a reward if not ``reward``)."""
-    by_policy = _turned_by_policy(config)
+    """The config's :class:`~deformbench.env.task.Task` (without a reward if not ``reward``):
+    its simulator's initial draw and gripper orientation law, unless the policy turns them."""
+    simulator = sim.get(config.simulator)
+    by_policy = simulator.turn_by_policy(config)
     r = config.reward
-    return Task(config.team.shape.geometry, initial=_initial(config),
-                orientation=None if by_policy else _orientation(config), turn_by_policy=by_policy,
+    return Task(config.team.shape.geometry, initial=simulator.initial(config),
+                orientation=None if by_policy else simulator.orientation(config), turn_by_policy=by_policy,
                 reward=Reward(r.gamma, r.strain, r.force, r.diverged) if reward else None)
 
 
@@ -138,7 +61,8 @@ def build_policy(config: Config):
     if feedback is not None:
         return ForceFeedback(controller, limit=feedback.limit, gain=feedback.gain, recover=feedback.recover,
                              compliance=feedback.compliance, period=config.control_dt)
-    return ControllerPolicy(controller, _orientation(config) if _turned_by_policy(config) else None)
+    simulator = sim.get(config.simulator)
+    return ControllerPolicy(controller, simulator.orientation(config) if simulator.turn_by_policy(config) else None)
 
 
 def build_safety(config: Config):

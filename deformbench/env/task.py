@@ -19,7 +19,8 @@ alpha_h       ()        angle of H (eq. 6), rad (2D teams)
 rotation      (3,)      rotation vector of R_h, axis times angle, rad (3D teams, in place of alpha_h)
 ============  ========  ================================================================
 
-A physics plant adds its readouts (``plant.observables``: key -> readout); the planar testbed's:
+A plant adds its readouts (``plant.observables``: key -> readout, a part of the
+:class:`deformbench.sim.Plant` protocol; none for point robots); the planar testbed's:
 
 ============  ========  ================================================================
 theta         (N,)      gripper angles, rad
@@ -65,10 +66,6 @@ class Reward:
     diverged: float = -1000.0
 
 
-def _physics(plant) -> bool:
-    return hasattr(plant, "grasp_force")
-
-
 class Task:
     """The shape-control task of an experiment.
 
@@ -80,7 +77,9 @@ class Task:
         orientation: the gripper turn rates, (q (N, d), heading) -> rad/s, called at every step
             with the true positions and the plant's ``heading()`` (planar: angles (N,), turn
             rates (N,)); with a ``reset`` method it is reset from the same at each episode;
-            None holds the grippers' orientation. Ignored when ``turn_by_policy``.
+            None holds the grippers' orientation (and is the only choice for a plant without
+            turning grippers: see :class:`deformbench.sim.Capabilities`). Ignored when
+            ``turn_by_policy``.
         turn_by_policy: the action carries the gripper turn rates (physics only).
         reward: the reward weights; None computes no reward (0.0: what the runner uses, to
             spend no time on it).
@@ -104,7 +103,7 @@ class Task:
 
     def turn_rates(self, plant):
         """(N,) gripper turn rates of the orientation law now, or None (angles held)."""
-        if self.orientation is None or not _physics(plant):
+        if self.orientation is None:
             return None
         return self.orientation(plant.positions(), plant.heading())
 
@@ -113,8 +112,7 @@ class Task:
         """dm_env specs of the observation keys ``keys`` for this plant."""
         N, d = plant.positions().shape
         shapes = {"q": (N, d), "t": (), "c": (N, d), "gamma": (), "s_d": (), "alpha_h": (), "rotation": (3,)}
-        if _physics(plant):
-            shapes |= {key: np.shape(readout()) for key, readout in plant.observables.items()}
+        shapes |= {key: np.shape(readout()) for key, readout in plant.observables.items()}
         return {k: specs.Array(shapes[k], np.float64, name=k) for k in keys}
 
     def available(self, plant) -> tuple[str, ...]:
@@ -123,7 +121,7 @@ class Task:
             own = OBSERVATIONS[:2]
         else:
             own = OBSERVATIONS if self.shape.dim == 2 else OBSERVATIONS[:-1] + ("rotation",)
-        return own + (tuple(plant.observables) if _physics(plant) else ())
+        return own + tuple(plant.observables)
 
     def observe(self, plant, q: np.ndarray, t: float, keys: Sequence[str]) -> dict[str, np.ndarray]:
         """The observation ``keys`` for measured positions q (N, d) at time t (new arrays)."""
