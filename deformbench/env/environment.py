@@ -91,8 +91,8 @@ class Environment(dm_env.Environment):
     """A plant, a task and the time they run for, as a ``dm_env.Environment``.
 
     Args:
-        plant: the simulated team (:class:`~deformbench.kinematic.KinematicPlant` or
-            :class:`~deformbench.physics.MujocoPlant`).
+        plant: the simulated team, a :class:`deformbench.sim.Plant` (e.g.
+            :class:`~deformbench.sim.kinematic.KinematicPlant`, :class:`~deformbench.physics.MujocoPlant`).
         task: the :class:`~deformbench.env.task.Task`.
         control_every: physics steps per environment step (>= 1).
         steps: physics steps of an episode (its duration / dt).

@@ -99,8 +99,7 @@ class Plant(Protocol):
 
 
 def _nothing(config: Config) -> None:
-    """No initial draw (the plant starts where it was built) or no orientation law."""
-    return None
+    """No initial draw (the plant starts where it was built) or no orientation law: None."""
 
 
 def _never(config: Config) -> bool:
@@ -207,4 +206,6 @@ def get(name: str) -> Simulator:
     return _SIMULATORS.get(name)
 
 
-from deformbench.sim import kinematic as _kinematic, mujoco as _mujoco  # noqa: E402,F401  (they register)
+# the built-in simulators register themselves (after the registry above exists)
+from deformbench.sim import kinematic as _kinematic  # noqa: F401
+from deformbench.sim import mujoco as _mujoco  # noqa: F401
