@@ -45,12 +45,13 @@ def test_3d_defaults_gravity_floor_and_perspective_camera():
     cfg = validate(CLOTH)
     spec = cfg.scene_spec()
     assert cfg.spatial and spec.floor is not None and spec.effective_gravity == (0.0, 0.0, -9.81)
-    assert spec.object.height == 0.0 and cfg.render.chosen(cfg.spatial) == "perspective"
+    assert spec.object.rest_height == 0.0 and cfg.render.chosen(cfg.spatial) == "perspective"
     hanging = validate(CABLE | {"floor": {"enabled": False, "gravity": 5.0}}).scene_spec()
     assert hanging.floor is None and hanging.effective_gravity == (0.0, 0.0, -5.0)
     cable = validate(CABLE).scene_spec().object
-    assert cable.height == 0.3 and cable.start.shape == (11, 3)
-    assert np.ptp(cable.start[:, 1]) == 0.0 and cable.start[5, 2] > cable.start[0, 2]  # an arch in x-z
+    start = cable.start_vertices()
+    assert cable.rest_height == 0.3 and start.shape == (11, 3)
+    assert np.ptp(start[:, 1]) == 0.0 and start[5, 2] > start[0, 2]  # an arch in x-z
 
 
 @pytest.mark.parametrize("raw", [CLOTH, CABLE], ids=["cloth", "cable"])

@@ -17,12 +17,12 @@ G = 9.81
 
 
 def cloth(**kw) -> ObjectSpec:
-    return ObjectSpec(**({"kind": "cloth", "size": 0.3, "vertices": 7, "radius": 0.003, "young": 1e5,
+    return ObjectSpec(**({"kind": "cloth", "length": 0.3, "vertices": 7, "radius": 0.003, "young": 1e5,
                           "mass": 0.05, "damping": 0.05} | kw))
 
 
 def cable(**kw) -> ObjectSpec:
-    return ObjectSpec(**({"kind": "cable", "size": 0.4, "vertices": 11, "radius": 0.005, "young": 1e6,
+    return ObjectSpec(**({"kind": "cable", "length": 0.4, "vertices": 11, "radius": 0.005, "young": 1e6, "height": 0.0,
                           "mass": 0.05, "damping": 0.1} | kw))
 
 
@@ -57,7 +57,7 @@ def test_hanging_cable_weighs_m_g_on_its_grippers():
     a = catenary(0.4, 0.3)
     s = np.linspace(-0.2, 0.2, 11)
     start = np.column_stack([a * np.arcsinh(s / a), np.zeros(11), 0.5 + np.sqrt(a**2 + s**2)])
-    p = spatial(cable(damping=0.3, start=start), 2)
+    p = spatial(cable(damping=0.3, start={"points": start.tolist()}), 2)
     p.apply(np.zeros((2, 3)))
     p.advance(500)
     f = p.grasp_force()

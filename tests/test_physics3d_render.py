@@ -10,7 +10,7 @@ from deformbench.physics import ObjectSpec, SceneSpec, build, plant, render
 
 @pytest.mark.skipif(not render.available().available, reason="no OpenGL here")
 def test_the_perspective_camera_sees_the_cloth_in_the_middle():
-    spec = SceneSpec(object=ObjectSpec(kind="cloth", size=0.3, vertices=5, radius=0.003, young=1e5),
+    spec = SceneSpec(object=ObjectSpec(kind="cloth", length=0.3, vertices=5, radius=0.003, young=1e5),
                      robots=4, gravity=(0.0, 0.0, -9.81), width=160, height=120)
     p = plant(build(spec))
     with render.Renderer(p.model, 160, 120, camera="perspective") as r:

@@ -10,6 +10,7 @@ from deformbench.control.orientation import OrientationLaw
 from deformbench.env import ControllerPolicy, Environment, Task
 from deformbench.errors import Diverged
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, log
+from deformbench.physics.topology import ring_length
 
 
 def arc(span: float, s: np.ndarray) -> np.ndarray:
@@ -26,7 +27,7 @@ def bent_rod(actuation="mocap", gain=0.0) -> SceneSpec:
     Inextensible edges: with E A from the material the spans take their 0.5 N loads as about
     1 % of compression (strain = N / E A, the same at any E), which is physics, not a slip."""
     s = np.linspace(-0.5, 0.5, 21)
-    obj = ObjectSpec(kind="rod", vertices=21, young=1e5, start=arc(3.0, s), stretch="inextensible")
+    obj = ObjectSpec(kind="rod", vertices=21, young=1e5, start={"points": np.asarray(arc(3.0, s)).tolist()}, stretch="inextensible", radius=0.01)
     return SceneSpec(object=obj, robots=4, grippers=GripperSpec(actuation=actuation)), gain
 
 
@@ -80,7 +81,7 @@ def test_physics_runs_are_deterministic(actuation):
 
 @pytest.mark.parametrize("gravity", [0.0, -9.81])
 def test_save_and_restore_repeat_a_run_bit_for_bit(gravity):
-    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=15, size=0.7), robots=3,
+    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=15, length=0.7, radius=0.01, young=1e7), robots=3,
                      gravity=(0.0, 0.0, gravity))
     plant = physics.MujocoPlant(physics.build(spec))
     # planar: x/y slides, no twist; hanging: 3D slides and the twist frames in mjData.plastic
@@ -108,7 +109,7 @@ def test_save_and_restore_repeat_a_run_bit_for_bit(gravity):
 def test_bad_physics_raises_diverged_and_warnings_go_to_the_logger(tmp_path, monkeypatch, caplog):
     monkeypatch.chdir(tmp_path)
     plant = physics.MujocoPlant(physics.build(SceneSpec(object=ObjectSpec(kind="rod", vertices=11,
-                                                                          size=0.5))))
+                                                                          length=0.5, radius=0.01, young=1e7))))
     before = log.total()
     plant.step()
     plant.data.qvel[3] = np.nan  # a broken state: MuJoCo warns of a bad qvel
@@ -134,8 +135,8 @@ def test_eq31_turns_rod_grippers_to_the_chain_directions():
 
 @pytest.mark.parametrize("kind", ["ring", "sheet"])
 def test_eq31_on_closed_objects_keeps_the_initial_angles_under_translation(kind):
-    obj = (ObjectSpec(kind="ring", vertices=16, size=0.15) if kind == "ring"
-           else ObjectSpec(kind="sheet", vertices=5, size=0.4, young=1e5))
+    obj = (ObjectSpec(kind="ring", vertices=16, length=ring_length(0.15, 16), radius=0.01, young=1e7) if kind == "ring"
+           else ObjectSpec(kind="sheet", vertices=5, length=0.4, young=1e5, radius=0.01))
     plant = physics.MujocoPlant(physics.build(SceneSpec(object=obj)))
     theta = plant.angles()
     law = OrientationLaw(3.0, closed=True)
@@ -153,7 +154,7 @@ def test_divergence_is_read_from_the_models_own_counters(monkeypatch):
     import mujoco
 
     plant = physics.MujocoPlant(physics.build(SceneSpec(object=ObjectSpec(kind="rod", vertices=11,
-                                                                          size=0.5))))
+                                                                          length=0.5, radius=0.01, young=1e7))))
     mujoco.set_mju_user_warning(lambda message: None)  # silences deformbench's route
     try:
         plant.step()

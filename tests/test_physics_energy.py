@@ -7,13 +7,14 @@ import pytest
 
 from deformbench import physics
 from deformbench.physics import ObjectSpec, SceneSpec, energy, scene as names
+from deformbench.physics.topology import ring_length
 
 
 def test_bending_energy_of_an_arc_and_its_gradient_is_mujocos_force():
     V, kappa = 21, 2.0
     a = np.linspace(-0.5, 0.5, V) * kappa
     start = np.column_stack([np.sin(a) / kappa, (1 - np.cos(a)) / kappa])
-    obj = ObjectSpec(kind="rod", vertices=V, young=1e7, damping=0.0, start=start)
+    obj = ObjectSpec(kind="rod", vertices=V, young=1e7, damping=0.0, start={"points": np.asarray(start).tolist()}, radius=0.01)
     plant = physics.MujocoPlant(physics.build(SceneSpec(object=obj, robots=2)))
     EI = obj.young * math.pi * obj.radius**4 / 4
     interior = 1.0 - 1.0 / (V - 1)  # arc length between the first and last interior vertex
@@ -31,4 +32,4 @@ def test_bending_energy_of_an_arc_and_its_gradient_is_mujocos_force():
             assert -grad == pytest.approx(d.qfrc_passive[dof + j], rel=1e-6, abs=1e-9)
     with pytest.raises(ValueError, match="defined for the rod"):
         physics.MujocoPlant(physics.build(SceneSpec(object=ObjectSpec(kind="ring", vertices=12,
-                                                                      size=0.12)))).bending_energy()
+                                                                      length=ring_length(0.12, 12), radius=0.01, young=1e7)))).bending_energy()

@@ -11,7 +11,7 @@ PROBE = """
 import numpy as np
 from deformbench import physics
 from deformbench.physics import render
-plant = physics.MujocoPlant(physics.build(physics.SceneSpec(object=physics.ObjectSpec(vertices=11, size=0.5))))
+plant = physics.MujocoPlant(physics.build(physics.SceneSpec(object=physics.ObjectSpec(vertices=11, length=0.5, radius=0.01, young=1e7))))
 plant.apply(np.zeros((4, 2)))
 plant.step()
 status = render.available()

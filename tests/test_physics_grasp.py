@@ -8,11 +8,12 @@ import pytest
 from conftest import EXPERIMENTS
 from deformbench import physics
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, scene as names
+from deformbench.physics.topology import ring_length
 
 OBJECTS = {
-    "rod": ObjectSpec(kind="rod", vertices=11, size=0.5),
-    "ring": ObjectSpec(kind="ring", vertices=12, size=0.12),
-    "sheet": ObjectSpec(kind="sheet", vertices=5, size=0.4, young=1e5),
+    "rod": ObjectSpec(kind="rod", vertices=11, length=0.5, radius=0.01, young=1e7),
+    "ring": ObjectSpec(kind="ring", vertices=12, length=ring_length(0.12, 12), radius=0.01, young=1e7),
+    "sheet": ObjectSpec(kind="sheet", vertices=5, length=0.4, young=1e5, radius=0.01),
 }
 
 
@@ -47,7 +48,7 @@ def test_held_edge_follows_a_90_degree_turn(kind, actuation):
 
 
 def test_every_grasp_holds_through_a_rigid_quarter_turn_of_the_team():
-    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21, size=0.6), robots=4)
+    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21, length=0.6, radius=0.01, young=1e7), robots=4)
     plant = physics.MujocoPlant(physics.build(spec))
     c = plant.positions().mean(axis=0)
     w, steps = math.pi / 2, 500  # 90 degrees in 1 s
@@ -64,7 +65,7 @@ def test_every_grasp_holds_through_a_rigid_quarter_turn_of_the_team():
 
 
 def test_hanging_rod_weight_is_carried_by_the_grasps():
-    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21, mass=0.1), robots=4,
+    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21, mass=0.1, radius=0.01, young=1e7), robots=4,
                      gravity=(0.0, 0.0, -9.81))
     plant = physics.MujocoPlant(physics.build(spec))
     run(plant, 400)
@@ -75,7 +76,7 @@ def test_hanging_rod_weight_is_carried_by_the_grasps():
 
 @pytest.mark.parametrize("actuation", ["mocap", "position"])
 def test_two_grippers_pulling_apart_read_equal_and_opposite_forces(actuation):
-    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21), robots=2,
+    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21, radius=0.01, young=1e7), robots=2,
                      grippers=GripperSpec(actuation=actuation))
     plant = physics.MujocoPlant(physics.build(spec))
     run(plant, 25, v=np.array([[-0.01, 0.0], [0.01, 0.0]]))  # 0.5 mm each: tension
@@ -124,7 +125,7 @@ def test_jaw_pad_contacts_count_in_the_grasp_forces():
 
 
 def test_sum_of_grasp_forces_is_the_objects_momentum_change():
-    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21), robots=4)
+    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=21, radius=0.01, young=1e7), robots=4)
     plant = physics.MujocoPlant(physics.build(spec))
     p = momentum(plant)
     worst, biggest = 0.0, 0.0

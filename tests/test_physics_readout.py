@@ -6,11 +6,12 @@ import pytest
 
 from deformbench import physics
 from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec, readout
+from deformbench.physics.topology import ring_length
 
 OBJECTS = {
-    "rod": ObjectSpec(kind="rod", vertices=13, size=0.6),
-    "ring": ObjectSpec(kind="ring", vertices=16, size=0.15),
-    "sheet": ObjectSpec(kind="sheet", vertices=5, size=0.4, young=1e5),
+    "rod": ObjectSpec(kind="rod", vertices=13, length=0.6, radius=0.01, young=1e7),
+    "ring": ObjectSpec(kind="ring", vertices=16, length=ring_length(0.15, 16), radius=0.01, young=1e7),
+    "sheet": ObjectSpec(kind="sheet", vertices=5, length=0.4, young=1e5, radius=0.01),
 }
 
 

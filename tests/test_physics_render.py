@@ -9,7 +9,7 @@ from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, render
 STATUS = render.available()
 pytestmark = pytest.mark.skipif(not STATUS.available, reason=STATUS.reason)
 
-SPEC = SceneSpec(object=ObjectSpec(kind="rod", vertices=15, size=0.6), robots=3,
+SPEC = SceneSpec(object=ObjectSpec(kind="rod", vertices=15, length=0.6, radius=0.01, young=1e7), robots=3,
                  width=160, height=120)
 
 

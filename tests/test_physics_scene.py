@@ -6,12 +6,13 @@ import pytest
 
 from deformbench import physics
 from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec, scene as names
+from deformbench.physics.topology import ring_length
 
 
 def small(kind: str, actuation: str = "mocap", **scene) -> SceneSpec:
-    obj = {"rod": ObjectSpec(kind="rod", vertices=13, size=0.6),
-           "ring": ObjectSpec(kind="ring", vertices=16, size=0.15),
-           "sheet": ObjectSpec(kind="sheet", vertices=5, size=0.4, young=1e5)}[kind]
+    obj = {"rod": ObjectSpec(kind="rod", vertices=13, length=0.6, radius=0.01, young=1e7),
+           "ring": ObjectSpec(kind="ring", vertices=16, length=ring_length(0.15, 16), radius=0.01, young=1e7),
+           "sheet": ObjectSpec(kind="sheet", vertices=5, length=0.4, young=1e5, radius=0.01)}[kind]
     return SceneSpec(object=obj, grippers=GripperSpec(actuation=actuation), **scene)
 
 
@@ -64,7 +65,7 @@ def test_floor_scene_locks_the_rod_twist_and_uses_the_elliptic_cone():
 def test_start_shape_places_vertices_and_grippers():
     a = np.linspace(-0.3, 0.3, 13) / 0.3  # an arc of radius 0.3 and the rod's length
     start = np.column_stack([0.3 * np.sin(a), 0.3 * (1 - np.cos(a))])
-    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=13, size=0.6, start=start))
+    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=13, length=0.6, start={"points": np.asarray(start).tolist()}, radius=0.01, young=1e7))
     plant = physics.MujocoPlant(physics.build(spec))
     np.testing.assert_allclose(plant.vertices()[:, :2], start, atol=1e-12)
     np.testing.assert_allclose(plant.positions(), start[list(plant.scene.grasp)], atol=1e-12)

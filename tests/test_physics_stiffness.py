@@ -8,6 +8,7 @@ import pytest
 
 from deformbench import physics
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, stiffness
+from deformbench.physics.topology import ring_length
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -42,7 +43,8 @@ def test_stiffest_is_never_reported_as_clamped():
 @pytest.mark.parametrize("kind", ["rod", "ring"])
 def test_inverse_weights_are_mujocos(kind, actuation):
     """The springs assume MuJoCo's diagApprox; a MuJoCo change must fail here, not silently."""
-    obj = ObjectSpec(kind=kind, vertices=16, size=0.6 if kind == "rod" else 0.15, mass=0.07)
+    obj = ObjectSpec(kind=kind, vertices=16, length=0.6 if kind == "rod" else ring_length(0.15, 16),
+                     mass=0.07, radius=0.01, young=1e7)
     spec = SceneSpec(object=obj, robots=4, grippers=GripperSpec(actuation=actuation, mass=0.8))
     plant = physics.MujocoPlant(physics.build(spec))
     m = plant.model
@@ -67,12 +69,12 @@ def test_the_material_stiffness_reaches_the_model_and_the_summary_key():
 
 
 def test_a_step_that_cannot_hold_the_material_clamps_or_is_refused():
-    stiff = ObjectSpec(kind="rod", vertices=40, young=1e12)
+    stiff = ObjectSpec(kind="rod", vertices=40, young=1e12, radius=0.01)
     spec = SceneSpec(object=stiff, robots=2)
     assert spec.edge_spring.clamped
     assert spec.axial_stiffness == pytest.approx(
         stiffness.stiffest(1.0 / stiff.vertex_mass, spec.dt).stiffness * stiff.spacing)
-    refused = ObjectSpec(kind="rod", vertices=40, young=1e12, clamp=False)
+    refused = ObjectSpec(kind="rod", vertices=40, young=1e12, clamp=False, radius=0.01)
     with pytest.raises(ValueError, match=r"scene\.dt 0\.002 s is too coarse.*use dt <= 2\.26e-05 s"):
         SceneSpec(object=refused, robots=2)
     SceneSpec(object=refused, robots=2, dt=2e-5)  # a fine enough step holds it

@@ -182,7 +182,7 @@ def test_video_frames_and_rerender_match(tmp_path):
     ("dt=0.02", "dt: must be <= 0.01"),
     ("team.initial=random", "team.initial"),
     ("object.vertices=2", "object.vertices: must be >= 3"),
-    ("object.start={points: [[0, 0], [1, 0], [2, 0]]}", "object.start: must have shape (16, 2)"),
+    ("object.start={points: [[0, 0], [1, 0], [2, 0]]}", "object.start.points: 3 start points for the 16 vertices of this rod"),
 ])
 def test_bad_physics_configs_are_refused(tmp_path, change, message):
     with pytest.raises(config.ConfigError) as err:

@@ -23,7 +23,7 @@ A custom controller, without the runner (velocities in m/s, forces in N)::
     from deformbench import physics
 
     spec = physics.SceneSpec(
-        object=physics.ObjectSpec(kind="rod", size=1.0, vertices=21, young=1e6,
+        object=physics.ObjectSpec(kind="rod", length=1.0, vertices=21, young=1e6,
                                   stretch="inextensible"),  # default "material": E A / l0
         robots=4, grippers=physics.GripperSpec(actuation="mocap"))
     plant = physics.MujocoPlant(physics.build(spec))

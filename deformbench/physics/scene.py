@@ -62,7 +62,8 @@ from dm_control import mjcf
 
 from deformbench.errors import PhysicsError
 from deformbench.physics import topology
-from deformbench.physics.spec import GRIDS, SceneSpec
+from deformbench.config.physics import GRID_KINDS
+from deformbench.physics.spec import SceneSpec
 
 __all__ = ["ASSETS", "Scene", "build"]
 
@@ -208,7 +209,8 @@ def build(spec: SceneSpec) -> Scene:
     edges = topology.tangent_edges(obj, grasp_v)
     held = topology.clamped(obj, grasp_v, edges)
     rest = topology.rest_vertices(obj)
-    start = rest if obj.start is None else np.array(obj.start)
+    start = obj.start_vertices()
+    start = rest if start is None else start
     d = rest[edges[:, 1]] - rest[edges[:, 0]]
     theta0 = np.arctan2(d[:, 1], d[:, 0])
     for a in (edges, held, rest, start, theta0):
@@ -276,7 +278,7 @@ def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
                        fovy=FOVY)
     # from the front (-y), above at ELEVATION, aimed at the point VIEW_RAISE view over the object
     e = math.radians(ELEVATION)
-    aim = np.array([0.0, 0.0, spec.object.radius + spec.object.height + VIEW_RAISE * view])
+    aim = np.array([0.0, 0.0, spec.object.radius + spec.object.rest_height + VIEW_RAISE * view])
     back = PERSPECTIVE_DISTANCE * height * np.array([0.0, -math.cos(e), math.sin(e)])
     root.worldbody.add("camera", name=PERSPECTIVE, pos=aim + back,
                        xyaxes=[1, 0, 0, 0, math.sin(e), math.cos(e)], fovy=FOVY)
@@ -285,10 +287,10 @@ def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
 def _object(root, spec: SceneSpec) -> None:
     obj = spec.object
     fc = root.worldbody.add("flexcomp", name=OBJECT, radius=obj.radius, mass=obj.mass,
-                            material="object", pos=[0, 0, obj.radius + obj.height],
+                            material="object", pos=[0, 0, obj.radius + obj.rest_height],
                             dof="2d" if spec.planar else "full")
     n, h = obj.vertices, obj.spacing
-    if obj.kind in GRIDS:
+    if obj.kind in GRID_KINDS:
         fc.type, fc.dim, fc.count, fc.spacing = "grid", 2, [n, n, 1], [h, h, h]
         fc.elasticity.elastic2d = ELASTIC2D[obj.kind]
         fc.elasticity.thickness = 2 * obj.radius

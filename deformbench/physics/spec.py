@@ -1,8 +1,11 @@
 """Typed, validated descriptions of a physics scene: the object, the grippers and the scene.
 
-These frozen dataclasses are what scene building consumes; a config layer maps its keys onto
-them (scene building never parses YAML). Every invalid value raises ValueError saying what is
-wrong and how to fix it. Units are SI: metres, kilograms, seconds, pascals, newtons.
+The object is the experiment file's own model, :class:`~deformbench.config.physics.ObjectSpec`
+(pydantic: its keys, defaults and checks are the ``object`` section's, docs/schema.md); the
+grippers, the floor and the scene are frozen dataclasses. Scene building consumes these (it
+never parses YAML). Every invalid value raises ValueError (pydantic's ValidationError for the
+object) saying what is wrong and how to fix it. Units are SI: metres, kilograms, seconds,
+pascals, newtons.
 """
 
 from __future__ import annotations
@@ -12,20 +15,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from deformbench.config.physics import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
 from deformbench.physics import stiffness
 
-__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "KINDS", "ACTUATIONS", "GRIDS", "SPATIAL",
-           "STRETCH"]
+__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS"]
 
-KINDS = ("rod", "ring", "sheet", "cloth", "cable")
-#: The 3D objects: they hang and drape under gravity, held by grippers that move and turn in 3D.
-SPATIAL = ("cloth", "cable")
-#: The objects made of vertices on a square grid (vertices per side).
-GRIDS = ("sheet", "cloth")
 ACTUATIONS = ("mocap", "position")
-#: How rod and ring edges resist stretching: E A / l0 from the material, or the stiffest the
-#: time step allows (see :mod:`deformbench.physics.stiffness`).
-STRETCH = ("material", "inextensible")
+#: The checks of the scene's step and frame size: the config's own (``dt``, ``render.width``).
+_STEP, _PIXELS = rule(Step), rule(Pixels)
 
 
 def _positive(owner: str, name: str, value, *, allow_zero: bool = False) -> float:
@@ -38,175 +35,6 @@ def _positive(owner: str, name: str, value, *, allow_zero: bool = False) -> floa
         bound = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{owner}.{name} must be a finite number {bound}, got {value!r}")
     return v
-
-
-@dataclass(frozen=True, eq=False)
-class ObjectSpec:
-    """The deformable object: a 1D rod, a closed ring or a 2D sheet in the plane (MuJoCo
-    flexcomp), or, in 3D, a cloth or a cable.
-
-    Attributes:
-        kind: "rod" (open elastic rod), "ring" (closed elastic loop) or "sheet" (square
-            elastic sheet, in-plane stretching), planar; "cloth" (square 2D flex in 3D that
-            stretches and bends) or "cable" (open 1D flex in 3D), spatial (:data:`SPATIAL`).
-        size: the rod's or cable's length, the ring's radius or the sheet's or cloth's side, m.
-        vertices: vertex count (rod, ring, cable), or vertices per side (sheet, cloth:
-            vertices**2 in all).
-        radius: tube radius of rod, ring and cable, half the thickness of sheet and cloth, m.
-            The vertex spacing must exceed 2 * radius (plus the contact margin, one radius,
-            for a colliding 3D object: :attr:`SceneSpec.contact_margin`).
-        young: Young's modulus E, Pa (bending and stretching of rod, ring and cable, stretching
-            of the sheet, stretching and bending of the cloth).
-        poisson: Poisson's ratio in [0, 0.5).
-        damping: Rayleigh damping of the elasticity, s (>= 0).
-        mass: total mass, kg, spread evenly over the vertices.
-        grasp: the vertex each robot holds, one per robot in chain order (None: spread along the
-            object; see :func:`deformbench.physics.topology.default_grasp`).
-        start: optional (V, 2) or (V, 3) vertex positions of the start shape (rod, ring and
-            cable edges must keep their rest length within 2 %); None starts straight (rod,
-            cable), circular (ring) or flat (sheet, cloth), centred at the origin.
-        height: height of the rest shape above its resting height, m (>= 0): the object's rest
-            plane is z = radius + height (0: lying on the floor).
-        stretch: "material" (rod, ring and cable edges are springs of axial stiffness E A / l0,
-            A = pi r^2, clamped to the stiffest the time step allows) or "inextensible" (that
-            stiffest spring); the sheet's and cloth's stretching always comes from E.
-        contact: whether the object collides with itself and with the grippers' jaws (it
-            always collides with a floor). False reproduces the contact-free object of
-            deformbench 0.1.
-        clamp: with ``stretch="material"``, whether a stiffness the time step cannot hold is
-            clamped to the stiffest it allows (True) or refused (False: :class:`SceneSpec`
-            raises ValueError naming the step that would hold it).
-    """
-
-    kind: str = "rod"
-    size: float = 1.0
-    vertices: int = 41
-    radius: float = 0.01
-    young: float = 1.0e7
-    poisson: float = 0.3
-    damping: float = 0.01
-    mass: float = 0.1
-    grasp: tuple[int, ...] | None = None
-    start: np.ndarray | None = field(default=None, repr=False)
-    height: float = 0.0
-    stretch: str = "material"
-    contact: bool = True
-    clamp: bool = True
-
-    def __post_init__(self):
-        own = "object"
-        if self.kind not in KINDS:
-            raise ValueError(f"object.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
-        if self.stretch not in STRETCH:
-            raise ValueError(f"object.stretch must be one of {', '.join(STRETCH)}, got {self.stretch!r}")
-        for name in ("contact", "clamp"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"object.{name} must be true or false, got {getattr(self, name)!r}")
-        _positive(own, "size", self.size)
-        _positive(own, "radius", self.radius)
-        _positive(own, "young", self.young)
-        _positive(own, "damping", self.damping, allow_zero=True)
-        _positive(own, "mass", self.mass)
-        _positive(own, "height", self.height, allow_zero=True)
-        if not (isinstance(self.poisson, (int, float)) and 0.0 <= self.poisson < 0.5):
-            raise ValueError(f"object.poisson must be in [0, 0.5), got {self.poisson!r}")
-        least = 6 if self.kind == "ring" else 3
-        if not isinstance(self.vertices, (int, np.integer)) or self.vertices < least:
-            per = " per side" if self.kind in GRIDS else ""
-            raise ValueError(f"object.vertices ({self.kind}) must be an integer >= {least}{per}, "
-                             f"got {self.vertices!r}")
-        self.check_spacing(0.0)
-        if self.grasp is not None:
-            g = tuple(self.grasp)
-            if not all(isinstance(v, (int, np.integer)) and 0 <= v < self.vertex_count for v in g):
-                raise ValueError(f"object.grasp must list vertex indices in 0..{self.vertex_count - 1}, "
-                                 f"got {self.grasp!r}")
-            if len(set(g)) != len(g):
-                raise ValueError(f"object.grasp holds a vertex twice: {self.grasp!r}; one vertex per robot")
-            object.__setattr__(self, "grasp", tuple(int(v) for v in g))
-        if self.start is not None:
-            object.__setattr__(self, "start", self._checked_start(self.start))
-
-    @property
-    def spatial(self) -> bool:
-        """Whether this is a 3D object (cloth, cable): grippers move and turn in 3D."""
-        return self.kind in SPATIAL
-
-    @property
-    def vertex_count(self) -> int:
-        """V, the number of flex vertices."""
-        return self.vertices**2 if self.kind in GRIDS else self.vertices
-
-    @property
-    def vertex_mass(self) -> float:
-        """Mass of one vertex, kg (the total spread evenly)."""
-        return self.mass / self.vertex_count
-
-    @property
-    def area(self) -> float:
-        """Cross-section area A = pi r^2 of rod and ring, m^2."""
-        return math.pi * self.radius**2
-
-    @property
-    def spacing(self) -> float:
-        """Rest distance between neighbouring vertices (the grid step of sheet and cloth), m."""
-        if self.kind == "ring":
-            return 2.0 * self.size * math.sin(math.pi / self.vertices)
-        return self.size / (self.vertices - 1)
-
-    def most_vertices(self, spacing: float) -> int:
-        """The most vertices (per side for sheet and cloth) whose spacing still exceeds
-        ``spacing`` m at this size (0 if none does)."""
-        if self.kind == "ring":  # chord 2 size sin(pi / V) > spacing
-            x = spacing / (2.0 * self.size)
-            return 0 if x >= 1.0 else math.ceil(math.pi / math.asin(x)) - 1
-        return math.ceil(self.size / spacing)  # size / (V - 1) > spacing
-
-    def check_spacing(self, margin: float) -> None:
-        """MuJoCo's rule for a flexcomp (its compiler's "Spacing must be larger than geometry
-        size"): the vertex spacing must reach 2 * radius + margin, the flex's contact margin, m
-        (0, or one radius: :attr:`SceneSpec.contact_margin`; the radius that fits scales it
-        with the radius). ValueError (naming the radius and vertices that would do) unless the
-        spacing exceeds it (equality too)."""
-        need = 2.0 * self.radius + margin
-        if self.spacing > need:
-            return
-        rule = "2 * radius" + (f" + the contact margin {margin:.4g} m" if margin else "")
-        per = " per side" if self.kind in GRIDS else ""
-        most = self.most_vertices(need)
-        fewer = (f", at most {most} object.vertices{per}" if most >= (6 if self.kind == "ring" else 3)
-                 else "")
-        raise ValueError(
-            f"object.radius: {self.radius:.4g} m is too thick for the vertex spacing {self.spacing:.4g} m of "
-            f"{self.vertices} vertices{per}: the spacing must exceed {rule} = {need:.4g} m (MuJoCo's "
-            f"flexcomp rule): use object.radius < {self.radius * self.spacing / need:.4g} m{fewer} or a "
-            "longer object")
-
-    def _checked_start(self, start) -> np.ndarray:
-        try:
-            a = np.array(start, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError("object.start must be a (V, 2) or (V, 3) array of vertex positions") from None
-        V = self.vertex_count
-        if a.ndim != 2 or a.shape[0] != V or a.shape[1] not in (2, 3):
-            raise ValueError(f"object.start must have shape ({V}, 2) or ({V}, 3) (one row per vertex), "
-                             f"got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError("object.start must be finite")
-        if a.shape[1] == 2:
-            a = np.column_stack([a, np.full(V, self.radius + self.height)])
-        if self.kind not in GRIDS:
-            loop = np.vstack([a, a[:1]]) if self.kind == "ring" else a
-            stretch = np.linalg.norm(np.diff(loop, axis=0), axis=1) / self.spacing - 1.0
-            worst = int(np.argmax(np.abs(stretch)))
-            if abs(stretch[worst]) > 0.02:
-                raise ValueError(
-                    f"object.start: edge {worst} has length {(1 + stretch[worst]) * self.spacing:.4g} m, "
-                    f"the rest length is {self.spacing:.4g} m; resample the start shape at equal "
-                    "arc-length spacing (the edges are inextensible)"
-                )
-        a.flags.writeable = False
-        return a
 
 
 @dataclass(frozen=True)
@@ -282,15 +110,15 @@ class SceneSpec:
     """A whole physics scene: one object held by N grippers.
 
     Attributes:
-        object: the :class:`ObjectSpec`.
+        object: the :class:`~deformbench.config.physics.ObjectSpec` (the ``object`` section).
         robots: N, the number of grippers (>= 1; eq. 31 needs 2); must equal len(object.grasp) when given.
         grippers: the :class:`GripperSpec` shared by all grippers.
-        dt: the physics step, s.
+        dt: the physics step, s (at most :data:`~deformbench.config.physics.MAX_DT`).
         gravity: (3,) gravitational acceleration, m/s^2; zero by default (a top-down planar
             workspace). With a floor, gravity is (0, 0, -floor.gravity) and this must stay zero.
             A 3D object (cloth, cable) without a floor can hang in any gravity given here.
         floor: optional :class:`Floor` (enables object-floor contact, locks the rod's twist).
-        width, height: the largest off-screen frame, pixels.
+        width, height: the largest off-screen frame, pixels (16 to 4096, as ``render``).
         view: half the side of the square the top camera frames, m (None: fit the object).
         ghosts: add ghost markers for the desired shape.
         in_plane: hold a planar scene's vertices in the plane (flexcomp ``dof="2d"``); False
@@ -322,11 +150,9 @@ class SceneSpec:
         if not isinstance(self.robots, (int, np.integer)) or self.robots < 1:
             raise ValueError(f"scene.robots must be an integer >= 1, got {self.robots!r}")
         if self.object.grasp is not None and len(self.object.grasp) != self.robots:
-            raise ValueError(f"object.grasp lists {len(self.object.grasp)} vertices for "
-                             f"{self.robots} robots: give one grasp vertex per robot")
-        _positive("scene", "dt", self.dt)
-        if self.dt > 0.01:
-            raise ValueError(f"scene.dt = {self.dt} s is too coarse for the flex; use <= 0.01 s")
+            raise ValueError(f"object.grasp: {len(self.object.grasp)} grasp vertices for a team of "
+                             f"{self.robots} robots: give one per robot")
+        check(_STEP, self.dt, "scene.dt")
         g = np.array(self.gravity, dtype=float)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise ValueError(f"scene.gravity must be three finite numbers, got {self.gravity!r}")
@@ -334,7 +160,9 @@ class SceneSpec:
             raise ValueError("scene.gravity must stay zero with a floor: the floor sets gravity "
                              "(0, 0, -floor.gravity)")
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
-        self.object.check_spacing(self.contact_margin)
+        problem = self.object.spacing_problem(self.contact_margin)
+        if problem is not None:
+            raise ValueError(f"object.radius: {problem}")
         edge, obj = self.edge_spring, self.object
         if edge is not None and edge.clamped and not obj.clamp:
             largest = stiffness.largest_step(edge.requested, 1.0 / obj.vertex_mass)
@@ -344,9 +172,7 @@ class SceneSpec:
                 f"{largest:.3g} s, a heavier object or a lower young, or allow clamping "
                 "(object.clamp: true)")
         for name in ("width", "height"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, np.integer)) or not 16 <= v <= 4096:
-                raise ValueError(f"scene.{name} must be an integer number of pixels in 16..4096, got {v!r}")
+            check(_PIXELS, getattr(self, name), f"scene.{name}")
         if self.view is not None:
             _positive("scene", "view", self.view)
 
@@ -357,7 +183,7 @@ class SceneSpec:
         or the stiffest ("inextensible"). An edge row's inverse weight (MuJoCo's diagApprox,
         ``flexedge_invweight0``) is the inverse vertex mass."""
         obj = self.object
-        if obj.kind in GRIDS:
+        if obj.kind in GRID_KINDS:
             return None
         inv_vertex = 1.0 / obj.vertex_mass
         if obj.stretch == "inextensible":

@@ -18,9 +18,10 @@ import math
 
 import numpy as np
 
-from deformbench.physics.spec import ObjectSpec
+from deformbench.config.physics import GRID_KINDS, ObjectSpec, arc
 
-__all__ = ["arc", "clamped", "contour", "default_grasp", "grasp_rest_distances", "rest_vertices", "tangent_edges"]
+__all__ = ["arc", "clamped", "contour", "default_grasp", "grasp_rest_distances", "rest_vertices", "ring_length",
+           "tangent_edges"]
 
 #: Objects whose vertices form a chain from end to end.
 _OPEN = ("rod", "cable")
@@ -29,40 +30,29 @@ _OPEN = ("rod", "cable")
 def rest_vertices(obj: ObjectSpec) -> np.ndarray:
     """(V, 3) rest positions of the vertices, m: straight, circular or flat, centred at 0 in
     the plane z = radius + height."""
-    n, z = obj.vertices, obj.radius + obj.height
+    n, z = obj.vertices, obj.radius + obj.rest_height
     if obj.kind in _OPEN:
-        x = np.linspace(-obj.size / 2, obj.size / 2, n)
+        x = np.linspace(-obj.length / 2, obj.length / 2, n)
         return np.column_stack([x, np.zeros(n), np.full(n, z)])
     if obj.kind == "ring":
         a = 2.0 * math.pi * np.arange(n) / n
-        return np.column_stack([obj.size * np.cos(a), obj.size * np.sin(a), np.full(n, z)])
-    g = np.linspace(-obj.size / 2, obj.size / 2, n)
+        R = obj.ring_radius
+        return np.column_stack([R * np.cos(a), R * np.sin(a), np.full(n, z)])
+    g = np.linspace(-obj.length / 2, obj.length / 2, n)
     ix, iy = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
     return np.column_stack([g[ix.ravel()], g[iy.ravel()], np.full(n * n, z)])
 
 
-def arc(length: float, vertices: int, turn: float) -> np.ndarray:
-    """(V, 2) vertices of a rod bent into a circular arc that turns by ``turn`` radians.
-
-    The vertices sit at equal arc length ``length / (V - 1)`` (so the edges keep their rest
-    length up to the chord-to-arc ratio) and the chord lies on the x axis, centred at 0. The
-    turn is the counter-clockwise turning of the tangent from the first vertex to the last: a
-    positive turn sags towards -y (a U), a negative one bulges towards +y. 0 is straight.
-    """
-    s = np.linspace(-length / 2, length / 2, vertices)
-    if turn == 0:
-        return np.column_stack([s, np.zeros(vertices)])
-    R = length / abs(turn)
-    sign = math.copysign(1.0, turn)
-    x = R * np.sin(s / R)
-    y = -sign * R * (np.cos(s / R) - math.cos(length / (2 * R)))
-    return np.column_stack([x, y])
+def ring_length(radius: float, vertices: int) -> float:
+    """The ``length`` (circumference of the V-gon) of a ring of ``radius`` R, m: 2 V R sin(pi / V),
+    the inverse of :attr:`ObjectSpec.ring_radius <deformbench.config.physics.ObjectSpec.ring_radius>`."""
+    return radius * (2.0 * vertices * math.sin(math.pi / vertices))
 
 
 def contour(obj: ObjectSpec) -> np.ndarray:
     """Vertex indices of the object's boundary, counter-clockwise (a rod, a cable: end to end)."""
     n = obj.vertices
-    if obj.kind not in ("sheet", "cloth"):
+    if obj.kind not in GRID_KINDS:
         return np.arange(n)
     k = np.arange(n - 1)
     bottom = k * n  # iy = 0, ix increasing
@@ -159,7 +149,7 @@ def grasp_rest_distances(spec) -> np.ndarray:
     obj = spec.object
     grasp = np.array(obj.grasp or default_grasp(obj, spec.robots))
     rest = rest_vertices(obj)
-    if obj.kind in ("sheet", "cloth"):
+    if obj.kind in GRID_KINDS:
         diff = rest[grasp][:, None, :] - rest[grasp][None, :, :]
         D = np.sqrt(np.sum(diff * diff, axis=-1))
         np.fill_diagonal(D, np.inf)

@@ -47,6 +47,7 @@ from deformbench.physics.plant import MujocoPlant
 from deformbench.physics.plant3d import SpatialPlant, align
 from deformbench.physics.scene import build
 from deformbench.physics.spec import Floor, ObjectSpec, SceneSpec
+from deformbench.physics.topology import ring_length
 from deformbench.shape import rotation, rotation_vector
 
 __all__ = ["CASES", "Case", "Measurement", "Result", "discrete_arc", "format_table", "run",
@@ -131,6 +132,11 @@ def _once(memo: Memo, key, make: Callable):
     value, warnings = memo[key]
     log.include(warnings)
     return value
+
+
+def _points(vertices: np.ndarray) -> dict:
+    """The ``start`` of an object from its (V, 2) or (V, 3) vertices, m."""
+    return {"points": np.asarray(vertices).tolist()}
 
 
 def _plant(obj: ObjectSpec, robots: int, in_plane: bool = True) -> MujocoPlant:
@@ -261,12 +267,13 @@ def balance(memo: Memo) -> list[Measurement]:
     """
     V = 40
     k = np.arange(V - 1) + 0.5
-    rod = ObjectSpec(kind="rod", size=1.0, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
-                      start=_chain(1.0 / (V - 1), 0.6 * np.sin(2 * np.pi * k / (V - 1)) + 0.3))
+    rod = ObjectSpec(kind="rod", length=1.0, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
+                     start=_points(_chain(1.0 / (V - 1), 0.6 * np.sin(2 * np.pi * k / (V - 1)) + 0.3)))
     phi = 2 * np.pi * (np.arange(V) + 0.5) / V + np.pi / 2  # edge directions of the circle
     R = 0.2
-    ring = ObjectSpec(kind="ring", size=R, vertices=V, radius=0.01, young=1e6, damping=1.0, mass=0.1,
-                       start=_chain(2 * R * math.sin(math.pi / V), (phi + 0.15 * np.sin(2 * phi))[:-1]))
+    ring = ObjectSpec(kind="ring", length=ring_length(R, V), vertices=V, radius=0.01, young=1e6, damping=1.0,
+                      mass=0.1, start=_points(_chain(2 * R * math.sin(math.pi / V),
+                                                     (phi + 0.15 * np.sin(2 * phi))[:-1])))
     return _balance(_plant(rod, 4), "rod") + _balance(_plant(ring, 4), "ring")
 
 
@@ -284,8 +291,8 @@ def _held_arc(V: int) -> dict:
     p = BEND
     h = p["length"] / (V - 1)
     start, psi = discrete_arc(V, h, p["kappa"])
-    obj = ObjectSpec(kind="rod", size=p["length"], vertices=V, radius=p["radius"], young=p["young"],
-                      damping=p["damping"], mass=p["mass"], start=start)
+    obj = ObjectSpec(kind="rod", length=p["length"], vertices=V, radius=p["radius"], young=p["young"],
+                     damping=p["damping"], mass=p["mass"], start=_points(start))
     plant = _plant(obj, 2, in_plane=False)
 
     def moment() -> float:
@@ -334,8 +341,8 @@ def _beam(robots: int) -> tuple[MujocoPlant, float, int]:
     """The straight beam of :data:`BEAM` held by ``robots`` grippers (default grasp: the end
     edges), its E I and its edge count n = V - 1."""
     b = BEAM
-    obj = ObjectSpec(kind="rod", size=b["length"], vertices=b["vertices"], radius=b["radius"],
-                      young=b["young"], damping=b["damping"], mass=b["mass"])
+    obj = ObjectSpec(kind="rod", length=b["length"], vertices=b["vertices"], radius=b["radius"],
+                     young=b["young"], damping=b["damping"], mass=b["mass"])
     return _plant(obj, robots), b["young"] * second_moment(b["radius"]), b["vertices"] - 1
 
 
@@ -388,17 +395,18 @@ STRAINS = (0.001, 0.005, 0.01)
 MASSES = (0.05, 0.2)
 
 
-def _stretched(kind: str, size: float, sizes: tuple[int, ...], start: Callable[[int, float], np.ndarray],
-               robots: Callable[[int], int], measure: Callable[[MujocoPlant], float],
-               quantity: str) -> list[Measurement]:
+def _stretched(kind: str, length: Callable[[int], float], sizes: tuple[int, ...],
+               start: Callable[[int, float], np.ndarray], robots: Callable[[int], int],
+               measure: Callable[[MujocoPlant], float], quantity: str) -> list[Measurement]:
     """For V in ``sizes``, every mass in MASSES and strain in STRAINS: the object (``kind``,
-    ``size``, :data:`AXIAL`) starts at ``start(V, strain)`` ((V, 2) m, uniformly stretched;
+    ``length(V)``, :data:`AXIAL`) starts at ``start(V, strain)`` ((V, 2) m, uniformly stretched;
     its rest shape is not), held by ``robots(V)`` grippers; after settling, ``measure(plant)``
     against E A eps, A = pi r^2, eps the mean measured strain of the edges no gripper clamps."""
     EA = AXIAL["young"] * math.pi * AXIAL["radius"] ** 2
     out = []
     for V, mass, strain in itertools.product(sizes, MASSES, STRAINS):
-        obj = ObjectSpec(kind=kind, size=size, vertices=V, mass=mass, start=start(V, strain), **AXIAL)
+        obj = ObjectSpec(kind=kind, length=length(V), vertices=V, mass=mass, start=_points(start(V, strain)),
+                         **AXIAL)
         plant = _plant(obj, robots(V))
         value, note = _settle(plant, lambda: measure(plant))
         eps = float(plant.strain()[_free_edges(plant)].mean())
@@ -420,7 +428,7 @@ def axial_rod(memo: Memo) -> list[Measurement]:
     def line(V: int, strain: float) -> np.ndarray:
         return np.column_stack([np.linspace(-0.5, 0.5, V) * (1 + strain), np.zeros(V)])
 
-    return _stretched("rod", 1.0, (20, 40, 80), line, lambda V: 2, _pull, "axial grasp force, N")
+    return _stretched("rod", lambda V: 1.0, (20, 40, 80), line, lambda V: 2, _pull, "axial grasp force, N")
 
 
 def _hoop_tension(plant: MujocoPlant) -> float:
@@ -446,7 +454,8 @@ def hoop_ring(memo: Memo) -> list[Measurement]:
         a = 2 * np.pi * np.arange(V) / V
         return R * (1 + strain) * np.column_stack([np.cos(a), np.sin(a)])
 
-    return _stretched("ring", R, (20, 40, 80), circle, lambda V: V // 2, _hoop_tension, "hoop tension, N")
+    return _stretched("ring", lambda V: ring_length(R, V), (20, 40, 80), circle, lambda V: V // 2, _hoop_tension,
+                      "hoop tension, N")
 
 
 # --------------------------------------------------------------------------- contact
@@ -493,14 +502,14 @@ def interpenetration(memo: Memo) -> list[Measurement]:
     V = 40
     s = (np.arange(V - 1) + 0.5) / (V - 1)
     bumps = _chain(1.0 / (V - 1), 0.3 * np.sin(6 * np.pi * s))
-    rod = _plant(ObjectSpec(kind="rod", size=1.0, vertices=V, start=bumps, **CROWD), 4)
+    rod = _plant(ObjectSpec(kind="rod", length=1.0, vertices=V, start=_points(bumps), **CROWD), 4)
     q = rod.positions()
     target = np.column_stack([(np.arange(4) - 1.5) * 8 * r, q[:, 1]])
     rod_d, rod_at = _closest_approach(rod, (target - q) / SQUEEZE_TIME, np.zeros(4))
 
     V = 48
-    every_60_degrees = tuple(range(0, V, V // 6))
-    ring = _plant(ObjectSpec(kind="ring", size=0.2, vertices=V, grasp=every_60_degrees, **CROWD), 6)
+    every_60_degrees = list(range(0, V, V // 6))
+    ring = _plant(ObjectSpec(kind="ring", length=ring_length(0.2, V), vertices=V, grasp=every_60_degrees, **CROWD), 6)
     flat = np.array([[0.06, 0.0], [0.025, 0.02], [-0.025, 0.02],
                      [-0.06, 0.0], [-0.025, -0.02], [0.025, -0.02]])  # m
     turn = np.radians([0.0, 30.0, -30.0, 0.0, 30.0, -30.0])
@@ -531,7 +540,8 @@ def _ring_path() -> dict:
     (passive) force against the inward direction u; the energy is its work, the trapezoidal
     integral of f ds. Returns s (M,) m, f (M,) N and energy (M,) J."""
     V, R = 40, 0.2
-    plant = _plant(ObjectSpec(kind="ring", size=R, vertices=V, radius=0.01, young=1e6, damping=0.0), 1)
+    plant = _plant(ObjectSpec(kind="ring", length=ring_length(R, V), vertices=V, radius=0.01, young=1e6,
+                              damping=0.0, mass=0.1), 1)
     m, d = plant.model, plant.data
     v = V // 2
     qadr, dadr, axes = _vertex_slides(plant, v)
@@ -575,7 +585,7 @@ def ring_path_energy(memo: Memo) -> list[Measurement]:
 GRAVITY = 9.81
 CABLE = {"length": 1.0, "span": 0.8, "vertices": 31, "radius": 0.005, "young": 1e4, "mass": 0.1,
          "damping": 0.2, "height": 0.5}
-CLOTH = {"size": 0.4, "vertices": 9, "radius": 0.003, "young": 1e5, "mass": 0.1, "damping": 0.05}
+CLOTH = {"length": 0.4, "vertices": 9, "radius": 0.003, "young": 1e5, "mass": 0.1, "damping": 0.05}
 #: The 3D grasp-frame check: one gripper turns by TURN_DEG about TURN_AXIS in TURN_TIME.
 TURN_DEG, TURN_AXIS, TURN_TIME = 60.0, (1.0, 1.0, 1.0), 1.0
 
@@ -612,9 +622,9 @@ def _hanging_cable() -> dict:
     arc = np.linspace(-c["length"] / 2, c["length"] / 2, c["vertices"])
     z = np.sqrt(a**2 + arc**2)
     start = np.column_stack([a * np.arcsinh(arc / a), np.zeros_like(arc), c["height"] + z - z[0]])
-    obj = ObjectSpec(kind="cable", size=c["length"], vertices=c["vertices"], radius=c["radius"],
-                     young=c["young"], mass=c["mass"], damping=c["damping"], start=start,
-                     stretch="inextensible")
+    obj = ObjectSpec(kind="cable", length=c["length"], vertices=c["vertices"], radius=c["radius"],
+                     young=c["young"], mass=c["mass"], damping=c["damping"], start=_points(start),
+                     height=0.0, stretch="inextensible")
     plant = _spatial(obj, 2)
     sag, note = _settle(plant, plant.sag, rtol=1e-4)
     return {"sag": sag, "lift": float(plant.grasp_force()[:, 2].sum()), "note": note,
@@ -696,7 +706,8 @@ def grasp_frame_3d(memo: Memo) -> list[Measurement]:
     turns the rest offsets of the neighbours into the measured ones (Kabsch) relative to the
     commanded one. Both relative to the turn angle."""
     out = []
-    cable = ObjectSpec(kind="cable", size=0.5, vertices=21, radius=0.005, young=1e6, mass=0.05, damping=0.1)
+    cable = ObjectSpec(kind="cable", length=0.5, vertices=21, radius=0.005, young=1e6, mass=0.05, damping=0.1,
+                       height=0.0)
     for label, obj in (("cable end edge", cable), ("cloth corner frame", _cloth())):
         plant = _spatial(obj, 1, gravity=0.0)
         rows = plant.scene.clamped[0]

@@ -65,8 +65,8 @@ def two_d_arc() -> MujocoPlant:
     """The 160-vertex thin rod on an arc, in the plane (dof "2d"), held at its end edges."""
     V = 160
     start, _ = validation.discrete_arc(V, 1.0 / (V - 1), 2.0)
-    obj = ObjectSpec(kind="rod", size=1.0, vertices=V, radius=0.002, young=1e7, damping=1.0, mass=0.1,
-                     start=start)
+    obj = ObjectSpec(kind="rod", length=1.0, vertices=V, radius=0.002, young=1e7, damping=1.0, mass=0.1,
+                     start={"points": np.asarray(start).tolist()})
     return MujocoPlant(build(SceneSpec(object=obj, robots=2, ghosts=False)))
 
 
