@@ -31,6 +31,7 @@ __all__ = [
     "distances",
     "fit",
     "perp",
+    "proper_rotation",
     "rotation",
     "rotation_of",
     "rotation_vector",
@@ -188,6 +189,8 @@ class Shape:
                 "desired shape c has all its points at one place (c_s = 0): "
                 "give at least two distinct points"
             )
+        #: sqrt(c_s / N), m: the team size s_d of the desired shape at scale s_h = 1 (eq. 7).
+        self.unit_size = math.sqrt(self.c_s / self.N)
         self.c_io_perp = perp(self.c_io) if self.dim == 2 else None
         # (2, 2N) in 2D: (h1, h2) = h_basis @ q.ravel(), as sum_i c_io = 0 (eq. 3)
         self.h_basis = (
@@ -215,6 +218,13 @@ class Shape:
         plane or more."""
         singular, axes = np.linalg.svd(self.c_io, full_matrices=False)[1:]
         return axes[0] if singular[1] <= 1e-9 * singular[0] else None
+
+    def scale_of(self, size: float) -> float:
+        """The scale s_1 = size / sqrt(c_s / N) (eq. 7) at which the team has size ``size``, m
+        (S1's target); a ValueError unless ``size`` is a positive number of metres."""
+        if not (np.isfinite(size) and size > 0):
+            raise ValueError(f"target size must be a positive number of metres, got {size!r}")
+        return float(size) / self.unit_size
 
     def check(self, q) -> np.ndarray:
         """Validate positions q against this shape: (N, d), finite. Returns a float array."""
@@ -259,7 +269,7 @@ class Shape:
         d = (h @ self.h_image.T).reshape(q.shape) - q_io
         s_h = np.sqrt(h1 * h1 + h2 * h2)
         return Fit(H=H, s_h=s_h, alpha_h=np.where(s_h > 0.0, np.arctan2(h2, h1), 0.0), rotation=None,
-                   gamma=0.5 * np.einsum("tij,tij->t", d, d), s_d=s_h * math.sqrt(self.c_s / self.N),
+                   gamma=0.5 * np.einsum("tij,tij->t", d, d), s_d=s_h * self.unit_size,
                    s_q=np.sqrt(np.einsum("tij,tij->t", q_io, q_io) / self.N), c_s=self.c_s, q_o=q_o,
                    c_o=self.c_o, q_io=q_io, c_io=self.c_io, d=d)
 
@@ -284,7 +294,7 @@ class Shape:
             alpha_h=alpha_h,
             rotation=rotation,
             gamma=0.5 * float(np.sum(d * d)),
-            s_d=s_h * math.sqrt(self.c_s / self.N),
+            s_d=s_h * self.unit_size,
             s_q=math.sqrt(float(np.sum(q_io * q_io)) / self.N),
             c_s=self.c_s,
             q_o=q_o,
@@ -321,13 +331,23 @@ def umeyama(q_io: np.ndarray, c_io: np.ndarray, c_s: float) -> np.ndarray:
 
     q_io, c_io: (N, d) centred point sets; c_s = sum_i |c_io|^2. Returns the (d, d) matrix s R.
     """
-    sigma = q_io.T @ c_io  # cross-covariance sum_i q_io c_io^T, (d, d)
+    R, trace = proper_rotation(q_io.T @ c_io)  # of the cross-covariance sum_i q_io c_io^T
+    return (trace / c_s) * R  # the trace is >= 0: the scale is
+
+
+def proper_rotation(sigma: np.ndarray) -> tuple[np.ndarray, float]:
+    """The rotation R in SO(d) nearest a (d, d) matrix ``sigma`` (maximising trace(R^T sigma)),
+    by its SVD with the reflection correction (Umeyama 1991, Kabsch), and that trace.
+
+    Returns (R (d, d), trace(R^T sigma) >= 0). For a ``sigma`` that is a rotation to rounding,
+    R is its polar factor; for a cross-covariance sum_i a_i b_i^T, R turns the b_i onto the a_i
+    best in least squares.
+    """
     U, D, Vt = np.linalg.svd(sigma)
     S = np.ones(len(D))
     if _det(U) * _det(Vt) < 0.0:
-        S[-1] = -1.0  # reflection correction: a proper rotation
-    R = (U * S) @ Vt
-    return (float(np.dot(D, S)) / c_s) * R  # D sorted descending: the scale is >= 0
+        S[-1] = -1.0  # D sorted descending: flip the weakest axis, a proper rotation
+    return (U * S) @ Vt, float(np.dot(D, S))
 
 
 def _det(M: np.ndarray) -> float:

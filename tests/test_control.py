@@ -256,7 +256,7 @@ def test_s2_rotation_rate_and_scale(seed, n, angle, k_r):
     H, Hd = f.H, H_rate(c, law(q))
     s2 = f.s_h**2
     alpha_rate = (H[0, 0] * Hd[1, 0] - Hd[0, 0] * H[1, 0]) / s2
-    error = control.wrap_angle(angle - f.alpha_h)
+    error = control.wrap(angle - f.alpha_h)
     expected = -1.5 * k_r * np.sum(c.c_io[0] ** 2) / c.c_s * error
     assert alpha_rate == pytest.approx(expected, rel=1e-9, abs=1e-12)
     assert (H[0, 0] * Hd[0, 0] + H[1, 0] * Hd[1, 0]) / f.s_h == pytest.approx(0.0, abs=1e-10 * (1 + f.s_h))
@@ -280,10 +280,18 @@ def test_s2_reaches_the_angle_without_rescaling():
 
 
 def test_wrap_angle():
-    assert control.wrap_angle(3 * math.pi) == pytest.approx(math.pi)
-    assert control.wrap_angle(-math.pi) == pytest.approx(math.pi)
-    assert control.wrap_angle(2 * math.pi - 0.1) == pytest.approx(-0.1)
-    assert control.wrap_angle(0.5) == 0.5
+    assert control.wrap(3 * math.pi) == pytest.approx(math.pi)
+    assert control.wrap(-math.pi) == pytest.approx(math.pi)
+    assert control.wrap(2 * math.pi - 0.1) == pytest.approx(-0.1)
+    assert control.wrap(0.5) == 0.5
+
+
+def test_wrap_of_an_array_is_the_array_of_the_wraps_of_its_floats():
+    a = np.array([[3 * math.pi, -math.pi], [2 * math.pi - 0.1, 0.5]])
+    w = control.wrap(a)
+    assert w.shape == (2, 2)
+    np.testing.assert_allclose(w, [[control.wrap(float(x)) for x in row] for row in a], rtol=0, atol=1e-15)
+    assert w[0, 1] == math.pi  # the interval is (-pi, pi] for arrays too
 
 
 # --- transport and saturation --------------------------------------------------------------

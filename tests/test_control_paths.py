@@ -45,7 +45,7 @@ def expected(name, kw, c, q, k):
     elif name == "fix_size":
         u[r] = k[r] * (kw["size"] / math.sqrt(f.c_s / len(c)) / f.s_h * hc[r] - q_io[r])
     else:
-        error = deformation.wrap_angle(kw["angle"] - f.alpha_h)
+        error = control.wrap(kw["angle"] - f.alpha_h)
         u[r] -= k[r] * kw["k_r"] * error * turn[r]
     return u
 

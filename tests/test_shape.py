@@ -175,6 +175,32 @@ def test_3d_fit_keeps_a_proper_rotation_for_mirror_images(seed, n):
         assert 0.5 * np.sum((f.q_io - f.c_io @ Hg.T) ** 2) >= f.gamma - 1e-12
 
 
+@given(seeds, dims)
+def test_proper_rotation_is_the_polar_factor_of_a_rotation_and_flips_a_reflection(seed, dim):
+    rng = np.random.default_rng(seed)
+    R = random_rotation(rng, dim)
+    near, trace = shape.proper_rotation(R + 1e-9 * rng.standard_normal((dim, dim)))
+    np.testing.assert_allclose(near, R, atol=1e-8)
+    assert trace == pytest.approx(dim, abs=1e-7)
+    mirror = np.diag([1.0] * (dim - 1) + [-1.0])
+    flipped, trace = shape.proper_rotation(R @ mirror)
+    assert np.linalg.det(flipped) == pytest.approx(1.0)
+    assert trace == pytest.approx(dim - 2.0, abs=1e-9)  # one axis reversed: the best a rotation does
+
+
+def test_scale_of_a_size_is_the_size_over_the_unit_size_of_eq_7():
+    s = shape.Shape([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])  # c_s = 8, N = 4
+    assert s.unit_size == math.sqrt(2.0)
+    assert s.scale_of(1.0) == 1.0 / math.sqrt(2.0)
+    assert shape.fit(s.c * s.scale_of(0.5), s).s_d == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("size", [0.0, -1.0, math.nan, math.inf])
+def test_scale_of_refuses_a_size_that_is_not_a_positive_number(size):
+    with pytest.raises(ValueError, match="target size must be a positive number of metres"):
+        shape.Shape([[0.0, 0.0], [1.0, 0.0]]).scale_of(size)
+
+
 def test_alpha_is_zero_when_the_scale_is_zero():
     c = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     q = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [1.0, 0.0]])  # orthogonal to c's images

@@ -38,7 +38,7 @@ from pydantic_core import PydanticCustomError
 
 from deformbench import control, laws, seeds
 from deformbench.config import cost
-from deformbench.shape import Shape, direction, distances, rotation
+from deformbench.shape import Shape, direction, distances, proper_rotation, rotation
 from deformbench.sweep import grid
 
 __all__ = [
@@ -887,7 +887,7 @@ class Config(Section):
                 raise fail(exc.message(), "phases", i, *exc.context["at"]) from None
             _check_observable(phase, shape, i)
             if isinstance(phase, (FixSizePhase, TrackPhase)):
-                phase._s_1 = phase.size / math.sqrt(shape.c_s / shape.N)
+                phase._s_1 = shape.scale_of(phase.size)
         self._check_law(law, shape)
 
     def _check_law(self, law: laws.Law, shape: Shape) -> None:
@@ -994,8 +994,7 @@ def _proper_rotation(rows: list[list[float]]) -> np.ndarray:
         what = "a reflection (det < 0)" if error <= 1e-6 else f"not orthonormal (R R^T - I up to {error:.2g})"
         raise fail(f"rotation is {what}: give the rows of a proper rotation matrix, or the target "
                    "as angle_deg about axis", "rotation")
-    U, _, Vt = np.linalg.svd(R)
-    return U @ Vt
+    return proper_rotation(R)[0]
 
 
 def _set(model: BaseModel, key: str, value) -> None:

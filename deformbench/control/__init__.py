@@ -15,9 +15,8 @@ from deformbench.control.deformation import (
     Spin,
     Standard,
     Track,
-    wrap_angle,
 )
-from deformbench.control.orientation import desired_orientations, orientation_rates
+from deformbench.control.orientation import desired_orientations, orientation_rates, wrap
 from deformbench.control.phased import Phased
 from deformbench.control.spatial import FixSize3, Rotate3, Spin3, Track3
 
@@ -48,5 +47,5 @@ __all__ = [
     "orientation_rates",
     "register",
     "saturate",
-    "wrap_angle",
+    "wrap",
 ]

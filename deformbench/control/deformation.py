@@ -29,6 +29,7 @@ import numpy as np
 
 from deformbench import blas
 from deformbench.control.base import Controller, per_robot, register
+from deformbench.control.orientation import wrap
 from deformbench.shape import umeyama, perp
 
 __all__ = [
@@ -39,17 +40,10 @@ __all__ = [
     "Spin",
     "Standard",
     "Track",
-    "wrap_angle",
 ]
 
 #: Largest 2D team for which the standard law runs as one precomputed dense (2N, 2N) matrix.
 DENSE_MAX_N = 48
-
-
-def wrap_angle(a: float) -> float:
-    """An angle in radians wrapped to (-pi, pi]."""
-    w = math.remainder(a, math.tau)
-    return math.pi if w == -math.pi else w
 
 
 def _linear_matrix(shape, a, b, k) -> np.ndarray:
@@ -249,10 +243,8 @@ class FixSize(_Planar):
     def __init__(self, shape, *, size: float, robot: int = 0, **kwargs):
         super().__init__(shape, **kwargs)
         self.robot = self._special(robot)
-        if not (np.isfinite(size) and size > 0):
-            raise ValueError(f"target size must be a positive number of metres, got {size!r}")
+        self.s_1 = self.shape.scale_of(size)
         self.size = float(size)
-        self.s_1 = self.size / math.sqrt(self.shape.c_s / self.shape.N)
         self._linear()
 
     def _correct(self, u, h1, h2, t):
@@ -292,7 +284,7 @@ class Rotate(_Planar):
         # -k_0 z_0 (H c_0o)^perp with z_0 = k_r wrap(alpha_1 - alpha_h)
         alpha_h = math.atan2(h2, h1) if (h1 or h2) else 0.0
         r = self.robot
-        f = self.gain_of(r) * self.k_r * wrap_angle(self.angle - alpha_h)
+        f = self.gain_of(r) * self.k_r * wrap(self.angle - alpha_h)
         x, y = self._image(h1, h2)
         u[r, 0] += f * y
         u[r, 1] -= f * x

@@ -34,13 +34,13 @@ def chain_directions(points: Sequence[Sequence[float]]) -> list[float]:
     chain theta_i^d = a_{i-1} + wrap(a_i - a_{i-1}) / 2 with a_i the angle of q_{i+1,i}.
     """
     a = [math.atan2(y1 - y0, x1 - x0) for (x0, y0), (x1, y1) in zip(points, points[1:])]
-    inner = [p + 0.5 * math.remainder(n - p, math.tau) for p, n in zip(a, a[1:])]
+    inner = [p + 0.5 * wrap(n - p) for p, n in zip(a, a[1:])]
     return [a[0], *inner, a[-1]]
 
 
 def turn_rates(directions: Sequence[float], theta: Sequence[float], gain: float) -> list[float]:
     """Angular rates k_a wrap(theta^d_i - theta_i) of eq. 31, rad/s, for one gain k_a."""
-    return [gain * math.remainder(d - t, math.tau) for d, t in zip(directions, theta)]
+    return [gain * wrap(d - t) for d, t in zip(directions, theta)]
 
 
 def desired_orientations(q: np.ndarray) -> np.ndarray:
@@ -51,8 +51,15 @@ def desired_orientations(q: np.ndarray) -> np.ndarray:
     return wrap(np.array(chain_directions(q.tolist())))
 
 
-def wrap(a: np.ndarray) -> np.ndarray:
-    """Angles wrapped to (-pi, pi]."""
+def wrap(a):
+    """Angles, rad, wrapped to (-pi, pi]: a float for a float, an array for an array (any shape).
+
+    A float is wrapped exactly (the IEEE remainder by 2 pi); an array as pi - mod(pi - a, 2 pi),
+    which rounds pi - a first (an error up to an ulp of pi, 4e-16 rad), in one vectorised pass.
+    """
+    if isinstance(a, float):
+        w = math.remainder(a, math.tau)
+        return math.pi if w == -math.pi else w
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
@@ -107,7 +114,7 @@ class OrientationLaw:
         """Remember each gripper's angle to its chain direction at the start (closed chains)."""
         if self.closed:
             targets = self._targets(np.asarray(q, dtype=float).tolist())
-            self._offset = [math.remainder(t - d, math.tau) for t, d in zip(np.asarray(theta).tolist(), targets)]
+            self._offset = [wrap(t - d) for t, d in zip(np.asarray(theta).tolist(), targets)]
 
     def __call__(self, q: np.ndarray, theta: np.ndarray) -> list[float]:
         """(N,) rates k_a wrap(theta^d - theta), rad/s, for positions q (N, 2) and angles theta (N,)."""

@@ -69,10 +69,8 @@ class FixSize3(_Spatial):
     def __init__(self, shape, *, size: float, robot: int = 0, **kwargs):
         super().__init__(shape, **kwargs)
         self.robot = self.special_robot(robot)
-        if not (np.isfinite(size) and size > 0):
-            raise ValueError(f"target size must be a positive number of metres, got {size!r}")
+        self.s_1 = self.shape.scale_of(size)
         self.size = float(size)
-        self.s_1 = self.size / math.sqrt(self.shape.c_s / self.shape.N)
 
     def _add(self, u, fit, t):
         _grow(u, fit, self.gain_of(self.robot), self.s_1, self.shape.c_io, self.robot)

@@ -28,7 +28,7 @@ from deformbench import quaternion
 from deformbench.physics import readout, scene as names
 from deformbench.physics.plant import FlexPlant
 from deformbench.physics.scene import AXES, Scene
-from deformbench.shape import rotation
+from deformbench.shape import proper_rotation, rotation
 
 __all__ = ["SpatialPlant", "align"]
 
@@ -50,9 +50,7 @@ def align(rest: np.ndarray, now: np.ndarray) -> np.ndarray:
             axis = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
             sin = np.linalg.norm(axis)
         return rotation(axis, float(np.arctan2(sin, cos)))
-    u, _, vt = np.linalg.svd(now.T @ rest)
-    fix = np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))])
-    return u @ fix @ vt
+    return proper_rotation(now.T @ rest)[0]
 
 
 class SpatialPlant(FlexPlant):
