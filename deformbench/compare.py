@@ -32,6 +32,7 @@ import numpy as np
 
 from deformbench import laws, metrics, rundir
 from deformbench.config import ConfigError
+from deformbench.errors import Status
 from deformbench.sweep import engine, grid
 from deformbench.sweep.stats import Estimate, format_number, mean_ci
 
@@ -121,7 +122,7 @@ def _laws(report: engine.Report, columns: dict[str, str]) -> list[str]:
 
 
 def _completed(report: engine.Report, columns: dict[str, str], law: str) -> list[dict]:
-    return [r for r in report.rows if columns[r["point"]] == law and r["status"] == "completed"]
+    return [r for r in report.rows if columns[r["point"]] == law and r["status"] == Status.COMPLETED]
 
 
 def _estimates(report: engine.Report, columns: dict[str, str]) -> list[tuple[metrics.Metric, dict[str, Estimate]]]:
@@ -176,7 +177,7 @@ def table(report: engine.Report, command: str | None = None) -> str:
             cells.append(f"**{cell}**" if law in best else cell)
         lines.append(f"| `{m.name}` | {m.better or ''} | " + " | ".join(cells) + " |")
         legend.append(f"- `{m.name}`: {m.description}")
-    failed = [r for r in report.rows if r["status"] != "completed"]
+    failed = [r for r in report.rows if r["status"] != Status.COMPLETED]
     notes = [f"- {r['point']}: {r['status']}: {r['message']}" for r in failed]
     lines += ["", *legend]
     if notes:

@@ -4,6 +4,7 @@ Catch :class:`Error` to handle them all (the ``deformbench`` command does, once,
 its message as one line with exit status 2):
 
 - :class:`ConfigError`: an experiment file, override or argument that cannot be used;
+- :class:`SpecError`: a physics spec value that cannot be used (its key path carried as data);
 - :class:`RunFolderError`: a run or sweep folder that cannot be written as asked;
 - :class:`BackendError`: a sweep backend that is missing or unreachable;
 - :class:`ActionError`: an environment action of the wrong shape or kind (not real numbers);
@@ -11,7 +12,7 @@ its message as one line with exit status 2):
   :class:`Diverged` is a simulation that went wrong on the way (non-finite state, unstable
   physics) and ends a run with :attr:`Status.DIVERGED`.
 
-The first four are also ``ValueError`` (bad input), so code written against the builtin keeps
+These five are also ``ValueError`` (bad input), so code written against the builtin keeps
 working.
 """
 
@@ -19,7 +20,8 @@ from __future__ import annotations
 
 import enum
 
-__all__ = ["ActionError", "BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RunFolderError", "Status"]
+__all__ = ["ActionError", "BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RunFolderError", "SpecError",
+           "Status"]
 
 
 class Error(Exception):
@@ -28,6 +30,19 @@ class Error(Exception):
 
 class ConfigError(Error, ValueError):
     """An experiment (file, override, argument) that cannot be used; the message says where and why."""
+
+
+class SpecError(Error, ValueError):
+    """A value of a physics spec (:mod:`deformbench.physics.spec`) that cannot be used.
+
+    Args:
+        at: the key path of the value, section first, e.g. ("object", "radius").
+        reason: what is wrong with it and how to fix it; the message is "object.radius: reason".
+    """
+
+    def __init__(self, at: tuple[str, ...], reason: str):
+        super().__init__(f"{'.'.join(at)}: {reason}")
+        self.at, self.reason = at, reason
 
 
 class RunFolderError(Error, ValueError):

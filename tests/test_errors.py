@@ -9,7 +9,8 @@ from deformbench import config, errors, laws, rundir
 from deformbench.registry import Registry, did_you_mean
 from deformbench.sweep import backends
 
-CLASSES = [errors.ConfigError, errors.RunFolderError, errors.BackendError, errors.PhysicsError, errors.Diverged]
+CLASSES = [errors.ConfigError, errors.RunFolderError, errors.BackendError, errors.SpecError, errors.PhysicsError,
+           errors.Diverged]
 
 
 @pytest.mark.parametrize("cls", CLASSES)
@@ -18,7 +19,7 @@ def test_every_error_is_a_deformbench_error(cls):
     assert deformbench.Error is errors.Error
 
 
-@pytest.mark.parametrize("cls", CLASSES[:3])
+@pytest.mark.parametrize("cls", CLASSES[:4])
 def test_input_errors_are_value_errors(cls):
     assert issubclass(cls, ValueError)
 
@@ -39,6 +40,25 @@ def test_diverged_message():
     exc = errors.Diverged(12, 0.125, "robot positions became non-finite")
     assert str(exc) == "robot positions became non-finite at step 12 (t = 0.125 s)"
     assert (exc.step, exc.t, exc.reason) == (12, 0.125, "robot positions became non-finite")
+
+
+def test_spec_error_carries_its_key_path_as_data():
+    exc = errors.SpecError(("object", "radius"), "0.05 m is too thick")
+    assert str(exc) == "object.radius: 0.05 m is too thick"
+    assert (exc.at, exc.reason) == (("object", "radius"), "0.05 m is too thick")
+
+
+def test_a_spec_error_is_located_at_the_experiment_key_it_carries(monkeypatch):
+    from deformbench.physics import spec
+
+    def refuse(self):
+        raise errors.SpecError(("scene", "robots"), "must be an integer >= 1, got 0")
+
+    monkeypatch.setattr(spec.SceneSpec, "__post_init__", refuse)
+    body = {"simulator": "mujoco", "duration": 1.0, "dt": 0.01, "team": {"shape": {"polygon": {"sides": 4, "radius": 0.2}}}}
+    with pytest.raises(errors.ConfigError) as info:
+        config.validate(body, "x.yaml")
+    assert str(info.value) == "x.yaml: team: must be an integer >= 1, got 0"
 
 
 def test_status_is_a_string():

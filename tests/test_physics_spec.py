@@ -11,10 +11,10 @@ from deformbench.physics.spec import Floor, GripperSpec, ObjectSpec, SceneSpec
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"kind": "rope"}, "object.kind must be one of rod, ring, sheet"),
+    ({"kind": "rope"}, "object.kind: must be one of rod, ring, sheet"),
     ({"vertices": 2}, "object.vertices"),
-    ({"young": -1.0}, "object.young must be a finite number > 0"),
-    ({"poisson": 0.5}, "object.poisson must be in"),
+    ({"young": -1.0}, "object.young: must be a finite number > 0"),
+    ({"poisson": 0.5}, "object.poisson: must be in"),
     ({"vertices": 200, "radius": 0.01}, "must exceed 2 * radius"),
     ({"grasp": (0, 0)}, "holds a vertex twice"),
     ({"grasp": (0, 99)}, "vertex indices in 0..40"),
@@ -32,11 +32,11 @@ def test_start_shape_must_keep_edge_lengths():
 
 
 def test_scene_and_gripper_specs_reject_bad_values():
-    with pytest.raises(ValueError, match="grippers.actuation must be one of mocap, position"):
+    with pytest.raises(ValueError, match="grippers.actuation: must be one of mocap, position"):
         GripperSpec(actuation="velocity")
     with pytest.raises(ValueError, match="one grasp vertex per robot"):
         SceneSpec(object=ObjectSpec(grasp=(0, 10, 20)), robots=4)
-    with pytest.raises(ValueError, match="gravity must stay zero with a floor"):
+    with pytest.raises(ValueError, match="scene.gravity: must stay zero with a floor"):
         SceneSpec(floor=Floor(), gravity=(0, 0, -9.81))
     with pytest.raises(ValueError, match="keep grasp vertices at least 2 apart"):
         physics.build(SceneSpec(object=ObjectSpec(grasp=(0, 1, 20, 40))))

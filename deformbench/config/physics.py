@@ -9,12 +9,12 @@ experiments never load MuJoCo.
 from __future__ import annotations
 
 import math
-import re
 from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, PrivateAttr, model_validator
 
+from deformbench.errors import SpecError
 from deformbench.config import cost
 from deformbench.config.models import (
     SIMULATORS,
@@ -245,8 +245,10 @@ class MujocoConfig(Config):
                        "object", "start", "points")
         try:
             self._spec = self._build_spec()
-        except ValueError as exc:  # the spec's messages start with the key they are about
-            raise fail(*_locate(str(exc))) from None
+        except SpecError as exc:
+            raise fail(exc.reason, *_config_key(exc.at)) from None
+        except ValueError as exc:  # a rule without a key of its own (the start arc, say)
+            raise fail(str(exc), "object") from None
 
     @property
     def spatial(self) -> bool:
@@ -379,15 +381,13 @@ def _edges(o) -> int:
     return o.vertices if o.kind == "ring" else o.vertices - 1
 
 
-def _locate(message: str) -> tuple[str, ...]:
-    """(message, *key path) from a physics spec error such as 'object.radius must be ...'."""
-    m = re.match(r"^(object|grippers|floor|scene)(?:\.(\w+))?:? (.*)$", message, re.S)
-    if m is None:
-        return message, "object"
-    section, key, rest = m.groups()
+def _config_key(at: tuple[str, ...]) -> tuple[str, ...]:
+    """The experiment's key path of a physics spec key path (:attr:`SpecError.at`): the scene's
+    keys are the experiment's own (its robots the team), the other sections are sections."""
+    section, *key = at
     if section == "scene":
-        return rest, *(("team",) if key == "robots" else (key,) if key else ())
-    return rest, section, *((key,) if key else ())
+        return ("team",) if key == ["robots"] else tuple(key)
+    return at
 
 
 SIMULATORS["mujoco"] = MujocoConfig

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from deformbench.errors import SpecError
 from deformbench.physics import stiffness
 
 __all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "KINDS", "ACTUATIONS", "GRIDS", "SPATIAL",
@@ -32,11 +33,11 @@ def _positive(owner: str, name: str, value, *, allow_zero: bool = False) -> floa
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{owner}.{name} must be a number, got {value!r}") from None
+        raise SpecError((owner, name), f"must be a number, got {value!r}") from None
     ok = v >= 0 if allow_zero else v > 0
     if not (math.isfinite(v) and ok):
         bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{owner}.{name} must be a finite number {bound}, got {value!r}")
+        raise SpecError((owner, name), f"must be a finite number {bound}, got {value!r}")
     return v
 
 
@@ -96,12 +97,12 @@ class ObjectSpec:
     def __post_init__(self):
         own = "object"
         if self.kind not in KINDS:
-            raise ValueError(f"object.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
+            raise SpecError(("object", "kind"), f"must be one of {', '.join(KINDS)}, got {self.kind!r}")
         if self.stretch not in STRETCH:
-            raise ValueError(f"object.stretch must be one of {', '.join(STRETCH)}, got {self.stretch!r}")
+            raise SpecError(("object", "stretch"), f"must be one of {', '.join(STRETCH)}, got {self.stretch!r}")
         for name in ("contact", "clamp"):
             if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"object.{name} must be true or false, got {getattr(self, name)!r}")
+                raise SpecError(("object", name), f"must be true or false, got {getattr(self, name)!r}")
         _positive(own, "size", self.size)
         _positive(own, "radius", self.radius)
         _positive(own, "young", self.young)
@@ -109,20 +110,20 @@ class ObjectSpec:
         _positive(own, "mass", self.mass)
         _positive(own, "height", self.height, allow_zero=True)
         if not (isinstance(self.poisson, (int, float)) and 0.0 <= self.poisson < 0.5):
-            raise ValueError(f"object.poisson must be in [0, 0.5), got {self.poisson!r}")
+            raise SpecError(("object", "poisson"), f"must be in [0, 0.5), got {self.poisson!r}")
         least = 6 if self.kind == "ring" else 3
         if not isinstance(self.vertices, (int, np.integer)) or self.vertices < least:
             per = " per side" if self.kind in GRIDS else ""
-            raise ValueError(f"object.vertices ({self.kind}) must be an integer >= {least}{per}, "
+            raise SpecError(("object", "vertices"), f"({self.kind}) must be an integer >= {least}{per}, "
                              f"got {self.vertices!r}")
         self.check_spacing(0.0)
         if self.grasp is not None:
             g = tuple(self.grasp)
             if not all(isinstance(v, (int, np.integer)) and 0 <= v < self.vertex_count for v in g):
-                raise ValueError(f"object.grasp must list vertex indices in 0..{self.vertex_count - 1}, "
+                raise SpecError(("object", "grasp"), f"must list vertex indices in 0..{self.vertex_count - 1}, "
                                  f"got {self.grasp!r}")
             if len(set(g)) != len(g):
-                raise ValueError(f"object.grasp holds a vertex twice: {self.grasp!r}; one vertex per robot")
+                raise SpecError(("object", "grasp"), f"holds a vertex twice: {self.grasp!r}; one vertex per robot")
             object.__setattr__(self, "grasp", tuple(int(v) for v in g))
         if self.start is not None:
             object.__setattr__(self, "start", self._checked_start(self.start))
@@ -176,8 +177,8 @@ class ObjectSpec:
         most = self.most_vertices(need)
         fewer = (f", at most {most} object.vertices{per}" if most >= (6 if self.kind == "ring" else 3)
                  else "")
-        raise ValueError(
-            f"object.radius: {self.radius:.4g} m is too thick for the vertex spacing {self.spacing:.4g} m of "
+        raise SpecError(("object", "radius"),
+            f"{self.radius:.4g} m is too thick for the vertex spacing {self.spacing:.4g} m of "
             f"{self.vertices} vertices{per}: the spacing must exceed {rule} = {need:.4g} m (MuJoCo's "
             f"flexcomp rule): use object.radius < {self.radius * self.spacing / need:.4g} m{fewer} or a "
             "longer object")
@@ -186,13 +187,13 @@ class ObjectSpec:
         try:
             a = np.array(start, dtype=float)
         except (TypeError, ValueError):
-            raise ValueError("object.start must be a (V, 2) or (V, 3) array of vertex positions") from None
+            raise SpecError(("object", "start"), "must be a (V, 2) or (V, 3) array of vertex positions") from None
         V = self.vertex_count
         if a.ndim != 2 or a.shape[0] != V or a.shape[1] not in (2, 3):
-            raise ValueError(f"object.start must have shape ({V}, 2) or ({V}, 3) (one row per vertex), "
+            raise SpecError(("object", "start"), f"must have shape ({V}, 2) or ({V}, 3) (one row per vertex), "
                              f"got {a.shape}")
         if not np.all(np.isfinite(a)):
-            raise ValueError("object.start must be finite")
+            raise SpecError(("object", "start"), "must be finite")
         if a.shape[1] == 2:
             a = np.column_stack([a, np.full(V, self.radius + self.height)])
         if self.kind not in GRIDS:
@@ -200,8 +201,8 @@ class ObjectSpec:
             stretch = np.linalg.norm(np.diff(loop, axis=0), axis=1) / self.spacing - 1.0
             worst = int(np.argmax(np.abs(stretch)))
             if abs(stretch[worst]) > 0.02:
-                raise ValueError(
-                    f"object.start: edge {worst} has length {(1 + stretch[worst]) * self.spacing:.4g} m, "
+                raise SpecError(("object", "start"),
+                    f"edge {worst} has length {(1 + stretch[worst]) * self.spacing:.4g} m, "
                     f"the rest length is {self.spacing:.4g} m; resample the start shape at equal "
                     "arc-length spacing (the edges are inextensible)"
                 )
@@ -248,7 +249,7 @@ class GripperSpec:
     def __post_init__(self):
         own = "grippers"
         if self.actuation not in ACTUATIONS:
-            raise ValueError(f"grippers.actuation must be one of {', '.join(ACTUATIONS)}, "
+            raise SpecError(("grippers", "actuation"), f"must be one of {', '.join(ACTUATIONS)}, "
                              f"got {self.actuation!r}")
         for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
             _positive(own, name, getattr(self, name))
@@ -314,39 +315,39 @@ class SceneSpec:
 
     def __post_init__(self):
         if not isinstance(self.object, ObjectSpec):
-            raise ValueError(f"scene.object must be an ObjectSpec, got {type(self.object).__name__}")
+            raise SpecError(("scene", "object"), f"must be an ObjectSpec, got {type(self.object).__name__}")
         if not isinstance(self.grippers, GripperSpec):
-            raise ValueError(f"scene.grippers must be a GripperSpec, got {type(self.grippers).__name__}")
+            raise SpecError(("scene", "grippers"), f"must be a GripperSpec, got {type(self.grippers).__name__}")
         if self.floor is not None and not isinstance(self.floor, Floor):
-            raise ValueError(f"scene.floor must be a Floor or None, got {type(self.floor).__name__}")
+            raise SpecError(("scene", "floor"), f"must be a Floor or None, got {type(self.floor).__name__}")
         if not isinstance(self.robots, (int, np.integer)) or self.robots < 1:
-            raise ValueError(f"scene.robots must be an integer >= 1, got {self.robots!r}")
+            raise SpecError(("scene", "robots"), f"must be an integer >= 1, got {self.robots!r}")
         if self.object.grasp is not None and len(self.object.grasp) != self.robots:
-            raise ValueError(f"object.grasp lists {len(self.object.grasp)} vertices for "
+            raise SpecError(("object", "grasp"), f"lists {len(self.object.grasp)} vertices for "
                              f"{self.robots} robots: give one grasp vertex per robot")
         _positive("scene", "dt", self.dt)
         if self.dt > 0.01:
-            raise ValueError(f"scene.dt = {self.dt} s is too coarse for the flex; use <= 0.01 s")
+            raise SpecError(("scene", "dt"), f"{self.dt} s is too coarse for the flex; use <= 0.01 s")
         g = np.array(self.gravity, dtype=float)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
-            raise ValueError(f"scene.gravity must be three finite numbers, got {self.gravity!r}")
+            raise SpecError(("scene", "gravity"), f"must be three finite numbers, got {self.gravity!r}")
         if self.floor is not None and np.any(g != 0):
-            raise ValueError("scene.gravity must stay zero with a floor: the floor sets gravity "
+            raise SpecError(("scene", "gravity"), "must stay zero with a floor: the floor sets gravity "
                              "(0, 0, -floor.gravity)")
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
         self.object.check_spacing(self.contact_margin)
         edge, obj = self.edge_spring, self.object
         if edge is not None and edge.clamped and not obj.clamp:
             largest = stiffness.largest_step(edge.requested, 1.0 / obj.vertex_mass)
-            raise ValueError(
-                f"scene.dt {self.dt:g} s is too coarse to hold the edges' stiffness E A / l0 = "
+            raise SpecError(("scene", "dt"),
+                f"{self.dt:g} s is too coarse to hold the edges' stiffness E A / l0 = "
                 f"{edge.requested:.4g} N/m (vertex mass {obj.vertex_mass:.3g} kg): use dt <= "
                 f"{largest:.3g} s, a heavier object or a lower young, or allow clamping "
                 "(object.clamp: true)")
         for name in ("width", "height"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or not 16 <= v <= 4096:
-                raise ValueError(f"scene.{name} must be an integer number of pixels in 16..4096, got {v!r}")
+                raise SpecError(("scene", name), f"must be an integer number of pixels in 16..4096, got {v!r}")
         if self.view is not None:
             _positive("scene", "view", self.view)
 

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from deformbench.errors import SpecError
 from deformbench.physics.spec import ObjectSpec
 
 __all__ = ["arc", "clamped", "contour", "default_grasp", "grasp_rest_distances", "rest_vertices", "tangent_edges"]
@@ -98,7 +99,7 @@ def tangent_edges(obj: ObjectSpec, grasp) -> np.ndarray:
         if obj.kind in _OPEN:
             edges.append((v, v + 1) if v < obj.vertices - 1 else (v - 1, v))
         elif v not in pos:
-            raise ValueError(f"object.grasp[{i}] = {v} is not on the {obj.kind}'s contour; grasp a "
+            raise SpecError(("object", "grasp"), f"[{i}] = {v} is not on the {obj.kind}'s contour; grasp a "
                              f"boundary vertex (ix or iy in {{0, {obj.vertices - 1}}})")
         else:
             edges.append((v, int(c[(pos[v] + 1) % len(c)])))
@@ -131,8 +132,8 @@ def _unshared(held: np.ndarray, grasp, what: str) -> None:
     """ValueError if two grippers' clamped vertices (rows of ``held``) overlap."""
     flat = held.ravel()
     if len(set(flat.tolist())) != flat.size:
-        raise ValueError(
-            f"object.grasp {tuple(grasp)}: each gripper clamps {what}, so two grippers would "
+        raise SpecError(("object", "grasp"),
+            f"{tuple(grasp)}: each gripper clamps {what}, so two grippers would "
             "share a vertex; keep grasp vertices at least 2 apart"
         )
 

@@ -45,6 +45,7 @@ from pathlib import Path
 from deformbench import __version__, config, metrics, rundir, runner, signals
 from deformbench.config import ConfigError
 from deformbench.config import overrides as _overrides
+from deformbench.errors import Status
 from deformbench.sweep import grid
 from deformbench.sweep.backends import Backend
 from deformbench.sweep.grid import Point
@@ -60,7 +61,7 @@ MARKER = "sweep.json"
 KIND = "deformbench sweep"
 ERROR_FILE = "error.txt"
 #: Statuses of a run that a resumed sweep keeps.
-FINISHED = ("completed", "diverged")
+FINISHED = tuple(s for s in Status if s.finished)
 #: summary.json keys of results.csv besides the metrics of :data:`deformbench.metrics.METRICS`.
 SUMMARY_COLUMNS = ("wall_time", "gamma_initial", "gamma_final")
 #: Metrics of the table printed at the end of a sweep.
@@ -97,7 +98,7 @@ class Result:
     """
 
     name: str
-    status: str
+    status: Status
     message: str
     run: runner.RunResult | None = None
     error: str | None = None
@@ -116,10 +117,10 @@ def run_point(task: Task) -> Result:
         cfg = config.validate(task.config, task.name)
         with signals.handled(stop.handler):
             result = runner.execute(cfg, stop=stop)
-        return Result(task.name, str(result.status), result.message, result, signum=stop.signum)
+        return Result(task.name, result.status, result.message, result, signum=stop.signum)
     except (Exception, SystemExit) as exc:  # sys.exit() in a law or policy fails its point, not the sweep
         message = f"{type(exc).__name__}: {exc}".splitlines()[0]
-        return Result(task.name, "error", message, error=traceback.format_exc())
+        return Result(task.name, Status.ERROR, message, error=traceback.format_exc())
 
 
 @dataclass(frozen=True)
@@ -208,7 +209,7 @@ class Report:
         """128 + signal when stopped; 1 if a run diverged or failed; else 0."""
         if self.signal is not None:
             return 128 + self.signal
-        return 0 if set(self.counts) <= {"completed"} else 1
+        return 0 if set(self.counts) <= {Status.COMPLETED} else 1
 
 
 def execute(plan: Plan, out: str | Path, backend: Callable[[int], Backend], *, resume: bool = False,
@@ -281,7 +282,7 @@ def summary_table(report: Report) -> str:
     groups = group(report.rows, keys)
     body = []
     for values, rows in list(groups.items())[:TABLE_ROWS]:
-        done = [r for r in rows if r["status"] == "completed"]
+        done = [r for r in rows if r["status"] == Status.COMPLETED]
         other = len(rows) - len(done)
         runs = f"{len(done)} ok" + (f", {other} not" if other else "")
         body.append([*values, runs, *(mean_ci(r[m] for r in done).format() for m in HEADLINE)])
@@ -294,7 +295,7 @@ def summary_table(report: Report) -> str:
 def _failed(name: str, exc: BaseException) -> Result:
     """The error of a point whose worker failed (it died, or the cluster lost it)."""
     message = f"{type(exc).__name__}: {exc}".splitlines()[0]
-    return Result(name, "error", message, error="".join(traceback.format_exception(exc)))
+    return Result(name, Status.ERROR, message, error="".join(traceback.format_exception(exc)))
 
 
 def _check_folder(out: Path, resume: bool, force: bool) -> None:
@@ -362,7 +363,7 @@ def _row(point: Point, summary: Mapping) -> dict:
     return {
         "point": point.name,
         **point.params,
-        "status": summary.get("status", "pending"),
+        "status": summary.get("status", Status.PENDING),
         "message": summary.get("message", ""),
         **{k: summary.get(k) for k in SUMMARY_COLUMNS},
         **{m.name: summary.get(m.name) for m in metrics.METRICS},
@@ -415,7 +416,7 @@ class _Bar:
     def _postfix(self) -> None:
         self._bar.set_postfix_str(f"failed {self.failed}, remaining {self.total - self.done}", refresh=False)
 
-    def update(self, status: str) -> None:
+    def update(self, status: Status) -> None:
         self.done += 1
         self.failed += status not in FINISHED
         if self._bar is not None:
