@@ -35,11 +35,11 @@ def test_start_shape_must_keep_edge_lengths():
 
 
 def test_scene_and_gripper_specs_reject_bad_values():
-    with pytest.raises(ValueError, match="grippers.actuation must be one of mocap, position"):
+    with pytest.raises(ValueError, match="grippers.actuation: must be one of mocap, position"):
         GripperSpec(actuation="velocity")
     with pytest.raises(ValueError, match="object.grasp: 3 grasp vertices for a team of 4 robots: give one per robot"):
         SceneSpec(object=ObjectSpec(grasp=[0, 10, 20], radius=0.01, young=1e7, vertices=41), robots=4)
-    with pytest.raises(ValueError, match="gravity must stay zero with a floor"):
+    with pytest.raises(ValueError, match="scene.gravity: must stay zero with a floor"):
         SceneSpec(floor=Floor(), gravity=(0, 0, -9.81))
     with pytest.raises(ValueError, match="keep grasp vertices at least 2 apart"):
         physics.build(SceneSpec(object=ObjectSpec(grasp=[0, 1, 20, 40], radius=0.01, young=1e7, vertices=41)))

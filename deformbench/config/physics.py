@@ -9,12 +9,12 @@ experiments never load MuJoCo.
 from __future__ import annotations
 
 import math
-import re
 from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import ConfigDict, Field, PrivateAttr, TypeAdapter, ValidationError, model_validator
 
+from deformbench.errors import SpecError
 from deformbench.config import cost
 from deformbench.config.models import (
     SIMULATORS,
@@ -377,8 +377,10 @@ class MujocoConfig(Config):
                        "object", "start", "points")
         try:
             self._spec = self._build_spec()
-        except ValueError as exc:  # the spec's messages start with the key they are about
-            raise fail(*_locate(str(exc))) from None
+        except SpecError as exc:
+            raise fail(exc.reason, *_config_key(exc.at)) from None
+        except ValueError as exc:  # a rule without a key of its own (the start arc, say)
+            raise fail(str(exc), "object") from None
 
     @property
     def spatial(self) -> bool:
@@ -493,15 +495,13 @@ def _edges(o) -> int:
     return o.vertices if o.kind == "ring" else o.vertices - 1
 
 
-def _locate(message: str) -> tuple[str, ...]:
-    """(message, *key path) from a physics spec error such as 'object.radius must be ...'."""
-    m = re.match(r"^(object|grippers|floor|scene)(?:\.(\w+))?:? (.*)$", message, re.S)
-    if m is None:
-        return message, "object"
-    section, key, rest = m.groups()
+def _config_key(at: tuple[str, ...]) -> tuple[str, ...]:
+    """The experiment's key path of a physics spec key path (:attr:`SpecError.at`): the scene's
+    keys are the experiment's own (its robots the team), the other sections are sections."""
+    section, *key = at
     if section == "scene":
-        return rest, *(("team",) if key == "robots" else (key,) if key else ())
-    return rest, section, *((key,) if key else ())
+        return ("team",) if key == ["robots"] else tuple(key)
+    return at
 
 
 SIMULATORS["mujoco"] = MujocoConfig
@@ -527,12 +527,12 @@ def arc(length: float, vertices: int, turn: float) -> np.ndarray:
 
 def check(rule: TypeAdapter, value, key: str):
     """``value`` checked by ``rule``, the rule of a config key (``TypeAdapter`` of :data:`Step`
-    or :data:`Pixels`), for a physics spec built in Python: the value, or ValueError
-    '<key>: <what is allowed>, got <value>'."""
+    or :data:`Pixels`), for a physics spec built in Python: the value, or a SpecError at
+    ``key`` (dotted, e.g. "scene.dt"): '<key>: <what is allowed>, got <value>'."""
     try:
         return rule.validate_python(value)
     except ValidationError as exc:
-        raise ValueError(f"{key}: {exc.errors()[0]['msg']}, got {value!r}") from None
+        raise SpecError(tuple(key.split(".")), f"{exc.errors()[0]['msg']}, got {value!r}") from None
 
 
 def rule(annotated) -> TypeAdapter:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from deformbench.config.physics import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
+from deformbench.errors import SpecError
 from deformbench.physics import stiffness
 
 __all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS"]
@@ -29,11 +30,11 @@ def _positive(owner: str, name: str, value, *, allow_zero: bool = False) -> floa
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{owner}.{name} must be a number, got {value!r}") from None
+        raise SpecError((owner, name), f"must be a number, got {value!r}") from None
     ok = v >= 0 if allow_zero else v > 0
     if not (math.isfinite(v) and ok):
         bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{owner}.{name} must be a finite number {bound}, got {value!r}")
+        raise SpecError((owner, name), f"must be a finite number {bound}, got {value!r}")
     return v
 
 
@@ -76,7 +77,7 @@ class GripperSpec:
     def __post_init__(self):
         own = "grippers"
         if self.actuation not in ACTUATIONS:
-            raise ValueError(f"grippers.actuation must be one of {', '.join(ACTUATIONS)}, "
+            raise SpecError(("grippers", "actuation"), f"must be one of {', '.join(ACTUATIONS)}, "
                              f"got {self.actuation!r}")
         for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
             _positive(own, name, getattr(self, name))
@@ -142,32 +143,32 @@ class SceneSpec:
 
     def __post_init__(self):
         if not isinstance(self.object, ObjectSpec):
-            raise ValueError(f"scene.object must be an ObjectSpec, got {type(self.object).__name__}")
+            raise SpecError(("scene", "object"), f"must be an ObjectSpec, got {type(self.object).__name__}")
         if not isinstance(self.grippers, GripperSpec):
-            raise ValueError(f"scene.grippers must be a GripperSpec, got {type(self.grippers).__name__}")
+            raise SpecError(("scene", "grippers"), f"must be a GripperSpec, got {type(self.grippers).__name__}")
         if self.floor is not None and not isinstance(self.floor, Floor):
-            raise ValueError(f"scene.floor must be a Floor or None, got {type(self.floor).__name__}")
+            raise SpecError(("scene", "floor"), f"must be a Floor or None, got {type(self.floor).__name__}")
         if not isinstance(self.robots, (int, np.integer)) or self.robots < 1:
-            raise ValueError(f"scene.robots must be an integer >= 1, got {self.robots!r}")
+            raise SpecError(("scene", "robots"), f"must be an integer >= 1, got {self.robots!r}")
         if self.object.grasp is not None and len(self.object.grasp) != self.robots:
-            raise ValueError(f"object.grasp: {len(self.object.grasp)} grasp vertices for a team of "
-                             f"{self.robots} robots: give one per robot")
+            raise SpecError(("object", "grasp"), f"{len(self.object.grasp)} grasp vertices for a team of "
+                                                 f"{self.robots} robots: give one per robot")
         check(_STEP, self.dt, "scene.dt")
         g = np.array(self.gravity, dtype=float)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
-            raise ValueError(f"scene.gravity must be three finite numbers, got {self.gravity!r}")
+            raise SpecError(("scene", "gravity"), f"must be three finite numbers, got {self.gravity!r}")
         if self.floor is not None and np.any(g != 0):
-            raise ValueError("scene.gravity must stay zero with a floor: the floor sets gravity "
+            raise SpecError(("scene", "gravity"), "must stay zero with a floor: the floor sets gravity "
                              "(0, 0, -floor.gravity)")
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
         problem = self.object.spacing_problem(self.contact_margin)
         if problem is not None:
-            raise ValueError(f"object.radius: {problem}")
+            raise SpecError(("object", "radius"), problem)
         edge, obj = self.edge_spring, self.object
         if edge is not None and edge.clamped and not obj.clamp:
             largest = stiffness.largest_step(edge.requested, 1.0 / obj.vertex_mass)
-            raise ValueError(
-                f"scene.dt {self.dt:g} s is too coarse to hold the edges' stiffness E A / l0 = "
+            raise SpecError(("scene", "dt"),
+                f"{self.dt:g} s is too coarse to hold the edges' stiffness E A / l0 = "
                 f"{edge.requested:.4g} N/m (vertex mass {obj.vertex_mass:.3g} kg): use dt <= "
                 f"{largest:.3g} s, a heavier object or a lower young, or allow clamping "
                 "(object.clamp: true)")
