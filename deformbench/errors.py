@@ -33,7 +33,7 @@ class ConfigError(Error, ValueError):
 
 
 class SpecError(Error, ValueError):
-    """A value of a physics spec (:mod:`deformbench.physics.spec`) that cannot be used.
+    """A value of a physics spec (:mod:`deformbench.config.scene`) that cannot be used.
 
     Args:
         at: the key path of the value, section first, e.g. ("object", "radius").

@@ -49,7 +49,7 @@ def test_spec_error_carries_its_key_path_as_data():
 
 
 def test_a_spec_error_is_located_at_the_experiment_key_it_carries(monkeypatch):
-    from deformbench.physics import spec
+    from deformbench.config import scene as spec
 
     def refuse(self):
         raise errors.SpecError(("scene", "robots"), "must be an integer >= 1, got 0")

@@ -10,7 +10,7 @@ from deformbench.control.orientation import OrientationLaw
 from deformbench.env import ControllerPolicy, Environment, Task
 from deformbench.errors import Diverged
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, log
-from deformbench.physics.topology import ring_length
+from deformbench.config.topology import ring_length
 
 
 def arc(span: float, s: np.ndarray) -> np.ndarray:

@@ -7,7 +7,7 @@ import pytest
 
 from deformbench import physics
 from deformbench.physics import ObjectSpec, SceneSpec, energy, scene as names
-from deformbench.physics.topology import ring_length
+from deformbench.config.topology import ring_length
 
 
 def test_bending_energy_of_an_arc_and_its_gradient_is_mujocos_force():

@@ -8,7 +8,7 @@ import pytest
 from conftest import EXPERIMENTS
 from deformbench import physics
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, scene as names
-from deformbench.physics.topology import ring_length
+from deformbench.config.topology import ring_length
 
 OBJECTS = {
     "rod": ObjectSpec(kind="rod", vertices=11, length=0.5, radius=0.01, young=1e7),

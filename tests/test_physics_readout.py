@@ -6,7 +6,7 @@ import pytest
 
 from deformbench import physics
 from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec, readout
-from deformbench.physics.topology import ring_length
+from deformbench.config.topology import ring_length
 
 OBJECTS = {
     "rod": ObjectSpec(kind="rod", vertices=13, length=0.6, radius=0.01, young=1e7),

@@ -6,7 +6,7 @@ import pytest
 
 from deformbench import physics
 from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec, scene as names
-from deformbench.physics.topology import ring_length
+from deformbench.config.topology import ring_length
 
 
 def small(kind: str, actuation: str = "mocap", **scene) -> SceneSpec:

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from deformbench import physics
-from deformbench.physics import topology
-from deformbench.physics.spec import Floor, GripperSpec, ObjectSpec, SceneSpec
-from deformbench.physics.topology import ring_length
+from deformbench.config import topology
+from deformbench.config.scene import Floor, GripperSpec, ObjectSpec, SceneSpec
+from deformbench.config.topology import ring_length
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from deformbench import physics
-from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, stiffness
-from deformbench.physics.topology import ring_length
+from deformbench.config import stiffness
+from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec
+from deformbench.config.topology import ring_length
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -75,6 +76,6 @@ def test_a_step_that_cannot_hold_the_material_clamps_or_is_refused():
     assert spec.axial_stiffness == pytest.approx(
         stiffness.stiffest(1.0 / stiff.vertex_mass, spec.dt).stiffness * stiff.spacing)
     refused = ObjectSpec(kind="rod", vertices=40, young=1e12, clamp=False, radius=0.01)
-    with pytest.raises(ValueError, match=r"scene\.dt 0\.002 s is too coarse.*use dt <= 2\.26e-05 s"):
+    with pytest.raises(ValueError, match=r"scene\.dt: 0\.002 s is too coarse.*use dt <= 2\.26e-05 s"):
         SceneSpec(object=refused, robots=2)
     SceneSpec(object=refused, robots=2, dt=2e-5)  # a fine enough step holds it

@@ -138,7 +138,7 @@ def test_object_bounds_keep_the_rod_from_being_torn(tmp_path):
     stays below the over-stretch limit of 1 % at every sample."""
     from conftest import shortened
     from deformbench import physics
-    from deformbench.physics.topology import grasp_rest_distances
+    from deformbench.config.topology import grasp_rest_distances
 
     sets = ["controller.law=affine", "noise.measurement_std=0", "noise.actuation_std=0"]
     torn = runner.execute(shortened("compare_rod", 0.6, sets))

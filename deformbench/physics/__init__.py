@@ -4,10 +4,16 @@ Importing this package first picks the off-screen GL backend (``MUJOCO_GL``: egl
 else none; see :mod:`deformbench.physics.gl`) and routes MuJoCo's warnings to the
 ``deformbench.mujoco`` logger (no MUJOCO_LOG.TXT; :mod:`deformbench.physics.log`).
 
-- :mod:`~deformbench.physics.spec`: ObjectSpec, GripperSpec, Floor, SceneSpec (validated).
-- :mod:`~deformbench.physics.topology`: rest vertices, default grasps, the clamped edges.
-- :mod:`~deformbench.physics.stiffness`: solref/solimp that make edges and grasps springs of a
+What it builds from, pure Python below it in the config layer (re-exported here):
+
+- :mod:`~deformbench.config.objects`: ObjectSpec, the one object model; :mod:`~deformbench.
+  config.scene`: GripperSpec, Floor, SceneSpec (validated).
+- :mod:`~deformbench.config.topology`: rest vertices, default grasps, the clamped edges.
+- :mod:`~deformbench.config.stiffness`: solref/solimp that make edges and grasps springs of a
   chosen stiffness (E A / l0 from the material, or the stiffest the step allows).
+
+Its own modules:
+
 - :mod:`~deformbench.physics.scene`: :func:`build` a spec into an MJCF :class:`Scene`.
 - :mod:`~deformbench.physics.plant`: :class:`MujocoPlant`, the loop's Plant on the compiled model
   (planar grippers), on the shared :class:`~deformbench.physics.plant.FlexPlant`.
@@ -60,7 +66,7 @@ from deformbench.physics.plant import (  # noqa: E402
 )
 from deformbench.physics.plant3d import SpatialPlant  # noqa: E402
 from deformbench.physics.scene import Scene, build  # noqa: E402
-from deformbench.physics.spec import Floor, GripperSpec, ObjectSpec, SceneSpec  # noqa: E402
+from deformbench.config.scene import Floor, GripperSpec, ObjectSpec, SceneSpec  # noqa: E402
 
 _log.install()  # after dm_control's import, which installs a warning callback of its own
 

@@ -175,7 +175,7 @@ class FlexPlant:
         self._v0 = m.body_pos[bodies].copy()  # (V, 3) reference positions
         if not np.allclose(self._v0, scene.rest, atol=1e-9):
             raise RuntimeError("MuJoCo placed the flexcomp vertices differently from "
-                               "deformbench.physics.topology.rest_vertices (MuJoCo version change?)")
+                               "deformbench.config.topology.rest_vertices (MuJoCo version change?)")
 
     def step(self) -> None:
         """Advance one physics step dt (:meth:`advance` of 1)."""

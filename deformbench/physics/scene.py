@@ -1,4 +1,4 @@
-"""Build the MJCF scene of a :class:`~deformbench.physics.spec.SceneSpec` (builders only build).
+"""Build the MJCF scene of a :class:`~deformbench.config.scene.SceneSpec` (builders only build).
 
 The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
 
@@ -9,7 +9,7 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   (straight, circular or flat). Rod and
   ring edges are springs of axial stiffness E A / l0 (or the stiffest the step allows), their
   equality rows' solref/solimp from :attr:`SceneSpec.edge_spring
-  <deformbench.physics.spec.SceneSpec.edge_spring>`. In a planar
+  <deformbench.config.scene.SceneSpec.edge_spring>`. In a planar
   scene (no floor, no vertical gravity) the vertices have x/y slides only (flexcomp
   ``dof="2d"``: the object stays in the plane even when strands press on each other);
   otherwise full 3D slides;
@@ -61,9 +61,9 @@ import numpy as np
 from dm_control import mjcf
 
 from deformbench.errors import PhysicsError
-from deformbench.physics import topology
-from deformbench.config.physics import GRID_KINDS
-from deformbench.physics.spec import SceneSpec
+from deformbench.config import topology
+from deformbench.config.objects import GRID_KINDS
+from deformbench.config.scene import SceneSpec
 
 __all__ = ["ASSETS", "Scene", "build"]
 
@@ -135,7 +135,7 @@ class Scene:
         grasp: (N,) the vertex each gripper holds, in chain order.
         edges: (N, 2) the clamped tangent edge (from, to) of each gripper.
         clamped: (N, K) the vertices each gripper's connects hold, its held vertex first (K = 2;
-            3 for the cloth: :func:`~deformbench.physics.topology.clamped`).
+            3 for the cloth: :func:`~deformbench.config.topology.clamped`).
         rest: (V, 3) rest vertex positions (the model's reference configuration), m.
         start: (V, 3) vertex positions at t = 0 (the spec's start shape, or ``rest``), m.
         theta0: (N,) rest angle of each gripper's tangent edge, rad.

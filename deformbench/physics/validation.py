@@ -46,8 +46,8 @@ from deformbench.physics.energy import second_moment
 from deformbench.physics.plant import MujocoPlant
 from deformbench.physics.plant3d import SpatialPlant, align
 from deformbench.physics.scene import build
-from deformbench.physics.spec import Floor, ObjectSpec, SceneSpec
-from deformbench.physics.topology import ring_length
+from deformbench.config.scene import Floor, ObjectSpec, SceneSpec
+from deformbench.config.topology import ring_length
 from deformbench.shape import rotation, rotation_vector
 
 __all__ = ["CASES", "Case", "Measurement", "Result", "discrete_arc", "format_table", "run",
@@ -141,7 +141,7 @@ def _points(vertices: np.ndarray) -> dict:
 
 def _plant(obj: ObjectSpec, robots: int, in_plane: bool = True) -> MujocoPlant:
     """A plant of ``obj`` held by ``robots`` mocap grippers at rest (no ghosts, zero gravity;
-    ``in_plane``: :class:`~deformbench.physics.spec.SceneSpec`'s)."""
+    ``in_plane``: :class:`~deformbench.config.scene.SceneSpec`'s)."""
     plant = MujocoPlant(build(SceneSpec(object=obj, robots=robots, ghosts=False, in_plane=in_plane)))
     _hold(plant)
     return plant

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from deformbench.config.physics import GRID_KINDS, ObjectSpec, arc
+from deformbench.config.objects import GRID_KINDS, ObjectSpec, arc
 from deformbench.errors import SpecError
 
 __all__ = ["arc", "clamped", "contour", "default_grasp", "grasp_rest_distances", "rest_vertices", "ring_length",
@@ -46,7 +46,7 @@ def rest_vertices(obj: ObjectSpec) -> np.ndarray:
 
 def ring_length(radius: float, vertices: int) -> float:
     """The ``length`` (circumference of the V-gon) of a ring of ``radius`` R, m: 2 V R sin(pi / V),
-    the inverse of :attr:`ObjectSpec.ring_radius <deformbench.config.physics.ObjectSpec.ring_radius>`."""
+    the inverse of :attr:`ObjectSpec.ring_radius <deformbench.config.objects.ObjectSpec.ring_radius>`."""
     return radius * (2.0 * vertices * math.sin(math.pi / vertices))
 
 

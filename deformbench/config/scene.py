@@ -1,6 +1,6 @@
 """Typed, validated descriptions of a physics scene: the object, the grippers and the scene.
 
-The object is the experiment file's own model, :class:`~deformbench.config.physics.ObjectSpec`
+The object is the experiment file's own model, :class:`~deformbench.config.objects.ObjectSpec`
 (pydantic: its keys, defaults and checks are the ``object`` section's, docs/schema.md); the
 grippers, the floor and the scene are frozen dataclasses. Scene building consumes these (it
 never parses YAML). Every invalid value raises ValueError (pydantic's ValidationError for the
@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from deformbench.config.physics import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
+from deformbench.config.objects import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
 from deformbench.errors import SpecError
-from deformbench.physics import stiffness
+from deformbench.config import stiffness
 
 __all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS"]
 
@@ -60,7 +60,7 @@ class GripperSpec:
     given to :meth:`deformbench.physics.MujocoPlant.apply` as turn rates.
 
     The grasp's connect equalities are the stiffest springs the time step allows
-    (:func:`deformbench.physics.stiffness.stiffest`), so the grasp holds position and tangent
+    (:func:`deformbench.config.stiffness.stiffest`), so the grasp holds position and tangent
     at any resolution.
     """
 
@@ -111,10 +111,10 @@ class SceneSpec:
     """A whole physics scene: one object held by N grippers.
 
     Attributes:
-        object: the :class:`~deformbench.config.physics.ObjectSpec` (the ``object`` section).
+        object: the :class:`~deformbench.config.objects.ObjectSpec` (the ``object`` section).
         robots: N, the number of grippers (>= 1; eq. 31 needs 2); must equal len(object.grasp) when given.
         grippers: the :class:`GripperSpec` shared by all grippers.
-        dt: the physics step, s (at most :data:`~deformbench.config.physics.MAX_DT`).
+        dt: the physics step, s (at most :data:`~deformbench.config.objects.MAX_DT`).
         gravity: (3,) gravitational acceleration, m/s^2; zero by default (a top-down planar
             workspace). With a floor, gravity is (0, 0, -floor.gravity) and this must stay zero.
             A 3D object (cloth, cable) without a floor can hang in any gravity given here.
