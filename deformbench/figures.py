@@ -23,27 +23,26 @@ import math
 
 import numpy as np
 
+from deformbench import timeseries
 from deformbench.config import Config
 from deformbench.shape import rotation_vector
 
-__all__ = ["draw", "png"]
+__all__ = ["DRAWN", "draw", "png", "shapes"]
 
 #: At most this many neighbour pairs get a distance curve (beyond, the panel is unreadable).
 MAX_PAIRS = 6
 
 
+#: The timeseries keys :func:`draw` reads (those a run of the config records: alpha_h in 2D,
+#: rotation in 3D, the physics keys of a physics run).
+DRAWN = ("t", "q", "u", "phase", "gamma", "s_d", "s_q", "alpha_h", "rotation", "centroid", "H", "distance",
+         "distance_lower", "distance_upper", "ghost", "object", "grasp_force", "grasp_error", "strain", "sag")
+
+
 def shapes(config: Config) -> dict[str, tuple]:
-    """The timeseries keys :func:`draw` reads and their shapes (None: the samples axis)."""
-    N, d = config.N, config.dim
-    out = {"t": (None,), "q": (None, N, d), "u": (None, N, d), "phase": (None,), "gamma": (None,),
-           "s_d": (None,), "s_q": (None,), "centroid": (None, d),
-           "distance": (None, N, N), "distance_lower": (None, N, N), "distance_upper": (None, N, N)}
-    out |= {"alpha_h": (None,)} if d == 2 else {"rotation": (None, 3), "H": (None, 3, 3)}
-    if config.simulator == "mujoco":
-        spec = config.scene_spec()
-        out |= {"ghost": (None, N, d), "grasp_force": (None, N, d), "object": (None, spec.object.vertex_count, 3)}
-        out |= {"grasp_error": (None, N)} if d == 2 else {"sag": (None,)}
-    return out
+    """The timeseries keys :func:`draw` reads and their shapes (None: the samples axis;
+    :func:`deformbench.timeseries.shapes`)."""
+    return timeseries.shapes(config, DRAWN)
 
 
 def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") -> bytes:

@@ -1,14 +1,9 @@
 """Run metrics, defined once: summary.json, `deformbench compare` and sweeps all read them here.
 
-Each metric is a function of a recorded timeseries (the keys of docs/design.md section 4, d = 2 or 3
-the team's dimension: ``t`` (T,), ``q`` and ``u`` (T, N, d), ``gamma``, ``s_d`` (T,), the
-orientation of H as ``alpha_h`` (T,) for a 2D team or ``rotation`` (T, 3), the rotation vector of
-R_h = H / s_h, for a 3D one, ``centroid`` (T, d), ``distance``, ``distance_lower``,
-``distance_upper`` (T, N, N); physics runs add ``grasp_force`` (T, N, d), ``grasp_error`` (T, N),
-``strain`` (T, E), ``overstretched`` (T,) and ``bending_energy`` (T,); runs with a safety filter
-``safety_change``, ``safety_slack`` and ``safety_status`` (T,)). A metric whose inputs are
-missing, or that is undefined for the run (no time to 1 % when gamma never got there), is None,
-which JSON and CSV writers show as null / empty.
+Each metric is a function of a recorded timeseries (the keys of :mod:`deformbench.timeseries`,
+which declares their shapes and units; ``Metric.needs`` names the keys it reads). A metric
+whose inputs are missing, or that is undefined for the run (no time to 1 % when gamma never got
+there), is None, which JSON and CSV writers show as null / empty.
 
 ``alpha_change`` is the turn of H over the run: in 2D |alpha_h(end) - alpha_h(0)| with alpha_h
 unwrapped (two full turns count 4 pi); in 3D the angle of R_h(end) R_h(0)^T, the net rotation

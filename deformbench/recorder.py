@@ -3,34 +3,18 @@
 The loop writes the raw state of each sample with :meth:`Recorder.append` (t, q, u, phase:
 copies into preallocated rows, nothing else); :meth:`Recorder.derive` then computes the shape
 metrics of every recorded row at once, so the hot loop carries no fitting. Simulators add keys
-of their own with :meth:`Recorder.add` (the physics layer: theta (T, N), grasp_force (T, N, 2),
-object (T, V, 3)) and fill row ``i`` after ``append`` returned it.
+of their own with :meth:`Recorder.add` (the physics layer: theta, grasp_force, object ...) and
+fill row ``i`` after ``append`` returned it.
 
-Keys (T rows, N robots, d = 2 or 3):
-
-=================  ===========  ====================================================  ========
-key                shape        meaning                                               paper
-=================  ===========  ====================================================  ========
-t                  (T,)         time, s
-q                  (T, N, d)    robot positions                                       eq. 1
-u                  (T, N, d)    commanded velocities (before actuation noise)
-phase              (T,)         index of the active phase (int)
-gamma              (T,)         deformation                                           eq. 4
-s_h, alpha_h       (T,)         scale and angle (rad) of H (alpha_h: 2D only)         eqs. 5-6
-rotation           (T, 3)       rotation vector of R_h = H / s_h, rad (3D only)
-s_d, s_q           (T,)         destination and current team sizes, m                 eqs. 7-8
-centroid           (T, d)       q_o
-H                  (T, d, d)    optimal similarity (Umeyama's in 3D)                  eq. 3
-distance           (T, N, N)    |q_ij|
-distance_lower     (T, N, N)    s_h |c_ij| - e, e = 2 sqrt(N) sqrt(gamma)             eq. 19
-distance_upper     (T, N, N)    s_h |c_ij| + e                                        eq. 19
-=================  ===========  ====================================================  ========
+Every key, its shape, dtype and meaning is declared in :mod:`deformbench.timeseries`: the
+recorder allocates its own keys from there and checks each key a simulator adds against it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from deformbench import timeseries
 from deformbench.shape import Shape, distance_bounds, distances
 
 __all__ = ["BLOCK_ROWS", "Recorder", "blocks"]
@@ -56,24 +40,27 @@ class Recorder:
     def __init__(self, capacity: int, n: int, dim: int = 2):
         self.capacity = int(capacity)
         self.rows = 0
+        #: The shape symbols known so far (:func:`deformbench.timeseries.sizes`): N, d, and those
+        #: the keys added set (V, E, S).
+        self.sizes = {"N": n, "d": dim}
         self._arrays: dict[str, np.ndarray] = {}
-        self._t = self.add("t", ())
-        self._q = self.add("q", (n, dim))
-        self._u = self.add("u", (n, dim))
-        self._phase = self.add("phase", (), np.int64)
-        angle = ("alpha_h", ()) if dim == 2 else ("rotation", (3,))
-        for key, shape in (("gamma", ()), ("s_h", ()), angle, ("s_d", ()), ("s_q", ()),
-                           ("centroid", (dim,)), ("H", (dim, dim)), ("distance", (n, n)),
-                           ("distance_lower", (n, n)), ("distance_upper", (n, n))):
-            self.add(key, shape)
+        for key in timeseries.team_keys(dim):
+            self.add(key)
+        self._t, self._q, self._u, self._phase = (self._arrays[k] for k in ("t", "q", "u", "phase"))
 
-    def add(self, key: str, shape: tuple[int, ...], dtype=np.float64) -> np.ndarray:
-        """Preallocate key ``key`` with rows of ``shape``; returns the full (capacity, *shape) array.
+    def add(self, key: str, shape: tuple[int, ...] | None = None, dtype=None) -> np.ndarray:
+        """Preallocate key ``key`` with rows of ``shape`` and ``dtype`` (default: its declared
+        ones, :mod:`deformbench.timeseries`); returns the full (capacity, *shape) array.
 
         Float rows start as NaN and integer rows as -1, so a row nobody filled is visible.
+        ValueError if the key is not declared, exists already, or its shape or dtype is not
+        the declared one.
         """
         if key in self._arrays:
             raise ValueError(f"timeseries key {key!r} exists already")
+        dtype = timeseries.declared(key).dtype if dtype is None else dtype
+        shape = timeseries.row_shape(key, self.sizes) if shape is None else tuple(shape)
+        self.sizes |= timeseries.fit_row(key, shape, dtype, self.sizes)
         fill = np.nan if np.issubdtype(dtype, np.floating) else -1
         self._arrays[key] = np.full((self.capacity, *shape), fill, dtype=dtype)
         return self._arrays[key]

@@ -52,8 +52,8 @@ class RunResult:
     Attributes:
         config: the experiment.
         status: how it ended; message: one line saying so.
-        data: timeseries.npz's arrays (docs/design.md section 4; physics keys in
-            :mod:`deformbench.testbed`), one row per recorded sample.
+        data: timeseries.npz's arrays (declared in :mod:`deformbench.timeseries`), one row
+            per recorded sample.
         summary: summary.json's keys (:func:`summarize`, with the simulator's extras).
     """
 
@@ -85,14 +85,13 @@ class Recording:
     def __init__(self, env, policy, recorder: Recorder, every: int, sample: Callable[[int], None] | None = None):
         self.env, self.recorder, self.every, self.sample = env, recorder, every, sample
         self.phase = getattr(policy, "phase", lambda t: 0)
-        self.safety = None if env.safety is None else (recorder.add("safety_change", ()),
-                                                       recorder.add("safety_slack", ()),
-                                                       recorder.add("safety_status", (), np.int8))
+        self.safety = None if env.safety is None else tuple(
+            recorder.add(key) for key in ("safety_change", "safety_slack", "safety_status"))
         #: Commands per safety status code (0 ok ... 3 fallback), (4,); None without a filter.
         self.safety_counts = None if env.safety is None else np.zeros(4, dtype=np.int64)
         self._worst = 0  # the most severe status code since the previous sample
         self.policy = policy if isinstance(policy, ForceFeedback) else None
-        self.scale = None if self.policy is None else recorder.add("feedback_scale", ())
+        self.scale = None if self.policy is None else recorder.add("feedback_scale")
 
     def __call__(self, timestep, command) -> None:
         env = self.env

@@ -2,33 +2,13 @@
 
 :func:`recording` gives the runner's recording of a :class:`~deformbench.physics.MujocoPlant`
 (planar) or :class:`~deformbench.physics.SpatialPlant` (3D):
-a sampler that stores the plant's readouts in the timeseries (keys below) and the step that
+a sampler that stores the plant's readouts in the timeseries and the step that
 derives the rest after the loop; :func:`render` writes video.mp4 from the recorded render
 states (the keys of :func:`shapes`), so a live run and ``deformbench render RUN_DIR`` produce
 the same frames.
 
-Keys a physics run adds (T samples, N grippers, V vertices, E edges, S the render state;
-d = 2 in the plane, 3 in 3D):
-
-================  ============  ===========================================================
-key               shape         meaning
-================  ============  ===========================================================
-theta             (T, N)        gripper angles (eq. 31), rad (planar)
-orientation       (T, N, 4)     gripper orientations, unit quaternions w, x, y, z: rotation
-                                since the rest configuration (3D)
-grasp_force       (T, N, d)     force each gripper exerts on the object, world frame, N
-grasp_moment      (T, N)        moment about z each gripper exerts on the object, N m
-                  (T, N, 3)     in 3D: the moment vector about the gripper origin, N m
-grasp_error       (T, N)        distance gripper to held vertices (position and frame), m
-object            (T, V, 3)     object vertex positions, m
-strain            (T, E)        edge stretch relative to rest length
-overstretched     (T,)          1 where strain or grasp error passed its limit (see physics)
-bending_energy    (T,)          rod or cable bending energy, J (rod, cable)
-sag               (T,)          lowest vertex below the lowest gripper origin, m (3D)
-floor_force       (T, 3)        contact force of the floor on the object, N (with a floor)
-ghost             (T, N, d)     the desired shape H c_io + q_o shown in the video, m
-render_state      (T, S)        qpos and mocap poses: what a frame depends on
-================  ============  ===========================================================
+The keys a physics run adds, their shapes and meanings are declared in
+:mod:`deformbench.timeseries` (``when``: physics, planar physics, 3D physics, ...).
 """
 
 from __future__ import annotations
@@ -39,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deformbench import figures
+from deformbench import timeseries
 from deformbench.config import MujocoConfig
 from deformbench.rundir import writable
 from deformbench.recorder import Recorder, blocks
@@ -99,14 +79,11 @@ def extras(plant, warnings) -> dict:
 
 
 def shapes(config: MujocoConfig) -> dict[str, tuple]:
-    """The timeseries keys :func:`render` reads and their shapes (None: the samples axis T):
-    t, render_state (T, S) and, when the video draws forces, grasp_force (T, N, d), d = 2 in
-    the plane and 3 in 3D (as :func:`deformbench.figures.shapes` declares it)."""
-    drawn = figures.shapes(config)
-    out = {"t": drawn["t"], "render_state": (None, config.render_state_size())}
-    if config.render.forces:
-        out["grasp_force"] = drawn["grasp_force"]
-    return out
+    """The timeseries keys :func:`render` reads and their shapes (None: the samples axis T,
+    :func:`deformbench.timeseries.shapes`): t, render_state and, when the video draws forces,
+    grasp_force."""
+    return timeseries.shapes(config, ("t", "render_state", "grasp_force") if config.render.forces
+                             else ("t", "render_state"))
 
 
 def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str:
