@@ -40,6 +40,8 @@ __all__ = ["LAW_KEY", "figure", "plan", "table", "write"]
 LAW_KEY = "controller.law"
 TABLE = "table.md"
 FIGURE = "compare.png"
+#: The timeseries keys compare.png reads of every run (declared in :mod:`deformbench.timeseries`).
+SERIES = ("t", "gamma")
 
 
 def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides: Sequence[str] = (),
@@ -189,7 +191,7 @@ def _gamma_ratios(report: engine.Report, columns: dict[str, str], law: str) -> t
     series = []
     for row in report.rows:
         if columns[row["point"]] == law and row["status"] in engine.FINISHED:
-            ts = rundir.read_timeseries(report.folder / engine.RUNS / row["point"], ("t", "gamma"))
+            ts = rundir.read_timeseries(report.folder / engine.RUNS / row["point"], SERIES)
             if len(ts["t"]) and ts["gamma"][0] > 0:
                 series.append((ts["t"], ts["gamma"] / ts["gamma"][0]))
     if not series:

@@ -210,7 +210,7 @@ def markdown() -> str:
         lines.append(f"| `{k.name}` | {shape} | {np.dtype(k.dtype).name} | {k.unit} | {WHEN[k.when][0]} "
                      f"| {_cell(k.description)} |")
     legend = ("T samples, N robots, d the team's dimension (2 or 3), V object vertices, E object "
-              "edges, S the numbers of one render state.")
+              "edges, S the numbers of one render state. Unit 1: none; -: an index, a flag or mixed units.")
     return "\n".join(lines) + "\n\n" + legend + "\n"
 
 

@@ -183,6 +183,19 @@ def test_plot_of_a_foreign_timeseries_is_one_line(run_folder, tmp_path, capsys, 
     one_line_error(code, err, needle)
 
 
+def test_plot_of_a_physics_folder_without_the_strain_it_draws_is_one_line(tmp_path, capsys):
+    folder = tmp_path / "run"
+    runner.run(shortened("paper_fig2_rod", 0.001, ["render.enabled=false", "object.vertices=12"]), folder,
+               figure=False)
+    data = rundir.read_timeseries(folder)
+    del data["strain"]
+    rundir.write_npz(folder / "timeseries.npz", data)
+    code, err = main(capsys, "plot", folder, "--output", tmp_path / "f.png")
+    assert (code, err) == (2, f"deformbench: error: {folder / 'timeseries.npz'}: no 'strain' array: not a "
+                              "timeseries of this run (rerun it)\n")
+    assert not (tmp_path / "f.png").exists()
+
+
 def test_render_after_config_yaml_changed_the_object_is_one_line(tmp_path, capsys):
     cfg = shortened("paper_fig2_rod", 0.01, ["render.enabled=false"])
     folder = tmp_path / "run"
