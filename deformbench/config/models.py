@@ -822,6 +822,15 @@ class Config(Section):
         np.fill_diagonal(D, np.inf)
         return D
 
+    #: Whether runs of this simulator record the physics testbed's keys (the object, grasp
+    #: forces, render states: :mod:`deformbench.timeseries`, ``when`` physics).
+    records_object: ClassVar[bool] = False
+
+    def record_sizes(self) -> dict[str, int]:
+        """The sizes of the recorded arrays' symbols beyond N and d (:func:`deformbench.
+        timeseries.sizes`): none for the base."""
+        return {}
+
     def _resolve_simulator(self) -> None:
         """A simulator's own cross-key checks, after the common ones and before the recording's
         size is checked (none for the base)."""

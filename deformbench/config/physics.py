@@ -10,7 +10,7 @@ the other way round).
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, PrivateAttr
@@ -183,6 +183,12 @@ class MujocoConfig(Config):
     def scene_spec(self):
         """The :class:`deformbench.physics.SceneSpec` this experiment describes."""
         return self._spec
+
+    records_object: ClassVar[bool] = True
+
+    def record_sizes(self) -> dict[str, int]:
+        """V (object vertices), E (edges) and S (render state) of the recorded arrays."""
+        return {"V": self._spec.object.vertex_count, "E": _edges(self.object), "S": self.render_state_size()}
 
     def render_state_size(self) -> int:
         """S, the numbers of one recorded render state (timeseries.npz ``render_state``)."""

@@ -117,11 +117,6 @@ def _no_extras(plant: Plant, warnings: Any) -> dict:
     return {}
 
 
-def _no_keys(config: Config) -> dict[str, tuple]:
-    """No timeseries keys beyond the team's own."""
-    return {}
-
-
 @dataclass(frozen=True, eq=False)
 class Simulator:
     """A registered simulator: what the runner, the environment, the CLI and the figure ask.
@@ -144,8 +139,6 @@ class Simulator:
             the plant's readouts of a recorded row, ``derive(rows)`` fills derived keys after
             the loop; either may be None (the default: both, nothing of its own to record).
         extras: (plant, the warnings' tally) -> summary.json keys of its own (default: none).
-        figure_shapes: config -> the timeseries keys (and shapes, None the samples axis) the
-            figure's extra panels read (default: none).
         render: (config, recorded data, path) -> writes video.mp4, returns a one-line report;
             render_shapes: config -> the timeseries keys it reads. Both are given exactly when
             ``capabilities.render``.
@@ -161,7 +154,6 @@ class Simulator:
     warnings: Callable[[], contextlib.AbstractContextManager] = contextlib.nullcontext
     recording: Callable[[Plant, Shape, Recorder], tuple] = _no_recording
     extras: Callable[[Plant, Any], dict] = _no_extras
-    figure_shapes: Callable[[Config], dict[str, tuple]] = _no_keys
     render: Callable[[Config, dict[str, np.ndarray], Path], str] | None = None
     render_shapes: Callable[[Config], dict[str, tuple]] | None = None
 

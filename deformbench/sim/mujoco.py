@@ -61,7 +61,6 @@ SIMULATOR = sim.register(sim.Simulator(
     warnings=warnings,
     recording=testbed.recording,
     extras=testbed.extras,
-    figure_shapes=testbed.figure_shapes,
     render=testbed.render,
     render_shapes=testbed.shapes,
 ))
