@@ -3,8 +3,8 @@
 Every section forbids unknown keys and range-checks every number. Values are stored as the
 user wrote them (so a dump is a valid, fully resolved file); what the simulation needs is
 converted once, when a model is validated, and exposed as read-only properties: the desired
-geometry ``team.shape.c`` ((N, 2) array), target scales ``s_1`` from sizes in metres (eq. 7)
-and angles in radians from degrees.
+geometry ``team.shape.c`` ((N, d) array, d = 2 or 3), target scales ``s_1`` from sizes in
+metres (eq. 7) and angles in radians from degrees.
 
 A simulator is one subclass of :class:`Config` registered in :data:`SIMULATORS`; it fixes
 ``simulator`` to its name and adds its own sections (the MuJoCo layer adds object, grippers and
@@ -192,12 +192,12 @@ class ShapeSection(Section):
 
     @property
     def geometry(self) -> Shape:
-        """The validated desired geometry (N, 2) with its constants (c_s, c_io, ...)."""
+        """The validated desired geometry (N, d) with its constants (c_s, c_io, ...)."""
         return self._shape
 
     @property
     def c(self) -> np.ndarray:
-        """(N, 2) desired points c_i, read-only."""
+        """(N, d) desired points c_i (d = 2 or 3), read-only."""
         return self._shape.c
 
 

@@ -366,7 +366,7 @@ class Environment(dm_env.Environment):
 
     # ----------------------------------------------------------------- specs
     def action_spec(self):
-        """(N, 2) velocities, m/s, within +-max_speed per coordinate when it is set (the
+        """(N, d) velocities, m/s, within +-max_speed per coordinate when it is set (the
         environment also bounds each robot's speed by it); with policy orientation a dict that
         adds ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s."""
         N, d = self.N, self.dim

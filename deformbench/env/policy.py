@@ -19,7 +19,7 @@ class ControllerPolicy:
     """A controller u = controller(q, t) (a law, or phases of laws) as a policy.
 
     Args:
-        controller: callable (q (N, 2), t) -> u (N, 2), e.g. a
+        controller: callable (q (N, d), t) -> u (N, d), e.g. a
             :class:`~deformbench.control.Controller` or :class:`~deformbench.control.Phased`.
         orientation: an orientation law (:class:`~deformbench.control.orientation.OrientationLaw`)
             for an experiment that hands the gripper orientation to the policy: the action then

@@ -75,7 +75,7 @@ class Task:
     Args:
         shape: the desired geometry c, a :class:`~deformbench.shape.Shape` of the plant's N
             points; None for a controller without one (observations q and t only, no reward).
-        initial: draws the initial positions (N, 2) from a Generator at each reset; None starts
+        initial: draws the initial positions (N, d) from a Generator at each reset; None starts
             the plant where it was built (the physics plant: where the grippers hold the object).
         orientation: the gripper turn rates, (q (N, d), heading) -> rad/s, called at every step
             with the true positions and the plant's ``heading()`` (planar: angles (N,), turn
