@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test test-slow clean
+.PHONY: demo test test-slow docs docs-check docs-physics docs-bench clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,30 @@ test: $(VENV)/.installed
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -n 2 -q -m slow
+
+# The generated parts of README.md and docs/ (deformbench/docs.py): the experiments list,
+# docs/schema.md, and the check-physics and bench tables rendered from their committed JSON.
+docs: $(VENV)/.installed
+	$(PY) -m deformbench.docs
+
+# CI: regenerate, then fail if a generated file differs from the commit, naming it.
+GENERATED := README.md docs/*.md
+docs-check: docs
+	@stale=$$(git diff --name-only -- $(GENERATED)); \
+	if [ -n "$$stale" ]; then \
+		for f in $$stale; do echo "$$f is stale: run 'make docs' and commit it"; done; \
+		git --no-pager diff --stat -- $(GENERATED); exit 1; \
+	fi
+
+# Remeasure what docs/physics.md and docs/performance.md render (slow), then regenerate.
+docs-physics: $(VENV)/.installed
+	$(VENV)/bin/deformbench check-physics --json docs/check-physics.json
+	$(MAKE) docs
+
+docs-bench: $(VENV)/.installed
+	$(VENV)/bin/deformbench bench --json docs/bench.json
+	$(PY) -m deformbench.docs --stamp docs/bench.json
+	$(MAKE) docs
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache .hypothesis

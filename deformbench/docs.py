@@ -1,0 +1,204 @@
+"""The generated parts of README.md and docs/*.md (``make docs``: ``python -m deformbench.docs``).
+
+A generated part sits between two markers, ``<!-- NAME:begin -->`` and ``<!-- NAME:end -->``,
+and is rewritten from what it documents, so that it cannot go stale:
+
+- ``experiments``: the shipped experiments and their descriptions (``deformbench list``);
+- ``check-physics`` and ``check-physics-count``: the table of ``docs/check-physics.json``,
+  written by ``deformbench check-physics --json docs/check-physics.json`` (``make
+  docs-physics``); the JSON is rendered, never re-measured;
+- ``bench``: the table of ``docs/bench.json``, written by ``deformbench bench --json
+  docs/bench.json`` and stamped with the machine it ran on (``make docs-bench``).
+
+``docs/schema.md`` is the whole output of ``deformbench schema``, and ``docs/outputs.md``'s
+``timeseries`` part is written by ``deformbench.timeseries.write_markdown`` when that module
+exists. A marker pair on one line holds one line of text (a count); any other holds a block.
+``make docs-check`` regenerates and fails on a difference, naming the stale file.
+
+Nothing heavy is imported at module level: each renderer imports what it renders.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import json
+import os
+import platform
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+__all__ = ["BLOCKS", "fill", "machine", "marked", "regenerate", "render", "stamp", "stale"]
+
+#: The repository's root (this file is deformbench/docs.py).
+ROOT = Path(__file__).resolve().parents[1]
+
+
+_MARK = re.compile(r"<!-- (?P<name>[a-z-]+):begin -->(?P<body>.*?)<!-- (?P=name):end -->", re.S)
+
+
+def _experiments(root: Path) -> str:
+    """The shipped experiments as a markdown table: name, simulator, robots, duration, description."""
+    from deformbench import catalog, config
+
+    lines = ["| experiment | simulator | robots | duration | what it does |", "|---|---|---|---|---|"]
+    for name, path in catalog.shipped().items():
+        cfg = config.load(path)
+        lines.append(f"| `{name}` | {cfg.simulator} | {cfg.N} | {cfg.duration:g} s | {cfg.description} |")
+    return "\n".join(lines)
+
+
+def _physics_json(root: Path) -> dict:
+    return json.loads((root / "docs" / "check-physics.json").read_text())
+
+
+def _physics_results(doc: dict) -> list:
+    """The ``results`` of a check-physics JSON as validation.Result rows (null: NaN)."""
+    from deformbench.physics.validation import Result
+
+    return [Result(**{k: (float("nan") if v is None and k in ("measured", "theory") else v)
+                      for k, v in r.items() if k not in ("ratio", "ok")}) for r in doc["results"]]
+
+
+def _check_physics(root: Path) -> str:
+    """The committed check-physics results as its own table, with the version that measured them."""
+    from deformbench.physics.validation import format_table
+
+    doc = _physics_json(root)
+    rows = _physics_results(doc)
+    ok = sum(r.ok for r in rows)
+    return (f"{ok} of {len(rows)} rows within tolerance, measured by deformbench {doc['version']} "
+            f"(`make docs-physics` remeasures; this table renders docs/check-physics.json):\n\n"
+            + format_table(rows))
+
+
+def _check_physics_count(root: Path) -> str:
+    return str(len(_physics_json(root)["results"]))
+
+
+def _bench(root: Path) -> str:
+    """The committed bench results as deformbench bench's table, under the machine they came from."""
+    from deformbench.bench import Row, format_table
+
+    doc = json.loads((root / "docs" / "bench.json").read_text())
+    m = doc.get("machine", {})
+    where = ", ".join(f"{k} {v}" for k, v in m.items()) or f"{doc['cpus']} cpus"
+    kind = "`deformbench bench --quick`" if doc["quick"] else "`deformbench bench`"
+    return (f"{kind}, deformbench {doc['version']}, on: {where} (`make docs-bench` remeasures; "
+            f"this table renders docs/bench.json):\n\n" + format_table([Row(**r) for r in doc["rows"]]))
+
+
+#: Block name -> renderer of its text from the repository root.
+BLOCKS: dict[str, Callable[[Path], str]] = {
+    "experiments": _experiments,
+    "check-physics": _check_physics,
+    "check-physics-count": _check_physics_count,
+    "bench": _bench,
+}
+
+
+def fill(text: str, root: Path, where: str = "text") -> str:
+    """``text`` with every marked block rewritten by its renderer; ValueError naming ``where``
+    and the block for a name that has none (the generated parts of another module, such as
+    ``timeseries``, are left as they are)."""
+
+    def one(match: re.Match) -> str:
+        name = match["name"]
+        if name not in BLOCKS:
+            if name == "timeseries":
+                return match[0]
+            raise ValueError(f"{where}: unknown generated block <!-- {name}:begin -->; known: "
+                             f"{', '.join(BLOCKS)}, timeseries")
+        body = BLOCKS[name](root)
+        inline = "\n" not in match["body"]
+        if inline and "\n" in body:
+            raise ValueError(f"{where}: block {name} is a table: put its markers on lines of their own")
+        body = body if inline else f"\n{body}\n"
+        return f"<!-- {name}:begin -->{body}<!-- {name}:end -->"
+
+    return _MARK.sub(one, text)
+
+
+def marked(root: Path) -> list[Path]:
+    """The files whose marked blocks are generated: README.md and every page of docs/ but
+    schema.md (generated whole)."""
+    return [root / "README.md", *(p for p in sorted((root / "docs").glob("*.md")) if p.name != "schema.md")]
+
+
+def render(root: Path = ROOT) -> dict[Path, str]:
+    """Every generated file's text as ``make docs`` writes it: path -> text."""
+    from deformbench import config
+
+    out = {root / "docs" / "schema.md": config.schema_markdown()}
+    for path in marked(root):
+        out[path] = fill(path.read_text(), root, str(path.relative_to(root)))
+    return out
+
+
+def _timeseries(root: Path) -> None:
+    """docs/outputs.md's table of recorded arrays, when deformbench.timeseries can write it."""
+    if importlib.util.find_spec("deformbench.timeseries") is not None:
+        importlib.import_module("deformbench.timeseries").write_markdown(root / "docs" / "outputs.md")
+
+
+def regenerate(root: Path = ROOT) -> list[Path]:
+    """Rewrite every generated file under ``root``; the files whose text changed."""
+    changed = []
+    for path, text in render(root).items():
+        if path.read_text() != text:
+            path.write_text(text)
+            changed.append(path)
+    _timeseries(root)
+    return changed
+
+
+def stale(root: Path = ROOT) -> list[Path]:
+    """The generated files whose committed text differs from what ``make docs`` writes."""
+    return [path for path, text in render(root).items() if path.read_text() != text]
+
+
+def machine() -> dict[str, str]:
+    """The machine a measurement ran on: CPU model, cores, OS, Python, NumPy, MuJoCo, and its
+    load (the 1-minute load average now: stamped right after the measurement, it says how many
+    other jobs shared the cores)."""
+    import mujoco
+    import numpy
+
+    cpu = platform.processor() or platform.machine()
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.is_file():
+        names = re.findall(r"^model name\s*:\s*(.+)$", cpuinfo.read_text(), re.M)
+        cpu = names[0] if names else cpu
+    return {"cpu": cpu, "cores": str(os.cpu_count()), "os": f"{platform.system()} {platform.release()}",
+            "python": platform.python_version(), "numpy": numpy.__version__, "mujoco": mujoco.__version__,
+            "load average": f"{os.getloadavg()[0]:.1f}"}
+
+
+def stamp(path: Path) -> None:
+    """Add :func:`machine` to the bench JSON at ``path`` (its ``machine`` key)."""
+    doc = json.loads(path.read_text())
+    doc["machine"] = machine()
+    path.write_text(json.dumps(doc, indent=2) + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m deformbench.docs``: regenerate (default), ``--check``, or ``--stamp FILE``."""
+    p = argparse.ArgumentParser(prog="python -m deformbench.docs", description=__doc__.split("\n")[0])
+    p.add_argument("--check", action="store_true", help="only report stale files; exit 1 if any")
+    p.add_argument("--stamp", metavar="FILE", help="add this machine to a `deformbench bench --json` FILE")
+    args = p.parse_args(argv)
+    if args.stamp:
+        stamp(Path(args.stamp))
+        return 0
+    files = stale() if args.check else regenerate()
+    for path in files:
+        verb = "is stale: run `make docs` and commit it" if args.check else "rewritten"
+        print(f"{path.relative_to(ROOT)} {verb}")
+    return 1 if args.check and files else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
