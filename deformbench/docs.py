@@ -31,13 +31,13 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["BLOCKS", "fill", "machine", "marked", "regenerate", "render", "stamp", "stale"]
+__all__ = ["BLOCKS", "fill", "machine", "marked", "regenerate", "render", "stale", "stamp"]
 
 #: The repository's root (this file is deformbench/docs.py).
 ROOT = Path(__file__).resolve().parents[1]
 
 
-_MARK = re.compile(r"<!-- (?P<name>[a-z-]+):begin -->(?P<body>.*?)<!-- (?P=name):end -->", re.S)
+_MARK = re.compile(r"<!-- (?P<name>[a-z-]+):begin -->(?P<body>.*?)<!-- (?P=name):end -->", re.DOTALL)
 
 
 def _experiments(root: Path) -> str:
@@ -51,8 +51,16 @@ def _experiments(root: Path) -> str:
     return "\n".join(lines)
 
 
+def _committed(root: Path, name: str, target: str) -> dict:
+    """The committed JSON docs/``name``; ValueError naming the make target that writes it."""
+    path = root / "docs" / name
+    if not path.is_file():
+        raise ValueError(f"docs/{name} is missing: write it with `make {target}`")
+    return json.loads(path.read_text())
+
+
 def _physics_json(root: Path) -> dict:
-    return json.loads((root / "docs" / "check-physics.json").read_text())
+    return _committed(root, "check-physics.json", "docs-physics")
 
 
 def _physics_results(doc: dict) -> list:
@@ -83,7 +91,7 @@ def _bench(root: Path) -> str:
     """The committed bench results as deformbench bench's table, under the machine they came from."""
     from deformbench.bench import Row, format_table
 
-    doc = json.loads((root / "docs" / "bench.json").read_text())
+    doc = _committed(root, "bench.json", "docs-bench")
     m = doc.get("machine", {})
     where = ", ".join(f"{k} {v}" for k, v in m.items()) or f"{doc['cpus']} cpus"
     kind = "`deformbench bench --quick`" if doc["quick"] else "`deformbench bench`"
@@ -91,7 +99,8 @@ def _bench(root: Path) -> str:
             f"this table renders docs/bench.json):\n\n" + format_table([Row(**r) for r in doc["rows"]]))
 
 
-#: Block name -> renderer of its text from the repository root.
+#: Block name -> renderer of its text from the repository root (the experiments come from the
+#: installed package's catalog wherever the root is).
 BLOCKS: dict[str, Callable[[Path], str]] = {
     "experiments": _experiments,
     "check-physics": _check_physics,
@@ -156,7 +165,8 @@ def regenerate(root: Path = ROOT) -> list[Path]:
 
 
 def stale(root: Path = ROOT) -> list[Path]:
-    """The generated files whose committed text differs from what ``make docs`` writes."""
+    """The generated files whose committed text differs from what ``make docs`` writes (the
+    ``timeseries`` part, written by its own module, is left to ``make docs-check``'s diff)."""
     return [path for path, text in render(root).items() if path.read_text() != text]
 
 
@@ -170,7 +180,7 @@ def machine() -> dict[str, str]:
     cpu = platform.processor() or platform.machine()
     cpuinfo = Path("/proc/cpuinfo")
     if cpuinfo.is_file():
-        names = re.findall(r"^model name\s*:\s*(.+)$", cpuinfo.read_text(), re.M)
+        names = re.findall(r"^model name\s*:\s*(.+)$", cpuinfo.read_text(), re.MULTILINE)
         cpu = names[0] if names else cpu
     return {"cpu": cpu, "cores": str(os.cpu_count()), "os": f"{platform.system()} {platform.release()}",
             "python": platform.python_version(), "numpy": numpy.__version__, "mujoco": mujoco.__version__,
@@ -193,7 +203,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.stamp:
         stamp(Path(args.stamp))
         return 0
-    files = stale() if args.check else regenerate()
+    try:
+        files = stale() if args.check else regenerate()
+    except ValueError as exc:
+        print(f"python -m deformbench.docs: error: {exc}", file=sys.stderr)
+        return 2
     for path in files:
         verb = "is stale: run `make docs` and commit it" if args.check else "rewritten"
         print(f"{path.relative_to(ROOT)} {verb}")

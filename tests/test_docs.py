@@ -123,3 +123,11 @@ def test_stamp_adds_the_machine_to_a_bench_json(tmp_path):
     assert doc["rows"] == [] and doc["cpus"] == 2
     assert set(doc["machine"]) == {"cpu", "cores", "os", "python", "numpy", "mujoco", "load average"}
     assert doc["machine"]["cores"] == str(os.cpu_count())
+
+
+def test_a_missing_committed_json_names_the_make_target_that_writes_it(tmp_path):
+    root = copy_tree(tmp_path)
+    (root / "docs" / "bench.json").unlink()
+    with pytest.raises(ValueError) as err:
+        docs.render(root)
+    assert str(err.value) == "docs/bench.json is missing: write it with `make docs-bench`"
