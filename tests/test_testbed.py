@@ -116,7 +116,8 @@ def test_standard_law_in_physics_keeps_centroid_and_H_and_lowers_gamma(tmp_path)
 def test_the_fig2_rod_behaves_as_the_paper_says(tmp_path):
     """paper_fig2_rod at 0.3 of its phase times: S1 keeps alpha_h, S2 keeps s_h, the rod is never
     over-stretched. The paper's rod is inextensible (Sec. VI); at its own pace the shipped
-    material rod is not over-stretched either (the README's physics results)."""
+    material rod is not over-stretched either (docs/notes.md: the physics results of the shipped
+    experiments)."""
     cfg = shortened("paper_fig2_rod", 0.3, ["render.enabled=false", "object.stretch=inextensible"])
     outcome = runner.run(cfg, tmp_path / "run")
     data = rundir.read_timeseries(tmp_path / "run")
