@@ -428,7 +428,8 @@ def _sweep_arguments(p: argparse.ArgumentParser) -> None:
     deformbench sweep kinematic_track --grid seed=0:8 --backend dask --workers 2
     """, _sweep_arguments)
 def _sweep(args) -> int:
-    from deformbench.sweep import engine, grid
+    from deformbench.config import grid
+    from deformbench.sweep import engine
 
     try:
         axes = [grid.parse_axis(expr) for expr in args.grid] or None
@@ -467,7 +468,7 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
     """, _compare_arguments)
 def _compare(args) -> int:
     from deformbench import compare, laws
-    from deformbench.sweep import grid
+    from deformbench.config import grid
 
     names = laws.available() if args.laws is None else [n.strip() for n in args.laws.split(",")]
     bars = not args.quiet and sys.stderr.isatty()

@@ -33,7 +33,8 @@ import numpy as np
 from deformbench import laws, metrics, rundir
 from deformbench.config import ConfigError
 from deformbench.errors import Status
-from deformbench.sweep import engine, grid
+from deformbench.config import grid
+from deformbench.sweep import engine
 from deformbench.sweep.stats import Estimate, format_number, mean_ci
 
 __all__ = ["LAW_KEY", "figure", "plan", "table", "write"]
@@ -51,7 +52,7 @@ def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides
     ``variants``, (key path, values) axes, at each of their values too (``--with``).
 
     Raises ConfigError for an empty, unknown or repeated law, no seeds, more than
-    :data:`grid.MAX_POINTS <deformbench.sweep.grid.MAX_POINTS>` runs, or a point the config
+    :data:`grid.MAX_POINTS <deformbench.config.grid.MAX_POINTS>` runs, or a point the config
     refuses (e.g. a baseline with a ``rotate`` phase, ``affine`` with fewer than 4 robots, or 5 on a
     non-coplanar 3D shape).
     ``progress``: a bar while validating (see :func:`engine.plan <deformbench.sweep.engine.plan>`).

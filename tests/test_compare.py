@@ -11,7 +11,8 @@ import pytest
 
 from conftest import team_file, write
 from deformbench import cli, compare, config, metrics, rundir, runner
-from deformbench.sweep import engine, grid
+from deformbench.config import grid
+from deformbench.sweep import engine
 from deformbench.sweep.stats import mean_ci
 
 REPO = Path(__file__).resolve().parent.parent

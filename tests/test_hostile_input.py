@@ -16,7 +16,7 @@ from deformbench import cli, config, runner
 from deformbench.config import ConfigError, yamlio
 from deformbench.config.errors import SHOWN, show
 from deformbench.recorder import BLOCK_ROWS, Recorder
-from deformbench.sweep import grid
+from deformbench.config import grid
 
 BASE = team_file()
 ROD = EXPERIMENTS / "paper_fig2_rod.yaml"

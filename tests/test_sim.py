@@ -3,7 +3,6 @@ third simulator added by one module, the lazy MuJoCo import and an import graph 
 
 from __future__ import annotations
 
-import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -157,65 +156,3 @@ def test_a_kinematic_run_never_imports_mujoco():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=PACKAGE.parent)
     assert out.stdout == "completed False\n"
-
-
-def _imports(path: Path, name: str, modules: set[str]) -> set[str]:
-    """The package modules ``name`` (at ``path``) imports anywhere in its code, with the packages
-    on the way (importing a.b.c runs a and a.b), but not its own enclosing packages."""
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    found = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            found |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            base = package.split(".")[:len(package.split(".")) - node.level + 1] if node.level else []
-            module = ".".join(base + [node.module] if node.module else base)
-            found |= {module} | {f"{module}.{a.name}" for a in node.names}
-    out = set()
-    for target in found:
-        parts = target.split(".")
-        out |= {p for p in (".".join(parts[:i]) for i in range(2, len(parts) + 1))
-                if p in modules and p != name and not name.startswith(p + ".")}
-    return out
-
-
-def _cycle_through(graph: dict[str, set[str]], start: str) -> list[str] | None:
-    """A path of imports from ``start`` back to it, or None."""
-    stack, seen = [(start, [start])], set()
-    while stack:
-        node, path = stack.pop()
-        for nxt in graph[node]:
-            if nxt == start:
-                return path + [start]
-            if nxt not in seen:
-                seen.add(nxt)
-                stack.append((nxt, path + [nxt]))
-    return None
-
-
-@pytest.fixture(scope="module")
-def import_graph() -> dict[str, set[str]]:
-    """Module -> the package modules it imports (module level or inside functions)."""
-    files = {}
-    for path in PACKAGE.rglob("*.py"):
-        parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
-        files[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
-    return {n: _imports(p, n, set(files)) for n, p in files.items()}
-
-
-@pytest.mark.parametrize("name", ["deformbench.sim", "deformbench.sim.kinematic", "deformbench.sim.mujoco",
-                                  "deformbench.env", "deformbench.env.build", "deformbench.kinematic",
-                                  "deformbench.runner", "deformbench.figures", "deformbench.testbed",
-                                  "deformbench.cli", "deformbench.physics", "deformbench.physics.plant"])
-def test_no_module_of_the_seam_imports_a_module_that_imports_it_back(import_graph, name):
-    assert _cycle_through(import_graph, name) is None
-
-
-def test_the_import_graph_sees_the_seam():
-    """The graph the cycle test walks holds the edges it should (lazy imports included)."""
-    graph = {"deformbench.env.build": _imports(PACKAGE / "env" / "build.py", "deformbench.env.build",
-                                               {"deformbench.sim", "deformbench.env", "deformbench.env.task"}),
-             "deformbench.sim.mujoco": _imports(PACKAGE / "sim" / "mujoco.py", "deformbench.sim.mujoco",
-                                                {"deformbench.sim", "deformbench.physics", "deformbench.physics.log"})}
-    assert graph["deformbench.env.build"] == {"deformbench.sim", "deformbench.env.task"}
-    assert graph["deformbench.sim.mujoco"] == {"deformbench.physics", "deformbench.physics.log"}

@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 from deformbench import cli, config, runner
-from deformbench.sweep import backends, engine, grid
+from deformbench.config import grid
+from deformbench.sweep import backends, engine
 
 from conftest import team_file
 

@@ -21,7 +21,8 @@ import pytest
 
 from conftest import team_file, write
 from deformbench import cli, laws, runner
-from deformbench.sweep import backends, engine, grid
+from deformbench.config import grid
+from deformbench.sweep import backends, engine
 
 SCRIPT = Path(sys.executable).parent / "deformbench"
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from deformbench.sweep import backends, grid
+from deformbench.config import grid
+from deformbench.sweep import backends
 
 
 def square(x):

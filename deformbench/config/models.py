@@ -39,7 +39,7 @@ from pydantic_core import PydanticCustomError
 from deformbench import control, laws, seeds
 from deformbench.config import cost
 from deformbench.shape import Shape, direction, distances, proper_rotation, rotation
-from deformbench.sweep import grid
+from deformbench.config import grid
 
 __all__ = [
     "MAX_BUDGET_HOURS",

@@ -1,7 +1,7 @@
 """The one way to run many experiments: `deformbench sweep` and `deformbench compare` both end here.
 
 A sweep is an experiment file, base ``--set`` overrides and the points of a grid
-(:func:`deformbench.sweep.grid.expand`). :func:`plan` validates every point's experiment before
+(:func:`deformbench.config.grid.expand`). :func:`plan` validates every point's experiment before
 anything runs (a bad point is a ConfigError, exit status 2); :func:`execute` runs the points on
 a backend (:mod:`deformbench.sweep.backends`) and writes the sweep folder::
 
@@ -46,9 +46,9 @@ from deformbench import __version__, config, metrics, rundir, runner, signals
 from deformbench.config import ConfigError
 from deformbench.config import overrides as _overrides
 from deformbench.errors import Status
-from deformbench.sweep import grid
+from deformbench.config import grid
 from deformbench.sweep.backends import Backend
-from deformbench.sweep.grid import Point
+from deformbench.config.grid import Point
 from deformbench.sweep.stats import group, mean_ci, text_table
 
 __all__ = ["FINISHED", "Plan", "Report", "Result", "SweepFolderError", "Task", "execute", "plan",
@@ -147,7 +147,7 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
         progress: a tqdm bar on stderr while validating, once it takes PLAN_BAR_DELAY.
 
     Raises ConfigError (one line: file, key path, what is wrong, the option that set it), also
-    for a grid of more than :data:`~deformbench.sweep.grid.MAX_POINTS` points.
+    for a grid of more than :data:`~deformbench.config.grid.MAX_POINTS` points.
     """
     if axes is None:
         base = config.load(path, overrides)

@@ -6,7 +6,7 @@ import pytest
 
 from conftest import EXPERIMENTS
 from deformbench import cli
-from deformbench.sweep import grid
+from deformbench.config import grid
 
 COMPARE = EXPERIMENTS / "compare_kinematic.yaml"
 

@@ -19,7 +19,8 @@ from pathlib import Path
 import pytest
 
 from conftest import team_file, write
-from deformbench.sweep import backends, engine, grid
+from deformbench.config import grid
+from deformbench.sweep import backends, engine
 from test_sweep_faults import alive, family
 
 TINY = team_file(duration=0.5, sides=4, record=0.05)

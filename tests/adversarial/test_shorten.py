@@ -58,7 +58,8 @@ def test_the_shortened_run_records_the_cut_phases_and_prints_one_line(capsys, tm
 
 
 def test_a_grid_over_duration_fits_each_points_phases(tmp_path):
-    from deformbench.sweep import engine, grid
+    from deformbench.config import grid
+    from deformbench.sweep import engine
 
     plan = engine.plan(K3D, [grid.parse_axis("duration=2,30")])
     ends = {p.params["duration"]: [ph["until"] for ph in plan.configs[p.name]["phases"]] for p in plan.points}
