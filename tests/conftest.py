@@ -1,4 +1,5 @@
-"""Shared helpers: random team configurations for the property tests."""
+"""Shared helpers: random team configurations for the property tests, and the grouping that
+builds each shared fixture once under pytest-xdist."""
 
 from __future__ import annotations
 
@@ -78,3 +79,17 @@ def rng(request):
     """A Generator seeded from the test's name: the same draws in every process and session
     (Python's hash() of a str changes with each process), different ones for each test."""
     return np.random.default_rng(zlib.crc32(request.node.name.encode()))
+
+
+def pytest_collection_modifyitems(items):
+    """Under ``-n 2 --dist loadgroup`` (pyproject's addopts), put the tests that use one of this
+    suite's module- or session-scoped fixtures (e.g. test_runner.py's ``runs``) in one xdist group,
+    so that fixture is built by one worker only instead of by each worker that gets such a test."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        shared = sorted(f"{defs[-1].baseid}::{name}" for name, defs in info.name2fixturedefs.items()
+                        if defs and defs[-1].scope in ("module", "session") and defs[-1].baseid)
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(shared[0]))

@@ -105,8 +105,8 @@ def test_list_shows_the_shipped_experiments():
 
 def test_plot_redraws_the_figure(tmp_path):
     out = tmp_path / "run"
-    assert deformbench("run", "kinematic_rotate", "--out", out, "--quiet", *SHORT).stdout == f"{out}\n"
-    (out / "figure.png").unlink()
+    assert deformbench("run", "kinematic_rotate", "--out", out, "--quiet", "--no-figure", *SHORT).stdout == f"{out}\n"
+    assert not (out / "figure.png").exists()
     proc = deformbench("plot", out)
     assert proc.returncode == 0 and proc.stdout == f"{out / 'figure.png'}\n"
     assert (out / "figure.png").read_bytes()[:4] == b"\x89PNG"

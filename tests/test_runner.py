@@ -177,11 +177,11 @@ def digest(folder: Path) -> str:
 def test_same_config_and_seed_give_identical_files(tmp_path):
     cfg = shortened("kinematic_track", 0.1, ["noise.measurement_std=0.01", "noise.actuation_std=0.02"])
     a, b, c, other = (tmp_path / name for name in "abcd")
-    runner.run(cfg, a)
-    runner.run(cfg, b)
-    runner.run(config.load(a / "config.yaml"), c)
+    runner.run(cfg, a, figure=False)  # the data is compared, not the figure
+    runner.run(cfg, b, figure=False)
+    runner.run(config.load(a / "config.yaml"), c, figure=False)
     assert digest(a) == digest(b) == digest(c)
-    runner.run(config.load(a / "config.yaml", seed=cfg.seed + 1), other)
+    runner.run(config.load(a / "config.yaml", seed=cfg.seed + 1), other, figure=False)
     q = [rundir.read_timeseries(f)["q"] for f in (a, other)]
     assert not np.array_equal(*q)  # another seed: another random start and other noise
 

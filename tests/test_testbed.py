@@ -88,7 +88,7 @@ def test_every_object_and_actuation_runs_and_records_physics(tmp_path, kind, ext
 
 def test_ghosts_are_the_desired_shape_and_grippers_follow_eq31(tmp_path):
     cfg = load_text(tmp_path, ROD, ["record.every=0.01"])  # a sample at every control update
-    runner.run(cfg, tmp_path / "run")
+    runner.run(cfg, tmp_path / "run", figure=False)
     data = rundir.read_timeseries(tmp_path / "run")
     shape = cfg.team.shape.geometry
     for k in (0, 10, -1):
@@ -105,7 +105,7 @@ def test_ghosts_are_the_desired_shape_and_grippers_follow_eq31(tmp_path):
 
 def test_standard_law_in_physics_keeps_centroid_and_H_and_lowers_gamma(tmp_path):
     cfg = load_text(tmp_path, ROD, ["duration=2.0", "object.young=1e5"])
-    runner.run(cfg, tmp_path / "run")
+    runner.run(cfg, tmp_path / "run", figure=False)
     data = rundir.read_timeseries(tmp_path / "run")
     assert np.abs(data["H"] - data["H"][0]).max() < 1e-9  # mocap grippers follow eq. 11 exactly
     assert np.abs(data["centroid"] - data["centroid"][0]).max() < 1e-9
@@ -118,7 +118,7 @@ def test_the_fig2_rod_behaves_as_the_paper_says(tmp_path):
     over-stretched. The paper's rod is inextensible (Sec. VI); at its own pace the shipped
     material rod is not over-stretched either (the README's physics results)."""
     cfg = shortened("paper_fig2_rod", 0.3, ["render.enabled=false", "object.stretch=inextensible"])
-    outcome = runner.run(cfg, tmp_path / "run")
+    outcome = runner.run(cfg, tmp_path / "run", figure=False)
     data = rundir.read_timeseries(tmp_path / "run")
     phase, t = data["phase"], data["t"]
     s1 = (phase <= 1) & (t > 0.5)  # after the speed limit has let go
@@ -137,7 +137,7 @@ def test_the_fig2_rod_behaves_as_the_paper_says(tmp_path):
 def test_physics_runs_are_deterministic(tmp_path):
     cfg = load_text(tmp_path, ROD, ["duration=0.4", "noise.measurement_std=0.001"])
     for name in ("a", "b"):
-        runner.run(cfg, tmp_path / name)
+        runner.run(cfg, tmp_path / name, figure=False)  # the data is compared, not the figure
     a, b = rundir.read_timeseries(tmp_path / "a"), rundir.read_timeseries(tmp_path / "b")
     assert a.keys() == b.keys()
     for key in a:
@@ -155,6 +155,7 @@ def test_unstable_physics_ends_the_run_as_diverged_with_its_data(tmp_path):
     assert "MuJoCo" in (tmp_path / "run" / "run.log").read_text()
 
 
+@pytest.mark.slow  # fast: test_physics_render.py (frames, video, re-render), test_warnings_render.py (render command)
 @needs_gl
 def test_video_frames_and_rerender_match(tmp_path):
     cfg = load_text(tmp_path, ROD, ["duration=0.4", "render.enabled=true", "render.fps=25",
@@ -194,7 +195,7 @@ def test_a_floor_with_gravity_carries_the_object(tmp_path):
     cfg = load_text(tmp_path, ROD, ["duration=0.5", "floor={friction: 0.5, gravity: 9.81}",
                                     "object.start=null"])
     assert cfg.scene_spec().floor is not None
-    outcome = runner.run(cfg, tmp_path / "run")
+    outcome = runner.run(cfg, tmp_path / "run", figure=False)
     assert outcome.status == "completed", outcome.message
     data = rundir.read_timeseries(tmp_path / "run")
     assert data["floor_force"].shape == (26, 3) and np.all(np.isfinite(data["floor_force"]))
