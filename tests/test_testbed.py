@@ -61,7 +61,8 @@ def test_every_object_and_actuation_runs_and_records_physics(tmp_path, kind, ext
     raw["duration"] = 0.3
     raw["grippers"] = {"actuation": actuation}
     cfg = config.validate(raw, kind)
-    outcome = runner.run(cfg, tmp_path / "run")
+    # figure.png of each object is drawn once, with mocap grippers (it reads the same arrays)
+    outcome = runner.run(cfg, tmp_path / "run", figure=actuation == "mocap")
     assert outcome.status == "completed", outcome.message
     data = rundir.read_timeseries(tmp_path / "run")
     T, N = 16, 4
