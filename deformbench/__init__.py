@@ -10,11 +10,26 @@ files (:mod:`deformbench.config`, :mod:`deformbench.runner`, the ``deformbench``
 :mod:`deformbench.bench` measures the cost of each layer.
 """
 
+import importlib.metadata
+import tomllib
+from pathlib import Path
+
 from deformbench import control, shape
 from deformbench.errors import Error, Status
 from deformbench.kinematic import Trajectory, simulate
 from deformbench.noise import Noise
 
-__version__ = "0.1.0"
+
+def _version() -> str:
+    """The version of the installed distribution; in a source tree that is not installed, the
+    ``version`` of the pyproject.toml beside the package (the one place the version is written)."""
+    try:
+        return importlib.metadata.version("deformbench")
+    except importlib.metadata.PackageNotFoundError:
+        pyproject = Path(__file__).resolve().parent.parent / "pyproject.toml"
+        return tomllib.loads(pyproject.read_text(encoding="utf-8"))["project"]["version"]
+
+
+__version__ = _version()
 
 __all__ = ["Error", "Noise", "Status", "Trajectory", "__version__", "control", "shape", "simulate"]
