@@ -6,10 +6,12 @@ export MUJOCO_GL ?= egl
 
 .PHONY: demo test test-slow clean
 
+# Naming mujoco with --upgrade installs the newest MuJoCo the pin allows, also in a venv that
+# has an older one (pip keeps a dependency that still satisfies a widened pin).
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev]'
+	$(PY) -m pip install --quiet --upgrade -e '.[dev]' mujoco
 	touch $@
 
 # The paper's Fig. 2 rod in physics into a stable folder; the run prints where its video, figure
