@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test test-slow docs docs-check docs-physics docs-bench clean
+.PHONY: demo test test-slow lint docs docs-check docs-physics docs-bench clean
 
 # Naming mujoco with --upgrade installs the newest MuJoCo the pin allows, also in a venv that
 # has an older one (pip keeps a dependency that still satisfies a widened pin).
@@ -22,6 +22,10 @@ demo: $(VENV)/.installed
 # The fast suite; `make test-slow` runs the tests marked slow (CI runs both).
 test: $(VENV)/.installed
 	$(PY) -m pytest -n 2 -q -m "not slow"
+
+# ruff with pyproject.toml's [tool.ruff] rules: zero findings (CI runs it after the tests).
+lint: $(VENV)/.installed
+	$(VENV)/bin/ruff check deformbench tests tools examples
 
 test-slow: $(VENV)/.installed
 	$(PY) -m pytest -n 2 -q -m slow

@@ -464,7 +464,8 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
     deformbench compare experiments/compare_kinematic.yaml --seeds 10
     deformbench compare compare_kinematic --laws deformation,distance,anchored --seeds 5 --workers 2
     deformbench compare compare_kinematic --out runs/cmp --resume
-    deformbench compare compare_ring --seeds 10 --with 'safety=null,{min_distance: 0.1}' --with 'force_feedback=null,{limit: 1.0}'
+    deformbench compare compare_ring --seeds 10 --with 'safety=null,{min_distance: 0.1}'
+    deformbench compare compare_ring --with 'force_feedback=null,{limit: 1.0}'
     """, _compare_arguments)
 def _compare(args) -> int:
     from deformbench import compare, laws

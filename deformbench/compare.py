@@ -31,9 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from deformbench import laws, metrics, rundir
-from deformbench.config import ConfigError
+from deformbench.config import ConfigError, grid
 from deformbench.errors import Status
-from deformbench.config import grid
 from deformbench.sweep import engine
 from deformbench.sweep.stats import Estimate, format_number, mean_ci
 

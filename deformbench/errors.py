@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import enum
 
-__all__ = ["ActionError", "BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RunFolderError", "SpecError",
-           "Status"]
+__all__ = ["ActionError", "BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RunFolderError",
+           "SpecError", "Status"]
 
 
 class Error(Exception):
@@ -75,7 +75,7 @@ class Diverged(PhysicsError):
         self.step, self.t, self.reason = step, t, reason
 
 
-class Status(str, enum.Enum):
+class Status(enum.StrEnum):
     """How a run ended (summary.json ``status``; a sweep's results.csv adds the last two).
 
     It is a ``str``: ``Status.COMPLETED == "completed"`` and it is written as its value.
@@ -86,9 +86,6 @@ class Status(str, enum.Enum):
     INTERRUPTED = "interrupted"  #: SIGINT / SIGTERM arrived; the samples so far are kept
     ERROR = "error"  #: (sweeps) the run raised, or its worker died
     PENDING = "pending"  #: (sweeps) not run yet
-
-    def __str__(self) -> str:
-        return self.value
 
     @property
     def finished(self) -> bool:

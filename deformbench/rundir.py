@@ -65,7 +65,7 @@ def _failed(what: str, path: Path, exc: OSError) -> RunFolderError:
 def default_folder(name: str, root: str | Path = "runs") -> Path:
     """runs/<name>-<UTC time>, created empty here (-2, -3, ... appended if taken), so two runs
     started at once never share it."""
-    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%dT%H%M%SZ")
     base = Path(root) / f"{name}-{stamp}"
     folder, k = base, 1
     try:

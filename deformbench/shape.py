@@ -257,7 +257,8 @@ class Shape:
         if self.dim == 3:
             fits = [self.fit(row) for row in q]
             return Fit(H=np.array([f.H for f in fits]).reshape(-1, 3, 3), s_h=np.array([f.s_h for f in fits]),
-                       alpha_h=None, rotation=np.array([f.rotation for f in fits]).reshape(-1, 3), gamma=np.array([f.gamma for f in fits]),
+                       alpha_h=None, rotation=np.array([f.rotation for f in fits]).reshape(-1, 3),
+                       gamma=np.array([f.gamma for f in fits]),
                        s_d=np.array([f.s_d for f in fits]), s_q=np.array([f.s_q for f in fits]),
                        c_s=self.c_s, q_o=q.mean(axis=1), c_o=self.c_o, q_io=q - q.mean(axis=1)[:, None],
                        c_io=self.c_io, d=np.array([f.d for f in fits]).reshape(q.shape))

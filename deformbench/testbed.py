@@ -22,8 +22,8 @@ import numpy as np
 
 from deformbench import timeseries
 from deformbench.config import MujocoConfig
-from deformbench.rundir import writable
 from deformbench.recorder import Recorder, blocks
+from deformbench.rundir import writable
 from deformbench.shape import Shape
 
 __all__ = ["extras", "recording", "render", "shapes"]
@@ -96,7 +96,8 @@ def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str
     renamed, so ``path`` is never half written. Without OpenGL nothing is written and the
     line says why.
     """
-    from deformbench.physics import build, render as video
+    from deformbench.physics import build
+    from deformbench.physics import render as video
 
     path = writable(path)
     status = video.available()

@@ -3,9 +3,8 @@ builds each shared fixture once under pytest-xdist."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import zlib
+from pathlib import Path
 
 import numpy as np
 import pytest

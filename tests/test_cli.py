@@ -86,7 +86,8 @@ def test_validate_reports_each_file(tmp_path):
     bad.write_text("duration: 1\ndt: 0.1\nteam: {shape: {polygon: {sides: 4}}, initial: {ranodm: {spread: 1}}}\n")
     proc = deformbench("validate", *sorted(EXPERIMENTS.glob("*.yaml")), bad)
     assert proc.returncode == 2
-    assert proc.stdout.count("ok: ") == len(list(EXPERIMENTS.glob("*.yaml"))) and "(kinematic, 5 robots, 30 s, 1 phase, 601 samples)" in proc.stdout
+    assert proc.stdout.count("ok: ") == len(list(EXPERIMENTS.glob("*.yaml")))
+    assert "(kinematic, 5 robots, 30 s, 1 phase, 601 samples)" in proc.stdout
     for path in EXPERIMENTS.glob("*.yaml"):  # each built (MuJoCo compiled) and reset, as run does first
         assert f"ok: {path} (" in proc.stdout
     assert proc.stderr == (f"deformbench: error: {bad}: team.initial.ranodm: unknown key (did you mean "

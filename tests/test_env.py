@@ -10,7 +10,8 @@ import dm_env
 import numpy as np
 import pytest
 from dm_env import specs
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from deformbench import catalog, config, control, runner, shape

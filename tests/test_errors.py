@@ -55,7 +55,8 @@ def test_a_spec_error_is_located_at_the_experiment_key_it_carries(monkeypatch):
         raise errors.SpecError(("scene", "robots"), "must be an integer >= 1, got 0")
 
     monkeypatch.setattr(spec.SceneSpec, "__post_init__", refuse)
-    body = {"simulator": "mujoco", "duration": 1.0, "dt": 0.01, "team": {"shape": {"polygon": {"sides": 4, "radius": 0.2}}}}
+    body = {"simulator": "mujoco", "duration": 1.0, "dt": 0.01,
+            "team": {"shape": {"polygon": {"sides": 4, "radius": 0.2}}}}
     with pytest.raises(errors.ConfigError) as info:
         config.validate(body, "x.yaml")
     assert str(info.value) == "x.yaml: team: must be an integer >= 1, got 0"

@@ -13,10 +13,9 @@ import pytest
 
 from conftest import EXPERIMENTS, team_file, write
 from deformbench import cli, config, runner
-from deformbench.config import ConfigError, yamlio
+from deformbench.config import ConfigError, grid, yamlio
 from deformbench.config.errors import SHOWN, show
 from deformbench.recorder import BLOCK_ROWS, Recorder
-from deformbench.config import grid
 
 BASE = team_file()
 ROD = EXPERIMENTS / "paper_fig2_rod.yaml"
@@ -135,7 +134,8 @@ def test_huge_grids_are_counted_not_expanded(tmp_path, capsys):
     past_ssize = "9" * 20  # len(range()) overflows
     refused(capsys, "sweep", path, "--grid", f"seed=0:{past_ssize}",
             fragments=[f"the range 0:{past_ssize}:1 has {past_ssize} values"])
-    refused(capsys, "sweep", path, "--grid", "seed=0:" + "9" * 5000, fragments=["seed: expected an integer, got '0:999"])
+    refused(capsys, "sweep", path, "--grid", "seed=0:" + "9" * 5000,
+            fragments=["seed: expected an integer, got '0:999"])
     in_file = write(tmp_path, BASE + "sweep:\n  grid:\n    seed: {start: 0, stop: 4294967296}\n", "grid.yaml")
     for name in ("run", "validate", "sweep"):
         refused(capsys, *[a for a in command(name, in_file, tmp_path) if a not in ("--grid", "seed=0,1")],

@@ -7,8 +7,8 @@ import pytest
 
 from deformbench import Noise, control, shape, simulate
 from deformbench.blas import BLOCK as BLAS_BLOCK
-from deformbench.kinematic import KinematicPlant
 from deformbench.env import ControllerPolicy, Environment, Task
+from deformbench.kinematic import KinematicPlant
 
 
 def pentagon(radius=1.0):

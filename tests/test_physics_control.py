@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from deformbench import control, physics, shape
+from deformbench.config.topology import ring_length
 from deformbench.control.orientation import OrientationLaw
 from deformbench.env import ControllerPolicy, Environment, Task
 from deformbench.errors import Diverged
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, log
-from deformbench.config.topology import ring_length
 
 
 def arc(span: float, s: np.ndarray) -> np.ndarray:
@@ -27,7 +27,8 @@ def bent_rod(actuation="mocap", gain=0.0) -> SceneSpec:
     Inextensible edges: with E A from the material the spans take their 0.5 N loads as about
     1 % of compression (strain = N / E A, the same at any E), which is physics, not a slip."""
     s = np.linspace(-0.5, 0.5, 21)
-    obj = ObjectSpec(kind="rod", vertices=21, young=1e5, start={"points": np.asarray(arc(3.0, s)).tolist()}, stretch="inextensible", radius=0.01)
+    obj = ObjectSpec(kind="rod", vertices=21, young=1e5, start={"points": np.asarray(arc(3.0, s)).tolist()},
+                     stretch="inextensible", radius=0.01)
     return SceneSpec(object=obj, robots=4, grippers=GripperSpec(actuation=actuation)), gain
 
 

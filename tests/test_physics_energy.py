@@ -6,15 +6,17 @@ import numpy as np
 import pytest
 
 from deformbench import physics
-from deformbench.physics import ObjectSpec, SceneSpec, energy, scene as names
 from deformbench.config.topology import ring_length
+from deformbench.physics import ObjectSpec, SceneSpec, energy
+from deformbench.physics import scene as names
 
 
 def test_bending_energy_of_an_arc_and_its_gradient_is_mujocos_force():
     V, kappa = 21, 2.0
     a = np.linspace(-0.5, 0.5, V) * kappa
     start = np.column_stack([np.sin(a) / kappa, (1 - np.cos(a)) / kappa])
-    obj = ObjectSpec(kind="rod", vertices=V, young=1e7, damping=0.0, start={"points": np.asarray(start).tolist()}, radius=0.01)
+    obj = ObjectSpec(kind="rod", vertices=V, young=1e7, damping=0.0, start={"points": np.asarray(start).tolist()},
+                     radius=0.01)
     plant = physics.MujocoPlant(physics.build(SceneSpec(object=obj, robots=2)))
     EI = obj.young * math.pi * obj.radius**4 / 4
     interior = 1.0 - 1.0 / (V - 1)  # arc length between the first and last interior vertex
@@ -31,5 +33,5 @@ def test_bending_energy_of_an_arc_and_its_gradient_is_mujocos_force():
                     - energy.rod_bending_energy(x0 - h, obj.young, obj.radius, rest)) / 2e-7
             assert -grad == pytest.approx(d.qfrc_passive[dof + j], rel=1e-6, abs=1e-9)
     with pytest.raises(ValueError, match="defined for the rod"):
-        physics.MujocoPlant(physics.build(SceneSpec(object=ObjectSpec(kind="ring", vertices=12,
-                                                                      length=ring_length(0.12, 12), radius=0.01, young=1e7)))).bending_energy()
+        ring = ObjectSpec(kind="ring", vertices=12, length=ring_length(0.12, 12), radius=0.01, young=1e7)
+        physics.MujocoPlant(physics.build(SceneSpec(object=ring))).bending_energy()

@@ -11,7 +11,8 @@ PROBE = """
 import numpy as np
 from deformbench import physics
 from deformbench.physics import render
-plant = physics.MujocoPlant(physics.build(physics.SceneSpec(object=physics.ObjectSpec(vertices=11, length=0.5, radius=0.01, young=1e7))))
+rod = physics.ObjectSpec(vertices=11, length=0.5, radius=0.01, young=1e7)
+plant = physics.MujocoPlant(physics.build(physics.SceneSpec(object=rod)))
 plant.apply(np.zeros((4, 2)))
 plant.step()
 status = render.available()

@@ -7,8 +7,9 @@ import pytest
 
 from conftest import EXPERIMENTS
 from deformbench import physics
-from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, scene as names
 from deformbench.config.topology import ring_length
+from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec
+from deformbench.physics import scene as names
 
 OBJECTS = {
     "rod": ObjectSpec(kind="rod", vertices=11, length=0.5, radius=0.01, young=1e7),

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from deformbench import physics
-from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec, readout
 from deformbench.config.topology import ring_length
+from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec, readout
 
 OBJECTS = {
     "rod": ObjectSpec(kind="rod", vertices=13, length=0.6, radius=0.01, young=1e7),

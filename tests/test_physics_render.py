@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from deformbench import physics
-from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, render
+from deformbench.physics import ObjectSpec, SceneSpec, render
 
 STATUS = render.available()
 pytestmark = pytest.mark.skipif(not STATUS.available, reason=STATUS.reason)

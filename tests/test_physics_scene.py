@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from deformbench import physics
-from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec, scene as names
 from deformbench.config.topology import ring_length
+from deformbench.physics import Floor, GripperSpec, ObjectSpec, SceneSpec
+from deformbench.physics import scene as names
 
 
 def small(kind: str, actuation: str = "mocap", **scene) -> SceneSpec:
@@ -35,8 +36,8 @@ def test_scene_compiles_and_starts_at_the_grasp_points(kind, actuation):
         body = m.body(f"gripper_{i}").id
         geoms = [g for g in range(m.ngeom) if m.body_rootid[m.geom_bodyid[g]] == m.body_rootid[body]]
         jaws = [g for g in geoms if "_pad_" in m.geom(g).name]
-        assert len(jaws) == (0 if kind == "sheet" else 2) and all((m.geom_contype[g], m.geom_conaffinity[g]) == names.JAW_BITS
-                                      for g in jaws)
+        assert len(jaws) == (0 if kind == "sheet" else 2)
+        assert all((m.geom_contype[g], m.geom_conaffinity[g]) == names.JAW_BITS for g in jaws)
         assert all(m.geom_contype[g] == m.geom_conaffinity[g] == 0 for g in set(geoms) - set(jaws))
     for _ in range(20):
         plant.step()
@@ -65,7 +66,8 @@ def test_floor_scene_locks_the_rod_twist_and_uses_the_elliptic_cone():
 def test_start_shape_places_vertices_and_grippers():
     a = np.linspace(-0.3, 0.3, 13) / 0.3  # an arc of radius 0.3 and the rod's length
     start = np.column_stack([0.3 * np.sin(a), 0.3 * (1 - np.cos(a))])
-    spec = SceneSpec(object=ObjectSpec(kind="rod", vertices=13, length=0.6, start={"points": np.asarray(start).tolist()}, radius=0.01, young=1e7))
+    rod = ObjectSpec(kind="rod", vertices=13, length=0.6, start={"points": start.tolist()}, radius=0.01, young=1e7)
+    spec = SceneSpec(object=rod)
     plant = physics.MujocoPlant(physics.build(spec))
     np.testing.assert_allclose(plant.vertices()[:, :2], start, atol=1e-12)
     np.testing.assert_allclose(plant.positions(), start[list(plant.scene.grasp)], atol=1e-12)

@@ -44,8 +44,8 @@ def test_scene_and_gripper_specs_reject_bad_values():
     with pytest.raises(ValueError, match="keep grasp vertices at least 2 apart"):
         physics.build(SceneSpec(object=ObjectSpec(grasp=[0, 1, 20, 40], radius=0.01, young=1e7, vertices=41)))
     with pytest.raises(ValueError, match="not on the sheet's contour"):
-        physics.build(SceneSpec(object=ObjectSpec(kind="sheet", vertices=5, length=0.5, grasp=[0, 12], radius=0.01, young=1e7),
-                                robots=2))
+        sheet = ObjectSpec(kind="sheet", vertices=5, length=0.5, grasp=[0, 12], radius=0.01, young=1e7)
+        physics.build(SceneSpec(object=sheet, robots=2))
 
 
 def test_default_grasps():

@@ -8,8 +8,8 @@ import pytest
 
 from deformbench import physics
 from deformbench.config import stiffness
-from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec
 from deformbench.config.topology import ring_length
+from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -15,10 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import shortened
 from deformbench import cli, rundir, runner
 from deformbench.errors import Status
-
-from conftest import shortened
 
 SCRIPT = Path(sys.executable).with_name("deformbench")
 

@@ -16,11 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import shortened
 from deformbench import config, rundir, runner, signals, simulate
 from deformbench.errors import Status
 from deformbench.recorder import Recorder
-
-from conftest import shortened
 
 REPO = Path(__file__).resolve().parent.parent
 EXPERIMENTS = REPO / "experiments"
@@ -53,7 +52,7 @@ def in_phase(ts, i):
 
 
 def test_run_folder_contract(runs):
-    for name, (cfg, outcome, ts, folder) in runs.items():
+    for cfg, outcome, ts, folder in runs.values():
         assert outcome.status == Status.COMPLETED
         assert sorted(os.listdir(folder)) == FILES  # no temporary files left behind
         T, N, d = cfg.samples, cfg.N, cfg.dim

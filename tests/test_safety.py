@@ -64,7 +64,8 @@ def test_the_maximum_distance_holds_in_3d_and_the_minimum_too(tmp_path):
     S1 take the shape: every pair stays in the band."""
     rng = np.random.default_rng(11)
     shape = "{points: [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]]}"
-    for law, phase in (("distance", "{strategy: fix_size, size: 0.6}"), ("deformation", "{strategy: fix_size, size: 0.6}")):
+    phase = "{strategy: fix_size, size: 0.6}"
+    for law in ("distance", "deformation"):
         q0 = start(rng, 5, 3, 0.3, 1.6, 1.4)
         data = run(tmp_path, experiment(q0, law, "{min_distance: 0.3, max_distance: 1.6}", shape, phase)).data
         check_bounds(data, low=0.3, high=1.6)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from deformbench import control, shape
-from deformbench.shape import rotation, rotation_vector
 from deformbench.kinematic import simulate
+from deformbench.shape import rotation, rotation_vector
 
 SEEDS = range(12)
 #: Fewer random teams for the tests that run thousands of 3D fits each.

@@ -175,7 +175,8 @@ def test_a_bad_or_unreachable_scheduler_writes_nothing(tmp_path, capsys, monkeyp
 
 
 def snapshot(folder: Path) -> dict[str, tuple[bytes, int]]:
-    return {str(p.relative_to(folder)): (p.read_bytes(), p.stat().st_mtime_ns) for p in folder.rglob("*") if p.is_file()}
+    return {str(p.relative_to(folder)): (p.read_bytes(), p.stat().st_mtime_ns)
+            for p in folder.rglob("*") if p.is_file()}
 
 
 def test_resume_and_force_refuse_a_folder_that_is_not_a_sweep(tmp_path, capsys):

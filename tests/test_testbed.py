@@ -6,7 +6,6 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -185,7 +184,8 @@ def test_video_frames_and_rerender_match(tmp_path):
     ("dt=0.02", "dt: must be <= 0.01"),
     ("team.initial=random", "team.initial"),
     ("object.vertices=2", "object.vertices: must be >= 3"),
-    ("object.start={points: [[0, 0], [1, 0], [2, 0]]}", "object.start.points: 3 start points for the 16 vertices of this rod"),
+    ("object.start={points: [[0, 0], [1, 0], [2, 0]]}",
+     "object.start.points: 3 start points for the 16 vertices of this rod"),
 ])
 def test_bad_physics_configs_are_refused(tmp_path, change, message):
     with pytest.raises(config.ConfigError) as err:

@@ -4,7 +4,8 @@ The run is a shipped experiment without video; its wall time per step (what summ
 reports: the loop and the records derived from it after the loop) is divided by the time per
 step of ``mj_step`` alone, replaying the same inputs (mocap poses or actuator controls, step by
 step: what :meth:`~deformbench.physics.MujocoPlant.advance` writes into MjData) on the same
-compiled model from the same start state, so both integrate the same trajectory. A ratio of 1 means the testbed costs nothing beyond physics.
+compiled model from the same start state, so both integrate the same trajectory. A ratio of 1
+means the testbed costs nothing beyond physics.
 
 The same replay plus the least a Python controller can do at each step (read the gripper
 positions, one (2N + 2, 2N) matrix product) is the floor of any per-step controller written in

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deformbench import runner, rundir, testbed
+from deformbench import rundir, runner, testbed
 from deformbench.config import Config
 
 __all__ = ["throughput"]
@@ -24,6 +24,7 @@ def throughput(cfg: Config) -> dict:
     """Frames per second of both paths over the recorded samples of a run of ``cfg``."""
     from deformbench.physics import build, render  # sets MUJOCO_GL, then loads mujoco
 
+    # isort: split
     import mujoco
 
     status = render.available()

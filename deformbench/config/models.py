@@ -20,7 +20,7 @@ step cost of :mod:`deformbench.config.cost`) exceeds ``budget_hours``, a recordi
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, ClassVar, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import (
@@ -37,9 +37,8 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from deformbench import control, laws, seeds
-from deformbench.config import cost
+from deformbench.config import cost, grid
 from deformbench.shape import Shape, direction, distances, proper_rotation, rotation
-from deformbench.config import grid
 
 __all__ = [
     "MAX_BUDGET_HOURS",
@@ -282,8 +281,7 @@ class ControllerSection(Section):
     law: Annotated[str, Field(description="team law: " + ", ".join(laws.available()) +
                               "; the baselines support the standard and fix_size phases only")] = "deformation"
     gain: Annotated[
-        Union[Annotated[Gain, Tag("as:number")],
-              Annotated[list[Gain], Field(min_length=1), Tag("as:list")]],
+        Annotated[Gain, Tag("as:number")] | Annotated[list[Gain], Field(min_length=1), Tag("as:list")],
         Discriminator(lambda v: "as:list" if isinstance(v, list) else "as:number"),
         Field(description="k_c, or a list of N individual gains k_i (eq. 11); "
                           "keep gain * control_dt < 1 (the Euler-discretised law diverges at >= 2)"),
@@ -506,13 +504,11 @@ def _strategy_tag(value) -> str | None:
 
 
 Phase = Annotated[
-    Union[
-        Annotated[StandardPhase, Tag("strategy:standard")],
-        Annotated[FixSizePhase, Tag("strategy:fix_size")],
-        Annotated[RotatePhase, Tag("strategy:rotate")],
-        Annotated[TrackPhase, Tag("strategy:track")],
-        Annotated[SpinPhase, Tag("strategy:spin")],
-    ],
+    Annotated[StandardPhase, Tag("strategy:standard")]
+    | Annotated[FixSizePhase, Tag("strategy:fix_size")]
+    | Annotated[RotatePhase, Tag("strategy:rotate")]
+    | Annotated[TrackPhase, Tag("strategy:track")]
+    | Annotated[SpinPhase, Tag("strategy:spin")],
     Discriminator(_strategy_tag, custom_error_type="strategy", custom_error_message="unknown strategy",
                   custom_error_context={"allowed": list(STRATEGIES)}),
 ]
@@ -566,7 +562,7 @@ class SafetySection(Section):
     min_distance: Annotated[Size | None, Field(description=(
         "smallest distance between any two robots, m (collision avoidance; null: none)"))] = None
     max_distance: Annotated[Annotated[
-        Union[Annotated[Size, Tag("as:metres")], Annotated[Literal["object"], Tag("as:object")]],
+        Annotated[Size, Tag("as:metres")] | Annotated[Literal["object"], Tag("as:object")],
         Discriminator(lambda v: "as:object" if v == "object" else "as:metres")] | None, Field(description=(
             "largest distance between any two robots, m, or 'object' (physics: for each pair of "
             "grippers the rest length of the object between their grasps, so it is never asked to "
@@ -624,7 +620,7 @@ class SweepRange(Section):
 
 #: The values of one grid axis: a list, or a range of integers.
 AxisValues = Annotated[
-    Union[Annotated[list[Any], Field(min_length=1), Tag("as:list")], Annotated[SweepRange, Tag("as:range")]],
+    Annotated[list[Any], Field(min_length=1), Tag("as:list")] | Annotated[SweepRange, Tag("as:range")],
     Discriminator(lambda v: "as:list" if isinstance(v, list) else "as:range" if isinstance(v, (dict, SweepRange))
                   else None, custom_error_type="axis_values",
                   custom_error_message="expected a list of values or a range {start, stop, step}"),

@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from deformbench.config import stiffness
 from deformbench.config.objects import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
 from deformbench.errors import SpecError
-from deformbench.config import stiffness
 
 __all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS"]
 

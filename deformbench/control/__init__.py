@@ -5,8 +5,8 @@ See :mod:`deformbench.control.deformation` for the paper's laws,
 :mod:`deformbench.control.orientation` for the gripper orientation law (eq. 31).
 """
 
-from deformbench.control.baselines import Affine, Anchored, CoordinateFree, Displacement, Distance, adjacency
 from deformbench.control.base import Controller, available, get, make, register, saturate
+from deformbench.control.baselines import Affine, Anchored, CoordinateFree, Displacement, Distance, adjacency
 from deformbench.control.deformation import (
     FixSize,
     Rotate,

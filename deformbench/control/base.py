@@ -134,7 +134,7 @@ class Controller(abc.ABC):
             )
         return int(robot)
 
-    def reset(self) -> None:
+    def reset(self) -> None:  # noqa: B027 (a hook with a default, not an abstract method)
         """Forget internal state before a new run. Stateless laws keep this no-op."""
 
     def __call__(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:

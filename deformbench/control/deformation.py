@@ -30,7 +30,7 @@ import numpy as np
 from deformbench import blas
 from deformbench.control.base import Controller, per_robot, register
 from deformbench.control.orientation import wrap
-from deformbench.shape import umeyama, perp
+from deformbench.shape import perp, umeyama
 
 __all__ = [
     "FixSize",

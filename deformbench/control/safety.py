@@ -69,7 +69,7 @@ COINCIDENT = 1e-6
 _SOLVED = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
 
 
-class SafetyStatus(str, enum.Enum):
+class SafetyStatus(enum.StrEnum):
     """How one filter call ended (the module's docstring); a ``str``, written as its value."""
 
     OK = "ok"

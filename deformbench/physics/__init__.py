@@ -55,6 +55,7 @@ from deformbench.physics import gl as _gl
 
 _gl.configure()
 
+from deformbench.config.scene import Floor, GripperSpec, ObjectSpec, SceneSpec  # noqa: E402
 from deformbench.physics import log as _log  # noqa: E402  (MuJoCo is imported from here on)
 from deformbench.physics.plant import (  # noqa: E402
     GRASP_ERROR_LIMIT,
@@ -66,7 +67,6 @@ from deformbench.physics.plant import (  # noqa: E402
 )
 from deformbench.physics.plant3d import SpatialPlant  # noqa: E402
 from deformbench.physics.scene import Scene, build  # noqa: E402
-from deformbench.config.scene import Floor, GripperSpec, ObjectSpec, SceneSpec  # noqa: E402
 
 _log.install()  # after dm_control's import, which installs a warning callback of its own
 

@@ -37,7 +37,8 @@ import numpy as np
 
 from deformbench.control.orientation import wrap
 from deformbench.errors import Diverged
-from deformbench.physics import log, readout, scene as names
+from deformbench.physics import log, readout
+from deformbench.physics import scene as names
 from deformbench.physics.energy import rod_bending_energy
 from deformbench.physics.scene import Scene
 

@@ -25,7 +25,8 @@ import mujoco
 import numpy as np
 
 from deformbench import quaternion
-from deformbench.physics import readout, scene as names
+from deformbench.physics import readout
+from deformbench.physics import scene as names
 from deformbench.physics.plant import FlexPlant
 from deformbench.physics.scene import AXES, Scene
 from deformbench.shape import proper_rotation, rotation

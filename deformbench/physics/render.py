@@ -22,7 +22,8 @@ import mediapy
 import mujoco
 import numpy as np
 
-from deformbench.physics import gl, scene as names
+from deformbench.physics import gl
+from deformbench.physics import scene as names
 from deformbench.physics.plant import RENDER_STATE
 
 __all__ = ["Renderer", "Video", "available", "read_video", "rerender", "write_video"]

@@ -60,10 +60,10 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
-from deformbench.errors import PhysicsError
 from deformbench.config import topology
 from deformbench.config.objects import GRID_KINDS
 from deformbench.config.scene import SceneSpec
+from deformbench.errors import PhysicsError
 
 __all__ = ["ASSETS", "Scene", "build"]
 

@@ -31,6 +31,7 @@ Every case uses the object's defaults: contact on, edges that stretch as E A / l
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from collections.abc import Callable
@@ -40,14 +41,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from deformbench.config.scene import Floor, ObjectSpec, SceneSpec
+from deformbench.config.topology import ring_length
 from deformbench.loop import Diverged
-from deformbench.physics import log, scene as names
+from deformbench.physics import log
+from deformbench.physics import scene as names
 from deformbench.physics.energy import second_moment
 from deformbench.physics.plant import MujocoPlant
 from deformbench.physics.plant3d import SpatialPlant, align
 from deformbench.physics.scene import build
-from deformbench.config.scene import Floor, ObjectSpec, SceneSpec
-from deformbench.config.topology import ring_length
 from deformbench.shape import rotation, rotation_vector
 
 __all__ = ["CASES", "Case", "Measurement", "Result", "discrete_arc", "format_table", "run",
@@ -408,7 +410,7 @@ def _stretched(kind: str, length: Callable[[int], float], sizes: tuple[int, ...]
         obj = ObjectSpec(kind=kind, length=length(V), vertices=V, mass=mass, start=_points(start(V, strain)),
                          **AXIAL)
         plant = _plant(obj, robots(V))
-        value, note = _settle(plant, lambda: measure(plant))
+        value, note = _settle(plant, functools.partial(measure, plant))
         eps = float(plant.strain()[_free_edges(plant)].mean())
         out.append(Measurement(f"V = {V}, m = {mass:g} kg, strain {100 * strain:g} %", quantity, value,
                                EA * eps, f"{note}; edge strain {eps:.4g}"))

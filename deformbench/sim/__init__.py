@@ -199,5 +199,5 @@ def get(name: str) -> Simulator:
 
 
 # the built-in simulators register themselves (after the registry above exists)
-from deformbench.sim import kinematic as _kinematic  # noqa: F401
-from deformbench.sim import mujoco as _mujoco  # noqa: F401
+from deformbench.sim import kinematic as _kinematic  # noqa: E402, F401
+from deformbench.sim import mujoco as _mujoco  # noqa: E402, F401

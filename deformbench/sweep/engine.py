@@ -43,12 +43,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from deformbench import __version__, config, metrics, rundir, runner, signals
-from deformbench.config import ConfigError
+from deformbench.config import ConfigError, grid
 from deformbench.config import overrides as _overrides
-from deformbench.errors import Status
-from deformbench.config import grid
-from deformbench.sweep.backends import Backend
 from deformbench.config.grid import Point
+from deformbench.errors import Status
+from deformbench.sweep.backends import Backend
 from deformbench.sweep.stats import group, mean_ci, text_table
 
 __all__ = ["FINISHED", "Plan", "Report", "Result", "SweepFolderError", "Task", "execute", "plan",
