@@ -87,10 +87,9 @@ def parse_axis(expr: str) -> tuple[str, list]:
     try:
         if m:
             return axis(key, int_range(int(m[1]), int(m[2]), int(m[3] or 1)))
-        return axis(key, [_value(item, expr) for item in _split(values)])
-    except ValueError as exc:
-        message = str(exc)
-        raise ValueError(message if message.startswith("grid axis") else f"grid axis {expr!r}: {message}") from None
+        return axis(key, [_value(item) for item in _split(values)])
+    except ValueError as exc:  # every rule's reason, said of the axis as typed
+        raise ValueError(f"grid axis {expr!r}: {exc}") from None
 
 
 def _split(values: str) -> list[str]:
@@ -122,14 +121,15 @@ def _split(values: str) -> list[str]:
     return items
 
 
-def _value(item: str, expr: str):
+def _value(item: str):
+    """One YAML value of an axis; ValueError saying why it is not one (parse_axis names the axis)."""
     if not item.strip():
-        raise ValueError(f"grid axis {expr!r} has an empty value (two commas in a row?)")
+        raise ValueError("it holds an empty value (two commas in a row?)")
     try:
         return yaml.load(item, Loader=Loader)
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or "unreadable"
-        raise ValueError(f"grid axis {expr!r}: {show(item.strip())} is not a valid YAML value ({problem})") from None
+        raise ValueError(f"{show(item.strip())} is not a valid YAML value ({problem})") from None
 
 
 @dataclass(frozen=True)
