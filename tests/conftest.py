@@ -92,3 +92,16 @@ def pytest_collection_modifyitems(items):
                         if defs and defs[-1].scope in ("module", "session") and defs[-1].baseid)
         if shared:
             item.add_marker(pytest.mark.xdist_group(shared[0]))
+
+
+def refused(capsys, *argv, fragments=()) -> str:
+    """Run the CLI: exit 2 and one line on stderr without a traceback, holding ``fragments``."""
+    from deformbench import cli
+
+    status = cli.main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert err.count("\n") == 1 and err.startswith("deformbench: error: ") and "Traceback" not in err, err
+    for fragment in fragments:
+        assert fragment in err, err
+    return err

@@ -11,8 +11,8 @@ import tracemalloc
 
 import pytest
 
-from conftest import EXPERIMENTS, team_file, write
-from deformbench import cli, config, runner
+from conftest import EXPERIMENTS, refused, team_file, write
+from deformbench import config, runner
 from deformbench.config import ConfigError, grid, yamlio
 from deformbench.config.errors import SHOWN, show
 from deformbench.recorder import BLOCK_ROWS, Recorder
@@ -30,17 +30,6 @@ def bomb(levels: int = 9) -> str:
     items = ["&a [" + ", ".join(["x"] * 9) + "]"]
     items += [f"&{names[i]} [" + ", ".join([f"*{names[i - 1]}"] * 9) + "]" for i in range(1, levels)]
     return "[" + ", ".join(items) + "]"
-
-
-def refused(capsys, *argv, fragments=()) -> str:
-    """Run the CLI: exit 2 and one line on stderr without a traceback, holding ``fragments``."""
-    status = cli.main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert status == 2, err
-    assert err.count("\n") == 1 and err.startswith("deformbench: error: ") and "Traceback" not in err, err
-    for fragment in fragments:
-        assert fragment in err, err
-    return err
 
 
 def command(name: str, path, tmp_path) -> list:

@@ -258,7 +258,7 @@ class Environment(dm_env.Environment):
         else:
             problem, v = None, self._saturate(v)
         safety = None
-        if self.safety is not None:  # (it passes a non-finite command as it is)
+        if self.safety is not None:  # (a non-finite command comes back as the stop, status fallback)
             v, safety = self.safety(self._measured, v), self.safety.last
         for part in (v, omega):
             if part is not None:

@@ -1,10 +1,10 @@
 """The simulator seam: what a simulator offers (:class:`Plant`, :class:`Capabilities`) and the
-registry of simulators (:class:`Simulator`) the runner, the environment, the CLI and the figure ask.
+registry of simulators (:class:`Simulator`) the runner, the environment and the CLI ask.
 
 An experiment's ``simulator:`` key names a registered :class:`Simulator`. Everything that
 differs between simulators is an entry of it: the config model a file is validated with, how
 to build the plant and draw its initial positions, the gripper orientation law, the records a
-run adds to timeseries.npz and summary.json, the figure's extra panels and the video. Nothing
+run adds to timeseries.npz and summary.json, and the video. Nothing
 outside a simulator's own module compares simulator names or probes a plant for methods.
 
 Registered here: ``kinematic`` (the paper's point robots, :mod:`deformbench.sim.kinematic`) and
@@ -119,7 +119,7 @@ def _no_extras(plant: Plant, warnings: Any) -> dict:
 
 @dataclass(frozen=True, eq=False)
 class Simulator:
-    """A registered simulator: what the runner, the environment, the CLI and the figure ask.
+    """A registered simulator: what the runner, the environment and the CLI ask.
 
     Attributes:
         name: the ``simulator:`` value of its experiment files.

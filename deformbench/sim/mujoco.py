@@ -3,7 +3,7 @@
 Its :class:`~deformbench.sim.Simulator` entry (:data:`SIMULATOR`): the plant of
 :mod:`deformbench.physics` (planar :class:`~deformbench.physics.MujocoPlant` or 3D
 :class:`~deformbench.physics.SpatialPlant`), the gripper orientation law (eq. 31, or the frame
-law in 3D), the run's MuJoCo warnings, and the records, summary keys, figure panels and video of
+law in 3D), the run's MuJoCo warnings, and the records, summary keys and video of
 :mod:`deformbench.testbed`. MuJoCo is imported only when a plant is built, warnings are tallied
 or a video is rendered, never by importing this module.
 """

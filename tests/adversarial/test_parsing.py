@@ -4,20 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import EXPERIMENTS
-from deformbench import cli
+from conftest import EXPERIMENTS, refused
 from deformbench.config import grid
 
 COMPARE = EXPERIMENTS / "compare_kinematic.yaml"
-
-
-def error_line(capsys, *argv) -> str:
-    """The CLI's one error line for ``argv`` (exit status 2)."""
-    status = cli.main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert status == 2, err
-    assert err.count("\n") == 1 and err.startswith("deformbench: error: ") and "Traceback" not in err, err
-    return err
 
 
 @pytest.mark.parametrize("expr, values", [
@@ -43,7 +33,7 @@ def test_with_keeps_a_quoted_comma_in_one_value_of_the_planned_comparison(tmp_pa
 
 
 def test_a_repeated_with_is_blamed_on_with_not_on_laws(capsys, tmp_path):
-    err = error_line(capsys, "compare", COMPARE, "--seeds", "1", "--with", "safety=null",
+    err = refused(capsys, "compare", COMPARE, "--seeds", "1", "--with", "safety=null",
                      "--with", "safety={min_distance: 0.1}", "--out", tmp_path / "out")
     assert "--with safety: given twice: merge its values into one --with safety=V1,V2" in err
     assert "--laws" not in err and "--grid" not in err
@@ -51,16 +41,16 @@ def test_a_repeated_with_is_blamed_on_with_not_on_laws(capsys, tmp_path):
 
 
 def test_a_repeated_grid_axis_is_blamed_on_grid(capsys, tmp_path):
-    err = error_line(capsys, "sweep", COMPARE, "--grid", "seed=0,1", "--grid", "seed=2,3",
+    err = refused(capsys, "sweep", COMPARE, "--grid", "seed=0,1", "--grid", "seed=2,3",
                      "--out", tmp_path / "out")
     assert "--grid seed: given twice: merge its values into one --grid seed=V1,V2" in err
 
 
 def test_a_malformed_grid_axis_names_grid(capsys, tmp_path):
-    err = error_line(capsys, "sweep", COMPARE, "--grid", "seed", "--out", tmp_path / "out")
+    err = refused(capsys, "sweep", COMPARE, "--grid", "seed", "--out", tmp_path / "out")
     assert err.startswith("deformbench: error: --grid: grid axis 'seed' must look like key.path=v1,v2")
 
 
 def test_a_malformed_with_names_with(capsys, tmp_path):
-    err = error_line(capsys, "compare", COMPARE, "--with", 'description="a', "--out", tmp_path / "out")
+    err = refused(capsys, "compare", COMPARE, "--with", 'description="a', "--out", tmp_path / "out")
     assert err.startswith("deformbench: error: --with: grid axis")

@@ -9,7 +9,7 @@ import time
 import mujoco
 import pytest
 
-from conftest import EXPERIMENTS, write
+from conftest import EXPERIMENTS, refused, write
 from deformbench import cli, config, physics
 from deformbench.bench import cost as bench_cost
 from deformbench.config import cost
@@ -26,20 +26,11 @@ def sets(*overrides: str) -> list[str]:
     return [a for s in overrides for a in ("--set", s)]
 
 
-def line(capsys, *argv) -> str:
-    """stderr of the CLI run on ``argv``, which must exit 2 with one line and no traceback."""
-    status = cli.main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert status == 2, err
-    assert err.count("\n") == 1 and err.startswith("deformbench: error: ") and "Traceback" not in err, err
-    return err
-
-
 def refused_alike(capsys, tmp_path, path, overrides) -> str:
     """The one line validate and run both print for ``path`` with ``overrides``; run writes nothing."""
-    checked = line(capsys, "validate", path, *sets(*overrides))
+    checked = refused(capsys, "validate", path, *sets(*overrides))
     out = tmp_path / "run"
-    assert line(capsys, "run", path, "--out", out, *sets(*overrides)) == checked
+    assert refused(capsys, "run", path, "--out", out, *sets(*overrides)) == checked
     assert not out.exists()
     return checked
 
@@ -99,9 +90,9 @@ def test_an_unforeseen_mujoco_compile_error_is_one_line_naming_the_object_sectio
     said = ("object: MuJoCo cannot compile the scene of this rod: \"XML Error: a rule deformbench does not "
             "know\" (Element 'flexcomp', line 44 of the generated model); change the object section "
             "(docs/physics.md lists MuJoCo's compile rules deformbench checks)\n")
-    assert line(capsys, "validate", ROD) == f"deformbench: error: {ROD}: {said}"
+    assert refused(capsys, "validate", ROD) == f"deformbench: error: {ROD}: {said}"
     assert list(tmp_path.iterdir()) == []  # validate writes nothing (no MUJOCO_LOG.TXT either)
-    assert line(capsys, "run", ROD, "--out", tmp_path / "run") == f"deformbench: error: {ROD}: {said}"
+    assert refused(capsys, "run", ROD, "--out", tmp_path / "run") == f"deformbench: error: {ROD}: {said}"
     assert list(tmp_path.iterdir()) == []  # run leaves no folder: it failed before it began
 
 
@@ -136,7 +127,7 @@ def test_a_random_start_that_never_meets_min_distance_is_refused_by_validate(cap
     path = write(tmp_path, "duration: 1\ndt: 0.01\nteam:\n  shape: {polygon: {sides: 5}}\n"
                            "  initial: {random: {spread: 0.1, min_distance: 1.0}}\n")
     started = time.perf_counter()
-    assert line(capsys, "validate", path) == (
+    assert refused(capsys, "validate", path) == (
         f"deformbench: error: {path}: team.initial.random: 10000 draws of 5 robots in a 0.1 m square all put "
         "two robots closer than min_distance 1 m: widen spread or lower min_distance\n")
     assert time.perf_counter() - started < 2.0

@@ -20,28 +20,20 @@ from deformbench.physics import RENDER_STATE, MujocoPlant, ObjectSpec, SceneSpec
 
 needs_gl = pytest.mark.skipif(not render.available().available, reason=render.available().reason)
 
-WARNS = """\
+#: A 0.1 s two-gripper rod; WARNS makes it the thin 160-vertex arc MuJoCo warns on, CLEAN a
+#: 16-vertex one it does not.
+ROD = """\
 simulator: mujoco
 duration: 0.1
 dt: 0.002
 control_dt: 0.01
 team:
-  shape: {points: [[0, 0], [1, 0]]}
-object: {kind: rod, length: 1.0, vertices: 160, radius: 0.002, young: 1.0e7, damping: 1.0,
-         start: {arc_deg: 114.6}}
-record: {every: 0.02}
+  shape: {{points: [[0, 0], [1, 0]]}}
+object: {{kind: rod, length: 1.0, {object}}}
+record: {{every: 0.02}}
 """
-
-CLEAN = """\
-simulator: mujoco
-duration: 0.1
-dt: 0.002
-control_dt: 0.01
-team:
-  shape: {points: [[0, 0], [1, 0]]}
-object: {kind: rod, length: 1.0, vertices: 16, start: {arc_deg: 90}}
-record: {every: 0.02}
-"""
+WARNS = ROD.format(object="vertices: 160, radius: 0.002, young: 1.0e7, damping: 1.0, start: {arc_deg: 114.6}")
+CLEAN = ROD.format(object="vertices: 16, start: {arc_deg: 90}")
 
 FLEX = ("Flex stiffness is too ill-conditioned for the effective-metric block preconditioner: the M+K "
         "solve ran out of iterations at a relative residual of # and qacc_smooth is under-converged")
