@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import team_file, write
 from deformbench import cli, compare, config, metrics, rundir, runner
 from deformbench.config import grid
 from deformbench.sweep import engine
 from deformbench.sweep.stats import mean_ci
+from tests.support import team_file, write
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -7,8 +7,8 @@ import struct
 import numpy as np
 import pytest
 
-from conftest import write
 from deformbench import config, figures, rundir, runner
+from tests.support import write
 
 SPIN_3D = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nteam:\n"
            "  shape: {points: [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]]}\n"

@@ -11,11 +11,11 @@ import tracemalloc
 
 import pytest
 
-from conftest import EXPERIMENTS, refused, team_file, write
 from deformbench import config, runner
 from deformbench.config import ConfigError, grid, yamlio
 from deformbench.config.errors import SHOWN, show
 from deformbench.recorder import BLOCK_ROWS, Recorder
+from tests.support import EXPERIMENTS, refused, team_file, write
 
 BASE = team_file()
 ROD = EXPERIMENTS / "paper_fig2_rod.yaml"

@@ -107,3 +107,13 @@ def test_the_import_graph_sees_lazy_imports():
                       {"deformbench.sim", "deformbench.physics", "deformbench.physics.log"})
     assert build == {"deformbench.sim", "deformbench.env.task"}
     assert mujoco == {"deformbench.physics", "deformbench.physics.log"}
+
+
+def test_the_tests_folders_mirror_the_package_folders():
+    """tests/X/ exists for each subpackage deformbench/X/ and for nothing else, so a module's
+    tests are found where the module is."""
+    tests = Path(__file__).resolve().parent
+    subpackages = {p.parent.name for p in PACKAGE.glob("*/__init__.py")}
+    test_folders = {p.name for p in tests.iterdir() if p.is_dir() and any(p.glob("test_*.py"))}
+    assert test_folders == subpackages
+    assert all((tests / name / "__init__.py").is_file() for name in test_folders)

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import shortened
 from deformbench import cli, rundir, runner
 from deformbench.errors import Status
+from tests.support import shortened
 
 SCRIPT = Path(sys.executable).with_name("deformbench")
 

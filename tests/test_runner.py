@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import shortened
 from deformbench import config, rundir, runner, signals, simulate
 from deformbench.errors import Status
 from deformbench.recorder import Recorder
+from tests.support import shortened
 
 REPO = Path(__file__).resolve().parent.parent
 EXPERIMENTS = REPO / "experiments"

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from conftest import random_rotation, random_similarity_image, random_team
 from deformbench import shape
+from tests.support import random_rotation, random_similarity_image, random_team
 
 seeds = st.integers(0, 2**32 - 1)
 team_sizes = st.integers(2, 12)

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import EXPERIMENTS, shortened
 from deformbench import config, rundir, runner
 from deformbench.physics import render
+from tests.support import EXPERIMENTS, shortened
 
 PHYSICS = ["paper_fig2_rod", "ring_pentagon", "sheet_square", "rod_transport"]
 
@@ -156,7 +156,8 @@ def test_unstable_physics_ends_the_run_as_diverged_with_its_data(tmp_path):
     assert "MuJoCo" in (tmp_path / "run" / "run.log").read_text()
 
 
-@pytest.mark.slow  # fast: test_physics_render.py (frames, video, re-render), test_warnings_render.py (render command)
+# fast: tests/physics/test_render.py (frames, video, re-render), test_warnings_render.py (render)
+@pytest.mark.slow
 @needs_gl
 def test_video_frames_and_rerender_match(tmp_path):
     cfg = load_text(tmp_path, ROD, ["duration=0.4", "render.enabled=true", "render.fps=25",

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import shortened
 from deformbench import compare, metrics, runner, timeseries
 from deformbench.physics.plant import BENDING
 from deformbench.recorder import Recorder
+from tests.support import shortened
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "outputs.md"
 

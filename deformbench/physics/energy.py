@@ -5,7 +5,7 @@ vertex between edges e0, e1 of rest lengths l0, l1 stores k |kb|^2 with k = E I 
 I = pi r^4 / 4 (circular section) and the discrete curvature binormal
 kb = 2 (e0 x e1) / (|e0| |e1| + e0 . e1); twist energy is zero for a planar rod. Summed over a
 rod bent into an arc of curvature kappa this tends to E I kappa^2 L / 2. Its gradient is
-MuJoCo's bending force (checked in tests/test_physics_energy.py).
+MuJoCo's bending force (checked in tests/physics/test_energy.py).
 """
 
 from __future__ import annotations

@@ -324,7 +324,7 @@ def bending_energy(memo: Memo) -> list[Measurement]:
     interior vertices only, so L -> L_int = (V - 2) h; discrete: every vertex stores
     k_b (2 tan(psi / 2))^2 = (2 E I / h) tan^2(psi / 2), i.e. E I kappa^2 L_int / (2 cos^2(psi / 2)).
     Read with ``plant.bending_energy()``, the energy whose gradient is MuJoCo's bending force
-    (tests/test_physics_energy.py)."""
+    (tests/physics/test_energy.py)."""
     EI = BEND["young"] * second_moment(BEND["radius"])
     out = []
     for V in BEND_VERTICES:

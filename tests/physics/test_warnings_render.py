@@ -14,9 +14,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from conftest import EXPERIMENTS, shortened
 from deformbench import cli, config, rundir, runner
 from deformbench.physics import RENDER_STATE, MujocoPlant, ObjectSpec, SceneSpec, build, log, render, validation
+from tests.support import EXPERIMENTS, shortened
 
 needs_gl = pytest.mark.skipif(not render.available().available, reason=render.available().reason)
 

@@ -15,10 +15,10 @@ from pathlib import Path
 
 import pytest
 
-from conftest import team_file
 from deformbench import cli, config, runner
 from deformbench.config import grid
 from deformbench.sweep import backends, engine
+from tests.support import team_file
 
 SCRIPT = Path(sys.executable).parent / "deformbench"
 

@@ -9,10 +9,10 @@ import time
 import mujoco
 import pytest
 
-from conftest import EXPERIMENTS, refused, write
 from deformbench import cli, config, physics
 from deformbench.bench import cost as bench_cost
 from deformbench.config import cost
+from tests.support import EXPERIMENTS, refused, write
 
 ROD = EXPERIMENTS / "paper_fig2_rod.yaml"
 SHEET = EXPERIMENTS / "sheet_square.yaml"

@@ -12,11 +12,11 @@ import clarabel
 import numpy as np
 import pytest
 
-from conftest import write
 from deformbench import catalog, cli, config, runner
 from deformbench.config import ConfigError
 from deformbench.control import safety
 from deformbench.control.safety import STATUS_CODES, SafetyFilter, SafetyStatus
+from tests.support import write
 
 T = 0.01  # the control period of every filter here, s
 

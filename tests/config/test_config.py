@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import team_file, write
 from deformbench import config
 from deformbench.config import ConfigError, overrides
+from tests.support import team_file, write
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 SHIPPED = sorted((REPO / "experiments").glob("*.yaml"))
 
 BASE = team_file()

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import random_rotation, random_team
 from deformbench import control, shape, simulate
+from tests.support import random_rotation, random_team
 
 seeds = st.integers(0, 2**32 - 1)
 #: The 3D properties draw fewer examples: each 3D fit is an SVD, and the 2D tests cover the laws' algebra.

@@ -11,11 +11,11 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import write
 from deformbench import config, control, runner, shape
 from deformbench.config import ConfigError
 from deformbench.env import make
 from deformbench.env.build import build_controller
+from tests.support import write
 
 #: A 3D team of five robots: a square with an apex (a pyramid), from a random start in a cube.
 BASE = """duration: 4.0

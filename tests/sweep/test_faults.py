@@ -19,10 +19,10 @@ from unittest import mock
 
 import pytest
 
-from conftest import team_file, write
 from deformbench import cli, laws, runner
 from deformbench.config import grid
 from deformbench.sweep import backends, engine
+from tests.support import alive, family, team_file, write
 
 SCRIPT = Path(sys.executable).parent / "deformbench"
 
@@ -81,27 +81,6 @@ def test_a_runs_traceback_in_a_worker_reaches_error_txt(tmp_path):
     error = (out / "runs" / "seed-2" / "error.txt").read_text()
     assert error.startswith("Traceback") and "in explode" in error and "in run_point" in error
     assert json.loads((out / "runs" / "seed-2" / "summary.json").read_text())["status"] == "error"
-
-
-def family(pid: int) -> set[int]:
-    """The descendants of process ``pid`` (Linux /proc)."""
-    found, todo = set(), [pid]
-    while todo:
-        for children in Path(f"/proc/{todo.pop()}/task").glob("*/children"):
-            with suppress(OSError):  # it ended meanwhile
-                kids = {int(k) for k in children.read_text().split()} - found
-                found |= kids
-                todo += kids
-    return found
-
-
-def alive(pid: int) -> bool:
-    """Whether ``pid`` runs (a zombie has ended: only its parent's wait is missing)."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat.rsplit(")", 1)[1].split()[0] != "Z"
 
 
 def command_line(pid: int) -> str:

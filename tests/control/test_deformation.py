@@ -13,10 +13,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from conftest import random_team
 from deformbench import control, shape, simulate
 from deformbench.blas import BLOCK as BLAS_BLOCK
 from deformbench.control import deformation
+from tests.support import random_team
 
 seeds = st.integers(0, 2**32 - 1)
 team_sizes = st.integers(3, 10)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import EXPERIMENTS, refused
 from deformbench.config import grid
+from tests.support import EXPERIMENTS, refused
 
 COMPARE = EXPERIMENTS / "compare_kinematic.yaml"
 

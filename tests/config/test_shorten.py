@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from conftest import EXPERIMENTS
 from deformbench import cli, config
+from tests.support import EXPERIMENTS
 
 K3D = EXPERIMENTS / "kinematic_3d.yaml"  # phases end at 4, 14 and 24 s (the duration)
 

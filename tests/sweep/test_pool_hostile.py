@@ -18,10 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from conftest import team_file, write
 from deformbench.config import grid
 from deformbench.sweep import backends, engine
-from test_sweep_faults import alive, family
+from tests.support import alive, family, team_file, write
 
 TINY = team_file(duration=0.5, sides=4, record=0.05)
 FAULTY_SEED = 1

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import write
 from deformbench import config, runner
 from deformbench.config import ConfigError
 from deformbench.control.safety import SafetyFilter
 from deformbench.shape import distances
+from tests.support import shortened, write
 
 LAWS = ["deformation", "displacement", "distance", "coordinate_free", "affine", "anchored"]
 
@@ -137,7 +137,6 @@ def test_object_bounds_keep_the_rod_from_being_torn(tmp_path):
     """compare_rod under the affine law tears the rod (strain above 100 %) unless the filter
     bounds each pair of grippers by the rod's free length between their grasps: then the strain
     stays below the over-stretch limit of 1 % at every sample."""
-    from conftest import shortened
     from deformbench import physics
     from deformbench.config.topology import grasp_rest_distances
 

@@ -7,10 +7,10 @@ import dm_env
 import numpy as np
 import pytest
 
-from conftest import shortened, team_file, write
 from deformbench import config, control, runner
 from deformbench.config import ConfigError
 from deformbench.control.force import ForceFeedback
+from tests.support import shortened, team_file, write
 
 
 def feedback(controller, **kw):

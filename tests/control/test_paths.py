@@ -13,9 +13,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from conftest import random_team
 from deformbench import control, shape
 from deformbench.control import deformation
+from tests.support import random_team
 
 LAWS = {
     "rotation_preserving": dict(w=[1.5, 0.5, 1.0, 2.0, 0.7]),

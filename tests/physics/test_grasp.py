@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from conftest import EXPERIMENTS
 from deformbench import physics
 from deformbench.config.topology import ring_length
 from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec
 from deformbench.physics import scene as names
+from tests.support import EXPERIMENTS
 
 OBJECTS = {
     "rod": ObjectSpec(kind="rod", vertices=11, length=0.5, radius=0.01, young=1e7),

@@ -1,0 +1,101 @@
+"""Plain helpers the tests import (``from tests.support import ...``): random team
+configurations for the property tests, small experiment files, the CLI-refusal check and the
+process-tree probes of the fault tests. Fixtures live in conftest.py."""
+
+from __future__ import annotations
+
+from contextlib import suppress
+from pathlib import Path
+
+import numpy as np
+
+EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
+
+
+def random_rotation(rng: np.random.Generator, dim: int) -> np.ndarray:
+    """A uniformly random proper rotation, (dim, dim)."""
+    Q, R = np.linalg.qr(rng.normal(size=(dim, dim)))
+    Q = Q * np.sign(np.diag(R))
+    if np.linalg.det(Q) < 0:
+        Q[:, 0] = -Q[:, 0]
+    return Q
+
+
+def random_team(rng: np.random.Generator, n: int, dim: int = 2, spread: float = 1.0) -> np.ndarray:
+    """(n, dim) points, scattered with a random offset."""
+    return rng.normal(size=(n, dim)) * spread + rng.uniform(-5, 5, size=dim)
+
+
+def random_similarity_image(rng, c, *, scale_range=(0.1, 10.0)):
+    """(q, s, R, t): q = s R c + t for a random proper similarity."""
+    dim = c.shape[1]
+    s = rng.uniform(*scale_range)
+    R = random_rotation(rng, dim)
+    t = rng.uniform(-10, 10, size=dim)
+    return c @ (s * R).T + t, s, R, t
+
+
+def team_file(*, duration: float = 2.0, sides: int = 5, noise: str | None = None,
+              record: float | None = None) -> str:
+    """YAML text of a small kinematic experiment: a regular ``sides``-gon team from a random
+    start, dt = 0.01 s; ``noise`` a YAML mapping for the noise section, ``record`` record.every."""
+    text = (f"duration: {duration}\ndt: 0.01\nteam:\n  shape: {{polygon: {{sides: {sides}}}}}\n"
+            "  initial: {random: {spread: 2.0}}\n")
+    if noise is not None:
+        text += f"noise: {noise}\n"
+    if record is not None:
+        text += f"record: {{every: {record}}}\n"
+    return text
+
+
+def write(tmp_path: Path, text: str, name: str = "exp.yaml") -> Path:
+    """An experiment file ``name`` holding ``text`` in ``tmp_path``."""
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def shortened(name: str, factor: float = 0.5, sets=()):
+    """A shipped experiment with its duration and phase end times scaled by ``factor``.
+
+    ``sets`` are ``--set`` expressions applied after the scaling.
+    """
+    from deformbench import config
+
+    raw = config.scale_times(config.read(EXPERIMENTS / f"{name}.yaml"), factor)
+    raw.setdefault("name", name)
+    return config.validate(raw, name, [config.overrides.parse(s) for s in sets])
+
+
+def refused(capsys, *argv, fragments=()) -> str:
+    """Run the CLI: exit 2 and one line on stderr without a traceback, holding ``fragments``."""
+    from deformbench import cli
+
+    status = cli.main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert err.count("\n") == 1 and err.startswith("deformbench: error: ") and "Traceback" not in err, err
+    for fragment in fragments:
+        assert fragment in err, err
+    return err
+
+
+def family(pid: int) -> set[int]:
+    """The descendants of process ``pid`` (Linux /proc)."""
+    found, todo = set(), [pid]
+    while todo:
+        for children in Path(f"/proc/{todo.pop()}/task").glob("*/children"):
+            with suppress(OSError):  # it ended meanwhile
+                kids = {int(k) for k in children.read_text().split()} - found
+                found |= kids
+                todo += kids
+    return found
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie has ended: only its parent's wait is missing)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
