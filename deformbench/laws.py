@@ -71,6 +71,13 @@ class Law:
         return control.make(name, shape, gain=gain, centroid_velocity=phase.centroid_velocity,
                             max_speed=max_speed, **options)
 
+    def phased(self, phases, shape: Shape, *, gain, max_speed, edges=None) -> control.Phased:
+        """The controllers of ``phases`` (validated phases, each with its ``until``) as one
+        :class:`~deformbench.control.Phased` controller; arguments and ValueError as for
+        :meth:`controller`."""
+        return control.Phased([(p.until, self.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
+                               for p in phases])
+
 
 _LAWS: Registry[Law] = Registry("law")
 

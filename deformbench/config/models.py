@@ -692,6 +692,10 @@ class Config(Section):
     sweep: Annotated[SweepSection | None, Field(description=(
         "parameter grid for `deformbench sweep` (null: none; `--grid` replaces it)"))] = None
     _notes: tuple[str, ...] = PrivateAttr(())
+    #: The controller validation built (:meth:`_check_law`), until a run takes it
+    #: (:meth:`controller_for_run`); shallow copies of the config share this list, so only one
+    #: of them takes it.
+    _built: list[control.Phased] = PrivateAttr(default_factory=list)
 
     @property
     def notes(self) -> tuple[str, ...]:
@@ -896,8 +900,9 @@ class Config(Section):
         self._check_law(law, shape)
 
     def _check_law(self, law: laws.Law, shape: Shape) -> None:
-        """The sensing graph, then every phase's controller built once: what the law refuses
-        (affine with N < 4, say) is a config error here rather than a failed run later."""
+        """The sensing graph, then the phases' controllers built, once: what the law refuses
+        (affine with N < 4, say) is a config error here rather than a failed run later, and
+        the first run of this config takes them (:meth:`controller_for_run`)."""
         edges = self.controller.edges
         if edges is not None:
             if not law.graph:
@@ -907,12 +912,26 @@ class Config(Section):
                 control.adjacency(self.N, edges)
             except ValueError as exc:
                 raise fail(str(exc), "controller", "edges") from None
-        for phase in self.phases:
-            try:
-                law.controller(phase, shape, gain=self.controller.gain, max_speed=self.team.max_speed,
-                               edges=edges)
-            except ValueError as exc:
-                raise fail(str(exc), "controller", "law") from None
+        try:
+            self._built[:] = [self._phased(law, shape)]
+        except ValueError as exc:
+            raise fail(str(exc), "controller", "law") from None
+
+    def _phased(self, law: laws.Law, shape: Shape) -> control.Phased:
+        """The phases' controllers under ``law`` for the desired ``shape``, as one
+        :class:`~deformbench.control.Phased` (ValueError: what the law refuses)."""
+        return law.phased(self.phases, shape, gain=self.controller.gain, max_speed=self.team.max_speed,
+                          edges=self.controller.edges)
+
+    def controller_for_run(self) -> control.Phased:
+        """The phases as one :class:`~deformbench.control.Phased` controller, never called yet:
+        the first call takes the one validation built, so a run builds none of its own; a later
+        call (another environment of the same config) builds a new one, so no two runs share
+        a controller's state."""
+        try:
+            return self._built.pop()
+        except IndexError:
+            return self._phased(laws.get(self.controller.law), self.team.shape.geometry)
 
     @property
     def N(self) -> int:

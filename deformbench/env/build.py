@@ -4,7 +4,7 @@ orientation law) comes from its :class:`~deformbench.sim.Simulator` entry."""
 
 from __future__ import annotations
 
-from deformbench import laws, sim
+from deformbench import sim
 from deformbench.config import Config
 from deformbench.control import Phased
 from deformbench.control.force import ForceFeedback
@@ -18,12 +18,10 @@ __all__ = ["build_controller", "build_noise", "build_plant", "build_policy", "bu
 
 
 def build_controller(config: Config) -> Phased:
-    """The phases of the config as one :class:`~deformbench.control.Phased` controller."""
-    law = laws.get(config.controller.law)
-    shape = config.team.shape.geometry
-    gain, max_speed, edges = config.controller.gain, config.team.max_speed, config.controller.edges
-    return Phased([(p.until, law.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
-                   for p in config.phases])
+    """The phases of the config as one :class:`~deformbench.control.Phased` controller, not
+    called yet (:meth:`~deformbench.config.Config.controller_for_run`: the first run takes the
+    one the config's validation built)."""
+    return config.controller_for_run()
 
 
 def build_noise(config: Config) -> Noise:
