@@ -7,21 +7,23 @@ run-folder checks of ``deformbench plot`` and ``render`` take their shapes from
 :func:`write_markdown`.
 
 Shapes are tuples of symbols and numbers: T the samples, N the robots, d the team's dimension
-(2 or 3), V the object's vertices, E its edges, S the numbers of one render state; a key whose
-shape differs in 3D declares that too (``shape_3d``). :func:`sizes` gives a config's symbols,
+(2 or 3), V the object's vertices, E its edges, S the numbers of one render state (and K the
+vertices each gripper clamps, in the raw buffers :data:`RAW`); a key whose shape differs in 3D
+declares that too (``shape_3d``). :func:`sizes` gives a config's symbols,
 :func:`shapes` a config's concrete shapes (None for T).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["KEYS", "WHEN", "Key", "declared", "fit_row", "markdown", "recorded", "row_shape", "shapes", "sizes",
-           "team_keys", "write_markdown"]
+__all__ = ["KEYS", "RAW", "WHEN", "Key", "declared", "fit_row", "markdown", "raw_keys", "recorded", "robot_values",
+           "row_shape", "shapes", "sizes", "team_keys", "write_markdown"]
 
 #: Object kinds whose bending energy is recorded (deformbench.physics.plant.BENDING; not
 #: imported: this module must not load MuJoCo).
@@ -127,6 +129,19 @@ _KEYS = (
 #: Every declared key by name, in declaration order.
 KEYS: dict[str, Key] = {k.name: k for k in _KEYS}
 
+#: The physics plants' raw buffers (``raw()`` of deformbench.physics.MujocoPlant and
+#: SpatialPlant): a run gathers them per sample beside the keys above and derives the grasp
+#: readouts from them after the loop (deformbench.testbed.recording), but timeseries.npz does
+#: not hold them. K: the vertices each gripper clamps by a connect (its held vertex first).
+RAW: dict[str, Key] = {k.name: k for k in (
+    Key("grasp_connect", ("T", "N", "K", 3), "N", "physics", "grasp constraint forces on the clamped vertices"),
+    Key("grasp_arm", ("T", "N", "K", 3), "m", "physics", "the clamped vertices minus the gripper origin"),
+    Key("grasp_pads", ("T", "N", 10), "-", "physics",
+        "each gripper's contact sensor (found, force, torque, position: the net wrench of its jaw pads)"),
+    Key("gripper_xpos", ("T", "N", 3), "m", "physics", "the gripper origins"),
+    Key("gripper_yaw", ("T", "N"), "rad", "planar physics", "gripper turns since the start"),
+)}
+
 
 def declared(name: str) -> Key:
     """The declaration of key ``name``; ValueError naming the declared keys if there is none."""
@@ -138,7 +153,7 @@ def declared(name: str) -> Key:
 
 
 def sizes(config) -> dict[str, int]:
-    """The symbols of a config's shapes: N, d and, for a physics run, V, E and S."""
+    """The symbols of a config's shapes: N, d and, for a physics run, V, E, S and K."""
     return {"N": config.N, "d": config.dim, **config.record_sizes()}
 
 
@@ -167,10 +182,37 @@ def fit_row(name: str, shape: tuple[int, ...], dtype, known: Mapping[str, int]) 
     return found
 
 
+#: A :data:`WHEN` condition of every dimension -> its 2D and its 3D form.
+_BY_DIM = {"always": ("2D", "3D"), "physics": ("planar physics", "3D physics")}
+
+
+def _named(keys: Iterable[Key], dim: int, when: str) -> list[str]:
+    """The names of ``keys`` recorded under ``when`` or its form in dimension ``dim``, in order."""
+    return [k.name for k in keys if k.when in (when, _BY_DIM[when][dim - 2])]
+
+
 def team_keys(dim: int) -> list[str]:
     """The keys every run of a team of dimension ``dim`` records (the recorder's own), in
     declaration order."""
-    return [k.name for k in _KEYS if k.when in ("always", "2D" if dim == 2 else "3D")]
+    return _named(_KEYS, dim, "always")
+
+
+def raw_keys(dim: int) -> tuple[str, ...]:
+    """The :data:`RAW` buffers a physics plant of dimension ``dim`` gathers, in declaration order."""
+    return tuple(_named(RAW.values(), dim, "physics"))
+
+
+def robot_values(config) -> int:
+    """Numbers per robot in one sample of a run of ``config`` beyond the team's own keys
+    (:func:`team_keys`): every recorded key and :data:`RAW` buffer whose rows have one N axis
+    adds the product of its other axes (the recording's memory estimate multiplies this by N)."""
+    known, team = sizes(config), set(team_keys(config.dim))
+    total = 0
+    for key in (*_KEYS, *RAW.values()):
+        row = key.shape_in(config.dim)[1:]
+        if key.name not in team and WHEN[key.when][1](config) and row.count("N") == 1:
+            total += math.prod(known[n] if isinstance(n, str) else n for n in row if n != "N")
+    return total
 
 
 def recorded(config) -> list[str]:

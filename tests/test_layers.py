@@ -16,8 +16,8 @@ PACKAGE = Path(deformbench.__file__).resolve().parent
 LAYERS = (
     ("foundation", {"errors", "registry", "blas", "seeds", "quaternion", "signals", "rundir", "loop"}),
     ("core", {"shape", "noise", "control", "laws"}),
-    ("config", {"config", "catalog"}),
-    ("records", {"timeseries", "recorder", "metrics", "figures"}),
+    ("config", {"config", "catalog", "timeseries"}),
+    ("records", {"recorder", "metrics", "figures"}),
     ("physics", {"physics", "testbed"}),
     ("simulators", {"sim"}),
     ("environment", {"env"}),

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import shortened
-from deformbench import compare, metrics, runner, timeseries
+from deformbench import compare, env, metrics, runner, timeseries
 from deformbench.physics.plant import BENDING
 from deformbench.recorder import Recorder
 
@@ -50,10 +50,10 @@ def test_the_runs_cover_every_declared_key_and_condition():
     assert {k.when for k in timeseries.KEYS.values()} == set(timeseries.WHEN)
 
 
-def test_shapes_of_a_planar_physics_config_fill_in_n_d_v_e_and_s():
+def test_shapes_of_a_planar_physics_config_fill_in_n_d_v_e_s_and_k():
     cfg = shortened("paper_fig2_rod", 0.001, ["render.enabled=false", "object.vertices=12"])
     S = cfg.render_state_size()
-    assert timeseries.sizes(cfg) == {"N": 4, "d": 2, "V": 12, "E": 11, "S": S}
+    assert timeseries.sizes(cfg) == {"N": 4, "d": 2, "V": 12, "E": 11, "S": S, "K": 2}
     assert timeseries.shapes(cfg, ["grasp_moment", "render_state", "strain", "q", "sag", "rotation"]) == {
         "q": (None, 4, 2), "render_state": (None, S), "grasp_moment": (None, 4), "strain": (None, 11)}
 
@@ -142,3 +142,35 @@ def test_the_committed_docs_outputs_md_is_current(tmp_path):
     copy.write_text(DOCS.read_text())
     assert timeseries.write_markdown(copy) is False, "regenerate: python -c 'from deformbench import " \
                                                      "timeseries; timeseries.write_markdown(\"docs/outputs.md\")'"
+
+
+#: Physics runs in pairs that differ by one gripper: (experiment, time factor, --set
+#: expressions, the team's points with one robot fewer, the numbers a gripper adds to a sample:
+#: planar ghost 2, theta, grasp_force 2, grasp_moment, grasp_error and raw grasp_connect and
+#: grasp_arm 3 K each (K = 2), grasp_pads 10, gripper_xpos 3, gripper_yaw; in 3D ghost 3,
+#: orientation 4, grasp_force 3, grasp_moment 3, grasp_error, raw 6 K (cable 2, cloth 3), 10, 3).
+FEWER = {
+    "planar rod": ("paper_fig2_rod", 0.001, RUNS["planar rod"][2], "[[0, 0], [0, 1], [1, 1]]", 33),
+    "3D cable": ("cable_arc", 0.002, RUNS["3D cable"][2], "[[-1, 0, 0], [1, 0, 0]]", 39),
+    "3D cloth": ("cloth_lift", 0.002, RUNS["3D cloth"][2], "[[-1, -1, 0], [1, -1, 0], [1, 1, 0]]", 45),
+}
+
+
+def _physics_numbers(cfg) -> int:
+    """Numbers one sample of a run of ``cfg`` holds beyond the team's own keys and the render
+    state, measured: the rows of the run's timeseries arrays and of its plant's raw buffers
+    (what the recording gathers per sample, ``raw()``: the written keys among them counted once)."""
+    data = runner.execute(cfg).data
+    raw = env.build_plant(cfg).raw()
+    rows = {k: v[0].size for k, v in data.items()} | {k: v.size for k, v in raw.items()}
+    return sum(size for k, size in rows.items() if k not in timeseries.team_keys(cfg.dim) + ["render_state"])
+
+
+@pytest.mark.parametrize("name, factor, sets, fewer, per_gripper", FEWER.values(), ids=FEWER)
+def test_robot_values_is_what_one_more_gripper_adds_to_a_physics_sample(name, factor, sets, fewer, per_gripper):
+    cfg = shortened(name, factor, sets)
+    smaller = shortened(name, factor, [*sets, f"team.shape.points={fewer}"])
+    assert smaller.N == cfg.N - 1
+    measured = _physics_numbers(cfg) - _physics_numbers(smaller)
+    assert measured == per_gripper
+    assert timeseries.robot_values(cfg) == timeseries.robot_values(smaller) == per_gripper

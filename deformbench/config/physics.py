@@ -15,6 +15,7 @@ from typing import Annotated, ClassVar, Literal
 import numpy as np
 from pydantic import Field, PrivateAttr
 
+from deformbench import timeseries
 from deformbench.config import cost
 from deformbench.config.models import SIMULATORS, Config, Section, Size, Team, _between, fail
 from deformbench.config.objects import GRID_KINDS, SPATIAL_KINDS, ObjectSpec, Pixels, Step
@@ -24,13 +25,8 @@ from deformbench.errors import SpecError
 
 __all__ = ["FloorSection", "GrippersSection", "MujocoConfig", "RenderSection"]
 
-#: Numbers a sample records per planar gripper: ghost 2, theta, grasp_force 2, grasp_moment,
-#: grasp_error, and the raw buffers grasp_connect 6, grasp_arm 6, grasp_pads 10, gripper_xpos 3,
-#: gripper_yaw.
-_PER_GRIPPER = 33
-#: Per 3D gripper: ghost 3, orientation 4, grasp_force 3, grasp_moment 3, grasp_error, and the
-#: raw grasp_pads 10, gripper_xpos 3; plus 6 for each clamped vertex (grasp_connect, grasp_arm).
-_PER_GRIPPER_3D = 27
+
+
 class FloorSection(Section):
     """A floor at z = 0 under the object, with gravity (null: none and zero gravity in the plane,
     a top-down workspace; in 3D the default floor, gravity on)."""
@@ -111,6 +107,7 @@ class MujocoConfig(Config):
                                                description="the grippers")]
     render: Annotated[RenderSection, Field(default_factory=RenderSection, description="video")]
     _spec: object = PrivateAttr(None)
+    _clamps: int = PrivateAttr(0)  # K, the vertices each gripper clamps (topology.clamped)
 
     def _resolve_simulator(self) -> None:
         """The physics keys' cross-checks, then the scene spec (whose errors name their key)."""
@@ -158,13 +155,13 @@ class MujocoConfig(Config):
     def _sample_values(self) -> int:
         """The kinematic numbers of a sample plus the physics ones (deformbench.testbed): the
         render state, the vertices (V, 3), the edge strains (E,), the per-gripper readouts and
-        raw buffers, the overstretched flag, the floor's force (with a floor), the rod's or
-        cable's bending energy and a 3D object's sag."""
+        raw buffers (:func:`deformbench.timeseries.robot_values` per gripper), the overstretched
+        flag, the floor's force (with a floor), the rod's or cable's bending energy and a 3D
+        object's sag."""
         spec = self._spec
         o = spec.object
-        per = _PER_GRIPPER_3D + 6 * (3 if o.kind == "cloth" else 2) if o.spatial else _PER_GRIPPER
         return (super()._sample_values() + _render_state(spec) + 3 * o.vertex_count
-                + _edges(o) + per * self.N + 1 + 3 * (spec.floor is not None)
+                + _edges(o) + timeseries.robot_values(self) * self.N + 1 + 3 * (spec.floor is not None)
                 + (o.kind in ("rod", "cable")) + o.spatial)
 
     def _step_cost(self) -> tuple[float, str, str]:
@@ -187,8 +184,10 @@ class MujocoConfig(Config):
     records_object: ClassVar[bool] = True
 
     def record_sizes(self) -> dict[str, int]:
-        """V (object vertices), E (edges) and S (render state) of the recorded arrays."""
-        return {"V": self._spec.object.vertex_count, "E": _edges(self.object), "S": self.render_state_size()}
+        """V (object vertices), E (edges) and S (render state) of the recorded arrays, and K
+        (the vertices each gripper clamps) of the raw buffers (:data:`deformbench.timeseries.RAW`)."""
+        return {"V": self._spec.object.vertex_count, "E": _edges(self.object), "S": self.render_state_size(),
+                "K": self._clamps}
 
     def render_state_size(self) -> int:
         """S, the numbers of one recorded render state (timeseries.npz ``render_state``)."""
@@ -219,7 +218,7 @@ class MujocoConfig(Config):
             view=r.view,
         )
         grasp = spec.object.grasp or default_grasp(spec.object, self.N)
-        clamped(spec.object, grasp, tangent_edges(spec.object, grasp))
+        self._clamps = clamped(spec.object, grasp, tangent_edges(spec.object, grasp)).shape[1]
         return spec
 
 

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from deformbench import timeseries
 from deformbench.control.orientation import wrap
 from deformbench.errors import Diverged
 from deformbench.physics import log, readout
@@ -62,13 +63,9 @@ STRAIN_LIMIT = {"rod": 0.01, "ring": 0.01, "sheet": 0.10, "cable": 0.01, "cloth"
 BENDING = ("rod", "cable")
 GRASP_ERROR_LIMIT = 0.005  # m
 
-#: Keys of :meth:`MujocoPlant.raw` that only feed :meth:`MujocoPlant.readouts` (not recorded):
-#: grasp_connect (N, 2, 3) grasp constraint forces on the clamped vertices, N; grasp_arm
-#: (N, 2, 3) those vertices minus the gripper origin at the same step, m; grasp_pads (N, 10)
-#: each gripper's contact sensor (found, force, torque, position: the net wrench of its jaw
-#: pads on the object); gripper_xpos (N, 3) the gripper origins at that step, m; gripper_yaw
-#: (N,) gripper turns since the start, rad.
-RAW_ONLY = ("grasp_connect", "grasp_arm", "grasp_pads", "gripper_xpos", "gripper_yaw")
+#: Keys of :meth:`MujocoPlant.raw` that only feed :meth:`MujocoPlant.readouts` (not written to
+#: timeseries.npz): the planar raw buffers declared in :data:`deformbench.timeseries.RAW`.
+RAW_ONLY = timeseries.raw_keys(2)
 
 
 @dataclass(frozen=True, eq=False)

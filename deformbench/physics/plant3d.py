@@ -24,7 +24,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from deformbench import quaternion
+from deformbench import quaternion, timeseries
 from deformbench.physics import readout
 from deformbench.physics import scene as names
 from deformbench.physics.plant import FlexPlant
@@ -67,11 +67,9 @@ class SpatialPlant(FlexPlant):
     """
 
     COMMAND, POSE = 6, 4  # v (3), omega (3); the unit quaternion of a mocap gripper or target
-    #: Keys of :meth:`raw` that only feed :meth:`readouts`: grasp_connect (N, K, 3) grasp
-    #: constraint forces on the clamped vertices, N; grasp_arm (N, K, 3) those vertices minus
-    #: the gripper origin, m; grasp_pads (N, 10) each gripper's contact sensor; gripper_xpos
-    #: (N, 3) the gripper origins at that step, m.
-    RAW_ONLY = ("grasp_connect", "grasp_arm", "grasp_pads", "gripper_xpos")
+    #: Keys of :meth:`raw` that only feed :meth:`readouts`: the 3D raw buffers declared in
+    #: :data:`deformbench.timeseries.RAW`.
+    RAW_ONLY = timeseries.raw_keys(3)
 
     def __init__(self, scene: Scene):
         self._step_pos = np.zeros((scene.N, 3))  # dt v: a mocap position's change per step
