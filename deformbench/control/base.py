@@ -134,6 +134,11 @@ class Controller(abc.ABC):
             )
         return int(robot)
 
+    def _aim_at_size(self, size: float) -> None:
+        """S1's target (Sec. V-B): the team size ``size`` (s_d, m) and its scale s_1 (eq. 7)."""
+        self.s_1 = self.shape.scale_of(size)
+        self.size = float(size)
+
     def reset(self) -> None:  # noqa: B027 (a hook with a default, not an abstract method)
         """Forget internal state before a new run. Stateless laws keep this no-op."""
 

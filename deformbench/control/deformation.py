@@ -243,8 +243,7 @@ class FixSize(_Planar):
     def __init__(self, shape, *, size: float, robot: int = 0, **kwargs):
         super().__init__(shape, **kwargs)
         self.robot = self._special(robot)
-        self.s_1 = self.shape.scale_of(size)
-        self.size = float(size)
+        self._aim_at_size(size)
         self._linear()
 
     def _correct(self, u, h1, h2, t):

@@ -69,8 +69,7 @@ class FixSize3(_Spatial):
     def __init__(self, shape, *, size: float, robot: int = 0, **kwargs):
         super().__init__(shape, **kwargs)
         self.robot = self.special_robot(robot)
-        self.s_1 = self.shape.scale_of(size)
-        self.size = float(size)
+        self._aim_at_size(size)
 
     def _add(self, u, fit, t):
         _grow(u, fit, self.gain_of(self.robot), self.s_1, self.shape.c_io, self.robot)

@@ -333,6 +333,19 @@ class FlexPlant:
         """The gripper orientation state :meth:`raw` gathers beyond the render state (subclasses)."""
         return {}
 
+    def _lookup_state(self) -> None:
+        """Where the vertices, gripper origins (:meth:`_lookup_origins`, subclasses) and ghosts
+        (``ghost_columns``, (N, 2) in the plane, (N, 3) in 3D) sit in :meth:`render_state` rows."""
+        self._vq_flat = self._vq.reshape(-1)
+        self._lookup_origins()
+        self.ghost_columns = None if self._ghost is None else self._mocap_columns(self._ghost, self._vdim)
+
+    def _mocap_columns(self, bodies: np.ndarray, width: int) -> np.ndarray:
+        """(n, width) where the first ``width`` coordinates of the positions of the mocap bodies
+        ``bodies`` (n,) sit in a render-state row: mjSTATE_QPOS, then mjSTATE_MOCAP_POS (3 per
+        mocap body), then the mocap quaternions."""
+        return self.model.nq + 3 * bodies[:, None] + np.arange(width)
+
     def _object_readouts(self, raw: dict[str, np.ndarray], error: np.ndarray) -> dict[str, np.ndarray]:
         """The readouts every plant derives alike from :meth:`raw` records (any leading sample
         axes) and the grasp error (..., N): object (..., V, 3) m, force and moment (..., N, 3)
@@ -480,19 +493,14 @@ class MujocoPlant(FlexPlant):
         if np.any(self._gact < 0):
             raise RuntimeError("the gripper servos must be integrator actuators (scene builder change?)")
 
-    def _lookup_state(self) -> None:
-        """Where the vertices, gripper origins and ghosts sit in :meth:`render_state` rows."""
-        m, N = self.model, self.N
-        self._vq_flat = self._vq.reshape(-1)
-        mocap_pos = m.nq  # mjSTATE_QPOS, then mjSTATE_MOCAP_POS (3 per mocap body), then quats
+    def _lookup_origins(self) -> None:
+        """Where the gripper origins sit in :meth:`render_state` rows, and what they add to."""
         if self.mocap:
-            self._origin_base = np.zeros((N, 3))
-            self._origin_col = mocap_pos + 3 * np.arange(N)[:, None] + np.arange(3)  # (N, 3)
+            self._origin_base = np.zeros((self.N, 3))
+            self._origin_col = self._mocap_columns(np.arange(self.N), 3)  # (N, 3)
         else:
             self._origin_base = self._g0.copy()
             self._origin_col = self._gq[:, :2]  # (N, 2) qpos of x, y
-        self.ghost_columns = (None if self._ghost is None else
-                              mocap_pos + 3 * self._ghost[:, None] + np.arange(2))  # (N, 2)
 
     def _place_start(self) -> None:
         m, d, scene = self.model, self.data, self.scene

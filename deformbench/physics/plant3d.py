@@ -93,19 +93,15 @@ class SpatialPlant(FlexPlant):
             raise RuntimeError("gripper servos must come first, six per gripper (x y z rx ry rz)")
         self._ctrl = d.ctrl[:6 * N].reshape(N, 6)  # a view: the velocity fed forward
 
-    def _lookup_state(self) -> None:
-        """Where the gripper origins, orientations and ghosts sit in :meth:`render_state` rows."""
-        m, N = self.model, self.N
-        self._vq_flat = self._vq.reshape(-1)
-        mocap_pos = m.nq  # mjSTATE_QPOS, then mjSTATE_MOCAP_POS (3 per mocap body), then quats
-        mocap_quat = mocap_pos + 3 * m.nmocap
+    def _lookup_origins(self) -> None:
+        """Where the gripper origins and orientations sit in :meth:`render_state` rows."""
         if self.mocap:
-            self._origin_col = mocap_pos + 3 * np.arange(N)[:, None] + np.arange(3)  # (N, 3)
-            self._quat_col = mocap_quat + 4 * np.arange(N)[:, None] + np.arange(4)  # (N, 4)
+            grippers = np.arange(self.N)
+            self._origin_col = self._mocap_columns(grippers, 3)  # (N, 3)
+            mocap_quat = self.model.nq + 3 * self.model.nmocap  # after every mocap position
+            self._quat_col = mocap_quat + 4 * grippers[:, None] + np.arange(4)  # (N, 4)
         else:
             self._origin_col, self._quat_col = self._gq[:, :3], self._gq[:, 3:]
-        self.ghost_columns = (None if self._ghost is None else
-                              mocap_pos + 3 * self._ghost[:, None] + np.arange(3))  # (N, 3)
 
     # ----------------------------------------------------------------- start
     def _place_start(self) -> None:

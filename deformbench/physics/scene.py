@@ -97,32 +97,12 @@ JAW_CLEARANCE, JAW_HALF = 0.5, 0.5
 OBJECT_FRICTION = (0.5, 0.005, 0.0001)
 
 
-def gripper(i: int) -> str:
-    return f"gripper_{i}"
-
-
-def pad(i: int, k: int) -> str:
-    return f"{gripper(i)}_pad_{k}"
-
-
-def pad_sensor(i: int) -> str:
-    return f"{gripper(i)}_contacts"
-
-
-def target_body(i: int) -> str:
-    return f"{gripper(i)}_target"
-
-
-def ghost(i: int) -> str:
-    return f"ghost_{i}"
-
-
-def grasp(i: int, k: int) -> str:
-    return f"grasp_{i}_{k}"
-
-
-def vertex(v: int) -> str:
-    return f"{OBJECT}_{v}"
+#: The names of the scene's elements, each a function of its indices: gripper i, its jaw pad k,
+#: its contact sensor, the mocap target of a 3D servo gripper, ghost i, connect k of gripper i,
+#: object vertex v.
+gripper, pad, pad_sensor, target_body, ghost, grasp, vertex = (template.format for template in (
+    "gripper_{}", "gripper_{}_pad_{}", "gripper_{}_contacts", "gripper_{}_target", "ghost_{}", "grasp_{}_{}",
+    f"{OBJECT}_{{}}"))
 
 
 @dataclass(frozen=True, eq=False)
