@@ -24,7 +24,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from deformbench import quaternion
+from deformbench import quaternion, timeseries
 from deformbench.physics import readout
 from deformbench.physics import scene as names
 from deformbench.physics.plant import FlexPlant
@@ -66,12 +66,10 @@ class SpatialPlant(FlexPlant):
         ghost_columns: (N, 3) where the ghost markers' positions sit in a render state.
     """
 
-    COMMAND, POSE = 6, 4  # v (3), omega (3); the unit quaternion of a mocap gripper or target
-    #: Keys of :meth:`raw` that only feed :meth:`readouts`: grasp_connect (N, K, 3) grasp
-    #: constraint forces on the clamped vertices, N; grasp_arm (N, K, 3) those vertices minus
-    #: the gripper origin, m; grasp_pads (N, 10) each gripper's contact sensor; gripper_xpos
-    #: (N, 3) the gripper origins at that step, m.
-    RAW_ONLY = ("grasp_connect", "grasp_arm", "grasp_pads", "gripper_xpos")
+    COMMAND, POSE, POSITION = 6, 4, 3  # v (3), omega (3); the unit quaternion of a mocap gripper or target; x, y, z
+    #: Keys of :meth:`raw` that only feed :meth:`readouts`: the 3D raw buffers declared in
+    #: :data:`deformbench.timeseries.RAW`.
+    RAW_ONLY = timeseries.raw_keys(3)
 
     def __init__(self, scene: Scene):
         self._step_pos = np.zeros((scene.N, 3))  # dt v: a mocap position's change per step
@@ -95,19 +93,15 @@ class SpatialPlant(FlexPlant):
             raise RuntimeError("gripper servos must come first, six per gripper (x y z rx ry rz)")
         self._ctrl = d.ctrl[:6 * N].reshape(N, 6)  # a view: the velocity fed forward
 
-    def _lookup_state(self) -> None:
-        """Where the gripper origins, orientations and ghosts sit in :meth:`render_state` rows."""
-        m, N = self.model, self.N
-        self._vq_flat = self._vq.reshape(-1)
-        mocap_pos = m.nq  # mjSTATE_QPOS, then mjSTATE_MOCAP_POS (3 per mocap body), then quats
-        mocap_quat = mocap_pos + 3 * m.nmocap
+    def _lookup_origins(self) -> None:
+        """Where the gripper origins and orientations sit in :meth:`render_state` rows."""
         if self.mocap:
-            self._origin_col = mocap_pos + 3 * np.arange(N)[:, None] + np.arange(3)  # (N, 3)
-            self._quat_col = mocap_quat + 4 * np.arange(N)[:, None] + np.arange(4)  # (N, 4)
+            grippers = np.arange(self.N)
+            self._origin_col = self._mocap_columns(grippers, 3)  # (N, 3)
+            mocap_quat = self.model.nq + 3 * self.model.nmocap  # after every mocap position
+            self._quat_col = mocap_quat + 4 * grippers[:, None] + np.arange(4)  # (N, 4)
         else:
             self._origin_col, self._quat_col = self._gq[:, :3], self._gq[:, 3:]
-        self.ghost_columns = (None if self._ghost is None else
-                              mocap_pos + 3 * self._ghost[:, None] + np.arange(3))  # (N, 3)
 
     # ----------------------------------------------------------------- start
     def _place_start(self) -> None:
