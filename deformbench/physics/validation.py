@@ -766,8 +766,10 @@ CASES: dict[str, Case] = {c.name: c for c in (
          hoop_ring),
     Case("interpenetration", "min distance(non-adjacent centrelines) >= 2 r (1 - tol)", 0.05, "at least",
          "contact is a soft constraint: it lets capsules overlap a little under load; 0.05 "
-         "allows 0.1 r. With contact solref 0.004 (2d, solimp 0.95 0.99 1e-4) these scenes "
-         "kept 0.98, with MuJoCo's default contact solref 0.02 only 0.5 (rod) and 0.77 (ring)",
+         "allows 0.1 r. With contact solref 0.004 (2 dt) and solimp (0.95, 0.99, 1e-4) these scenes "
+         "keep 0.991 and 0.987 on MuJoCo 4.0 and 4.1, 0.970 and 0.977 on 4.2 (which merges duplicate "
+         "flex contacts); with MuJoCo's default solimp 4.2 kept only 0.884 and 0.920, with its "
+         "default contact solref 0.02 4.0 kept only 0.5 (rod) and 0.77 (ring)",
          interpenetration),
     Case("ring_path_force", "max |delta f| / first |delta f| ~ 1 (a continuous force)", 0.25, "at most",
          "the force grows by ~1 % per sample from stiffening; 25 % tells curvature from a jump",

@@ -2,13 +2,17 @@
 kind of physics run folder, and the reason named where a folder cannot be rendered.
 
 The scene crafted to warn is a planar rod of 160 thin vertices (r = 2 mm) bent on an arc: under
-flexcomp ``dof="2d"`` MuJoCo 4's preconditioner of the flex stiffness solve does not converge,
-and every step raises mjWARN_INERTIA (docs/physics.md, "MuJoCo's warnings").
+flexcomp ``dof="2d"`` MuJoCo 4.0's preconditioner of the flex stiffness solve does not converge,
+and every step raises mjWARN_INERTIA (docs/physics.md, "MuJoCo's warnings"). MuJoCo 4.1 and 4.2
+solve that step by Cholesky and raise nothing on it, nor on any other scene an experiment file
+can describe (docs/notes.md, "MuJoCo 4.2"): what the scene raises is the table WARNING_SCENE, by
+the installed version, and every test asserts that version's exact counts and messages.
 """
 
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -38,9 +42,33 @@ CLEAN = ROD.format(object="vertices: 16, start: {arc_deg: 90}")
 FLEX = ("Flex stiffness is too ill-conditioned for the effective-metric block preconditioner: the M+K "
         "solve ran out of iterations at a relative residual of # and qacc_smooth is under-converged")
 INERTIA = "Inertia matrix is too close to singular, or the effective-metric solve failed to converge, at DOF #"
+
+
+@dataclass(frozen=True)
+class Raised:
+    """What the warning scene raises on one MuJoCo version.
+
+    Attributes:
+        per_forward: mjWARN_INERTIA counters per mj_forward or mj_step (1 or 0).
+        messages: the kinds of the messages printed once per MjData, in order (the first in full
+            starts with the first kind's text before its first number).
+    """
+
+    per_forward: int
+    messages: tuple[str, ...]
+
+
+#: The warning scene on each supported MuJoCo (major, minor): 4.0 warns at every step; 4.1 and 4.2
+#: solve the discrete smooth step by Cholesky (changelog 4.1.0, "eliminating mjWARN_INERTIA
+#: under-convergence") and raise nothing.
+WARNING_SCENE = {(4, 0): Raised(1, (FLEX, INERTIA)), (4, 1): Raised(0, ()), (4, 2): Raised(0, ())}
+RAISED = WARNING_SCENE[tuple(int(n) for n in mujoco.__version__.split(".")[:2])]
 #: The warning scene's counters after its 50 steps: one per step, one for the start's mj_forward
 #: (saved into the initial state) and one for the reset's.
-WARNS_STEPS = 52
+WARNS_STEPS = 52 * RAISED.per_forward
+MESSAGES = len(RAISED.messages)
+#: The start of the first message (its first kind up to its first number), None when none is printed.
+FIRST = RAISED.messages[0].split("#")[0] if RAISED.messages else None
 
 
 def experiment(tmp_path, text: str, name: str):
@@ -73,15 +101,18 @@ def warning_case(memo) -> list[validation.Measurement]:
 def test_a_run_that_warns_has_its_count_and_first_message_in_summary_json(tmp_path):
     runner.run(experiment(tmp_path, WARNS, "warns"), tmp_path / "run", figure=False)
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    first = summary["mujoco_first_message"]
     assert warning_keys(summary) == {
-        "mujoco_warnings": WARNS_STEPS, "mujoco_warning_counts": {"mjWARN_INERTIA": WARNS_STEPS},
-        "mujoco_messages": 2, "mujoco_message_counts": {FLEX: 1, INERTIA: 1},
-        "mujoco_first_message": summary["mujoco_first_message"]}
-    assert summary["mujoco_first_message"].startswith(
-        "Flex stiffness is too ill-conditioned for the effective-metric block preconditioner: ")
-    log = (tmp_path / "run" / "run.log").read_text().splitlines()
-    assert [line.split(":")[0] for line in log] == ["WARNING deformbench.mujoco"] * 2
-    assert log[0] == f"WARNING deformbench.mujoco: MuJoCo: {summary['mujoco_first_message']}"
+        "mujoco_warnings": WARNS_STEPS,
+        "mujoco_warning_counts": {"mjWARN_INERTIA": WARNS_STEPS} if WARNS_STEPS else {},
+        "mujoco_messages": MESSAGES, "mujoco_message_counts": dict.fromkeys(RAISED.messages, 1),
+        "mujoco_first_message": first}
+    assert first is None if FIRST is None else first.startswith(FIRST)
+    path = tmp_path / "run" / "run.log"
+    assert path.exists() == bool(MESSAGES)
+    log = path.read_text().splitlines() if MESSAGES else []
+    assert [line.split(":")[0] for line in log] == ["WARNING deformbench.mujoco"] * MESSAGES
+    assert log[:1] == ([f"WARNING deformbench.mujoco: MuJoCo: {first}"] if MESSAGES else [])
 
 
 def test_a_clean_run_counts_zero_warnings_and_no_first_message(tmp_path):
@@ -99,7 +130,7 @@ def test_counts_do_not_leak_between_two_runs_in_one_process(tmp_path):
     again = runner.execute(warns).summary
     assert (after["mujoco_warnings"], after["mujoco_messages"], after["mujoco_first_message"]) == (0, 0, None)
     assert warning_keys(again) == warning_keys(first)
-    assert (again["mujoco_warnings"], again["mujoco_messages"]) == (WARNS_STEPS, 2)
+    assert (again["mujoco_warnings"], again["mujoco_messages"]) == (WARNS_STEPS, MESSAGES)
 
 
 def test_the_run_line_shows_the_count_and_the_first_message(tmp_path, capsys):
@@ -108,7 +139,8 @@ def test_the_run_line_shows_the_count_and_the_first_message(tmp_path, capsys):
     assert cli.main(["run", str(path), "--out", str(tmp_path / "run"), "--no-figure"]) == 0
     line = [text for text in capsys.readouterr().out.splitlines() if text.startswith("  physics:")][0]
     first = json.loads((tmp_path / "run" / "summary.json").read_text())["mujoco_first_message"]
-    assert line.endswith(f", MuJoCo warnings {WARNS_STEPS}, 2 messages in run.log, the first: {first}")
+    shown = f", {MESSAGES} messages in run.log, the first: {first}" if MESSAGES else ""
+    assert line.endswith(f", MuJoCo warnings {WARNS_STEPS}{shown}")
 
 
 def test_the_run_line_of_a_clean_run_says_zero_warnings_only(tmp_path, capsys):
@@ -128,13 +160,15 @@ def test_check_physics_reports_a_cases_count_in_its_table_and_json_not_on_stderr
     captured = capsys.readouterr()
     assert captured.err == ""
     lines = captured.out.splitlines()
-    assert lines[2] == "| warns (V = 160) | 3 | 3 | 1 | +-1e-09 | yes | 4, 2 messages |"
-    assert lines[3].startswith("MuJoCo in warns: Flex stiffness is too ill-conditioned for the "
-                               "effective-metric block preconditioner: ")
-    assert lines[4] == "1 of 1 within tolerance"
+    counters = 4 * RAISED.per_forward  # the start's mj_forward and the 3 steps
+    cell = f"{counters}, {MESSAGES} messages" if MESSAGES else f"{counters}"
+    assert lines[2] == f"| warns (V = 160) | 3 | 3 | 1 | +-1e-09 | yes | {cell} |"
+    firsts = lines[3:3 + bool(MESSAGES)]
+    assert [line.startswith(f"MuJoCo in warns: {FIRST}") for line in firsts] == [True] * bool(MESSAGES)
+    assert lines[3 + bool(MESSAGES):] == ["1 of 1 within tolerance"]
     row, = json.loads(out.read_text())["results"]
-    assert (row["mujoco_warnings"], row["mujoco_messages"]) == (4, 2)
-    assert row["mujoco_first_message"] == lines[3].removeprefix("MuJoCo in warns: ")
+    assert (row["mujoco_warnings"], row["mujoco_messages"]) == (counters, MESSAGES)
+    assert [row["mujoco_first_message"]] == ([f.removeprefix("MuJoCo in warns: ") for f in firsts] or [None])
 
 
 def test_a_scene_two_cases_share_counts_in_both(monkeypatch):
@@ -145,17 +179,18 @@ def test_a_scene_two_cases_share_counts_in_both(monkeypatch):
     monkeypatch.setattr(validation, "_held_arc", warning_arc)
     rows = validation.run(["bending_moment", "bending_energy"])
     counts = {(r.case, r.mujoco_warnings, r.mujoco_messages) for r in rows}
-    # three arcs (V = 40, 80, 160), each: the start's mj_forward and one step; two messages
-    assert counts == {("bending_moment", 6, 6), ("bending_energy", 6, 6)}
+    # three arcs (V = 40, 80, 160), each: the start's mj_forward and one step, and its messages
+    w, n = 6 * RAISED.per_forward, 3 * MESSAGES
+    assert counts == {("bending_moment", w, n), ("bending_energy", w, n)}
 
 
 def test_a_tally_included_twice_or_from_inside_counts_its_warnings_once():
     with log.tally(quiet=True) as outer:
         with log.tally() as inner:
-            two_d_arc()  # the start's mj_forward: one counter, two messages
+            two_d_arc()  # the start's mj_forward: one counter and the messages
         log.include(inner)
         log.include(inner)
-    assert (inner.summary()["mujoco_warnings"], inner.summary()["mujoco_messages"]) == (1, 2)
+    assert (inner.summary()["mujoco_warnings"], inner.summary()["mujoco_messages"]) == (RAISED.per_forward, MESSAGES)
     assert outer.summary() == inner.summary()
 
 
