@@ -95,7 +95,7 @@ FLEX_BITS, FLOOR_BITS, JAW_BITS = (1, 3), (1, 1), (2, 0)
 JAW_CLEARANCE, JAW_HALF = 0.5, 0.5
 #: Friction of the object on itself and on the jaws (sliding, torsional, rolling).
 OBJECT_FRICTION = (0.5, 0.005, 0.0001)
-#: The flex's contact impedance (solimp d0, d_width, width m, midpoint, power): 0.99 from
+#: A rod's or ring's contact impedance (solimp d0, d_width, width m, midpoint, power): 0.99 from
 #: 0.1 mm of overlap on, instead of MuJoCo's default (0.9, 0.95, 0.001): the same contact on
 #: every supported MuJoCo. 4.2 merges duplicate flex contacts ("Removing duplicates softens
 #: contacts toward solref / solimp", changelog 4.2.0, Deformables), which under the default
@@ -321,7 +321,8 @@ def _object(root, spec: SceneSpec) -> None:
     friction = spec.floor.friction if spec.floor is not None else OBJECT_FRICTION[0]
     c.friction = [friction, *OBJECT_FRICTION[1:]]
     c.solref = [2.0 * spec.dt, 1.0]  # the stiffest contact MuJoCo's refsafe allows
-    c.solimp = list(CONTACT_SOLIMP)
+    if obj.kind in ("rod", "ring"):  # the cloth keeps MuJoCo's default on its table
+        c.solimp = list(CONTACT_SOLIMP)
     if spec.contact_margin:  # contacts found a radius early, active only at touch: no step of delay
         c.margin = c.gap = spec.contact_margin
 
