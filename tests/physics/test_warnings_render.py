@@ -65,8 +65,8 @@ def bad_ctrl(monkeypatch):
 
     def poisoned(plant: MujocoPlant, n: int) -> None:
         if not plant.mocap:
-            # A servo plant writes ctrl only in apply() and _place_start(); its schedule() is
-            # empty, so advance() writes nothing between its n steps and each one meets this NaN.
+            # A servo plant writes ctrl only in apply(), _place_start() and restore(); its
+            # schedule() is empty, so advance() writes nothing between its n steps: each meets this NaN.
             plant.data.ctrl[0] = np.nan
         advance(plant, n)
 
