@@ -7,9 +7,10 @@ with :class:`~deformbench.physics.SpatialPlant`), holds or moves
 the object with mocap grippers (``plant.apply`` + ``plant.step``), loads a vertex body
 (``plant.data.xfrc_applied``) where the case needs a load, reads the public readouts (grasp
 wrench, strain, vertices) and compares one measured number with a textbook formula, corrected
-for MuJoCo's discrete rod where the two differ. :data:`CASES` is the table of cases: name,
-formula, tolerance, the kind of comparison and why that tolerance; :func:`run` runs them and
-returns :class:`Result` rows; :func:`format_table` and :func:`write_json` report them.
+for MuJoCo's discrete rod where the two differ. :data:`CASES` is the table of cases, each
+measurement registered beside its code by :func:`case`: name, formula, tolerance, the kind of
+comparison and why that tolerance; :func:`run` runs them and returns :class:`Result` rows;
+:func:`format_table` and :func:`write_json` report them.
 
 The discrete rod (MuJoCo 4, XMLreference "flex/elasticity", after Bergou et al., *Discrete
 elastic rods*, 2008): V vertices, V - 1 edges of rest length h; the interior vertex k between
@@ -120,10 +121,36 @@ class Result:
         return dataclasses.asdict(self) | {"ratio": self.ratio, "ok": self.ok}
 
 
-# --------------------------------------------------------------------------- helpers
 Memo = dict  # per-run store of scenes shared by cases (moment and energy of one arc)
 
 
+# --------------------------------------------------------------------------- the table
+@dataclass(frozen=True)
+class Case:
+    """A row of :data:`CASES`: what is compared, how strictly and why; ``measure(memo)`` runs it."""
+
+    name: str
+    formula: str
+    tolerance: float
+    sense: str
+    why: str
+    measure: Callable[[Memo], list[Measurement]]
+
+
+#: The cases by name, in the order they are defined below (the table's order).
+CASES: dict[str, Case] = {}
+
+
+def case(formula: str, tolerance: float, sense: str, why: str):
+    """Register the decorated ``measure(memo)`` as the case named after it: what it compares
+    (``formula``), how strictly (``tolerance``, in the ``sense`` of :data:`SENSES`) and ``why``."""
+    def add(measure: Callable[[Memo], list[Measurement]]) -> Callable[[Memo], list[Measurement]]:
+        CASES[measure.__name__] = Case(measure.__name__, formula, tolerance, sense, why, measure)
+        return measure
+    return add
+
+
+# --------------------------------------------------------------------------- helpers
 def _once(memo: Memo, key, make: Callable):
     """``memo[key]``, computing it with ``make()`` the first time; the MuJoCo warnings of
     making it count in every case that uses it."""
@@ -260,6 +287,10 @@ def _balance(plant: MujocoPlant, label: str) -> list[Measurement]:
     ]
 
 
+@case("sum_i F_i = 0, sum_i (M_i + (p_i - o) x F_i) = 0 at rest", 1e-3, "zero",
+      "Newton's laws: at rest the sums are the object's m a and dL/dt, which settling drives "
+      "to 1e-8 .. 1e-6 of a single grasp force; a force the grasp readouts missed (they hold "
+      "the connects and the jaw pads' contacts) would show as O(1)")
 def balance(memo: Memo) -> list[Measurement]:
     """A bent rod (4 grippers) and a ring bent into an oval (4 grippers), held at rest.
 
@@ -305,6 +336,9 @@ def _held_arc(V: int) -> dict:
     return {"moment": value, "energy": plant.bending_energy(), "psi": psi, "note": note}
 
 
+@case("M = E I kappa / cos^3(psi / 2)", 0.01, "ratio",
+      "the discrete formula is exact for MuJoCo's rod: what is left is the grasp's rotational "
+      "compliance, which lets the clamped edges turn back and lowers the curvature")
 def bending_moment(memo: Memo) -> list[Measurement]:
     """End moment of the rod held on an arc of curvature kappa: M = E I kappa ([GT] 5.4),
     discrete: M = (2 E I / h) tan(psi / 2) / cos^2(psi / 2) = E I kappa / cos^3(psi / 2)
@@ -319,6 +353,8 @@ def bending_moment(memo: Memo) -> list[Measurement]:
     return out
 
 
+@case("U = E I kappa^2 L_int / (2 cos^2(psi / 2)), L_int = (V - 2) h", 0.02, "ratio",
+      "quadratic in curvature: the 1 % allowed on the moment is 2 % on the energy")
 def bending_energy(memo: Memo) -> list[Measurement]:
     """Bending energy of the held arc: E I kappa^2 L / 2 ([TG] 2.1), stored at the V - 2
     interior vertices only, so L -> L_int = (V - 2) h; discrete: every vertex stores
@@ -348,6 +384,10 @@ def _beam(robots: int) -> tuple[MujocoPlant, float, int]:
     return _plant(obj, robots), b["young"] * second_moment(b["radius"]), b["vertices"] - 1
 
 
+@case("w = F L^3 / (3 E I) (1 - 1/n)(1 - 1/(2n))", 0.02, "ratio",
+      "exact for the linear discrete rod (2e-5 with a pinned edge); what is left is the "
+      "grasp's rotational compliance (the clamp turns by theta under F L, adding theta L to "
+      "w) and nonlinearity ~ (w / L)^2 = 2.5e-5")
 def cantilever(memo: Memo) -> list[Measurement]:
     """Cantilever with a transverse tip force F: w = F L^3 / (3 E I) ([GT] App. G, case 1).
 
@@ -369,6 +409,10 @@ def cantilever(memo: Memo) -> list[Measurement]:
                         F * L**3 / (3 * EI) * factor, note)]
 
 
+@case("F = 12 E I delta / L^3 / ((1 - 1/n)(1 - 2/n))", 0.02, "ratio",
+      "exact for the linear discrete rod; both clamps carry F L / 2 and turn with the grasp's "
+      "compliance; the discrete beam loses 6 % more projection than 3/5 delta^2 / L (n = 20), "
+      "a strain 0.035 (delta / L)^2 whose tension stiffens F by under 0.1 %")
 def guided_beam(memo: Memo) -> list[Measurement]:
     """Fixed-guided beam: both ends clamped, one moved transversally by delta: the transverse
     force is F = 12 E I delta / L^3 ([GT] App. G, a beam with both ends fixed against rotation).
@@ -423,6 +467,9 @@ def _pull(plant: MujocoPlant) -> float:
     return float(f[1, 0] - f[0, 0]) / 2.0
 
 
+@case("F = E A eps (eps: strain of the unclamped edges)", 0.05, "ratio",
+      "engineering, Green and logarithmic strain differ by O(eps) <= 1 % at 1 %; the rest is "
+      "left for the edge model (the 5 % users were promised)")
 def axial_rod(memo: Memo) -> list[Measurement]:
     """Axial stretch of a bar: F = E A eps ([GT] 2.2). Two grippers hold the end edges of a
     straight rod (L = 1 m) that starts stretched by 0.1, 0.5, 1 %, at V = 20, 40, 80 and masses
@@ -445,6 +492,8 @@ def _hoop_tension(plant: MujocoPlant) -> float:
     return float(np.einsum("ij,ij", plant.grasp_force(), out)) / (2 * N * math.sin(math.pi / N))
 
 
+@case("T = sum F_r / (2 N sin(pi / N)) = E A eps", 0.05, "ratio",
+      "as axial_rod: the ring stays a regular polygon, so its bending energy does not enter")
 def hoop_ring(memo: Memo) -> list[Measurement]:
     """A ring expanded radially: hoop tension T = E A eps ([GT] 2.7), T from the radial grasp
     forces (:func:`_hoop_tension`). R = 0.2 m, V = 20, 40, 80 with N = V / 2 grippers (every
@@ -488,6 +537,12 @@ def _closest_approach(plant: MujocoPlant, velocity: np.ndarray, omega: np.ndarra
     return seen["d"], seen["at"]
 
 
+@case("min distance(non-adjacent centrelines) >= 2 r (1 - tol)", 0.05, "at least",
+      "contact is a soft constraint: it lets capsules overlap a little under load; 0.05 "
+      "allows 0.1 r. With contact solref 0.004 (2 dt) and solimp (0.95, 0.99, 1e-4) these scenes "
+      "keep 0.991 and 0.987 on MuJoCo 4.0 and 4.1, 0.970 and 0.977 on 4.2 (which merges duplicate "
+      "flex contacts); with MuJoCo's default solimp 4.2 kept only 0.884 and 0.920, with its "
+      "default contact solref 0.02 4.0 kept only 0.5 (rod) and 0.77 (ring)")
 def interpenetration(memo: Memo) -> list[Measurement]:
     """No interpenetration: the smallest distance between the centrelines of elements that
     share no vertex stays >= 2 r (capsules of radius r do not overlap).
@@ -560,6 +615,8 @@ def _ring_path() -> dict:
     return {"s": s, "force": f, "energy": energy}
 
 
+@case("max |delta f| / first |delta f| ~ 1 (a continuous force)", 0.25, "at most",
+      "the force grows by ~1 % per sample from stiffening; 25 % tells curvature from a jump")
 def ring_path_force(memo: Memo) -> list[Measurement]:
     """Continuity of the ring's restoring force along the path of :func:`_ring_path`: the
     largest change of f between neighbouring samples over its first change. A smooth (here
@@ -571,6 +628,8 @@ def ring_path_force(memo: Memo) -> list[Measurement]:
                         float(jumps[k] / jumps[0]), 1.0, f"largest jump {jumps[k]:.3g} N after sample {k}")]
 
 
+@case("energy never dips along the path", 1e-6, "zero",
+      "any dip is a wrong energy; 1e-6 is round-off in the trapezoidal sum")
 def ring_path_energy(memo: Memo) -> list[Measurement]:
     """Monotone energy along the path of :func:`_ring_path` (moving away from the rest shape
     only adds elastic energy): the largest drop of the energy below its running maximum,
@@ -634,6 +693,9 @@ def _hanging_cable() -> dict:
             "label": f"L = {c['length']:g} m, span {c['span']:g} m, V = {c['vertices']}"}
 
 
+@case("sum_i F_z,i = m g (3D cable at rest)", 1e-3, "ratio",
+      "Newton's first law: the grasp connects carry all of it (measured 1 + 1e-8); a missed "
+      "load path would show as O(1)")
 def cable_weight(memo: Memo) -> list[Measurement]:
     """The hanging cable's grippers carry its weight: sum_i F_z,i = m g (Newton's first law)."""
     c = _once(memo, "cable", _hanging_cable)
@@ -641,6 +703,9 @@ def cable_weight(memo: Memo) -> list[Measurement]:
                         c["note"])]
 
 
+@case("sag = a (cosh(s / 2a) - 1), L = 2 a sinh(s / 2a)", 0.01, "ratio",
+      "the discrete chain converges to the catenary as 1/V^2 and its bending length (5 mm) "
+      "is 1 % of the span; measured 6e-4")
 def cable_sag(memo: Memo) -> list[Measurement]:
     """The hanging cable sags as the inextensible chain: by a (cosh(s / (2 a)) - 1) below its
     supports, with L = 2 a sinh(s / (2 a)) (the catenary of a flexible cable under its own
@@ -653,6 +718,8 @@ def _cloth(**kw) -> ObjectSpec:
     return ObjectSpec(kind="cloth", **CLOTH, **kw)
 
 
+@case("sum_i F_z,i = m g (cloth held at 4 corners)", 1e-3, "ratio",
+      "Newton's first law, as cable_weight (measured 1 - 3e-6)")
 def cloth_weight(memo: Memo) -> list[Measurement]:
     """A cloth held at its 4 corners at rest: the grippers carry its weight, sum_i F_z,i = m g
     (Newton's first law). S = 0.4 m, 9 x 9 vertices, E = 100 kPa, 6 mm thick, at 0.3 m in
@@ -669,6 +736,9 @@ def cloth_weight(memo: Memo) -> list[Measurement]:
                         CLOTH["mass"] * GRAVITY, note)]
 
 
+@case("max (r - min_v z_v) / (2 r) ~ 0 (no penetration of the table)", 0.1, "zero",
+      "contact is soft: allow a tenth of the thickness. Without the early contact margin "
+      "(margin = gap = r) the lift reached 0.17 of it; with it the cloth stays above")
 def cloth_table(memo: Memo) -> list[Measurement]:
     """No interpenetration of cloth and table: the cloth lies on the floor (friction 0.5),
     held at its corners; the grippers drag it 0.1 m along x in 1 s, then lift it 0.1 m while
@@ -700,6 +770,9 @@ def _turn(plant: SpatialPlant) -> np.ndarray:
     return rotation(axis, angle)
 
 
+@case("held frame turns with the gripper (angle error / turn angle ~ 0)", 0.01, "zero",
+      "the connects are the stiffest springs the step allows; under 1 % of the turn "
+      "(measured 1e-5 for the cable's edge, 4e-5 for the cloth's corner frame)")
 def grasp_frame_3d(memo: Memo) -> list[Measurement]:
     """The 3D grasp keeps the held frame: one gripper (zero gravity) turns by 60 degrees about
     (1, 1, 1); the held frame must turn with it. Cable (V = 21, the gripper on edge (0, 1)):
@@ -727,70 +800,6 @@ def grasp_frame_3d(memo: Memo) -> list[Measurement]:
     return out
 
 
-# --------------------------------------------------------------------------- the table
-@dataclass(frozen=True)
-class Case:
-    """A row of :data:`CASES`: what is compared, how strictly and why; ``measure(memo)`` runs it."""
-
-    name: str
-    formula: str
-    tolerance: float
-    sense: str
-    why: str
-    measure: Callable[[Memo], list[Measurement]]
-
-
-CASES: dict[str, Case] = {c.name: c for c in (
-    Case("balance", "sum_i F_i = 0, sum_i (M_i + (p_i - o) x F_i) = 0 at rest", 1e-3, "zero",
-         "Newton's laws: at rest the sums are the object's m a and dL/dt, which settling drives "
-         "to 1e-8 .. 1e-6 of a single grasp force; a force the grasp readouts missed (they hold "
-         "the connects and the jaw pads' contacts) would show as O(1)", balance),
-    Case("bending_moment", "M = E I kappa / cos^3(psi / 2)", 0.01, "ratio",
-         "the discrete formula is exact for MuJoCo's rod: what is left is the grasp's rotational "
-         "compliance, which lets the clamped edges turn back and lowers the curvature", bending_moment),
-    Case("bending_energy", "U = E I kappa^2 L_int / (2 cos^2(psi / 2)), L_int = (V - 2) h", 0.02, "ratio",
-         "quadratic in curvature: the 1 % allowed on the moment is 2 % on the energy", bending_energy),
-    Case("cantilever", "w = F L^3 / (3 E I) (1 - 1/n)(1 - 1/(2n))", 0.02, "ratio",
-         "exact for the linear discrete rod (2e-5 with a pinned edge); what is left is the "
-         "grasp's rotational compliance (the clamp turns by theta under F L, adding theta L to "
-         "w) and nonlinearity ~ (w / L)^2 = 2.5e-5", cantilever),
-    Case("guided_beam", "F = 12 E I delta / L^3 / ((1 - 1/n)(1 - 2/n))", 0.02, "ratio",
-         "exact for the linear discrete rod; both clamps carry F L / 2 and turn with the grasp's "
-         "compliance; the discrete beam loses 6 % more projection than 3/5 delta^2 / L (n = 20), "
-         "a strain 0.035 (delta / L)^2 whose tension stiffens F by under 0.1 %", guided_beam),
-    Case("axial_rod", "F = E A eps (eps: strain of the unclamped edges)", 0.05, "ratio",
-         "engineering, Green and logarithmic strain differ by O(eps) <= 1 % at 1 %; the rest is "
-         "left for the edge model (the 5 % users were promised)", axial_rod),
-    Case("hoop_ring", "T = sum F_r / (2 N sin(pi / N)) = E A eps", 0.05, "ratio",
-         "as axial_rod: the ring stays a regular polygon, so its bending energy does not enter",
-         hoop_ring),
-    Case("interpenetration", "min distance(non-adjacent centrelines) >= 2 r (1 - tol)", 0.05, "at least",
-         "contact is a soft constraint: it lets capsules overlap a little under load; 0.05 "
-         "allows 0.1 r. With contact solref 0.004 (2 dt) and solimp (0.95, 0.99, 1e-4) these scenes "
-         "keep 0.991 and 0.987 on MuJoCo 4.0 and 4.1, 0.970 and 0.977 on 4.2 (which merges duplicate "
-         "flex contacts); with MuJoCo's default solimp 4.2 kept only 0.884 and 0.920, with its "
-         "default contact solref 0.02 4.0 kept only 0.5 (rod) and 0.77 (ring)",
-         interpenetration),
-    Case("ring_path_force", "max |delta f| / first |delta f| ~ 1 (a continuous force)", 0.25, "at most",
-         "the force grows by ~1 % per sample from stiffening; 25 % tells curvature from a jump",
-         ring_path_force),
-    Case("ring_path_energy", "energy never dips along the path", 1e-6, "zero",
-         "any dip is a wrong energy; 1e-6 is round-off in the trapezoidal sum", ring_path_energy),
-    Case("cable_weight", "sum_i F_z,i = m g (3D cable at rest)", 1e-3, "ratio",
-         "Newton's first law: the grasp connects carry all of it (measured 1 + 1e-8); a missed "
-         "load path would show as O(1)", cable_weight),
-    Case("cable_sag", "sag = a (cosh(s / 2a) - 1), L = 2 a sinh(s / 2a)", 0.01, "ratio",
-         "the discrete chain converges to the catenary as 1/V^2 and its bending length (5 mm) "
-         "is 1 % of the span; measured 6e-4", cable_sag),
-    Case("cloth_weight", "sum_i F_z,i = m g (cloth held at 4 corners)", 1e-3, "ratio",
-         "Newton's first law, as cable_weight (measured 1 - 3e-6)", cloth_weight),
-    Case("cloth_table", "max (r - min_v z_v) / (2 r) ~ 0 (no penetration of the table)", 0.1, "zero",
-         "contact is soft: allow a tenth of the thickness. Without the early contact margin "
-         "(margin = gap = r) the lift reached 0.17 of it; with it the cloth stays above", cloth_table),
-    Case("grasp_frame_3d", "held frame turns with the gripper (angle error / turn angle ~ 0)", 0.01, "zero",
-         "the connects are the stiffest springs the step allows; under 1 % of the turn "
-         "(measured 1e-5 for the cable's edge, 4e-5 for the cloth's corner frame)", grasp_frame_3d),
-)}
 
 
 def select(names: list[str] | None = None) -> list[Case]:
