@@ -10,6 +10,11 @@ support two strategies:
 - ``standard``: hold the scale s = s_h of the positions at the start of the phase;
 - ``fix_size``: hold the phase's target scale s = s_1 (eq. 7), so every law aims at one size.
 
+``decoupled`` (the journal's full controller, :mod:`deformbench.control.decoupled`) runs its own
+``decoupled`` strategy (weights and targets per phase), ``standard`` as U_H alone (eq. 11) and
+``fix_size`` as U_H + U_s (the journal's eqs. 9 and 17 at unit rates), so it compares with the
+baselines on their phases.
+
 The paper's other strategies (``rotate`` = S2, ``track`` = Prop. 6, ``spin`` = eq. 24) steer H
 through the deformation gradient, which the baselines do not have: the config refuses them.
 Baselines sense along a graph (``controller.edges``, complete by default); the deformation law
@@ -102,6 +107,29 @@ register(Law(
                                else ("track3", {"H1": p.s_1 * p.target, "k_r": p.rotation_gain})),
         "spin": lambda p, d: (("spin", {"rate": p.rate}) if d == 2
                               else ("spin3", {"rate": p.rate, "axis": p.axis})),
+    },
+))
+
+
+def _decoupled(p, d: int) -> tuple[str, dict]:
+    """The decoupled strategy: the journal's U_f (:mod:`deformbench.control.decoupled`) with the
+    phase's weights and targets; planar teams add U_theta's, 3D teams take R_d for U_Hd."""
+    options = {"alpha_h": p.alpha_h, "alpha_g": p.alpha_g, "alpha_0": p.alpha_0, "alpha_s": p.alpha_s,
+               "alpha_hd": p.alpha_hd, "centroid": p.centroid, "size": p.size, "scale_term": p.scale_term}
+    if d == 2:
+        return "decoupled", {**options, "alpha_theta": p.theta_gain, "angle": p.angle,
+                             "rotation_term": p.rotation_term}
+    return "decoupled3", {**options, "target": p.target}
+
+
+register(Law(
+    name="decoupled",
+    description="the journal's decoupled full controller U_f (Aranda et al. 2022, eqs. 12-21; 3D by "
+                "Kabsch): shape, centroid, angle and size each by its own term",
+    strategies={
+        "standard": lambda p, d: ("standard", {}),  # U_H alone: eq. 11
+        "fix_size": lambda p, d: ("decoupled" if d == 2 else "decoupled3", {"size": p.size}),  # U_H + U_s
+        "decoupled": _decoupled,
     },
 ))
 

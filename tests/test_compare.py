@@ -136,7 +136,7 @@ def test_baseline_scales_edges_and_what_the_laws_refuse(tmp_path):
 def test_shipped_comparison_validates_for_every_law():
     path = REPO / "experiments" / "compare_kinematic.yaml"
     plan = compare.plan(path, compare.laws.available(), range(2))
-    assert len(plan.points) == 2 * len(compare.laws.available()) == 12
+    assert len(plan.points) == 2 * len(compare.laws.available()) == 14
 
 
 TINY_3D = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nnoise: {actuation_std: 0.01}\nteam:\n"

@@ -49,6 +49,7 @@ __all__ = [
     "Bias",
     "Config",
     "ControllerSection",
+    "DecoupledPhase",
     "FixSizePhase",
     "ForceFeedbackSection",
     "KinematicConfig",
@@ -316,6 +317,9 @@ class PhaseBase(Section):
         if v is not None and len(v) != dim:
             raise fail(_dimension_mismatch("centroid_velocity", len(v), dim), "centroid_velocity")
 
+    def _check_shape(self, shape: Shape) -> None:
+        """Refuse options the desired shape cannot serve (the config calls this with it; none here)."""
+
 
 class _Turning(PhaseBase):
     """A phase whose rotation is about z for a planar team and about ``axis`` for a 3D one."""
@@ -488,6 +492,106 @@ class SpinPhase(_Turning):
         return self._rate
 
 
+Weight = _between(0.0, 1e3)
+
+
+class DecoupledPhase(_Turning):
+    """The journal's decoupled full controller U_f (Aranda et al. 2022, eqs. 12, 15-21;
+    docs/journal.md), for ``controller.law: decoupled``: U_H and U_G shape the team while U_0,
+    U_theta and U_s drive the centroid, the angle and the size to their targets, each at its own
+    rate. A weight of 0 switches its term off; a target left out (null) leaves that variable free.
+    3D teams: R_h by Kabsch, the rotation by U_Hd to ``angle_deg`` about ``axis`` (U_theta is
+    planar)."""
+
+    strategy: Literal["decoupled"]
+    alpha_h: Annotated[Weight, Field(description="weight of U_H = H C_b - Q_b (eq. 9), 1/s")] = 1.0
+    alpha_g: Annotated[Weight, Field(description=(
+        "weight of the affine term U_G = G C_b - Q_b, G = Q_b C_b^+ (eqs. 10-11), 1/s; > 0 needs a "
+        "desired shape that is not collinear (3D: not coplanar)"))] = 0.0
+    alpha_0: Annotated[Weight, Field(description="rate of U_0 (eq. 15) to the target centroid, 1/s")] = 1.0
+    alpha_theta: Annotated[Weight | None, Field(description=(
+        "rate of U_theta (eq. 16, or eq. 19 with rotation_term: q) to the target angle_deg, 1/s "
+        "(null: 1; planar teams only)"))] = None
+    alpha_s: Annotated[Weight, Field(description=(
+        "rate of U_s (eq. 17, or eq. 20 with scale_term: q) to the target size, 1/s"))] = 1.0
+    alpha_hd: Annotated[Weight, Field(description=(
+        "weight of U_Hd = H_d C_b - Q_b (eq. 21), H_d = s_d R_d from size and angle_deg (3D: about "
+        "axis), 1/s; the journal's rotation and size control for 3D teams"))] = 0.0
+    centroid: Annotated[Point | None, Field(description=(
+        "target centroid q_0d [x, y] (3D team: [x, y, z]), m (null: free)"))] = None
+    angle_deg: Annotated[AngleDeg | None, Field(description=(
+        "target angle theta_d of H, degrees (null: free); 3D teams: of R_d about axis"))] = None
+    size: Annotated[Size | None, Field(description=(
+        "target team size, m: the scale s_d = size / sqrt(c_s / N) (eq. 7; null: free)"))] = None
+    rotation_term: Annotated[Literal["h", "q"], Field(description=(
+        "h: U_theta turns the fitted shape H C_b (eq. 16, decoupled); q: it turns the current shape "
+        "Q_b (eq. 19)"))] = "h"
+    scale_term: Annotated[Literal["h", "q"], Field(description=(
+        "h: U_s scales the fitted shape H C_b (eq. 17, decoupled); q: it scales the current shape "
+        "Q_b (eq. 20)"))] = "h"
+    _angle: float | None = PrivateAttr(None)
+    _s_1: float = PrivateAttr(math.nan)
+
+    @model_validator(mode="after")
+    def _targets(self):
+        if self.alpha_hd > 0 and (self.size is None or self.angle_deg is None):
+            missing = " and ".join(k for k in ("size", "angle_deg") if getattr(self, k) is None)
+            raise fail(f"alpha_hd > 0 steers H to the similarity H_d = s_d R_d (eq. 21): give its {missing}, "
+                       "or set alpha_hd: 0", "alpha_hd")
+        if self.alpha_0 > 0 and self.centroid is not None and self.centroid_velocity is not None:
+            raise fail("U_0 holds the centroid at the target centroid, which centroid_velocity would keep "
+                       "moving: give one of them (or set alpha_0: 0)", "centroid_velocity")
+        if self.angle_deg is not None:
+            self._angle = math.radians(self.angle_deg)
+        return self
+
+    def _needs_axis(self) -> bool:
+        return self.angle_deg not in (None, 0.0)
+
+    def _check_dimension(self, dim: int) -> None:
+        super()._check_dimension(dim)
+        if self.centroid is not None and len(self.centroid) != dim:
+            raise fail(_dimension_mismatch("centroid", len(self.centroid), dim), "centroid")
+        if dim == 3 and self.alpha_theta is not None and self.alpha_theta > 0:
+            raise fail("U_theta (eqs. 16, 19) turns the team by the planar quarter turn S, which a 3D team does "
+                       "not have (the journal's Sec. V-D uses eqs. 15, 17, 20 and 21 there): remove alpha_theta "
+                       "and steer the rotation with alpha_hd > 0, angle_deg and axis", "alpha_theta")
+        if dim == 3 and self.rotation_term != "h":
+            raise fail("rotation_term: q is U_theta_q (eq. 19), a planar term: remove it for a 3D team "
+                       "(use alpha_hd, angle_deg and axis)", "rotation_term")
+
+    def _check_shape(self, shape: Shape) -> None:
+        """Refuse the affine term on a desired shape of rank below d (eq. 10 needs C_b^+)."""
+        if self.alpha_g > 0:
+            try:
+                control.decoupled.affine_basis(shape)
+            except ValueError as exc:
+                raise fail(str(exc), "alpha_g") from None
+
+    @property
+    def theta_gain(self) -> float:
+        """alpha_theta of a planar team (1 when left null)."""
+        return 1.0 if self.alpha_theta is None else self.alpha_theta
+
+    @property
+    def angle(self) -> float | None:
+        """Target angle theta_d, radians (None: free)."""
+        return self._angle
+
+    @property
+    def target(self) -> np.ndarray | None:
+        """The (3, 3) target rotation R_d of a 3D team (the identity without an axis), or None
+        without angle_deg."""
+        if self._angle is None:
+            return None
+        return np.eye(3) if self._axis is None else rotation(self._axis, self._angle)
+
+    @property
+    def s_1(self) -> float:
+        """Target scale s_d = size / sqrt(c_s / N) (eq. 7), set at load (nan without size)."""
+        return self._s_1
+
+
 #: Phase strategy name -> its model.
 STRATEGIES: dict[str, type[PhaseBase]] = {
     "standard": StandardPhase,
@@ -495,6 +599,7 @@ STRATEGIES: dict[str, type[PhaseBase]] = {
     "rotate": RotatePhase,
     "track": TrackPhase,
     "spin": SpinPhase,
+    "decoupled": DecoupledPhase,
 }
 
 
@@ -508,7 +613,8 @@ Phase = Annotated[
     | Annotated[FixSizePhase, Tag("strategy:fix_size")]
     | Annotated[RotatePhase, Tag("strategy:rotate")]
     | Annotated[TrackPhase, Tag("strategy:track")]
-    | Annotated[SpinPhase, Tag("strategy:spin")],
+    | Annotated[SpinPhase, Tag("strategy:spin")]
+    | Annotated[DecoupledPhase, Tag("strategy:decoupled")],
     Discriminator(_strategy_tag, custom_error_type="strategy", custom_error_message="unknown strategy",
                   custom_error_context={"allowed": list(STRATEGIES)}),
 ]
@@ -791,7 +897,7 @@ class Config(Section):
                            f"than their max_distance / min_distance = {bound[far] / low:.3g}: no size of the "
                            "shape meets both bounds", "safety")
         for i, phase in enumerate(self.phases):
-            if not isinstance(phase, (FixSizePhase, TrackPhase)):
+            if not isinstance(phase, (FixSizePhase, TrackPhase, DecoupledPhase)) or phase.size is None:
                 continue
             scale = phase.s_1
             if low is not None and scale * c[near] < low:
@@ -888,10 +994,11 @@ class Config(Section):
             previous = phase.until
             try:
                 phase._check_dimension(self.dim)
+                phase._check_shape(shape)
             except PydanticCustomError as exc:
                 raise fail(exc.message(), "phases", i, *exc.context["at"]) from None
             _check_observable(phase, shape, i)
-            if isinstance(phase, (FixSizePhase, TrackPhase)):
+            if isinstance(phase, (FixSizePhase, TrackPhase, DecoupledPhase)) and phase.size is not None:
                 phase._s_1 = shape.scale_of(phase.size)
         self._check_law(law, shape)
 
@@ -977,7 +1084,8 @@ SIMULATORS: dict[str, type[Config]] = {"kinematic": KinematicConfig}
 def _check_observable(phase: PhaseBase, shape: Shape, i: int) -> None:
     """Refuse a 3D target rotation about a collinear desired shape's own line (docs/spatial.md,
     "Collinear shapes"): H c_io is then blind to it, so the fit cannot tell it from no turn."""
-    if shape.dim != 3 or not isinstance(phase, (RotatePhase, TrackPhase)) or shape.line is None:
+    if shape.dim != 3 or not isinstance(phase, (RotatePhase, TrackPhase, DecoupledPhase)) or shape.line is None \
+            or phase.target is None:
         return
     a, R = shape.line, phase.target
     if np.allclose(R, np.eye(3), atol=1e-9) or not np.allclose(R @ a, a, atol=1e-9):

@@ -1,12 +1,14 @@
 """Control laws: one interface (``u = controller(q, t)``), registered by name.
 
 See :mod:`deformbench.control.deformation` for the paper's laws,
+:mod:`deformbench.control.decoupled` for the journal's decoupled full controller,
 :mod:`deformbench.control.spatial` for the strategies in 3D and
 :mod:`deformbench.control.orientation` for the gripper orientation law (eq. 31).
 """
 
 from deformbench.control.base import Controller, available, get, make, register, saturate
 from deformbench.control.baselines import Affine, Anchored, CoordinateFree, Displacement, Distance, adjacency
+from deformbench.control.decoupled import Decoupled, Decoupled3
 from deformbench.control.deformation import (
     FixSize,
     Rotate,
@@ -25,6 +27,8 @@ __all__ = [
     "Anchored",
     "Controller",
     "CoordinateFree",
+    "Decoupled",
+    "Decoupled3",
     "Displacement",
     "Distance",
     "adjacency",
