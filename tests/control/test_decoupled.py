@@ -86,7 +86,8 @@ def test_the_law_is_the_journals_equations_as_written(rng):
         j, tg = Journal(c, q), targets(rng, c)
         a = dict(zip(("alpha_h", "alpha_g", "alpha_0", "alpha_theta", "alpha_s", "alpha_hd"), rng.uniform(0.1, 3, 6)))
         s_d = tg["size"] / math.sqrt(j.c_s / n)
-        R_d = np.array([[math.cos(tg["angle"]), -math.sin(tg["angle"])], [math.sin(tg["angle"]), math.cos(tg["angle"])]])
+        cos, sin = math.cos(tg["angle"]), math.sin(tg["angle"])
+        R_d = np.array([[cos, -sin], [sin, cos]])
         e_0, e_theta, e_s = j.q_0 - tg["centroid"], wrapped(j.theta_h - tg["angle"]), j.s_h - s_d
         common = (a["alpha_h"] * (j.H @ j.C_b - j.Q_b) + a["alpha_g"] * (j.G @ j.C_b - j.Q_b)
                   - a["alpha_0"] * e_0[:, None] + a["alpha_hd"] * (s_d * R_d @ j.C_b - j.Q_b))
@@ -103,8 +104,8 @@ def test_the_law_is_the_journals_equations_as_written(rng):
     for scale_term, scaled in (("h", H @ C_b / s_h), ("q", Q_b)):
         law = Decoupled3(c, alpha_h=0.7, alpha_g=2.0, alpha_0=1.1, alpha_s=1.7, alpha_hd=0.4, centroid=[1, 2, 3],
                          size=1.3, target=R_d, scale_term=scale_term)
-        U = (0.7 * (H @ C_b - Q_b) + 2.0 * (Q_b @ np.linalg.pinv(C_b) @ C_b - Q_b) - 1.1 * (q.mean(axis=0) - [1, 2, 3])[:, None]
-             - 1.7 * (s_h - s_d) * scaled + 0.4 * (s_d * R_d @ C_b - Q_b))
+        U = (0.7 * (H @ C_b - Q_b) + 2.0 * (Q_b @ np.linalg.pinv(C_b) @ C_b - Q_b)
+             - 1.1 * (q.mean(axis=0) - [1, 2, 3])[:, None] - 1.7 * (s_h - s_d) * scaled + 0.4 * (s_d * R_d @ C_b - Q_b))
         np.testing.assert_allclose(law(q.copy()), U.T, rtol=0, atol=1e-12 * np.abs(U).max())
 
 
@@ -168,7 +169,8 @@ def _check_only(rng, term: str, changed: str, **alphas):
         scale = np.abs(U).max() * max(1.0, j.s_h) * len(c)
         for name, rate in rates.items():
             if name != changed:
-                np.testing.assert_allclose(rate, 0.0, atol=1e-11 * scale / min(1.0, j.s_h**2), err_msg=f"{term}: {name}")
+                atol = 1e-11 * scale / min(1.0, j.s_h**2)
+                np.testing.assert_allclose(rate, 0.0, atol=atol, err_msg=f"{term}: {name}")
         assert np.any(np.abs(rates[changed]) > 1e-9), term
 
 
@@ -377,7 +379,8 @@ def test_force_feedback_runs_a_decoupled_law_in_the_scaled_world(rng):
 
 def test_the_compare_phases_run_under_the_decoupled_law(tmp_path, rng):
     """standard is U_H alone (eq. 9 = the standard law) and fix_size is U_H + U_s to the size."""
-    text = YAML[:YAML.index("phases:")] + "phases:\n  - {until: 0.5, strategy: standard}\n  - {strategy: fix_size, size: 0.8}\n"
+    phases = "phases:\n  - {until: 0.5, strategy: standard}\n  - {strategy: fix_size, size: 0.8}\n"
+    text = YAML[:YAML.index("phases:")] + phases
     cfg = config.load(write(tmp_path, text))
     standard, fix = runner.build_controller(cfg).controllers
     c, q = cfg.team.shape.c, rng.normal(size=(cfg.N, 2))
