@@ -27,7 +27,10 @@ from deformbench import timeseries
 from deformbench.config import Config
 from deformbench.shape import rotation_vector
 
-__all__ = ["DRAWN", "draw", "png", "shapes"]
+__all__ = ["DPI", "DRAWN", "draw", "envelope", "png", "shapes"]
+
+#: Pixels per inch of figure.png.
+DPI = 100
 
 #: At most this many neighbour pairs get a distance curve (beyond, the panel is unreadable).
 MAX_PAIRS = 6
@@ -49,7 +52,7 @@ def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") 
     """The figure of a run as PNG bytes (see :func:`draw`)."""
     buf = io.BytesIO()
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's data overflows
-        draw(data, config, status).savefig(buf, format="png", dpi=100)
+        draw(data, config, status).savefig(buf, format="png", dpi=DPI, pil_kwargs={"compress_level": 1})
     return buf.getvalue()
 
 
@@ -58,8 +61,24 @@ def draw(data: dict[str, np.ndarray], config: Config, status: str = "completed")
 
     ``status`` (summary.json's) is named in the title when the run did not complete.
     """
+    import matplotlib
     from matplotlib.figure import Figure
 
+    with matplotlib.rc_context(_RC):
+        return _draw(Figure, data, config, status)
+
+
+#: Drawing settings: titles sit at a fixed height (the axes that label phases above them pass
+#: a larger pad), so matplotlib does not measure every tick label of an axes and its twins to
+#: place its title.
+_RC = {"axes.titley": 1.0}
+
+#: Title pad (points) above a row of phase labels: tick pad 3.5 + label 8 pt + the usual 6 pt.
+_PHASE_TITLE_PAD = 20.0
+
+
+def _draw(Figure, data, config: Config, status: str):
+    """:func:`draw`, given matplotlib's Figure class."""
     planar = config.dim == 2
     physics = "object" in data and len(data["t"]) > 0
     snapshots = physics and planar  # a 3D team's object is drawn in its 3D views
@@ -153,23 +172,23 @@ def _physics(ax, data, colors) -> None:
     a = ax["grasp_force"]
     a.set_title("grasp force |f_i| on the object")
     for i, c in enumerate(colors):
-        a.plot(t, force[:, i], color=c, lw=1, label=f"robot {i}")
+        _curve(a, t, force[:, i], color=c, lw=1, label=f"robot {i}")
     a.set_ylabel("force (N)")
     a.legend(fontsize=8, ncol=2)
     a = ax["strain"]
     a.set_title("largest edge strain |stretch / rest length|")
-    a.plot(t, np.abs(data["strain"]).max(axis=1), color="C3", lw=1)
+    _curve(a, t, np.abs(data["strain"]).max(axis=1), color="C3", lw=1)
     a.set_ylabel("strain")
     if "grasp_error" in ax:
         a = ax["grasp_error"]
         a.set_title("grasp error (gripper to held vertices)")
         for i, c in enumerate(colors):
-            a.plot(t, 1e3 * data["grasp_error"][:, i], color=c, lw=1)
+            _curve(a, t, 1e3 * data["grasp_error"][:, i], color=c, lw=1)
         a.set_ylabel("error (mm)")
     else:
         a = ax["sag"]
         a.set_title("sag of the object")
-        a.plot(t, 1e3 * data["sag"], color="C1", lw=1)
+        _curve(a, t, 1e3 * data["sag"], color="C1", lw=1)
         a.set_ylabel("sag (mm)")
 
 
@@ -286,26 +305,26 @@ def _sizes(ax, data, config: Config) -> None:
     t = data["t"]
     planar = "alpha_h" in data
     name = "alpha_h" if planar else "|rotation| of R_h"
-    ax.set_title(f"team sizes s_q, s_d (thin) and angle {name} (thick)")
-    ax.plot(t, data["s_q"], color="C0", lw=1.0, label="s_q (current)")
-    ax.plot(t, data["s_d"], color="C1", lw=1.0, label="s_d (destination)")
+    ax.set_title(f"team sizes s_q, s_d (thin) and angle {name} (thick)", pad=_PHASE_TITLE_PAD)
+    _curve(ax, t, data["s_q"], color="C0", lw=1.0, label="s_q (current)")
+    _curve(ax, t, data["s_d"], color="C1", lw=1.0, label="s_d (destination)")
     targets = np.array([getattr(p, "size", np.nan) for p in config.phases])[data["phase"]]
     if np.isfinite(targets).any():
-        ax.plot(t, targets, ":", color="C1", lw=1.2, label="target size")
+        _curve(ax, t, targets, ":", color="C1", lw=1.2, label="target size")
     ax.set_ylabel("size (m)")
     _min_span(ax, np.concatenate([data["s_q"], data["s_d"]]), 0.1)
     twin = ax.twinx()
     if planar:
         alpha = np.degrees(np.unwrap(data["alpha_h"]))
-        twin.plot(t, alpha, color="C3", lw=2.6, label="alpha_h (unwrapped)")
+        _curve(twin, t, alpha, color="C3", lw=2.6, label="alpha_h (unwrapped)")
     else:
         alpha = np.degrees(np.linalg.norm(data["rotation"], axis=-1))
-        twin.plot(t, alpha, color="C3", lw=2.6, label="angle of R_h")
+        _curve(twin, t, alpha, color="C3", lw=2.6, label="angle of R_h")
     angles = np.array([_target_angle(p, planar) for p in config.phases])[data["phase"]]
     if np.isfinite(angles).any():
         if planar:  # each target on the turn of alpha_h it is approached on
             angles += 360.0 * np.round((alpha - angles) / 360.0)
-        twin.plot(t, angles, ":", color="C3", lw=1.2, label="target angle")
+        _curve(twin, t, angles, ":", color="C3", lw=1.2, label="target angle")
     _min_span(twin, alpha, 10.0)
     twin.set_ylabel(f"{name} (deg)", color="C3")
     twin.tick_params(axis="y", colors="C3")
@@ -332,11 +351,11 @@ def _min_span(ax, values: np.ndarray, span: float) -> None:
 
 def _gamma(ax, data) -> None:
     t, gamma = data["t"], data["gamma"]
-    ax.set_title("deformation gamma (eq. 4)")
-    ax.plot(t, gamma, color="C2", lw=1.4)
+    ax.set_title("deformation gamma (eq. 4)", pad=_PHASE_TITLE_PAD)
+    _curve(ax, t, gamma, color="C2", lw=1.4)
     positive = gamma[np.isfinite(gamma) & (gamma > 0)]
     if positive.size and positive.max() > 100 * positive.min():
-        ax.set_yscale("log")
+        _log_scale(ax)
     if len(gamma) and gamma[0] > 0:
         below = np.flatnonzero(gamma <= 0.01 * gamma[0])
         if below.size:
@@ -347,12 +366,37 @@ def _gamma(ax, data) -> None:
     ax.set_ylabel("gamma (m^2)")
 
 
+#: Unicode superscripts for the exponents of log-axis tick labels.
+_SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+
+
+def _plain(label: str) -> str:
+    """A log-axis tick label of matplotlib's, mathtext ``$\\mathdefault{2\\times10^{-3}}$``,
+    as the same label in plain text, ``2×10⁻³`` (drawn without mathtext's parser)."""
+    body = label.removeprefix("$\\mathdefault{").removesuffix("}$")
+    mantissa, _, exponent = body.partition("^{")
+    return mantissa.replace("\\times", "×") + exponent.removesuffix("}").translate(_SUPERSCRIPT)
+
+
+def _log_scale(ax) -> None:
+    """A log y scale of ``ax`` with matplotlib's tick labels, written as plain text (:func:`_plain`)."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class Plain(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            return _plain(super().__call__(x, pos))
+
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(Plain())
+    ax.yaxis.set_minor_formatter(Plain(labelOnlyBase=False))
+
+
 def _speeds(ax, data, config: Config, colors) -> None:
     t = data["t"]
     speed = np.linalg.norm(data["u"], axis=-1)
     ax.set_title("robot speeds |u_i| (commanded)")
     for i, c in enumerate(colors):
-        ax.plot(t, speed[:, i], color=c, lw=1.8 if i == 0 else 1.0, label=f"robot {i}")
+        _curve(ax, t, speed[:, i], color=c, lw=1.8 if i == 0 else 1.0, label=f"robot {i}")
     if config.team.max_speed is not None:
         ax.axhline(config.team.max_speed, color="k", ls="--", lw=0.8, label="max_speed")
     ax.set_ylabel("speed (m/s)")
@@ -370,15 +414,38 @@ def _distances(ax, data, colors) -> None:
         d = data["distance"][:, i, j]
         lo = np.maximum(data["distance_lower"][:, i, j], 0.0)
         hi = data["distance_upper"][:, i, j]
-        ax.plot(t, d, color=colors[i], lw=1.4, label=f"|q_{i}{j}|" if n <= 10 else f"|q_{i},{j}|")
-        ax.plot(t, lo, color=colors[i], lw=0.8, ls="--", alpha=0.7)
-        ax.plot(t, hi, color=colors[i], lw=0.8, ls="--", alpha=0.7)
+        _curve(ax, t, d, color=colors[i], lw=1.4, label=f"|q_{i}{j}|" if n <= 10 else f"|q_{i},{j}|")
+        _curve(ax, t, lo, color=colors[i], lw=0.8, ls="--", alpha=0.7)
+        _curve(ax, t, hi, color=colors[i], lw=0.8, ls="--", alpha=0.7)
         finite = d[np.isfinite(d)]
         top = max(top, float(finite.max()) if finite.size else 0.0)
     if 0.0 < top < math.inf:
         ax.set_ylim(0.0, 1.3 * top)
     ax.set_ylabel("distance (m)")
     ax.legend(loc="best", fontsize=8, ncols=2)
+
+
+def envelope(t: np.ndarray, y: np.ndarray, columns: int) -> np.ndarray:
+    """Indices of the samples that draw the curve y(t) on ``columns`` pixel columns: in each
+    column (an equal share of [t[0], t[-1]]) the first smallest and the last largest y, with the
+    first and the last sample, in time order; so every column's extremes survive (a peak one
+    sample wide too). All indices when there are at most two samples a column or a non-finite y
+    (a gap in the line). t, y: (T,), t increasing; returns (K,) int, K <= 2 columns + 2."""
+    n = len(t)
+    if n <= 2 * columns or not t[-1] > t[0] or not np.isfinite(y).all():
+        return np.arange(n)
+    column = np.minimum(((t - t[0]) * (columns / (t[-1] - t[0]))).astype(np.int64), columns - 1)
+    first = np.flatnonzero(np.r_[True, column[1:] != column[:-1]])  # each column's first sample
+    order = np.lexsort((y, column))  # by column, then by y (stable: the earliest of equal values first)
+    return np.unique(np.r_[0, order[first], order[np.r_[first[1:], n] - 1], n - 1])
+
+
+def _curve(ax, t: np.ndarray, y: np.ndarray, *args, **kwargs) -> None:
+    """``ax.plot(t, y, *args, **kwargs)`` of a time series (T,) through its :func:`envelope` on
+    the pixel columns of ``ax`` in figure.png."""
+    columns = math.ceil(ax.get_position().width * ax.get_figure().get_figwidth() * DPI)
+    keep = envelope(t, y, columns)
+    ax.plot(t[keep], y[keep], *args, **kwargs)
 
 
 def _phases(ax, config: Config, span: tuple[float, float], label: bool) -> None:
@@ -388,11 +455,10 @@ def _phases(ax, config: Config, span: tuple[float, float], label: bool) -> None:
     shown = [(a, b, p) for a, b, p in zip(starts, ends, config.phases) if a <= span[1]]
     for a, _, _ in shown[1:]:
         ax.axvline(a, color="0.4", ls=":", lw=1.0)
-    if label:
-        top = ax.secondary_xaxis("top")
-        top.set_xticks([(max(a, span[0]) + min(b, span[1])) / 2 for a, b, _ in shown],
-                       [_phase_label(p) for _, _, p in shown])
-        top.tick_params(length=0, labelsize=8, labelcolor="0.25")
+    for a, b, p in shown if label else ():  # where a top axis would put its tick labels
+        ax.annotate(_phase_label(p), ((max(a, span[0]) + min(b, span[1])) / 2, 1.0), xytext=(0, 3.5),
+                    xycoords=("data", "axes fraction"), textcoords="offset points", ha="center",
+                    va="bottom", fontsize=8, color="0.25")
 
 
 _LABELS = {
