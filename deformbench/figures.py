@@ -73,6 +73,9 @@ def draw(data: dict[str, np.ndarray], config: Config, status: str = "completed")
 #: place its title.
 _RC = {"axes.titley": 1.0}
 
+#: Title pad (points) of a 3D view: above its legend, where matplotlib put it when it placed it.
+_VIEW_TITLE_PAD = 24.0
+
 #: Title pad (points) above a row of phase labels: tick pad 3.5 + label 8 pt + the usual 6 pt.
 _PHASE_TITLE_PAD = 20.0
 
@@ -254,7 +257,7 @@ def _view(ax, data, config: Config, k: int, colors) -> None:
         ax.text2D(0.5, 0.5, "no samples recorded", ha="center", transform=ax.transAxes)
         return
     ax.set_title(f"{'initial' if k == 0 else 'final'} team (t = {data['t'][k]:.3g} s), "
-                 "fitted desired shape (dashed)", fontsize=10)
+                 "fitted desired shape (dashed)", fontsize=10, pad=_VIEW_TITLE_PAD)
     c = config.team.shape.c
     fitted = (c - c.mean(axis=0)) @ data["H"][k].T + data["centroid"][k]  # H c_io + q_o (Fig. 1)
     seen = [q[k], fitted]
