@@ -51,7 +51,7 @@ import numpy as np
 
 from deformbench import blas
 from deformbench.control.base import Controller, register
-from deformbench.control.deformation import DENSE_MAX_N, _linear_matrix
+from deformbench.control.deformation import DENSE_MAX_N, linear_matrix
 from deformbench.control.orientation import wrap
 from deformbench.shape import Shape, proper_rotation
 
@@ -193,7 +193,7 @@ class Decoupled(_Decoupled):
         s, n = self.shape, self.shape.N
         rows = np.repeat(np.broadcast_to(self.k, (n, 1)), 2, axis=0)  # the gains, (2N, 1)
         centre = np.kron(np.full((n, n), 1.0 / n), np.eye(2))  # q -> q_0 on every robot
-        linear = _linear_matrix(s, self.alpha_h, 0.0, self._pull) - self._rate_0 * centre
+        linear = linear_matrix(s, self.alpha_h, 0.0, self._pull) - self._rate_0 * centre
         if self._affine is not None:
             linear += self.alpha_g * np.kron(s.c_io @ self._affine.T, np.eye(2))  # G c_io (eq. 10)
         constant = (self._hd * self._w + self._rate_0 * self._q_0d).view(np.float64)

@@ -46,7 +46,7 @@ __all__ = [
 DENSE_MAX_N = 48
 
 
-def _linear_matrix(shape, a, b, k) -> np.ndarray:
+def linear_matrix(shape, a, b, k) -> np.ndarray:
     """(2N, 2N) M with u = M q (flattened) for u_i = a_i H c_io + b_i (H c_io)^perp - k_i q_io.
 
     H c_io = P q with P = B B^T / c_s (B = ``shape.h_image``), and q_io = (I - T) q with T the
@@ -80,7 +80,7 @@ class _Planar(Controller):
         s = self.shape
         self._a = self.k if a is None else a
         self._b = b
-        self._matrix = (np.vstack([_linear_matrix(s, self._a, self._b, self.k), s.h_basis])
+        self._matrix = (np.vstack([linear_matrix(s, self._a, self._b, self.k), s.h_basis])
                         if s.N <= DENSE_MAX_N else None)
 
     def _image(self, h1: float, h2: float) -> tuple[float, float]:
@@ -121,7 +121,7 @@ class Standard(Controller):
     In 2D it is linear in q: d = (P + T - I) q, flattened, with P = B B^T / c_s the projector on
     the similarity images of c (B = [c_io, c_io^perp] = ``shape.h_image``, (2N, 2)) and T the
     centroid average. For N <= DENSE_MAX_N one step is one precomputed (2N, 2N) matrix product
-    (:func:`_linear_matrix`); above that it is four passes over N-vectors in complex arithmetic
+    (:func:`linear_matrix`); above that it is four passes over N-vectors in complex arithmetic
     (H acts on x + i y as multiplication by h1 + i h2), never an (N, N) array.
     """
 
@@ -130,7 +130,7 @@ class Standard(Controller):
         s = self.shape
         self._dense = None
         if s.dim == 2 and s.N <= DENSE_MAX_N:
-            self._dense = _linear_matrix(s, self.k, 0.0, self.k)
+            self._dense = linear_matrix(s, self.k, 0.0, self.k)
         elif s.dim == 2:
             self._dotc, self._axpy = blas.routine("zdotc"), blas.routine("zaxpy")
             self._w = s.c_io.view(np.complex128).ravel()  # c_io as complex numbers x + i y, (N,)
