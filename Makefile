@@ -51,7 +51,6 @@ docs-physics: $(VENV)/.installed
 
 docs-bench: $(VENV)/.installed
 	$(VENV)/bin/deformbench bench --json docs/bench.json
-	$(PY) -m deformbench.docs --stamp docs/bench.json
 	$(MAKE) docs
 
 clean:

@@ -275,26 +275,50 @@ def _render(args) -> int:
     return 0
 
 
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"expected seconds >= 0, got {text!r}")
+    return value
+
+
 def _bench_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--quick", action="store_true", help="short measurements (noisier; what CI runs)")
-    p.add_argument("--json", metavar="FILE", help="also write the table as JSON")
+    p.add_argument("--quick", action="store_true", help="short measurements, 2 rounds a row (noisier; what CI runs)")
+    p.add_argument("--repeat", type=_positive_int, metavar="N",
+                   help="at least N interleaved rounds per row (default 5; --quick: 2)")
+    p.add_argument("--budget", type=_seconds, default=0.0, metavar="SECONDS",
+                   help="go on measuring a row until it has used SECONDS (default 0: just --repeat rounds)")
+    p.add_argument("--json", metavar="FILE", help="also write every sample, the machine and versions as JSON")
+    p.add_argument("--compare", nargs=2, metavar=("BEFORE", "AFTER"),
+                   help="measure nothing: print each row's change between two --json files")
 
 
 @command("bench", "measure every layer against its reference and print one table", """
     deformbench bench --quick
-    deformbench bench --json bench.json
+    deformbench bench --repeat 9 --json bench.json
+    deformbench bench --compare before.json after.json
 """, _bench_arguments)
 def _bench(args) -> int:
     from deformbench import bench
+    from deformbench.bench import machine
+
+    if args.compare:
+        print(bench.compare(*map(Path, args.compare)))
+        return 0
 
     def progress(i, total):
         if sys.stderr.isatty():
             print(f"bench: section {i + 1} of {total}", file=sys.stderr)
 
-    rows = bench.run(quick=args.quick, progress=progress)
+    effort = bench.Effort(repeat=args.repeat or (2 if args.quick else 5), budget=args.budget, quick=args.quick)
+    load = machine.load()
+    rows = bench.run(effort, progress=progress)
     print(bench.format_table(rows))
     if args.json:
-        bench.write_json(rows, Path(args.json), args.quick)
+        Path(args.json).write_text(bench.to_json(rows, bench.meta(effort, load)))
     return 0
 
 

@@ -7,8 +7,9 @@ and is rewritten from what it documents, so that it cannot go stale:
 - ``check-physics`` and ``check-physics-count``: the table of ``docs/check-physics.json``,
   written by ``deformbench check-physics --json docs/check-physics.json`` (``make
   docs-physics``); the JSON is rendered, never re-measured;
-- ``bench``: the table of ``docs/bench.json``, written by ``deformbench bench --json
-  docs/bench.json`` and stamped with the machine it ran on (``make docs-bench``).
+- ``bench`` and ``bench-summary``: the table of ``docs/bench.json`` (written by ``deformbench
+  bench --json docs/bench.json``, ``make docs-bench``, with the machine it ran on) and the
+  README's short table of its rows with a target.
 
 ``docs/schema.md`` is the whole output of ``deformbench schema``, and ``docs/outputs.md``'s
 ``timeseries`` part is written by ``deformbench.timeseries.write_markdown`` when that module
@@ -24,14 +25,12 @@ import argparse
 import importlib
 import importlib.util
 import json
-import os
-import platform
 import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["BLOCKS", "fill", "machine", "marked", "regenerate", "render", "stale", "stamp"]
+__all__ = ["BLOCKS", "fill", "marked", "regenerate", "render", "stale"]
 
 #: The repository's root (this file is deformbench/docs.py).
 ROOT = Path(__file__).resolve().parents[1]
@@ -87,16 +86,39 @@ def _check_physics_count(root: Path) -> str:
     return str(len(_physics_json(root)["results"]))
 
 
+def _bench_doc(root: Path) -> tuple[dict, list]:
+    """(meta, rows) of the committed docs/bench.json."""
+    from deformbench import bench
+
+    _committed(root, "bench.json", "docs-bench")
+    return bench.read(root / "docs" / "bench.json")
+
+
 def _bench(root: Path) -> str:
     """The committed bench results as deformbench bench's table, under the machine they came from."""
-    from deformbench.bench import Row, format_table
+    from deformbench.bench import format_table
 
-    doc = _committed(root, "bench.json", "docs-bench")
-    m = doc.get("machine", {})
-    where = ", ".join(f"{k} {v}" for k, v in m.items()) or f"{doc['cpus']} cpus"
-    kind = "`deformbench bench --quick`" if doc["quick"] else "`deformbench bench`"
-    return (f"{kind}, deformbench {doc['version']}, on: {where} (`make docs-bench` remeasures; "
-            f"this table renders docs/bench.json):\n\n" + format_table([Row(**r) for r in doc["rows"]]))
+    meta, rows = _bench_doc(root)
+    m, v, c = meta["machine"], meta["versions"], meta["commit"]
+    kind = "`deformbench bench --quick`" if meta["quick"] else "`deformbench bench`"
+    where = (f"{m['cpu']}, {m['cores']} cores, {m['os']}, load average {m['load_start']:g} at the start and "
+             f"{m['load_end']:g} at the end")
+    made = ", ".join(f"{k} {x}" for k, x in v.items())
+    commit = "not a git checkout" if c is None else f"commit {c['sha'][:12]}" + (" (modified)" if c["dirty"] else "")
+    return (f"{kind} (at least {meta['repeat']} rounds a row, budget {meta['budget']:g} s), {made}, {commit}, "
+            f"on: {where} (`make docs-bench` remeasures; this table renders docs/bench.json):\n\n"
+            + format_table(rows))
+
+
+def _bench_summary(root: Path) -> str:
+    """The rows of docs/bench.json with a target, as the README's short table."""
+    from deformbench.bench import summary_table
+
+    meta, rows = _bench_doc(root)
+    m = meta["machine"]
+    return (f"Medians of interleaved rounds with their min-max range ({m['cpu']}, {m['cores']} cores); every "
+            "row and the machine: [docs/performance.md](docs/performance.md).\n\n"
+            + summary_table(rows))
 
 
 #: Block name -> renderer of its text from the repository root (the experiments come from the
@@ -106,6 +128,7 @@ BLOCKS: dict[str, Callable[[Path], str]] = {
     "check-physics": _check_physics,
     "check-physics-count": _check_physics_count,
     "bench": _bench,
+    "bench-summary": _bench_summary,
 }
 
 
@@ -170,39 +193,11 @@ def stale(root: Path = ROOT) -> list[Path]:
     return [path for path, text in render(root).items() if path.read_text() != text]
 
 
-def machine() -> dict[str, str]:
-    """The machine a measurement ran on: CPU model, cores, OS, Python, NumPy, MuJoCo, and its
-    load (the 1-minute load average now: stamped right after the measurement, it says how many
-    other jobs shared the cores)."""
-    import mujoco
-    import numpy
-
-    cpu = platform.processor() or platform.machine()
-    cpuinfo = Path("/proc/cpuinfo")
-    if cpuinfo.is_file():
-        names = re.findall(r"^model name\s*:\s*(.+)$", cpuinfo.read_text(), re.MULTILINE)
-        cpu = names[0] if names else cpu
-    return {"cpu": cpu, "cores": str(os.cpu_count()), "os": f"{platform.system()} {platform.release()}",
-            "python": platform.python_version(), "numpy": numpy.__version__, "mujoco": mujoco.__version__,
-            "load average": f"{os.getloadavg()[0]:.1f}"}
-
-
-def stamp(path: Path) -> None:
-    """Add :func:`machine` to the bench JSON at ``path`` (its ``machine`` key)."""
-    doc = json.loads(path.read_text())
-    doc["machine"] = machine()
-    path.write_text(json.dumps(doc, indent=2) + "\n")
-
-
 def main(argv: list[str] | None = None) -> int:
-    """``python -m deformbench.docs``: regenerate (default), ``--check``, or ``--stamp FILE``."""
+    """``python -m deformbench.docs``: regenerate (default) or ``--check``."""
     p = argparse.ArgumentParser(prog="python -m deformbench.docs", description=__doc__.split("\n")[0])
     p.add_argument("--check", action="store_true", help="only report stale files; exit 1 if any")
-    p.add_argument("--stamp", metavar="FILE", help="add this machine to a `deformbench bench --json` FILE")
     args = p.parse_args(argv)
-    if args.stamp:
-        stamp(Path(args.stamp))
-        return 0
     try:
         files = stale() if args.check else regenerate()
     except ValueError as exc:

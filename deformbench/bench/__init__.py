@@ -1,7 +1,10 @@
-"""``deformbench bench``: the cost of every layer, each as a ratio against a reference run in the
-same process, so the figures compare across machines.
+"""``deformbench bench``: the cost of every layer, each as a ratio against a reference measured
+in the same run, so the figures compare across machines.
 
-Sections (targets from the project's issue on benchmarks):
+Every row is measured in interleaved rounds (subject, reference, subject, reference, ...: see
+:mod:`deformbench.bench.stats`) after a warm-up, and reports the median of the pairs' ratios
+with their range and number; a target is met when the median meets it. Sections (targets from
+the project's issues on benchmarks):
 
 1. physics-loop overhead: a full run's time per step over bare ``mj_step`` replaying its inputs,
    with the controller at every physics step (<= 1.05) and at the experiments' own rates
@@ -11,160 +14,188 @@ Sections (targets from the project's issue on benchmarks):
    N >= 1e4) and against the memory-bandwidth floor (>= 30 % at N = 1e5);
 3. rendering: deformbench's video path over bare ``mujoco.Renderer`` + encoding (>= 0.9);
 4. sweep scaling: parallel efficiency on all cores against one worker (>= 0.85);
-5. object resolution: the rod's step cost at 20..160 vertices and its fitted exponent.
+5. object resolution: the rod's step cost at 20..160 vertices and its fitted exponent;
+6. where users wait: ``make demo`` in its parts (simulation, rendering, encoding, figure) and
+   the whole ``deformbench run`` command against the same run without a recorder;
+7. the safety filter (on against off, same run) and the rows the next issues fill.
 
-``--quick`` shortens every measurement (CI runs it); the figures are then noisier, the table
-complete. Nothing here asserts a speed: the table reports, the reader judges.
+``Effort.quick`` shortens every measurement and takes fewer rounds (CI runs it); the figures are
+then noisier, the table complete. Nothing here asserts a speed: the table reports, the reader
+judges.
 """
 
 from __future__ import annotations
 
-import json
 import os
-from dataclasses import asdict, dataclass
-from pathlib import Path
 
 from deformbench import catalog, config
+from deformbench.bench.report import BenchFileError, Row, compare, format_table, read, summary_table, to_json
+from deformbench.bench.stats import Effort, rounds
 
-__all__ = ["Row", "format_table", "run"]
+__all__ = ["BenchFileError", "Effort", "Row", "compare", "format_table", "meta", "read", "run", "summary_table",
+           "to_json"]
 
-
-@dataclass(frozen=True)
-class Row:
-    """One figure of the table: what, its value, against what, the ratio and its target."""
-
-    section: str
-    case: str
-    value: float | None
-    unit: str
-    reference: float | None = None
-    ratio: float | None = None
-    target: str = ""
-    met: bool | None = None
-    note: str = ""
+#: Rows left for the next issues to fill: (case, unit, issue).
+PENDING = (
+    ("safety QP with three obstacles, N = 4, 10, 50, 100", "us/call", 23),
+    ("actuated grippers at shipped rates vs bare replay", "us/step", 23),
+    ("decoupled law (eq. 18), kinematic N = 1e4", "us/step", 22),
+    ("MSM sheet object, kinematic", "us/step", 22),
+    ("replay of a recorded rope vs real time", "s", 24),
+)
 
 
-def _experiment(name: str, factor: float, sets=()) -> config.Config:
-    raw = config.scale_times(config.read(catalog.resolve(name)), factor)
+def _experiment(name: str, seconds: float, sets=()) -> config.Config:
+    """The shipped experiment ``name`` shortened to ``seconds`` of simulated time, with ``sets``."""
+    raw = config.read(catalog.resolve(name))
+    raw = config.scale_times(raw, seconds / raw["duration"])
     raw.setdefault("name", name)
     return config.validate(raw, name, [config.overrides.parse(s) for s in sets])
 
 
-def _physics(quick: bool) -> list[Row]:
+def _seconds(effort: Effort) -> float:
+    """Simulated seconds of a physics run measured whole."""
+    return 0.5 if effort.quick else 4.0
+
+
+def _us(pairs) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(x * 1e6 for x in p) for p in pairs)
+
+
+def _physics(effort: Effort) -> list[Row]:
     from deformbench.bench import physics
 
-    rows = []
+    section, rows = "1 physics-loop overhead", []
     for label, name, sets in physics.CASES:
-        base = config.read(catalog.resolve(name))
-        factor = (0.5 if quick else 4.0) / base["duration"]
-        cfg = _experiment(name, factor, [*sets, f"control_dt={base['dt']}", "render.enabled=false"])
-        first = label == physics.CASES[0][0]  # there also the floor of any Python controller
-        r = physics.overhead(cfg, repeats=1 if quick else 3, least=first)
-        rows.append(Row("1 physics-loop overhead", f"{label}, controller at every step", r["run_step_us"],
-                        "us/step", r["bare_step_us"], r["ratio"], "<= 1.05", r["ratio"] <= 1.05,
-                        f"{r['steps']} steps"))
-        if first:
-            rows.append(Row("1 physics-loop overhead", f"{label}: the least Python controller",
-                            r["least_step_us"], "us/step", r["bare_step_us"], r["least_ratio"],
+        cfg = _experiment(name, _seconds(effort), [*sets, f"control_dt={config.read(catalog.resolve(name))['dt']}",
+                                                   "render.enabled=false"])
+        replay = physics.Replay(cfg)
+        pairs = rounds([lambda cfg=cfg: physics.run_step(cfg), replay.bare], effort)
+        rows.append(Row(section, f"{label}, controller at every step", "us/step", _us(pairs), target="<= 1.05",
+                        note=f"{cfg.steps} steps"))
+        if label == physics.CASES[0][0]:  # there also the floor of any Python controller
+            rows.append(Row(section, f"{label}: the least Python controller", "us/step",
+                            _us(rounds([replay.least, replay.bare], effort)),
                             note="bare replay + reading q and one matrix product per step"))
     for label, name, sets in physics.SHIPPED_RATES:
-        base = config.read(catalog.resolve(name))
-        cfg = _experiment(name, (0.5 if quick else 4.0) / base["duration"], [*sets, "render.enabled=false"])
-        r = physics.overhead(cfg, repeats=1 if quick else 4)
-        rows.append(Row("1 physics-loop overhead", f"{label}, shipped rates", r["run_step_us"], "us/step",
-                        r["bare_step_us"], r["ratio"], "<= 1.08", r["ratio"] <= 1.08,
-                        f"{r['steps']} steps, controller every {cfg.control_every}"))
+        cfg = _experiment(name, _seconds(effort), [*sets, "render.enabled=false"])
+        replay = physics.Replay(cfg)
+        pairs = rounds([lambda cfg=cfg: physics.run_step(cfg), replay.bare], effort)
+        rows.append(Row(section, f"{label}, shipped rates", "us/step", _us(pairs), target="<= 1.08",
+                        note=f"{cfg.steps} steps, controller every {cfg.control_every}"))
     return rows
 
 
-def _kinematic(quick: bool) -> list[Row]:
+def _kinematic(effort: Effort) -> list[Row]:
     from deformbench.bench import kinematic
 
-    rows = []
+    section, rows = "2 kinematic throughput", []
     for n in kinematic.SIZES:
-        r = kinematic.throughput(n, min_time=0.02 if quick else 0.2)
-        rows.append(Row("2 kinematic throughput", f"N = {n}: vs plain NumPy", r["robot_steps_per_s"],
-                        "robot-steps/s", r["plain_robot_steps_per_s"], r["speedup_vs_plain"],
-                        ">= 3" if n >= 10_000 else "", r["speedup_vs_plain"] >= 3 if n >= 10_000 else None,
-                        f"{r['step_us']:.3g} us/step"))
-        rows.append(Row("2 kinematic throughput", f"N = {n}: of bandwidth floor", r["step_us"], "us/step",
-                        None, r["floor_fraction"], ">= 0.30" if n == 100_000 else "",
-                        r["floor_fraction"] >= 0.30 if n == 100_000 else None))
+        m = kinematic.measures(n, min_time=0.02 if effort.quick else 0.2)
+        speed = rounds([m["ours"], m["plain"]], effort)
+        rows.append(Row(section, f"N = {n}: vs plain NumPy", "robot-steps/s",
+                        tuple((n / ours, n / plain) for ours, plain in speed), target=">= 3" if n >= 10_000 else ""))
+        floor = rounds([m["ours"], m["floor"]], effort)
+        rows.append(Row(section, f"N = {n}: of bandwidth floor", "us/step", _us(floor), inverse=True,
+                        target=">= 0.30" if n == 100_000 else "",
+                        note="ratio: floor / ours"))
     return rows
 
 
-def _render(quick: bool) -> list[Row]:
+def _render(effort: Effort) -> list[Row]:
+    import tempfile
+
     from deformbench.bench import render
 
-    cfg = _experiment("paper_fig2_rod", (0.4 if quick else 4.0) / 30.0,
-                      ["render.enabled=false", "render.width=320" if quick else "render.width=640",
-                       "render.height=240" if quick else "render.height=480"])
-    r = render.throughput(cfg)
-    if "skipped" in r:
-        return [Row("3 rendering", "video path vs bare renderer", None, "frames/s", note=r["skipped"])]
-    return [Row("3 rendering", f"video path vs bare renderer, {cfg.render.width}x{cfg.render.height}",
-                r["fps"], "frames/s", r["bare_fps"], r["ratio"], ">= 0.9", r["ratio"] >= 0.9,
-                f"{r['frames']} frames")]
+    w, h = (320, 240) if effort.quick else (640, 480)
+    cfg = _experiment("paper_fig2_rod", 0.4 if effort.quick else 4.0,
+                      ["render.enabled=false", f"render.width={w}", f"render.height={h}"])
+    case = f"video path vs bare renderer, {w}x{h}"
+    with tempfile.TemporaryDirectory() as tmp:
+        frames = render.Frames(cfg, tmp)
+        if frames.skipped is not None:
+            return [Row("3 rendering", case, "frames/s", note=frames.skipped)]
+        pairs = rounds([frames.ours, frames.bare], effort)
+    return [Row("3 rendering", case, "frames/s", tuple(pairs), target=">= 0.9", note=f"{frames.frames} frames")]
 
 
-def _sweep(quick: bool) -> list[Row]:
+def _sweep(effort: Effort) -> list[Row]:
     from deformbench.bench import sweep
 
     workers = os.cpu_count() or 1
-    r = sweep.efficiency(workers, runs=4 if quick else 16, quick=quick)
-    return [Row("4 sweep scaling", f"{r['runs']} runs on {workers} workers vs 1", r["wall_parallel"], "s",
-                r["wall_serial"], r["efficiency"], ">= 0.85", r["efficiency"] >= 0.85,
-                "efficiency = serial / (workers x parallel)")]
+    runs = 4 if effort.quick else 16
+    pairs = sweep.efficiency(workers, runs, effort)
+    return [Row("4 sweep scaling", f"{runs} runs on {workers} workers vs 1", "s", tuple(pairs), inverse=True,
+                target=">= 0.85", note="reference: serial wall / workers (drift-cancelled); ratio: efficiency")]
 
 
-def _resolution(quick: bool) -> list[Row]:
+def _resolution(effort: Effort) -> list[Row]:
     from deformbench.bench import resolution
 
-    cfgs = {v: _experiment("paper_fig2_rod", (0.2 if quick else 1.0) / 30.0,
+    section = "5 object resolution"
+    cfgs = {v: _experiment("paper_fig2_rod", 0.2 if effort.quick else 1.0,
                            [f"object.vertices={v}", "object.radius=0.002", "render.enabled=false"])
             for v in resolution.VERTICES}
-    r = resolution.scaling(cfgs)
-    base = r["step_us"][resolution.VERTICES[0]]
-    rows = [Row("5 object resolution", f"rod, {v} vertices", c, "us/step", base, c / base)
-            for v, c in r["step_us"].items()]
-    rows.append(Row("5 object resolution", "fitted exponent p (cost ~ V^p)", r["exponent"], ""))
+    per_round = resolution.scaling(cfgs, effort)
+    rows = [Row(section, f"rod, {v} vertices", "us/step", _us((r[i], r[0]) for r in per_round),
+                note=f"reference: {resolution.VERTICES[0]} vertices")
+            for i, v in enumerate(resolution.VERTICES)]
+    rows.append(Row(section, "fitted exponent p (cost ~ V^p)", "",
+                    tuple((resolution.exponent(resolution.VERTICES, r),) for r in per_round)))
     return rows
 
 
-SECTIONS = (_physics, _kinematic, _render, _sweep, _resolution)
+def _waiting(effort: Effort) -> list[Row]:
+    from deformbench.bench import waiting
+
+    section = "6 where users wait"
+    seconds = 2.0 if effort.quick else 30.0  # make demo: the shipped 30 s
+    cfg = _experiment("paper_fig2_rod", seconds)
+    parts = waiting.demo(cfg, _experiment("paper_fig2_rod", 0.4), effort)
+    length = "" if seconds == 30.0 else f", shortened to {seconds:g} s"
+    rows = [Row(section, f"make demo: {part}", "s", tuple((p[i],) for p in parts), target=target,
+                note=f"paper_fig2_rod{length}")
+            for i, (part, target) in enumerate((("simulation", ""), ("rendering", ""), ("encoding", ""),
+                                                ("figure.png", "<= 1")))]
+    rows.append(Row(section, "make demo: the four parts", "s", tuple((sum(p),) for p in parts), target="<= 30",
+                    note="`make demo` adds start-up and writing the files"))
+    raw = _experiment("paper_fig2_rod", _seconds(effort), ["render.enabled=false"]).model_dump(mode="json",
+                                                                                              exclude_none=True)
+    rows.append(Row(section, "deformbench run, shipped rates, vs the run without a recorder", "s",
+                    tuple(waiting.command(raw, effort)),
+                    note=f"{_seconds(effort):g} s of the rod, no video; reference: env + policy rollout in process"))
+    return rows
 
 
-def run(quick: bool = False, progress=None) -> list[Row]:
+def _next(effort: Effort) -> list[Row]:
+    from deformbench.bench import physics
+
+    section = "7 safety and next issues"
+    on, off = (_experiment("compare_crowded", 1.0 if effort.quick else 8.0, [s])
+               for s in ("safety={min_distance: 0.2, max_speed: 1.0}", "safety=null"))
+    pairs = rounds([lambda: physics.run_step(on), lambda: physics.run_step(off)], effort)
+    rows = [Row(section, "safety filter (QP) on vs off, kinematic N = 8", "us/step", _us(pairs),
+                note=f"compare_crowded, {on.steps} steps, a QP every step")]
+    return rows + [Row(section, case, unit, issue=issue) for case, unit, issue in PENDING]
+
+
+SECTIONS = (_physics, _kinematic, _render, _sweep, _resolution, _waiting, _next)
+
+
+def run(effort: Effort, progress=None) -> list[Row]:
     """Every section's rows. ``progress(section_index, total)`` is told before each section."""
     rows = []
     for i, section in enumerate(SECTIONS):
         if progress is not None:
             progress(i, len(SECTIONS))
-        rows.extend(section(quick))
+        rows.extend(section(effort))
     return rows
 
 
-def _fmt(x) -> str:
-    if x is None:
-        return ""
-    if isinstance(x, bool):
-        return "yes" if x else "NO"
-    return f"{x:.3g}" if abs(x) < 1e4 else f"{x:.3e}"
+def meta(effort: Effort, load_start: float) -> dict:
+    """What the JSON says beside the rows: the effort, the machine (its load at ``load_start``
+    and now), the versions and the git commit (None outside a git checkout)."""
+    from deformbench.bench import machine
 
-
-def format_table(rows: list[Row]) -> str:
-    """The rows as one markdown table."""
-    head = "| section | case | value | unit | reference | ratio | target | met | note |"
-    lines = [head, "|" + "---|" * 9]
-    for r in rows:
-        lines.append(f"| {r.section} | {r.case} | {_fmt(r.value)} | {r.unit} | {_fmt(r.reference)} | "
-                     f"{_fmt(r.ratio)} | {r.target} | {_fmt(r.met)} | {r.note} |")
-    return "\n".join(lines)
-
-
-def write_json(rows: list[Row], path: Path, quick: bool) -> None:
-    """The rows as JSON: {"quick": ..., "cpus": ..., "rows": [...]}."""
-    from deformbench import __version__
-
-    doc = {"version": __version__, "quick": quick, "cpus": os.cpu_count(), "rows": [asdict(r) for r in rows]}
-    Path(path).write_text(json.dumps(doc, indent=2) + "\n")
+    return {"quick": effort.quick, "repeat": effort.repeat, "budget": effort.budget,
+            "machine": machine.machine(load_start), "versions": machine.versions(), "commit": machine.commit()}

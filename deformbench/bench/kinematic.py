@@ -17,11 +17,11 @@ from __future__ import annotations
 import numpy as np
 
 from deformbench import control
-from deformbench.bench.timing import per_call
+from deformbench.bench.timing import batch
 from deformbench.env import ControllerPolicy, Environment, Task
 from deformbench.kinematic import KinematicPlant
 
-__all__ = ["SIZES", "naive_step", "throughput"]
+__all__ = ["SIZES", "measures", "naive_step"]
 
 SIZES = (4, 100, 10_000, 100_000)
 DT = 1e-3
@@ -46,36 +46,25 @@ def _team(n: int, rng) -> tuple[np.ndarray, np.ndarray]:
     return c, c * 2.0 + rng.normal(size=(n, 2)) * 0.1
 
 
-def throughput(n: int, *, min_time: float = 0.2) -> dict:
-    """Robot-steps per second of deformbench's loop and of the references, for N = n."""
+def measures(n: int, *, min_time: float = 0.2) -> dict:
+    """Seconds-per-step measurements (:func:`deformbench.bench.timing.batch`) for N = n:
+    ``ours`` (deformbench's loop), ``plain`` (:func:`naive_step`) and ``floor`` (a copy of the
+    bytes one step moves, scaled to them)."""
     rng = np.random.default_rng(0)
     c, q0 = _team(n, rng)
     env = Environment(KinematicPlant(q0, DT), Task(None, reward=None), control_every=1, steps=2**62, seed=rng)
     policy = ControllerPolicy(control.Standard(c))
-    state = {"timestep": env.reset()}
+    state = {"timestep": env.reset(), "q": q0.copy()}
 
     def ours():
         state["timestep"] = env.step(policy(state["timestep"]))
-
-    state["q"] = q0.copy()
 
     def plain():
         state["q"] = naive_step(state["q"], c, 1.0, DT)
 
     nbytes = 3 * q0.nbytes  # read q and c_io, write q
     src, dst = np.ones(nbytes // 16 * 2), np.empty(nbytes // 16 * 2)  # copy moves 2 x its size
-
-    def floor():
-        np.copyto(dst, src)
-
-    t_ours = per_call(ours, min_time=min_time)
-    t_plain = per_call(plain, min_time=min_time)
-    t_floor = per_call(floor, min_time=min_time) * nbytes / (2 * src.nbytes)
-    return {
-        "N": n,
-        "step_us": t_ours * 1e6,
-        "robot_steps_per_s": n / t_ours,
-        "plain_robot_steps_per_s": n / t_plain,
-        "speedup_vs_plain": t_plain / t_ours,
-        "floor_fraction": t_floor / t_ours,
-    }
+    copy = batch(lambda: np.copyto(dst, src), min_time=min_time)
+    scale = nbytes / (2 * src.nbytes)
+    return {"ours": batch(ours, min_time=min_time), "plain": batch(plain, min_time=min_time),
+            "floor": lambda: copy() * scale}

@@ -22,7 +22,7 @@ from deformbench import runner
 from deformbench.config import Config
 from deformbench.env import environment
 
-__all__ = ["CASES", "SHIPPED_RATES", "overhead", "replay_step_times"]
+__all__ = ["CASES", "SHIPPED_RATES", "Replay", "run_step"]
 
 #: (label, experiment, --set overrides) of the cases measured.
 CASES = (
@@ -39,68 +39,68 @@ SHIPPED_RATES = (
 )
 
 
-def replay_step_times(cfg: Config, repeats: int = 3, *, least: bool = True) -> tuple[float, float | None]:
-    """Seconds per step replaying the inputs a run of ``cfg`` gives the model: bare ``mj_step``,
-    and (with ``least``, else None) ``mj_step`` after the least a Python controller does (read
-    the gripper positions, multiply them by a (2N + 2, 2N) matrix; the result is not used, so
-    the trajectory is the same replay). Each is the best of ``repeats``.
+def run_step(cfg: Config) -> float:
+    """Wall seconds per physics step of one full run of ``cfg`` in memory
+    (:func:`deformbench.runner.execute`: the loop and the records derived from it)."""
+    return runner.execute(cfg).summary["wall_time"] / cfg.steps
+
+
+class Replay:
+    """The inputs a run of ``cfg`` gives its model, recorded once, replayed on demand.
+
+    :meth:`bare` replays them with ``mj_step`` alone, :meth:`least` with the least a Python
+    controller does before each step (read the gripper positions, multiply them by a
+    (2N + 2, 2N) matrix; the result is not used, so the trajectory is the same replay). Both
+    return seconds per step and check that the replay ended where the run did.
     """
-    import mujoco
 
-    env = environment(cfg, observations=("q", "t"), reward=False)
-    plant, policy = env.plant, env.default_policy()
-    m, d = plant.model, plant.data
-    periods = []  # per controller period: its steps, the controls, what advance() wrote each step
-    schedule = plant.schedule
+    def __init__(self, cfg: Config):
+        env = environment(cfg, observations=("q", "t"), reward=False)
+        plant, policy = env.plant, env.default_policy()
+        d = plant.data
+        self.periods = []  # per controller period: its steps, the controls, what advance() wrote each step
+        schedule = plant.schedule
 
-    def spy(n):
-        writes = schedule(n)
-        periods.append((n, d.ctrl.copy(), [(target, values.copy()) for target, values in writes]))
-        return writes
+        def spy(n):
+            writes = schedule(n)
+            self.periods.append((n, d.ctrl.copy(), [(target, values.copy()) for target, values in writes]))
+            return writes
 
-    policy.reset()
-    timestep = env.reset()
-    start = plant.save()
-    plant.schedule = spy
-    while not timestep.last():
-        timestep = env.step(policy(timestep))
-    del plant.schedule
-    end = d.qpos.copy()
-    matrix = np.ones((2 * plant.N + 2, 2 * plant.N))
-    steps = sum(n for n, _, _ in periods)
+        policy.reset()
+        timestep = env.reset()
+        self.start = plant.save()
+        plant.schedule = spy
+        while not timestep.last():
+            timestep = env.step(policy(timestep))
+        del plant.schedule
+        self.plant, self.end = plant, d.qpos.copy()
+        self.matrix = np.ones((2 * plant.N + 2, 2 * plant.N))
+        self.steps = sum(n for n, _, _ in self.periods)
 
-    def best(controller: bool) -> float:
-        out = float("inf")
-        for _ in range(repeats):
-            plant.restore(start)
-            t0 = time.perf_counter()
-            for n, ctrl, writes in periods:
-                d.ctrl[:] = ctrl
-                for j in range(n):
-                    if controller:
-                        matrix @ plant.positions().reshape(-1)
-                    for target, values in writes:
-                        target[:] = values[j]
-                    mujoco.mj_step(m, d)
-            out = min(out, (time.perf_counter() - t0) / steps)
-            if not np.array_equal(d.qpos, end):
-                raise RuntimeError("the replay did not end where the run did: its inputs are not the run's")
-        return out
+    def bare(self) -> float:
+        """Seconds per step of the replay with ``mj_step`` alone."""
+        return self._replay(False)
 
-    return best(False), best(True) if least else None
+    def least(self) -> float:
+        """Seconds per step of the replay with the least Python controller before each step."""
+        return self._replay(True)
 
+    def _replay(self, controller: bool) -> float:
+        import mujoco
 
-def overhead(cfg: Config, repeats: int = 3, *, least: bool = False) -> dict:
-    """Per-step wall time of a full run of ``cfg`` (in memory, :func:`deformbench.runner.execute`)
-    and of bare mj_step, and their ratio; with ``least``, also mj_step with the least Python
-    controller (:func:`replay_step_times`). Each is the best of ``repeats``, the runs and the
-    replays alternating (a virtual machine's speed drifts over seconds)."""
-    run = bare = floor = float("inf")
-    for _ in range(repeats):
-        run = min(run, runner.execute(cfg).summary["wall_time"] / cfg.steps)
-        b, f = replay_step_times(cfg, 1, least=least)
-        bare, floor = min(bare, b), (None if f is None else min(floor, f))
-    out = {"run_step_us": run * 1e6, "bare_step_us": bare * 1e6, "ratio": run / bare, "steps": cfg.steps}
-    if least:
-        out |= {"least_step_us": floor * 1e6, "least_ratio": floor / bare}
-    return out
+        plant, matrix = self.plant, self.matrix
+        m, d = plant.model, plant.data
+        plant.restore(self.start)
+        t0 = time.perf_counter()
+        for n, ctrl, writes in self.periods:
+            d.ctrl[:] = ctrl
+            for j in range(n):
+                if controller:
+                    matrix @ plant.positions().reshape(-1)
+                for target, values in writes:
+                    target[:] = values[j]
+                mujoco.mj_step(m, d)
+        elapsed = time.perf_counter() - t0
+        if not np.array_equal(d.qpos, self.end):
+            raise RuntimeError("the replay did not end where the run did: its inputs are not the run's")
+        return elapsed / self.steps

@@ -8,41 +8,53 @@ ghost markers, force arrows, encode, atomic rename), the reference through ``muj
 
 from __future__ import annotations
 
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from deformbench import rundir, runner, testbed
+from deformbench import runner, testbed
 from deformbench.config import Config
 
-__all__ = ["throughput"]
+__all__ = ["Frames"]
 
 
-def throughput(cfg: Config) -> dict:
-    """Frames per second of both paths over the recorded samples of a run of ``cfg``."""
-    from deformbench.physics import build, render  # sets MUJOCO_GL, then loads mujoco
+class Frames:
+    """The recorded samples of a run of ``cfg`` (in memory), rendered on demand into ``folder``.
 
-    # isort: split
-    import mujoco
+    :meth:`ours` and :meth:`bare` each render and encode the video once and return frames per
+    second; :attr:`skipped` is why neither can (no OpenGL), else None.
+    """
 
-    status = render.available()
-    if not status.available:
-        return {"skipped": status.reason}
-    r = cfg.render
-    with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp) / "run"
-        runner.run(cfg, folder)
-        data = rundir.read_timeseries(folder)
+    def __init__(self, cfg: Config, folder: Path):
+        from deformbench.physics import render  # sets MUJOCO_GL, then loads mujoco
+
+        status = render.available()
+        self.skipped = None if status.available else status.reason
+        self.cfg, self.folder = cfg, Path(folder)
+        self.data = runner.execute(cfg).data
+        self.frames = 0
+
+    def ours(self) -> float:
+        """Frames per second of :func:`deformbench.testbed.render`."""
         t0 = time.perf_counter()
-        line = testbed.render(cfg, data, Path(tmp) / "ours.mp4")
-        ours = time.perf_counter() - t0
-        frames = int(line.split()[0])
+        line = testbed.render(self.cfg, self.data, self.folder / "ours.mp4")
+        elapsed = time.perf_counter() - t0
+        self.frames = int(line.split()[0])
+        return self.frames / elapsed
 
-        model = build(cfg.scene_spec()).compile()
+    def bare(self) -> float:
+        """Frames per second of bare ``mujoco.Renderer`` and the same encoder, on the frames of
+        :meth:`ours` (run it first)."""
+        from deformbench.physics import build, render
+
+        # isort: split
+        import mujoco
+
+        r, data = self.cfg.render, self.data
+        model = build(self.cfg.scene_spec()).compile()
         d = mujoco.MjData(model)
-        states = data["render_state"][np.linspace(0, len(data["t"]) - 1, frames).round().astype(int)]
+        states = data["render_state"][np.linspace(0, len(data["t"]) - 1, self.frames).round().astype(int)]
         t0 = time.perf_counter()
         with mujoco.Renderer(model, r.height, r.width) as renderer:
             renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
@@ -52,6 +64,5 @@ def throughput(cfg: Config) -> dict:
                 mujoco.mj_forward(model, d)
                 renderer.update_scene(d, camera="top")
                 images.append(renderer.render())
-        render.write_video(Path(tmp) / "bare.mp4", images, r.fps)
-        bare = time.perf_counter() - t0
-    return {"frames": frames, "fps": frames / ours, "bare_fps": frames / bare, "ratio": bare / ours}
+        render.write_video(self.folder / "bare.mp4", images, r.fps)
+        return self.frames / (time.perf_counter() - t0)

@@ -1,19 +1,16 @@
-"""Timing helpers for the benchmarks: best-of-repeats wall time per call."""
+"""Timing helpers for the benchmarks: a batch of calls long enough to time."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
 
-__all__ = ["per_call"]
+__all__ = ["batch"]
 
 
-def per_call(fn: Callable[[], object], *, min_time: float = 0.2, repeats: int = 5) -> float:
-    """Seconds per call of ``fn``: the best of ``repeats`` batches of at least ``min_time`` s each.
-
-    The batch size is found once by doubling; the minimum over batches is the figure least
-    disturbed by other work on the machine.
-    """
+def batch(fn: Callable[[], object], *, min_time: float = 0.2) -> Callable[[], float]:
+    """A measurement of ``fn``: a function that calls it n times and returns the seconds per
+    call, n found once (by doubling) so that a batch lasts about ``min_time`` seconds."""
     n = 1
     while True:
         t0 = time.perf_counter()
@@ -24,10 +21,11 @@ def per_call(fn: Callable[[], object], *, min_time: float = 0.2, repeats: int = 
             break
         n *= 2
     n = max(1, int(n * min_time / max(elapsed, 1e-9)))
-    best = float("inf")
-    for _ in range(repeats):
+
+    def measure() -> float:
         t0 = time.perf_counter()
         for _ in range(n):
             fn()
-        best = min(best, (time.perf_counter() - t0) / n)
-    return best
+        return (time.perf_counter() - t0) / n
+
+    return measure

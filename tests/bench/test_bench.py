@@ -18,17 +18,25 @@ def test_quick_bench_table_is_complete(tmp_path):
                           capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"}, timeout=600)
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(out.read_text())
-    assert doc["quick"] is True and doc["cpus"] >= 1
+    assert (doc["quick"], doc["repeat"], doc["budget"]) == (True, 2, 0.0)
+    assert doc["machine"]["cores"] >= 1 and set(doc["machine"]) == {"cpu", "cores", "os", "load_start", "load_end"}
+    assert set(doc["versions"]) == {"deformbench", "mujoco", "numpy", "python"}
+    assert doc["commit"] is None or len(doc["commit"]["sha"]) == 40
     rows = doc["rows"]
     sections = [r["section"] for r in rows]
     counts = {s: sections.count(s) for s in dict.fromkeys(sections)}
     assert counts == {"1 physics-loop overhead": 8, "2 kinematic throughput": 8, "3 rendering": 1,
-                      "4 sweep scaling": 1, "5 object resolution": 5}
+                      "4 sweep scaling": 1, "5 object resolution": 5, "6 where users wait": 6,
+                      "7 safety and next issues": 6}
     for r in rows:
-        assert r["value"] is not None and math.isfinite(r["value"]) and r["value"] > 0, r
+        if r["issue"] is not None:
+            assert r["samples"] == [] and r["value_stats"] is None and r["met"] is None, r
+            continue
+        assert len(r["samples"]) == 2 and all(math.isfinite(x) and x > 0 for s in r["samples"] for x in s), r
         if r["target"]:
-            assert isinstance(r["met"], bool) and r["ratio"] > 0, r
-    exponent = rows[-1]
-    assert exponent["case"].startswith("fitted exponent") and 0.2 < exponent["value"] < 3.0
+            assert isinstance(r["met"], bool) and isinstance(r["straddles"], bool), r
+    exponent = rows[22]
+    assert exponent["case"].startswith("fitted exponent") and 0.2 < exponent["value_stats"]["median"] < 3.0
     lines = proc.stdout.strip().splitlines()
     assert lines[0].startswith("| section | case | value") and len(lines) == 2 + len(rows)
+    assert sum("not yet measured (issue" in line for line in lines) == 5

@@ -1,0 +1,130 @@
+"""The rows of deformbench bench on synthetic samples: their statistics, the met rule, the table,
+placeholder rows, the JSON round trip and --compare (no timing is measured or asserted here)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from deformbench.bench import machine
+from deformbench.bench.report import BenchFileError, Row, compare, format_table, read, summary_table, to_json
+from deformbench.bench.stats import Spread
+
+# ratios 1.0, 1.2, 1.1, 0.9, 1.3: median 1.1, range 0.9 to 1.3
+PAIRS = ((100.0, 100.0), (120.0, 100.0), (110.0, 100.0), (90.0, 100.0), (130.0, 100.0))
+
+
+def row(samples=PAIRS, **kwargs) -> Row:
+    return Row(**({"section": "1 s", "case": "c", "unit": "us/step", "samples": samples} | kwargs))
+
+
+def table_cells(r: Row) -> list[str]:
+    return [c.strip() for c in format_table([r]).splitlines()[2].strip("|").split("|")]
+
+
+def test_a_row_reports_the_median_ratio_of_its_pairs_with_its_range():
+    r = row()
+    assert r.ratio == Spread(1.1, 0.9, 1.3, 5)
+    assert r.value == Spread(110.0, 90.0, 130.0, 5) and r.reference == Spread(100.0, 100.0, 100.0, 5)
+
+
+def test_an_inverse_row_divides_reference_by_subject():
+    assert row(((50.0, 100.0), (25.0, 100.0), (100.0, 100.0)), inverse=True).ratio == Spread(2.0, 1.0, 4.0, 3)
+
+
+def test_a_row_without_reference_judges_its_value():
+    r = row(((0.8,), (1.4,), (0.9,)), unit="s", target="<= 1")
+    assert r.ratio is None and r.judged == Spread(0.9, 0.8, 1.4, 3)
+    assert r.met is True and r.straddles is True
+
+
+def test_met_follows_the_median_and_straddles_says_the_range_crosses():
+    assert (row(target="<= 1.15").met, row(target="<= 1.15").straddles) == (True, True)
+    assert (row(target="<= 1.05").met, row(target="<= 1.05").straddles) == (False, True)
+    assert (row(target="<= 1.5").met, row(target="<= 1.5").straddles) == (True, False)
+    assert (row().met, row().straddles) == (None, None)
+
+
+def test_the_table_shows_median_range_pairs_and_a_straddled_target():
+    assert table_cells(row(target="<= 1.05")) == ["1 s", "c", "110", "us/step", "100", "1.1", "0.9 to 1.3", "5",
+                                                  "<= 1.05", "NO, range straddles it", ""]
+
+
+def test_a_placeholder_row_says_not_yet_measured_and_shows_no_number():
+    r = Row("7 next", "decoupled law", "us/step", issue=22)
+    assert (r.value, r.ratio, r.met, r.straddles) == (None, None, None, None)
+    assert table_cells(r) == ["7 next", "decoupled law", "not yet measured (issue 22)", "us/step", "", "", "", "", "",
+                              "", ""]
+    assert summary_table([r, row(target="<= 1.05")]).splitlines()[2:] == [
+        "| c (ratio) | 1.1 | 0.9 to 1.3 | 5 | <= 1.05 | NO, range straddles it |"]
+
+
+def test_a_row_that_could_not_be_measured_says_so_and_is_left_out_of_the_summary():
+    skipped = Row("3 rendering", "video", "frames/s", target=">= 0.9", note="no OpenGL")
+    assert table_cells(skipped)[2:] == ["not measured", "frames/s", "", "", "", "", ">= 0.9", "", "no OpenGL"]
+    assert summary_table([skipped]).splitlines()[2:] == []
+
+
+def write(path, rows, meta=None):
+    path.write_text(to_json(rows, meta or {"quick": True}))
+    return path
+
+
+def test_the_json_keeps_every_sample_and_reads_back_the_same_rows(tmp_path):
+    rows = [row(target="<= 1.05"), Row("7 next", "msm", "us/step", issue=22)]
+    path = write(tmp_path / "b.json", rows, {"quick": False, "commit": None})
+    doc = json.loads(path.read_text())
+    assert doc["rows"][0]["samples"] == [list(p) for p in PAIRS]
+    assert doc["rows"][0]["ratio_stats"] == {"median": 1.1, "low": 0.9, "high": 1.3, "n": 5}
+    assert doc["rows"][0]["met"] is False and doc["rows"][0]["straddles"] is True
+    assert read(path) == ({"quick": False, "commit": None}, rows)
+
+
+def test_compare_gives_each_rows_change_and_whether_the_ranges_overlap(tmp_path):
+    faster = ((100.0, 100.0), (80.0, 100.0), (90.0, 100.0))  # median 0.9, 0.8 to 1.0: overlaps 0.9 to 1.3
+    much = ((50.0, 100.0), (55.0, 100.0), (60.0, 100.0))  # median 0.55, 0.5 to 0.6: does not
+    before = write(tmp_path / "before.json", [row(), row(case="d"), Row("7", "p", "s", issue=23)])
+    after = write(tmp_path / "after.json", [row(faster), row(much, case="d"), Row("7", "p", "s", issue=23)])
+    assert compare(before, after).splitlines()[2:] == [
+        "| 1 s | c | 1.1 (0.9 to 1.3, 5) | 0.9 (0.8 to 1, 3) | -18.2 % | yes |",
+        "| 1 s | d | 1.1 (0.9 to 1.3, 5) | 0.55 (0.5 to 0.6, 3) | -50.0 % | no |",
+        "| 7 | p | not yet measured (issue 23) | not yet measured (issue 23) |  |  |"]
+
+
+def test_compare_refuses_files_that_do_not_hold_the_same_rows(tmp_path):
+    before = write(tmp_path / "before.json", [row(), row(case="old")])
+    after = write(tmp_path / "after.json", [row(), row(case="new")])
+    with pytest.raises(BenchFileError, match=r"before.json and .*after.json do not hold the same rows \(only in "
+                                             r".*before.json: 1 s: old\. only in .*after.json: 1 s: new\)"):
+        compare(before, after)
+
+
+def test_compare_names_a_missing_file(tmp_path):
+    with pytest.raises(BenchFileError, match=r"missing.json: no such file: write one with `deformbench bench --json"):
+        compare(tmp_path / "missing.json", write(tmp_path / "after.json", [row()]))
+
+
+def test_compare_names_a_file_that_is_not_json(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(BenchFileError, match=r"bad.json: not JSON \(Expecting property name enclosed in double "
+                                             r"quotes at line 1\)"):
+        compare(write(tmp_path / "before.json", [row()]), bad)
+
+
+def test_compare_names_a_json_that_is_not_a_bench(tmp_path):
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"results": []}))
+    with pytest.raises(BenchFileError, match=r"other.json: not a bench JSON of this version \(its rows: 'rows'\)"):
+        compare(other, write(tmp_path / "after.json", [row()]))
+
+
+def test_the_commit_is_none_outside_a_git_checkout(tmp_path):
+    assert machine.commit(tmp_path) is None
+
+
+def test_the_cpu_model_comes_from_cpuinfo(tmp_path):
+    info = tmp_path / "cpuinfo"
+    info.write_text("processor\t: 0\nmodel name\t: Some CPU 9000 \nprocessor\t: 1\nmodel name\t: Some CPU 9000\n")
+    assert machine.cpu_model(info) == "Some CPU 9000"
