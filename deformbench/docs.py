@@ -116,8 +116,10 @@ def _bench_summary(root: Path) -> str:
 
     meta, rows = _bench_doc(root)
     m = meta["machine"]
-    return (f"Medians of interleaved rounds with their min-max range ({m['cpu']}, {m['cores']} cores); every "
-            "row and the machine: [docs/performance.md](docs/performance.md).\n\n"
+    kind = "`deformbench bench --quick`" if meta["quick"] else "`deformbench bench`"
+    return (f"Medians of interleaved rounds with their min-max range, {kind} on {m['cpu']}, {m['cores']} cores, "
+            f"load average {m['load_start']:g}; every row and the machine: "
+            "[docs/performance.md](docs/performance.md).\n\n"
             + summary_table(rows))
 
 

@@ -4,7 +4,6 @@ regenerate to themselves, and a stale one is found and rewritten."""
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
 from pathlib import Path
@@ -12,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from deformbench import catalog, docs
+from deformbench.bench.report import Row, to_json
 
 REPO = Path(__file__).resolve().parents[1]
 PAGES = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
@@ -101,7 +101,8 @@ def test_an_unknown_block_is_an_error_naming_the_file_and_the_known_blocks():
     with pytest.raises(ValueError) as err:
         docs.fill("<!-- nope:begin -->\n<!-- nope:end -->", REPO, "docs/x.md")
     assert str(err.value) == ("docs/x.md: unknown generated block <!-- nope:begin -->; known: "
-                              "experiments, check-physics, check-physics-count, bench, timeseries")
+                              "experiments, check-physics, check-physics-count, bench, bench-summary, "
+                              "timeseries")
 
 
 def test_a_table_between_markers_on_one_line_is_an_error():
@@ -115,14 +116,19 @@ def test_the_timeseries_block_is_left_to_its_module():
     assert docs.fill(text, REPO) == text
 
 
-def test_stamp_adds_the_machine_to_a_bench_json(tmp_path):
-    path = tmp_path / "bench.json"
-    path.write_text(json.dumps({"version": "0", "quick": True, "cpus": 2, "rows": []}))
-    docs.stamp(path)
-    doc = json.loads(path.read_text())
-    assert doc["rows"] == [] and doc["cpus"] == 2
-    assert set(doc["machine"]) == {"cpu", "cores", "os", "python", "numpy", "mujoco", "load average"}
-    assert doc["machine"]["cores"] == str(os.cpu_count())
+def test_the_bench_table_names_the_machine_versions_and_commit_of_its_json(tmp_path):
+    root = copy_tree(tmp_path)
+    meta = {"quick": False, "repeat": 5, "budget": 0.0,
+            "machine": {"cpu": "Some CPU", "cores": 2, "os": "Linux 6", "load_start": 0.25, "load_end": 0.5},
+            "versions": {"deformbench": "9", "mujoco": "4", "numpy": "2", "python": "3.11"},
+            "commit": {"sha": "0123456789abcdef" * 2 + "01234567", "dirty": False}}
+    (root / "docs" / "bench.json").write_text(to_json([Row("1 s", "c", "us/step", ((2.0, 1.0),))], meta))
+    assert docs.BLOCKS["bench"](root).splitlines()[0] == (
+        "`deformbench bench` (at least 5 rounds a row, budget 0 s), deformbench 9, mujoco 4, numpy 2, python 3.11, "
+        "commit 0123456789ab, on: Some CPU, 2 cores, Linux 6, load average 0.25 at the start and 0.5 at the end "
+        "(`make docs-bench` remeasures; this table renders docs/bench.json):")
+    (root / "docs" / "bench.json").write_text(to_json([], meta | {"commit": None}))
+    assert ", not a git checkout, on: Some CPU" in docs.BLOCKS["bench"](root)
 
 
 def test_a_missing_committed_json_names_the_make_target_that_writes_it(tmp_path):

@@ -152,13 +152,14 @@ def _waiting(effort: Effort) -> list[Row]:
     seconds = 2.0 if effort.quick else 30.0  # make demo: the shipped 30 s
     cfg = _experiment("paper_fig2_rod", seconds)
     parts = waiting.demo(cfg, _experiment("paper_fig2_rod", 0.4), effort)
-    length = "" if seconds == 30.0 else f", shortened to {seconds:g} s"
-    rows = [Row(section, f"make demo: {part}", "s", tuple((p[i],) for p in parts), target=target,
-                note=f"paper_fig2_rod{length}")
+    whole = not effort.quick  # the targets are the whole demo's: a shortened one has none
+    note = "paper_fig2_rod" if whole else f"paper_fig2_rod shortened to {seconds:g} s: no target"
+    rows = [Row(section, f"make demo: {part}", "s", tuple((p[i],) for p in parts), target=target if whole else "",
+                note=note)
             for i, (part, target) in enumerate((("simulation", ""), ("rendering", ""), ("encoding", ""),
                                                 ("figure.png", "<= 1")))]
-    rows.append(Row(section, "make demo: the four parts", "s", tuple((sum(p),) for p in parts), target="<= 30",
-                    note="`make demo` adds start-up and writing the files"))
+    rows.append(Row(section, "make demo: the four parts", "s", tuple((sum(p),) for p in parts),
+                    target="<= 30" if whole else "", note=f"{note}; `make demo` adds start-up and writing the files"))
     raw = _experiment("paper_fig2_rod", _seconds(effort), ["render.enabled=false"]).model_dump(mode="json",
                                                                                               exclude_none=True)
     rows.append(Row(section, "deformbench run, shipped rates, vs the run without a recorder", "s",
