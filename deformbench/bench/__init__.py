@@ -72,17 +72,17 @@ def _physics(effort: Effort) -> list[Row]:
         replay = physics.Replay(cfg)
         pairs = rounds([lambda cfg=cfg: physics.run_step(cfg), replay.bare], effort)
         rows.append(Row(section, f"{label}, controller at every step", "us/step", _us(pairs), target="<= 1.05",
-                        note=f"{cfg.steps} steps"))
+                        note=f"{cfg.steps} steps", bound=">= 1"))
         if label == physics.CASES[0][0]:  # there also the floor of any Python controller
             rows.append(Row(section, f"{label}: the least Python controller", "us/step",
                             _us(rounds([replay.least, replay.bare], effort)),
-                            note="bare replay + reading q and one matrix product per step"))
+                            note="bare replay + reading q and one matrix product per step", bound=">= 1"))
     for label, name, sets in physics.SHIPPED_RATES:
         cfg = _experiment(name, _seconds(effort), [*sets, "render.enabled=false"])
         replay = physics.Replay(cfg)
         pairs = rounds([lambda cfg=cfg: physics.run_step(cfg), replay.bare], effort)
         rows.append(Row(section, f"{label}, shipped rates", "us/step", _us(pairs), target="<= 1.08",
-                        note=f"{cfg.steps} steps, controller every {cfg.control_every}"))
+                        note=f"{cfg.steps} steps, controller every {cfg.control_every}", bound=">= 1"))
     return rows
 
 
@@ -98,7 +98,7 @@ def _kinematic(effort: Effort) -> list[Row]:
         floor = rounds([m["ours"], m["floor"]], effort)
         rows.append(Row(section, f"N = {n}: of bandwidth floor", "us/step", _us(floor), inverse=True,
                         target=">= 0.30" if n == 100_000 else "",
-                        note="ratio: floor / ours"))
+                        note="ratio: floor / ours", bound="<= 1"))
     return rows
 
 

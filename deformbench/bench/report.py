@@ -34,6 +34,8 @@ class Row:
             times) instead of subject / reference.
         target: "<= B" or ">= B" on the ratio (on the value when there is no reference).
         issue: the issue that will measure this row; it has no samples until then.
+        bound: the physical bound of the ratio ("<= B" or ">= B"; a run cannot beat bare
+            replay of its inputs: ">= 1"); a median past it is flagged (:attr:`past_bound`).
     """
 
     section: str
@@ -44,6 +46,7 @@ class Row:
     target: str = ""
     note: str = ""
     issue: int | None = None
+    bound: str = ""
 
     @classmethod
     def from_dict(cls, raw: dict) -> Row:
@@ -86,6 +89,16 @@ class Row:
         return straddles(self.judged, self.target) if self.target and self.samples else None
 
 
+    @property
+    def past_bound(self) -> str:
+        """"" while the median ratio respects :attr:`bound`; else whether its range says noise."""
+        if not self.bound or self.ratio is None or meets(self.ratio.median, self.bound):
+            return ""
+        if straddles(self.ratio, self.bound):
+            return f"median past its physical bound {self.bound}, within the range: noise"
+        return f"the whole range past its physical bound {self.bound}: a measurement error"
+
+
 def _fmt(x: float | None) -> str:
     if x is None:
         return ""
@@ -120,7 +133,7 @@ def format_table(rows: list[Row]) -> str:
         lines.append(f"| {r.section} | {r.case} | {_fmt(r.value.median)} | {r.unit} | "
                      f"{_fmt(r.reference.median if r.reference else None)} | "
                      f"{_fmt(ratio.median if ratio else None)} | {_range(r.judged)} | {r.judged.n} | "
-                     f"{r.target} | {_met(r)} | {r.note} |")
+                     f"{r.target} | {_met(r)} | {'; '.join(filter(None, (r.past_bound, r.note)))} |")
     return "\n".join(lines)
 
 
@@ -143,7 +156,8 @@ def to_json(rows: list[Row], meta: dict) -> str:
     """``meta`` (effort, machine, versions, commit) and every row with all its samples and the
     statistics derived from them (for readers; :func:`read` derives them again)."""
     out = [asdict(r) | {"value_stats": _stats(r.value), "reference_stats": _stats(r.reference),
-                        "ratio_stats": _stats(r.ratio), "met": r.met, "straddles": r.straddles} for r in rows]
+                        "ratio_stats": _stats(r.ratio), "met": r.met, "straddles": r.straddles,
+                        "past_bound": r.past_bound} for r in rows]
     return json.dumps(meta | {"rows": out}, indent=2) + "\n"
 
 

@@ -128,3 +128,12 @@ def test_the_cpu_model_comes_from_cpuinfo(tmp_path):
     info = tmp_path / "cpuinfo"
     info.write_text("processor\t: 0\nmodel name\t: Some CPU 9000 \nprocessor\t: 1\nmodel name\t: Some CPU 9000\n")
     assert machine.cpu_model(info) == "Some CPU 9000"
+
+
+def test_a_median_past_the_physical_bound_is_flagged_as_noise_or_error():
+    assert row(bound=">= 1").past_bound == ""
+    noise = row(((95.0, 100.0), (90.0, 100.0), (105.0, 100.0)), bound=">= 1")  # median 0.95, up to 1.05
+    assert noise.past_bound == "median past its physical bound >= 1, within the range: noise"
+    error = row(((80.0, 100.0), (90.0, 100.0)), bound=">= 1", note="n")
+    assert error.past_bound == "the whole range past its physical bound >= 1: a measurement error"
+    assert table_cells(error)[-1] == "the whole range past its physical bound >= 1: a measurement error; n"
