@@ -91,7 +91,16 @@ def _bench_doc(root: Path) -> tuple[dict, list]:
     from deformbench import bench
 
     _committed(root, "bench.json", "docs-bench")
-    return bench.read(root / "docs" / "bench.json")
+    meta, rows = bench.read(root / "docs" / "bench.json")
+    missing = [k for k in ("quick", "repeat", "budget", "machine", "versions", "commit") if k not in meta]
+    if missing:
+        raise ValueError(f"docs/bench.json has no {', '.join(missing)} (an older deformbench bench wrote it): "
+                         "rewrite it with `make docs-bench`")
+    return meta, rows
+
+
+def _bench_kind(meta: dict) -> str:
+    return "`deformbench bench --quick`" if meta["quick"] else "`deformbench bench`"
 
 
 def _bench(root: Path) -> str:
@@ -100,7 +109,7 @@ def _bench(root: Path) -> str:
 
     meta, rows = _bench_doc(root)
     m, v, c = meta["machine"], meta["versions"], meta["commit"]
-    kind = "`deformbench bench --quick`" if meta["quick"] else "`deformbench bench`"
+    kind = _bench_kind(meta)
     where = (f"{m['cpu']}, {m['cores']} cores, {m['os']}, load average {m['load_start']:g} at the start and "
              f"{m['load_end']:g} at the end")
     made = ", ".join(f"{k} {x}" for k, x in v.items())
@@ -116,9 +125,8 @@ def _bench_summary(root: Path) -> str:
 
     meta, rows = _bench_doc(root)
     m = meta["machine"]
-    kind = "`deformbench bench --quick`" if meta["quick"] else "`deformbench bench`"
-    return (f"Medians of interleaved rounds with their min-max range, {kind} on {m['cpu']}, {m['cores']} cores, "
-            f"load average {m['load_start']:g}; every row and the machine: "
+    return (f"Medians of interleaved rounds with their min-max range, {_bench_kind(meta)} on {m['cpu']}, "
+            f"{m['cores']} cores, load average {m['load_start']:g}; every row and the machine: "
             "[docs/performance.md](docs/performance.md).\n\n"
             + summary_table(rows))
 

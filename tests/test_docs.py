@@ -137,3 +137,12 @@ def test_a_missing_committed_json_names_the_make_target_that_writes_it(tmp_path)
     with pytest.raises(ValueError) as err:
         docs.render(root)
     assert str(err.value) == "docs/bench.json is missing: write it with `make docs-bench`"
+
+
+def test_a_bench_json_of_an_older_version_names_the_make_target_that_rewrites_it(tmp_path):
+    root = copy_tree(tmp_path)
+    (root / "docs" / "bench.json").write_text(json.dumps({"version": "0", "quick": True, "cpus": 2, "rows": []}))
+    with pytest.raises(ValueError) as err:
+        docs.render(root)
+    assert str(err.value) == ("docs/bench.json has no repeat, budget, machine, versions, commit (an older deformbench "
+                              "bench wrote it): rewrite it with `make docs-bench`")

@@ -53,7 +53,7 @@ class Row:
         """The row of a JSON object written by :func:`to_json` (its derived keys are ignored)."""
         known = {f.name for f in fields(cls)}
         row = {k: v for k, v in raw.items() if k in known}
-        row["samples"] = tuple(tuple(float(x) for x in s) for s in row.get("samples", ()))
+        row["samples"] = tuple(tuple(float(x) for x in s) for s in raw["samples"])
         return cls(**row)
 
     @property

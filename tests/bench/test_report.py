@@ -120,6 +120,13 @@ def test_compare_names_a_json_that_is_not_a_bench(tmp_path):
         compare(other, write(tmp_path / "after.json", [row()]))
 
 
+def test_compare_names_a_bench_json_of_an_older_version(tmp_path):
+    old = tmp_path / "old.json"
+    old.write_text(json.dumps({"quick": False, "rows": [{"section": "1", "case": "c", "value": 1.0, "unit": "s"}]}))
+    with pytest.raises(BenchFileError, match=r"old.json: not a bench JSON of this version \(its rows: 'samples'\)"):
+        compare(old, write(tmp_path / "after.json", [row()]))
+
+
 def test_the_commit_is_none_outside_a_git_checkout(tmp_path):
     assert machine.commit(tmp_path) is None
 
