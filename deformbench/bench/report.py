@@ -80,8 +80,11 @@ class Row:
 
     @property
     def met(self) -> bool | None:
-        """Whether the median meets the target; None without a target or samples."""
-        return meets(self.judged.median, self.target) if self.target and self.samples else None
+        """Whether the median meets the target (never when it is past the row's physical bound:
+        no target is met by a figure that cannot be); None without a target or samples."""
+        if not (self.target and self.samples):
+            return None
+        return meets(self.judged.median, self.target) and not self.past_bound
 
     @property
     def straddles(self) -> bool | None:

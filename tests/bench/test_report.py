@@ -144,3 +144,12 @@ def test_a_median_past_the_physical_bound_is_flagged_as_noise_or_error():
     error = row(((80.0, 100.0), (90.0, 100.0)), bound=">= 1", note="n")
     assert error.past_bound == "the whole range past its physical bound >= 1: a measurement error"
     assert table_cells(error)[-1] == "the whole range past its physical bound >= 1: a measurement error; n"
+
+
+def test_no_target_is_met_by_a_median_past_the_physical_bound():
+    r = row(((150.0, 100.0), (50.0, 100.0), (250.0, 100.0)), inverse=True, bound="<= 1", target=">= 0.3")
+    assert r.ratio == Spread(100.0 / 150.0, 0.4, 2.0, 3)
+    assert (r.met, r.past_bound) == (True, "")
+    past = row(((50.0, 100.0), (40.0, 100.0), (150.0, 100.0)), inverse=True, bound="<= 1", target=">= 0.3")
+    assert past.ratio == Spread(2.0, 100.0 / 150.0, 2.5, 3)
+    assert past.met is False and past.past_bound == "median past its physical bound <= 1, within the range: noise"
