@@ -120,24 +120,23 @@ def _peak_strain(ts: Series) -> float:
     return float(np.max(np.abs(ts["strain"])))
 
 
-def _peak_grasp_error(ts: Series) -> float:
-    return float(np.max(ts["grasp_error"]))
+def _mean_of(key: str) -> Callable[[Series], float]:
+    """The metric mean over the samples of timeseries key ``key``."""
+    return lambda ts: float(np.mean(ts[key]))
 
 
-def _overstretched(ts: Series) -> float:
-    return float(np.count_nonzero(ts["overstretched"]))
+def _max_of(key: str) -> Callable[[Series], float]:
+    """The metric largest value over the samples of timeseries key ``key``."""
+    return lambda ts: float(np.max(ts[key]))
 
 
-def _peak_bending(ts: Series) -> float:
-    return float(np.max(ts["bending_energy"]))
+def _flagged(key: str) -> Callable[[Series], float]:
+    """The metric number of samples at which the flag ``key`` is set."""
+    return lambda ts: float(np.count_nonzero(ts[key]))
 
 
 def _safety_share(ts: Series) -> float:
     return float(np.mean(ts["safety_change"] > SAFETY_TOLERANCE))
-
-
-def _safety_peak(ts: Series) -> float:
-    return float(np.max(ts["safety_change"]))
 
 
 def _safety_infeasible(ts: Series) -> float:
@@ -168,16 +167,28 @@ METRICS: tuple[Metric, ...] = (
     Metric("peak_strain", "largest |edge strain| of the object (stretch / rest length)", ("strain",),
            _peak_strain),
     Metric("peak_grasp_error", "largest distance of a gripper from the vertices it holds, m",
-           ("grasp_error",), _peak_grasp_error),
+           ("grasp_error",), _max_of("grasp_error")),
     Metric("overstretched_samples", "samples whose strain or grasp error passed its limit "
            "(deformbench.physics.STRAIN_LIMIT, GRASP_ERROR_LIMIT): past the range in which "
-           "check-physics validates the object's linear axial law", ("overstretched",), _overstretched),
+           "check-physics validates the object's linear axial law", ("overstretched",),
+           _flagged("overstretched")),
     Metric("peak_bending_energy", "largest bending energy of the object, J", ("bending_energy",),
-           _peak_bending),
+           _max_of("bending_energy")),
+    Metric("gamma_obj_mean", "mean over the samples of gamma_obj, the object's deformation from its rest "
+           "shape (similarity fit), m^2", ("gamma_obj",), _mean_of("gamma_obj")),
+    Metric("gamma_obj_max", "largest gamma_obj (similarity fit), m^2", ("gamma_obj",), _max_of("gamma_obj")),
+    Metric("gamma_obj_rigid_mean", "mean over the samples of gamma_obj_rigid (rotation and translation "
+           "fit), m^2", ("gamma_obj_rigid",), _mean_of("gamma_obj_rigid")),
+    Metric("gamma_obj_rigid_max", "largest gamma_obj_rigid (rotation and translation fit), m^2",
+           ("gamma_obj_rigid",), _max_of("gamma_obj_rigid")),
+    Metric("team_self_intersecting", "samples at which the team polygon (robots in order, closed) "
+           "self-intersects", ("team_self_intersects",), _flagged("team_self_intersects")),
+    Metric("object_self_intersecting", "samples at which the object's boundary self-intersects",
+           ("object_self_intersects",), _flagged("object_self_intersects")),
     Metric("safety_share", "share of samples whose command the safety filter changed",
            ("safety_change",), _safety_share),
     Metric("safety_peak_change", "largest change of a robot's command by the safety filter, m/s",
-           ("safety_change",), _safety_peak),
+           ("safety_change",), _max_of("safety_change")),
     Metric("safety_infeasible", "samples at which no command met every safety bound (the measured "
            "state was outside them; the filter allowed the least violation)", ("safety_slack",),
            _safety_infeasible),

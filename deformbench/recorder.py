@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from deformbench import timeseries
+from deformbench import measures, timeseries
 from deformbench.shape import Shape, distance_bounds, distances
 
 __all__ = ["BLOCK_ROWS", "Recorder", "blocks"]
@@ -82,8 +82,9 @@ class Recorder:
         return i
 
     def derive(self, shape: Shape) -> None:
-        """Fill the shape metrics (gamma ... distance_upper) of every recorded row from q, a block
-        of rows at a time (:func:`blocks`: the temporaries stay small)."""
+        """Fill the shape metrics (gamma ... distance_upper) and the team polygon's
+        self-intersection flag (:func:`deformbench.measures.team_rows`) of every recorded row
+        from q, a block of rows at a time (:func:`blocks`: the temporaries stay small)."""
         a = self._arrays
         for rows in blocks(self.rows):
             q = self._q[rows]
@@ -96,6 +97,7 @@ class Recorder:
             a["centroid"][rows], a["H"][rows] = f.q_o, f.H
             a["distance"][rows] = distances(q)
             a["distance_lower"][rows], a["distance_upper"][rows] = distance_bounds(f)
+            a["team_self_intersects"][rows] = measures.team_rows(q)
 
     def __getitem__(self, key: str) -> np.ndarray:
         """The recorded rows of ``key``, (rows, ...) (a view)."""

@@ -22,6 +22,7 @@ import numpy as np
 
 from deformbench import timeseries
 from deformbench.config import MujocoConfig
+from deformbench.measures import ObjectMeasure
 from deformbench.recorder import Recorder, blocks
 from deformbench.rundir import writable
 from deformbench.shape import Shape
@@ -36,15 +37,19 @@ def recording(plant, shape: Shape, recorder: Recorder):
 
     ``sample(row)`` copies the plant's :meth:`~deformbench.physics.MujocoPlant.raw` state (gathers
     only) into the recorder's row; ``derive(rows)``, after the loop, fills the derived keys
-    (vertices, angles, forces, strain, grasp errors) of the first ``rows`` rows at once, and the
-    ghost markers: the desired shape H c_io + q_o of each recorded q, also written into the
-    render states so that the video shows them.
+    (vertices, angles, forces, strain, grasp errors) of the first ``rows`` rows at once, the
+    object's measures (gamma_obj against its rest shape, its boundary's self-intersections:
+    :class:`~deformbench.measures.ObjectMeasure`), and the ghost markers: the desired shape
+    H c_io + q_o of each recorded q, also written into the render states so that the video
+    shows them.
     """
     raw = plant.raw()
     derived = plant.readouts(raw)
     stored = {k: v for k, v in raw.items() if k not in plant.RAW_ONLY} | {"ghost": plant.positions()}
     arrays = {k: recorder.add(k, v.shape, v.dtype) for k, v in (stored | derived).items()}
     arrays |= {k: np.empty((recorder.capacity, *raw[k].shape)) for k in plant.RAW_ONLY}
+    measure = ObjectMeasure(plant.rest_vertices(), *plant.boundary(), planar=plant.scene.spec.planar)
+    arrays |= {k: recorder.add(k) for k in measure.KEYS}
 
     def sample(row: int) -> None:
         for key, value in plant.raw().items():
@@ -53,6 +58,8 @@ def recording(plant, shape: Shape, recorder: Recorder):
     def derive(rows: int) -> None:
         for block in blocks(rows):  # a block of rows at a time: the temporaries stay small
             for key, value in plant.readouts({k: arrays[k][block] for k in raw}).items():
+                arrays[key][block] = value
+            for key, value in measure(arrays["object"][block]).items():
                 arrays[key][block] = value
             ghost = shape.fit_rows(recorder["q"][block]).destination
             arrays["ghost"][block] = ghost

@@ -42,6 +42,7 @@ WHEN: dict[str, tuple[str, Callable[..., bool]]] = {
     "2D": ("2D teams", lambda c: c.dim == 2),
     "3D": ("3D teams", lambda c: c.dim == 3),
     "physics": ("physics", _physics),
+    "object": ("runs with an object", _physics),
     "planar physics": ("planar physics", lambda c: _physics(c) and c.dim == 2),
     "3D physics": ("3D physics", lambda c: _physics(c) and c.dim == 3),
     "bending": ("physics, rod or cable", lambda c: _physics(c) and c.object.kind in BENDING),
@@ -95,6 +96,10 @@ _KEYS = (
     Key("distance_lower", ("T", "N", "N"), "m", "always",
         "Prop. 3 lower bound s_h |c_ij| - e, e = 2 sqrt(N) sqrt(gamma) (eq. 19)"),
     Key("distance_upper", ("T", "N", "N"), "m", "always", "Prop. 3 upper bound s_h |c_ij| + e (eq. 19)"),
+    Key("team_self_intersects", ("T",), "-", "always",
+        "1 where the team polygon (the robots in their order, closed; a 3D team projected onto its "
+        "best-fit plane) self-intersects: two edges that share no robot have a point in common, "
+        "touching included (deformbench.measures), else 0", np.int8),
     Key("render_state", ("T", "S"), "-", "physics",
         "qpos and mocap poses: what a video frame depends on (`deformbench render`)"),
     Key("floor_force", ("T", 3), "N", "floor", "contact force of the floor on the object"),
@@ -110,6 +115,17 @@ _KEYS = (
     Key("grasp_error", ("T", "N"), "m", "physics",
         "largest distance of a gripper's held vertices from their grasp points (position and frame)"),
     Key("strain", ("T", "E"), "1", "physics", "edge stretch relative to rest length"),
+    Key("gamma_obj", ("T",), "m^2", "object",
+        "gamma_obj: the deformation (eq. 4) of all the object's vertices against its rest shape "
+        "(not its start shape), optimal similarity fit; planar objects in the plane, 3D ones in 3D "
+        "(deformbench.measures)"),
+    Key("gamma_obj_rigid", ("T",), "m^2", "object",
+        "gamma_obj with a rotation and translation fit only (scale fixed at 1): gamma_obj + "
+        "c_s (s_h - 1)^2 / 2, c_s the rest shape's sum of squared centred vertices"),
+    Key("object_self_intersects", ("T",), "-", "object",
+        "1 where the object's boundary self-intersects (ring: its vertex loop; rod, cable: the open "
+        "polyline; sheet, cloth: the loop of boundary vertices; 3D objects projected onto their "
+        "best-fit plane; touching included), else 0", np.int8),
     Key("overstretched", ("T",), "-", "physics",
         "1 where strain or grasp error passed its limit (deformbench.physics.STRAIN_LIMIT, "
         "GRASP_ERROR_LIMIT), else 0", np.int8),

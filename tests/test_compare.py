@@ -35,6 +35,7 @@ def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys):
     assert "| metric | better | deformation | displacement |" in table
     assert "| runs completed | | 2/2 | 2/2 |" in table
     assert "**" in table and "`peak_grasp_force`" not in table  # no physics metric in a kinematic run
+    assert "| `team_self_intersecting` | lower |" in table and "`gamma_obj_mean`" not in table  # no object
     assert (out / "compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with open(out / "results.csv", newline="") as f:
         results = list(csv.DictReader(f))

@@ -59,7 +59,8 @@ def test_run_folder_contract(runs):
         angle = {"alpha_h": (T,)} if d == 2 else {"rotation": (T, 3)}  # 3D: the rotation vector of R_h
         shapes = {"t": (T,), "q": (T, N, d), "u": (T, N, d), "phase": (T,), "gamma": (T,), "s_h": (T,),
                   **angle, "s_d": (T,), "s_q": (T,), "centroid": (T, d), "H": (T, d, d),
-                  "distance": (T, N, N), "distance_lower": (T, N, N), "distance_upper": (T, N, N)}
+                  "distance": (T, N, N), "distance_lower": (T, N, N), "distance_upper": (T, N, N),
+                  "team_self_intersects": (T,)}
         assert {k: v.shape for k, v in ts.items()} == shapes
         assert ts["phase"].dtype == np.int64 and all(np.isfinite(v).all() for v in ts.values())
         np.testing.assert_allclose(ts["t"], np.arange(T) * cfg.record.every, rtol=0, atol=1e-9)

@@ -944,10 +944,11 @@ class Config(Section):
     def _sample_values(self) -> int:
         """Numbers one sample of the recording holds (8 bytes each, :class:`~deformbench.recorder.
         Recorder`): t, phase, q and u, the fit (gamma, s_h, s_d, s_q, alpha_h or the 3D rotation
-        vector, centroid, H), the N x N distances with their Prop. 3 bounds and, with a safety
-        filter, its change and slack, with force feedback its scale."""
+        vector, centroid, H), the N x N distances with their Prop. 3 bounds, the team polygon's
+        self-intersection flag and, with a safety filter, its change and slack, with force
+        feedback its scale."""
         n, d = self.N, self.dim
-        return (3 * n * n + 2 * n * d + 6 + (1 if d == 2 else 3) + d + d * d + 2 * (self.safety is not None)
+        return (3 * n * n + 2 * n * d + 7 + (1 if d == 2 else 3) + d + d * d + 2 * (self.safety is not None)
                 + (self.force_feedback is not None))
 
     def _recorded(self) -> str:

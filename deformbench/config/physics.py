@@ -156,12 +156,13 @@ class MujocoConfig(Config):
         """The kinematic numbers of a sample plus the physics ones (deformbench.testbed): the
         render state, the vertices (V, 3), the edge strains (E,), the per-gripper readouts and
         raw buffers (:func:`deformbench.timeseries.robot_values` per gripper), the overstretched
-        flag, the floor's force (with a floor), the rod's or cable's bending energy and a 3D
-        object's sag."""
+        flag, the object's measures (gamma_obj, gamma_obj_rigid, its boundary's
+        self-intersection flag), the floor's force (with a floor), the rod's or cable's bending
+        energy and a 3D object's sag."""
         spec = self._spec
         o = spec.object
         return (super()._sample_values() + _render_state(spec) + 3 * o.vertex_count
-                + _edges(o) + timeseries.robot_values(self) * self.N + 1 + 3 * (spec.floor is not None)
+                + _edges(o) + timeseries.robot_values(self) * self.N + 4 + 3 * (spec.floor is not None)
                 + (o.kind in ("rod", "cable")) + o.spatial)
 
     def _step_cost(self) -> tuple[float, str, str]:

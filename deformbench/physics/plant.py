@@ -36,6 +36,7 @@ import mujoco
 import numpy as np
 
 from deformbench import timeseries
+from deformbench.config import topology
 from deformbench.control.orientation import wrap
 from deformbench.errors import Diverged
 from deformbench.physics import log, readout
@@ -217,6 +218,19 @@ class FlexPlant:
         x = self._v0.copy()
         x[:, :self._vdim] += self.data.qpos[self._vq]
         return x
+
+    def rest_vertices(self) -> np.ndarray:
+        """(V, 3) the object's vertices at rest in its own rest shape (straight, circular or
+        flat: :func:`deformbench.config.topology.rest_vertices`), not the start shape it may be
+        bent into, m (a new array)."""
+        return self.scene.rest.copy()
+
+    def boundary(self) -> tuple[np.ndarray, bool]:
+        """The object's boundary: (B,) vertex indices along it (a ring's loop, a rod's or
+        cable's chain end to end, a sheet's or cloth's border counter-clockwise:
+        :func:`deformbench.config.topology.contour`) and whether it is closed."""
+        obj = self.scene.spec.object
+        return topology.contour(obj), obj.kind not in BENDING
 
     def strain(self) -> np.ndarray:
         """(E,) edge strain |x_a - x_b| / rest length - 1 of every flex edge (> 0: stretched)."""
