@@ -183,7 +183,8 @@ def test_team_rows_flag_the_robots_polygon_as_int8():
 def test_object_boundary_of_a_sheet_is_its_border_loop():
     # a 3 x 3 sheet whose centre vertex moves far out: the border loop is untouched, no crossing;
     # moving a border vertex across the opposite side makes the loop cross itself
-    obj = config.validate({"simulator": "mujoco", "duration": 1.0, "dt": 0.002, "team": {"shape": {"points": [[0, 0], [1, 0], [1, 1], [0, 1]]}},
+    corners = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    obj = config.validate({"simulator": "mujoco", "duration": 1.0, "dt": 0.002, "team": {"shape": {"points": corners}},
                            "object": {"kind": "sheet", "vertices": 3}}).object
     rest = topology.rest_vertices(obj)
     measure = measures.ObjectMeasure(rest, topology.contour(obj), closed=True, planar=True)
@@ -207,7 +208,7 @@ record: {every: 0.1}
 """
 
 
-def test_a_kinematic_run_records_and_counts_the_team_polygon_crossings(tmp_path):
+def test_a_kinematic_run_records_and_counts_the_team_polygon_crossings():
     cfg = config.validate(yaml.safe_load(BOW_TIE), "bow_tie")
     result = runner.execute(cfg)
     flags = result.data["team_self_intersects"]
