@@ -19,16 +19,20 @@ $(VENV)/.installed: pyproject.toml
 demo: $(VENV)/.installed
 	$(VENV)/bin/deformbench run experiments/paper_fig2_rod.yaml --out runs/demo --force
 
-# The fast suite; `make test-slow` runs the tests marked slow (CI runs both).
+# The fast suite; `make test-slow` runs the tests marked slow (CI runs both). Both clear
+# PYTHONDONTWRITEBYTECODE (set on CI's machines) for pytest only: the xdist workers, the CLI's
+# subprocesses and the second step then reuse the compiled, assertion-rewritten modules
+# (__pycache__ is git-ignored) instead of compiling them again in every process.
+TEST_ENV := PYTHONDONTWRITEBYTECODE=
 test: $(VENV)/.installed
-	$(PY) -m pytest -n 2 -q -m "not slow"
+	$(TEST_ENV) $(PY) -m pytest -n 2 -q -m "not slow"
 
 # ruff with pyproject.toml's [tool.ruff] rules: zero findings (CI runs it after the tests).
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check deformbench tests tools examples
 
 test-slow: $(VENV)/.installed
-	$(PY) -m pytest -n 2 -q -m slow
+	$(TEST_ENV) $(PY) -m pytest -n 2 -q -m slow
 
 # The generated parts of README.md and docs/ (deformbench/docs.py): the experiments list,
 # docs/schema.md, and the check-physics and bench tables rendered from their committed JSON.
