@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from deformbench import config, rundir, runner, signals, simulate
+from deformbench import config, figures, rundir, runner, signals, simulate
 from deformbench.errors import Status
 from deformbench.recorder import Recorder
 from tests.support import shortened
@@ -24,19 +24,29 @@ from tests.support import shortened
 REPO = Path(__file__).resolve().parent.parent
 EXPERIMENTS = REPO / "experiments"
 FILES = ["config.yaml", "figure.png", "summary.json", "timeseries.npz"]
+#: The one run of ``runs`` that draws figure.png (drawing is most of a short run's time);
+#: test_every_kinematic_experiment_draws_its_figure (slow) draws the others' from their data.
+FIGURED = "paper_fig3_pentagon"
+
+
+def png_size(png: bytes) -> tuple[int, int]:
+    """(width, height) of a PNG, after checking its signature."""
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    return struct.unpack(">II", png[16:24])
 
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     """Every shipped kinematic experiment at half its duration: name -> (config, outcome,
-    timeseries, folder). The physics experiments have tests of their own (test_testbed.py)."""
+    timeseries, folder); only FIGURED's folder has a figure.png. The physics experiments have
+    tests of their own (test_testbed.py)."""
     out = {}
     for path in sorted(EXPERIMENTS.glob("*.yaml")):
         cfg = shortened(path.stem)
         if cfg.simulator != "kinematic":
             continue
         folder = tmp_path_factory.mktemp(path.stem) / "run"
-        outcome = runner.run(cfg, folder)
+        outcome = runner.run(cfg, folder, figure=path.stem == FIGURED)
         out[path.stem] = (cfg, outcome, rundir.read_timeseries(folder), folder)
     return out
 
@@ -52,9 +62,10 @@ def in_phase(ts, i):
 
 
 def test_run_folder_contract(runs):
-    for cfg, outcome, ts, folder in runs.values():
+    for name, (cfg, outcome, ts, folder) in runs.items():
         assert outcome.status == Status.COMPLETED
-        assert sorted(os.listdir(folder)) == FILES  # no temporary files left behind
+        # no temporary files left behind
+        assert sorted(os.listdir(folder)) == [f for f in FILES if name == FIGURED or f != "figure.png"]
         T, N, d = cfg.samples, cfg.N, cfg.dim
         angle = {"alpha_h": (T,)} if d == 2 else {"rotation": (T, 3)}  # 3D: the rotation vector of R_h
         shapes = {"t": (T,), "q": (T, N, d), "u": (T, N, d), "phase": (T,), "gamma": (T,), "s_h": (T,),
@@ -71,9 +82,13 @@ def test_run_folder_contract(runs):
         assert summary["gamma_final"] == ts["gamma"][-1] and summary["t_final"] == cfg.duration
         again = config.load(folder / "config.yaml")
         assert again.model_dump() == cfg.model_dump()
-        png = (folder / "figure.png").read_bytes()
-        assert png[:8] == b"\x89PNG\r\n\x1a\n"
-        assert struct.unpack(">II", png[16:24]) == (1600, 950)
+    assert png_size((runs[FIGURED][3] / "figure.png").read_bytes()) == (1600, 950)
+
+
+@pytest.mark.slow  # test_run_folder_contract checks FIGURED's figure.png, written by the run
+def test_every_kinematic_experiment_draws_its_figure(runs):
+    for cfg, outcome, ts, _ in runs.values():
+        assert png_size(figures.png(ts, cfg, outcome.status)) == (1600, 950)
 
 
 def test_metrics_agree_with_the_data(runs):
@@ -242,9 +257,9 @@ def test_writes_are_atomic(tmp_path, monkeypatch):
 
 
 def test_progress_bar_on_request(tmp_path, capsys):
-    runner.run(shortened("kinematic_rotate", 0.05), tmp_path / "quiet")
+    runner.run(shortened("kinematic_rotate", 0.05), tmp_path / "quiet", figure=False)
     assert capsys.readouterr().err == ""
-    runner.run(shortened("kinematic_rotate", 0.05), tmp_path / "bar", progress=True)
+    runner.run(shortened("kinematic_rotate", 0.05), tmp_path / "bar", figure=False, progress=True)
     assert "kinematic_rotate:" in capsys.readouterr().err
 
 
