@@ -1,4 +1,5 @@
-"""The command line, through real subprocesses (console script and python -m) and in-process."""
+"""The command line: the console script and ``python -m`` through real subprocesses (version, a run),
+its behaviour otherwise in-process through ``cli.main`` (the same code without a new interpreter)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 from deformbench import __version__, cli, config, rundir
+from tests.support import refused
 
 REPO = Path(__file__).resolve().parent.parent
 EXPERIMENTS = REPO / "experiments"
@@ -25,13 +27,16 @@ def deformbench(*args, cwd=None) -> subprocess.CompletedProcess:
                           timeout=120)
 
 
-def one_line_error(proc, *fragments) -> str:
-    """Assert a bad-input failure: exit 2, a single line on stderr, no traceback."""
-    assert proc.returncode == 2, proc.stderr
-    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr
+def usage_error(capsys, *argv, fragments=()) -> str:
+    """Run the CLI on arguments argparse refuses: exit 2, a single line on stderr, no traceback."""
+    with pytest.raises(SystemExit) as info:
+        cli.main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    assert info.value.code == 2, err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
     for fragment in fragments:
-        assert fragment in proc.stderr
-    return proc.stderr
+        assert fragment in err, err
+    return err
 
 
 def test_version_from_script_and_module():
@@ -58,69 +63,71 @@ def test_run_writes_the_folder_and_reports_it(tmp_path):
     assert abs(summary["alpha_h_final_deg"] + 45.0) < 45.0  # on its way from the start to -45
 
 
-def test_invalid_input_is_refused_before_anything_is_written(tmp_path):
+def test_invalid_input_is_refused_before_anything_is_written(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text((EXPERIMENTS / "kinematic_rotate.yaml").read_text().replace("size: 0.5", "size: -0.5"))
     out = tmp_path / "never"
-    one_line_error(deformbench("run", bad, "--out", out), f"deformbench: error: {bad}: phases[0].size: "
-                   "must be > 0, got -0.5")
-    one_line_error(deformbench("run", EXPERIMENTS / "kinematic_rotate.yaml", "--out", out, "--set", "dt"),
-                   "--set dt: missing '='")
-    one_line_error(deformbench("run", tmp_path / "missing.yaml", "--out", out), "missing.yaml: no such file")
-    one_line_error(deformbench("run", "--out", out), "the following arguments are required: FILE",
-                   "(see deformbench run --help)")
+    refused(capsys, "run", bad, "--out", out,
+            fragments=[f"deformbench: error: {bad}: phases[0].size: must be > 0, got -0.5"])
+    refused(capsys, "run", EXPERIMENTS / "kinematic_rotate.yaml", "--out", out, "--set", "dt",
+            fragments=["--set dt: missing '='"])
+    refused(capsys, "run", tmp_path / "missing.yaml", "--out", out, fragments=["missing.yaml: no such file"])
+    usage_error(capsys, "run", "--out", out,
+                fragments=["the following arguments are required: FILE", "(see deformbench run --help)"])
     assert not out.exists()
 
 
-def test_non_empty_folder_is_left_untouched(tmp_path):
+def test_non_empty_folder_is_left_untouched(tmp_path, capsys):
     out = tmp_path / "busy"
     out.mkdir()
     (out / "keep.txt").write_text("data")
-    one_line_error(deformbench("run", "kinematic_rotate", "--out", out, *SHORT),
-                   "is not empty: pass --force")
+    refused(capsys, "run", "kinematic_rotate", "--out", out, *SHORT, fragments=["is not empty: pass --force"])
     assert os.listdir(out) == ["keep.txt"]
 
 
-def test_validate_reports_each_file(tmp_path):
+def test_validate_reports_each_file(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("duration: 1\ndt: 0.1\nteam: {shape: {polygon: {sides: 4}}, initial: {ranodm: {spread: 1}}}\n")
-    proc = deformbench("validate", *sorted(EXPERIMENTS.glob("*.yaml")), bad)
-    assert proc.returncode == 2
-    assert proc.stdout.count("ok: ") == len(list(EXPERIMENTS.glob("*.yaml")))
-    assert "(kinematic, 5 robots, 30 s, 1 phase, 601 samples)" in proc.stdout
+    assert cli.main(["validate", *map(str, sorted(EXPERIMENTS.glob("*.yaml"))), str(bad)]) == 2
+    out, err = capsys.readouterr()
+    assert out.count("ok: ") == len(list(EXPERIMENTS.glob("*.yaml")))
+    assert "(kinematic, 5 robots, 30 s, 1 phase, 601 samples)" in out
     for path in EXPERIMENTS.glob("*.yaml"):  # each built (MuJoCo compiled) and reset, as run does first
-        assert f"ok: {path} (" in proc.stdout
-    assert proc.stderr == (f"deformbench: error: {bad}: team.initial.ranodm: unknown key (did you mean "
-                           "'random'?); allowed here: points, random\n")
+        assert f"ok: {path} (" in out
+    assert err == (f"deformbench: error: {bad}: team.initial.ranodm: unknown key (did you mean "
+                   "'random'?); allowed here: points, random\n")
 
 
-def test_list_shows_the_shipped_experiments():
-    proc = deformbench("list")
-    assert proc.returncode == 0
+def test_list_shows_the_shipped_experiments(capsys):
+    assert cli.main(["list"]) == 0
+    out = capsys.readouterr().out
     for path in EXPERIMENTS.glob("*.yaml"):
         cfg = config.load(path)
-        assert f"{cfg.N} robots, {cfg.duration:g} s: {cfg.description}" in proc.stdout
-        assert proc.stdout.count(path.stem) >= 1
-    assert deformbench("list", "--names").stdout.split() == sorted(p.stem for p in EXPERIMENTS.glob("*.yaml"))
+        assert f"{cfg.N} robots, {cfg.duration:g} s: {cfg.description}" in out
+        assert out.count(path.stem) >= 1
+    assert cli.main(["list", "--names"]) == 0
+    assert capsys.readouterr().out.split() == sorted(p.stem for p in EXPERIMENTS.glob("*.yaml"))
 
 
-def test_plot_redraws_the_figure(tmp_path):
+def test_plot_redraws_the_figure(tmp_path, capsys):
     out = tmp_path / "run"
-    assert deformbench("run", "kinematic_rotate", "--out", out, "--quiet", "--no-figure", *SHORT).stdout == f"{out}\n"
+    assert cli.main(["run", "kinematic_rotate", "--out", str(out), "--quiet", "--no-figure", *SHORT]) == 0
+    assert capsys.readouterr().out == f"{out}\n"
     assert not (out / "figure.png").exists()
-    proc = deformbench("plot", out)
-    assert proc.returncode == 0 and proc.stdout == f"{out / 'figure.png'}\n"
+    assert cli.main(["plot", str(out)]) == 0
+    assert capsys.readouterr().out == f"{out / 'figure.png'}\n"
     assert (out / "figure.png").read_bytes()[:4] == b"\x89PNG"
-    one_line_error(deformbench("plot", tmp_path), "is not a run folder: it has no config.yaml")
+    refused(capsys, "plot", tmp_path, fragments=["is not a run folder: it has no config.yaml"])
 
 
-def test_diverged_run_exits_1_naming_the_step(tmp_path):
-    proc = deformbench("run", "paper_fig3_pentagon_noiseless", "--out", tmp_path / "div", "--quiet",
-                       "--set", "controller.gain=1000", "--set", "control_dt=0.1", "--set", "record.every=0.1")
-    assert proc.returncode == 1
-    assert proc.stderr == ("deformbench: diverged: robot positions left the bound: mean |coordinate| "
-                           "4.02e+07 m > 1e+06 m at step 40 (t = 0.4 s); the samples before it are in "
-                           f"{tmp_path / 'div'}\n")
+def test_diverged_run_exits_1_naming_the_step(tmp_path, capsys):
+    assert cli.main(["run", "paper_fig3_pentagon_noiseless", "--out", str(tmp_path / "div"), "--quiet",
+                     "--no-figure", "--set", "controller.gain=1000", "--set", "control_dt=0.1",
+                     "--set", "record.every=0.1"]) == 1
+    assert capsys.readouterr().err == (
+        "deformbench: diverged: robot positions left the bound: mean |coordinate| "
+        "4.02e+07 m > 1e+06 m at step 40 (t = 0.4 s); the samples before it are in "
+        f"{tmp_path / 'div'}\n")
     assert len(rundir.read_timeseries(tmp_path / "div")["t"]) == 4
 
 
@@ -148,7 +155,7 @@ def test_schema_command_prints_the_reference(capsys):
 
 
 def test_shipped_names_and_their_misspellings(tmp_path, capsys):
-    assert cli.main(["run", "kinematic_rotate", "--out", str(tmp_path / "r"), "--quiet", *SHORT]) == 0
+    assert cli.main(["run", "kinematic_rotate", "--out", str(tmp_path / "r"), "--quiet", "--no-figure", *SHORT]) == 0
     assert capsys.readouterr().out == f"{tmp_path / 'r'}\n"
     assert np.isfinite(rundir.read_timeseries(tmp_path / "r")["gamma"]).all()
     assert cli.main(["validate", "kinematic_rotat"]) == 2
