@@ -31,8 +31,10 @@ test: $(VENV)/.installed
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check deformbench tests tools examples
 
+# The slow tests, and every property test (pytest's hypothesis mark) again with the "thorough"
+# profile's 200 examples (tests/conftest.py) instead of the fast suite's 25.
 test-slow: $(VENV)/.installed
-	$(TEST_ENV) $(PY) -m pytest -n 2 -q -m slow
+	$(TEST_ENV) $(PY) -m pytest -n 2 -q -m "slow or hypothesis" --hypothesis-profile=thorough
 
 # The generated parts of README.md and docs/ (deformbench/docs.py): the experiments list,
 # docs/schema.md, and the check-physics and bench tables rendered from their committed JSON.

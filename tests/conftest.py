@@ -9,10 +9,14 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 
-settings.register_profile(
-    "deformbench", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
-)
-settings.load_profile("deformbench")
+# Two example counts for the property tests (issue 21: the fast suite within 45 s). "deformbench",
+# the default, is the fast suite's; `make test-slow` (CI's second step) runs every property test
+# again under "thorough" (``-m "slow or hypothesis" --hypothesis-profile=thorough``), so CI draws
+# 25 + 200 examples per test where it drew 60 in one suite before. A test's own @settings wins.
+_PROFILE = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
+settings.register_profile("deformbench", max_examples=25, **_PROFILE)
+settings.register_profile("thorough", max_examples=200, **_PROFILE)
+settings.load_profile("deformbench")  # --hypothesis-profile, applied after this file, replaces it
 
 
 @pytest.fixture

@@ -1,6 +1,7 @@
-"""Plain helpers the tests import (``from tests.support import ...``): random team
-configurations for the property tests, small experiment files, the CLI-refusal check and the
-process-tree probes of the fault tests. Fixtures live in conftest.py."""
+"""Plain helpers the tests import (``from tests.support import ...``): seeds split between the
+fast and the slow suite, random team configurations for the property tests, small experiment
+files, the CLI-refusal check and the process-tree probes of the fault tests. Fixtures live in
+conftest.py."""
 
 from __future__ import annotations
 
@@ -8,8 +9,15 @@ from contextlib import suppress
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
+
+
+def seeds(count: int, fast: int) -> list:
+    """Seeds 0..count-1 as pytest parameters, those from ``fast`` on marked slow: the fast suite
+    runs the first ``fast`` and `make test-slow` the rest, so CI still runs all ``count``."""
+    return [pytest.param(seed, marks=pytest.mark.slow if seed >= fast else ()) for seed in range(count)]
 
 
 def random_rotation(rng: np.random.Generator, dim: int) -> np.ndarray:

@@ -125,7 +125,8 @@ def test_distance_law_converges_near_the_shape_and_keeps_the_centroid(rng):
         pentagon = [[math.cos(a), math.sin(a)] for a in 2 * math.pi * np.arange(5) / 5]
         c = shape.Shape(pentagon + rng.normal(size=(5, 2)) * 0.1)  # well spread: a clear minimum
         q0 = c.c @ shape.similarity(1.0, rng.uniform(-3, 3)).T + rng.normal(size=(5, 2)) * 0.05
-        traj = simulate(control.Distance(c, scale=1.0, gain=0.2), q0, dt=0.01, duration=40.0, record_every=500)
+        # dt 0.04: gain * dt = 0.008, a stable Euler step; the team converges to 1e-14 long before 40 s
+        traj = simulate(control.Distance(c, scale=1.0, gain=0.2), q0, dt=0.04, duration=40.0, record_every=125)
         q = traj.q[-1]
         np.testing.assert_allclose(shape.distances(q), shape.distances(c.c), atol=1e-5)
         np.testing.assert_allclose(q.mean(0), q0.mean(0), atol=1e-10)

@@ -205,8 +205,10 @@ def test_prop6_fitted_decay_rate_matches_k_f1(seed, n):
     rng, c, q0 = setup(seed, n)
     H1 = shape.similarity(rng.uniform(0.5, 2), rng.uniform(-3, 3))
     law = control.Track(c, H1=H1)
-    dt, duration = 1e-3 / max(law.k_f1, 1e-3), 2.0 / max(law.k_f1, 1e-3)
-    traj = simulate(law, q0, dt=dt, duration=duration, record_every=50)
+    # Euler: |H - H1| shrinks by exactly (1 - k_f1 dt) a step, a fitted rate of -ln(1 - k_f1 dt) / dt,
+    # k_f1 (1 + k_f1 dt / 2 + ...): 0.2 % above k_f1 at k_f1 dt = 4e-3, within the 1 % tolerance
+    dt, duration = 4e-3 / max(law.k_f1, 1e-3), 2.0 / max(law.k_f1, 1e-3)
+    traj = simulate(law, q0, dt=dt, duration=duration, record_every=10)
     err = np.array([np.linalg.norm(shape.fit(q, c).H - H1) for q in traj.q])
     slope = np.polyfit(traj.t, np.log(err), 1)[0]
     assert -slope == pytest.approx(law.k_f1, rel=0.01)

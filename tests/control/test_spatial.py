@@ -11,10 +11,12 @@ import pytest
 from deformbench import control, shape
 from deformbench.kinematic import simulate
 from deformbench.shape import rotation, rotation_vector
+from tests.support import seeds
 
 SEEDS = range(12)
-#: Fewer random teams for the tests that run thousands of 3D fits each.
-LONG_SEEDS = range(6)
+#: Fewer random teams for the tests that run thousands of 3D fits each; the fast suite runs two
+#: of them, `make test-slow` the other four.
+LONG_SEEDS = seeds(6, fast=2)
 
 
 def team(seed: int, n: int = 5):
