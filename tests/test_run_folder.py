@@ -44,7 +44,7 @@ def dead_pid() -> int:
 def test_a_failed_rerun_leaves_the_previous_run_as_it_was(tmp_path):
     cfg = shortened("kinematic_rotate", 0.05)
     folder = tmp_path / "run"
-    runner.run(cfg, folder)
+    runner.run(cfg, folder, figure=False)
     before = {p.name: p.read_bytes() for p in folder.iterdir()}
 
     class Crash:
@@ -54,14 +54,14 @@ def test_a_failed_rerun_leaves_the_previous_run_as_it_was(tmp_path):
             return np.zeros((cfg.N, 2))
 
     with pytest.raises(RuntimeError, match="controller crashed"):
-        runner.run(cfg, folder, force=True, policy=Crash())
+        runner.run(cfg, folder, force=True, figure=False, policy=Crash())
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == before  # nothing of the rerun
 
 
 def test_a_rerun_removes_what_a_killed_run_left_and_keeps_the_users_files(tmp_path):
     cfg = shortened("kinematic_rotate", 0.05)
     folder = tmp_path / "run"
-    runner.run(cfg, folder)
+    runner.run(cfg, folder, figure=False)
     pid = dead_pid()
     (folder / f".deformbench-staging-{pid}").mkdir()
     (folder / f".deformbench-staging-{pid}" / "config.yaml").write_text("half a run")
@@ -69,9 +69,8 @@ def test_a_rerun_removes_what_a_killed_run_left_and_keeps_the_users_files(tmp_pa
     (folder / f".video.mp4.{pid}.tmp.mp4").write_bytes(b"\0")
     (folder / "notes.txt").write_text("mine")
     (folder / "video.mp4").write_bytes(b"an old video")  # of an earlier physics run: not rewritten
-    runner.run(cfg, folder, force=True)
-    assert sorted(os.listdir(folder)) == ["config.yaml", "figure.png", "notes.txt", "summary.json",
-                                          "timeseries.npz"]
+    runner.run(cfg, folder, force=True, figure=False)  # test_runner.py's --force test keeps figure.png
+    assert sorted(os.listdir(folder)) == ["config.yaml", "notes.txt", "summary.json", "timeseries.npz"]
 
 
 @pytest.mark.slow
@@ -152,7 +151,7 @@ def test_bad_out_folders_are_one_line(tmp_path, capsys, monkeypatch, command, wh
 @pytest.fixture(scope="module")
 def run_folder(tmp_path_factory):
     folder = tmp_path_factory.mktemp("plot") / "run"
-    runner.run(shortened("kinematic_rotate", 0.05), folder)
+    runner.run(shortened("kinematic_rotate", 0.05), folder, figure=False)  # the tests draw their own
     return folder
 
 

@@ -147,7 +147,7 @@ def test_physics_runs_are_deterministic(tmp_path):
 
 def test_unstable_physics_ends_the_run_as_diverged_with_its_data(tmp_path):
     cfg = load_text(tmp_path, ROD, ["controller.gain=250", "duration=3"])
-    outcome = runner.run(cfg, tmp_path / "run")
+    outcome = runner.run(cfg, tmp_path / "run", figure=False)
     assert outcome.status == "diverged"
     assert "MuJoCo found the simulation unstable" in outcome.message
     data = rundir.read_timeseries(tmp_path / "run")

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -15,7 +13,7 @@ from deformbench import config, control, runner, shape
 from deformbench.config import ConfigError
 from deformbench.env import make
 from deformbench.env.build import build_controller
-from tests.support import write
+from tests.support import refused, write
 
 #: A 3D team of five robots: a square with an apex (a pyramid), from a random start in a cube.
 BASE = """duration: 4.0
@@ -120,12 +118,9 @@ def test_3d_options_on_a_planar_team_are_refused(tmp_path, phase, fragment):
     assert fragment in error(tmp_path, PLANAR + f"phases: [{phase}]\n")
 
 
-def test_the_cli_gives_one_line_and_exit_2(tmp_path):
+def test_the_cli_gives_one_line_and_exit_2(tmp_path, capsys):
     path = write(tmp_path, BASE + "phases: [{strategy: rotate, angle_deg: 30}]\n")
-    out = subprocess.run([sys.executable, "-m", "deformbench", "run", str(path), "--out", str(tmp_path / "r")],
-                         capture_output=True, text=True)
-    assert out.returncode == 2
-    assert out.stderr.strip().count("\n") == 0 and "add axis: [x, y, z]" in out.stderr
+    refused(capsys, "run", path, "--out", tmp_path / "r", fragments=["add axis: [x, y, z]"])
 
 
 def test_a_3d_run_records_3d_outputs(tmp_path):
