@@ -235,9 +235,9 @@ def test_existing_folder_needs_force(tmp_path):
     with pytest.raises(rundir.RunFolderError, match="exists and is not empty: pass --force"):
         runner.run(cfg, folder)
     assert os.listdir(folder) == ["notes.txt"]
-    runner.run(cfg, folder, force=True)
+    runner.run(cfg, folder, force=True, figure=False)
     first = digest(folder)
-    runner.run(cfg, folder, force=True)
+    runner.run(cfg, folder, force=True)  # draws figure.png into the reused folder
     assert sorted(os.listdir(folder)) == sorted([*FILES, "notes.txt"]) and digest(folder) == first
     with pytest.raises(rundir.RunFolderError, match="exists and is not a folder"):
         runner.run(cfg, folder / "notes.txt")
