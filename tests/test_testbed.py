@@ -46,22 +46,31 @@ def test_shipped_physics_experiments_validate(name):
     assert spec.robots == cfg.N and spec.dt == cfg.dt
 
 
-@pytest.mark.parametrize("kind, extra", [
+OBJECTS = pytest.mark.parametrize("kind, extra", [
     ("rod", {}),
     ("ring", {"object": {"kind": "ring", "length": 1.2, "vertices": 20}}),
     ("sheet", {"object": {"kind": "sheet", "length": 0.4, "vertices": 5, "young": 1.0e5},
                "team": {"shape": {"points": [[-1, -1], [1, -1], [1, 1], [-1, 1]]}}}),  # its corners
 ])
-@pytest.mark.parametrize("actuation", ["mocap", "position"])
-def test_every_object_and_actuation_runs_and_records_physics(tmp_path, kind, extra, actuation, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # MuJoCo would drop MUJOCO_LOG.TXT here
+
+
+def object_run(kind, extra, actuation):
+    """ROD's team for 0.3 s with the object ``extra`` describes and ``actuation`` grippers."""
     raw = yaml.safe_load(ROD)
     raw.update(extra)
     raw["duration"] = 0.3
     raw["grippers"] = {"actuation": actuation}
-    cfg = config.validate(raw, kind)
-    # figure.png of each object is drawn once, with mocap grippers (it reads the same arrays)
-    outcome = runner.run(cfg, tmp_path / "run", figure=actuation == "mocap")
+    return config.validate(raw, kind)
+
+
+@OBJECTS
+@pytest.mark.parametrize("actuation", ["mocap", "position"])
+def test_every_object_and_actuation_runs_and_records_physics(tmp_path, kind, extra, actuation, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo would drop MUJOCO_LOG.TXT here
+    cfg = object_run(kind, extra, actuation)
+    # figure.png of a physics run is drawn once here (the rod's, with mocap grippers);
+    # test_every_object_draws_its_figure (slow) draws each object's
+    outcome = runner.run(cfg, tmp_path / "run", figure=(kind, actuation) == ("rod", "mocap"))
     assert outcome.status == "completed", outcome.message
     data = rundir.read_timeseries(tmp_path / "run")
     T, N = 16, 4
@@ -84,6 +93,13 @@ def test_every_object_and_actuation_runs_and_records_physics(tmp_path, kind, ext
     assert s["overstretched_samples"] == flagged.sum()
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
     assert not (tmp_path / "run" / "run.log").exists()  # no warning, no log
+
+
+@pytest.mark.slow  # the fast test above runs every object and draws the rod's figure
+@OBJECTS
+def test_every_object_draws_its_figure(tmp_path, kind, extra):
+    runner.run(object_run(kind, extra, "mocap"), tmp_path / "run")
+    assert (tmp_path / "run" / "figure.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_ghosts_are_the_desired_shape_and_grippers_follow_eq31(tmp_path):
