@@ -145,7 +145,9 @@ TINY_3D = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nnoise: {actuation_st
            "phases:\n  - {until: 0.5, strategy: standard}\n  - {strategy: fix_size, size: 0.5}\n")
 
 
-def test_compare_on_a_3d_team(tmp_path):
+def test_compare_on_a_3d_team(tmp_path, monkeypatch):
+    # compare.png, most of this test's time, is checked by test_compare_end_to_end_on_a_tiny_case
+    monkeypatch.setattr(compare, "figure", lambda report: b"")
     out = tmp_path / "cmp3"
     names = ["deformation", "coordinate_free", "affine"]
     code = cli.main(["compare", str(write(tmp_path, TINY_3D)), "--laws", ",".join(names), "--seeds", "2",
