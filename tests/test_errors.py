@@ -141,4 +141,4 @@ def test_unknown_law():
         laws.get("deformaton")
     assert isinstance(info.value, errors.ConfigError)
     assert str(info.value).startswith("unknown law 'deformaton' (did you mean 'deformation'?); available: "
-                                      "deformation, displacement, ")
+                                      "deformation, decoupled, displacement, ")
