@@ -83,8 +83,9 @@ _PHASE_TITLE_PAD = 20.0
 def _draw(Figure, data, config: Config, status: str):
     """:func:`draw`, given matplotlib's Figure class."""
     planar = config.dim == 2
-    physics = "object" in data and len(data["t"]) > 0
-    snapshots = physics and planar  # a 3D team's object is drawn in its 3D views
+    held = "object" in data and len(data["t"]) > 0  # a physics object or an MSM one
+    physics = held and "grasp_force" in data  # the grasp readouts of a physics run
+    snapshots = held and planar  # a 3D team's object is drawn in its 3D views
     rows = [0.75] * snapshots + [1, 1] + [1] * physics
     fig = Figure(figsize=(16, 9.5 / 2 * sum(rows)))
     outer = fig.add_gridspec(len(rows), 1, height_ratios=rows, left=0.05, right=0.96,
@@ -159,9 +160,10 @@ def _snapshots(fig, cell, data, config: Config) -> None:
 
 def _object(ax, v: np.ndarray, config: Config) -> None:
     """The object's vertices v, (V, 2) on a planar axes or (V, 3) on a 3D one: a line along a rod,
-    a closed line around a ring, dots over a sheet."""
-    kind = getattr(getattr(config, "object", None), "kind", "rod")
-    if kind == "sheet":
+    a closed line around a ring (of one row), dots over a sheet, a bar and a two-row MSM ring."""
+    obj = getattr(config, "object", None)
+    kind = getattr(obj, "kind", "rod")
+    if kind in ("sheet", "bar") or (kind == "ring" and obj.model == "msm" and obj.msm_key("rows") > 1):
         ax.plot(*v.T, ".", color="C1", ms=2)
     else:
         ax.plot(*(np.vstack([v, v[:1]]) if kind == "ring" else v).T, "-", color="C1", lw=2)

@@ -15,7 +15,6 @@ The keys a physics run adds, their shapes and meanings are declared in
 from __future__ import annotations
 
 import logging
-import os
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +22,6 @@ import numpy as np
 from deformbench import timeseries
 from deformbench.config import MujocoConfig
 from deformbench.recorder import Recorder, blocks
-from deformbench.rundir import writable
 from deformbench.shape import Shape
 
 __all__ = ["extras", "recording", "render", "shapes"]
@@ -91,32 +89,12 @@ def render(config: MujocoConfig, data: dict[str, np.ndarray], path: Path) -> str
     """Write the video of a recorded physics run to ``path``; returns a one-line report.
 
     ``data`` holds the keys of :func:`shapes` (check a run folder's with
-    :func:`deformbench.rundir.check_arrays` first). Frames are the recorded samples nearest to
-    every 1 / render.fps of simulated time. The file is written under a temporary name and
-    renamed, so ``path`` is never half written. Without OpenGL nothing is written and the
-    line says why.
+    :func:`deformbench.rundir.check_arrays` first): :func:`deformbench.physics.render.run_video`
+    of the run's scene, with the grasp-force arrows when render.forces.
     """
     from deformbench.physics import build
     from deformbench.physics import render as video
 
-    path = writable(path)
-    status = video.available()
-    if not status.available:
-        return status.reason
-    t = data["t"]
-    if len(t) == 0:
-        return "no samples recorded: no video"
     r = config.render
-    frames = np.searchsorted(t, np.arange(0.0, t[-1] + 1e-12, 1.0 / r.fps) - 1e-9)
-    frames = np.minimum(frames, len(t) - 1)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.mp4")
-    model = build(config.scene_spec()).compile()
-    try:
-        video.rerender(model, data["render_state"][frames], tmp, r.fps,
-                       forces=data["grasp_force"][frames] if r.forces else None,
-                       width=r.width, height=r.height, shadows=r.shadows,
-                       camera=r.chosen(config.spatial))
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return f"{len(frames)} frames at {r.fps} fps, {status.reason}"
+    return video.run_video(lambda: build(config.scene_spec()).compile(), data["t"], data["render_state"], path, r,
+                           camera=r.chosen(config.spatial), forces=data["grasp_force"] if r.forces else None)

@@ -7,12 +7,12 @@ documents every key, generated from the models.
 """
 
 from deformbench.config.errors import ConfigError
+from deformbench.config.kinematic import KinematicConfig
 from deformbench.config.loader import load, read, scale_times, validate
 from deformbench.config.models import (
     SIMULATORS,
     STRATEGIES,
     Config,
-    KinematicConfig,
 )
 from deformbench.config.overrides import Override
 from deformbench.config.physics import MujocoConfig

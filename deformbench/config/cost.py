@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["FIT", "KINEMATIC_STEP", "MACHINE", "MEASURED", "describe", "duration", "round_up", "step_seconds"]
+__all__ = ["FIT", "KINEMATIC_STEP", "MACHINE", "MEASURED", "MSM_PARTICLE", "MSM_STEP", "describe", "duration",
+           "round_up", "step_seconds"]
 
 #: Where :data:`MEASURED` was taken.
 MACHINE = ("a virtual x86_64 machine with 2 cores shared with four other jobs (load 3 to 5), no GPU, "
@@ -57,6 +58,9 @@ FIT: dict[tuple[str, bool], tuple[float, float, float]] = {
 }
 #: Seconds per step of a point-robot run (N = 4, the standard law; docs/performance.md).
 KINEMATIC_STEP = 7.4e-6
+#: Seconds per step an MSM object adds to a point-robot run: MSM_STEP, plus MSM_PARTICLE a
+#: particle (docs/msm.md, "Speed").
+MSM_STEP, MSM_PARTICLE = 5.0e-5, 1.0e-7
 
 
 def step_seconds(kind: str, vertices: int, floor: bool) -> float:

@@ -52,7 +52,6 @@ __all__ = [
     "DecoupledPhase",
     "FixSizePhase",
     "ForceFeedbackSection",
-    "KinematicConfig",
     "KinematicInitial",
     "KinematicTeam",
     "NoiseSection",
@@ -928,9 +927,15 @@ class Config(Section):
         np.fill_diagonal(D, np.inf)
         return D
 
-    #: Whether runs of this simulator record the physics testbed's keys (the object, grasp
-    #: forces, render states: :mod:`deformbench.timeseries`, ``when`` physics).
+    #: Whether runs of this simulator record the physics testbed's keys (grasp forces, strain
+    #: ...: :mod:`deformbench.timeseries`, ``when`` physics).
     records_object: ClassVar[bool] = False
+
+    @property
+    def holds_object(self) -> bool:
+        """Whether the team holds an object whose vertices, render states and ghost markers
+        its runs record (:mod:`deformbench.timeseries`, ``when`` object): none for the base."""
+        return False
 
     def record_sizes(self) -> dict[str, int]:
         """The sizes of the recorded arrays' symbols beyond N and d (:func:`deformbench.
@@ -1078,26 +1083,10 @@ class Config(Section):
         return 8 * self.samples * self._sample_values()
 
 
-class KinematicConfig(Config):
-    """An experiment on the paper's point robots, dq_i/dt = u_i (eq. 1), by explicit Euler."""
-
-    simulator: Annotated[Literal["kinematic"], Field(
-        description="which simulator runs the file: kinematic (point robots)")] = "kinematic"
-    team: Annotated[KinematicTeam, Field(description="the robots")]
-
-    @model_validator(mode="after")
-    def _no_object_reward(self):
-        for key in ("strain", "force"):
-            if getattr(self.reward, key):
-                raise fail("point robots hold no object: this weight is for simulator: mujoco", "reward", key)
-        if self.force_feedback is not None:
-            raise fail("force feedback reads the grasp forces, and point robots hold no object: use "
-                       "simulator: mujoco (or remove the section)", "force_feedback")
-        return self
-
-
-#: Simulator name -> its config model. ``simulator`` picks the model a file is validated with.
-SIMULATORS: dict[str, type[Config]] = {"kinematic": KinematicConfig}
+#: Simulator name -> its config model. ``simulator`` picks the model a file is validated with
+#: (filled by the simulators' config modules: :mod:`deformbench.config.kinematic`, then
+#: :mod:`deformbench.config.physics`).
+SIMULATORS: dict[str, type[Config]] = {}
 
 
 def _check_observable(phase: PhaseBase, shape: Shape, i: int) -> None:

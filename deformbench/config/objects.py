@@ -1,8 +1,14 @@
-"""The one object spec: the deformable object of a MuJoCo experiment (``object:``), one
-pydantic model for every kind (rod, ring, sheet in the plane; cloth, cable in 3D) with one
-defaults table, used by the config (:class:`~deformbench.config.physics.MujocoConfig`), the scene
-spec and builder (:mod:`deformbench.config.scene`, :mod:`deformbench.physics`) and the docs
+"""The one object spec: the deformable object of an experiment (``object:``), one pydantic
+model for every kind with one defaults table, used by the configs
+(:class:`~deformbench.config.physics.MujocoConfig`, :class:`~deformbench.config.kinematic.
+KinematicConfig`), the scene spec and builder (:mod:`deformbench.config.scene`,
+:mod:`deformbench.physics`), the kinematic simulator's particle object and the docs
 (``deformbench schema``). Pure Python: loading it never imports MuJoCo.
+
+Its ``model`` says what simulates it: ``flex`` (a MuJoCo flexcomp, ``simulator: mujoco``: rod,
+ring, sheet in the plane; cloth, cable in 3D) or ``msm`` (Meshless Shape Matching particles,
+:mod:`deformbench.msm`, ``simulator: kinematic``: sheet, bar, ring in the plane). Each model's
+own keys (:data:`MODEL_KEYS`) are refused on the other's objects.
 """
 
 from __future__ import annotations
@@ -13,12 +19,14 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import ConfigDict, Field, TypeAdapter, ValidationError, model_validator
 
+from deformbench import msm
 from deformbench.config.models import Point, Section, Size, _between, fail
 from deformbench.errors import SpecError
 
 __all__ = ["DEFAULT_HEIGHT", "FEWEST_VERTICES", "GRID_KINDS", "KINDS", "MAX_DT", "MAX_SHEET_SIDE", "MAX_VERTICES",
-           "MIN_VERTEX_MASS", "SPATIAL_KINDS", "STRETCH", "ObjectSpec", "Pixels", "StartSection", "Step", "arc",
-           "check", "rule"]
+           "MIN_VERTEX_MASS", "MODELS", "MODEL_KEYS", "MODEL_SIMULATOR", "MSM_DEFAULTS", "MSM_KINDS", "SPATIAL_KINDS",
+           "STRETCH", "ObjectSpec", "Pixels", "RenderSection", "StartSection", "Step", "arc", "check",
+           "check_frame_rate", "rule"]
 
 #: Most vertices per side of a sheet. Building the scene (compile and first forward pass) took
 #: 0.1, 0.5, 1.8 and 13 s at 40, 60, 80 and 120 per side (this machine), growing as the fifth
@@ -33,8 +41,23 @@ MIN_VERTEX_MASS = 1e-10
 #: A 3D object's default height of its rest shape above the floor, m: the cloth lies on it,
 #: the cable starts straight at this height.
 DEFAULT_HEIGHT = {"cloth": 0.0, "cable": 0.3}
-#: The object kinds: rod, ring and sheet in the plane, cloth and cable in 3D.
+#: The flex object kinds: rod, ring and sheet in the plane, cloth and cable in 3D.
 KINDS = ("rod", "ring", "sheet", "cloth", "cable")
+#: The object models: flex (a MuJoCo flexcomp, simulator: mujoco) and msm (Meshless Shape
+#: Matching particles, simulator: kinematic).
+MODELS = ("flex", "msm")
+#: The kinds of an MSM object, all in the plane: a sheet (a grid, or a grid clipped to a
+#: polygon), a bar (a thin grid) and a ring (particles on a circle, one or two rows).
+MSM_KINDS = ("sheet", "bar", "ring")
+#: The keys only one model's objects take (the shared ones: model, kind, length, vertices,
+#: mass, grasp).
+MODEL_KEYS = {"flex": ("radius", "height", "young", "poisson", "damping", "start", "stretch", "clamp", "contact"),
+              "msm": ("alpha", "beta", "mode", "drag", "width", "rows", "polygon")}
+#: An MSM object's defaults by kind for the keys left null: the bar's and ring's width, m,
+#: and rows of particles (a sheet's grid has neither).
+MSM_DEFAULTS = {"width": {"bar": 0.1, "ring": 0.05}, "rows": {"bar": 2, "ring": 1}}
+#: The simulator of each object model.
+MODEL_SIMULATOR = {"flex": "mujoco", "msm": "kinematic"}
 #: The 3D objects: they hang and drape under gravity, held by grippers that move and turn in 3D
 #: (a team whose desired points have 3 coordinates).
 SPATIAL_KINDS = ("cloth", "cable")
@@ -77,17 +100,22 @@ class ObjectSpec(Section):
     """The deformable object the grippers hold (a MuJoCo flexcomp); the physics layer builds
     this same model (deformbench.physics.SceneSpec), at rest in the plane z = radius + height."""
 
-    kind: Annotated[Literal[KINDS], Field(
-        description="in the plane (a team with 2D desired points): rod (open elastic rod), ring "
+    model: Annotated[Literal[MODELS], Field(description=(
+        "flex: a MuJoCo flexcomp (simulator: mujoco); msm: Meshless Shape Matching particles "
+        "(simulator: kinematic, docs/msm.md)"))] = "flex"
+    kind: Annotated[Literal[(*KINDS, "bar")], Field(
+        description="flex, in the plane (a team with 2D desired points): rod (open elastic rod), ring "
                     "(closed elastic loop) or sheet (square membrane); in 3D (3D desired points, "
                     "gravity on): cloth (square sheet that stretches and bends, lying on the "
-                    "floor at the start) or cable (open elastic rod)")] = "rod"
+                    "floor at the start) or cable (open elastic rod). msm, in the plane: sheet "
+                    "(square grid, or a grid clipped to polygon), bar (a thin grid along x) or "
+                    "ring (particles on a circle)")] = "rod"
     length: Annotated[Size, Field(description=(
-        "rest length, m: the rod's or cable's length, the ring's circumference, the sheet's or "
-        "cloth's side"))] = 1.0
+        "rest length, m: the rod's, bar's or cable's length, the ring's circumference, the sheet's "
+        "or cloth's side (msm with polygon: the grid spacing times vertices - 1)"))] = 1.0
     vertices: Annotated[int, Field(ge=3, le=MAX_VERTICES, description=(
-        f"vertex count (rod, ring: at least {FEWEST_VERTICES['ring']}, cable), or vertices per side "
-        f"(sheet, cloth, at most {MAX_SHEET_SIDE})"))] = 40
+        f"vertex count (rod, ring: at least {FEWEST_VERTICES['ring']}, cable; msm bar and ring: per "
+        f"row), or vertices per side (sheet, cloth, at most {MAX_SHEET_SIDE} for flex)"))] = 40
     radius: Annotated[Size, Field(description="tube radius (half the sheet's or cloth's thickness), m")] = 0.005
     height: Annotated[_between(0.0, 100.0) | None, Field(description=(
         "height of the rest shape above the floor, m (null: 0 in the plane and for the cloth, "
@@ -112,6 +140,29 @@ class ObjectSpec(Section):
     contact: Annotated[bool, Field(description=(
         "the object collides with itself and with the grippers' jaw pads (false: the "
         "contact-free object of deformbench 0.1)"))] = True
+    alpha: Annotated[_between(0.0, 1.0), Field(description=(
+        "msm: stiffness alpha, the fraction of the way to its goal position a particle is pulled "
+        "per step (1: rigid in one step)"))] = 0.5
+    beta: Annotated[_between(0.0, 1.0), Field(description=(
+        "msm: blend beta of the linear (quadratic) fit with the rotation, beta A + (1 - beta) R "
+        "(0: rigid goals; ignored in mode rigid)"))] = 0.5
+    mode: Annotated[Literal[msm.MODES], Field(description=(
+        "msm: the goal positions' deformation: rigid, linear or quadratic (Mueller et al. 2005, "
+        "Secs. 4.1-4.3)"))] = "linear"
+    drag: Annotated[_between(0.0, 1e4), Field(description=(
+        "msm: damping c of the particles' velocity, 1/s: each step removes c dt of it "
+        "(0: the paper's update; c dt <= 1)"))] = 0.0
+    width: Annotated[Size | None, Field(description=(
+        "msm: the bar's width, or the gap between a ring's two rows, m (null: "
+        f"{MSM_DEFAULTS['width']['bar']:g} for the bar, {MSM_DEFAULTS['width']['ring']:g} for the ring)"))] = None
+    rows: Annotated[int | None, Field(ge=1, le=MAX_VERTICES, description=(
+        "msm: rows of particles across the bar (at least 2 unless mode: rigid) or around the "
+        f"ring (1 or 2) (null: {MSM_DEFAULTS['rows']['bar']} for the bar, {MSM_DEFAULTS['rows']['ring']} "
+        "for the ring)"))] = None
+    polygon: Annotated[list[Annotated[list[_between(-1e3, 1e3)], Field(min_length=2, max_length=2)]] | None,
+                       Field(min_length=3, max_length=1000, description=(
+        "msm sheet: the outline [[x, y], ...], m, the grid (spacing length / (vertices - 1)) is "
+        "clipped to (null: the square of side length, centred at 0)"))] = None
 
     @property
     def spatial(self) -> bool:
@@ -120,8 +171,35 @@ class ObjectSpec(Section):
 
     @property
     def vertex_count(self) -> int:
-        """V, the number of vertices (a sheet's or cloth's side squared)."""
+        """V, the number of vertices (a flex sheet's or cloth's side squared; an MSM object's
+        particles)."""
+        if self.model == "msm":
+            return len(self.particles())
         return self.vertices**2 if self.kind in GRID_KINDS else self.vertices
+
+    def msm_key(self, key: str):
+        """An MSM object's ``width`` or ``rows``: as given, or :data:`MSM_DEFAULTS` for its kind."""
+        value = getattr(self, key)
+        return MSM_DEFAULTS[key].get(self.kind) if value is None else value
+
+    def particles(self) -> np.ndarray:
+        """(V, 2) an MSM object's rest particle positions, m, centred at 0 (a polygon's where
+        it lies): :func:`deformbench.msm.sheet`, :func:`~deformbench.msm.bar`,
+        :func:`~deformbench.msm.ring`."""
+        if self.kind == "sheet":
+            return msm.sheet(self.length, self.vertices, None if self.polygon is None else np.array(self.polygon))
+        if self.kind == "bar":
+            return msm.bar(self.length, self.msm_key("width"), self.vertices, self.msm_key("rows"))
+        return msm.ring(self.length, self.vertices, self.msm_key("rows"), self.msm_key("width"))
+
+    def msm_body(self, dt: float) -> msm.Body:
+        """The :class:`deformbench.msm.Body` of an MSM object at rest, the mass spread evenly;
+        ValueError when its rest shape cannot be fitted in its mode, or c dt > 1."""
+        if self.drag * dt > 1.0:
+            raise ValueError(f"drag {self.drag:g} 1/s removes {self.drag * dt:g} of the velocity per step "
+                             f"of {dt:g} s, more than all of it: use drag <= {1.0 / dt:g}")
+        x0 = self.particles()
+        return msm.Body(x0, np.full(len(x0), self.mass / len(x0)), self.alpha, self.beta, self.mode, self.drag)
 
     @property
     def vertex_mass(self) -> float:
@@ -201,7 +279,21 @@ class ObjectSpec(Section):
 
     @model_validator(mode="after")
     def _buildable(self):
-        """Refuse an object MuJoCo cannot build, or builds only in hours."""
+        """Refuse a key of the other model; an MSM object that cannot be fitted; an object
+        MuJoCo cannot build, or builds only in hours."""
+        other = MODELS[1 - MODELS.index(self.model)]
+        for key in MODEL_KEYS[other]:
+            if key in self.model_fields_set:
+                raise fail(f"{key} is a key of {other} objects (simulator: {MODEL_SIMULATOR[other]}); this is "
+                           f"a {self.model} object (model: {self.model}), which takes "
+                           f"{', '.join(MODEL_KEYS[self.model])}: remove it", key)
+        if self.model == "msm":
+            self._check_msm()
+            self._check_grasp()
+            return self
+        if self.kind not in KINDS:
+            raise fail(f"a {self.kind} is an MSM object: set object.model: msm (simulator: kinematic), or "
+                       f"give a flex kind: {', '.join(KINDS)}", "kind")
         self._check_vertices()
         each = self.vertex_mass
         if each < MIN_VERTEX_MASS:
@@ -224,6 +316,35 @@ class ObjectSpec(Section):
             raise fail(f"a {self.kind} of {self.vertices} x {self.vertices} vertices takes hours to build "
                        "(MuJoCo's build time grows as the fifth power of the side: 2 s at 80, an hour "
                        f"and a half at 400): use at most {MAX_SHEET_SIDE} vertices per side", "vertices")
+
+    def _check_msm(self) -> None:
+        """An MSM kind, polygon only for the sheet, a ring of 1 or 2 rows whose inner row has a
+        radius, at least 3 particles, a rest shape its mode can fit."""
+        if self.kind not in MSM_KINDS:
+            raise fail(f"a {self.kind} is not an MSM object: give kind {', '.join(MSM_KINDS)} (or model: "
+                       "flex under simulator: mujoco)", "kind")
+        for key, kinds in (("polygon", ("sheet",)), ("width", ("bar", "ring")), ("rows", ("bar", "ring"))):
+            if getattr(self, key) is not None and self.kind not in kinds:
+                raise fail(f"{key} is for the msm {' and '.join(kinds)}, not the {self.kind}: remove it", key)
+        if self.kind == "ring" and self.msm_key("rows") > 2:
+            raise fail(f"a ring has 1 or 2 rows of particles, got {self.rows}", "rows")
+        if self.kind == "ring" and self.msm_key("rows") == 2 and self.msm_key("width") >= self.ring_circle:
+            raise fail(f"the inner row {self.msm_key('width'):g} m inside a ring of radius {self.ring_circle:.4g} m "
+                       "has no radius: lower width or lengthen the ring", "width")
+        count = self.vertex_count
+        if count < 3:
+            raise fail(f"the polygon holds {count} grid points of spacing {self.length / (self.vertices - 1):.4g} m: "
+                       "raise vertices (a finer grid) or widen the polygon", "polygon")
+        try:
+            self.msm_body(dt=0.0)
+        except ValueError as exc:
+            raise fail(f"{exc}: use mode: rigid, or a shape with particles off one line"
+                       + (" (rows >= 2)" if self.kind == "bar" else ""), "mode") from None
+
+    @property
+    def ring_circle(self) -> float:
+        """An MSM ring's outer radius, m: of the circle whose circumference is ``length``."""
+        return self.length / (2.0 * math.pi)
 
     def _check_grasp(self) -> None:
         """Grasp vertices that exist, each held once."""
@@ -256,6 +377,37 @@ class ObjectSpec(Section):
             raise fail(f"edge {worst} has length {(1 + stretch[worst]) * self.spacing:.4g} m, the rest "
                        f"length is {self.spacing:.4g} m; resample the start shape at equal arc-length "
                        "spacing (the edges are inextensible)", "start")
+
+
+class RenderSection(Section):
+    """video.mp4, rendered off-screen from the recorded states after the run."""
+
+    enabled: Annotated[bool, Field(description="write video.mp4")] = False
+    fps: Annotated[int, Field(ge=1, le=240, description=(
+        "frames per second of simulated time; needs record.every <= 1 / fps"))] = 30
+    width: Annotated[Pixels, Field(description="frame width, pixels")] = 640
+    height: Annotated[Pixels, Field(description="frame height, pixels")] = 480
+    camera: Annotated[Literal["top", "perspective"] | None, Field(description=(
+        "top (looking down) or perspective (from the front and above at 35 degrees); null: top "
+        "in the plane, perspective in 3D"))] = None
+    shadows: Annotated[bool, Field(description="draw shadows (about 5x slower)")] = False
+    forces: Annotated[bool, Field(description="draw grasp-force arrows")] = False
+    view: Annotated[Size | None, Field(description=(
+        "half the side of the square the camera frames, m (null: fit the object); the "
+        "perspective camera frames about the same region"))] = None
+
+    def chosen(self, spatial: bool) -> str:
+        """The camera's name in the scene: ``camera``, or its default."""
+        return self.camera or ("perspective" if spatial else "top")
+
+
+def check_frame_rate(render: RenderSection, every: float) -> None:
+    """Refuse a recording too coarse for the video: ``every`` s between samples must be at most
+    1 / render.fps when render.enabled."""
+    period = 1.0 / render.fps
+    if render.enabled and every > period * (1 + 1e-9):
+        raise fail(f"{every:g} s between samples is too coarse for {render.fps} frames per second: set "
+                   f"record.every <= {period:.4g} s or lower render.fps", "record", "every")
 
 
 def arc(length: float, vertices: int, turn: float) -> np.ndarray:

@@ -17,8 +17,16 @@ from pydantic import Field, PrivateAttr
 
 from deformbench import timeseries
 from deformbench.config import cost
-from deformbench.config.models import SIMULATORS, Config, Section, Size, Team, _between, fail
-from deformbench.config.objects import GRID_KINDS, SPATIAL_KINDS, ObjectSpec, Pixels, Step
+from deformbench.config.models import SIMULATORS, Config, Section, Team, _between, fail
+from deformbench.config.objects import (
+    GRID_KINDS,
+    MODEL_SIMULATOR,
+    SPATIAL_KINDS,
+    ObjectSpec,
+    RenderSection,
+    Step,
+    check_frame_rate,
+)
 from deformbench.config.scene import Floor, GripperSpec, SceneSpec
 from deformbench.config.topology import clamped, default_grasp, grasp_rest_distances, tangent_edges
 from deformbench.errors import SpecError
@@ -62,28 +70,6 @@ class GrippersSection(Section):
     mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(description="gripper mass, kg (position)")] = 1.0
 
 
-class RenderSection(Section):
-    """video.mp4, rendered off-screen from the recorded states after the run."""
-
-    enabled: Annotated[bool, Field(description="write video.mp4")] = False
-    fps: Annotated[int, Field(ge=1, le=240, description=(
-        "frames per second of simulated time; needs record.every <= 1 / fps"))] = 30
-    width: Annotated[Pixels, Field(description="frame width, pixels")] = 640
-    height: Annotated[Pixels, Field(description="frame height, pixels")] = 480
-    camera: Annotated[Literal["top", "perspective"] | None, Field(description=(
-        "top (looking down) or perspective (from the front and above at 35 degrees); null: top "
-        "in the plane, perspective in 3D"))] = None
-    shadows: Annotated[bool, Field(description="draw shadows (about 5x slower)")] = False
-    forces: Annotated[bool, Field(description="draw grasp-force arrows")] = False
-    view: Annotated[Size | None, Field(description=(
-        "half the side of the square the camera frames, m (null: fit the object); the "
-        "perspective camera frames about the same region"))] = None
-
-    def chosen(self, spatial: bool) -> str:
-        """The camera's name in the scene: ``camera``, or its default."""
-        return self.camera or ("perspective" if spatial else "top")
-
-
 class MujocoTeam(Team):
     """The grippers' team: its desired geometry; robots start at the object's grasp points."""
 
@@ -111,11 +97,11 @@ class MujocoConfig(Config):
 
     def _resolve_simulator(self) -> None:
         """The physics keys' cross-checks, then the scene spec (whose errors name their key)."""
-        period = 1.0 / self.render.fps
-        if self.render.enabled and self.record.every > period * (1 + 1e-9):
-            raise fail(f"{self.record.every:g} s between samples is too coarse for {self.render.fps} "
-                       f"frames per second: set record.every <= {period:.4g} s or lower render.fps",
-                       "record", "every")
+        check_frame_rate(self.render, self.record.every)
+        if self.object.model != "flex":
+            raise fail(f"an {self.object.model} object runs under simulator: {MODEL_SIMULATOR[self.object.model]}; "
+                       "MuJoCo simulates flex objects: set object.model: flex (or remove it), or change the "
+                       "simulator", "object", "model")
         self._check_dimension()
         if self.force_feedback is not None and self.grippers.orientation == "policy":
             raise fail("force feedback is a policy of its own and turns the grippers by the law: set "
@@ -182,6 +168,10 @@ class MujocoConfig(Config):
         return self._spec
 
     records_object: ClassVar[bool] = True
+    @property
+    def holds_object(self) -> bool:
+        """A MuJoCo team always holds its flex object."""
+        return True
 
     def record_sizes(self) -> dict[str, int]:
         """V (object vertices), E (edges) and S (render state) of the recorded arrays, and K

@@ -14,7 +14,8 @@ Videos are written with mediapy using imageio-ffmpeg's bundled ffmpeg, and read 
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import os
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import imageio_ffmpeg
@@ -25,8 +26,9 @@ import numpy as np
 from deformbench.physics import gl
 from deformbench.physics import scene as names
 from deformbench.physics.plant import RENDER_STATE
+from deformbench.rundir import writable
 
-__all__ = ["Renderer", "Video", "available", "read_video", "rerender", "write_video"]
+__all__ = ["Renderer", "Video", "available", "read_video", "rerender", "run_video", "write_video"]
 
 ARROW_RGBA = np.array([0.9, 0.1, 0.1, 0.9], dtype=np.float32)
 
@@ -171,6 +173,36 @@ def rerender(model: mujoco.MjModel, states: np.ndarray, path, fps: float, *,
     with Renderer(model, width, height, shadows=shadows, force_scale=force_scale, camera=camera) as r:
         frames = (r.frame(s, None if forces is None else forces[k]) for k, s in enumerate(states))
         return write_video(path, frames, fps)
+
+
+def run_video(model: Callable[[], mujoco.MjModel], t: np.ndarray, states: np.ndarray, path, render, *,
+              camera: str, forces: np.ndarray | None = None) -> str:
+    """Write the video of a recorded run to ``path``; returns a one-line report.
+
+    Frames are the recorded samples nearest to every 1 / render.fps of simulated time: the
+    (T, S) ``states`` of ``model()`` (compiled only when a video is made) at the (T,) times
+    ``t``, with the (T, N, d) grasp ``forces`` as arrows when given, framed and sized as
+    ``render`` (a :class:`~deformbench.config.objects.RenderSection`) says. The file is written
+    under a temporary name and renamed, so ``path`` is never half written. Without OpenGL
+    nothing is written and the line says why.
+    """
+    path = writable(path)
+    status = available()
+    if not status.available:
+        return status.reason
+    if len(t) == 0:
+        return "no samples recorded: no video"
+    frames = np.searchsorted(t, np.arange(0.0, t[-1] + 1e-12, 1.0 / render.fps) - 1e-9)
+    frames = np.minimum(frames, len(t) - 1)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.mp4")
+    compiled = model()
+    try:
+        rerender(compiled, states[frames], tmp, render.fps, forces=None if forces is None else forces[frames],
+                 width=render.width, height=render.height, shadows=render.shadows, camera=camera)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return f"{len(frames)} frames at {render.fps} fps, {status.reason}"
 
 
 def read_video(path) -> np.ndarray:

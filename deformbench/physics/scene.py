@@ -65,7 +65,7 @@ from deformbench.config.objects import GRID_KINDS
 from deformbench.config.scene import SceneSpec
 from deformbench.errors import PhysicsError
 
-__all__ = ["ASSETS", "Scene", "build"]
+__all__ = ["ASSETS", "Scene", "build", "cameras", "fit_view", "look"]
 
 #: The folder of static MJCF pieces (package data; the repository's top-level assets/ links here).
 ASSETS = Path(str(resources.files("deformbench") / "assets"))
@@ -206,12 +206,12 @@ def build(spec: SceneSpec) -> Scene:
     grasp_spring = spec.grasp_spring
     root = mjcf.from_path(str(ASSETS / "scene.xml"))
     _options(root, spec)
-    view = spec.view if spec.view is not None else _fit_view(rest)
+    view = spec.view if spec.view is not None else fit_view(rest)
     _floor_and_camera(root, spec, view)
     _object(root, spec)
     for i, v in enumerate(grasp_v):
         body = (_spatial_gripper if obj.spatial else _gripper)(root, spec, i, rest[v])
-        _look(body, i, theta0[i])
+        look(body, i, theta0[i])
         if obj.contact and obj.kind in ("rod", "ring"):
             _jaw_pads(body, spec, i, theta0[i], 1.0 if edges[i, 0] == v else -1.0)
         # the net wrench of the gripper's contacts (its jaw pads) on the object, found by MuJoCo
@@ -246,7 +246,7 @@ def _options(root, spec: SceneSpec) -> None:
     frame.offwidth, frame.offheight = spec.width, spec.height
 
 
-def _fit_view(rest: np.ndarray) -> float:
+def fit_view(rest: np.ndarray) -> float:
     """Half side of the framed square: the object's extent with a margin, m."""
     return 1.25 * float(np.max(np.abs(rest[:, :2]))) + 0.1
 
@@ -258,15 +258,21 @@ def _floor_and_camera(root, spec: SceneSpec, view: float) -> None:
     root.worldbody.add("geom", name=FLOOR, type="plane", size=[FLOOR_SIZE * view, FLOOR_SIZE * view, 0.1],
                        material="ground", contype=contype, conaffinity=conaffinity,
                        condim=3, friction=[friction, 0.005, 0.0001])
-    aspect = spec.width / spec.height
+    cameras(root, spec.width, spec.height, view, spec.object.radius + spec.object.rest_height)
+
+
+def cameras(root, width: int, height: int, view: float, plane: float) -> None:
+    """The ``top`` camera framing the square of half side ``view`` m in frames of ``width`` x
+    ``height`` pixels, and the ``perspective`` one, for an object resting at z = ``plane`` m."""
+    aspect = width / height
     half = view if aspect >= 1 else view / aspect  # the square fits the shorter side
-    height = half / math.tan(math.radians(FOVY) / 2)
-    root.worldbody.add("camera", name=CAMERA, pos=[0, 0, height], xyaxes=[1, 0, 0, 0, 1, 0],
+    above = half / math.tan(math.radians(FOVY) / 2)  # the top camera's height, m
+    root.worldbody.add("camera", name=CAMERA, pos=[0, 0, above], xyaxes=[1, 0, 0, 0, 1, 0],
                        fovy=FOVY)
     # from the front (-y), above at ELEVATION, aimed at the point VIEW_RAISE view over the object
     e = math.radians(ELEVATION)
-    aim = np.array([0.0, 0.0, spec.object.radius + spec.object.rest_height + VIEW_RAISE * view])
-    back = PERSPECTIVE_DISTANCE * height * np.array([0.0, -math.cos(e), math.sin(e)])
+    aim = np.array([0.0, 0.0, plane + VIEW_RAISE * view])
+    back = PERSPECTIVE_DISTANCE * above * np.array([0.0, -math.cos(e), math.sin(e)])
     root.worldbody.add("camera", name=PERSPECTIVE, pos=aim + back,
                        xyaxes=[1, 0, 0, 0, math.sin(e), math.cos(e)], fovy=FOVY)
 
@@ -366,7 +372,7 @@ def _spatial_gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
     return body
 
 
-def _look(body, i: int, theta0: float) -> None:
+def look(body, i: int, theta0: float) -> None:
     """The visual gripper of assets/gripper.xml on ``body``, its jaws along the held edge."""
     look = mjcf.from_path(str(ASSETS / "gripper.xml"))
     look.model = f"{gripper(i)}_look"

@@ -1,9 +1,12 @@
-"""The kinematic simulator: the paper's point robots, dq_i/dt = u_i (eq. 1), by explicit Euler.
+"""The kinematic simulator: the paper's point robots, dq_i/dt = u_i (eq. 1), by explicit Euler,
+optionally carrying a Meshless Shape Matching object (:mod:`deformbench.msm`).
 
-Its plant (:class:`KinematicPlant`), its initial draws (:class:`FixedStart`,
-:class:`RandomStart`, from ``team.initial``) and its :class:`~deformbench.sim.Simulator` entry
-(:data:`SIMULATOR`): no object, no grippers, nothing to render. A run of point robots in a
-few lines is :func:`deformbench.kinematic.simulate`.
+Its plants (:class:`KinematicPlant`, and :class:`MsmPlant` with an object), its initial draws
+(:class:`FixedStart`, :class:`RandomStart`, from ``team.initial``) and its
+:class:`~deformbench.sim.Simulator` entry (:data:`SIMULATOR`): no grippers; with an object, its
+particles are recorded (``object``, ``ghost``, ``render_state``) and rendered through the
+physics video path (:mod:`deformbench.physics.particles`). A run of point robots in a few lines
+is :func:`deformbench.kinematic.simulate`.
 """
 
 from __future__ import annotations
@@ -12,12 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from deformbench import blas, sim
+from deformbench import blas, msm, sim
 from deformbench.config import KinematicConfig
+from deformbench.config.objects import RenderSection
 from deformbench.errors import ConfigError
-from deformbench.shape import as_points, distances
+from deformbench.recorder import Recorder, blocks
+from deformbench.shape import Shape, as_points, distances
 
-__all__ = ["MAX_DRAWS", "SIMULATOR", "FixedStart", "KinematicPlant", "RandomStart", "initial", "plant"]
+__all__ = ["MAX_DRAWS", "SIMULATOR", "FixedStart", "KinematicPlant", "MsmPlant", "RandomStart", "initial", "plant",
+           "recording", "render", "render_shapes"]
 
 
 class KinematicPlant:
@@ -91,6 +97,63 @@ class KinematicPlant:
             self.step()
 
 
+class MsmPlant(KinematicPlant):
+    """N point robots carrying an MSM object: robot i holds particle ``grasp[i]``, which sits at
+    the robot and moves with it exactly; the other particles follow shape matching.
+
+    Each step moves the robots (eq. 1), then the object by :meth:`deformbench.msm.Body.step`
+    with the held particles set to the robots' new positions and velocities. At every reset the
+    object is back in its rest shape, at rest, its held particles moved onto the robots.
+
+    Args:
+        q0: (N, 2) initial robot positions.
+        dt: the step, s (> 0).
+        body: the object (:class:`deformbench.msm.Body`, in the plane).
+        grasp: (N,) the particle each robot holds, distinct.
+    """
+
+    def __init__(self, q0, dt: float, body: msm.Body, grasp):
+        super().__init__(q0, dt)
+        self.body = body
+        self.grasp = np.array(grasp, dtype=np.intp)
+        self._place()
+
+    def __getstate__(self) -> dict:
+        """The robots' state (:meth:`KinematicPlant.__getstate__`), the object and the grasp."""
+        return super().__getstate__() | {"body": self.body, "grasp": self.grasp}
+
+    def __setstate__(self, state: dict) -> None:
+        KinematicPlant.__init__(self, state["q"], state["dt"])
+        self._v, self._q0 = state["v"], state["q0"]
+        self.body, self.grasp = state["body"], state["grasp"]
+
+    def _place(self) -> None:
+        """The object at rest in its rest shape, the held particles on the robots."""
+        self.body.reset()
+        self.body.x[self.grasp] = self.q
+
+    def reset(self, q0=None) -> None:
+        """The robots back to their start (or to q0, (N, 2)), the object as at the start."""
+        super().reset(q0)
+        self._place()
+
+    def step(self) -> None:
+        """The robots' Euler step, then the object's shape-matching step with the held particles
+        on the robots."""
+        super().step()
+        self.body.step(self.dt, self.grasp, self.q, self._v.reshape(self.q.shape))
+
+    def vertices(self) -> np.ndarray:
+        """(V, 3) the particle positions, m (z = 0): a new array."""
+        x = self.body.x
+        return np.column_stack([x, np.zeros(len(x))])
+
+    def rest_nodes(self) -> np.ndarray:
+        """(V, 3) the particles' rest positions, m (z = 0), the shape the object returns to."""
+        x0 = self.body.rest
+        return np.column_stack([x0, np.zeros(len(x0))])
+
+
 #: Draws of a random start with a minimum distance before the config is refused.
 MAX_DRAWS = 10_000
 
@@ -130,12 +193,14 @@ class RandomStart:
                           f"than min_distance {self.min_distance:g} m: widen spread or lower min_distance")
 
 
-def plant(config: KinematicConfig) -> KinematicPlant:
+def plant(config: KinematicConfig) -> KinematicPlant | MsmPlant:
     """The point robots of ``config``, at team.initial.points (at the origin until the first
-    reset draws a random start)."""
+    reset draws a random start), carrying its MSM object if it has one."""
     initial = config.team.initial
     q0 = np.zeros((config.N, config.dim)) if initial.points is None else np.array(initial.points, dtype=float)
-    return KinematicPlant(q0, config.dt)
+    if config.object is None:
+        return KinematicPlant(q0, config.dt)
+    return MsmPlant(q0, config.dt, config.object.msm_body(config.dt), config.grasp)
 
 
 def initial(config: KinematicConfig) -> FixedStart | RandomStart:
@@ -148,5 +213,71 @@ def initial(config: KinematicConfig) -> FixedStart | RandomStart:
     return RandomStart(random.origin(config.dim), random.spread, (config.N, config.dim), random.min_distance)
 
 
-SIMULATOR = sim.register(sim.Simulator(name="kinematic", config=KinematicConfig, capabilities=sim.Capabilities(),
-                                       plant=plant, initial=initial))
+def recording(plant, shape: Shape, recorder: Recorder):
+    """(sample, derive) of a run carrying an MSM object (both None without one).
+
+    ``sample(row)`` copies the particles into ``object``; ``derive(rows)``, after the loop,
+    fills the ghost markers (the desired shape H c_io + q_o of each recorded q) and the render
+    states of the display model (:func:`deformbench.physics.particles.states`) a block of rows
+    at a time.
+    """
+    if not isinstance(plant, MsmPlant):
+        return None, None
+    V, N = len(plant.body.x), plant.q.shape[0]
+    obj = recorder.add("object", (V, 3))
+    obj[:, :, 2] = 0.0
+    ghost = recorder.add("ghost", plant.q.shape)
+    states = recorder.add("render_state", (7 * (V + 2 * N),))
+    body = plant.body
+
+    def sample(row: int) -> None:
+        obj[row, :, :2] = body.x
+
+    def derive(rows: int) -> None:
+        for block in blocks(rows):
+            ghost[block] = shape.fit_rows(recorder["q"][block]).destination
+            states[block] = _states(obj[block], recorder["q"][block], ghost[block])
+
+    return sample, derive
+
+
+def _states(obj: np.ndarray, q: np.ndarray, ghost: np.ndarray) -> np.ndarray:
+    """(T, S) render states of the display model from (T, V, 3) particles and (T, N, 2) robot
+    and ghost positions: every mocap body's position, then every one's quaternion (identity),
+    bodies in the order particles, robots, ghosts (:mod:`deformbench.physics.particles`)."""
+    T = len(obj)
+    pos = np.concatenate([obj, _raised(q), _raised(ghost)], axis=1)  # (T, B, 3)
+    quat = np.zeros((T, pos.shape[1], 4))
+    quat[:, :, 0] = 1.0
+    return np.concatenate([pos.reshape(T, -1), quat.reshape(T, -1)], axis=1)
+
+
+def _raised(a: np.ndarray) -> np.ndarray:
+    """(T, N, 3) planar positions (T, N, 2) at z = 0."""
+    return np.concatenate([a, np.zeros((*a.shape[:2], 1))], axis=2)
+
+
+def render_shapes(config: KinematicConfig) -> dict[str, tuple]:
+    """The timeseries keys :func:`render` reads and their shapes: t and render_state
+    (ConfigError for a run without an object: it has nothing to render)."""
+    from deformbench import timeseries
+
+    if config.object is None:
+        raise ConfigError("a run of point robots without an object records no render states: a video "
+                          "needs an MSM object (object.model: msm) or simulator: mujoco")
+    return timeseries.shapes(config, ("t", "render_state"))
+
+
+def render(config: KinematicConfig, data: dict[str, np.ndarray], path) -> str:
+    """Write the video of a recorded run carrying an MSM object to ``path`` through the physics
+    video path (:func:`deformbench.physics.render.rerender` of the display model of
+    :mod:`deformbench.physics.particles`); returns a one-line report."""
+    from deformbench.physics import particles
+
+    return particles.render(config.object.particles(), config.N, config.render or RenderSection(), data, path)
+
+
+SIMULATOR = sim.register(sim.Simulator(name="kinematic", config=KinematicConfig,
+                                       capabilities=sim.Capabilities(render=True),
+                                       plant=plant, initial=initial, recording=recording,
+                                       render=render, render_shapes=render_shapes))

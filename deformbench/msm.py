@@ -1,0 +1,233 @@
+"""Meshless Shape Matching (Mueller, Heidelberger, Teschner, Gross, SIGGRAPH 2005): the particle
+object the journal successor of the seed paper simulated its sheet and bar with.
+
+A :class:`Body` is V particles with masses m_i and rest positions x0_i (d = 2 or 3). Each step
+of h seconds matches the rest shape to the current positions x_i and pulls every particle toward
+its goal position g_i (the paper's eqs. 1-3 and Secs. 4.1-4.3):
+
+    q_i = x0_i - x0_cm,  p_i = x_i - x_cm            (cm: the mass-weighted centre)
+    A_pq = sum_i m_i p_i q_i^T,  R = the rotation of A_pq's polar decomposition
+    rigid:      g_i = R q_i + x_cm
+    linear:     A = A_pq A_qq,  A_qq = (sum_i m_i q_i q_i^T)^-1,  A <- A / det(A)^(1/d)
+                g_i = (beta A + (1 - beta) R) q_i + x_cm
+    quadratic:  q~_i = [q, q^2, cross terms] (2D: [x, y, x^2, y^2, x y]; 3D: 9 terms)
+                A~ = A~_pq A~_qq,  A~_pq = sum_i m_i p_i q~_i^T,  A~_qq = (sum_i m_i q~_i q~_i^T)^-1
+                g_i = (beta A~ + (1 - beta) [R 0]) q~_i + x_cm
+    v_i <- (1 - c h) v_i + alpha (g_i - x_i) / h,   x_i <- x_i + h v_i
+
+with stiffness alpha in [0, 1], the blend beta in [0, 1] and no external force (the plane of
+the experiments has no gravity). The damping c, 1/s, is this module's addition (0: the paper's
+update exactly): it removes the fraction c h of each particle's carried velocity per step, not
+of the shape-matching pull, so alpha = 1 still reaches the goals in one step from rest. The
+volume normalisation divides A by |det A|^(1/d) (the paper's det(A) = 1 for the linear mode;
+|.| keeps an inverted configuration finite); the quadratic mode is not normalised (the paper
+normalises only the linear mode). The polar rotation is proper (det R = +1): in 2D the angle
+atan2(a_10 - a_01, a_00 + a_11) of A_pq, in 3D from its SVD with the last axis flipped when
+det < 0.
+
+Held particles (:meth:`Body.step`'s ``held``) take given positions and velocities exactly (a
+robot's grasp); they still count in the shape match, as every particle of the paper does.
+Pure NumPy, vectorised over the particles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["MODES", "Body", "bar", "polar_rotation", "quadratic_terms", "ring", "sheet"]
+
+#: The deformation modes of the paper: rigid (Sec. 4.1), linear (4.2), quadratic (4.3).
+MODES = ("rigid", "linear", "quadratic")
+
+
+def quadratic_terms(q: np.ndarray) -> np.ndarray:
+    """(V, k) the paper's q~ of (V, d) points: 2D [x, y, x^2, y^2, x y] (k = 5); 3D [x, y, z,
+    x^2, y^2, z^2, x y, y z, z x] (k = 9)."""
+    if q.shape[1] == 2:
+        x, y = q.T
+        return np.column_stack([x, y, x * x, y * y, x * y])
+    x, y, z = q.T
+    return np.column_stack([x, y, z, x * x, y * y, z * z, x * y, y * z, z * x])
+
+
+def polar_rotation(A: np.ndarray) -> np.ndarray:
+    """(d, d) the proper rotation R of the polar decomposition A = R S of a (d, d) matrix (the
+    rotation nearest to A): 2D in closed form, 3D by SVD (det R = +1)."""
+    if A.shape == (2, 2):
+        (a, b), (c, e) = A.tolist()
+        angle = math.atan2(c - b, a + e)
+        cos, sin = math.cos(angle), math.sin(angle)
+        return np.array([[cos, -sin], [sin, cos]])
+    U, _, Vt = np.linalg.svd(A)
+    if np.linalg.det(U @ Vt) < 0:
+        U[:, -1] = -U[:, -1]
+    return U @ Vt
+
+
+@dataclass(eq=False)
+class Body:
+    """A shape-matching particle object and its state.
+
+    Args:
+        rest: (V, d) rest positions x0, m.
+        masses: (V,) particle masses m_i, kg (> 0).
+        alpha: stiffness in [0, 1] (1: goals reached in one step).
+        beta: blend in [0, 1] of the linear or quadratic fit with the rotation (ignored when rigid).
+        mode: one of :data:`MODES`.
+        damping: c, 1/s, with c h <= 1 (0: the paper's update).
+
+    Attributes:
+        x: (V, d) positions, m; v: (V, d) velocities, m/s (both start at rest in the rest shape).
+
+    ValueError when the rest shape cannot be fitted in ``mode`` (A_qq singular: collinear
+    particles for linear, too few or degenerate ones for quadratic).
+    """
+
+    rest: np.ndarray
+    masses: np.ndarray
+    alpha: float
+    beta: float = 0.0
+    mode: str = "linear"
+    damping: float = 0.0
+    x: np.ndarray = field(init=False)
+    v: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        self.rest = np.array(self.rest, dtype=float)
+        self.masses = np.array(self.masses, dtype=float)
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        m = self.masses
+        self._total = float(m.sum())
+        self._q = self.rest - m @ self.rest / self._total  # (V, d) q_i
+        basis = self._q if self.mode != "quadratic" else quadratic_terms(self._q)  # (V, k)
+        self._mq = m[:, None] * self._q  # (V, d) m_i q_i: A_pq = x^T m q (sum m q = 0)
+        self._weights = np.column_stack([self._mq, m / self._total])  # (V, d + 1): x^T of it is [A_pq, x_cm]
+        self._mb = m[:, None] * basis  # (V, k) m_i q~_i
+        self._basis = basis
+        gram = basis.T @ self._mb  # (k, k) sum m q~ q~^T
+        if self.mode != "rigid" and np.linalg.cond(gram) > 1e12:
+            raise ValueError(f"the {len(m)} particles' rest shape cannot be fitted in {self.mode} mode "
+                             "(sum m q q^T is singular: the particles are collinear, or too few)")
+        self._aqq = np.linalg.inv(gram)  # (k, k) A_qq
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the rest shape, at rest."""
+        self.x = self.rest.copy()
+        self.v = np.zeros_like(self.rest)
+
+    @property
+    def centre(self) -> np.ndarray:
+        """(d,) the mass-weighted centre x_cm of the positions, m."""
+        return self.masses @ self.x / self._total
+
+    def goals(self) -> np.ndarray:
+        """(V, d) the goal positions g_i of the current positions (the module's formulas)."""
+        T, cm = self._transform()
+        return self._basis @ T.T + cm
+
+    def _transform(self) -> tuple[np.ndarray, np.ndarray]:
+        """(T (d, k), x_cm (d,)): the goals are g_i = T q_i + x_cm (T q~_i in quadratic mode)."""
+        d = self.x.shape[1]
+        both = self.x.T @ self._weights  # [A_pq, x_cm]: A_pq = sum m p q^T = x^T (m q), as sum m q = 0
+        Apq, cm = both[:, :d], both[:, d]
+        return self._matrix(Apq, cm), cm
+
+    def _matrix(self, Apq: np.ndarray, cm: np.ndarray) -> np.ndarray:
+        """(d, k) T of :meth:`_transform` from A_pq (d, d) and x_cm (d,)."""
+        d = self.x.shape[1]
+        if d == 2 and self.mode != "quadratic":
+            return self._planar(Apq)
+        R = polar_rotation(Apq)
+        if self.mode == "rigid":
+            return R
+        if self.mode == "linear":
+            A = Apq @ self._aqq
+            det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0] if d == 2 else np.linalg.det(A)
+            return self.beta * abs(det) ** (-1.0 / d) * A + (1.0 - self.beta) * R
+        T = self.beta * (((self.x - cm).T @ self._mb) @ self._aqq)  # beta A~_pq A~_qq
+        T[:, :d] += (1.0 - self.beta) * R
+        return T
+
+    def _planar(self, Apq: np.ndarray) -> np.ndarray:
+        """(2, 2) :meth:`_transform` of the rigid or linear mode in the plane, in scalars (the
+        same formulas; a 2 x 2 in NumPy costs more in calls than in arithmetic)."""
+        (a, b), (c, e) = Apq.tolist()
+        angle = math.atan2(c - b, a + e)
+        cos, sin = math.cos(angle), math.sin(angle)
+        if self.mode == "rigid":
+            return np.array([[cos, -sin], [sin, cos]])
+        (f, g), (k, l) = self._aqq.tolist()
+        A = (a * f + b * k, a * g + b * l, c * f + e * k, c * g + e * l)  # A_pq A_qq, row by row
+        w = self.beta / math.sqrt(abs(A[0] * A[3] - A[1] * A[2]))
+        r = 1.0 - self.beta
+        return np.array([[w * A[0] + r * cos, w * A[1] - r * sin], [w * A[2] + r * sin, w * A[3] + r * cos]])
+
+    def step(self, h: float, held: np.ndarray | None = None, positions: np.ndarray | None = None,
+             velocities: np.ndarray | None = None) -> None:
+        """One step of h seconds: every particle pulled toward its goal, then the ``held`` (H,)
+        particles set to ``positions`` (H, d) with ``velocities`` (H, d) exactly."""
+        T, cm = self._transform()
+        pull = self._basis @ T.T  # g - x_cm
+        pull += cm
+        pull -= self.x
+        pull *= self.alpha / h
+        if self.damping:
+            self.v *= 1.0 - self.damping * h
+        self.v += pull
+        self.x += h * self.v
+        if held is not None:
+            self.x[held] = positions
+            self.v[held] = velocities
+
+
+def sheet(side: float, count: int, polygon: np.ndarray | None = None) -> np.ndarray:
+    """(V, 2) particles of a sheet: a square grid of ``count`` x ``count`` over ``side`` m,
+    centred at 0, row by row (x fastest); with a ``polygon`` (P, 2), the grid of spacing
+    side / (count - 1) over the polygon's bounding box, kept inside the polygon (even-odd rule,
+    points on an edge kept)."""
+    h = side / (count - 1)
+    if polygon is None:
+        axis = np.linspace(-side / 2, side / 2, count)
+        xx, yy = np.meshgrid(axis, axis)
+        return np.column_stack([xx.ravel(), yy.ravel()])
+    lo, hi = polygon.min(axis=0), polygon.max(axis=0)
+    nx, ny = (np.floor((hi - lo) / h + 1e-9).astype(int) + 1)
+    xx, yy = np.meshgrid(lo[0] + h * np.arange(nx), lo[1] + h * np.arange(ny))
+    points = np.column_stack([xx.ravel(), yy.ravel()])
+    return points[_inside(points, polygon)]
+
+
+def _inside(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """(V,) whether each of (V, 2) points lies in the (P, 2) polygon or on its boundary."""
+    a, b = polygon, np.roll(polygon, -1, axis=0)  # edges a -> b, (P, 2)
+    px, py = points[:, :1], points[:, 1:]  # (V, 1): broadcast against the P edges
+    crosses = (a[:, 1] > py) != (b[:, 1] > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = a[:, 0] + (py - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    inside = np.count_nonzero(crosses & (px < x_at), axis=1) % 2 == 1
+    edge = b - a
+    t = np.clip(((px - a[:, 0]) * edge[:, 0] + (py - a[:, 1]) * edge[:, 1]) / (edge ** 2).sum(axis=1), 0, 1)
+    gap = np.hypot(a[:, 0] + t * edge[:, 0] - px, a[:, 1] + t * edge[:, 1] - py)
+    return inside | (gap.min(axis=1) < 1e-9 * (1.0 + np.abs(polygon).max()))
+
+
+def bar(length: float, width: float, count: int, rows: int) -> np.ndarray:
+    """(V, 2) particles of a bar along x, centred at 0: ``rows`` rows across ``width`` m of
+    ``count`` particles along ``length`` m, row by row."""
+    xx, yy = np.meshgrid(np.linspace(-length / 2, length / 2, count),
+                         np.linspace(-width / 2, width / 2, rows) if rows > 1 else np.zeros(1))
+    return np.column_stack([xx.ravel(), yy.ravel()])
+
+
+def ring(circumference: float, count: int, rows: int, width: float) -> np.ndarray:
+    """(V, 2) particles of a ring centred at 0: ``count`` per row at equal angles from +x,
+    counter-clockwise; the first row on the circle of that circumference, a second row (rows = 2)
+    ``width`` m inside it, at the same angles."""
+    angle = 2 * np.pi * np.arange(count) / count
+    radii = circumference / (2 * np.pi) - width * np.arange(rows)
+    return np.concatenate([np.column_stack([r * np.cos(angle), r * np.sin(angle)]) for r in radii])
