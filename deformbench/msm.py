@@ -161,8 +161,8 @@ class Body:
         cos, sin = math.cos(angle), math.sin(angle)
         if self.mode == "rigid":
             return np.array([[cos, -sin], [sin, cos]])
-        (f, g), (k, l) = self._aqq.tolist()
-        A = (a * f + b * k, a * g + b * l, c * f + e * k, c * g + e * l)  # A_pq A_qq, row by row
+        (f, g), (k, n) = self._aqq.tolist()
+        A = (a * f + b * k, a * g + b * n, c * f + e * k, c * g + e * n)  # A_pq A_qq, row by row
         w = self.beta / math.sqrt(abs(A[0] * A[3] - A[1] * A[2]))
         r = 1.0 - self.beta
         return np.array([[w * A[0] + r * cos, w * A[1] - r * sin], [w * A[2] + r * sin, w * A[3] + r * cos]])

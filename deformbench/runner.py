@@ -195,7 +195,8 @@ def save(result: RunResult, folder: str | Path, *, figure: bool = True) -> dict:
     summary = dict(result.summary)
     rundir.write_json(folder / "summary.json", summary)  # now, in case a slow step below is stopped
     simulator = sim.get(config.simulator)
-    if simulator.capabilities.render and config.render.enabled and result.status != Status.INTERRUPTED:
+    video = simulator.capabilities.render and config.render is not None and config.render.enabled
+    if video and result.status != Status.INTERRUPTED:
         try:
             summary["video"] = simulator.render(config, result.data, folder / "video.mp4")
         except Exception as exc:  # a failed video must not lose the run's data

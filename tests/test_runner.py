@@ -60,6 +60,9 @@ def test_run_folder_contract(runs):
         shapes = {"t": (T,), "q": (T, N, d), "u": (T, N, d), "phase": (T,), "gamma": (T,), "s_h": (T,),
                   **angle, "s_d": (T,), "s_q": (T,), "centroid": (T, d), "H": (T, d, d),
                   "distance": (T, N, N), "distance_lower": (T, N, N), "distance_upper": (T, N, N)}
+        if cfg.holds_object:  # an MSM object: its particles, the ghosts and the display model's states
+            V, S = cfg.object.vertex_count, cfg.render_state_size()
+            shapes |= {"object": (T, V, 3), "ghost": (T, N, d), "render_state": (T, S)}
         assert {k: v.shape for k, v in ts.items()} == shapes
         assert ts["phase"].dtype == np.int64 and all(np.isfinite(v).all() for v in ts.values())
         np.testing.assert_allclose(ts["t"], np.arange(T) * cfg.record.every, rtol=0, atol=1e-9)
@@ -73,7 +76,8 @@ def test_run_folder_contract(runs):
         assert again.model_dump() == cfg.model_dump()
         png = (folder / "figure.png").read_bytes()
         assert png[:8] == b"\x89PNG\r\n\x1a\n"
-        assert struct.unpack(">II", png[16:24]) == (1600, 950)
+        # an object adds the row of snapshots above the main rows
+        assert struct.unpack(">II", png[16:24]) == ((1600, 1306) if cfg.holds_object else (1600, 950))
 
 
 def test_metrics_agree_with_the_data(runs):

@@ -17,7 +17,7 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import ConfigDict, Field, TypeAdapter, ValidationError, model_validator
+from pydantic import ConfigDict, Field, TypeAdapter, ValidationError, model_serializer, model_validator
 
 from deformbench import msm
 from deformbench.config.models import Point, Section, Size, _between, fail
@@ -276,6 +276,12 @@ class ObjectSpec(Section):
     def _fewest(self) -> int:
         """The fewest vertices of this kind (per side for sheet and cloth)."""
         return FEWEST_VERTICES.get(self.kind, 3)
+
+    @model_serializer(mode="wrap")
+    def _own_keys(self, handler):
+        """The object as a mapping of its own model's keys (a dump, config.yaml, loads back)."""
+        other = MODEL_KEYS[MODELS[1 - MODELS.index(self.model)]]
+        return {k: v for k, v in handler(self).items() if k not in other}
 
     @model_validator(mode="after")
     def _buildable(self):

@@ -12,7 +12,7 @@ from deformbench.config.topology import ring_length
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"kind": "rope"}, "Input should be 'rod', 'ring', 'sheet', 'cloth' or 'cable'"),
+    ({"kind": "rope"}, "Input should be 'rod', 'ring', 'sheet', 'cloth', 'cable' or 'bar'"),
     ({"vertices": 2}, "vertices\n  Input should be greater than or equal to 3"),
     ({"kind": "ring", "vertices": 5}, "a ring needs at least 6 vertices, got 5"),
     ({"young": -1.0}, "young\n  Input should be greater than 0"),

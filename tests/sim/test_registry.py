@@ -14,6 +14,7 @@ import pytest
 from deformbench import config, env, runner, sim
 from deformbench.config import KinematicConfig, MujocoConfig
 from deformbench.errors import ConfigError
+from deformbench.sim import kinematic as sim_kinematic
 from deformbench.sim.kinematic import KinematicPlant
 from deformbench.sim.kinematic import initial as kinematic_initial
 
@@ -35,10 +36,10 @@ def test_the_builtins_declare_their_config_models_and_capabilities():
     kinematic, mujoco = sim.get("kinematic"), sim.get("mujoco")
     assert (kinematic.config, mujoco.config) == (KinematicConfig, MujocoConfig)
     assert kinematic.capabilities == sim.Capabilities(has_object=False, grasp_forces=False,
-                                                      gripper_orientation=False, render=False)
+                                                      gripper_orientation=False, render=True)
     assert mujoco.capabilities == sim.Capabilities(has_object=True, grasp_forces=True,
                                                    gripper_orientation=True, render=True)
-    assert (kinematic.render, kinematic.render_shapes) == (None, None)
+    assert (kinematic.render, kinematic.render_shapes) == (sim_kinematic.render, sim_kinematic.render_shapes)
 
 
 def test_an_unknown_simulator_name_is_a_config_error_naming_the_closest():

@@ -1,0 +1,115 @@
+"""The kinematic simulator carrying an MSM object: its config, plant, records, figure and video."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from deformbench import config, runner
+from deformbench.config import ConfigError
+from deformbench.sim import kinematic
+
+CORNERS = [[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]
+
+
+def _raw(**object_keys) -> dict:
+    """A short run of four robots at the corners of a 5 x 5 MSM sheet of side 0.4 m."""
+    return {"name": "msm", "duration": 0.05, "dt": 0.001, "simulator": "kinematic",
+            "team": {"shape": {"points": [[-0.3, -0.3], [0.3, -0.3], [0.3, 0.3], [-0.3, 0.3]]},
+                     "initial": {"points": CORNERS}},
+            "object": {"model": "msm", "kind": "sheet", "length": 0.4, "vertices": 5} | object_keys,
+            "record": {"every": 0.01}}
+
+
+def test_the_default_grasp_is_the_particle_nearest_each_robot():
+    assert config.validate(_raw()).grasp == (0, 4, 24, 20)
+
+
+def test_grasped_particles_follow_their_robots_exactly():
+    cfg = config.validate(_raw())
+    plant = kinematic.plant(cfg)
+    plant.reset(np.array(CORNERS) + 0.01)  # the held particles move onto the robots
+    assert np.array_equal(plant.body.x[list(cfg.grasp)], plant.q)
+    plant.apply(np.array([[-0.1, 0.0], [0.1, 0.0], [0.1, 0.2], [0.0, 0.0]]))
+    for _ in range(7):
+        plant.step()
+        assert np.array_equal(plant.body.x[list(cfg.grasp)], plant.q)
+    assert np.array_equal(plant.body.v[list(cfg.grasp)], plant._v.reshape(4, 2))
+
+
+def test_an_unloaded_object_at_rest_stays_at_rest():
+    plant = kinematic.plant(config.validate(_raw()))
+    plant.apply(np.zeros((4, 2)))
+    plant.advance(50)
+    np.testing.assert_allclose(plant.vertices()[:, :2], plant.body.rest, atol=1e-15)
+    assert np.array_equal(plant.rest_nodes()[:, :2], plant.body.rest)
+
+
+def test_a_run_records_the_object_ghost_and_render_states():
+    result = runner.execute(config.validate(_raw()))
+    data = result.data
+    assert data["object"].shape == (6, 25, 3) and np.all(data["object"][:, :, 2] == 0.0)
+    np.testing.assert_array_equal(data["object"][:, [0, 4, 24, 20], :2], data["q"])
+    assert data["ghost"].shape == (6, 4, 2)
+    assert data["render_state"].shape == (6, 7 * (25 + 8))
+    np.testing.assert_array_equal(data["render_state"][:, :75].reshape(6, 25, 3), data["object"])
+
+
+@pytest.mark.parametrize("keys, at, fragment", [
+    ({"model": "flex"}, "object.model", "point robots carry only MSM objects"),
+    ({"young": 1e5}, "object.young", "young is a key of flex objects"),
+    ({"kind": "rod"}, "object.kind", "a rod is not an MSM object"),
+    ({"kind": "bar", "rows": 1}, "object.mode", "collinear"),
+    ({"polygon": [[0, 0], [1, 0], [0, 1]], "kind": "ring"}, "object.polygon", "polygon is for the msm sheet"),
+    ({"grasp": [0, 1]}, "object.grasp", "2 grasp particles for a team of 4 robots"),
+    ({"drag": 2000.0}, "object.drag", "use drag <= 1000"),
+])
+def test_a_kinematic_msm_object_refuses(keys, at, fragment):
+    with pytest.raises(ConfigError) as exc:
+        config.validate(_raw(**keys))
+    assert at in str(exc.value) and fragment in str(exc.value)
+
+
+def test_msm_keys_are_refused_on_a_flex_object():
+    raw = {"duration": 0.1, "dt": 0.001, "simulator": "mujoco", "team": {"shape": {"polygon": {"sides": 3}}},
+           "object": {"kind": "ring", "alpha": 0.5}}
+    with pytest.raises(ConfigError, match=r"object\.alpha.*alpha is a key of msm objects"):
+        config.validate(raw)
+
+
+def test_an_msm_object_is_refused_under_mujoco():
+    raw = {"duration": 0.1, "dt": 0.001, "simulator": "mujoco", "team": {"shape": {"polygon": {"sides": 4}}},
+           "object": {"model": "msm", "kind": "sheet", "vertices": 5}}
+    with pytest.raises(ConfigError, match=r"object\.model.*runs under simulator: kinematic"):
+        config.validate(raw)
+
+
+def test_a_video_without_an_object_is_refused():
+    raw = _raw()
+    del raw["object"]
+    raw["render"] = {"enabled": True}
+    with pytest.raises(ConfigError, match=r"render\.enabled.*draws their object"):
+        config.validate(raw)
+
+
+def test_a_saved_run_has_a_figure_with_the_object(tmp_path):
+    result = runner.run(config.validate(_raw()), tmp_path / "run")
+    assert result.status == "completed"
+    assert (tmp_path / "run" / "figure.png").stat().st_size > 10_000
+    assert "object" in np.load(tmp_path / "run" / "timeseries.npz").files
+
+
+@pytest.mark.slow
+def test_the_video_renders_live_and_from_the_folder(tmp_path):
+    from deformbench import cli
+    from deformbench.physics import render
+
+    if not render.available().available:
+        pytest.fail(render.available().reason)
+    raw = _raw(drag=5.0) | {"render": {"enabled": True, "fps": 100, "width": 64, "height": 48}}
+    runner.run(config.validate(raw), tmp_path / "run")
+    live = render.read_video(tmp_path / "run" / "video.mp4")
+    assert live.shape == (6, 48, 64, 3)
+    assert cli.main(["render", str(tmp_path / "run"), "--output", str(tmp_path / "again.mp4")]) == 0
+    assert np.array_equal(render.read_video(tmp_path / "again.mp4"), live)
+    assert live[-1].std() > 5  # not a blank frame: floor, particles and grippers drawn
