@@ -105,7 +105,8 @@ class Body:
         self._q = self.rest - m @ self.rest / self._total  # (V, d) q_i
         basis = self._q if self.mode != "quadratic" else quadratic_terms(self._q)  # (V, k)
         self._mq = m[:, None] * self._q  # (V, d) m_i q_i: A_pq = x^T m q (sum m q = 0)
-        self._weights = np.column_stack([self._mq, m / self._total])  # (V, d + 1): x^T of it is [A_pq, x_cm]
+        # (d + 1, V): its product with x holds A_pq^T and x_cm
+        self._weights = np.ascontiguousarray(np.column_stack([self._mq, m / self._total]).T)
         self._mb = m[:, None] * basis  # (V, k) m_i q~_i
         self._basis = basis
         gram = basis.T @ self._mb  # (k, k) sum m q~ q~^T
@@ -113,12 +114,14 @@ class Body:
             raise ValueError(f"the {len(m)} particles' rest shape cannot be fitted in {self.mode} mode "
                              "(sum m q q^T is singular: the particles are collinear, or too few)")
         self._aqq = np.linalg.inv(gram)  # (k, k) A_qq
-        self.reset()
+        self._pull = np.empty_like(self.rest)  # (V, d) the step's scratch
+        self._held: tuple[np.ndarray | None, np.ndarray | None] = (None, None)  # (held, its flat indices)
+        self.x, self.v = self.rest.copy(), np.zeros_like(self.rest)
 
     def reset(self) -> None:
-        """Back to the rest shape, at rest."""
-        self.x = self.rest.copy()
-        self.v = np.zeros_like(self.rest)
+        """Back to the rest shape, at rest (in place: views of x and v stay valid)."""
+        self.x[:] = self.rest
+        self.v[:] = 0.0
 
     @property
     def centre(self) -> np.ndarray:
@@ -133,8 +136,8 @@ class Body:
     def _transform(self) -> tuple[np.ndarray, np.ndarray]:
         """(T (d, k), x_cm (d,)): the goals are g_i = T q_i + x_cm (T q~_i in quadratic mode)."""
         d = self.x.shape[1]
-        both = self.x.T @ self._weights  # [A_pq, x_cm]: A_pq = sum m p q^T = x^T (m q), as sum m q = 0
-        Apq, cm = both[:, :d], both[:, d]
+        both = np.dot(self._weights, self.x)  # [A_pq^T; x_cm]: A_pq = sum m p q^T = x^T (m q), as sum m q = 0
+        Apq, cm = both[:d].T, both[d]
         return self._matrix(Apq, cm), cm
 
     def _matrix(self, Apq: np.ndarray, cm: np.ndarray) -> np.ndarray:
@@ -172,17 +175,27 @@ class Body:
         """One step of h seconds: every particle pulled toward its goal, then the ``held`` (H,)
         particles set to ``positions`` (H, d) with ``velocities`` (H, d) exactly."""
         T, cm = self._transform()
-        pull = self._basis @ T.T  # g - x_cm
+        pull = np.dot(self._basis, T.T, out=self._pull)  # g - x_cm
         pull += cm
         pull -= self.x
         pull *= self.alpha / h
         if self.damping:
             self.v *= 1.0 - self.damping * h
         self.v += pull
-        self.x += h * self.v
+        np.multiply(self.v, h, out=pull)
+        self.x += pull
         if held is not None:
-            self.x[held] = positions
-            self.v[held] = velocities
+            flat = self._flat(held)
+            self.x.reshape(-1)[flat] = positions.reshape(-1)
+            self.v.reshape(-1)[flat] = velocities.reshape(-1)
+
+    def _flat(self, held: np.ndarray) -> np.ndarray:
+        """The indices into the flattened (V d,) x and v of the (H,) ``held`` particles
+        (remembered for the last ``held`` array given)."""
+        if self._held[0] is not held:
+            d = self.x.shape[1]
+            self._held = (held, (np.asarray(held)[:, None] * d + np.arange(d)).reshape(-1))
+        return self._held[1]
 
 
 def sheet(side: float, count: int, polygon: np.ndarray | None = None) -> np.ndarray:
