@@ -1,7 +1,10 @@
-"""Median of interleaved repeats: whole-run kinematic steps/s of msm_sheet with and without its MSM sheet
-(docs/msm.md, "Speed"). Usage: PYTHONPATH=$PWD python tools/msm_speed.py [REPEATS]."""
-import statistics, sys, time
+"""Median of interleaved repeats: whole-run kinematic steps/s of msm_sheet with and without its
+MSM sheet (docs/msm.md, "Speed"). Usage: PYTHONPATH=$PWD python tools/msm_speed.py [REPEATS]."""
+import statistics
+import sys
+
 from deformbench import config, runner
+
 base = ["duration=2.0", "record.every=null", "phases=[]"]
 cfgs = {"msm sheet 10x10": config.load("experiments/msm_sheet.yaml", base),
         "no object": config.load("experiments/msm_sheet.yaml", base + ["object=null"])}
