@@ -14,4 +14,5 @@ for _ in range(int(sys.argv[1]) if len(sys.argv) > 1 else 7):
         r = runner.execute(c)
         rates[name].append(c.steps / r.summary["wall_time"])
 for name, v in rates.items():
-    print(f"{name}: median {statistics.median(v):.0f} steps/s over {len(v)} repeats (min {min(v):.0f}, max {max(v):.0f})")
+    print(f"{name}: median {statistics.median(v):.0f} steps/s over {len(v)} repeats "
+          f"(min {min(v):.0f}, max {max(v):.0f})")
