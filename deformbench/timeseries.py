@@ -42,7 +42,7 @@ WHEN: dict[str, tuple[str, Callable[..., bool]]] = {
     "2D": ("2D teams", lambda c: c.dim == 2),
     "3D": ("3D teams", lambda c: c.dim == 3),
     "physics": ("physics", _physics),
-    "object": ("runs with an object", _physics),
+    "object": ("runs with an object (physics, or an MSM object)", lambda c: c.holds_object),
     "planar physics": ("planar physics", lambda c: _physics(c) and c.dim == 2),
     "3D physics": ("3D physics", lambda c: _physics(c) and c.dim == 3),
     "bending": ("physics, rod or cable", lambda c: _physics(c) and c.object.kind in BENDING),
@@ -100,14 +100,15 @@ _KEYS = (
         "1 where the team polygon (the robots in their order, closed; a 3D team projected onto its "
         "best-fit plane) self-intersects: two edges that share no robot have a point in common, "
         "touching included (deformbench.measures), else 0", np.int8),
-    Key("render_state", ("T", "S"), "-", "physics",
-        "qpos and mocap poses: what a video frame depends on (`deformbench render`)"),
+    Key("render_state", ("T", "S"), "-", "object",
+        "qpos and mocap poses (an MSM object's display model: mocap poses only): what a video frame "
+        "depends on (`deformbench render`)"),
     Key("floor_force", ("T", 3), "N", "floor", "contact force of the floor on the object"),
-    Key("ghost", ("T", "N", "d"), "m", "physics", "the desired shape H c_io + q_o shown in the video"),
+    Key("ghost", ("T", "N", "d"), "m", "object", "the desired shape H c_io + q_o shown in the video"),
     Key("theta", ("T", "N"), "rad", "planar physics", "gripper angles (eq. 31)"),
     Key("orientation", ("T", "N", 4), "1", "3D physics",
         "gripper orientations since the rest configuration, unit quaternions w, x, y, z"),
-    Key("object", ("T", "V", 3), "m", "physics", "object vertex positions"),
+    Key("object", ("T", "V", 3), "m", "object", "object vertex positions (an MSM object's particles, z = 0)"),
     Key("grasp_force", ("T", "N", "d"), "N", "physics", "force each gripper exerts on the object, world frame"),
     Key("grasp_moment", ("T", "N"), "N m", "physics",
         "moment each gripper exerts on the object about its origin: about z in the plane, the "

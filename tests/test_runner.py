@@ -72,6 +72,9 @@ def test_run_folder_contract(runs):
                   **angle, "s_d": (T,), "s_q": (T,), "centroid": (T, d), "H": (T, d, d),
                   "distance": (T, N, N), "distance_lower": (T, N, N), "distance_upper": (T, N, N),
                   "team_self_intersects": (T,)}
+        if cfg.holds_object:  # an MSM object: its particles, the ghosts and the display model's states
+            V, S = cfg.object.vertex_count, cfg.render_state_size()
+            shapes |= {"object": (T, V, 3), "ghost": (T, N, d), "render_state": (T, S)}
         assert {k: v.shape for k, v in ts.items()} == shapes
         assert ts["phase"].dtype == np.int64 and all(np.isfinite(v).all() for v in ts.values())
         np.testing.assert_allclose(ts["t"], np.arange(T) * cfg.record.every, rtol=0, atol=1e-9)
@@ -83,13 +86,18 @@ def test_run_folder_contract(runs):
         assert summary["gamma_final"] == ts["gamma"][-1] and summary["t_final"] == cfg.duration
         again = config.load(folder / "config.yaml")
         assert again.model_dump() == cfg.model_dump()
-    assert png_size((runs[FIGURED][3] / "figure.png").read_bytes()) == (1600, 950)
+    assert png_size((runs[FIGURED][3] / "figure.png").read_bytes()) == figure_size(runs[FIGURED][0])
+
+
+def figure_size(cfg) -> tuple[int, int]:
+    """figure.png's pixels: an object adds the row of snapshots above the main rows."""
+    return (1600, 1306) if cfg.holds_object else (1600, 950)
 
 
 @pytest.mark.slow  # test_run_folder_contract checks FIGURED's figure.png, written by the run
 def test_every_kinematic_experiment_draws_its_figure(runs):
     for cfg, outcome, ts, _ in runs.values():
-        assert png_size(figures.png(ts, cfg, outcome.status)) == (1600, 950)
+        assert png_size(figures.png(ts, cfg, outcome.status)) == figure_size(cfg)
 
 
 def test_metrics_agree_with_the_data(runs):

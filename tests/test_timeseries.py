@@ -28,6 +28,7 @@ RUNS = {
     "3D cloth": ("cloth_lift", 0.002, ["render.enabled=false", "object.vertices=5", "record.every=0.01"]),
     "rod with force feedback": ("paper_fig2_rod", 0.001, ["render.enabled=false", "object.vertices=12",
                                                          "force_feedback={limit: 1.0}"]),
+    "kinematic MSM sheet": ("msm_sheet", 0.01, ["render.enabled=false"]),
 }
 
 
