@@ -20,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from deformbench import __version__, catalog, config, figures, rundir, runner, signals, sim
+from deformbench import __version__, catalog, config, figures, rundir, runner, signals, sim, timeseries
 from deformbench.errors import Error, PhysicsError, Status
 
 __all__ = ["COMMANDS", "Command", "command", "exit_status", "main"]
@@ -264,7 +264,10 @@ def _render(args) -> int:
     cfg = _run_config(folder, [] if args.fps is None else [f"render.fps={args.fps}"])
     simulator = sim.get(cfg.simulator)
     if not simulator.capabilities.render:
-        raise config.ConfigError(f"{folder}: a {cfg.simulator} run has no physics states to render")
+        raise config.ConfigError(f"{folder}: a {cfg.simulator} run has no states to render")
+    if "render_state" not in timeseries.recorded(cfg):
+        raise config.ConfigError(f"{folder}: a {cfg.simulator} run without an object has no states to render "
+                                 "(an MSM object, object: {model: msm, ...}, records them)")
     data = rundir.read_timeseries(folder)
     if "render_state" not in data:
         raise rundir.RunFolderError(f"{folder / 'timeseries.npz'}: no render_state recorded: the video "

@@ -74,7 +74,8 @@ def test_run_folder_contract(runs):
                   "team_self_intersects": (T,)}
         if cfg.holds_object:  # an MSM object: its particles, the ghosts and the display model's states
             V, S = cfg.object.vertex_count, cfg.render_state_size()
-            shapes |= {"object": (T, V, 3), "ghost": (T, N, d), "render_state": (T, S)}
+            shapes |= {"object": (T, V, 3), "ghost": (T, N, d), "render_state": (T, S), "gamma_obj": (T,),
+                       "gamma_obj_rigid": (T,), "object_self_intersects": (T,)}
         assert {k: v.shape for k, v in ts.items()} == shapes
         assert ts["phase"].dtype == np.int64 and all(np.isfinite(v).all() for v in ts.values())
         np.testing.assert_allclose(ts["t"], np.arange(T) * cfg.record.every, rtol=0, atol=1e-9)

@@ -100,7 +100,7 @@ def test_grasp_forces_stay_near_the_limit_after_the_first_second(name, law, limi
 
 @pytest.mark.parametrize("text, sets, fragment", [
     (team_file(), ["force_feedback={limit: 1.0}"],
-     "force_feedback: force feedback reads the grasp forces, and point robots hold no object"),
+     "force_feedback: force feedback reads the grasp forces, and point robots hold no flex object"),
     (None, ["force_feedback={limit: 1.0}", "grippers.orientation=policy"],
      "force_feedback: force feedback is a policy of its own and turns the grippers by the law"),
     (None, ["force_feedback={limit: -1.0}"], "force_feedback.limit"),

@@ -228,8 +228,8 @@ def test_render_of_a_kinematic_folder_names_the_reason_with_exit_2(tmp_path, cap
     runner.run(shortened("kinematic_rotate", 0.05), tmp_path / "run", figure=False)
     assert cli.main(["render", str(tmp_path / "run")]) == 2
     captured = capsys.readouterr()
-    assert captured.err == (f"deformbench: error: {tmp_path / 'run'}: a kinematic run has no physics "
-                            "states to render\n")
+    assert captured.err == (f"deformbench: error: {tmp_path / 'run'}: a kinematic run without an object has "
+                            "no states to render (an MSM object, object: {model: msm, ...}, records them)\n")
     assert not (tmp_path / "run" / "video.mp4").exists()
 
 
