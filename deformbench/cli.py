@@ -475,7 +475,8 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("file", metavar="FILE", help="experiment YAML file, or a shipped experiment's name")
     p.add_argument("--laws", metavar="A,B,...", help="team laws to compare, comma-separated "
-                   f"(default: all: {','.join(laws.available())})")
+                   f"(default: all: {','.join(laws.available())}); for a file with compare.arms, "
+                   "the arms to compare (default: every arm)")
     p.add_argument("--seeds", type=_positive_int, default=10, metavar="N",
                    help="run every law at seeds 0..N-1 (default: 10)")
     p.add_argument("--with", dest="variants", action="append", default=[], metavar="KEY=V1,V2",
@@ -484,18 +485,21 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
     _many_arguments(p)
 
 
-@command("compare", "compare team laws on one experiment over seeds: table.md, compare.png", """
+@command("compare", "compare team laws (or a file's arms) on one experiment over seeds: table.md, compare.png",
+         """
     deformbench compare experiments/compare_kinematic.yaml --seeds 10
+    deformbench compare journal_hexagon --seeds 1
+    deformbench compare journal_hexagon --laws U_f_alpha_g10,displacement --seeds 20 --set 'team.initial={random: {spread: 3.0}}'
     deformbench compare compare_kinematic --laws deformation,distance,anchored --seeds 5 --workers 2
     deformbench compare compare_kinematic --out runs/cmp --resume
     deformbench compare compare_ring --seeds 10 --with 'safety=null,{min_distance: 0.1}'
     deformbench compare compare_ring --with 'force_feedback=null,{limit: 1.0}'
     """, _compare_arguments)
 def _compare(args) -> int:
-    from deformbench import compare, laws
+    from deformbench import compare
     from deformbench.config import grid
 
-    names = laws.available() if args.laws is None else [n.strip() for n in args.laws.split(",")]
+    names = None if args.laws is None else [n.strip() for n in args.laws.split(",")]
     bars = not args.quiet and sys.stderr.isatty()
     try:
         variants = [grid.parse_axis(v) for v in args.variants]
@@ -504,7 +508,7 @@ def _compare(args) -> int:
     plan = compare.plan(catalog.resolve(args.file), names, range(args.seeds), args.set, progress=bars,
                         variants=variants)
     out, report = _execute(args, plan, "compare")
-    command = " ".join(["deformbench compare", args.file, "--laws", ",".join(names), "--seeds",
+    command = " ".join(["deformbench compare", args.file, "--laws", ",".join(compare.chosen(plan)), "--seeds",
                         str(args.seeds), *(f"--with '{v}'" for v in args.variants),
                         *(f"--set '{s}'" for s in args.set)])
     table = compare.write(report, command)
@@ -512,7 +516,8 @@ def _compare(args) -> int:
         print(out)
     else:
         print(table)
-        print(f"{_counts(report)}; comparison folder: {out} (table.md, compare.png, results.csv, runs/)")
+        drawn = "compare.png, snapshots.png" if (out / compare.SNAPSHOT_FIGURE).exists() else "compare.png"
+        print(f"{_counts(report)}; comparison folder: {out} (table.md, {drawn}, results.csv, runs/)")
     return report.exit_code
 
 

@@ -25,37 +25,84 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from deformbench import laws, metrics, rundir
+from deformbench import config, figures, laws, metrics, rundir
 from deformbench.config import ConfigError, grid
+from deformbench.config import overrides as _overrides
 from deformbench.errors import Status
+from deformbench.registry import did_you_mean
 from deformbench.sweep import engine
 from deformbench.sweep.stats import Estimate, format_number, mean_ci
 
-__all__ = ["LAW_KEY", "figure", "plan", "table", "write"]
+__all__ = ["ARM_KEY", "LAW_KEY", "chosen", "figure", "plan", "snapshots", "table", "write"]
 
 LAW_KEY = "controller.law"
+#: The grid key of a comparison of named arms (``compare.arms``): its values are the arm names.
+ARM_KEY = "arm"
 TABLE = "table.md"
 FIGURE = "compare.png"
+SNAPSHOT_FIGURE = "snapshots.png"
 #: The timeseries keys compare.png reads of every run (declared in :mod:`deformbench.timeseries`).
 SERIES = ("t", "gamma")
+#: The timeseries keys snapshots.png reads of each column's first seed.
+SNAPSHOT_SERIES = ("t", "q", "H", "centroid", "team_self_intersects")
+#: Snapshot times as fractions of the duration, when ``compare.snapshots`` gives none.
+SNAPSHOT_FRACTIONS = (0.0, 1 / 27, 1 / 9, 1 / 3, 1.0)
 
 
-def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides: Sequence[str] = (),
+def plan(path: str | Path, names: Sequence[str] | None, seeds: Sequence[int], overrides: Sequence[str] = (),
          progress: bool = False, variants: Sequence[tuple[str, list]] = ()) -> engine.Plan:
-    """The sweep of a comparison: every law in ``names`` at every seed, validated; with
+    """The sweep of a comparison: every law in ``names`` (None: all) at every seed, validated; with
     ``variants``, (key path, values) axes, at each of their values too (``--with``).
 
-    Raises ConfigError for an empty, unknown or repeated law, no seeds, more than
+    A file with ``compare.arms`` compares its arms instead: ``names`` picks arms by name (None:
+    every arm, in file order), each the file (after ``overrides``) with the arm's own overrides.
+
+    Raises ConfigError for an empty, unknown or repeated law or arm, no seeds, more than
     :data:`grid.MAX_POINTS <deformbench.config.grid.MAX_POINTS>` runs, or a point the config
     refuses (e.g. a baseline with a ``rotate`` phase, ``affine`` with fewer than 4 robots, or 5 on a
-    non-coplanar 3D shape).
+    non-coplanar 3D shape); an arm the config refuses is named (``compare.arms.NAME``).
     ``progress``: a bar while validating (see :func:`engine.plan <deformbench.sweep.engine.plan>`).
     """
+    arms = _arms(path, overrides)
+    if arms is None:
+        names = laws.available() if names is None else list(names)
+        _check_laws(names)
+        key, what, presets = LAW_KEY, "laws", None
+    else:
+        names = list(arms) if names is None else list(names)
+        _check_arm_names(path, names, arms)
+        for name in names:
+            _check_arm(path, name, [*overrides, *arms[name]])
+        key, what, presets = ARM_KEY, "arms", {ARM_KEY: arms}
+    if not seeds:
+        raise ConfigError("--seeds: give at least one seed")
+    for variant, _ in variants:
+        if variant in (LAW_KEY, ARM_KEY, "seed") or variant.startswith("compare"):
+            raise ConfigError(f"--with {variant}: the {what} and seeds are --laws and --seeds")
+    _check_size([*names] * math.prod(len(v) for _, v in variants), seeds, what)
+    option = {key: "--laws", "seed": "--seeds", **{k: "--with" for k, _ in variants}}
+    return engine.plan(path, [(key, names), *variants, ("seed", list(seeds))], overrides,
+                       option=option, progress=progress, presets=presets)
+
+
+def chosen(plan: engine.Plan) -> list[str]:
+    """The laws, or arms, a planned comparison compares, in plan order."""
+    key = _head(plan)
+    return list(dict.fromkeys(p.params[key] for p in plan.points))
+
+
+def _head(plan: engine.Plan) -> str:
+    """The grid key of a comparison's columns: ``arm`` for arms, else ``controller.law``."""
+    return ARM_KEY if ARM_KEY in plan.keys else LAW_KEY
+
+
+def _check_laws(names: Sequence[str]) -> None:
+    """ConfigError for an empty, unknown or repeated law, or none."""
     for name in names:
         if not name.strip():
             raise ConfigError(f"--laws: an empty name in {','.join(names)!r}; allowed: "
@@ -66,50 +113,75 @@ def plan(path: str | Path, names: Sequence[str], seeds: Sequence[int], overrides
             raise ConfigError(f"--laws: {exc}") from None
     if len(set(names)) != len(names) or not names:
         raise ConfigError(f"--laws: give each law once, got {','.join(names) or 'none'}")
-    if not seeds:
-        raise ConfigError("--seeds: give at least one seed")
-    for key, _ in variants:
-        if key in (LAW_KEY, "seed"):
-            raise ConfigError(f"--with {key}: the laws and seeds are --laws and --seeds")
-    _check_size([*names] * math.prod(len(v) for _, v in variants), seeds)
-    option = {LAW_KEY: "--laws", "seed": "--seeds", **{key: "--with" for key, _ in variants}}
-    return engine.plan(path, [(LAW_KEY, list(names)), *variants, ("seed", list(seeds))], overrides,
-                       option=option, progress=progress)
 
 
-def _check_size(names: Sequence[str], seeds: Sequence[int]) -> None:
+def _arms(path: str | Path, overrides: Sequence[str]) -> dict[str, list[config.Override]] | None:
+    """The file's ``compare.arms`` (after ``overrides``): name -> its overrides, named
+    ``compare.arms.NAME`` in errors; None when it has none."""
+    base = config.load(path, overrides)
+    if base.compare is None or base.compare.arms is None:
+        return None
+    return {name: [_overrides.at(key, value, f"compare.arms.{name}") for key, value in sets.items()]
+            for name, sets in base.compare.arms.items()}
+
+
+def _check_arm_names(path: str | Path, names: Sequence[str], arms: Mapping[str, list]) -> None:
+    """ConfigError for an arm ``--laws`` names that the file does not have, a repeated one, or none."""
+    hint = (f"its arms: {', '.join(arms)} (compare.arms; --set compare=null compares the laws "
+            f"{', '.join(laws.available())} instead)")
+    for name in names:
+        if name not in arms:
+            raise ConfigError(f"--laws: {path} has no arm {name!r}{did_you_mean(name, arms)}; {hint}")
+    if len(set(names)) != len(names) or not names:
+        raise ConfigError(f"--laws: give each arm once, got {','.join(names) or 'none'}; {hint}")
+
+
+def _check_arm(path: str | Path, name: str, sets: Sequence[str | config.Override]) -> None:
+    """ConfigError naming ``compare.arms.NAME`` when the file with the arm's overrides is refused."""
+    try:
+        config.load(path, sets)
+    except ConfigError as exc:
+        text = str(exc).removeprefix(f"{path}: ")
+        raise ConfigError(f"{path}: compare.arms.{name}: {text}") from None
+
+
+def _check_size(names: Sequence[str], seeds: Sequence[int], what: str = "laws") -> None:
     """ConfigError for more runs than one sweep takes, saying how many seeds fit."""
     runs = len(names) * len(seeds)
     if runs > grid.MAX_POINTS:
         fit = grid.MAX_POINTS // len(names)
-        raise ConfigError(f"--seeds: {len(names)} laws x {len(seeds)} seeds = {runs} runs, more than the "
+        raise ConfigError(f"--seeds: {len(names)} {what} x {len(seeds)} seeds = {runs} runs, more than the "
                           f"{grid.MAX_POINTS} one comparison takes: give --seeds {fit} or less, or fewer --laws; "
                           "split more seeds over sweeps of seed ranges, each with its own --out "
                           f"(deformbench sweep FILE --grid {LAW_KEY}=... --grid seed={fit}:{2 * fit})")
 
 
 def write(report: engine.Report, command: str | None = None) -> str:
-    """Write table.md and compare.png into the comparison folder; return the table."""
+    """Write table.md, compare.png and, for a planar team, snapshots.png into the comparison
+    folder; return the table."""
     text = table(report, command)
     rundir.write_bytes(report.folder / TABLE, text.encode())
     rundir.write_bytes(report.folder / FIGURE, figure(report))
+    png = snapshots(report)
+    if png is not None:
+        rundir.write_bytes(report.folder / SNAPSHOT_FIGURE, png)
     return text
 
 
 def _variant_keys(report: engine.Report) -> list[str]:
-    return [k for k in report.plan.keys if k not in (LAW_KEY, "seed")]
+    return [k for k in report.plan.keys if k not in (_head(report.plan), "seed")]
 
 
 def _columns(report: engine.Report) -> dict[str, str]:
-    """point name -> its table column: its law, and the ``--with`` values past each axis's first
-    (read from the plan's points: rows resumed from results.csv hold their values as text)."""
-    keys = _variant_keys(report)
+    """point name -> its table column: its law (or arm), and the ``--with`` values past each axis's
+    first (read from the plan's points: rows resumed from results.csv hold their values as text)."""
+    keys, head = _variant_keys(report), _head(report.plan)
     planned = {p.name: p.params for p in report.plan.points}
     params = [planned.get(row["point"], row) for row in report.rows]
     values = {key: list(dict.fromkeys(grid.yaml_text(p[key]) for p in params)) for key in keys}
     out = {}
     for row, p in zip(report.rows, params):
-        label = p[LAW_KEY]
+        label = p[head]
         for key in keys:
             value = grid.yaml_text(p[key])
             if value != values[key][0]:
@@ -154,7 +226,8 @@ def table(report: engine.Report, command: str | None = None) -> str:
     columns = _columns(report)
     names = _laws(report, columns)
     seeds = len({row["seed"] for row in report.rows})
-    what = "laws" if not _variant_keys(report) else "laws and variants"
+    what = "laws" if _head(report.plan) == LAW_KEY else "arms"
+    what += " and variants" if _variant_keys(report) else ""
     lines = [f"# {report.plan.name}: {len(names)} {what} x {seeds} seeds", ""]
     if command:
         lines += [f"Produced by `{command}`.", ""]
@@ -254,3 +327,92 @@ def figure(report: engine.Report) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90)
     return buf.getvalue()
+
+
+def _first_runs(report: engine.Report, columns: dict[str, str]) -> dict[str, str | None]:
+    """column -> the point of its first seed, None when that run did not finish."""
+    planned = {p.name: p.params for p in report.plan.points}
+    rows = [(row, planned.get(row["point"], row)) for row in report.rows]
+    first = min(int(p["seed"]) for _, p in rows)
+    out: dict[str, str | None] = {}
+    for row, p in rows:
+        if int(p["seed"]) == first:
+            out[columns[row["point"]]] = row["point"] if row["status"] in engine.FINISHED else None
+    return out
+
+
+def _snapshot_times(cfg: config.Config) -> list[float]:
+    """The snapshot times of a run, s: ``compare.snapshots``, or SNAPSHOT_FRACTIONS of its duration."""
+    times = None if cfg.compare is None else cfg.compare.snapshots
+    return list(times) if times is not None else [f * cfg.duration for f in SNAPSHOT_FRACTIONS]
+
+
+def _panels(data: dict[str, np.ndarray], times: Sequence[float]) -> list[tuple[int, bool]]:
+    """(sample index, whether it is the first self-intersecting sample) of each panel of a run:
+    the sample nearest each time the run reached, then its first self-intersecting sample when
+    that is not one of them."""
+    t = data["t"]
+    picks = list(dict.fromkeys(int(np.argmin(np.abs(t - x))) for x in times if x <= t[-1] + 1e-9))
+    crossing = np.flatnonzero(data["team_self_intersects"])
+    first = int(crossing[0]) if len(crossing) else None
+    return [(k, k == first) for k in picks] + ([(first, True)] if first is not None and first not in picks else [])
+
+
+def snapshots(report: engine.Report) -> bytes | None:
+    """snapshots.png (as the journal's Fig. 4): one row per column (law or arm) of its first seed's
+    run, the team polygon (robots in order, closed) and the fitted desired shape H c_io + q_o at
+    each snapshot time, with a last panel at the first self-intersecting sample of a run that has
+    one; self-intersecting snapshots drawn red. None for a 3D team."""
+    from matplotlib.figure import Figure
+
+    columns = _columns(report)
+    runs = _first_runs(report, columns)
+    cfgs = {col: config.validate(report.plan.configs[point], point) for col, point in runs.items() if point}
+    if any(cfg.dim != 2 for cfg in cfgs.values()):
+        return None
+    data = {col: rundir.read_timeseries(report.folder / engine.RUNS / runs[col], SNAPSHOT_SERIES) for col in cfgs}
+    data = {col: d for col, d in data.items() if len(d["t"])}
+    panels = {col: _panels(d, _snapshot_times(cfgs[col])) for col, d in data.items()}
+    width = max([len(p) for p in panels.values()] or [1])
+    seen = np.concatenate([d["q"].reshape(-1, 2) for d in data.values()] or [np.zeros((1, 2))])
+    seen = seen[np.all(np.isfinite(seen), axis=1)]
+    lo, hi = seen.min(axis=0), seen.max(axis=0)
+    centre, half = (lo + hi) / 2, 0.55 * float(np.max(hi - lo)) + 1e-3
+    fig = Figure(figsize=(2.7 * width + 0.6, 2.7 * len(runs) + 0.7), layout="constrained")
+    fig.suptitle(f"{report.plan.name}: team polygon (robots in order, closed; square: robot 0) and fitted "
+                 "desired shape H c_io + q_o (grey), first seed; red: self-intersecting", fontsize=10)
+    cells = fig.add_gridspec(len(runs), width)
+    for r, col in enumerate(runs):
+        for k, (index, first_crossing) in enumerate(panels.get(col, [])):
+            ax = fig.add_subplot(cells[r, k])
+            _snapshot(ax, data[col], cfgs[col].team.shape.c, index, first_crossing)
+            ax.set(xlim=(centre[0] - half, centre[0] + half), ylim=(centre[1] - half, centre[1] + half))
+            if k == 0:
+                count = int(data[col]["team_self_intersects"].sum())
+                ax.set_ylabel(f"{col}\n{count} self-intersecting samples", fontsize=9)
+        if col not in data:
+            ax = fig.add_subplot(cells[r, 0])
+            ax.text(0.5, 0.5, "no finished run", ha="center", transform=ax.transAxes)
+            ax.set(xticks=[], yticks=[], ylabel=col)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    return buf.getvalue()
+
+
+def _snapshot(ax, data: dict[str, np.ndarray], c: np.ndarray, k: int, first_crossing: bool) -> None:
+    """One panel: robot paths up to sample k, the team polygon, robots (robot 0 a square) and the
+    desired points c (N, 2) fitted to the team, red where the polygon self-intersects."""
+    q = data["q"]
+    crossed = bool(data["team_self_intersects"][k])
+    color = "C3" if crossed else "C0"
+    for i in range(q.shape[1]):
+        ax.plot(q[:k + 1, i, 0], q[:k + 1, i, 1], "-", color="0.15", lw=0.6, alpha=0.6)
+    ax.plot(*figures.outline(figures.fitted(c, data["H"][k], data["centroid"][k])).T, "-", color="0.6", lw=1.2)
+    ax.plot(*figures.outline(q[k]).T, "--", color=color, lw=1.4)
+    ax.scatter(q[k, 1:, 0], q[k, 1:, 1], s=22, color=color, zorder=3, edgecolors="k", linewidths=0.5)
+    ax.scatter(q[k, :1, 0], q[k, :1, 1], s=34, marker="s", color=color, zorder=4, edgecolors="k", linewidths=0.5)
+    ax.set_aspect("equal")
+    ax.tick_params(labelsize=7)
+    title = f"t = {data['t'][k]:.3g} s" + (": first self-intersection" if first_crossing else
+                                            ", self-intersecting" if crossed else "")
+    ax.set_title(title, fontsize=8, color="C3" if crossed else "black")

@@ -27,7 +27,7 @@ from deformbench import timeseries
 from deformbench.config import Config
 from deformbench.shape import rotation_vector
 
-__all__ = ["DPI", "DRAWN", "draw", "envelope", "png", "shapes"]
+__all__ = ["DPI", "DRAWN", "draw", "envelope", "fitted", "outline", "png", "shapes"]
 
 #: Pixels per inch of figure.png.
 DPI = 100
@@ -218,9 +218,15 @@ def _vec(v) -> str:
     return "[" + ", ".join(f"{x:g}" for x in v) + "]"
 
 
-def _outline(q: np.ndarray) -> np.ndarray:
-    """(N + 1, 2) closed polygon through q, (N, 2), in robot order (a segment for N = 2)."""
+def outline(q: np.ndarray) -> np.ndarray:
+    """(N + 1, d) closed polygon through q, (N, d), in robot order (a segment for N = 2)."""
     return q if len(q) < 3 else np.vstack([q, q[:1]])
+
+
+def fitted(c: np.ndarray, H: np.ndarray, centroid: np.ndarray) -> np.ndarray:
+    """(N, d) the desired shape fitted to the team, H c_io + q_o (Fig. 1), of the desired points
+    c (N, d), a sample's H (d, d) and centroid q_o (d,)."""
+    return (c - c.mean(axis=0)) @ H.T + centroid
 
 
 def _shapes(ax, data, colors) -> None:
@@ -236,7 +242,7 @@ def _shapes(ax, data, colors) -> None:
     for i, c in enumerate(colors):
         ax.plot(q[:, i, 0], q[:, i, 1], color=c, lw=0.8, alpha=0.45)
     for k, style, label in ((0, "--", "initial"), (-1, "-", "final")):
-        ring = _outline(q[k])
+        ring = outline(q[k])
         ax.plot(ring[:, 0], ring[:, 1], style, color="0.2", lw=1.6, label=label)
         ax.scatter(q[k, 1:, 0], q[k, 1:, 1], c=colors[1:], s=45, zorder=3, edgecolors="k", linewidths=0.6)
         ax.scatter(q[k, :1, 0], q[k, :1, 1], c=colors[:1], marker="s", s=90, zorder=4,
@@ -258,9 +264,8 @@ def _view(ax, data, config: Config, k: int, colors) -> None:
         return
     ax.set_title(f"{'initial' if k == 0 else 'final'} team (t = {data['t'][k]:.3g} s), "
                  "fitted desired shape (dashed)", fontsize=10, pad=_VIEW_TITLE_PAD)
-    c = config.team.shape.c
-    fitted = (c - c.mean(axis=0)) @ data["H"][k].T + data["centroid"][k]  # H c_io + q_o (Fig. 1)
-    seen = [q[k], fitted]
+    desired = fitted(config.team.shape.c, data["H"][k], data["centroid"][k])
+    seen = [q[k], desired]
     if "object" in data:
         _object(ax, data["object"][k], config)
         seen.append(data["object"][k])
@@ -268,8 +273,8 @@ def _view(ax, data, config: Config, k: int, colors) -> None:
         for i, color in enumerate(colors):
             ax.plot(*q[:, i].T, color=color, lw=0.8, alpha=0.45)
         seen.append(q.reshape(-1, 3))
-    ax.plot(*_outline(fitted).T, "--", color="0.45", lw=1.3, label="H c_io + q_o")
-    ax.plot(*_outline(q[k]).T, "-", color="0.2", lw=1.6, label="team")
+    ax.plot(*outline(desired).T, "--", color="0.45", lw=1.3, label="H c_io + q_o")
+    ax.plot(*outline(q[k]).T, "-", color="0.2", lw=1.6, label="team")
     ax.scatter(*q[k, 1:].T, c=colors[1:], s=40, edgecolors="k", linewidths=0.6, depthshade=False)
     ax.scatter(*q[k, :1].T, c=colors[:1], marker="s", s=80, edgecolors="k", depthshade=False, label="robot 0")
     points = np.concatenate(seen)
@@ -286,7 +291,7 @@ def _view(ax, data, config: Config, k: int, colors) -> None:
 def _desired(ax, config: Config, colors) -> None:
     c = config.team.shape.c
     ax.set_title("desired geometry {c_i}")
-    ring = _outline(c)
+    ring = outline(c)
     ax.plot(ring[:, 0], ring[:, 1], "-", color="0.6", lw=1.0)
     ax.scatter(c[1:, 0], c[1:, 1], c=colors[1:], s=45, zorder=3, edgecolors="k", linewidths=0.6)
     ax.scatter(c[:1, 0], c[:1, 1], c=colors[:1], marker="s", s=90, zorder=4, edgecolors="k")

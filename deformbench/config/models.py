@@ -20,6 +20,7 @@ step cost of :mod:`deformbench.config.cost`) exceeds ``budget_hours``, a recordi
 from __future__ import annotations
 
 import math
+import re
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
@@ -38,6 +39,7 @@ from pydantic_core import PydanticCustomError
 
 from deformbench import control, laws, seeds
 from deformbench.config import cost, grid
+from deformbench.config.overrides import path_of
 from deformbench.shape import Shape, direction, distances, proper_rotation, rotation
 
 __all__ = [
@@ -47,6 +49,7 @@ __all__ = [
     "SIMULATORS",
     "STRATEGIES",
     "Bias",
+    "CompareSection",
     "Config",
     "ControllerSection",
     "DecoupledPhase",
@@ -762,6 +765,52 @@ class SweepSection(Section):
         return [self._axis(key) for key in self.grid]
 
 
+#: Key paths an arm may not set: the seeds are ``--seeds``, and a point is one run.
+_NOT_PER_ARM = ("seed", "name", "compare", "sweep")
+#: Most arms, and most snapshots, of a comparison.
+MAX_ARMS = 100
+MAX_SNAPSHOTS = 8
+_ARM_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,39}")
+
+
+class CompareSection(Section):
+    """What ``deformbench compare`` compares and draws (``deformbench run`` and ``sweep`` ignore it):
+    named arms, each the file with its own overrides, in place of the laws; the times of the
+    snapshots of snapshots.png."""
+
+    arms: Annotated[dict[str, dict[str, Any]] | None,
+                    Field(min_length=1, max_length=MAX_ARMS, description=(
+                        "arm name (letters, digits, '_', '.', '+', '-') -> its overrides: key path (as for "
+                        "--set: controller.law, phases, phases[0].alpha_g) -> value; `deformbench compare` "
+                        "runs every arm at every seed, a column each, in file order (null: every law)"))] = None
+    snapshots: Annotated[list[_between(0.0, 1e6)] | None, Field(min_length=1, max_length=MAX_SNAPSHOTS,
+                                                                 description=(
+        "times of the team snapshots in snapshots.png, s, increasing, within the run (null: 0 and "
+        "1/27, 1/9, 1/3 and all of the duration)"))] = None
+
+    @model_validator(mode="after")
+    def _checked(self):
+        for name, sets in (self.arms or {}).items():
+            if not _ARM_NAME.fullmatch(name):
+                raise fail(f"the arm name {name[:60]!r} is a column, a folder name and a --laws name: use "
+                           "at most 40 letters, digits, '_', '.', '+' and '-', starting with a letter or digit",
+                           "arms", name[:60])
+            for key in sets:
+                parts = path_of(key)
+                if parts is None:
+                    raise fail(f"{key!r} is not a key path: use names joined by dots and [index] for list "
+                               "items, as --set takes (controller.law, phases[0].alpha_g)", "arms", name, key)
+                if parts[0] in _NOT_PER_ARM:
+                    raise fail(f"an arm cannot set {parts[0]}: every arm runs the seeds of --seeds, as one "
+                               "experiment; set the other keys", "arms", name, key)
+        times = self.snapshots or []
+        for k in range(1, len(times)):
+            if times[k] <= times[k - 1]:
+                raise fail(f"{times[k]:g} s does not come after {times[k - 1]:g} s: give increasing times",
+                           "snapshots", k)
+        return self
+
+
 class Config(Section):
     """An experiment, common to every simulator (docs/design.md section 5)."""
 
@@ -797,6 +846,8 @@ class Config(Section):
         "force feedback on the team's scale (simulator: mujoco; null: none)"))] = None
     sweep: Annotated[SweepSection | None, Field(description=(
         "parameter grid for `deformbench sweep` (null: none; `--grid` replaces it)"))] = None
+    compare: Annotated[CompareSection | None, Field(description=(
+        "the arms and snapshots of `deformbench compare` (null: every law, default snapshots)"))] = None
     _notes: tuple[str, ...] = PrivateAttr(())
     #: The controller validation built (:meth:`_check_law`), until a run takes it
     #: (:meth:`controller_for_run`); shallow copies of the config share this list, so only one
@@ -839,6 +890,8 @@ class Config(Section):
             raise fail(_dimension_mismatch("noise.bias.velocity", len(bias.velocity), self.dim),
                        "noise", "bias", "velocity")
         self._resolve_phases()
+        if shortened_by is None:  # a shorter run draws the snapshots it reaches
+            self._check_snapshots()
         self._resolve_simulator()
         self._check_safety()
         if self.record_bytes > MAX_RECORD_BYTES:
@@ -846,6 +899,13 @@ class Config(Section):
                        f"GiB: raise record.every or shorten the run (duration {self.duration:g} s; a "
                        f"recording takes at most {MAX_RECORD_BYTES / 2**30:g} GiB)", "record", "every")
         return self
+
+    def _check_snapshots(self) -> None:
+        """Refuse a snapshot time after the end of the run."""
+        times = [] if self.compare is None else self.compare.snapshots or []
+        if times and times[-1] > self.duration:
+            raise fail(f"{times[-1]:g} s is after the end of the run (duration {self.duration:g} s)",
+                       "compare", "snapshots", len(times) - 1)
 
     def _check_budget(self) -> None:
         """Refuse a run whose estimated wall time (steps times :meth:`_step_cost`) exceeds

@@ -15,9 +15,10 @@ from typing import Any
 import yaml
 
 from deformbench.config.errors import ConfigError, format_path, show
+from deformbench.config.grid import yaml_text
 from deformbench.config.yamlio import LimitError, Loader
 
-__all__ = ["Override", "apply", "parse"]
+__all__ = ["Override", "apply", "at", "parse", "path_of"]
 
 _PATH = re.compile(r"[A-Za-z_]\w*(\[\d+\])*(\.[A-Za-z_]\w*(\[\d+\])*)*")
 _PART = re.compile(r"([A-Za-z_]\w*)|\[(\d+)\]")
@@ -43,10 +44,10 @@ def parse(expr: str) -> Override:
     key = key.strip()
     if not sep:
         raise ConfigError(f"--set {expr}: missing '=': write --set key.path=value, {_EXAMPLE}")
-    if not _PATH.fullmatch(key):
+    path = path_of(key)
+    if path is None:
         raise ConfigError(f"--set {expr}: {key!r} is not a key path: use names joined by dots and "
                           f"[index] for list items, {_EXAMPLE}")
-    path = tuple(int(i) if i else name for name, i in _PART.findall(key))
     try:
         value = yaml.load(text, Loader=Loader)
     except LimitError as exc:
@@ -56,6 +57,22 @@ def parse(expr: str) -> Override:
         raise ConfigError(f"--set {expr}: the value {show(text)} is not valid YAML ({problem}); "
                           "quote text that holds ':', '#', '[' or '{'") from None
     return Override(expr, path, value)
+
+
+def path_of(key: str) -> tuple[str | int, ...] | None:
+    """The parts of a key path (``phases[0].size`` -> ('phases', 0, 'size')), None if ``key`` is not one."""
+    if not _PATH.fullmatch(key):
+        return None
+    return tuple(int(i) if i else name for name, i in _PART.findall(key))
+
+
+def at(key: str, value: Any, option: str) -> Override:
+    """The override setting the key path ``key`` (valid: see :func:`path_of`) to ``value``, a
+    value already read from YAML, named ``option`` in errors (e.g. ``compare.arms.fast``)."""
+    path = path_of(key)
+    if path is None:
+        raise ValueError(f"{key!r} is not a key path")
+    return Override(f"{key}={yaml_text(value)}", path, value, option)
 
 
 def apply(raw: dict, overrides: list[Override], source: str = "the config") -> dict:

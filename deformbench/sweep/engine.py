@@ -134,7 +134,8 @@ class Plan:
 
 
 def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overrides: Sequence[str] = (),
-         option: str | Mapping[str, str] = "--grid", progress: bool = False) -> Plan:
+         option: str | Mapping[str, str] = "--grid", progress: bool = False,
+         presets: Mapping[str, Mapping[str, Sequence[_overrides.Override]]] | None = None) -> Plan:
     """Expand the grid and validate the experiment of every point.
 
     Args:
@@ -144,6 +145,9 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
         option: how the axes were given, named in errors (``(set by --grid seed=3)``); one
             name, or one per key path.
         progress: a tqdm bar on stderr while validating, once it takes PLAN_BAR_DELAY.
+        presets: axis key -> value -> the overrides the value stands for: a point applies them
+            in place of setting the key (a comparison's ``arm`` axis, whose values are the names
+            of ``compare.arms``).
 
     Raises ConfigError (one line: file, key path, what is wrong, the option that set it), also
     for a grid of more than :data:`~deformbench.config.grid.MAX_POINTS` points.
@@ -165,8 +169,12 @@ def plan(path: str | Path, axes: Sequence[tuple[str, list]] | None = None, overr
         raise ConfigError(f"{', '.join(dict.fromkeys(label(k) for k, _ in axes))}: {exc}") from None
     configs, name = {}, None
     for point in _planning(points, progress):
-        sets = [*overrides, *(dataclasses.replace(_overrides.parse(e), option=label(key))
-                              for key, e in zip(point.params, point.overrides))]
+        sets = [*overrides]
+        for (key, value), expr in zip(point.params.items(), point.overrides):
+            if key in (presets or {}):
+                sets += presets[key][value]
+            else:
+                sets.append(dataclasses.replace(_overrides.parse(expr), option=label(key)))
         cfg = config.load(path, sets)
         name = name or cfg.name
         resolved = cfg.model_dump(mode="json", exclude_none=True)
