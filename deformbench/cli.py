@@ -489,7 +489,7 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
          """
     deformbench compare experiments/compare_kinematic.yaml --seeds 10
     deformbench compare journal_hexagon --seeds 1
-    deformbench compare journal_hexagon --laws U_f_alpha_g10,displacement --seeds 20 --set 'team.initial={random: {spread: 3.0}}'
+    deformbench compare journal_hexagon --laws U_f_alpha_g10,displacement --set 'team.initial={random: {spread: 3.0}}'
     deformbench compare compare_kinematic --laws deformation,distance,anchored --seeds 5 --workers 2
     deformbench compare compare_kinematic --out runs/cmp --resume
     deformbench compare compare_ring --seeds 10 --with 'safety=null,{min_distance: 0.1}'

@@ -4,7 +4,9 @@ A comparison is a sweep (:mod:`deformbench.sweep.engine`) over ``controller.law`
 and over the values of any ``--with`` axes between them (``--with 'safety=null,{min_distance:
 0.3}'``: every law without and with the safety filter): a column of the table is a law with one
 value of each such axis, named ``law`` for the first values and ``law +key`` (``law +key=value``
-when an axis has more than two values) for the others.
+when an axis has more than two values) for the others. A file with ``compare.arms`` compares
+its named arms instead, each the file with its own overrides (key path -> value), over ``arm``
+x ``seed``: a column is an arm.
 At one seed every law starts from the same initial positions and sees the same noise draws: the
 runner draws both from independent streams spawned from the seed, whatever the law. Seeds only
 perturb what is random in the experiment (``team.initial.random``, noise): give random starts,
@@ -19,6 +21,8 @@ Besides the sweep's results.csv and runs/, the comparison folder holds:
   (by ``Metric.better``); a metric no run defines is left out;
 - compare.png: gamma(t) / gamma(0) per law (mean over seeds, with a band from the smallest to
   the largest seed) above one box plot per metric.
+- snapshots.png (planar teams): the team polygon of each column's first seed at the
+  ``compare.snapshots`` times and at its first self-intersecting sample (the journal's Fig. 4).
 """
 
 from __future__ import annotations

@@ -60,7 +60,8 @@ def test_arms_times_seeds_are_planned_in_file_order(tmp_path):
     plan = compare.plan(path, None, range(3), ["duration=0.2"])
     assert plan.keys == ("arm", "seed")
     assert [p.name for p in plan.points] == [f"arm-{a}_seed-{s}" for a in ("shape", "held") for s in range(3)]
-    assert [plan.configs[p.name]["controller"]["law"] for p in plan.points] == ["deformation"] * 3 + ["displacement"] * 3
+    laws = [plan.configs[p.name]["controller"]["law"] for p in plan.points]
+    assert laws == ["deformation"] * 3 + ["displacement"] * 3
     assert {plan.configs[p.name]["duration"] for p in plan.points} == {0.2}  # --set applies to every arm
     assert compare.chosen(plan) == ["shape", "held"]
     picked = compare.plan(path, ["held", "shape"], range(1))
@@ -95,7 +96,8 @@ def test_a_two_arm_comparison_has_a_column_and_runs_per_arm(tmp_path):
     with open(report.folder / "results.csv", newline="") as f:
         results = list(csv.DictReader(f))
     assert [(r["arm"], r["seed"], r["status"]) for r in results] == [
-        ("shape", "0", "completed"), ("shape", "1", "completed"), ("held", "0", "completed"), ("held", "1", "completed")]
+        ("shape", "0", "completed"), ("shape", "1", "completed"),
+        ("held", "0", "completed"), ("held", "1", "completed")]
     held = config.read(report.folder / "runs" / "arm-held_seed-0" / "config.yaml")
     assert held["controller"]["law"] == "displacement" and held["phases"][0]["size"] == 0.8
     # the same start for every arm at one seed
