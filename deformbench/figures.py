@@ -365,7 +365,7 @@ def _gamma(ax, data) -> None:
     _curve(ax, t, gamma, color="C2", lw=1.4)
     positive = gamma[np.isfinite(gamma) & (gamma > 0)]
     if positive.size and positive.max() > 100 * positive.min():
-        _log_scale(ax)
+        _log_scale(ax, positive)
     if len(gamma) and gamma[0] > 0:
         below = np.flatnonzero(gamma <= 0.01 * gamma[0])
         if below.size:
@@ -388,9 +388,15 @@ def _plain(label: str) -> str:
     return mantissa.replace("\\times", "×") + exponent.removesuffix("}").translate(_SUPERSCRIPT)
 
 
-def _log_scale(ax) -> None:
-    """A log y scale of ``ax`` with matplotlib's tick labels, written as plain text (:func:`_plain`)."""
-    from matplotlib.ticker import LogFormatterSciNotation
+#: Decades of a log axis above which it has no minor ticks (matplotlib labels none there, and
+#: their 8 ticks a decade were a third of a physics figure's ticks, each a costly artist).
+MINOR_DECADES = 3
+
+
+def _log_scale(ax, values: np.ndarray) -> None:
+    """A log y scale of ``ax`` for the positive ``values`` it shows, with matplotlib's tick labels
+    written as plain text (:func:`_plain`); minor ticks only over at most :data:`MINOR_DECADES`."""
+    from matplotlib.ticker import LogFormatterSciNotation, NullLocator
 
     class Plain(LogFormatterSciNotation):
         def __call__(self, x, pos=None):
@@ -398,7 +404,10 @@ def _log_scale(ax) -> None:
 
     ax.set_yscale("log")
     ax.yaxis.set_major_formatter(Plain())
-    ax.yaxis.set_minor_formatter(Plain(labelOnlyBase=False))
+    if math.log10(values.max() / values.min()) > MINOR_DECADES:
+        ax.yaxis.set_minor_locator(NullLocator())
+    else:
+        ax.yaxis.set_minor_formatter(Plain(labelOnlyBase=False))
 
 
 def _speeds(ax, data, config: Config, colors) -> None:

@@ -1,9 +1,10 @@
 """figure.png's drawing shortcuts: curves decimated to their per-pixel-column envelope, log-axis
-tick labels in plain text."""
+tick labels in plain text, minor ticks only on a log axis of few decades."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from deformbench import figures
 
@@ -37,3 +38,16 @@ def test_log_axis_labels_are_matplotlibs_in_plain_text():
     assert figures._plain(r"$\mathdefault{10^{0}}$") == "10\u2070"
     assert figures._plain(r"$\mathdefault{0.01}$") == "0.01"
     assert figures._plain("") == ""
+
+
+@pytest.mark.parametrize("decades, minor", [(2.5, True), (3.0, True), (3.5, False), (9.0, False)])
+def test_a_log_axis_has_minor_ticks_only_over_few_decades(decades, minor):
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import NullLocator
+
+    ax = Figure().add_subplot()
+    values = np.array([1.0, 10.0 ** decades])
+    ax.plot([0.0, 1.0], values)
+    figures._log_scale(ax, values)
+    assert ax.get_yscale() == "log"
+    assert isinstance(ax.yaxis.get_minor_locator(), NullLocator) is not minor
