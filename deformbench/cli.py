@@ -485,6 +485,9 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--with", dest="variants", action="append", default=[], metavar="KEY=V1,V2",
                    help="also compare every law at each of these values of KEY (repeatable; a "
                         "column per law and value past the first), e.g. 'safety=null,{min_distance: 0.3}'")
+    p.add_argument("--paired", metavar="BASE", help="also compare every other law (or arm) with BASE trial by "
+                   "trial (a seed at one value of each --with axis): the mean and 95 %% interval of the "
+                   "relative difference x / x_BASE - 1 of each metric, in table.md")
     _many_arguments(p)
 
 
@@ -497,6 +500,7 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
     deformbench compare compare_kinematic --out runs/cmp --resume
     deformbench compare compare_ring --seeds 10 --with 'safety=null,{min_distance: 0.1}'
     deformbench compare compare_ring --with 'force_feedback=null,{limit: 1.0}'
+    deformbench compare journal_sheet --seeds 5 --with 'team.max_speed=0.15,0.3' --paired U_f
     """, _compare_arguments)
 def _compare(args) -> int:
     from deformbench import compare
@@ -510,11 +514,13 @@ def _compare(args) -> int:
         raise config.ConfigError(f"--with: {exc}") from None
     plan = compare.plan(catalog.resolve(args.file), names, range(args.seeds), args.set, progress=bars,
                         variants=variants)
+    if args.paired is not None:
+        compare.check_paired(plan, args.paired)
     out, report = _execute(args, plan, "compare")
     command = " ".join(["deformbench compare", args.file, "--laws", ",".join(compare.chosen(plan)), "--seeds",
                         str(args.seeds), *(f"--with '{v}'" for v in args.variants),
-                        *(f"--set '{s}'" for s in args.set)])
-    table = compare.write(report, command)
+                        *(f"--set '{s}'" for s in args.set), *(["--paired", args.paired] if args.paired else [])])
+    table = compare.write(report, command, args.paired)
     if args.quiet:
         print(out)
     else:

@@ -23,6 +23,11 @@ Besides the sweep's results.csv and runs/, the comparison folder holds:
   the largest seed) above one box plot per metric.
 - snapshots.png (planar teams): the team polygon of each column's first seed at the
   ``compare.snapshots`` times and at its first self-intersecting sample (the journal's Fig. 4).
+
+With ``--paired BASE`` (:func:`paired`), table.md also compares every other law (or arm) with
+BASE trial by trial: a trial is one seed at one value of each ``--with`` axis, and for every
+trial both completed, the relative difference x / x_BASE - 1 of each metric; the table gives
+its mean and 95 % Student-t interval over the trials.
 """
 
 from __future__ import annotations
@@ -42,7 +47,8 @@ from deformbench.registry import did_you_mean
 from deformbench.sweep import engine
 from deformbench.sweep.stats import Estimate, format_number, mean_ci
 
-__all__ = ["ARM_KEY", "LAW_KEY", "chosen", "figure", "plan", "snapshots", "table", "write"]
+__all__ = ["ARM_KEY", "LAW_KEY", "check_paired", "chosen", "figure", "paired", "plan", "snapshots", "table",
+           "write"]
 
 LAW_KEY = "controller.law"
 #: The grid key of a comparison of named arms (``compare.arms``): its values are the arm names.
@@ -160,10 +166,23 @@ def _check_size(names: Sequence[str], seeds: Sequence[int], what: str = "laws") 
                           f"(deformbench sweep FILE --grid {LAW_KEY}=... --grid seed={fit}:{2 * fit})")
 
 
-def write(report: engine.Report, command: str | None = None) -> str:
-    """Write table.md, compare.png and, for a planar team, snapshots.png into the comparison
-    folder; return the table."""
-    text = table(report, command)
+def check_paired(plan: engine.Plan, base: str) -> None:
+    """ConfigError unless ``base`` is one of the laws (or arms) ``plan`` compares, beside another."""
+    names = chosen(plan)
+    what = "laws" if _head(plan) == LAW_KEY else "arms"
+    if base not in names:
+        raise ConfigError(f"--paired: {base!r} is not one of the compared {what}{did_you_mean(base, names)}; "
+                          f"give one of: {', '.join(names)}")
+    if len(names) < 2:
+        raise ConfigError(f"--paired {base}: nothing to pair it with: compare it with at least one other "
+                          f"of the {what} (--laws)")
+
+
+def write(report: engine.Report, command: str | None = None, paired_with: str | None = None) -> str:
+    """Write table.md (with the paired comparison against ``paired_with``, a law or arm, when
+    given), compare.png and, for a planar team, snapshots.png into the comparison folder; return
+    the table."""
+    text = table(report, command, paired_with)
     rundir.write_bytes(report.folder / TABLE, text.encode())
     rundir.write_bytes(report.folder / FIGURE, figure(report))
     png = snapshots(report)
@@ -225,8 +244,88 @@ def _best(metric: metrics.Metric, per_law: dict[str, Estimate]) -> set[str]:
     return {law for law, v in means.items() if v == best}
 
 
-def table(report: engine.Report, command: str | None = None) -> str:
-    """table.md: metrics as rows, laws as columns, mean ± 95 % CI half-width, best in bold."""
+def _trials(report: engine.Report) -> dict[str, dict[tuple[str, ...], dict]]:
+    """law (or arm) -> trial -> its completed row; a trial is the run's other parameters (its
+    seed and ``--with`` values, as YAML text), read from the plan's points as in :func:`_columns`."""
+    head = _head(report.plan)
+    keys = [k for k in report.plan.keys if k != head]
+    planned = {p.name: p.params for p in report.plan.points}
+    out: dict[str, dict[tuple[str, ...], dict]] = {}
+    for row in report.rows:
+        if row["status"] == Status.COMPLETED:
+            p = planned.get(row["point"], row)
+            out.setdefault(p[head], {})[tuple(grid.yaml_text(p[k]) for k in keys)] = row
+    return out
+
+
+def _relative(x: float | None, base: float | None) -> float | None:
+    """x / base - 1, None when either is undefined or not finite or base is 0."""
+    if x is None or base is None or not (math.isfinite(x) and math.isfinite(base)) or base == 0:
+        return None
+    return x / base - 1.0
+
+
+def paired(report: engine.Report, base: str) -> tuple[dict[str, int], list[tuple[metrics.Metric, dict[str, Estimate]]]]:
+    """Every other law (or arm) against ``base``, trial by trial.
+
+    A trial is one seed at one value of each ``--with`` axis; for every trial that both the law
+    and ``base`` completed, the relative difference x / x_base - 1 of each metric (left out
+    where either is undefined or x_base = 0). Returns (law -> its trials paired with base,
+    [(metric, law -> mean and 95 % Student-t interval of the relative differences)]) for every
+    metric some pair defines; laws in plan order.
+    """
+    trials = _trials(report)
+    ref = trials.get(base, {})
+    others = {law: {t: (row, ref[t]) for t, row in runs.items() if t in ref}
+              for law, runs in trials.items() if law != base}
+    pairs = {law: len(both) for law, both in others.items()}
+    out = []
+    for m in metrics.METRICS:
+        per_law = {law: mean_ci(_relative(x[m.name], b[m.name]) for x, b in both.values())
+                   for law, both in others.items()}
+        if any(e.n for e in per_law.values()):
+            out.append((m, per_law))
+    return pairs, out
+
+
+def _percent(x: float) -> str:
+    """A relative difference as a signed percentage, three significant digits."""
+    return ("+" if x > 0 else "") + format_number(100.0 * x) + " %"
+
+
+def _paired_cell(e: Estimate, pairs: int) -> str:
+    """``mean [low, high]`` in %, the mean alone for one pair, ``–`` for none; (k/n) when only k
+    of the n pairs define the difference."""
+    if e.mean is None:
+        return "–"
+    cell = _percent(e.mean)
+    if e.half_width is not None:
+        cell += f" [{_percent(e.mean - e.half_width)}, {_percent(e.mean + e.half_width)}]"
+    return cell + (f" ({e.n}/{pairs})" if e.n < pairs else "")
+
+
+def _paired_lines(report: engine.Report, base: str) -> list[str]:
+    """table.md's section of :func:`paired`: metrics as rows, the other laws (or arms) as columns."""
+    pairs, rows = paired(report, base)
+    names = list(pairs)
+    lines = [f"## Paired against {base}", "",
+             f"For every trial (a seed at one value of each --with axis) that both completed: the "
+             f"relative difference x / x_{base} - 1 of each metric; its mean and [95 % Student-t "
+             f"interval] over the trials, in %. (k/n): only k of the n pairs define it (x_{base} = 0 "
+             "or undefined in the others).",
+             "",
+             "| metric | better | " + " | ".join(names) + " |",
+             "|---|---|" + "---|" * len(names),
+             "| trials paired | | " + " | ".join(str(pairs[law]) for law in names) + " |"]
+    for m, per_law in rows:
+        cells = [_paired_cell(per_law[law], pairs[law]) for law in names]
+        lines.append(f"| `{m.name}` | {m.better or ''} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def table(report: engine.Report, command: str | None = None, paired_with: str | None = None) -> str:
+    """table.md: metrics as rows, laws as columns, mean ± 95 % CI half-width, best in bold; with
+    ``paired_with`` (a law or arm), the section of :func:`paired` against it after the legend."""
     columns = _columns(report)
     names = _laws(report, columns)
     seeds = len({row["seed"] for row in report.rows})
@@ -259,6 +358,8 @@ def table(report: engine.Report, command: str | None = None) -> str:
     failed = [r for r in report.rows if r["status"] != Status.COMPLETED]
     notes = [f"- {r['point']}: {r['status']}: {r['message']}" for r in failed]
     lines += ["", *legend]
+    if paired_with is not None:
+        lines += ["", *_paired_lines(report, paired_with)]
     if notes:
         lines += ["", "Runs that did not complete (left out of the statistics):", *notes]
     return "\n".join(lines) + "\n"
