@@ -39,12 +39,20 @@ def usage_error(capsys, *argv, fragments=()) -> str:
     return err
 
 
+@pytest.mark.slow  # fast: test_version_in_process
 def test_version_from_script_and_module():
     assert deformbench("--version").stdout == f"deformbench {__version__}\n"
     proc = subprocess.run([sys.executable, "-m", "deformbench", "--version"], capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout == f"deformbench {__version__}\n"
 
 
+def test_version_in_process(capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(["--version"])
+    assert info.value.code == 0 and capsys.readouterr().out == f"deformbench {__version__}\n"
+
+
+@pytest.mark.slow  # fast: test_run_in_process_writes_the_folder_and_reports_it (no figure)
 def test_run_writes_the_folder_and_reports_it(tmp_path):
     out = tmp_path / "rotate"
     proc = deformbench("run", EXPERIMENTS / "kinematic_rotate.yaml", "--out", out, *SHORT,
@@ -56,6 +64,24 @@ def test_run_writes_the_folder_and_reports_it(tmp_path):
     assert f"  run folder: {out}" in lines and f"  figure:     {out / 'figure.png'}" in lines
     assert any(line.startswith(f"  data:       {out / 'timeseries.npz'} (41 samples)") for line in lines)
     assert sorted(os.listdir(out)) == ["config.yaml", "figure.png", "summary.json", "timeseries.npz"]
+    cfg = config.load(out / "config.yaml")
+    assert cfg.seed == 5 and cfg.duration == 2.0 and cfg.phases[1].angle_deg == -45.0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["seed"] == 5
+    assert abs(summary["alpha_h_final_deg"] + 45.0) < 45.0  # on its way from the start to -45
+
+
+def test_run_in_process_writes_the_folder_and_reports_it(tmp_path, capsys):
+    out = tmp_path / "rotate"
+    assert cli.main(["run", str(EXPERIMENTS / "kinematic_rotate.yaml"), "--out", str(out), "--no-figure", *SHORT,
+                     "--set", "phases[1].angle_deg=-45", "--seed", "5"]) == 0
+    printed, err = capsys.readouterr()
+    assert err == ""  # not a terminal: no progress bar
+    lines = printed.splitlines()
+    assert lines[0].startswith("kinematic_rotate: completed 2 s in 200 steps (")
+    assert f"  run folder: {out}" in lines and not any(line.startswith("  figure:") for line in lines)
+    assert f"  data:       {out / 'timeseries.npz'} (41 samples), {out / 'summary.json'}, {out / 'config.yaml'}" in lines
+    assert sorted(os.listdir(out)) == ["config.yaml", "summary.json", "timeseries.npz"]
     cfg = config.load(out / "config.yaml")
     assert cfg.seed == 5 and cfg.duration == 2.0 and cfg.phases[1].angle_deg == -45.0
     summary = json.loads((out / "summary.json").read_text())

@@ -80,11 +80,17 @@ def test_a_limit_never_reached_changes_nothing():
     assert np.all(b["feedback_scale"] == 1.0)
 
 
+#: Each case runs two physics runs of 0.3 x the experiment: the fast suite keeps the rod under the deformation law,
+#: the slow step runs the others (fast: their mechanism is the [compare_rod-deformation-0.5] case).
+SLOW = pytest.mark.slow
+
+
 @pytest.mark.parametrize("name, law, limit", [
-    ("compare_ring", "deformation", 1.0),
+    pytest.param("compare_ring", "deformation", 1.0, marks=SLOW),
     ("compare_rod", "deformation", 0.5),
-    ("compare_rod", "anchored", 0.5),
-    ("compare_rod", "affine", 0.5),  # a stretch in one direction: the grippers' own yielding (eq. 3)
+    pytest.param("compare_rod", "anchored", 0.5, marks=SLOW),
+    # a stretch in one direction: the grippers' own yielding (eq. 3)
+    pytest.param("compare_rod", "affine", 0.5, marks=SLOW),
 ])
 def test_grasp_forces_stay_near_the_limit_after_the_first_second(name, law, limit):
     """Without feedback the law's peak force is well above the limit; with it, no grasp force

@@ -247,11 +247,21 @@ def test_mutating_every_array_of_an_observation_changes_nothing_of_the_next_step
 
 
 # ----------------------------------------------------------------- pickling
-@pytest.mark.parametrize("experiment", [PENTAGON, FILTERED, RANDOM, KINEMATIC_3D, ROD, SERVO_ROD, CLOTH,
-                                        CABLE_FILTERED],
-                         ids=["kinematic-noisy", "kinematic-filtered", "kinematic-random", "kinematic-3d",
-                              "planar-mocap", "planar-servo", "cloth", "cable-filtered"])
-@pytest.mark.parametrize("clone", [lambda e: pickle.loads(pickle.dumps(e)), copy.deepcopy], ids=["pickle", "deepcopy"])
+#: Every experiment pickled and deep-copied mid-episode; the slow step alone copies the cloth
+#: (fast: test_mutating_every_array_of_an_observation_changes_nothing_of_the_next_step[cloth]
+#: deep-copies a cloth and steps it on bit for bit) and deep-copies the servo rod and the
+#: filtered cable (fast: their pickle-* cases; deepcopy-planar-mocap deep-copies a physics env).
+COPIES = [pytest.param(experiment, clone, id=f"{how}-{name}",
+                       marks=pytest.mark.slow if name == "cloth" or (how == "deepcopy" and name in (
+                           "planar-servo", "cable-filtered")) else ())
+          for how, clone in (("pickle", lambda e: pickle.loads(pickle.dumps(e))), ("deepcopy", copy.deepcopy))
+          for name, experiment in (("kinematic-noisy", PENTAGON), ("kinematic-filtered", FILTERED),
+                                   ("kinematic-random", RANDOM), ("kinematic-3d", KINEMATIC_3D),
+                                   ("planar-mocap", ROD), ("planar-servo", SERVO_ROD), ("cloth", CLOTH),
+                                   ("cable-filtered", CABLE_FILTERED))]
+
+
+@pytest.mark.parametrize("experiment, clone", COPIES)
 def test_a_copy_made_mid_episode_steps_on_bit_for_bit(experiment, clone):
     env = make(experiment)
     policy = env.default_policy()

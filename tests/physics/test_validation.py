@@ -50,12 +50,21 @@ def test_the_command_and_the_api_pass_every_case_with_the_same_numbers(tmp_path,
     expect_all_within(api)
 
 
+@pytest.mark.slow  # fast: test_a_tolerance_nothing_meets_is_named_in_the_count_line (bending_moment, cheaper)
 def test_a_tolerance_nothing_meets_exits_1(monkeypatch, capsys):
     assert cli.main(["check-physics", "--case", "balance"]) == 0
     strict = dataclasses.replace(validation.CASES["balance"], tolerance=1e-15)
     monkeypatch.setitem(validation.CASES, "balance", strict)
     assert cli.main(["check-physics", "--case", "balance"]) == 1
     assert capsys.readouterr().out.splitlines()[-1].endswith("within tolerance; off: balance")
+
+
+def test_a_tolerance_nothing_meets_is_named_in_the_count_line(monkeypatch, capsys):
+    strict = dataclasses.replace(validation.CASES["bending_moment"], tolerance=1e-15)
+    monkeypatch.setitem(validation.CASES, "bending_moment", strict)
+    assert cli.main(["check-physics", "--case", "bending_moment"]) == 1
+    rows = len(validation.BEND_VERTICES)
+    assert capsys.readouterr().out.splitlines()[-1] == f"0 of {rows} within tolerance; off: bending_moment"
 
 
 def test_a_wrong_second_moment_in_the_theory_exits_1(monkeypatch, tmp_path):
