@@ -32,7 +32,7 @@ lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check deformbench tests tools examples
 
 # The slow tests, and every property test (pytest's hypothesis mark) again with the "thorough"
-# profile's 200 examples (tests/conftest.py) instead of the fast suite's 25.
+# profile's 200 examples (tests/conftest.py) instead of the fast suite's 10.
 test-slow: $(VENV)/.installed
 	$(TEST_ENV) $(PY) -m pytest -n 2 -q -m "slow or hypothesis" --hypothesis-profile=thorough
 

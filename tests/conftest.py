@@ -12,9 +12,10 @@ from hypothesis import HealthCheck, settings
 # Two example counts for the property tests (issue 21: the fast suite within 45 s). "deformbench",
 # the default, is the fast suite's; `make test-slow` (CI's second step) runs every property test
 # again under "thorough" (``-m "slow or hypothesis" --hypothesis-profile=thorough``), so CI draws
-# 25 + 200 examples per test where it drew 60 in one suite before. A test's own @settings wins.
+# 10 + 200 examples per test where it drew 60 in one suite before. A test's own @settings wins
+# (tests/control/test_baselines.py caps its 3D properties at min(20, the profile's count)).
 _PROFILE = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
-settings.register_profile("deformbench", max_examples=25, **_PROFILE)
+settings.register_profile("deformbench", max_examples=10, **_PROFILE)
 settings.register_profile("thorough", max_examples=200, **_PROFILE)
 settings.load_profile("deformbench")  # --hypothesis-profile, applied after this file, replaces it
 

@@ -11,7 +11,7 @@ import tracemalloc
 
 import pytest
 
-from deformbench import config, runner
+from deformbench import config, recorder, runner
 from deformbench.config import ConfigError, grid, yamlio
 from deformbench.config.errors import SHOWN, show
 from deformbench.recorder import BLOCK_ROWS, Recorder
@@ -295,8 +295,9 @@ def test_the_estimate_is_what_a_kinematic_recording_allocates():
 @pytest.mark.parametrize("path, sets", [
     pytest.param(ROD, ["duration=10", "phases=[{strategy: standard}]", "render.enabled=false",
                        "record.every=0.002", "control_dt=0.002"], marks=pytest.mark.slow),
-    (EXPERIMENTS / "kinematic_rotate.yaml", ["duration=100", "dt=0.005", "record.every=0.005",
-                                             "phases=[{strategy: standard}]"]),
+    # fast: test_a_recording_of_many_small_blocks_needs_little_beyond_itself (the same in 5 s, 64-row blocks)
+    pytest.param(EXPERIMENTS / "kinematic_rotate.yaml", ["duration=100", "dt=0.005", "record.every=0.005",
+                                                         "phases=[{strategy: standard}]"], marks=pytest.mark.slow),
 ], ids=["rod", "kinematic"])
 def test_a_long_recording_needs_little_beyond_itself(path, sets):
     """The records are derived after the loop a block of rows at a time (recorder.BLOCK_ROWS), so
@@ -306,6 +307,23 @@ def test_a_long_recording_needs_little_beyond_itself(path, sets):
     whose metrics take (T, N, N) temporaries; 1.6 for a single block)."""
     cfg = config.load(path, sets)
     assert cfg.samples > 4 * BLOCK_ROWS
+    extra = allocated_after_the_recorder(cfg)
+    assert extra < cfg.record_bytes, (extra, cfg.record_bytes)
+
+
+def test_a_recording_of_many_small_blocks_needs_little_beyond_itself(monkeypatch):
+    """The kinematic case above in 5 s (1001 samples) with 64-row blocks: as many blocks, a
+    twentieth of the steps (measured: 0.82 of the recording)."""
+    monkeypatch.setattr(recorder, "BLOCK_ROWS", 64)
+    cfg = config.load(EXPERIMENTS / "kinematic_rotate.yaml", ["duration=5", "dt=0.005", "record.every=0.005",
+                                                              "phases=[{strategy: standard}]"])
+    assert cfg.samples > 4 * recorder.BLOCK_ROWS
+    extra = allocated_after_the_recorder(cfg)
+    assert extra < cfg.record_bytes, (extra, cfg.record_bytes)
+
+
+def allocated_after_the_recorder(cfg) -> int:
+    """Bytes a run of ``cfg`` allocates at its peak beyond what it held once its recorder existed."""
     mark = {}
 
     def started():
@@ -315,8 +333,7 @@ def test_a_long_recording_needs_little_beyond_itself(path, sets):
     tracemalloc.start()
     try:
         runner.execute(cfg, started=started)
-        extra = tracemalloc.get_traced_memory()[1] - mark["at"]
+        return tracemalloc.get_traced_memory()[1] - mark["at"]
     finally:
         tracemalloc.stop()
-    assert extra < cfg.record_bytes, (extra, cfg.record_bytes)
 

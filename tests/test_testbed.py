@@ -129,6 +129,9 @@ def test_standard_law_in_physics_keeps_centroid_and_H_and_lowers_gamma(tmp_path)
     assert np.all(np.diff(data["gamma"]) <= 1e-15)
 
 
+# fast: test_standard_law_in_physics_keeps_centroid_and_H_and_lowers_gamma (a physics run under the
+# law) and tests/control/test_deformation.py's test_prop4/test_prop5 (S1 keeps alpha_h, S2 keeps s_h)
+@pytest.mark.slow
 def test_the_fig2_rod_behaves_as_the_paper_says(tmp_path):
     """paper_fig2_rod at 0.3 of its phase times: S1 keeps alpha_h, S2 keeps s_h, the rod is never
     over-stretched. The paper's rod is inextensible (Sec. VI); at its own pace the shipped

@@ -14,7 +14,8 @@ from tests.support import random_rotation, random_team
 
 seeds = st.integers(0, 2**32 - 1)
 #: The 3D properties draw fewer examples: each 3D fit is an SVD, and the 2D tests cover the laws' algebra.
-fewer = settings(max_examples=20)
+#: At most 20, and no more than the profile's count (tests/conftest.py: 10 fast, 200 thorough).
+fewer = settings(max_examples=min(20, settings.default.max_examples))
 
 
 def setup(seed, n, dim=2):

@@ -133,16 +133,18 @@ def test_bad_safety_input_is_one_located_line(tmp_path, safety, fragment):
     assert fragment in str(info.value) and "\n" not in str(info.value)
 
 
-def test_object_bounds_keep_the_rod_from_being_torn(tmp_path):
-    """compare_rod under the affine law tears the rod (strain above 100 %) unless the filter
-    bounds each pair of grippers by the rod's free length between their grasps: then the strain
-    stays below the over-stretch limit of 1 % at every sample."""
+# the first second (measured: strain 0.79 torn, 0.0084 held) in the fast suite, 6 s in the slow step
+@pytest.mark.parametrize("factor", [0.1, pytest.param(0.6, marks=pytest.mark.slow)])  # fast: [0.1]
+def test_object_bounds_keep_the_rod_from_being_torn(tmp_path, factor):
+    """compare_rod under the affine law tears the rod (strain above 100 % by 6 s, above 50 % by
+    1 s) unless the filter bounds each pair of grippers by the rod's free length between their
+    grasps: then the strain stays below the over-stretch limit of 1 % at every sample."""
     from deformbench import physics
     from deformbench.config.topology import grasp_rest_distances
 
     sets = ["controller.law=affine", "noise.measurement_std=0", "noise.actuation_std=0"]
-    torn = runner.execute(shortened("compare_rod", 0.6, sets))
-    held = runner.execute(shortened("compare_rod", 0.6, [*sets, "safety={max_distance: object}"]))
+    torn = runner.execute(shortened("compare_rod", factor, sets))
+    held = runner.execute(shortened("compare_rod", factor, [*sets, "safety={max_distance: object}"]))
     assert torn.summary["peak_strain"] > 0.5
     assert held.summary["peak_strain"] < physics.STRAIN_LIMIT["rod"] and held.summary["overstretched_samples"] == 0
     D = grasp_rest_distances(held.config.scene_spec())

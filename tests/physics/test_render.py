@@ -42,6 +42,9 @@ def test_video_frames_are_not_blank_and_read_back(tmp_path):
     assert np.abs(back.astype(int) - live).mean() < 6  # lossy H.264, same picture
 
 
+# fast: tests/physics/test_warnings_render.py::test_render_of_a_3d_run_folder_writes_a_non_empty_video
+# (a video rerendered from recorded states) and test_video_frames_are_not_blank_and_read_back
+@pytest.mark.slow
 def test_rerender_from_recorded_states_equals_the_original_frames(tmp_path):
     plant, states, forces, live = recorded_run()
     model = physics.build(SPEC).compile()  # a fresh model, as `deformbench render` would build

@@ -208,6 +208,8 @@ def test_workers_start_clean_with_the_run_modules_imported():
         assert ignores_sigint and preloaded == list(backends.PRELOAD)
 
 
+# fast: test_workers_start_clean_with_the_run_modules_imported (fresh workers, no state of the caller's)
+@pytest.mark.slow
 def test_workers_render_after_the_caller_rendered():
     from deformbench.physics import render
 

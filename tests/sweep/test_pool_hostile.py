@@ -56,6 +56,8 @@ def raising_point(task: engine.Task) -> engine.Result:
     return engine.run_point(task)
 
 
+# fast: tests/sweep/test_faults.py::test_a_killed_worker_fails_only_its_own_point (a worker that dies)
+@pytest.mark.slow
 def test_a_worker_that_exits_with_status_3_fails_only_its_own_point(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0,1,2")])
     out = tmp_path / "exited"
