@@ -225,13 +225,14 @@ def test_diverged_run_keeps_its_data(tmp_path):
     assert (folder / "figure.png").stat().st_size > 10_000
 
 
-def test_signal_before_the_first_step_still_writes_a_valid_folder(tmp_path):
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_signal_before_the_first_step_still_writes_a_valid_folder(tmp_path, signum, code):
     stop = signals.Stop()
-    stop.handler(signal.SIGTERM, None)
+    stop.handler(signum, None)
     folder = tmp_path / "run"
     outcome = runner.run(shortened("kinematic_rotate", 0.05), folder, stop=stop)
-    assert (outcome.status, stop.exit_status) == ("interrupted", 143)
-    assert outcome.message == "interrupted by SIGTERM at step 0 (t = 0 s)"
+    assert (outcome.status, stop.exit_status) == ("interrupted", code)
+    assert outcome.message == f"interrupted by {signal.Signals(signum).name} at step 0 (t = 0 s)"
     assert sorted(os.listdir(folder)) == FILES
     assert rundir.read_timeseries(folder)["q"].shape == (0, 4, 2)
     assert outcome.summary["samples"] == 0 and outcome.summary["gamma_final"] is None

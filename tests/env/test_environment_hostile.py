@@ -321,6 +321,9 @@ def test_async_vector_envs_run_kinematic_episodes_through_autoresets():
     assert all((reward == 0).all() == (t == 0.0) for (_, reward, _), t in zip(out, ts))  # autoreset steps pay 0
 
 
+# fast: test_async_vector_envs_run_kinematic_episodes_through_autoresets (worker processes, autoresets);
+# a physics env in a process: test_a_copy_made_mid_episode_steps_on_bit_for_bit[pickle-planar-mocap]
+@pytest.mark.slow
 def test_async_vector_envs_run_physics_episodes_through_autoresets():
     _, out = run_async(("paper_fig2_rod", ["duration=0.02", *ROD[1][1:]]), 6)
     ts = [0.01, 0.02, 0.0, 0.01, 0.02, 0.0]
