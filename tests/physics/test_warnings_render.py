@@ -213,7 +213,8 @@ def rendered(tmp_path, capsys, folder) -> np.ndarray:
 
 
 @needs_gl
-@pytest.mark.parametrize("name, vertices", [("cable_arc", 11), ("cloth_lift", 5)])
+# fast: [cable_arc-11] (a 3D run folder rendered to video, the same path for the cloth)
+@pytest.mark.parametrize("name, vertices", [("cable_arc", 11), pytest.param("cloth_lift", 5, marks=pytest.mark.slow)])
 def test_render_of_a_3d_run_folder_writes_a_non_empty_video(tmp_path, capsys, name, vertices):
     cfg = shortened(name, 0.02, ["render.enabled=false", f"object.vertices={vertices}",
                                  "render.width=160", "render.height=120", "render.forces=true"])
