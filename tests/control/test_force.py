@@ -72,9 +72,10 @@ def test_the_law_runs_in_the_scaled_world():
     assert Shape(c).fit(x).s_d == pytest.approx(0.35, rel=1e-6)
 
 
-def test_a_limit_never_reached_changes_nothing():
-    base = shortened("compare_rod", 0.2)
-    held = shortened("compare_rod", 0.2, ["force_feedback={limit: 1000.0}"])
+@pytest.mark.parametrize("factor", [0.05, pytest.param(0.2, marks=pytest.mark.slow)])  # fast: [0.05]
+def test_a_limit_never_reached_changes_nothing(factor):
+    base = shortened("compare_rod", factor)
+    held = shortened("compare_rod", factor, ["force_feedback={limit: 1000.0}"])
     a, b = runner.execute(base).data, runner.execute(held).data
     np.testing.assert_array_equal(a["q"], b["q"])
     assert np.all(b["feedback_scale"] == 1.0)
