@@ -80,7 +80,8 @@ def test_run_in_process_writes_the_folder_and_reports_it(tmp_path, capsys):
     lines = printed.splitlines()
     assert lines[0].startswith("kinematic_rotate: completed 2 s in 200 steps (")
     assert f"  run folder: {out}" in lines and not any(line.startswith("  figure:") for line in lines)
-    assert f"  data:       {out / 'timeseries.npz'} (41 samples), {out / 'summary.json'}, {out / 'config.yaml'}" in lines
+    data = f"  data:       {out / 'timeseries.npz'} (41 samples), {out / 'summary.json'}, {out / 'config.yaml'}"
+    assert data in lines
     assert sorted(os.listdir(out)) == ["config.yaml", "summary.json", "timeseries.npz"]
     cfg = config.load(out / "config.yaml")
     assert cfg.seed == 5 and cfg.duration == 2.0 and cfg.phases[1].angle_deg == -45.0
