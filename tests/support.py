@@ -13,6 +13,11 @@ import pytest
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 
+#: For the fast tests that start a LocalBackend pool of two workers: the first pool of a process
+#: starts its forkserver, which imports backends.PRELOAD (MuJoCo, matplotlib, the run modules:
+#: ~2 s of CPU). Under ``--dist loadgroup`` these tests share one xdist worker, so one forkserver.
+FORKSERVER = pytest.mark.xdist_group("forkserver")
+
 
 def seeds(count: int, fast: int) -> list:
     """Seeds 0..count-1 as pytest parameters, those from ``fast`` on marked slow: the fast suite

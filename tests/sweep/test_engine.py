@@ -18,7 +18,7 @@ import pytest
 from deformbench import cli, config, runner
 from deformbench.config import grid
 from deformbench.sweep import backends, engine
-from tests.support import team_file
+from tests.support import FORKSERVER, team_file
 
 SCRIPT = Path(sys.executable).parent / "deformbench"
 
@@ -200,6 +200,7 @@ def render_tiny(_) -> tuple:
         return r.render().shape
 
 
+@FORKSERVER
 def test_workers_start_clean_with_the_run_modules_imported():
     with backends.LocalBackend(2) as backend:
         states = dict(backend.map(worker_state, [0, 1]))

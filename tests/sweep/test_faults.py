@@ -22,7 +22,7 @@ import pytest
 from deformbench import cli, laws, runner
 from deformbench.config import grid
 from deformbench.sweep import backends, engine
-from tests.support import alive, family, team_file, write
+from tests.support import FORKSERVER, alive, family, team_file, write
 
 SCRIPT = Path(sys.executable).parent / "deformbench"
 
@@ -58,6 +58,7 @@ class Faulty(backends.LocalBackend):
         return super().map(faulty_point, tasks)
 
 
+@FORKSERVER
 def test_a_killed_worker_fails_only_its_own_point(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0,1,3,4,5")])
     out = tmp_path / "killed"
@@ -72,6 +73,7 @@ def test_a_killed_worker_fails_only_its_own_point(tmp_path):
     assert report.counts == {"completed": 4, "error": 1} and report.exit_code == 1
 
 
+@FORKSERVER
 def test_a_runs_traceback_in_a_worker_reaches_error_txt(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis(f"seed=0,{RAISING_SEED}")])
     out = tmp_path / "raised"

@@ -20,7 +20,7 @@ import pytest
 
 from deformbench.config import grid
 from deformbench.sweep import backends, engine
-from tests.support import alive, family, team_file, write
+from tests.support import FORKSERVER, alive, family, team_file, write
 
 TINY = team_file(duration=0.5, sides=4, record=0.05)
 FAULTY_SEED = 1
@@ -71,6 +71,7 @@ def test_a_worker_that_exits_with_status_3_fails_only_its_own_point(tmp_path):
     assert report.counts == {"completed": 2, "error": 1} and report.exit_code == 1
 
 
+@FORKSERVER
 def test_a_task_raising_in_a_worker_is_an_error_row_with_the_workers_traceback(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0,1")])
     out = tmp_path / "raised"
@@ -92,6 +93,7 @@ def exiting_task(x: int) -> int:
     return 10 * x
 
 
+@FORKSERVER
 def test_a_task_calling_sys_exit_in_a_worker_fails_that_task_and_not_the_caller():
     with backends.LocalBackend(2) as backend:
         outcome = dict(backend.map(exiting_task, [0, 1, 2, 3]))
@@ -117,6 +119,7 @@ def meet(folder: str) -> int:
     return os.getpid() if len(os.listdir(folder)) >= 2 else -1
 
 
+@FORKSERVER
 def test_two_workers_run_two_tasks_at_once_in_two_processes_besides_the_caller(tmp_path):
     with backends.LocalBackend(2) as backend:
         pids = dict(backend.map(meet, [str(tmp_path)] * 2))
