@@ -1,7 +1,7 @@
 """Plain helpers the tests import (``from tests.support import ...``): seeds split between the
-fast and the slow suite, random team configurations for the property tests, small experiment
-files, the CLI-refusal check and the process-tree probes of the fault tests. Fixtures live in
-conftest.py."""
+fast and the slow suite, the xdist group of the process-pool tests, random team configurations
+for the property tests, small experiment files, the CLI-refusal check and the process-tree probes
+of the fault tests. Fixtures live in conftest.py."""
 
 from __future__ import annotations
 
