@@ -1,7 +1,7 @@
 """Plain helpers the tests import (``from tests.support import ...``): seeds split between the
-fast and the slow suite, random team configurations for the property tests, small experiment
-files, the CLI-refusal check and the process-tree probes of the fault tests. Fixtures live in
-conftest.py."""
+fast and the slow suite, the xdist group of the process-pool tests, random team configurations
+for the property tests, small experiment files, the CLI-refusal check and the process-tree probes
+of the fault tests. Fixtures live in conftest.py."""
 
 from __future__ import annotations
 
@@ -12,6 +12,11 @@ import numpy as np
 import pytest
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
+
+#: For the fast tests that start a LocalBackend pool of two workers: the first pool of a process
+#: starts its forkserver, which imports backends.PRELOAD (MuJoCo, matplotlib, the run modules:
+#: ~2 s of CPU). Under ``--dist loadgroup`` these tests share one xdist worker, so one forkserver.
+FORKSERVER = pytest.mark.xdist_group("forkserver")
 
 
 def seeds(count: int, fast: int) -> list:

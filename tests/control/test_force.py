@@ -72,19 +72,26 @@ def test_the_law_runs_in_the_scaled_world():
     assert Shape(c).fit(x).s_d == pytest.approx(0.35, rel=1e-6)
 
 
-def test_a_limit_never_reached_changes_nothing():
-    base = shortened("compare_rod", 0.2)
-    held = shortened("compare_rod", 0.2, ["force_feedback={limit: 1000.0}"])
+@pytest.mark.parametrize("factor", [0.05, pytest.param(0.2, marks=pytest.mark.slow)])  # fast: [0.05]
+def test_a_limit_never_reached_changes_nothing(factor):
+    base = shortened("compare_rod", factor)
+    held = shortened("compare_rod", factor, ["force_feedback={limit: 1000.0}"])
     a, b = runner.execute(base).data, runner.execute(held).data
     np.testing.assert_array_equal(a["q"], b["q"])
     assert np.all(b["feedback_scale"] == 1.0)
 
 
+#: Each case runs two physics runs of 0.3 x the experiment: the fast suite keeps the rod under the deformation law,
+#: the slow step runs the others (fast: their mechanism is the [compare_rod-deformation-0.5] case).
+SLOW = pytest.mark.slow
+
+
 @pytest.mark.parametrize("name, law, limit", [
-    ("compare_ring", "deformation", 1.0),
+    pytest.param("compare_ring", "deformation", 1.0, marks=SLOW),
     ("compare_rod", "deformation", 0.5),
-    ("compare_rod", "anchored", 0.5),
-    ("compare_rod", "affine", 0.5),  # a stretch in one direction: the grippers' own yielding (eq. 3)
+    pytest.param("compare_rod", "anchored", 0.5, marks=SLOW),
+    # a stretch in one direction: the grippers' own yielding (eq. 3)
+    pytest.param("compare_rod", "affine", 0.5, marks=SLOW),
 ])
 def test_grasp_forces_stay_near_the_limit_after_the_first_second(name, law, limit):
     """Without feedback the law's peak force is well above the limit; with it, no grasp force
