@@ -67,11 +67,26 @@ def _check_file(path: Path) -> None:
 
 
 def scale_times(raw: dict, factor: float) -> dict:
-    """A copy of a raw experiment with its duration and phase end times multiplied by ``factor``
-    (a shorter or longer version of the same plan, e.g. for tests and benchmarks)."""
+    """A copy of a raw experiment with its duration, phase end times (its own and its compare
+    arms') and compare snapshot times multiplied by ``factor`` (a shorter or longer version of
+    the same plan, e.g. for tests and benchmarks)."""
+
+    def phases(items: list) -> list:
+        return [{**p, "until": p["until"] * factor} if isinstance(p, dict) and "until" in p else p for p in items]
+
     out = {**raw, "duration": raw["duration"] * factor}
     if "phases" in raw:
-        out["phases"] = [{**p, "until": p["until"] * factor} if "until" in p else p for p in raw["phases"]]
+        out["phases"] = phases(raw["phases"])
+    compare = raw.get("compare")
+    if isinstance(compare, dict):
+        compare = {**compare}
+        if isinstance(compare.get("snapshots"), list):
+            compare["snapshots"] = [s * factor for s in compare["snapshots"]]
+        if isinstance(compare.get("arms"), dict):
+            compare["arms"] = {name: {**arm, "phases": phases(arm["phases"])}
+                               if isinstance(arm, dict) and isinstance(arm.get("phases"), list) else arm
+                               for name, arm in compare["arms"].items()}
+        out["compare"] = compare
     return out
 
 

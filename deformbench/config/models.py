@@ -889,8 +889,7 @@ class Config(Section):
             raise fail(_dimension_mismatch("noise.bias.velocity", len(bias.velocity), self.dim),
                        "noise", "bias", "velocity")
         self._resolve_phases()
-        if shortened_by is None:  # a shorter run draws the snapshots it reaches
-            self._check_snapshots()
+        self._check_snapshots()
         self._resolve_simulator()
         self._check_safety()
         if self.record_bytes > MAX_RECORD_BYTES:
@@ -1022,7 +1021,8 @@ class Config(Section):
 
     def _shorten_phases(self, option: str) -> None:
         """Run the phases up to ``duration``: a phase ending after it ends there, a phase that
-        would start at or after it is dropped; :attr:`notes` names each one and ``option``."""
+        would start at or after it is dropped, and so is a ``compare.snapshots`` time after it;
+        :attr:`notes` names each one and ``option``."""
         kept, changed, start = [], [], 0.0
         for i, phase in enumerate(self.phases):
             label, end = f"phases[{i}] ({phase.strategy})", phase.until
@@ -1036,6 +1036,12 @@ class Config(Section):
             start = self.duration if end is None else end
         if changed:
             _set(self, "phases", kept)
+        times = [] if self.compare is None else self.compare.snapshots or []
+        late = [s for s in times if s > self.duration]
+        if late:  # the snapshots the shorter run reaches (none: compare's default times)
+            _set(self.compare, "snapshots", [s for s in times if s <= self.duration] or None)
+            changed.append(f"compare.snapshots at {', '.join(f'{s:g}' for s in late)} s dropped")
+        if changed:
             self._notes = (f"{option}: the run ends at {self.duration:g} s: {'; '.join(changed)}",)
 
     def _resolve_phases(self) -> None:

@@ -64,3 +64,27 @@ def test_a_grid_over_duration_fits_each_points_phases(tmp_path):
     plan = engine.plan(K3D, [grid.parse_axis("duration=2,30")])
     ends = {p.params["duration"]: [ph["until"] for ph in plan.configs[p.name]["phases"]] for p in plan.points}
     assert ends == {2: [2.0], 30: [4.0, 14.0, 30.0]}
+
+
+def test_a_shorter_duration_drops_the_compare_snapshots_after_it():
+    """journal_sheet draws snapshots at 0, 1, 4, 5 and 8 s; its runs shortened to 2 s keep 0 and 1
+    s, say so, and still validate once dumped (as a comparison's workers do)."""
+    cfg = config.load(EXPERIMENTS / "journal_sheet.yaml", ["duration=2"])
+    assert cfg.compare.snapshots == [0.0, 1.0]
+    assert cfg.notes[0].endswith("; compare.snapshots at 4, 5, 8 s dropped")
+    assert config.validate(cfg.model_dump(), "dumped").compare.snapshots == [0.0, 1.0]
+
+
+def test_a_run_shorter_than_every_snapshot_falls_back_to_the_default_times():
+    cfg = config.load(EXPERIMENTS / "journal_hexagon.yaml", ["compare.snapshots=[1, 2]", "duration=0.5"])
+    assert cfg.compare.snapshots is None
+    assert cfg.notes[0].endswith("compare.snapshots at 1, 2 s dropped")
+
+
+def test_scale_times_scales_the_compare_snapshots_and_the_arms_phases():
+    raw = config.read(EXPERIMENTS / "journal_sheet.yaml")
+    half = config.scale_times(raw, 0.5)
+    assert half["compare"]["snapshots"] == [0.0, 0.5, 2.0, 2.5, 4.0]
+    assert [p.get("until") for p in half["compare"]["arms"]["displacement"]["phases"]] == [2.0, None]
+    assert raw["compare"]["snapshots"] == [0.0, 1.0, 4.0, 5.0, 8.0]  # the original is left as it was
+    config.validate(half, "half")
