@@ -30,10 +30,11 @@ edges that share no vertex have a point in common. Segments are closed: a vertex
 non-adjacent edge, or two non-adjacent edges overlapping along one line, count (the polygon is
 then not simple), as a proper crossing does. Edges that share a vertex (consecutive edges, and
 the last and first of a closed loop) are never tested, so a polyline folding back along its own
-edge is not counted. The test is exact on the signs of the float64 orientation determinants
-(b - a) x (c - a): exactly right whenever rounding does not change a sign (always for points on
-a grid of binary fractions, such as small integers); a near-touch within rounding is decided by
-the computed sign. Which polylines are tested:
+edge is not counted. The test reads the signs of the float64 orientation determinants
+(b - a) x (c - a), a determinant within 1e-10 of |b - a| |c - a| counting as 0 (:data:`COLLINEAR`):
+exactly right whenever rounding does not move a sign across that band (always for points on a
+grid of binary fractions, such as small integers), and points on one line (a straight row of
+particles) are collinear, not decided by rounding. Which polylines are tested:
 
 - the team: the robots in their order, closed (:func:`team_rows`);
 - the object's boundary (:class:`ObjectMeasure`): a ring's closed vertex loop, a rod's or
@@ -86,10 +87,18 @@ def planar(points: np.ndarray) -> np.ndarray:
     return np.einsum("tmk,tak->tma", centred, axes)
 
 
+#: Orientations within this fraction of |b - a| |c - a| count as 0 (c on line ab): rounding
+#: then cannot decide for points that lie on one line (a straight row of particles).
+COLLINEAR = 1e-10
+
+
 def _orientation(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """The sign (-1, 0, 1) of (b - a) x (c - a) over (..., 2) points: which side of line ab c is."""
+    """The sign (-1, 0, 1) of (b - a) x (c - a) over (..., 2) points: which side of line ab c is;
+    0 within :data:`COLLINEAR` of the largest the cross product can be for those lengths."""
     ab, ac = b - a, c - a
-    return np.sign(ab[..., 0] * ac[..., 1] - ab[..., 1] * ac[..., 0])
+    cross = ab[..., 0] * ac[..., 1] - ab[..., 1] * ac[..., 0]
+    scale = np.hypot(ab[..., 0], ab[..., 1]) * np.hypot(ac[..., 0], ac[..., 1])
+    return np.where(np.abs(cross) <= COLLINEAR * scale, 0.0, np.sign(cross))
 
 
 def _overlap(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:

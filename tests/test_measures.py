@@ -252,3 +252,14 @@ def test_a_mujoco_run_records_gamma_obj_against_the_rest_shape_not_the_start(tmp
     assert s["gamma_obj_mean"] == pytest.approx(float(np.mean(gamma)))
     assert s["gamma_obj_max"] == float(np.max(gamma)) and s["gamma_obj_rigid_max"] == float(np.max(rigid))
     assert s["object_self_intersecting"] == 0 and s["team_self_intersecting"] == 0
+
+
+def test_a_straight_row_of_points_with_rounding_is_collinear_not_crossed():
+    """Points on one line but off it by rounding (a straight border row of particles turned by an
+    angle): disjoint segments along the row never count as meeting, whatever the rounding."""
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        angle, offset = rng.uniform(0, 2 * np.pi), rng.uniform(-1, 1, 2)
+        along = np.linspace(0.0, 0.4, 10)
+        row = offset + np.outer(along, [np.cos(angle), np.sin(angle)])
+        assert not measures.self_intersecting(row[None], closed=False)[0]
