@@ -33,7 +33,7 @@ Pure NumPy, vectorised over the particles.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -92,8 +92,6 @@ class Body:
     beta: float = 0.0
     mode: str = "linear"
     damping: float = 0.0
-    x: np.ndarray = field(init=False)
-    v: np.ndarray = field(init=False)
 
     def __post_init__(self):
         self.rest = np.array(self.rest, dtype=float)
@@ -114,9 +112,32 @@ class Body:
             raise ValueError(f"the {len(m)} particles' rest shape cannot be fitted in {self.mode} mode "
                              "(sum m q q^T is singular: the particles are collinear, or too few)")
         self._aqq = np.linalg.inv(gram)  # (k, k) A_qq
-        self._pull = np.empty_like(self.rest)  # (V, d) the step's scratch
+        self._aqq_entries = tuple(self._aqq.ravel().tolist())  # the same, as floats (the planar fit)
+        self._goal_basis = np.column_stack([basis, np.ones(len(m))])  # (V, k + 1) [q~_i, 1]: g = it @ M
+        #: (3, V, d): the positions x, the velocities v and the step's goals g, one block for one product
+        self._state = np.zeros((3, *self.rest.shape))
+        self._scratch = np.empty((2, self.rest.size))  # (2, V d) the step's new [x; v]
+        self._mix: tuple[tuple, np.ndarray | None] = ((), None)  # ((h, alpha, damping), its (2, 3) update)
         self._held: tuple[np.ndarray | None, np.ndarray | None] = (None, None)  # (held, its flat indices)
-        self.x, self.v = self.rest.copy(), np.zeros_like(self.rest)
+        self.x = self.rest
+
+    @property
+    def x(self) -> np.ndarray:
+        """(V, d) the particle positions, m (a view: assigning to it copies into the state)."""
+        return self._state[0]
+
+    @x.setter
+    def x(self, value) -> None:
+        self._state[0] = value
+
+    @property
+    def v(self) -> np.ndarray:
+        """(V, d) the particle velocities, m/s (a view: assigning to it copies into the state)."""
+        return self._state[1]
+
+    @v.setter
+    def v(self, value) -> None:
+        self._state[1] = value
 
     def reset(self) -> None:
         """Back to the rest shape, at rest (in place: views of x and v stay valid)."""
@@ -130,64 +151,70 @@ class Body:
 
     def goals(self) -> np.ndarray:
         """(V, d) the goal positions g_i of the current positions (the module's formulas)."""
-        T, cm = self._transform()
-        return self._basis @ T.T + cm
+        return self._goal_basis @ self._map()
 
-    def _transform(self) -> tuple[np.ndarray, np.ndarray]:
-        """(T (d, k), x_cm (d,)): the goals are g_i = T q_i + x_cm (T q~_i in quadratic mode)."""
+    def _map(self) -> np.ndarray:
+        """(k + 1, d) M = [T^T; x_cm] with the goals g_i = T q_i + x_cm = [q_i, 1] M (T q~_i in
+        quadratic mode): T (d, k) from the fit of the current positions."""
         d = self.x.shape[1]
         both = np.dot(self._weights, self.x)  # [A_pq^T; x_cm]: A_pq = sum m p q^T = x^T (m q), as sum m q = 0
+        if d == 2 and self.mode != "quadratic":
+            return self._planar(*both.ravel().tolist())
         Apq, cm = both[:d].T, both[d]
-        return self._matrix(Apq, cm), cm
+        return np.concatenate([self._matrix(Apq, cm).T, cm[None]])
 
     def _matrix(self, Apq: np.ndarray, cm: np.ndarray) -> np.ndarray:
-        """(d, k) T of :meth:`_transform` from A_pq (d, d) and x_cm (d,)."""
+        """(d, k) T of :meth:`_map` from A_pq (d, d) and x_cm (d,), in 3D or quadratic mode."""
         d = self.x.shape[1]
-        if d == 2 and self.mode != "quadratic":
-            return self._planar(Apq)
         R = polar_rotation(Apq)
         if self.mode == "rigid":
             return R
         if self.mode == "linear":
             A = Apq @ self._aqq
-            det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0] if d == 2 else np.linalg.det(A)
-            return self.beta * abs(det) ** (-1.0 / d) * A + (1.0 - self.beta) * R
+            return self.beta * abs(np.linalg.det(A)) ** (-1.0 / d) * A + (1.0 - self.beta) * R
         T = self.beta * (((self.x - cm).T @ self._mb) @ self._aqq)  # beta A~_pq A~_qq
         T[:, :d] += (1.0 - self.beta) * R
         return T
 
-    def _planar(self, Apq: np.ndarray) -> np.ndarray:
-        """(2, 2) :meth:`_transform` of the rigid or linear mode in the plane, in scalars (the
-        same formulas; a 2 x 2 in NumPy costs more in calls than in arithmetic)."""
-        (a, b), (c, e) = Apq.tolist()
+    def _planar(self, a: float, c: float, b: float, e: float, x_cm: float, y_cm: float) -> np.ndarray:
+        """(3, 2) :meth:`_map` of the rigid or linear mode in the plane from A_pq = [[a, b], [c, e]]
+        and x_cm, in scalars (the same formulas; a 2 x 2 in NumPy costs more in calls than in
+        arithmetic)."""
         angle = math.atan2(c - b, a + e)
         cos, sin = math.cos(angle), math.sin(angle)
         if self.mode == "rigid":
-            return np.array([[cos, -sin], [sin, cos]])
-        (f, g), (k, n) = self._aqq.tolist()
+            return np.array([[cos, sin], [-sin, cos], [x_cm, y_cm]])
+        f, g, k, n = self._aqq_entries
         A = (a * f + b * k, a * g + b * n, c * f + e * k, c * g + e * n)  # A_pq A_qq, row by row
         w = self.beta / math.sqrt(abs(A[0] * A[3] - A[1] * A[2]))
         r = 1.0 - self.beta
-        return np.array([[w * A[0] + r * cos, w * A[1] - r * sin], [w * A[2] + r * sin, w * A[3] + r * cos]])
+        return np.array([[w * A[0] + r * cos, w * A[2] + r * sin], [w * A[1] - r * sin, w * A[3] + r * cos],
+                         [x_cm, y_cm]])
 
     def step(self, h: float, held: np.ndarray | None = None, positions: np.ndarray | None = None,
              velocities: np.ndarray | None = None) -> None:
         """One step of h seconds: every particle pulled toward its goal, then the ``held`` (H,)
-        particles set to ``positions`` (H, d) with ``velocities`` (H, d) exactly."""
-        T, cm = self._transform()
-        pull = np.dot(self._basis, T.T, out=self._pull)  # g - x_cm
-        pull += cm
-        pull -= self.x
-        pull *= self.alpha / h
-        if self.damping:
-            self.v *= 1.0 - self.damping * h
-        self.v += pull
-        np.multiply(self.v, h, out=pull)
-        self.x += pull
+        particles set to ``positions`` (H, d) with ``velocities`` (H, d) exactly.
+
+        The update of the module docstring in one product: with r = 1 - c h,
+        v <- -(alpha / h) x + r v + (alpha / h) g and x <- x + h v = (1 - alpha) x + h r v + alpha g.
+        """
+        state, scratch = self._state, self._scratch
+        np.dot(self._goal_basis, self._map(), out=state[2])  # g
+        np.dot(self._update(h), state.reshape(3, -1), out=scratch)  # U [x; v; g]
+        np.copyto(state[:2], scratch.reshape(2, *self.rest.shape))
         if held is not None:
             flat = self._flat(held)
-            self.x.reshape(-1)[flat] = positions.reshape(-1)
-            self.v.reshape(-1)[flat] = velocities.reshape(-1)
+            np.put(state[0], flat, positions)
+            np.put(state[1], flat, velocities)
+
+    def _update(self, h: float) -> np.ndarray:
+        """(2, 3) U of :meth:`step` for a step of h seconds (remembered for the last h)."""
+        key = (h, self.alpha, self.damping)
+        if self._mix[0] != key:
+            r = 1.0 - self.damping * h
+            self._mix = (key, np.array([[1.0 - self.alpha, h * r, self.alpha], [-self.alpha / h, r, self.alpha / h]]))
+        return self._mix[1]
 
     def _flat(self, held: np.ndarray) -> np.ndarray:
         """The indices into the flattened (V d,) x and v of the (H,) ``held`` particles

@@ -148,9 +148,13 @@ class Decoupled(_Decoupled):
     docstring for each term and option): u, (N, 2), for positions q, (N, 2).
 
     In complex numbers z_i = x_i + i y_i, w_i = c_io: h = h1 + i h2 = sum conj(w_i) z_i / c_s
-    (eq. 7), H c_io = h w_i, S a = i a, G c_io = a_G w_i + b_G conj(w_i), so the command is
-    u = c_1 w + c_b conj(w) + c_2 (z - q_0) + c_0 for four complex numbers computed from h,
-    q_0 and G: a few passes over the robots (six with U_G, four without), no (N, N) array.
+    (eq. 7), H c_io = h w_i, S a = i a, G c_io = a_G w_i + b_G conj(w_i) with G = q^T c_io
+    (c_io^T c_io)^-1 (eq. 10; q^T c_io from sum conj(w_i) z_i and sum w_i z_i), so the command is
+    u = c_0 + c_1 w + b_G conj(w) + c_2 z for complex numbers computed from h, q_0 and G.
+    Level-1 BLAS on this thread, no temporaries: the sums for q_0, h (and G), then u filled
+    with c_0 and one axpy per term (four passes and a fill, six with U_G). Below
+    :data:`~deformbench.control.deformation.DENSE_MAX_N` robots with the eq. 16-17 terms, one
+    precomputed dense product instead. No (N, N) array.
 
     Args (beyond :class:`_Decoupled`'s):
         alpha_theta: rate of U_theta (eq. 16) or U_theta_q (eq. 19), >= 0.
@@ -173,16 +177,16 @@ class Decoupled(_Decoupled):
         self._rate_theta = self.alpha_theta if self.angle is not None else 0.0
         self._w = self.shape.c_io.view(np.complex128).ravel()  # c_io as x + i y, (N,)
         self._w_conj = np.conj(self._w)
-        if self._affine is not None:  # C_b^+'s rows as complex numbers a_i, (N,)
-            self._a = np.ascontiguousarray(self._affine).view(np.complex128).ravel()
-            self._a_conj = np.conj(self._a)
         n = self.shape.N
-        self._blocks = blas.blocks(n) if n > blas.BLOCK else None
-        self._dotu = blas.routine("zdotu") if self._blocks is not None else None
+        if self._affine is not None:  # (c_io^T c_io)^-1 as four floats: G = (q^T c_io) times it (eq. 10)
+            self._gram_inv = tuple(np.linalg.inv(self.shape.c_io.T @ self.shape.c_io).ravel().tolist())
+        self._blocks = blas.blocks(n)  # BLAS calls on this thread (deformbench.blas)
+        self._dotu, self._zaxpy = blas.routine("zdotu"), blas.routine("zaxpy")
         # alpha_hd h_d, h_d = s_d e^{i theta_d}: the constant part of U_Hd's c_1
         self._hd = self.alpha_hd * cmath.rect(self.s_d, self.angle) if self.alpha_hd > 0 else 0j
         self._q_0d = 0j if self.centroid is None else complex(*self.centroid)
         self._dense = self._extra = None
+        self._coef = np.array([0.0, 0.0, 1.0])  # (Re d_1, Im d_1, 1) of the dense path
         if n <= DENSE_MAX_N and self.rotation_term == self.scale_term == "h":
             self._matrices()
 
@@ -207,24 +211,48 @@ class Decoupled(_Decoupled):
             h1, h2 = out[-2:].tolist()
             d_1 = self._steer(complex(h1, h2))[0]
             u = out[:-2]
-            u += self._extra @ (d_1.real, d_1.imag, 1.0)
+            coef = self._coef
+            coef[0], coef[1] = d_1.real, d_1.imag
+            u += self._extra @ coef
             return u.reshape(s.N, 2)
         z = np.ascontiguousarray(q, dtype=np.float64).view(np.complex128).ravel()
         q_0 = complex(z.sum()) / s.N
-        h = self._dot(self._w_conj, z) / s.c_s  # h1 + i h2 (eq. 7); sum_i c_io = 0: z need not be centred
+        p = self._dot(self._w_conj, z)  # sum conj(w_i) z_i; sum_i c_io = 0: z need not be centred
+        h = p / s.c_s  # h1 + i h2 (eq. 7)
         d_1, d_2 = self._steer(h)
         c_1 = self.alpha_h * h + self._hd + d_1  # times w = c_io: the H C_b and H_d C_b terms
         c_2 = d_2 - self._pull  # times q_io
         c_0 = -c_2 * q_0 - self._rate_0 * (q_0 - self._q_0d)  # c_2 (z - q_0) and eq. 15
-        if self._affine is None:
-            u = c_1 * self._w
-        else:  # G c_io = a_G w + b_G conj(w): 2 a_G = sum conj(a_i) z_i, 2 b_G = sum a_i z_i (eq. 10)
-            c_1 += self.alpha_g * self._dot(self._a_conj, z) / 2
-            u = c_1 * self._w
-            u += (self.alpha_g * self._dot(self._a, z) / 2) * self._w_conj
-        u += c_2 * z
-        u += c_0
+        u = np.full(s.N, c_0)
+        if self._affine is not None:
+            a_g, b_g = self._affine_terms(p, self._dot(self._w, z))
+            c_1 += self.alpha_g * a_g
+            self._add(self.alpha_g * b_g, self._w_conj, u)
+        self._add(c_1, self._w, u)
+        self._add(c_2, z, u)
         return self._scaled(u.view(np.float64).reshape(s.N, 2))
+
+    def _affine_terms(self, p: complex, r: complex) -> tuple[complex, complex]:
+        """(a_G, b_G) with G c_io = a_G w + b_G conj(w) (eq. 10) from p = sum conj(w_i) z_i and
+        r = sum w_i z_i, which hold F = q^T c_io: G = F (c_io^T c_io)^-1, a 2 x 2 in scalars."""
+        f00, f11 = (p.real + r.real) / 2, (p.real - r.real) / 2
+        f10, f01 = (p.imag + r.imag) / 2, (r.imag - p.imag) / 2
+        k00, k01, k10, k11 = self._gram_inv
+        g00, g01 = f00 * k00 + f01 * k10, f00 * k01 + f01 * k11
+        g10, g11 = f10 * k00 + f11 * k10, f10 * k01 + f11 * k11
+        return complex(g00 + g11, g10 - g01) / 2, complex(g00 - g11, g10 + g01) / 2
+
+    def _dot(self, a: np.ndarray, z: np.ndarray) -> complex:
+        """sum_i a_i z_i of two complex (N,) vectors (BLAS zdotu in blocks on this thread, see
+        :mod:`deformbench.blas`)."""
+        dotu = self._dotu
+        return complex(sum(dotu(a, z, m, i, 1, i, 1) for i, m in self._blocks))
+
+    def _add(self, c: complex, x: np.ndarray, u: np.ndarray) -> None:
+        """u += c x in place for complex (N,) vectors (BLAS zaxpy in blocks on this thread)."""
+        axpy = self._zaxpy
+        for i, m in self._blocks:
+            axpy(x, u, m, c, i, 1, i, 1)
 
     def _steer(self, h: complex) -> tuple[complex, complex]:
         """(d_1, d_2) with U_theta + U_s = d_1 w + d_2 q_io (w = c_io) at the fit h = h1 + i h2.
@@ -247,13 +275,6 @@ class Decoupled(_Decoupled):
             else:
                 d_2 -= self._rate_s * e_s
         return d_1, d_2
-
-    def _dot(self, a: np.ndarray, z: np.ndarray) -> complex:
-        """sum_i a_i z_i of two complex (N,) vectors (BLAS zdotu in blocks on this thread above
-        :data:`deformbench.blas.BLOCK` robots, see :mod:`deformbench.blas`)."""
-        if self._blocks is None:
-            return complex(a @ z)
-        return complex(sum(self._dotu(a, z, m, i, 1, i, 1) for i, m in self._blocks))
 
 
 @register("decoupled3")
