@@ -17,7 +17,9 @@ the project's issues on benchmarks):
 5. object resolution: the rod's step cost at 20..160 vertices and its fitted exponent;
 6. where users wait: ``make demo`` in its parts (simulation, rendering, encoding, figure) and
    the whole ``deformbench run`` command against the same run without a recorder;
-7. the safety filter (on against off, same run) and the rows the next issues fill.
+7. the safety filter (on against off, same run), the journal's decoupled law against the
+   standard law per kinematic step (<= 1.5 at N = 4 and 1e4) and its MSM sheet (>= 10 000
+   kinematic steps/s; :mod:`deformbench.bench.journal`), and the rows the next issues fill.
 
 ``Effort.quick`` shortens every measurement and takes fewer rounds (CI runs it); the figures are
 then noisier, the table complete. Nothing here asserts a speed: the table reports, the reader
@@ -39,8 +41,6 @@ __all__ = ["BenchFileError", "Effort", "Row", "compare", "format_table", "meta",
 PENDING = (
     ("safety QP with three obstacles, N = 4, 10, 50, 100", "us/call", 23),
     ("actuated grippers at shipped rates vs bare replay", "us/step", 23),
-    ("decoupled law (eq. 18), kinematic N = 1e4", "us/step", 22),
-    ("MSM sheet object, kinematic", "us/step", 22),
     ("replay of a recorded rope vs real time", "s", 24),
 )
 
@@ -177,7 +177,29 @@ def _next(effort: Effort) -> list[Row]:
     pairs = rounds([lambda: physics.run_step(on), lambda: physics.run_step(off)], effort)
     rows = [Row(section, "safety filter (QP) on vs off, kinematic N = 8", "us/step", _us(pairs),
                 note=f"compare_crowded, {on.steps} steps, a QP every step")]
-    return rows + [Row(section, case, unit, issue=issue) for case, unit, issue in PENDING]
+    return rows + _journal(effort, section) + [Row(section, case, unit, issue=issue) for case, unit, issue in PENDING]
+
+
+def _journal(effort: Effort, section: str) -> list[Row]:
+    """The journal's decoupled law against the standard law, and its MSM sheet (issue 22)."""
+    from deformbench.bench import journal
+
+    rows = []
+    for n, alpha_g in journal.LAW_CASES:
+        rows.append(Row(section, f"decoupled law (eq. 18) vs standard, kinematic N = {n:g}, alpha_g = {alpha_g:g}",
+                        "us/step", _us(journal.decoupled(n, alpha_g, effort)), target="<= 1.5",
+                        note="one Environment.step each, same plant and start; alpha_h = alpha_0 = alpha_theta "
+                             "= alpha_s = 1, all three targets"))
+    step = journal.msm_step(effort)
+    name = journal.MSM_EXPERIMENT
+    rows.append(Row(section, f"MSM sheet 10 x 10 ({name}) vs without the object, kinematic step", "steps/s",
+                    tuple(step), note="one Environment.step under its own law; ratio: the speed kept"))
+    rows.append(Row(section, f"MSM sheet 10 x 10 ({name}), kinematic step", "steps/s", tuple((a,) for a, _ in step),
+                    target=">= 10000", note="the pairs' first halves"))
+    run, steps = journal.msm_run(effort)
+    rows.append(Row(section, f"MSM sheet 10 x 10 ({name}) vs without the object, whole run recording every step",
+                    "steps/s", tuple(run), note=f"runner.execute wall time (loop + derived records), {steps} steps"))
+    return rows
 
 
 SECTIONS = (_physics, _kinematic, _render, _sweep, _resolution, _waiting, _next)

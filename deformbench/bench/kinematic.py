@@ -21,7 +21,7 @@ from deformbench.bench.timing import batch
 from deformbench.env import ControllerPolicy, Environment, Task
 from deformbench.kinematic import KinematicPlant
 
-__all__ = ["SIZES", "measures", "naive_step"]
+__all__ = ["SIZES", "loop_step", "measures", "naive_step", "team"]
 
 SIZES = (4, 100, 10_000, 100_000)
 DT = 1e-3
@@ -40,10 +40,25 @@ def naive_step(q: np.ndarray, c: np.ndarray, k: float, dt: float) -> np.ndarray:
     return q + dt * k * d
 
 
-def _team(n: int, rng) -> tuple[np.ndarray, np.ndarray]:
+def team(n: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """(c, q0), (n, 2) each: a regular n-gon of radius 1 as the desired shape, and a start twice
+    its size with noise of 0.1 m."""
     a = 2 * np.pi * np.arange(n) / n
     c = np.column_stack([np.cos(a), np.sin(a)])
     return c, c * 2.0 + rng.normal(size=(n, 2)) * 0.1
+
+
+def loop_step(law, q0: np.ndarray, min_time: float):
+    """A measurement (:func:`deformbench.bench.timing.batch`) of one ``Environment.step`` of a
+    kinematic plant started at q0, (N, 2), under ``law`` as the policy (the one loop's step)."""
+    env = Environment(KinematicPlant(q0, DT), Task(None, reward=None), control_every=1, steps=2**62, seed=0)
+    policy = ControllerPolicy(law)
+    state = {"timestep": env.reset()}
+
+    def step():
+        state["timestep"] = env.step(policy(state["timestep"]))
+
+    return batch(step, min_time=min_time)
 
 
 def measures(n: int, *, min_time: float = 0.2) -> dict:
@@ -51,13 +66,8 @@ def measures(n: int, *, min_time: float = 0.2) -> dict:
     ``ours`` (deformbench's loop), ``plain`` (:func:`naive_step`) and ``floor`` (a copy of the
     bytes one step moves, scaled to them)."""
     rng = np.random.default_rng(0)
-    c, q0 = _team(n, rng)
-    env = Environment(KinematicPlant(q0, DT), Task(None, reward=None), control_every=1, steps=2**62, seed=rng)
-    policy = ControllerPolicy(control.Standard(c))
-    state = {"timestep": env.reset(), "q": q0.copy()}
-
-    def ours():
-        state["timestep"] = env.step(policy(state["timestep"]))
+    c, q0 = team(n, rng)
+    state = {"q": q0.copy()}
 
     def plain():
         state["q"] = naive_step(state["q"], c, 1.0, DT)
@@ -66,5 +76,5 @@ def measures(n: int, *, min_time: float = 0.2) -> dict:
     src, dst = np.ones(nbytes // 16 * 2), np.empty(nbytes // 16 * 2)  # copy moves 2 x its size
     copy = batch(lambda: np.copyto(dst, src), min_time=min_time)
     scale = nbytes / (2 * src.nbytes)
-    return {"ours": batch(ours, min_time=min_time), "plain": batch(plain, min_time=min_time),
+    return {"ours": loop_step(control.Standard(c), q0, min_time), "plain": batch(plain, min_time=min_time),
             "floor": lambda: copy() * scale}

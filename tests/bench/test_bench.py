@@ -27,7 +27,7 @@ def test_quick_bench_table_is_complete(tmp_path):
     counts = {s: sections.count(s) for s in dict.fromkeys(sections)}
     assert counts == {"1 physics-loop overhead": 8, "2 kinematic throughput": 8, "3 rendering": 1,
                       "4 sweep scaling": 1, "5 object resolution": 5, "6 where users wait": 6,
-                      "7 safety and next issues": 6}
+                      "7 safety and next issues": 11}
     for r in rows:
         if r["issue"] is not None:
             assert r["samples"] == [] and r["value_stats"] is None and r["met"] is None, r
@@ -39,4 +39,4 @@ def test_quick_bench_table_is_complete(tmp_path):
     assert exponent["case"].startswith("fitted exponent") and 0.2 < exponent["value_stats"]["median"] < 3.0
     lines = proc.stdout.strip().splitlines()
     assert lines[0].startswith("| section | case | value") and len(lines) == 2 + len(rows)
-    assert sum("not yet measured (issue" in line for line in lines) == 5
+    assert sum("not yet measured (issue" in line for line in lines) == 3
