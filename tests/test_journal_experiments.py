@@ -69,11 +69,13 @@ def test_paired_refuses_a_base_that_is_not_compared():
     report = fake_report(("arm", "seed"), arm_rows("U_f", [1.0]) + arm_rows("displacement", [2.0]))
     with pytest.raises(ConfigError) as err:
         compare.check_paired(report.plan, "U_F")
-    assert str(err.value) == "--paired: 'U_F' is not one of the compared arms (did you mean 'U_f'?); give one of: U_f, displacement"
+    assert str(err.value) == ("--paired: 'U_F' is not one of the compared arms (did you mean 'U_f'?); "
+                              "give one of: U_f, displacement")
     alone = fake_report(("arm", "seed"), arm_rows("U_f", [1.0]))
     with pytest.raises(ConfigError) as err:
         compare.check_paired(alone.plan, "U_f")
-    assert str(err.value) == "--paired U_f: nothing to pair it with: compare it with at least one other of the arms (--laws)"
+    assert str(err.value) == ("--paired U_f: nothing to pair it with: compare it with at least one other of "
+                              "the arms (--laws)")
 
 
 @pytest.mark.slow  # a comparison end to end with its figures: several seconds on a loaded machine

@@ -37,7 +37,10 @@ def record(path: str, angle_deg: float) -> tuple[np.ndarray, dict[str, float]]:
     plant.reset()
     rest, dt, length = plant.positions().copy(), cfg.dt, cfg.object.length
     steps = round(BEND / dt)
-    ramp = lambda k: (3 - 2 * k / steps) * (k / steps) ** 2  # smoothstep: at rest at both ends
+
+    def ramp(k: int) -> float:  # smoothstep: at rest at both ends
+        return (3 - 2 * k / steps) * (k / steps) ** 2
+
     for k in range(steps):
         now, then = (bent(rest, np.radians(angle_deg) * ramp(j), length) for j in (k, k + 1))
         plant.apply((then - now) / dt)
