@@ -393,8 +393,10 @@ def figure(report: engine.Report) -> bytes:
     estimates = _estimates(report, columns)
     cols = 5
     rows = math.ceil(len(estimates) / cols)
-    fig = Figure(figsize=(17, 5.0 + 3.3 * rows), layout="constrained")
-    grid = fig.add_gridspec(1 + rows, cols, height_ratios=[1.7] + [1] * rows)
+    height = 5.0 + 3.3 * rows
+    fig = Figure(figsize=(17, height))  # margins in inches: a layout engine doubles the drawing time
+    grid = fig.add_gridspec(1 + rows, cols, height_ratios=[1.7] + [1] * rows, left=0.05, right=0.99,
+                            top=1 - 0.45 / height, bottom=1.0 / height, wspace=0.28, hspace=0.75)
     ax = fig.add_subplot(grid[0, :])
     for law in names:
         data = _gamma_ratios(report, columns, law)
@@ -483,10 +485,13 @@ def snapshots(report: engine.Report) -> bytes | None:
     seen = seen[np.all(np.isfinite(seen), axis=1)]
     lo, hi = seen.min(axis=0), seen.max(axis=0)
     centre, half = (lo + hi) / 2, 0.55 * float(np.max(hi - lo)) + 1e-3
-    fig = Figure(figsize=(2.7 * width + 0.6, 2.7 * len(runs) + 0.7), layout="constrained")
+    size = (2.7 * width + 0.6, 2.7 * len(runs) + 0.7)
+    fig = Figure(figsize=size)  # margins in inches: a layout engine doubles the drawing time
     fig.suptitle(f"{report.plan.name}: team polygon (robots in order, closed; square: robot 0) and fitted "
-                 "desired shape H c_io + q_o (grey), first seed; red: self-intersecting", fontsize=10)
-    cells = fig.add_gridspec(len(runs), width)
+                 "desired shape H c_io + q_o (grey), first seed; red: self-intersecting", fontsize=10,
+                 y=1 - 0.12 / size[1])
+    cells = fig.add_gridspec(len(runs), width, left=0.75 / size[0], right=1 - 0.1 / size[0],
+                             top=1 - 0.55 / size[1], bottom=0.35 / size[1], wspace=0.12, hspace=0.3)
     for r, col in enumerate(runs):
         for k, (index, first_crossing) in enumerate(panels.get(col, [])):
             ax = fig.add_subplot(cells[r, k])

@@ -44,10 +44,10 @@ def mean_ci(values: Iterable[float | None], level: float = 0.95) -> Estimate:
     m = math.fsum(x) / n
     if n == 1:
         return Estimate(m, None, 1)
-    from scipy import stats  # here, not at import: sweep workers never need it
+    from scipy.special import stdtrit  # here, not at import: sweep workers never need it
 
     s = math.sqrt(math.fsum((v - m) ** 2 for v in x) / (n - 1))
-    t = float(stats.t.ppf(0.5 + level / 2.0, n - 1))
+    t = float(stdtrit(n - 1, 0.5 + level / 2.0))  # the Student quantile (scipy.stats.t.ppf, without its 1 s import)
     return Estimate(m, t * s / math.sqrt(n), n)
 
 
