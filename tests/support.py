@@ -13,6 +13,19 @@ import pytest
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 
+#: A small physics experiment: four mocap grippers on a 16-vertex rod bent to a U, 1 s.
+ROD_SCENE = """\
+simulator: mujoco
+duration: 1.0
+dt: 0.002
+control_dt: 0.01
+team:
+  shape: {points: [[0, 0], [0, 1], [1, 1], [1, 0]]}
+controller: {gain: 1.5}
+object: {kind: rod, vertices: 16, start: {arc_deg: 90}}
+record: {every: 0.02}
+"""
+
 #: For the fast tests that start a LocalBackend pool of two workers: the first pool of a process
 #: starts its forkserver, which imports backends.PRELOAD (MuJoCo, matplotlib, the run modules:
 #: ~2 s of CPU). Under ``--dist loadgroup`` these tests share one xdist worker, so one forkserver.

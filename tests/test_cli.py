@@ -52,6 +52,16 @@ def test_version_in_process(capsys):
     assert info.value.code == 0 and capsys.readouterr().out == f"deformbench {__version__}\n"
 
 
+def assert_rotated_run(out) -> None:
+    """The folder of a kinematic_rotate run of 2 s at seed 5 with phases[1].angle_deg=-45 holds
+    that config, and its summary a completed run on its way to -45 degrees."""
+    cfg = config.load(out / "config.yaml")
+    assert cfg.seed == 5 and cfg.duration == 2.0 and cfg.phases[1].angle_deg == -45.0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["seed"] == 5
+    assert abs(summary["alpha_h_final_deg"] + 45.0) < 45.0  # on its way from the start to -45
+
+
 @pytest.mark.slow  # fast: test_run_in_process_writes_the_folder_and_reports_it (no figure)
 def test_run_writes_the_folder_and_reports_it(tmp_path):
     out = tmp_path / "rotate"
@@ -64,11 +74,7 @@ def test_run_writes_the_folder_and_reports_it(tmp_path):
     assert f"  run folder: {out}" in lines and f"  figure:     {out / 'figure.png'}" in lines
     assert any(line.startswith(f"  data:       {out / 'timeseries.npz'} (41 samples)") for line in lines)
     assert sorted(os.listdir(out)) == ["config.yaml", "figure.png", "summary.json", "timeseries.npz"]
-    cfg = config.load(out / "config.yaml")
-    assert cfg.seed == 5 and cfg.duration == 2.0 and cfg.phases[1].angle_deg == -45.0
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "completed" and summary["seed"] == 5
-    assert abs(summary["alpha_h_final_deg"] + 45.0) < 45.0  # on its way from the start to -45
+    assert_rotated_run(out)
 
 
 def test_run_in_process_writes_the_folder_and_reports_it(tmp_path, capsys):
@@ -83,11 +89,7 @@ def test_run_in_process_writes_the_folder_and_reports_it(tmp_path, capsys):
     data = f"  data:       {out / 'timeseries.npz'} (41 samples), {out / 'summary.json'}, {out / 'config.yaml'}"
     assert data in lines
     assert sorted(os.listdir(out)) == ["config.yaml", "summary.json", "timeseries.npz"]
-    cfg = config.load(out / "config.yaml")
-    assert cfg.seed == 5 and cfg.duration == 2.0 and cfg.phases[1].angle_deg == -45.0
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "completed" and summary["seed"] == 5
-    assert abs(summary["alpha_h_final_deg"] + 45.0) < 45.0  # on its way from the start to -45
+    assert_rotated_run(out)
 
 
 def test_invalid_input_is_refused_before_anything_is_written(tmp_path, capsys):

@@ -13,7 +13,7 @@ import yaml
 from deformbench import config, measures, runner, timeseries
 from deformbench.config import topology
 from deformbench.shape import Shape, proper_rotation
-from tests.support import random_rotation, random_similarity_image, random_team
+from tests.support import ROD_SCENE, random_rotation, random_similarity_image, random_team
 
 # ---------------------------------------------------------------------------------- gamma_obj
 
@@ -221,22 +221,11 @@ def test_a_kinematic_run_records_and_counts_the_team_polygon_crossings():
     assert "gamma_obj" not in result.data and result.summary["gamma_obj_mean"] is None
 
 
-ROD = """\
-simulator: mujoco
-duration: 0.3
-dt: 0.002
-control_dt: 0.01
-team:
-  shape: {points: [[0, 0], [0, 1], [1, 1], [1, 0]]}
-controller: {gain: 1.5}
-object: {kind: rod, vertices: 16, start: {arc_deg: 90}}
-record: {every: 0.02}
-"""
 
 
 def test_a_mujoco_run_records_gamma_obj_against_the_rest_shape_not_the_start(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # MuJoCo would drop MUJOCO_LOG.TXT here
-    cfg = config.validate(yaml.safe_load(ROD), "rod")
+    cfg = config.validate(yaml.safe_load(ROD_SCENE) | {"duration": 0.3}, "rod")
     result = runner.execute(cfg)
     data, s = result.data, result.summary
     shapes = timeseries.shapes(cfg)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from deformbench import msm
+from deformbench.config import topology
 from deformbench.config.objects import ObjectSpec
 
 RNG = np.random.default_rng(7)
@@ -143,7 +144,7 @@ def test_layouts_have_the_asked_particles():
     (dict(kind="ring", vertices=6, rows=2, width=0.05), [0, 1, 2, 3, 4, 5]),
 ])
 def test_the_boundary_is_the_outer_border_counter_clockwise(kw, loop):
-    indices, closed = ObjectSpec(model="msm", **kw).boundary()
+    indices, closed = topology.boundary(ObjectSpec(model="msm", **kw))
     assert indices.tolist() == loop and closed
 
 
@@ -152,7 +153,7 @@ def test_the_boundary_of_a_clipped_sheet_follows_its_notch():
     runs along the bottom, up the right side, down into the notch to its tip and back up."""
     notch = np.array([[0, 0], [1, 0], [1, 1], [0.5, 0.5], [0, 1]])
     obj = ObjectSpec(model="msm", kind="sheet", length=1.0, vertices=5, polygon=notch.tolist())
-    indices, closed = obj.boundary()
+    indices, closed = topology.boundary(obj)
     assert obj.particles()[indices].tolist() == [
         [0, 0], [0.25, 0], [0.5, 0], [0.75, 0], [1, 0], [1, 0.25], [1, 0.5], [1, 0.75], [1, 1],
         [0.75, 0.75], [0.5, 0.5], [0.25, 0.75], [0, 1], [0, 0.75], [0, 0.5], [0, 0.25]]

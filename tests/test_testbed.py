@@ -13,21 +13,9 @@ import yaml
 
 from deformbench import config, rundir, runner
 from deformbench.physics import render
-from tests.support import EXPERIMENTS, shortened
+from tests.support import EXPERIMENTS, ROD_SCENE, shortened
 
 PHYSICS = ["paper_fig2_rod", "ring_pentagon", "sheet_square", "rod_transport"]
-
-ROD = """\
-simulator: mujoco
-duration: 1.0
-dt: 0.002
-control_dt: 0.01
-team:
-  shape: {points: [[0, 0], [0, 1], [1, 1], [1, 0]]}
-controller: {gain: 1.5}
-object: {kind: rod, vertices: 16, start: {arc_deg: 90}}
-record: {every: 0.02}
-"""
 
 needs_gl = pytest.mark.skipif(not render.available().available, reason=render.available().reason)
 
@@ -55,8 +43,8 @@ OBJECTS = pytest.mark.parametrize("kind, extra", [
 
 
 def object_run(kind, extra, actuation):
-    """ROD's team for 0.3 s with the object ``extra`` describes and ``actuation`` grippers."""
-    raw = yaml.safe_load(ROD)
+    """ROD_SCENE's team for 0.3 s with the object ``extra`` describes and ``actuation`` grippers."""
+    raw = yaml.safe_load(ROD_SCENE)
     raw.update(extra)
     raw["duration"] = 0.3
     raw["grippers"] = {"actuation": actuation}
@@ -103,7 +91,7 @@ def test_every_object_draws_its_figure(tmp_path, kind, extra):
 
 
 def test_ghosts_are_the_desired_shape_and_grippers_follow_eq31(tmp_path):
-    cfg = load_text(tmp_path, ROD, ["record.every=0.01"])  # a sample at every control update
+    cfg = load_text(tmp_path, ROD_SCENE, ["record.every=0.01"])  # a sample at every control update
     runner.run(cfg, tmp_path / "run", figure=False)
     data = rundir.read_timeseries(tmp_path / "run")
     shape = cfg.team.shape.geometry
@@ -120,7 +108,7 @@ def test_ghosts_are_the_desired_shape_and_grippers_follow_eq31(tmp_path):
 
 
 def test_standard_law_in_physics_keeps_centroid_and_H_and_lowers_gamma(tmp_path):
-    cfg = load_text(tmp_path, ROD, ["duration=2.0", "object.young=1e5"])
+    cfg = load_text(tmp_path, ROD_SCENE, ["duration=2.0", "object.young=1e5"])
     runner.run(cfg, tmp_path / "run", figure=False)
     data = rundir.read_timeseries(tmp_path / "run")
     assert np.abs(data["H"] - data["H"][0]).max() < 1e-9  # mocap grippers follow eq. 11 exactly
@@ -155,7 +143,7 @@ def test_the_fig2_rod_behaves_as_the_paper_says(tmp_path):
 
 
 def test_physics_runs_are_deterministic(tmp_path):
-    cfg = load_text(tmp_path, ROD, ["duration=0.4", "noise.measurement_std=0.001"])
+    cfg = load_text(tmp_path, ROD_SCENE, ["duration=0.4", "noise.measurement_std=0.001"])
     for name in ("a", "b"):
         runner.run(cfg, tmp_path / name, figure=False)  # the data is compared, not the figure
     a, b = rundir.read_timeseries(tmp_path / "a"), rundir.read_timeseries(tmp_path / "b")
@@ -165,7 +153,7 @@ def test_physics_runs_are_deterministic(tmp_path):
 
 
 def test_unstable_physics_ends_the_run_as_diverged_with_its_data(tmp_path):
-    cfg = load_text(tmp_path, ROD, ["controller.gain=250", "duration=3"])
+    cfg = load_text(tmp_path, ROD_SCENE, ["controller.gain=250", "duration=3"])
     outcome = runner.run(cfg, tmp_path / "run", figure=False)
     assert outcome.status == "diverged"
     assert "MuJoCo found the simulation unstable" in outcome.message
@@ -179,7 +167,7 @@ def test_unstable_physics_ends_the_run_as_diverged_with_its_data(tmp_path):
 @pytest.mark.slow
 @needs_gl
 def test_video_frames_and_rerender_match(tmp_path):
-    cfg = load_text(tmp_path, ROD, ["duration=0.4", "render.enabled=true", "render.fps=25",
+    cfg = load_text(tmp_path, ROD_SCENE, ["duration=0.4", "render.enabled=true", "render.fps=25",
                                     "render.width=160", "render.height=120", "render.forces=true"])
     outcome = runner.run(cfg, tmp_path / "run")
     assert outcome.summary["video"].startswith("11 frames at 25 fps")
@@ -209,12 +197,12 @@ def test_video_frames_and_rerender_match(tmp_path):
 ])
 def test_bad_physics_configs_are_refused(tmp_path, change, message):
     with pytest.raises(config.ConfigError) as err:
-        load_text(tmp_path, ROD, [change])
+        load_text(tmp_path, ROD_SCENE, [change])
     assert message in str(err.value)
 
 
 def test_a_floor_with_gravity_carries_the_object(tmp_path):
-    cfg = load_text(tmp_path, ROD, ["duration=0.5", "floor={friction: 0.5, gravity: 9.81}",
+    cfg = load_text(tmp_path, ROD_SCENE, ["duration=0.5", "floor={friction: 0.5, gravity: 9.81}",
                                     "object.start=null"])
     assert cfg.scene_spec().floor is not None
     outcome = runner.run(cfg, tmp_path / "run", figure=False)

@@ -83,7 +83,7 @@ _PERIOD_RTOL = 1e-9
 #: (tracemalloc, tests/test_hostile_input.py), so 1 GiB keeps a run within about 5 GiB.
 MAX_RECORD_BYTES = 2**30
 #: Key of the validation context naming the override that set ``duration`` (its phases are then
-#: fitted into it: :meth:`Config._shorten_phases`).
+#: fitted into it: :meth:`Config._shorten`).
 SHORTENED_BY = "shortened_by"
 #: The largest run budget, hours (``budget_hours``): about a year.
 MAX_BUDGET_HOURS = 1e4
@@ -868,7 +868,7 @@ class Config(Section):
         n = self.team.N
         shortened_by = (info.context or {}).get(SHORTENED_BY)
         if shortened_by is not None:
-            self._shorten_phases(shortened_by)
+            self._shorten(shortened_by)
         _set(self, "control_dt", self.dt if self.control_dt is None else self.control_dt)
         _multiple(self.duration, self.dt, "duration", "dt")
         self._check_budget()
@@ -1019,7 +1019,7 @@ class Config(Section):
         """What a sample records, for messages: '4 robots'."""
         return f"{self.N} robots"
 
-    def _shorten_phases(self, option: str) -> None:
+    def _shorten(self, option: str) -> None:
         """Run the phases up to ``duration``: a phase ending after it ends there, a phase that
         would start at or after it is dropped, and so is a ``compare.snapshots`` time after it;
         :attr:`notes` names each one and ``option``."""

@@ -192,18 +192,6 @@ class ObjectSpec(Section):
             return msm.bar(self.length, self.msm_key("width"), self.vertices, self.msm_key("rows"))
         return msm.ring(self.length, self.vertices, self.msm_key("rows"), self.msm_key("width"))
 
-    def boundary(self) -> tuple[np.ndarray, bool]:
-        """An MSM object's boundary, for the measures of :class:`deformbench.measures.
-        ObjectMeasure`: (B,) particle indices along it, and whether it is closed. A sheet's
-        outer border and a bar's (2 or more rows) by :func:`deformbench.msm.grid_boundary`; a
-        one-row bar is an open chain; a ring's is its first (outer) row."""
-        if self.kind == "ring" or (self.kind == "bar" and self.msm_key("rows") == 1):
-            return np.arange(self.vertices), self.kind == "ring"
-        step = self.length / (self.vertices - 1)
-        if self.kind == "bar":
-            step = (step, self.msm_key("width") / (self.msm_key("rows") - 1))
-        return msm.grid_boundary(self.particles(), step), True
-
     def msm_body(self, dt: float) -> msm.Body:
         """The :class:`deformbench.msm.Body` of an MSM object at rest, the mass spread evenly;
         ValueError when its rest shape cannot be fitted in its mode, or c dt > 1."""

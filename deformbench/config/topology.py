@@ -18,11 +18,12 @@ import math
 
 import numpy as np
 
+from deformbench import msm
 from deformbench.config.objects import GRID_KINDS, ObjectSpec, arc
 from deformbench.errors import SpecError
 
-__all__ = ["arc", "clamped", "contour", "default_grasp", "grasp_rest_distances", "rest_vertices", "ring_length",
-           "tangent_edges"]
+__all__ = ["arc", "boundary", "clamped", "contour", "default_grasp", "grasp_rest_distances", "rest_vertices",
+           "ring_length", "tangent_edges"]
 
 #: Objects whose vertices form a chain from end to end.
 _OPEN = ("rod", "cable")
@@ -62,6 +63,22 @@ def contour(obj: ObjectSpec) -> np.ndarray:
     left = n - 1 - k  # ix = 0, iy decreasing
     return np.concatenate([bottom, right, top, left])
 
+
+
+def boundary(obj: ObjectSpec) -> tuple[np.ndarray, bool]:
+    """The object's boundary, for the measures of :class:`deformbench.measures.ObjectMeasure`:
+    (B,) vertex (MSM: particle) indices along it, and whether it is closed. A flex object's is
+    its :func:`contour` (open for a rod or a cable); an MSM sheet's and bar's (2 or more rows)
+    the outer border of its grid (:func:`deformbench.msm.grid_boundary`), a one-row bar's its
+    open chain, a ring's its first (outer) row."""
+    if obj.model == "flex":
+        return contour(obj), obj.kind not in _OPEN
+    if obj.kind == "ring" or (obj.kind == "bar" and obj.msm_key("rows") == 1):
+        return np.arange(obj.vertices), obj.kind == "ring"
+    step = obj.length / (obj.vertices - 1)
+    if obj.kind == "bar":
+        step = (step, obj.msm_key("width") / (obj.msm_key("rows") - 1))
+    return msm.grid_boundary(obj.particles(), step), True
 
 def default_grasp(obj: ObjectSpec, robots: int) -> tuple[int, ...]:
     """One vertex per robot, in chain order, spread along the object.

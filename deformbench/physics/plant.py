@@ -227,10 +227,9 @@ class FlexPlant:
 
     def boundary(self) -> tuple[np.ndarray, bool]:
         """The object's boundary: (B,) vertex indices along it (a ring's loop, a rod's or
-        cable's chain end to end, a sheet's or cloth's border counter-clockwise:
-        :func:`deformbench.config.topology.contour`) and whether it is closed."""
-        obj = self.scene.spec.object
-        return topology.contour(obj), obj.kind not in BENDING
+        cable's chain end to end, a sheet's or cloth's border counter-clockwise) and whether it
+        is closed (:func:`deformbench.config.topology.boundary`)."""
+        return topology.boundary(self.scene.spec.object)
 
     def strain(self) -> np.ndarray:
         """(E,) edge strain |x_a - x_b| / rest length - 1 of every flex edge (> 0: stretched)."""

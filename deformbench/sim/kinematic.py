@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from deformbench import blas, msm, sim
-from deformbench.config import KinematicConfig
+from deformbench.config import KinematicConfig, topology
 from deformbench.config.objects import RenderSection
 from deformbench.errors import ConfigError
 from deformbench.measures import ObjectMeasure
@@ -112,7 +112,7 @@ class MsmPlant(KinematicPlant):
         body: the object (:class:`deformbench.msm.Body`, in the plane).
         grasp: (N,) the particle each robot holds, distinct.
         boundary: the object's boundary, (B,) particle indices and whether it is closed
-            (:meth:`deformbench.config.objects.ObjectSpec.boundary`).
+            (:func:`deformbench.config.topology.boundary`).
     """
 
     def __init__(self, q0, dt: float, body: msm.Body, grasp, boundary: tuple[np.ndarray, bool]):
@@ -211,7 +211,7 @@ def plant(config: KinematicConfig) -> KinematicPlant | MsmPlant:
     if config.object is None:
         return KinematicPlant(q0, config.dt)
     obj = config.object
-    return MsmPlant(q0, config.dt, obj.msm_body(config.dt), config.grasp, obj.boundary())
+    return MsmPlant(q0, config.dt, obj.msm_body(config.dt), config.grasp, topology.boundary(obj))
 
 
 def initial(config: KinematicConfig) -> FixedStart | RandomStart:

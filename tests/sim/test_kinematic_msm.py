@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from deformbench import config, runner
-from deformbench.config import ConfigError
+from deformbench.config import ConfigError, topology
 from deformbench.measures import ObjectMeasure
 from deformbench.sim import kinematic
 
@@ -62,7 +62,7 @@ def test_a_run_records_the_objects_measures_against_its_rest_shape():
     cfg = config.validate(_raw())
     result = runner.execute(cfg)
     data = result.data
-    expected = ObjectMeasure(cfg.object.particles(), *cfg.object.boundary(), planar=True)(data["object"])
+    expected = ObjectMeasure(cfg.object.particles(), *topology.boundary(cfg.object), planar=True)(data["object"])
     for key in ObjectMeasure.KEYS:
         np.testing.assert_array_equal(data[key], expected[key])
     assert data["gamma_obj"][0] == pytest.approx(0.0, abs=1e-12) and data["gamma_obj"].max() > 0
