@@ -190,6 +190,8 @@ def test_video_frames_and_rerender_match(tmp_path):
     ("grippers.actuation=velocity", "grippers.actuation: must be 'mocap' or 'position'"),
     ("render={enabled: true, fps: 100}", "record.every: 0.02 s between samples is too coarse for 100 frames"),
     ("dt=0.02", "dt: must be <= 0.01"),
+    ("render.samples=-1", "render.samples: must be >= 0"),
+    ("render.samples=32", "render.samples: must be <= 16"),
     ("team.initial=random", "team.initial"),
     ("object.vertices=2", "object.vertices: must be >= 3"),
     ("object.start={points: [[0, 0], [1, 0], [2, 0]]}",

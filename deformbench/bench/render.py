@@ -53,6 +53,7 @@ class Frames:
 
         r, data = self.cfg.render, self.data
         model = build(self.cfg.scene_spec()).compile()
+        model.vis.quality.offsamples = r.samples  # as deformbench's renderer
         d = mujoco.MjData(model)
         states = data["render_state"][np.linspace(0, len(data["t"]) - 1, self.frames).round().astype(int)]
         t0 = time.perf_counter()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 import re
 import stat
 from collections.abc import Iterable, Mapping
@@ -36,7 +38,7 @@ def read(path: str | Path) -> dict:
     except OSError as exc:
         raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
     try:
-        raw = yaml.load(text, Loader=Loader)
+        raw = copy.deepcopy(_parse(text))
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: {describe(exc)}") from None
     if raw is None:
@@ -46,6 +48,14 @@ def read(path: str | Path) -> dict:
         raise ConfigError(f"{path}: the file must hold a mapping of keys (duration: ..., team: ...), "
                           f"got {type(raw).__name__} {show(raw)}")
     return raw
+
+
+@functools.lru_cache(maxsize=64)
+def _parse(text: str):
+    """The YAML document of ``text`` (:class:`~deformbench.config.yamlio.Loader`), parsed once per
+    text in a process: the same files are read again and again (every run of a sweep, every
+    compare arm), and PyYAML's pure-Python loader takes milliseconds a file. Callers get a copy."""
+    return yaml.load(text, Loader=Loader)
 
 
 def _check_file(path: Path) -> None:

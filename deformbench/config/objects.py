@@ -397,6 +397,9 @@ class RenderSection(Section):
         "top (looking down) or perspective (from the front and above at 35 degrees); null: top "
         "in the plane, perspective in 3D"))] = None
     shadows: Annotated[bool, Field(description="draw shadows (about 5x slower)")] = False
+    samples: Annotated[int, Field(ge=0, le=16, description=(
+        "multisample anti-aliasing, samples per pixel (0: off; 4 smooths edges at about 2.5x the "
+        "rendering time with software OpenGL)"))] = 0
     forces: Annotated[bool, Field(description="draw grasp-force arrows")] = False
     view: Annotated[Size | None, Field(description=(
         "half the side of the square the camera frames, m (null: fit the object); the "

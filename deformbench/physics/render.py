@@ -6,7 +6,9 @@ are drawn. Recording ``plant.render_state()`` (and ``plant.grasp_force()`` for a
 is therefore enough to re-render a run exactly: :class:`Renderer` draws every frame, live or
 replayed, from those inputs through its own MjData, so both give identical pixels.
 
-Rendering uses the classic ``mujoco.Renderer`` with shadows and reflections off by default.
+Rendering uses the classic ``mujoco.Renderer`` with shadows, reflections and multisample
+anti-aliasing off by default (with software OpenGL, llvmpipe, 4 samples per pixel take about
+2.5x the time of 1 for a frame that looks the same at 640 x 480 once encoded).
 Without OpenGL, :func:`available` says so in one line and no Renderer can be made.
 Videos are written with mediapy using imageio-ffmpeg's bundled ffmpeg, and read back with
 ``imageio_ffmpeg.read_frames`` (mediapy.read_video does not work with that ffmpeg build).
@@ -47,13 +49,15 @@ class Renderer:
         width, height: frame size in pixels (at most the scene's off-screen size).
         camera: camera name.
         shadows: render shadows (about 5x slower with llvmpipe).
+        samples: multisample anti-aliasing, samples per pixel (MuJoCo's visual/quality
+            ``offsamples`` for this renderer's context; the model is left as it was): 0 off.
         force_scale: arrow length per newton of grasp force, m/N (used when forces are given).
 
     Raises RuntimeError with the one-line reason when no GL is available.
     """
 
     def __init__(self, model: mujoco.MjModel, width: int = 640, height: int = 480, *,
-                 camera: str = names.CAMERA, shadows: bool = False, force_scale: float = 0.01):
+                 camera: str = names.CAMERA, shadows: bool = False, samples: int = 0, force_scale: float = 0.01):
         status = available()
         if not status.available:
             raise RuntimeError(status.reason)
@@ -62,7 +66,12 @@ class Renderer:
         self.force_scale = float(force_scale)
         self._data = mujoco.MjData(model)
         self._grip = np.array([model.body(names.gripper(i)).id for i in range(_count_grippers(model))])
-        self._renderer = mujoco.Renderer(model, height, width)
+        quality, given = model.vis.quality, model.vis.quality.offsamples
+        quality.offsamples = samples  # read once, when the renderer's GL context is made
+        try:
+            self._renderer = mujoco.Renderer(model, height, width)
+        finally:
+            quality.offsamples = given
         flags = self._renderer.scene.flags
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = int(shadows)
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
@@ -159,7 +168,8 @@ def write_video(path, frames: Iterable[np.ndarray], fps: float) -> Path:
 
 def rerender(model: mujoco.MjModel, states: np.ndarray, path, fps: float, *,
              forces: np.ndarray | None = None, width: int = 640, height: int = 480,
-             shadows: bool = False, force_scale: float = 0.01, camera: str = names.CAMERA) -> Path:
+             shadows: bool = False, samples: int = 0, force_scale: float = 0.01,
+             camera: str = names.CAMERA) -> Path:
     """Re-render recorded samples into a video.
 
     Args:
@@ -170,7 +180,8 @@ def rerender(model: mujoco.MjModel, states: np.ndarray, path, fps: float, *,
         camera: the camera's name: ``top`` (looking down) or ``perspective`` (from the front
             and above, the default of 3D scenes; see :mod:`deformbench.physics.scene`).
     """
-    with Renderer(model, width, height, shadows=shadows, force_scale=force_scale, camera=camera) as r:
+    with Renderer(model, width, height, shadows=shadows, samples=samples, force_scale=force_scale,
+                  camera=camera) as r:
         frames = (r.frame(s, None if forces is None else forces[k]) for k, s in enumerate(states))
         return write_video(path, frames, fps)
 
@@ -198,7 +209,8 @@ def run_video(model: Callable[[], mujoco.MjModel], t: np.ndarray, states: np.nda
     compiled = model()
     try:
         rerender(compiled, states[frames], tmp, render.fps, forces=None if forces is None else forces[frames],
-                 width=render.width, height=render.height, shadows=render.shadows, camera=camera)
+                 width=render.width, height=render.height, shadows=render.shadows, samples=render.samples,
+                 camera=camera)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

@@ -31,8 +31,8 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
 - N planar grippers ``gripper_<i>`` at their held vertices: mocap bodies, or bodies with
   ``gripper_<i>_x``/``_y`` slides and a ``gripper_<i>_yaw`` hinge (declared in that order, so
   the slides stay world-aligned) driven by position servos ``gripper_<i>_<dof>_pos`` plus
-  velocity feed-forward ``gripper_<i>_<dof>_vel``; their look comes from ``assets/gripper.xml``
-  (no contacts, no mass);
+  velocity feed-forward ``gripper_<i>_<dof>_vel``; their look is :data:`LOOK` on a frame body
+  ``gripper_<i>_look`` (no contacts, no mass; its materials in ``assets/scene.xml``);
 - the rigid grasp: connect equalities ``grasp_<i>_0`` (held vertex) and ``grasp_<i>_1`` (its
   neighbour along the chain) with body1 = the vertex, body2 = the gripper, so the constraint
   force rows are the force on the object from the gripper; each the stiffest spring the step
@@ -65,10 +65,15 @@ from deformbench.config.objects import GRID_KINDS
 from deformbench.config.scene import SceneSpec
 from deformbench.errors import PhysicsError
 
-__all__ = ["ASSETS", "Scene", "build", "cameras", "fit_view", "look"]
+__all__ = ["ASSETS", "LOOK", "Scene", "build", "cameras", "fit_view", "look"]
 
 #: The folder of static MJCF pieces (package data; the repository's top-level assets/ links here).
 ASSETS = Path(str(resources.files("deformbench") / "assets"))
+#: The look of one gripper, visual only, in its frame (+x along the held edge): (name, geom type,
+#: size, position, material of assets/scene.xml) of a palm disc and two jaws, m.
+LOOK = (("palm", "cylinder", (0.03, 0.004), (0.0, 0.0, 0.02), "gripper_palm"),
+        ("jaw_left", "box", (0.03, 0.005, 0.01), (0.01, 0.016, 0.006), "gripper_jaw"),
+        ("jaw_right", "box", (0.03, 0.005, 0.01), (0.01, -0.016, 0.006), "gripper_jaw"))
 
 OBJECT = "object"
 CAMERA = "top"
@@ -373,11 +378,12 @@ def _spatial_gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
 
 
 def look(body, i: int, theta0: float) -> None:
-    """The visual gripper of assets/gripper.xml on ``body``, its jaws along the held edge."""
-    look = mjcf.from_path(str(ASSETS / "gripper.xml"))
-    look.model = f"{gripper(i)}_look"
-    mount = body.add("site", name=f"{gripper(i)}_mount", euler=[0, 0, theta0], size=[0.001], group=5)
-    mount.attach(look)
+    """The visual gripper (:data:`LOOK`) on ``body``: a frame body ``gripper_<i>_look`` turned
+    by ``theta0`` about z, so that its jaws lie along the held edge."""
+    frame = body.add("body", name=f"{gripper(i)}_look", euler=[0, 0, theta0])
+    for name, kind, size, pos, material in LOOK:
+        frame.add("geom", name=f"{gripper(i)}_{name}", type=kind, size=list(size), pos=list(pos),
+                  material=material, contype=0, conaffinity=0, mass=0, group=1)
 
 
 def _jaw_pads(body, spec: SceneSpec, i: int, theta0: float, side: float) -> None:

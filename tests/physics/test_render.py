@@ -56,3 +56,19 @@ def test_rerender_from_recorded_states_equals_the_original_frames(tmp_path):
     b = render.write_video(tmp_path / "b.mp4", live, fps=10)
     assert np.array_equal(render.read_video(a), render.read_video(b))
     assert states.shape[1] == plant.render_state().size
+
+
+def test_anti_aliasing_smooths_only_edges_and_leaves_the_model_as_it_was():
+    plant = physics.MujocoPlant(physics.build(SPEC))
+    given = plant.model.vis.quality.offsamples
+    state = plant.render_state()
+    frames = {}
+    for samples in (0, 4):
+        with render.Renderer(plant.model, SPEC.width, SPEC.height, samples=samples) as r:
+            frames[samples] = r.frame(state).astype(int)
+        assert plant.model.vis.quality.offsamples == given
+    changed = np.any(frames[0] != frames[4], axis=-1)
+    assert changed.any()  # the option reaches the GL context
+    # only the pixels along edges (the rod, the grippers, the floor's grid lines) change
+    assert changed.mean() < 0.2
+    assert np.abs(frames[0] - frames[4]).mean() < 2.0
