@@ -294,6 +294,10 @@ def _bench_arguments(p: argparse.ArgumentParser) -> None:
                    help="at least N interleaved rounds per row (default 5; --quick: 2)")
     p.add_argument("--budget", type=_seconds, default=0.0, metavar="SECONDS",
                    help="go on measuring a row until it has used SECONDS (default 0: just --repeat rounds)")
+    from deformbench.bench import SECTIONS
+
+    p.add_argument("--only", metavar="SECTION", action="append", choices=list(SECTIONS),
+                   help=f"measure only this section (repeatable): {', '.join(SECTIONS)} (default: all)")
     p.add_argument("--json", metavar="FILE", help="also write every sample, the machine and versions as JSON")
     p.add_argument("--compare", nargs=2, metavar=("BEFORE", "AFTER"),
                    help="measure nothing: print each row's change between two --json files")
@@ -302,6 +306,7 @@ def _bench_arguments(p: argparse.ArgumentParser) -> None:
 @command("bench", "measure every layer against its reference and print one table", """
     deformbench bench --quick
     deformbench bench --repeat 9 --json bench.json
+    deformbench bench --only physics --repeat 11 --json physics.json
     deformbench bench --compare before.json after.json
 """, _bench_arguments)
 def _bench(args) -> int:
@@ -318,7 +323,7 @@ def _bench(args) -> int:
 
     effort = bench.Effort(repeat=args.repeat or (2 if args.quick else 5), budget=args.budget, quick=args.quick)
     load = machine.load()
-    rows = bench.run(effort, progress=progress)
+    rows = bench.run(effort, progress=progress, only=args.only)
     print(bench.format_table(rows))
     if args.json:
         Path(args.json).write_text(bench.to_json(rows, bench.meta(effort, load)))

@@ -34,7 +34,7 @@ from deformbench import catalog, config
 from deformbench.bench.report import BenchFileError, Row, compare, format_table, read, summary_table, to_json
 from deformbench.bench.stats import Effort, rounds
 
-__all__ = ["BenchFileError", "Effort", "Row", "compare", "format_table", "meta", "read", "run", "summary_table",
+__all__ = ["SECTIONS", "BenchFileError", "Effort", "Row", "compare", "format_table", "meta", "read", "run", "summary_table",
            "to_json"]
 
 #: Rows left for the next issues to fill: (case, unit, issue).
@@ -202,16 +202,24 @@ def _journal(effort: Effort, section: str) -> list[Row]:
     return rows
 
 
-SECTIONS = (_physics, _kinematic, _render, _sweep, _resolution, _waiting, _next)
+#: The sections by name, in the order of the module docstring (``bench --only NAME``).
+SECTIONS = {"physics": _physics, "kinematic": _kinematic, "render": _render, "sweep": _sweep,
+            "resolution": _resolution, "waiting": _waiting, "next": _next}
 
 
-def run(effort: Effort, progress=None) -> list[Row]:
-    """Every section's rows. ``progress(section_index, total)`` is told before each section."""
+def run(effort: Effort, progress=None, only=None) -> list[Row]:
+    """The rows of every section, or of the sections named in ``only`` (names of
+    :data:`SECTIONS`; ValueError for an unknown one). ``progress(section_index, total)`` is told
+    before each section."""
+    chosen = list(SECTIONS) if only is None else list(dict.fromkeys(only))
+    unknown = [name for name in chosen if name not in SECTIONS]
+    if unknown:
+        raise ValueError(f"unknown bench section {unknown[0]!r}; the sections are: {', '.join(SECTIONS)}")
     rows = []
-    for i, section in enumerate(SECTIONS):
+    for i, name in enumerate(chosen):
         if progress is not None:
-            progress(i, len(SECTIONS))
-        rows.extend(section(effort))
+            progress(i, len(chosen))
+        rows.extend(SECTIONS[name](effort))
     return rows
 
 

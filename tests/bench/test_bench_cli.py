@@ -1,11 +1,12 @@
 """`deformbench bench`'s flags: --compare prints the change table or a one-line error naming the
-file, --repeat and --budget refuse what is not a count or a duration (nothing is measured)."""
+file, --repeat and --budget refuse what is not a count or a duration, --only what is not a
+section, and run() measures only the sections it is given (nothing is measured)."""
 
 from __future__ import annotations
 
 import pytest
 
-from deformbench import cli
+from deformbench import bench, cli
 from deformbench.bench.report import Row, to_json
 
 
@@ -39,3 +40,23 @@ def test_effort_flags_refuse_bad_values(flag, value, expected, capsys):
         cli.main(["bench", flag, value])
     assert exit_.value.code == 2
     assert f"argument {flag}: {expected}" in capsys.readouterr().err
+
+
+def test_only_refuses_an_unknown_section_and_lists_them(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["bench", "--only", "physic"])
+    assert exit_.value.code == 2
+    assert ("argument --only: invalid choice: 'physic' (choose from 'physics', 'kinematic', 'render', 'sweep', "
+            "'resolution', 'waiting', 'next')") in capsys.readouterr().err
+
+
+def test_run_measures_only_the_sections_named_once_each_in_order(monkeypatch):
+    called = []
+    for name in bench.SECTIONS:
+        monkeypatch.setitem(bench.SECTIONS, name, lambda effort, name=name: called.append(name) or [name])
+    told = []
+    rows = bench.run(bench.Effort(), progress=lambda i, total: told.append((i, total)), only=["next", "physics", "next"])
+    assert called == rows == ["next", "physics"]
+    assert told == [(0, 2), (1, 2)]
+    with pytest.raises(ValueError, match="unknown bench section 'gpu'; the sections are: physics, kinematic"):
+        bench.run(bench.Effort(), only=["gpu"])

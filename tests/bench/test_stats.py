@@ -3,6 +3,7 @@ the straddle rule (no timing is measured or asserted here)."""
 
 from __future__ import annotations
 
+import gc
 import itertools
 
 from deformbench.bench.stats import Effort, Spread, meets, rounds, spread, straddles
@@ -39,6 +40,18 @@ def test_rounds_go_on_until_the_budget_is_used():
 def test_rounds_flatten_a_measure_of_several_parts():
     out = rounds([lambda: (1.0, 2.0), lambda: 3.0], Effort(repeat=2), warmup=0)
     assert out == [(1.0, 2.0, 3.0), (1.0, 2.0, 3.0)]
+
+
+def test_every_measurement_runs_with_the_collector_off_and_it_is_restored_after():
+    assert gc.isenabled()
+    assert rounds([gc.isenabled, gc.isenabled], Effort(repeat=3)) == [(0.0, 0.0)] * 3
+    assert gc.isenabled()
+    gc.disable()
+    try:  # a collector the caller switched off stays off
+        rounds([gc.isenabled], Effort(repeat=1))
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
 
 
 def test_spread_is_median_min_max_and_count():
