@@ -34,8 +34,8 @@ from deformbench import catalog, config
 from deformbench.bench.report import BenchFileError, Row, compare, format_table, read, summary_table, to_json
 from deformbench.bench.stats import Effort, rounds
 
-__all__ = ["SECTIONS", "BenchFileError", "Effort", "Row", "compare", "format_table", "meta", "read", "run", "summary_table",
-           "to_json"]
+__all__ = ["SECTIONS", "BenchFileError", "Effort", "Row", "compare", "format_table", "meta", "read", "run",
+           "summary_table", "to_json"]
 
 #: Rows left for the next issues to fill: (case, unit, issue).
 PENDING = (

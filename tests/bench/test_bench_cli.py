@@ -55,7 +55,8 @@ def test_run_measures_only_the_sections_named_once_each_in_order(monkeypatch):
     for name in bench.SECTIONS:
         monkeypatch.setitem(bench.SECTIONS, name, lambda effort, name=name: called.append(name) or [name])
     told = []
-    rows = bench.run(bench.Effort(), progress=lambda i, total: told.append((i, total)), only=["next", "physics", "next"])
+    rows = bench.run(bench.Effort(), progress=lambda i, total: told.append((i, total)),
+                     only=["next", "physics", "next"])
     assert called == rows == ["next", "physics"]
     assert told == [(0, 2), (1, 2)]
     with pytest.raises(ValueError, match="unknown bench section 'gpu'; the sections are: physics, kinematic"):
