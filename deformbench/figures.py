@@ -416,8 +416,12 @@ def _speeds(ax, data, config: Config, colors) -> None:
     ax.set_title("robot speeds |u_i| (commanded)")
     for i, c in enumerate(colors):
         _curve(ax, t, speed[:, i], color=c, lw=1.8 if i == 0 else 1.0, label=f"robot {i}")
-    if config.team.max_speed is not None:
-        ax.axhline(config.team.max_speed, color="k", ls="--", lw=0.8, label="max_speed")
+    limit = config.team.max_speed
+    if isinstance(limit, list):  # one per robot: each in its robot's colour
+        for i, (v, c) in enumerate(zip(limit, colors)):
+            ax.axhline(v, color=c, ls="--", lw=0.8, label="max_speed (each robot's)" if i == 0 else None)
+    elif limit is not None:
+        ax.axhline(limit, color="k", ls="--", lw=0.8, label="max_speed")
     ax.set_ylabel("speed (m/s)")
     if len(colors) <= 10:
         ax.legend(loc="best", fontsize=8, ncols=2)

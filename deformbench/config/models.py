@@ -131,9 +131,25 @@ Axis = Annotated[list[_between(-1e3, 1e3)], Field(min_length=3, max_length=3)]
 Matrix3 = Annotated[list[Annotated[list[_between(-2.0, 2.0)], Field(min_length=3, max_length=3)]],
                     Field(min_length=3, max_length=3)]
 Gain = _between(0.0, 1e3, lo_open=True)
+#: A speed limit, m/s.
+Speed = _between(0.0, 1e3, lo_open=True)
 Size = _between(0.0, 1e4, lo_open=True)
 AngleDeg = _between(-360.0, 360.0)
 Time = _between(0.0, 1e6, lo_open=True)
+
+
+def _one_or_per_robot(item):
+    """One ``item`` for every robot, or a list of them, one per robot (its length is checked
+    against the team by :func:`_per_robot_count`)."""
+    return Annotated[
+        Annotated[item, Tag("as:number")] | Annotated[list[item], Field(min_length=1), Tag("as:list")],
+        Discriminator(lambda v: "as:list" if isinstance(v, list) else "as:number")]
+
+
+def _per_robot_count(value, n: int, noun: str, *at: str) -> None:
+    """Refuse a per-robot list (``noun`` its items, e.g. "gain") whose length is not the team's n."""
+    if isinstance(value, list) and len(value) != n:
+        raise fail(f"{len(value)} {noun}s for a team of {n} robots: give one {noun}, or one per robot", *at)
 
 
 def _same_dimension(points: list[list[float]], what: str, key: str) -> None:
@@ -207,8 +223,9 @@ class Team(Section):
     """The robots: their desired geometry and an optional speed limit."""
 
     shape: Annotated[ShapeSection, Field(description="desired geometry {c_i}")]
-    max_speed: Annotated[_between(0.0, 1e3, lo_open=True) | None,
-                         Field(description="per-robot speed limit, m/s (null: none)")] = None
+    max_speed: Annotated[_one_or_per_robot(Speed) | None, Field(description=(
+        "speed limit, m/s: one for every robot, or a list of N (robot i's limit); a faster "
+        "command is scaled down to it, its direction kept (null: none)"))] = None
 
     @property
     def N(self) -> int:
@@ -284,8 +301,7 @@ class ControllerSection(Section):
     law: Annotated[str, Field(description="team law: " + ", ".join(laws.available()) +
                               "; the baselines support the standard and fix_size phases only")] = "deformation"
     gain: Annotated[
-        Annotated[Gain, Tag("as:number")] | Annotated[list[Gain], Field(min_length=1), Tag("as:list")],
-        Discriminator(lambda v: "as:list" if isinstance(v, list) else "as:number"),
+        _one_or_per_robot(Gain),
         Field(description="k_c, or a list of N individual gains k_i (eq. 11); "
                           "keep gain * control_dt < 1 (the Euler-discretised law diverges at >= 2)"),
     ] = 1.0
@@ -675,8 +691,9 @@ class SafetySection(Section):
             "largest distance between any two robots, m, or 'object' (physics: for each pair of "
             "grippers the rest length of the object between their grasps, so it is never asked to "
             "stretch); null: none"))] = None
-    max_speed: Annotated[_between(0.0, 1e3, lo_open=True) | None, Field(description=(
-        "per-robot speed limit, m/s (null: team.max_speed, if set)"))] = None
+    max_speed: Annotated[_one_or_per_robot(Speed) | None, Field(description=(
+        "speed limit, m/s: one for every robot, or a list of N (robot i's limit); null: "
+        "team.max_speed, if set"))] = None
     rate: Annotated[_between(0.0, 1.0, lo_open=True), Field(description=(
         "barrier rate as a fraction of 1 / control_dt: the share of its remaining margin a pair "
         "may close in one control period"))] = 0.5
@@ -878,9 +895,10 @@ class Config(Section):
             raise fail(f"{self.record.every:g} s is longer than the run (duration {self.duration:g} s)",
                        "record", "every")
         _multiple(self.record.every, self.control_dt, "record.every", "control_dt")
-        if isinstance(self.controller.gain, list) and len(self.controller.gain) != n:
-            raise fail(f"{len(self.controller.gain)} gains for a team of {n} robots: "
-                       "give one gain, or one per robot", "controller", "gain")
+        _per_robot_count(self.controller.gain, n, "gain", "controller", "gain")
+        _per_robot_count(self.team.max_speed, n, "speed limit", "team", "max_speed")
+        if self.safety is not None:
+            _per_robot_count(self.safety.max_speed, n, "speed limit", "safety", "max_speed")
         bias = self.noise.bias
         if bias is not None and bias.robot >= n:
             raise fail(f"robot {bias.robot} does not exist: the team has robots 0..{n - 1}",

@@ -7,8 +7,8 @@ applied after the law, in this order:
 
 - ``centroid_velocity`` v, (d,): added to every u_i. It moves the team's centroid without
   changing H or gamma (the decoupling noted after eq. 17 of the paper): the transport primitive.
-- ``max_speed``: a per-robot speed limit; a command faster than it is scaled down to it,
-  keeping its direction.
+- ``max_speed``: a speed limit, one for every robot or one per robot; a command faster than
+  its robot's limit is scaled down to it, keeping its direction.
 """
 
 from __future__ import annotations
@@ -70,10 +70,21 @@ def per_robot(value, n: int, what: str, *, positive: bool = True) -> float | np.
     return float(k) if k.ndim == 0 else k.reshape(n, 1)
 
 
-def saturate(u: np.ndarray, max_speed: float) -> np.ndarray:
-    """Scale down in place every row of u, (N, d), faster than ``max_speed``; keep directions."""
+def saturate(u: np.ndarray, max_speed: float | np.ndarray) -> np.ndarray:
+    """Scale down in place every row of u, (N, d), faster than its limit; keep directions.
+
+    ``max_speed`` is one limit for every robot (a float) or one per robot, an (N,) or (N, 1)
+    array. A row at or below its limit is left exactly as it is.
+    """
     speed = np.hypot(u[:, 0], u[:, 1]) if u.shape[1] == 2 else np.sqrt(np.einsum("ij,ij->i", u, u))
-    if speed.max() > max_speed:
+    if isinstance(max_speed, np.ndarray):
+        limit = max_speed.reshape(-1)
+        if limit.shape != speed.shape:
+            raise ValueError(f"max_speed must be one number or N = {speed.size} (one per robot), "
+                             f"got {limit.size}")
+        if np.any(speed > limit):
+            u *= (limit / np.maximum(speed, limit))[:, None]  # exactly 1 for the slower ones
+    elif speed.max() > max_speed:
         u *= (max_speed / np.maximum(speed, max_speed))[:, None]  # exactly 1 for the slower ones
     return u
 
@@ -85,7 +96,8 @@ class Controller(abc.ABC):
         shape: the desired geometry, a :class:`~deformbench.shape.Shape` (or an (N, d) array).
         gain: k_c, or N individual gains k_i (all > 0).
         centroid_velocity: optional (d,) velocity added to every command (transport).
-        max_speed: optional per-robot speed limit (> 0), saturating with direction kept.
+        max_speed: optional speed limit, m/s: one for every robot or N (one per robot), all
+            > 0, saturating with direction kept.
 
     Subclasses implement :meth:`velocity`. ``q`` must be a float array of shape (N, d); it is
     not checked for finiteness on this hot path (the simulators check their state).
@@ -112,9 +124,7 @@ class Controller(abc.ABC):
                     f"centroid_velocity must be {self.shape.dim} finite numbers, got {centroid_velocity!r}"
                 )
             self.centroid_velocity = v
-        if max_speed is not None and not (np.isfinite(max_speed) and max_speed > 0):
-            raise ValueError(f"max_speed must be a positive number or None, got {max_speed!r}")
-        self.max_speed = max_speed
+        self.max_speed = None if max_speed is None else per_robot(max_speed, self.shape.N, "max_speed")
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.shape!r})"

@@ -8,7 +8,7 @@ the filter returns the u closest to u_nom (least squares) under
   control, Herguedas et al., ICRA 2022):  2 q_ij . (u_i - u_j) >= -(rate / T) h_ij;
 - **maximum distance** D_ij per pair (so the object is never asked to stretch), exactly at the
   end of the period:  |q_ij + T (u_i - u_j)| <= D_ij;
-- **speed**  |u_i| <= v_max.
+- **speed**  |u_i| <= v_max,i (one limit for every robot, or one per robot).
 
 Why these keep the bounds for the whole period, not only at its ends (robots move in straight
 lines under a held command): along q_ij + tau u_ij, h_ij = |q_ij|^2 - d_min^2 gains
@@ -56,6 +56,8 @@ from dataclasses import dataclass
 import clarabel
 import numpy as np
 from scipy import sparse
+
+from deformbench.control.base import per_robot
 
 __all__ = ["COINCIDENT", "STATUS_CODES", "Intervention", "SafetyFilter", "SafetyStatus"]
 
@@ -115,7 +117,8 @@ class SafetyFilter:
         min_distance: d_min, m, for every pair (None: no minimum).
         max_distance: D_ij, m: a number for every pair, or an (N, N) symmetric array (inf: no
             bound on that pair); None: no maximum.
-        max_speed: per-robot speed limit, m/s (None: none).
+        max_speed: speed limit v_max,i, m/s: one number for every robot, or N (one per robot);
+            None: none.
         rate: the barrier's rate as a fraction of 1 / T, in (0, 1] (1: a pair may close all its
             remaining margin within one period).
 
@@ -124,16 +127,18 @@ class SafetyFilter:
     """
 
     def __init__(self, n: int, dim: int, *, period: float, min_distance: float | None = None,
-                 max_distance=None, max_speed: float | None = None, rate: float = 0.5):
+                 max_distance=None, max_speed: float | np.ndarray | None = None, rate: float = 0.5):
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"period must be a positive number of seconds, got {period!r}")
         if not (0.0 < rate <= 1.0):
             raise ValueError(f"rate must be in (0, 1], got {rate!r}")
-        for name, value in (("min_distance", min_distance), ("max_speed", max_speed)):
-            if value is not None and not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive number or None, got {value!r}")
+        if min_distance is not None and not (math.isfinite(min_distance) and min_distance > 0):
+            raise ValueError(f"min_distance must be a positive number or None, got {min_distance!r}")
         self.n, self.dim, self.period, self.rate = n, dim, float(period), float(rate)
-        self.min_distance, self.max_speed = min_distance, max_speed
+        self.min_distance = min_distance
+        self.max_speed = None if max_speed is None else per_robot(max_speed, n, "max_speed")
+        #: (N,) v_max,i of every robot (None: no limit)
+        self._speed = None if max_speed is None else np.broadcast_to(self.max_speed, (n, 1)).reshape(n)
         i, j = np.triu_indices(n, 1)
         self._pairs = (i, j)
         vertex = 2.0 * np.pi * np.arange(n) / n
@@ -189,11 +194,11 @@ class SafetyFilter:
             b.append(np.concatenate([D[:, None], q[i] - q[j]], axis=1).reshape(-1))
             cones.extend(clarabel.SecondOrderConeT(d + 1) for _ in range(len(i)))
             soft.extend(start + (d + 1) * np.arange(len(i)))  # the slack widens the cone: D + s
-        if self.max_speed is not None:  # (v_max, u_i) in a second-order cone per robot
+        if self._speed is not None:  # (v_max,i, u_i) in a second-order cone per robot
             rows = np.zeros((n, d + 1, n * d))
             rows[:, 1:] = -np.eye(n * d).reshape(n, d, n * d)
             A.append(rows.reshape(-1, n * d))
-            b.append(np.tile(np.concatenate([[self.max_speed], np.zeros(d)]), n))
+            b.append(np.concatenate([self._speed[:, None], np.zeros((n, d))], axis=1).reshape(-1))
             cones.extend(clarabel.SecondOrderConeT(d + 1) for _ in range(n))
         return np.concatenate(A), np.concatenate(b), cones, np.array(soft, dtype=int)
 
@@ -221,9 +226,9 @@ class SafetyFilter:
                 return self._stop(q, u_nom)
             x, slack = relaxed
             u, status = x.reshape(q.shape), SafetyStatus.RELAXED
-            if self.max_speed is not None:  # the speed limit exactly, whatever the tolerance
+            if self._speed is not None:  # each robot's speed limit exactly, whatever the tolerance
                 speed = np.linalg.norm(u, axis=1)
-                u = u * np.minimum(1.0, self.max_speed / np.maximum(speed, 1e-300))[:, None]
+                u = u * np.minimum(1.0, self._speed / np.maximum(speed, 1e-300))[:, None]
         self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack, status)
         return u
 
@@ -284,10 +289,11 @@ class SafetyFilter:
                 disc = np.maximum(aw * aw - ww * (aa - D * D), 0.0)
                 root = np.where(over, (-aw + np.sqrt(disc)) / np.where(over, ww, 1.0), 1.0)
                 best = min(best, float(np.min(np.clip(root, 0.0, 1.0))))
-        if self.max_speed is not None:
-            speed = float(np.max(np.linalg.norm(u, axis=1)))
-            if speed > self.max_speed:
-                best = min(best, self.max_speed / speed)
+        if self._speed is not None:  # (the same lambda as the fastest robot's for one limit)
+            speed = np.linalg.norm(u, axis=1)
+            over = speed > self._speed
+            if np.any(over):
+                best = min(best, float(np.min(self._speed[over] / speed[over])))
         return math.nextafter(best, 0.0) if best < 1.0 else best  # the root, rounded inwards
 
 

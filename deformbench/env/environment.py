@@ -16,7 +16,8 @@ Actions take one path, whatever their form (:meth:`Environment.command` shows it
 3. **Finiteness.** A well-formed action holding NaN or inf (a law that overflowed) is a failed
    control, not a malformed call: the step ends the episode as diverged ("the action held
    non-finite velocities", or turn rates) without running the plant, as any divergence does.
-4. **Saturation.** A robot faster than ``max_speed`` is slowed to it, its direction kept.
+4. **Saturation.** A robot faster than its ``max_speed`` (one limit for every robot, or one per
+   robot) is slowed to it, its direction kept.
 5. **Safety.** The safety filter (if any) turns the velocities into safe ones, fed the
    environment's private copy of the measured positions; ``Command.safety`` is what it did.
 
@@ -44,7 +45,7 @@ with seed s bit for bit.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, NamedTuple
 
 import dm_env
@@ -52,6 +53,7 @@ import numpy as np
 from dm_env import specs
 
 from deformbench import blas, seeds
+from deformbench.control.base import per_robot
 from deformbench.env.task import Task
 from deformbench.errors import ActionError, Diverged
 from deformbench.noise import Noise
@@ -74,7 +76,7 @@ class Command(NamedTuple):
     in this form (its parts are then validated, saturated and filtered like any action's).
 
     Attributes:
-        velocity: (N, d) velocities, m/s, each robot's speed bounded by max_speed (read-only
+        velocity: (N, d) velocities, m/s, each robot's speed bounded by its max_speed (read-only
             when the environment made it).
         turn_rate: gripper turn rates, rad/s ((N,) about z in the plane, (N, 3) angular
             velocities in 3D), when the policy turns them; else None.
@@ -100,7 +102,8 @@ class Environment(dm_env.Environment):
         seed: an integer (Python or NumPy, 0 to 2**32 - 1) or SeedSequence (each episode
             spawns its own streams from it), or a Generator every draw of every episode comes from.
         observations: the observation keys (default: all the plant supports).
-        max_speed: per-robot speed limit of the action, m/s (None: none).
+        max_speed: speed limit of the action, m/s: one number for every robot, or N (one per
+            robot); None: none.
         default_policy: what :meth:`default_policy` returns (the experiment's own law).
         safety: a :class:`~deformbench.control.safety.SafetyFilter` every command passes
             through, fed the measured positions (None: commands go as they are).
@@ -112,7 +115,8 @@ class Environment(dm_env.Environment):
 
     def __init__(self, plant, task: Task, *, control_every: int, steps: int, noise: Noise | None = None,
                  seed: int | np.random.SeedSequence | np.random.Generator = 0, observations=None,
-                 max_speed: float | None = None, default_policy=None, safety: SafetyFilter | None = None):
+                 max_speed: float | Sequence[float] | None = None, default_policy=None,
+                 safety: SafetyFilter | None = None):
         if int(control_every) != control_every or control_every < 1:
             raise ValueError(f"control_every must be an integer >= 1, got {control_every!r}")
         if int(steps) != steps or steps < 0:
@@ -124,10 +128,10 @@ class Environment(dm_env.Environment):
         self.noise.validate(self.N, self.dim)
         # gripper turn rates: about z in the plane, angular velocity vectors (world frame) in 3D
         self._turn_shape = (self.N,) if self.dim == 2 else (self.N, 3)
-        self.max_speed = max_speed
+        self.max_speed = self._limits(max_speed)
         # a command at the bound up to rounding (the laws saturate there themselves) passes as it is
-        self._speed_bound = None if max_speed is None else max_speed * (1.0 + 1e-12)
-        self._max_speed2 = None if max_speed is None else self._speed_bound**2
+        self._speed_bound = None if max_speed is None else self.max_speed * (1.0 + 1e-12)
+        self._max_speed2 = None if max_speed is None else float(np.min(self._speed_bound))**2
         self.select(observations)
         self._default_policy = default_policy
         self.safety = safety
@@ -290,10 +294,27 @@ class Environment(dm_env.Environment):
                 self._numbers(action["turn_rate"], 'the action\'s "turn_rate"',
                               f"{self._turn_shape} turn rates, rad/s", self._turn_shape))
 
+    def _limits(self, max_speed) -> float | np.ndarray | None:
+        """The validated speed limit: a float for every robot, a read-only (N,) array of one per
+        robot, or None (ValueError unless one or N positive numbers)."""
+        if max_speed is None:
+            return None
+        limit = per_robot(max_speed, self.N, "max_speed")
+        if isinstance(limit, float):
+            return limit
+        limit = limit.reshape(self.N)
+        limit.flags.writeable = False
+        return limit
+
     def _expected(self) -> str:
         """What every part of an action must hold, and the speed limit."""
-        limit = ("speeds are not limited" if self.max_speed is None
-                 else f"a robot faster than max_speed = {self.max_speed:g} m/s is slowed to it")
+        if self.max_speed is None:
+            limit = "speeds are not limited"
+        elif isinstance(self.max_speed, float):
+            limit = f"a robot faster than max_speed = {self.max_speed:g} m/s is slowed to it"
+        else:
+            each = ", ".join(f"{v:g}" for v in self.max_speed)
+            limit = f"a robot faster than its own max_speed (robots 0..{self.N - 1}: {each} m/s) is slowed to it"
         return f"Expected {_NUMBERS}; {limit}"
 
     def _numbers(self, value, what: str, spec: str, shape: tuple[int, ...]) -> np.ndarray:
@@ -315,14 +336,14 @@ class Environment(dm_env.Environment):
         raise ActionError(f"{what} must be {spec}; got {got}. {self._expected()}")
 
     def _saturate(self, v: np.ndarray) -> np.ndarray:
-        """Finite velocities (N, d) with each robot's speed at most max_speed, directions kept
-        (``v`` itself when none is faster)."""
+        """Finite velocities (N, d) with each robot's speed at most its max_speed, directions
+        kept (``v`` itself when none is faster)."""
         if self.max_speed is None:
             return v
         x = v.reshape(-1)
-        if x @ x > self._max_speed2:  # some robot may be too fast (each is when all are slow)
+        if x @ x > self._max_speed2:  # some robot may be too fast (none is below the lowest limit)
             speed = np.hypot.reduce(v, axis=1)  # no overflow, even at 1e200 m/s
-            if speed.max() > self._speed_bound:  # scale the faster ones down, directions kept
+            if np.any(speed > self._speed_bound):  # scale the faster ones down, directions kept
                 v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
         return v
 
@@ -366,14 +387,16 @@ class Environment(dm_env.Environment):
 
     # ----------------------------------------------------------------- specs
     def action_spec(self):
-        """(N, d) velocities, m/s, within +-max_speed per coordinate when it is set (the
-        environment also bounds each robot's speed by it); with policy orientation a dict that
-        adds ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s."""
+        """(N, d) velocities, m/s, within +-max_speed per coordinate when it is set: one scalar
+        bound for every robot, or (N, d) bounds whose row i is robot i's limit (the environment
+        also bounds each robot's speed by it); with policy orientation a dict that adds
+        ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s."""
         N, d = self.N, self.dim
         if self.max_speed is None:
             velocity = specs.Array((N, d), np.float64, name="velocity")
         else:
-            velocity = specs.BoundedArray((N, d), np.float64, -self.max_speed, self.max_speed, name="velocity")
+            bound = self.max_speed if isinstance(self.max_speed, float) else np.repeat(self.max_speed[:, None], d, 1)
+            velocity = specs.BoundedArray((N, d), np.float64, -bound, bound, name="velocity")
         if not self.task.turn_by_policy:
             return velocity
         return {"velocity": velocity, "turn_rate": specs.Array(self._turn_shape, np.float64, name="turn_rate")}

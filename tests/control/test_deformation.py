@@ -408,7 +408,7 @@ def test_phases_switch_at_their_end_times():
         (lambda c: control.Rotate(c, angle=1.0, k_r=0.5), "k_r must be a negative"),
         (lambda c: control.Track(c, H1=np.eye(3)), "(2, 2) matrix"),
         (lambda c: control.Track(c, H1=[[1, 0], [0, 2]]), "must be a similarity"),
-        (lambda c: control.Standard(c, max_speed=0), "max_speed must be a positive"),
+        (lambda c: control.Standard(c, max_speed=0), "max_speed must be one or N = 4 positive numbers"),
         (lambda c: control.Standard(c, centroid_velocity=[1.0]), "centroid_velocity must be 2"),
         (lambda c: control.Standard(np.zeros((4, 2))), "c_s = 0"),
     ],
