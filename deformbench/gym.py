@@ -53,8 +53,9 @@ class DeformbenchEnv(gymnasium.Env):
     Spaces: the observation is a dict of float64 arrays, one per key (q (N, d), t (), gamma (),
     ... as :mod:`deformbench.env.task` lists them), each an unbounded Box. The action is the
     (N, d) velocity command (d = 2 or 3), m/s, a Box within +-max_speed when the experiment
-    sets one (row i within robot i's own limit when it sets one per robot), or a Dict adding ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s, when it
-    sets ``grippers.orientation: policy``.
+    sets one (row i within robot i's own limit when it sets one per robot), or a Dict adding
+    ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s, when it sets
+    ``grippers.orientation: policy``.
 
     Episodes: a step runs one controller period (:attr:`control_dt`). ``truncated`` at the
     experiment's duration; ``terminated`` when the simulation diverges, with the reason in
