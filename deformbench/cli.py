@@ -484,7 +484,9 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
                    help="run every law at seeds 0..N-1 (default: 10)")
     p.add_argument("--with", dest="variants", action="append", default=[], metavar="KEY=V1,V2",
                    help="also compare every law at each of these values of KEY (repeatable; a "
-                        "column per law and value past the first), e.g. 'safety=null,{min_distance: 0.3}'")
+                        "column per law and value past the first); values are YAML and a comma inside "
+                        "brackets does not split, e.g. 'safety=null,{min_distance: 0.3}' or, one limit "
+                        "per robot, 'team.max_speed=[0.15,0.2],[0.3,0.4]'")
     p.add_argument("--paired", metavar="BASE", help="also compare every other law (or arm) with BASE trial by "
                    "trial (a seed at one value of each --with axis): the mean and 95 %% interval of the "
                    "relative difference x / x_BASE - 1 of each metric, in table.md")
@@ -500,7 +502,8 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
     deformbench compare compare_kinematic --out runs/cmp --resume
     deformbench compare compare_ring --seeds 10 --with 'safety=null,{min_distance: 0.1}'
     deformbench compare compare_ring --with 'force_feedback=null,{limit: 1.0}'
-    deformbench compare journal_sheet --seeds 5 --with 'team.max_speed=0.15,0.3' --paired U_f
+    deformbench compare journal_sheet --seeds 5 --paired U_f \\
+        --with 'team.max_speed=[0.15,0.1125,0.1875,0.135],[0.3,0.225,0.375,0.27]'
     """, _compare_arguments)
 def _compare(args) -> int:
     from deformbench import compare
