@@ -77,15 +77,14 @@ def saturate(u: np.ndarray, max_speed: float | np.ndarray) -> np.ndarray:
     array. A row at or below its limit is left exactly as it is.
     """
     speed = np.hypot(u[:, 0], u[:, 1]) if u.shape[1] == 2 else np.sqrt(np.einsum("ij,ij->i", u, u))
-    if isinstance(max_speed, np.ndarray):
-        limit = max_speed.reshape(-1)
+    limit = max_speed
+    if isinstance(limit, np.ndarray):
+        limit = limit.reshape(-1)
         if limit.shape != speed.shape:
             raise ValueError(f"max_speed must be one number or N = {speed.size} (one per robot), "
                              f"got {limit.size}")
-        if np.any(speed > limit):
-            u *= (limit / np.maximum(speed, limit))[:, None]  # exactly 1 for the slower ones
-    elif speed.max() > max_speed:
-        u *= (max_speed / np.maximum(speed, max_speed))[:, None]  # exactly 1 for the slower ones
+    if np.any(speed > limit):
+        u *= (limit / np.maximum(speed, limit))[:, None]  # exactly 1 for the slower ones
     return u
 
 
