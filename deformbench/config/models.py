@@ -535,8 +535,7 @@ class DecoupledPhase(_Turning):
     alpha_hd: Annotated[Weight, Field(description=(
         "weight of U_Hd = H_d C_b - Q_b (eq. 21), H_d = s_d R_d from size and angle_deg (3D: about "
         "axis), 1/s; the journal's rotation and size control for 3D teams"))] = 0.0
-    centroid: Annotated[Point | None, Field(description=(
-        "target centroid q_0d [x, y] (3D team: [x, y, z]), m (null: free)"))] = None
+    centroid: Annotated[Point | None, Field(description="target centroid q_0d, m (null: free)")] = None
     angle_deg: Annotated[AngleDeg | None, Field(description=(
         "target angle theta_d of H, degrees (null: free); 3D teams: of R_d about axis"))] = None
     size: Annotated[Size | None, Field(description=(
@@ -856,8 +855,7 @@ class Config(Section):
                                            description="sampling of timeseries.npz")]
     reward: Annotated[RewardSection, Field(default_factory=RewardSection,
                                            description="the reward of deformbench.env")]
-    safety: Annotated[SafetySection | None, Field(description=(
-        "a safety filter on every command (null: none)"))] = None
+    safety: Annotated[SafetySection | None, Field(description="a safety filter on every command (null: none)")] = None
     force_feedback: Annotated[ForceFeedbackSection | None, Field(description=(
         "force feedback on the team's scale (simulator: mujoco; null: none)"))] = None
     sweep: Annotated[SweepSection | None, Field(description=(

@@ -167,10 +167,10 @@ class Standard(Controller):
 
 @register("rotation_preserving")
 class RotationPreserving(_Planar):
-    """Rotation-preserving law u_i = k_c (w_i H c_io - q_io), w_i > 0 (eq. 20, Prop. 4).
-
-    Args:
-        w: one positive weight or N of them (default 1: the standard law).
+    """Rotation-preserving law u_i = k_c (w_i H c_io - q_io), w_i > 0 (eq. 20): the angle
+    alpha_h of H stays constant for any weights (Prop. 4), and the weights w set how fast each
+    robot pulls toward its place in H C (w = 1 everywhere is the standard law). Pass ``w``, one
+    positive weight or N of them.
     """
 
     def __init__(self, shape, *, w=1.0, **kwargs):
