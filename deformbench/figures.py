@@ -18,6 +18,7 @@ the object where the grasp errors of a planar one are.
 
 from __future__ import annotations
 
+import functools
 import io
 import math
 
@@ -126,47 +127,122 @@ def _draw(Figure, data, config: Config, status: str):
             _phases(ax[key], config, span, label=key in ("sizes", "gamma"))
             ax[key].set_xlabel("t (s)")
             ax[key].grid(alpha=0.3)
+    for a in fig.axes:
+        _ticks_in_view(a)
     return fig
+
+
+def _ticks_in_view(ax) -> None:
+    """Major ticks of a planar ``ax`` only inside its view: matplotlib's locators add one beyond
+    each end, which it builds (a tick is five artists) but does not draw."""
+    if ax.name == "3d":
+        return
+    in_view = _in_view_locator()
+    for axis in (ax.xaxis, ax.yaxis):  # a twin shares its host's x locator: wrapped once
+        if not isinstance(axis.get_major_locator(), in_view):
+            axis.set_major_locator(in_view(axis.get_major_locator()))
+
+
+@functools.cache
+def _in_view_locator():
+    """A matplotlib Locator class: the ticks of another locator inside the axis' view."""
+    from matplotlib.ticker import Locator
+
+    class InView(Locator):
+        def __init__(self, inner):
+            self.inner = inner
+
+        def set_axis(self, axis):
+            super().set_axis(axis)
+            self.inner.set_axis(axis)
+
+        def __call__(self):
+            locs = np.asarray(self.inner())
+            scale = self.axis.get_transform()
+            lo, hi = np.sort(scale.transform(np.asarray(self.axis.get_view_interval())))
+            at = scale.transform(locs)
+            tol = 1e-10 * (hi - lo)  # matplotlib's own tolerance for drawing a tick (Axis._update_ticks)
+            return locs[(at >= lo - tol) & (at <= hi + tol)]
+
+    return InView
 
 
 #: Snapshots of object and robots in the top row of a physics figure (as in the paper's Fig. 2).
 SNAPSHOTS = 6
 
 
+#: Gap between two snapshot panels, a share of a panel's width.
+SNAPSHOT_GAP = 0.08
+
+
 def _snapshots(fig, cell, data, config: Config) -> None:
-    """Object (line) and robots (dots, robot 0 a square) at evenly spaced times, one panel each."""
+    """Object (line) and robots (dots, robot 0 a square) at evenly spaced times, one panel each.
+
+    The panels share one Axes without ticks (one Axes' cost, not one a panel): panel n is the
+    square [n (1 + gap) w, n (1 + gap) w + w] x [0, w] of its data space, w the side of the box
+    around the row's object and robots, with a rectangle as its border and its time as a text
+    above; each snapshot is translated into its panel, and each kind of mark of all panels is
+    one line (NaN rows between panels)."""
+    from matplotlib.patches import Rectangle
+
     t, obj, q = data["t"], data["object"], data["q"]
     picks = np.unique(np.linspace(0, len(t) - 1, SNAPSHOTS).round().astype(int))
-    cells = cell.subgridspec(1, len(picks), wspace=0.08)
     xy = np.concatenate([obj[picks, :, :2].reshape(-1, 2), q[picks].reshape(-1, 2)])
     lo, hi = xy.min(axis=0), xy.max(axis=0)
-    centre, half = (lo + hi) / 2, 0.55 * float(np.max(hi - lo)) + 1e-3
-    for n, k in enumerate(picks):
-        ax = fig.add_subplot(cells[n])
-        _object(ax, obj[k, :, :2], config)
-        ax.scatter(q[k, 1:, 0], q[k, 1:, 1], s=30, color="C0", zorder=3, edgecolors="k", linewidths=0.5)
-        ax.scatter(q[k, :1, 0], q[k, :1, 1], s=45, marker="s", color="C0", zorder=4, edgecolors="k")
-        if "ghost" in data:
-            ax.scatter(data["ghost"][k, :, 0], data["ghost"][k, :, 1], s=18, color="C2", marker="x", zorder=2)
-        ax.set_xlim(centre[0] - half, centre[0] + half)
-        ax.set_ylim(centre[1] - half, centre[1] + half)
-        ax.set_aspect("equal")
-        ax.set_xticks([])
-        ax.set_yticks([])
-        ax.set_title(f"t = {t[k]:.3g} s", fontsize=9)
-        if n == 0:
-            ax.set_xlabel("orange: object; dots: robots (square: 0); x: H c_io + q_o", fontsize=8)
+    half = 0.55 * float(np.max(hi - lo)) + 1e-3
+    corner, side = (lo + hi) / 2 - half, 2 * half  # the row's box: its corner (2,) and side
+    lefts = np.arange(len(picks)) * (1 + SNAPSHOT_GAP) * side  # (P,) each panel's left edge
+    shifts = np.column_stack([lefts, np.zeros_like(lefts)]) - corner  # (P, 2) the row's box into each panel
+    ax = fig.add_subplot(cell)
+    ax.set_axis_off()
+    closed, style = _object_style(config)
+    ax.plot(*_panels([_close(v) if closed else v for v in obj[picks, :, :2] + shifts[:, None]]).T, **style)
+    robots = q[picks] + shifts[:, None]  # (P, N, 2)
+    ax.plot(*_panels(robots[:, 1:]).T, "o", ms=math.sqrt(30), color="C0", mec="k", mew=0.5, zorder=3)
+    ax.plot(*_panels(robots[:, :1]).T, "s", ms=math.sqrt(45), color="C0", mec="k", mew=1.0, zorder=4)
+    if "ghost" in data:  # a mark outside its panel is not drawn (the panel clipped it)
+        ghost = data["ghost"][picks] - corner  # (P, N, 2) in the row's box
+        outside = np.any((ghost < 0.0) | (ghost > side), axis=-1, keepdims=True)
+        ghost = np.where(outside, np.nan, ghost + lefts[:, None, None] * [1.0, 0.0])
+        ax.plot(*_panels(ghost).T, "x", ms=math.sqrt(18), color="C2", mew=1.0, zorder=2)
+    for left, k in zip(lefts, picks):
+        ax.add_patch(Rectangle((left, 0.0), side, side, fill=False, lw=0.8, zorder=5, clip_on=False))
+        ax.annotate(f"t = {t[k]:.3g} s", (left + half, side), xytext=(0, 6), textcoords="offset points",
+                    ha="center", va="bottom", fontsize=9)
+    ax.annotate("orange: object; dots: robots (square: 0); x: H c_io + q_o", (0.0, 0.0), xytext=(0, -4),
+                textcoords="offset points", ha="left", va="top", fontsize=8)
+    ax.set_xlim(0.0, lefts[-1] + side)
+    ax.set_ylim(0.0, side)
+    ax.set_aspect("equal")
 
 
-def _object(ax, v: np.ndarray, config: Config) -> None:
-    """The object's vertices v, (V, 2) on a planar axes or (V, 3) on a 3D one: a line along a rod,
-    a closed line around a ring (of one row), dots over a sheet, a bar and a two-row MSM ring."""
+def _panels(points) -> np.ndarray:
+    """The points of each panel, a sequence of (K_n, 2), as one (sum K_n + P - 1, 2) array with a
+    NaN row between panels (a line breaks there)."""
+    gap = np.full((1, 2), np.nan)
+    return np.concatenate([part for p in points for part in (gap, p)][1:])
+
+
+def _close(v: np.ndarray) -> np.ndarray:
+    """(V + 1, d) the closed line through the vertices v, (V, d)."""
+    return np.vstack([v, v[:1]])
+
+
+def _object_style(config: Config) -> tuple[bool, dict]:
+    """How the object of ``config`` is drawn: (whether its line is closed, the ``plot`` keywords):
+    a line along a rod, a closed line around a ring (of one row), dots over a sheet, a bar and a
+    two-row MSM ring."""
     obj = getattr(config, "object", None)
     kind = getattr(obj, "kind", "rod")
     if kind in ("sheet", "bar") or (kind == "ring" and obj.model == "msm" and obj.msm_key("rows") > 1):
-        ax.plot(*v.T, ".", color="C1", ms=2)
-    else:
-        ax.plot(*(np.vstack([v, v[:1]]) if kind == "ring" else v).T, "-", color="C1", lw=2)
+        return False, {"ls": "none", "marker": ".", "color": "C1", "ms": 2}
+    return kind == "ring", {"ls": "-", "color": "C1", "lw": 2}
+
+
+def _object(ax, v: np.ndarray, config: Config) -> None:
+    """The object's vertices v, (V, 2) on a planar axes or (V, 3) on a 3D one (:func:`_object_style`)."""
+    closed, style = _object_style(config)
+    ax.plot(*(_close(v) if closed else v).T, **style)
 
 
 def _physics(ax, data, colors) -> None:

@@ -1,5 +1,6 @@
 """figure.png's drawing shortcuts: curves decimated to their per-pixel-column envelope, log-axis
-tick labels in plain text, minor ticks only on a log axis of few decades."""
+tick labels in plain text, minor ticks only on a log axis of few decades, the snapshot row as one
+Axes without ticks, major ticks only inside the view."""
 
 from __future__ import annotations
 
@@ -51,3 +52,55 @@ def test_a_log_axis_has_minor_ticks_only_over_few_decades(decades, minor):
     figures._log_scale(ax, values)
     assert ax.get_yscale() == "log"
     assert isinstance(ax.yaxis.get_minor_locator(), NullLocator) is not minor
+
+
+SQUARE = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nteam:\n"
+          "  shape: {points: [[0, 0], [1, 0], [1, 1], [0, 1]]}\n"
+          "  initial: {random: {spread: 2.0}}\n"
+          "phases:\n  - {strategy: standard}\n")
+
+
+@pytest.fixture(scope="module")
+def planar(tmp_path_factory):
+    """A planar run with a synthesised object (a rod of 9 vertices): a snapshot row."""
+    from deformbench import config, runner
+    from tests.support import write
+
+    cfg = config.load(write(tmp_path_factory.mktemp("fig"), SQUARE))
+    data = runner.execute(cfg).data
+    rng = np.random.default_rng(3)
+    return cfg, data | {"object": data["q"][:, :1] + rng.normal(size=(len(data["t"]), 9, 2)) * 0.2}
+
+
+def test_the_snapshot_row_is_one_axes_without_ticks_of_translated_panels(planar):
+    cfg, data = planar
+    fig = figures.draw(data, cfg)
+    (row,) = [a for a in fig.axes if not a.axison]
+    assert len(fig.axes) == 8  # the row, six main axes and the sizes' twin
+    t, picks = data["t"], np.unique(np.linspace(0, len(data["t"]) - 1, figures.SNAPSHOTS).round().astype(int))
+    assert [text.get_text() for text in row.texts][:-1] == [f"t = {t[k]:.3g} s" for k in picks]
+    rod, robots, robot0 = row.get_lines()
+    xy = np.concatenate([data["object"][picks].reshape(-1, 2), data["q"][picks].reshape(-1, 2)])
+    half = 0.55 * np.max(xy.max(0) - xy.min(0)) + 1e-3
+    corner, side = (xy.min(0) + xy.max(0)) / 2 - half, 2 * half
+    panels = np.split(rod.get_xydata(), np.flatnonzero(np.isnan(rod.get_xydata()[:, 0])))
+    assert len(panels) == len(picks) == len(row.patches)
+    for n, (k, panel, border) in enumerate(zip(picks, panels, row.patches)):
+        left = n * (1 + figures.SNAPSHOT_GAP) * side
+        np.testing.assert_allclose(panel[n > 0:], data["object"][k] - corner + [left, 0.0], atol=1e-12)
+        assert border.get_xy() == pytest.approx((left, 0.0)) and border.get_width() == pytest.approx(side)
+    np.testing.assert_allclose(robot0.get_xydata()[::2], data["q"][picks, 0] - corner
+                               + np.c_[np.arange(len(picks)) * (1 + figures.SNAPSHOT_GAP) * side, 0 * picks])
+
+
+def test_major_ticks_are_built_only_inside_the_view(planar):
+    import io
+
+    cfg, data = planar
+    fig = figures.draw(data, cfg)
+    fig.savefig(io.BytesIO(), format="png", dpi=figures.DPI)
+    for a in fig.axes:
+        for axis in (a.xaxis, a.yaxis) if a.axison else ():
+            lo, hi = sorted(axis.get_view_interval())
+            locs = axis.get_majorticklocs()
+            assert len(locs) >= 2 and np.all((locs >= lo - 1e-9 * (hi - lo)) & (locs <= hi + 1e-9 * (hi - lo)))
