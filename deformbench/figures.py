@@ -50,10 +50,18 @@ def shapes(config: Config) -> dict[str, tuple]:
 
 
 def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") -> bytes:
-    """The figure of a run as PNG bytes (see :func:`draw`)."""
-    buf = io.BytesIO()
+    """The figure of a run as PNG bytes (see :func:`draw`), RGB: the figure is opaque, and an
+    alpha channel a quarter more to compress."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    canvas = FigureCanvasAgg(draw(data, config, status))
+    canvas.figure.set_dpi(DPI)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's data overflows
-        draw(data, config, status).savefig(buf, format="png", dpi=DPI, pil_kwargs={"compress_level": 1})
+        canvas.draw()
+    rgb = np.asarray(canvas.buffer_rgba())[..., :3]
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(rgb)).save(buf, format="png", compress_level=1, dpi=(DPI, DPI))
     return buf.getvalue()
 
 
@@ -88,7 +96,7 @@ def _draw(Figure, data, config: Config, status: str):
     physics = held and "grasp_force" in data  # the grasp readouts of a physics run
     snapshots = held and planar  # a 3D team's object is drawn in its 3D views
     rows = [0.75] * snapshots + [1, 1] + [1] * physics
-    fig = Figure(figsize=(16, 9.5 / 2 * sum(rows)))
+    fig = Figure(figsize=(16, 9.5 / 2 * sum(rows)), facecolor="white")  # opaque: png() drops alpha
     outer = fig.add_gridspec(len(rows), 1, height_ratios=rows, left=0.05, right=0.96,
                              top=1 - 1.15 / fig.get_figheight(), bottom=0.06 * 9.5 / fig.get_figheight(),
                              hspace=0.38)
@@ -517,7 +525,7 @@ def _distances(ax, data, colors) -> None:
     if 0.0 < top < math.inf:
         ax.set_ylim(0.0, 1.3 * top)
     ax.set_ylabel("distance (m)")
-    ax.legend(loc="best", fontsize=8, ncols=2)
+    ax.legend(loc="upper right", fontsize=8, ncols=2)  # above every distance (ylim 1.3 x the largest)
 
 
 def envelope(t: np.ndarray, y: np.ndarray, columns: int) -> np.ndarray:
