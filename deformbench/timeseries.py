@@ -49,6 +49,9 @@ WHEN: dict[str, tuple[str, Callable[..., bool]]] = {
     "floor": ("physics with a floor", lambda c: _physics(c) and c.scene_spec().floor is not None),
     "safety": ("with a safety filter", lambda c: c.safety is not None),
     "force feedback": ("with force feedback", lambda c: c.force_feedback is not None),
+    "double integrator": ("double integrators", lambda c: c.team.model == "double_integrator"),
+    "unicycle": ("unicycles", lambda c: c.team.model == "unicycle"),
+    "dynamics": ("double integrators, unicycles", lambda c: c.team.model != "single_integrator"),
 }
 
 
@@ -141,6 +144,12 @@ _KEYS = (
         "the most severe safety status since the previous sample: 0 ok, 1 active, 2 relaxed, 3 fallback",
         np.int8),
     Key("feedback_scale", ("T",), "1", "force feedback", "the team's scale sigma under force feedback"),
+    Key("velocity", ("T", "N", "d"), "m/s", "double integrator", "robot velocities v (team.dynamics, docs/dynamics.md)"),
+    Key("heading", ("T", "N"), "rad", "unicycle",
+        "robot headings th (counter-clockwise from +x); q holds the offset points ahead of the axles"),
+    Key("at_limit", ("T",), "-", "dynamics",
+        "1 where a limit (max_accel, max_turn_rate, max_wheel_speed) clipped some robot's input in a step "
+        "since the previous sample, else 0", np.int8),
 )
 
 #: Every declared key by name, in declaration order.

@@ -29,6 +29,8 @@ RUNS = {
     "rod with force feedback": ("paper_fig2_rod", 0.001, ["render.enabled=false", "object.vertices=12",
                                                          "force_feedback={limit: 1.0}"]),
     "kinematic MSM sheet": ("msm_sheet", 0.01, ["render.enabled=false"]),
+    "3D double integrators": ("kinematic_3d", 0.01, ["team.dynamics={model: double_integrator, velocity_gain: 20}"]),
+    "unicycles": ("unicycle_pentagon", 0.01, []),
 }
 
 

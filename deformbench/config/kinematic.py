@@ -14,6 +14,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, PrivateAttr, model_validator
 
+from deformbench import timeseries
 from deformbench.config import cost
 from deformbench.config.models import SIMULATORS, Config, KinematicTeam, fail
 from deformbench.config.objects import ObjectSpec, RenderSection, check_frame_rate
@@ -47,7 +48,8 @@ class KinematicConfig(Config):
         return self
 
     def _resolve_simulator(self) -> None:
-        """The object's and the video's cross-checks, and the grasp."""
+        """The dynamics', the object's and the video's cross-checks, and the grasp."""
+        self._check_dynamics()
         if self.render is not None and self.render.enabled and self.object is None:
             raise fail("a video of point robots draws their object: add an MSM object (object.model: msm) "
                        "or set render.enabled: false", "render", "enabled")
@@ -66,6 +68,22 @@ class KinematicConfig(Config):
         except ValueError as exc:
             raise fail(str(exc), "object", "drag") from None
         self._grasp = self._resolve_grasp()
+
+    def _check_dynamics(self) -> None:
+        """Refuse a velocity tracking that overshoots in one step (velocity_gain dt > 1) and
+        dynamics with an MSM object (its particles follow single integrators only, for now)."""
+        dynamics = self.team.dynamics
+        if dynamics is None or dynamics.model == "single_integrator":
+            return
+        gain = dynamics.velocity_gain
+        if gain is not None and gain * self.dt > 1.0:
+            raise fail(f"velocity_gain {gain:g} /s with dt = {self.dt:g} s is k_v dt = {gain * self.dt:.3g} > 1: "
+                       "each step would overshoot the commanded velocity (and diverge at 2); lower velocity_gain "
+                       f"to at most {1.0 / self.dt:g} or lower dt", "team", "dynamics", "velocity_gain")
+        if self.object is not None:
+            raise fail(f"an MSM object is carried by single integrators only: a {dynamics.model} team with an "
+                       "object is not yet available; remove team.dynamics or the object", "team", "dynamics",
+                       "model")
 
     def _resolve_grasp(self) -> tuple[int, ...]:
         """The particle each robot holds: object.grasp, or the nearest to its start."""
@@ -111,12 +129,15 @@ class KinematicConfig(Config):
         return 7 * (self.object.vertex_count + 2 * self.N)
 
     def _sample_values(self) -> int:
-        """The point robots' numbers of a sample plus, with an object, its vertices (V, 3), the
-        ghost markers (N, d) and the render state."""
-        base = super()._sample_values()
+        """The point robots' numbers of a sample, their own records per robot
+        (:func:`deformbench.timeseries.robot_values`: the velocities or headings of robots with
+        dynamics, the ghost markers with an object), at_limit with dynamics and, with an object,
+        its vertices (V, 3) and the render state."""
+        base = (super()._sample_values() + timeseries.robot_values(self) * self.N
+                + (self.team.model != "single_integrator"))
         if self.object is None:
             return base
-        return base + 3 * self.object.vertex_count + self.N * self.dim + self.render_state_size()
+        return base + 3 * self.object.vertex_count + self.render_state_size()
 
     def _step_cost(self) -> tuple[float, str, str]:
         """Point robots, or point robots carrying an MSM object (:data:`~deformbench.config.cost.

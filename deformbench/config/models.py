@@ -53,6 +53,7 @@ __all__ = [
     "Config",
     "ControllerSection",
     "DecoupledPhase",
+    "DynamicsSection",
     "FixSizePhase",
     "ForceFeedbackSection",
     "KinematicInitial",
@@ -203,12 +204,97 @@ class ShapeSection(Section):
         return self._shape.c
 
 
+#: A positive limit or rate of a robot's dynamics (null: none).
+Limit = _between(0.0, 1e6, lo_open=True)
+#: The keys of :class:`DynamicsSection` each model takes beyond ``model`` (docs/dynamics.md).
+DYNAMICS_KEYS = {
+    "single_integrator": (),
+    "double_integrator": ("velocity_gain", "max_accel"),
+    "unicycle": ("offset", "max_turn_rate", "max_wheel_speed", "wheel_base", "heading0_deg"),
+}
+#: The key each model cannot run without.
+_DYNAMICS_NEEDS = {"double_integrator": "velocity_gain", "unicycle": "offset"}
+
+
+class DynamicsSection(Section):
+    """How each robot moves under the law's velocity command u (docs/dynamics.md): the paper's
+    single integrator (dq/dt = u), a double integrator tracking u (a = k_v (u - v), clipped to
+    max_accel) or a unicycle steering its offset point at u (the Robotarium's diffeomorphism,
+    then the turn-rate and wheel-speed limits). Kinematic simulator only; unicycles in the plane."""
+
+    model: Annotated[Literal["single_integrator", "double_integrator", "unicycle"], Field(description=(
+        "single_integrator: the velocity as commanded (eq. 1); double_integrator: dv/dt = a; unicycle: "
+        "forward speed and turn rate"))] = "single_integrator"
+    velocity_gain: Annotated[Limit | None, Field(description=(
+        "double_integrator: k_v of the velocity tracking a = k_v (u - v), 1/s; at most 1 / dt"))] = None
+    max_accel: Annotated[Limit | None, Field(description=(
+        "double_integrator: the largest |a| of each robot, m/s^2, direction kept (null: none)"))] = None
+    offset: Annotated[Limit | None, Field(description=(
+        "unicycle: the distance l of the steered point ahead of the wheels' axle centre, m: "
+        "v = cos th ux + sin th uy, w = (-sin th ux + cos th uy) / l"))] = None
+    max_turn_rate: Annotated[Limit | None, Field(description=(
+        "unicycle: the largest |w|, rad/s (null: none)"))] = None
+    max_wheel_speed: Annotated[Limit | None, Field(description=(
+        "unicycle: the largest wheel speed |v +- w wheel_base / 2|, m/s, v and w scaled down together "
+        "(null: none)"))] = None
+    wheel_base: Annotated[Limit | None, Field(description=(
+        "unicycle: the distance between the wheels, m (with max_wheel_speed)"))] = None
+    heading0_deg: Annotated[
+        Annotated[AngleDeg, Tag("as:number")] | Annotated[list[AngleDeg], Field(min_length=1), Tag("as:list")],
+        Discriminator(lambda v: "as:list" if isinstance(v, list) else "as:number"),
+        Field(description="unicycle: the initial heading of every robot, or a list of N, degrees "
+                          "(counter-clockwise from +x)"),
+    ] = 0.0
+
+    @model_validator(mode="after")
+    def _keys(self):
+        takes = DYNAMICS_KEYS[self.model]
+        for key in sorted(self.model_fields_set - {"model"} - set(takes)):
+            owner = next(m for m, keys in DYNAMICS_KEYS.items() if key in keys)
+            raise fail(f"{key} is a {owner} key, and model is {self.model}: remove it or set model: {owner}", key)
+        need = _DYNAMICS_NEEDS.get(self.model)
+        if need is not None and getattr(self, need) is None:
+            raise fail(f"missing: a {self.model} needs {need} ({type(self).model_fields[need].description})", need)
+        if (self.max_wheel_speed is None) != (self.wheel_base is None):
+            given, other = ("max_wheel_speed", "wheel_base") if self.wheel_base is None else \
+                ("wheel_base", "max_wheel_speed")
+            raise fail(f"{given} needs {other}: the wheel speeds are v +- w wheel_base / 2; give both or "
+                       "neither", other)
+        return self
+
+    def headings(self, n: int) -> np.ndarray:
+        """(n,) the initial headings, rad."""
+        return np.radians(np.broadcast_to(np.asarray(self.heading0_deg, dtype=float), (n,))).copy()
+
+
 class Team(Section):
-    """The robots: their desired geometry and an optional speed limit."""
+    """The robots: their desired geometry, an optional speed limit and their dynamics."""
 
     shape: Annotated[ShapeSection, Field(description="desired geometry {c_i}")]
     max_speed: Annotated[_between(0.0, 1e3, lo_open=True) | None,
                          Field(description="per-robot speed limit, m/s (null: none)")] = None
+    dynamics: Annotated[DynamicsSection | None, Field(description=(
+        "how each robot moves under the velocity command (docs/dynamics.md; null: a single integrator, "
+        "eq. 1)"))] = None
+
+    @model_validator(mode="after")
+    def _dynamics(self):
+        dynamics = self.dynamics
+        if dynamics is None:
+            return self
+        if dynamics.model == "unicycle" and self.dim != 2:
+            raise fail("a unicycle drives in the plane: give team.shape 2D points [x, y], or use model: "
+                       "double_integrator for a 3D team", "dynamics", "model")
+        headings = dynamics.heading0_deg
+        if isinstance(headings, list) and len(headings) != self.N:
+            raise fail(f"{len(headings)} initial headings for a team of {self.N} robots: give one heading, or "
+                       "one per robot", "dynamics", "heading0_deg")
+        return self
+
+    @property
+    def model(self) -> str:
+        """The robots' dynamics model (single_integrator without a dynamics section)."""
+        return "single_integrator" if self.dynamics is None else self.dynamics.model
 
     @property
     def N(self) -> int:

@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
-from pydantic import Field, PrivateAttr
+from pydantic import Field, PrivateAttr, model_validator
 
 from deformbench import timeseries
 from deformbench.config import cost
@@ -75,6 +75,14 @@ class MujocoTeam(Team):
 
     initial: Annotated[Literal["from_object"], Field(
         description="robots start where they hold the object")] = "from_object"
+
+    @model_validator(mode="after")
+    def _no_dynamics(self):
+        if self.dynamics is not None:
+            raise fail("team.dynamics is not yet available in physics: MuJoCo's grippers are mocap bodies that "
+                       "take the commanded velocity at once (single integrators; actuated bases come next, "
+                       "issue 23); remove team.dynamics, or run it with simulator: kinematic", "dynamics")
+        return self
 
 
 class MujocoConfig(Config):

@@ -1,12 +1,14 @@
 """The kinematic simulator: the paper's point robots, dq_i/dt = u_i (eq. 1), by explicit Euler,
-optionally carrying a Meshless Shape Matching object (:mod:`deformbench.msm`).
+optionally carrying a Meshless Shape Matching object (:mod:`deformbench.msm`), or robots with
+dynamics (``team.dynamics``, docs/dynamics.md) driven by the same velocity commands.
 
-Its plants (:class:`KinematicPlant`, and :class:`MsmPlant` with an object), its initial draws
-(:class:`FixedStart`, :class:`RandomStart`, from ``team.initial``) and its
-:class:`~deformbench.sim.Simulator` entry (:data:`SIMULATOR`): no grippers; with an object, its
-particles are recorded (``object``, ``ghost``, ``render_state``) and rendered through the
-physics video path (:mod:`deformbench.physics.particles`). A run of point robots in a few lines
-is :func:`deformbench.kinematic.simulate`.
+Its plants (:class:`KinematicPlant`, :class:`MsmPlant` with an object, :class:`DoubleIntegratorPlant`
+and :class:`UnicyclePlant`), its initial draws (:class:`FixedStart`, :class:`RandomStart`, from
+``team.initial``) and its :class:`~deformbench.sim.Simulator` entry (:data:`SIMULATOR`): no
+grippers; with an object, its particles are recorded (``object``, ``ghost``, ``render_state``)
+and rendered through the physics video path (:mod:`deformbench.physics.particles`); with
+dynamics, the robots' velocities or headings and ``at_limit``. A run of point robots in a few
+lines is :func:`deformbench.kinematic.simulate`.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from deformbench import blas, msm, sim
+from deformbench import blas, dynamics, msm, sim
 from deformbench.config import KinematicConfig, topology
 from deformbench.config.objects import RenderSection
 from deformbench.errors import ConfigError
@@ -23,8 +25,8 @@ from deformbench.measures import ObjectMeasure
 from deformbench.recorder import Recorder, blocks
 from deformbench.shape import Shape, as_points, distances
 
-__all__ = ["MAX_DRAWS", "SIMULATOR", "FixedStart", "KinematicPlant", "MsmPlant", "RandomStart", "initial", "plant",
-           "recording", "render", "render_shapes"]
+__all__ = ["MAX_DRAWS", "SIMULATOR", "DoubleIntegratorPlant", "FixedStart", "KinematicPlant", "MsmPlant", "RandomStart",
+           "UnicyclePlant", "initial", "plant", "recording", "render", "render_shapes"]
 
 
 class KinematicPlant:
@@ -52,7 +54,7 @@ class KinematicPlant:
         return {"q": self.q, "dt": self.dt, "v": self._v, "q0": self._q0}
 
     def __setstate__(self, state: dict) -> None:
-        self.__init__(state["q"], state["dt"])
+        KinematicPlant.__init__(self, state["q"], state["dt"])
         self._v, self._q0 = state["v"], state["q0"]
 
     def reset(self, q0=None) -> None:
@@ -127,8 +129,7 @@ class MsmPlant(KinematicPlant):
         return super().__getstate__() | {"body": self.body, "grasp": self.grasp, "boundary": self._boundary}
 
     def __setstate__(self, state: dict) -> None:
-        KinematicPlant.__init__(self, state["q"], state["dt"])
-        self._v, self._q0 = state["v"], state["q0"]
+        super().__setstate__(state)
         self.body, self.grasp, self._boundary = state["body"], state["grasp"], state["boundary"]
 
     def _place(self) -> None:
@@ -162,6 +163,144 @@ class MsmPlant(KinematicPlant):
         """(B,) the particle indices along the object's boundary, and whether it is closed (as
         :meth:`deformbench.physics.MujocoPlant.boundary`)."""
         return self._boundary
+
+
+class _Limited:
+    """The flag of a plant whose inputs meet limits: whether some robot's input was clipped."""
+
+    at_limit: bool = False
+
+    def take_at_limit(self) -> bool:
+        """Whether some robot's input was clipped at a limit in a step since the last call (or
+        the last reset); clears the flag."""
+        clipped, self.at_limit = self.at_limit, False
+        return clipped
+
+
+class DoubleIntegratorPlant(_Limited, KinematicPlant):
+    """N double integrators, dq/dt = v, dv/dt = a, tracking the held velocity command u: at every
+    step a = k_v (u - v), each robot's clipped to norm max_accel (direction kept), held over the
+    step by the exact update (:func:`deformbench.dynamics.double_integrator_step`).
+
+    Args:
+        q0: (N, d) initial positions, m (the robots start at rest).
+        dt: the step, s (> 0).
+        gain: k_v, 1/s.
+        max_accel: the largest |a| of a robot, m/s^2 (None: none).
+
+    Attributes:
+        velocity: (N, d) the robots' velocities, m/s, updated in place.
+    """
+
+    def __init__(self, q0, dt: float, gain: float, max_accel: float | None = None):
+        super().__init__(q0, dt)
+        self.gain, self.max_accel = float(gain), max_accel
+        self.velocity = np.zeros_like(self.q)
+
+    def __getstate__(self) -> dict:
+        """The robots' state (:meth:`KinematicPlant.__getstate__`), their velocities, the tracking
+        gain, the limit and the flag."""
+        return super().__getstate__() | {"velocity": self.velocity, "gain": self.gain, "max_accel": self.max_accel,
+                                         "at_limit": self.at_limit}
+
+    def __setstate__(self, state: dict) -> None:
+        super().__setstate__(state)
+        self.velocity, self.gain, self.max_accel = state["velocity"], state["gain"], state["max_accel"]
+        self.at_limit = state["at_limit"]
+
+    def reset(self, q0=None) -> None:
+        """Back to the start (or to q0, (N, d)), at rest, the flag cleared."""
+        super().reset(q0)
+        self.velocity[:] = 0.0
+        self.at_limit = False
+
+    @property
+    def observables(self) -> dict:
+        """``velocity``: (N, d) the robots' velocities, m/s (a new array)."""
+        return {"velocity": self.velocity.copy}
+
+    def step(self) -> None:
+        """The tracking acceleration, clipped, then the exact update over dt."""
+        a, clipped = dynamics.track(self._v.reshape(self.q.shape), self.velocity, self.gain, self.max_accel)
+        dynamics.double_integrator_step(self.q, self.velocity, a, self.dt)
+        self.at_limit |= clipped
+
+
+class UnicyclePlant(_Limited, KinematicPlant):
+    """N unicycles in the plane steering their offset points at the held velocity command u.
+
+    The positions (what the law sees and steers, and what is recorded as q) are the offset
+    points p = x + l (cos th, sin th), x the wheels' axle centre. At every step u is converted by
+    the Robotarium's diffeomorphism (:func:`deformbench.dynamics.offset_command`), limited
+    (:func:`deformbench.dynamics.limit_unicycle`) and held over the step along the exact arc
+    (:func:`deformbench.dynamics.unicycle_step`).
+
+    Args:
+        q0: (N, 2) initial offset points, m.
+        dt: the step, s (> 0).
+        offset: l, m (> 0).
+        heading0: (N,) initial headings, rad.
+        max_turn_rate: the largest |w|, rad/s (None: none).
+        max_wheel_speed: the largest wheel speed, m/s, with ``wheel_base`` b, m (None: none).
+
+    Attributes:
+        heading: (N,) the headings th, rad, updated in place.
+    """
+
+    def __init__(self, q0, dt: float, offset: float, heading0, max_turn_rate: float | None = None,
+                 max_wheel_speed: float | None = None, wheel_base: float | None = None):
+        super().__init__(q0, dt)
+        if self.q.shape[1] != 2:
+            raise ValueError(f"unicycles drive in the plane: positions must have shape (N, 2), got {self.q.shape}")
+        self.offset = float(offset)
+        self.limits = (max_turn_rate, max_wheel_speed, wheel_base)
+        self._heading0 = np.array(np.broadcast_to(np.asarray(heading0, dtype=float), (len(self.q),)))
+        self.heading = self._heading0.copy()
+        self._x = np.empty_like(self.q)  # the axle centres
+        self._vw = (np.zeros(len(self.q)), np.zeros(len(self.q)))  # the last step's (v, w)
+        self._place()
+
+    def __getstate__(self) -> dict:
+        """The robots' state (:meth:`KinematicPlant.__getstate__`), their headings, axle centres and
+        last inputs, the offset, limits and the flag."""
+        return super().__getstate__() | {"heading": self.heading, "heading0": self._heading0, "x": self._x,
+                                         "vw": self._vw, "offset": self.offset, "limits": self.limits,
+                                         "at_limit": self.at_limit}
+
+    def __setstate__(self, state: dict) -> None:
+        super().__setstate__(state)
+        self.heading, self._heading0, self._x, self._vw = state["heading"], state["heading0"], state["x"], state["vw"]
+        self.offset, self.limits, self.at_limit = state["offset"], state["limits"], state["at_limit"]
+
+    def _place(self) -> None:
+        """The axle centres behind the offset points q at the headings."""
+        self._x[:] = dynamics.offset_point(self.q, self.heading, -self.offset)
+
+    def reset(self, q0=None) -> None:
+        """Back to the start (or to the offset points q0, (N, 2)) at the initial headings, at rest,
+        the flag cleared."""
+        super().reset(q0)
+        self.heading[:] = self._heading0
+        self._vw = (np.zeros(len(self.q)), np.zeros(len(self.q)))
+        self._place()
+        self.at_limit = False
+
+    @property
+    def observables(self) -> dict:
+        """``velocity``: (N, 2) the offset points' velocities under the last step's inputs, m/s;
+        ``heading``: (N,) the headings, rad (new arrays)."""
+        return {"velocity": lambda: dynamics.offset_velocity(*self._vw, self.heading, self.offset),
+                "heading": self.heading.copy}
+
+    def step(self) -> None:
+        """The command converted at the current headings and limited, then the exact arc over dt;
+        the offset points follow."""
+        v, w = dynamics.offset_command(self._v.reshape(self.q.shape), self.heading, self.offset)
+        v, w, clipped = dynamics.limit_unicycle(v, w, *self.limits)
+        dynamics.unicycle_step(self._x, self.heading, v, w, self.dt)
+        self.q[:] = dynamics.offset_point(self._x, self.heading, self.offset)
+        self._vw = (v, w)
+        self.at_limit |= clipped
 
 
 #: Draws of a random start with a minimum distance before the config is refused.
@@ -203,11 +342,18 @@ class RandomStart:
                           f"than min_distance {self.min_distance:g} m: widen spread or lower min_distance")
 
 
-def plant(config: KinematicConfig) -> KinematicPlant | MsmPlant:
-    """The point robots of ``config``, at team.initial.points (at the origin until the first
-    reset draws a random start), carrying its MSM object if it has one."""
+def plant(config: KinematicConfig) -> KinematicPlant:
+    """The robots of ``config``, at team.initial.points (at the origin until the first reset
+    draws a random start): point robots (carrying its MSM object if it has one), or double
+    integrators or unicycles as team.dynamics says."""
     initial = config.team.initial
     q0 = np.zeros((config.N, config.dim)) if initial.points is None else np.array(initial.points, dtype=float)
+    d = config.team.dynamics
+    if config.team.model == "double_integrator":
+        return DoubleIntegratorPlant(q0, config.dt, d.velocity_gain, d.max_accel)
+    if config.team.model == "unicycle":
+        return UnicyclePlant(q0, config.dt, d.offset, d.headings(config.N), d.max_turn_rate, d.max_wheel_speed,
+                             d.wheel_base)
     if config.object is None:
         return KinematicPlant(q0, config.dt)
     obj = config.object
@@ -225,14 +371,18 @@ def initial(config: KinematicConfig) -> FixedStart | RandomStart:
 
 
 def recording(plant, shape: Shape, recorder: Recorder):
-    """(sample, derive) of a run carrying an MSM object (both None without one).
+    """(sample, derive) of a run of robots with dynamics (:func:`_dynamics_sample`, no derive)
+    or carrying an MSM object (both None for point robots without one).
 
+    With an object: 
     ``sample(row)`` copies the particles into ``object``; ``derive(rows)``, after the loop,
     fills the object's measures (:class:`~deformbench.measures.ObjectMeasure`: gamma_obj
     against its rest shape, its boundary's self-intersections), the ghost markers (the desired
     shape H c_io + q_o of each recorded q) and the render states of the display model
     (:func:`deformbench.physics.particles.states`) a block of rows at a time.
     """
+    if isinstance(plant, _Limited):
+        return _dynamics_sample(plant, recorder), None
     if not isinstance(plant, MsmPlant):
         return None, None
     V, N = len(plant.body.x), plant.q.shape[0]
@@ -255,6 +405,21 @@ def recording(plant, shape: Shape, recorder: Recorder):
             states[block] = _states(obj[block], recorder["q"][block], ghost[block])
 
     return sample, derive
+
+
+def _dynamics_sample(plant: DoubleIntegratorPlant | UnicyclePlant, recorder: Recorder):
+    """``sample(row)``: the double integrators' velocities (``velocity``) or the unicycles'
+    headings (``heading``), and whether a limit clipped an input since the previous sample
+    (``at_limit``)."""
+    state = plant.velocity if isinstance(plant, DoubleIntegratorPlant) else plant.heading
+    key = "velocity" if isinstance(plant, DoubleIntegratorPlant) else "heading"
+    states, at_limit = recorder.add(key), recorder.add("at_limit")
+
+    def sample(row: int) -> None:
+        states[row] = state
+        at_limit[row] = plant.take_at_limit()
+
+    return sample
 
 
 def _states(obj: np.ndarray, q: np.ndarray, ghost: np.ndarray) -> np.ndarray:
