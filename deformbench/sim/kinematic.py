@@ -374,8 +374,7 @@ def recording(plant, shape: Shape, recorder: Recorder):
     """(sample, derive) of a run of robots with dynamics (:func:`_dynamics_sample`, no derive)
     or carrying an MSM object (both None for point robots without one).
 
-    With an object: 
-    ``sample(row)`` copies the particles into ``object``; ``derive(rows)``, after the loop,
+    With an object, ``sample(row)`` copies the particles into ``object``; ``derive(rows)``, after the loop,
     fills the object's measures (:class:`~deformbench.measures.ObjectMeasure`: gamma_obj
     against its rest shape, its boundary's self-intersections), the ghost markers (the desired
     shape H c_io + q_o of each recorded q) and the render states of the display model
