@@ -20,7 +20,8 @@ rotation      (3,)      rotation vector of R_h, axis times angle, rad (3D teams,
 ============  ========  ================================================================
 
 A plant adds its readouts (``plant.observables``: key -> readout, a part of the
-:class:`deformbench.sim.Plant` protocol; none for point robots); the planar testbed's:
+:class:`deformbench.sim.Plant` protocol; none for point robots; ``velocity`` (N, d) and, for
+unicycles, ``heading`` (N,) for robots with dynamics, docs/dynamics.md); the planar testbed's:
 
 ============  ========  ================================================================
 theta         (N,)      gripper angles, rad
