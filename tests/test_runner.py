@@ -76,6 +76,8 @@ def test_run_folder_contract(runs):
             V, S = cfg.object.vertex_count, cfg.render_state_size()
             shapes |= {"object": (T, V, 3), "ghost": (T, N, d), "render_state": (T, S), "gamma_obj": (T,),
                        "gamma_obj_rigid": (T,), "object_self_intersects": (T,)}
+        if cfg.team.model == "unicycle":  # robots with dynamics (docs/dynamics.md): headings and the limit flag
+            shapes |= {"heading": (T, N), "at_limit": (T,)}
         assert {k: v.shape for k, v in ts.items()} == shapes
         assert ts["phase"].dtype == np.int64 and all(np.isfinite(v).all() for v in ts.values())
         np.testing.assert_allclose(ts["t"], np.arange(T) * cfg.record.every, rtol=0, atol=1e-9)
