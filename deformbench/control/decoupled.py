@@ -153,8 +153,9 @@ class Decoupled(_Decoupled):
     u = c_0 + c_1 w + b_G conj(w) + c_2 z for complex numbers computed from h, q_0 and G.
     Level-1 BLAS on this thread, no temporaries: the sums for q_0, h (and G), then u filled
     with c_0 and one axpy per term (four passes and a fill, six with U_G). Below
-    :data:`~deformbench.control.deformation.DENSE_MAX_N` robots with the eq. 16-17 terms, one
-    precomputed dense product instead. No (N, N) array.
+    :data:`~deformbench.control.deformation.DENSE_MAX_N` robots with the eq. 16-17 terms, two
+    products instead: h from ``shape.h_basis``, then u from one precomputed dense matrix (the
+    linear terms and d_1 together). No (N, N) array.
 
     Args (beyond :class:`_Decoupled`'s):
         alpha_theta: rate of U_theta (eq. 16) or U_theta_q (eq. 19), >= 0.
@@ -185,15 +186,15 @@ class Decoupled(_Decoupled):
         # alpha_hd h_d, h_d = s_d e^{i theta_d}: the constant part of U_Hd's c_1
         self._hd = self.alpha_hd * cmath.rect(self.s_d, self.angle) if self.alpha_hd > 0 else 0j
         self._q_0d = 0j if self.centroid is None else complex(*self.centroid)
-        self._dense = self._extra = None
-        self._coef = np.array([0.0, 0.0, 1.0])  # (Re d_1, Im d_1, 1) of the dense path
+        self._dense = None
         if n <= DENSE_MAX_N and self.rotation_term == self.scale_term == "h":
             self._matrices()
 
     def _matrices(self) -> None:
-        """For a small team with the eq. 16-17 terms: ``_dense``, (2N + 2, 2N), the linear part of u
-        (every term but U_theta and U_s, times the gains) over (h1, h2); ``_extra``, (2N, 3), maps
-        (Re d_1, Im d_1, 1) to d_1 H C_b plus U_Hd's and U_0's constant parts, times the gains."""
+        """For a small team with the eq. 16-17 terms: ``_dense``, (2N, 2N + 3), maps x = (q flattened,
+        Re d_1, Im d_1, 1) to u: its first 2N columns the linear part of u (every term but U_theta
+        and U_s), its last three d_1 H C_b (eqs. 16-17) plus U_Hd's and U_0's constant parts, all
+        times the gains; ``_x``, (2N + 3,), holds x between calls (its last entry 1)."""
         s, n = self.shape, self.shape.N
         rows = np.repeat(np.broadcast_to(self.k, (n, 1)), 2, axis=0)  # the gains, (2N, 1)
         centre = np.kron(np.full((n, n), 1.0 / n), np.eye(2))  # q -> q_0 on every robot
@@ -201,20 +202,19 @@ class Decoupled(_Decoupled):
         if self._affine is not None:
             linear += self.alpha_g * np.kron(s.c_io @ self._affine.T, np.eye(2))  # G c_io (eq. 10)
         constant = (self._hd * self._w + self._rate_0 * self._q_0d).view(np.float64)
-        self._dense = np.vstack([rows * linear, s.h_basis])
-        self._extra = rows * np.column_stack([s.h_image, constant])
+        self._dense = rows * np.column_stack([linear, s.h_image, constant])
+        self._x = np.zeros(2 * n + 3)
+        self._x[-1] = 1.0
 
     def velocity(self, q, t):
         s = self.shape
-        if self._dense is not None:
-            out = self._dense @ q.reshape(-1)
-            h1, h2 = out[-2:].tolist()
+        if self._dense is not None:  # np.dot, not @: on arrays this small a call costs more than its sums
+            x, flat = self._x, q.reshape(-1)
+            x[:-3] = flat
+            h1, h2 = np.dot(s.h_basis, flat).tolist()  # eq. 7
             d_1 = self._steer(complex(h1, h2))[0]
-            u = out[:-2]
-            coef = self._coef
-            coef[0], coef[1] = d_1.real, d_1.imag
-            u += self._extra @ coef
-            return u.reshape(s.N, 2)
+            x[-3], x[-2] = d_1.real, d_1.imag
+            return np.dot(self._dense, x).reshape(s.N, 2)
         z = np.ascontiguousarray(q, dtype=np.float64).view(np.complex128).ravel()
         q_0 = complex(z.sum()) / s.N
         p = self._dot(self._w_conj, z)  # sum conj(w_i) z_i; sum_i c_io = 0: z need not be centred
