@@ -116,9 +116,9 @@ class Body:
         self._goal_basis = np.column_stack([basis, np.ones(len(m))])  # (V, k + 1) [q~_i, 1]: g = it @ M
         #: (3, V, d): the positions x, the velocities v and the step's goals g, one block for one product
         self._state = np.zeros((3, *self.rest.shape))
-        self._scratch = np.empty((2, self.rest.size))  # (2, V d) the step's new [x; v]
         self._mix: tuple[tuple, np.ndarray | None] = ((), None)  # ((h, alpha, damping), its (2, 3) update)
-        self._held: tuple[np.ndarray | None, np.ndarray | None] = (None, None)  # (held, its flat indices)
+        # (held, the flat indices of its particles' x and of their v in the state)
+        self._held: tuple[np.ndarray | None, tuple[np.ndarray, np.ndarray] | None] = (None, None)
         self.x = self.rest
 
     @property
@@ -159,7 +159,8 @@ class Body:
         d = self.x.shape[1]
         both = np.dot(self._weights, self.x)  # [A_pq^T; x_cm]: A_pq = sum m p q^T = x^T (m q), as sum m q = 0
         if d == 2 and self.mode != "quadratic":
-            return self._planar(*both.ravel().tolist())
+            (a, c), (b, e), (x_cm, y_cm) = both.tolist()
+            return self._planar(a, c, b, e, x_cm, y_cm)
         Apq, cm = both[:d].T, both[d]
         return np.concatenate([self._matrix(Apq, cm).T, cm[None]])
 
@@ -199,14 +200,14 @@ class Body:
         The update of the module docstring in one product: with r = 1 - c h,
         v <- -(alpha / h) x + r v + (alpha / h) g and x <- x + h v = (1 - alpha) x + h r v + alpha g.
         """
-        state, scratch = self._state, self._scratch
+        state = self._state
         np.dot(self._goal_basis, self._map(), out=state[2])  # g
-        np.dot(self._update(h), state.reshape(3, -1), out=scratch)  # U [x; v; g]
-        np.copyto(state[:2], scratch.reshape(2, *self.rest.shape))
+        flat = state.reshape(3, -1)
+        np.dot(self._update(h), flat, out=flat[:2])  # [x; v] <- U [x; v; g] (np.dot buffers an out that overlaps)
         if held is not None:
-            flat = self._flat(held)
-            np.put(state[0], flat, positions)
-            np.put(state[1], flat, velocities)
+            x_at, v_at = self._flat(held)
+            state.put(x_at, positions)
+            state.put(v_at, velocities)
 
     def _update(self, h: float) -> np.ndarray:
         """(2, 3) U of :meth:`step` for a step of h seconds (remembered for the last h)."""
@@ -216,12 +217,13 @@ class Body:
             self._mix = (key, np.array([[1.0 - self.alpha, h * r, self.alpha], [-self.alpha / h, r, self.alpha / h]]))
         return self._mix[1]
 
-    def _flat(self, held: np.ndarray) -> np.ndarray:
-        """The indices into the flattened (V d,) x and v of the (H,) ``held`` particles
-        (remembered for the last ``held`` array given)."""
+    def _flat(self, held: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The indices, (H d,) each, into the flattened (3 V d,) state of the (H,) ``held``
+        particles' positions and of their velocities (remembered for the last ``held`` array given)."""
         if self._held[0] is not held:
             d = self.x.shape[1]
-            self._held = (held, (np.asarray(held)[:, None] * d + np.arange(d)).reshape(-1))
+            at = (np.asarray(held)[:, None] * d + np.arange(d)).reshape(-1)
+            self._held = (held, (at, at + self.rest.size))
         return self._held[1]
 
 
