@@ -72,8 +72,8 @@ def per_robot(value, n: int, what: str, *, positive: bool = True) -> float | np.
 
 def saturate(u: np.ndarray, max_speed: float) -> np.ndarray:
     """Scale down in place every row of u, (N, d), faster than ``max_speed``; keep directions."""
-    speed = np.hypot(u[:, 0], u[:, 1]) if u.shape[1] == 2 else np.sqrt(np.einsum("ij,ij->i", u, u))
-    if speed.max() > max_speed:
+    speed = np.hypot.reduce(u, axis=1) if u.shape[1] == 2 else np.sqrt(np.einsum("ij,ij->i", u, u))
+    if np.maximum.reduce(speed) > max_speed:  # speed.max() without its Python wrapper (the cost for a few robots)
         u *= (max_speed / np.maximum(speed, max_speed))[:, None]  # exactly 1 for the slower ones
     return u
 

@@ -209,7 +209,7 @@ class Decoupled(_Decoupled):
     def velocity(self, q, t):
         s = self.shape
         if self._dense is not None:  # np.dot, not @: on arrays this small a call costs more than its sums
-            x, flat = self._x, q.reshape(-1)
+            x, flat = self._x, q.ravel()
             x[:-3] = flat
             h1, h2 = np.dot(s.h_basis, flat).tolist()  # eq. 7
             d_1 = self._steer(complex(h1, h2))[0]

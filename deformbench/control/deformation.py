@@ -96,8 +96,8 @@ class _Planar(Controller):
 
     def velocity(self, q, t):
         s = self.shape
-        if self._matrix is not None:
-            out = self._matrix @ q.reshape(-1)
+        if self._matrix is not None:  # np.dot, not @: on arrays this small a call costs more than its sums
+            out = np.dot(self._matrix, q.reshape(-1))
             u = out[:-2].reshape(s.N, 2)
             h1, h2 = out[-2:].tolist()
         else:

@@ -124,6 +124,9 @@ class Environment(dm_env.Environment):
         self.noise.validate(self.N, self.dim)
         # gripper turn rates: about z in the plane, angular velocity vectors (world frame) in 3D
         self._turn_shape = (self.N,) if self.dim == 2 else (self.N, 3)
+        # what ActionError says each part must be (formatted here once, not at every step)
+        self._velocity_spec = f"(N, d) = {(self.N, self.dim)} velocities, m/s"
+        self._turn_spec = f"{self._turn_shape} turn rates, rad/s"
         self.max_speed = max_speed
         # a command at the bound up to rounding (the laws saturate there themselves) passes as it is
         self._speed_bound = None if max_speed is None else max_speed * (1.0 + 1e-12)
@@ -262,7 +265,7 @@ class Environment(dm_env.Environment):
             v, safety = self.safety(self._measured, v), self.safety.last
         for part in (v, omega):
             if part is not None:
-                part.flags.writeable = False
+                part.setflags(write=False)
         return Command(v, omega, safety), problem
 
     def _parts(self, action) -> tuple[np.ndarray, np.ndarray | None]:
@@ -279,16 +282,14 @@ class Environment(dm_env.Environment):
             else:
                 action = action.velocity
         if not self.task.turn_by_policy:
-            return self._numbers(action, "the action", f"(N, d) = {(N, d)} velocities, m/s", (N, d)), None
+            return self._numbers(action, "the action", self._velocity_spec, (N, d)), None
         if not isinstance(action, Mapping) or set(action) != {"velocity", "turn_rate"}:
             got = f"keys {sorted(map(str, action))}" if isinstance(action, Mapping) else type(action).__name__
             raise ActionError("this experiment hands the gripper orientation to the policy: the action must be "
                               f'{{"velocity": {(N, d)}, "turn_rate": {self._turn_shape}}} (velocities, m/s; '
                               f"turn rates, rad/s); got {got}. {self._expected()}")
-        return (self._numbers(action["velocity"], 'the action\'s "velocity"', f"(N, d) = {(N, d)} velocities, m/s",
-                              (N, d)),
-                self._numbers(action["turn_rate"], 'the action\'s "turn_rate"',
-                              f"{self._turn_shape} turn rates, rad/s", self._turn_shape))
+        return (self._numbers(action["velocity"], 'the action\'s "velocity"', self._velocity_spec, (N, d)),
+                self._numbers(action["turn_rate"], 'the action\'s "turn_rate"', self._turn_spec, self._turn_shape))
 
     def _expected(self) -> str:
         """What every part of an action must hold, and the speed limit."""
@@ -320,9 +321,9 @@ class Environment(dm_env.Environment):
         if self.max_speed is None:
             return v
         x = v.reshape(-1)
-        if x @ x > self._max_speed2:  # some robot may be too fast (each is when all are slow)
+        if np.dot(x, x) > self._max_speed2:  # some robot may be too fast (each is when all are slow)
             speed = np.hypot.reduce(v, axis=1)  # no overflow, even at 1e200 m/s
-            if speed.max() > self._speed_bound:  # scale the faster ones down, directions kept
+            if np.maximum.reduce(speed) > self._speed_bound:  # speed.max(): scale the faster ones down, directions kept
                 v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
         return v
 
