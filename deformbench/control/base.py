@@ -76,14 +76,17 @@ def saturate(u: np.ndarray, max_speed: float | np.ndarray) -> np.ndarray:
     ``max_speed`` is one limit for every robot (a float) or one per robot, an (N,) or (N, 1)
     array. A row at or below its limit is left exactly as it is.
     """
-    speed = np.hypot(u[:, 0], u[:, 1]) if u.shape[1] == 2 else np.sqrt(np.einsum("ij,ij->i", u, u))
+    speed = np.hypot.reduce(u, axis=1) if u.shape[1] == 2 else np.sqrt(np.einsum("ij,ij->i", u, u))
     limit = max_speed
     if isinstance(limit, np.ndarray):
         limit = limit.reshape(-1)
         if limit.shape != speed.shape:
             raise ValueError(f"max_speed must be one number or N = {speed.size} (one per robot), "
                              f"got {limit.size}")
-    if np.any(speed > limit):
+        too_fast = np.any(speed > limit)
+    else:
+        too_fast = np.maximum.reduce(speed) > limit  # speed.max() without its Python wrapper
+    if too_fast:
         u *= (limit / np.maximum(speed, limit))[:, None]  # exactly 1 for the slower ones
     return u
 
