@@ -67,6 +67,20 @@ def polar_rotation(A: np.ndarray) -> np.ndarray:
     return U @ Vt
 
 
+class _StateRow:
+    """One row of a :class:`Body`'s state block as an attribute: reading it gives the row (a
+    view), assigning to it copies into the row."""
+
+    def __init__(self, row: int, doc: str):
+        self.row, self.__doc__ = row, doc
+
+    def __get__(self, body, owner=None):
+        return self if body is None else body._state[self.row]
+
+    def __set__(self, body, value) -> None:
+        body._state[self.row] = value
+
+
 @dataclass(eq=False)
 class Body:
     """A shape-matching particle object and its state.
@@ -121,23 +135,8 @@ class Body:
         self._held: tuple[np.ndarray | None, tuple[np.ndarray, np.ndarray] | None] = (None, None)
         self.x = self.rest
 
-    @property
-    def x(self) -> np.ndarray:
-        """(V, d) the particle positions, m (a view: assigning to it copies into the state)."""
-        return self._state[0]
-
-    @x.setter
-    def x(self, value) -> None:
-        self._state[0] = value
-
-    @property
-    def v(self) -> np.ndarray:
-        """(V, d) the particle velocities, m/s (a view: assigning to it copies into the state)."""
-        return self._state[1]
-
-    @v.setter
-    def v(self, value) -> None:
-        self._state[1] = value
+    x = _StateRow(0, "(V, d) the particle positions, m (a view: assigning to it copies into the state)")
+    v = _StateRow(1, "(V, d) the particle velocities, m/s (a view: assigning to it copies into the state)")
 
     def reset(self) -> None:
         """Back to the rest shape, at rest (in place: views of x and v stay valid)."""
