@@ -46,12 +46,25 @@ class Metric:
         return all(any(k in ts for k in need) if isinstance(need, tuple) else need in ts for need in self.needs)
 
 
+#: gamma(0) at most this share of the team's spread sum_i |q_i - q_o|^2 at t = 0 is rounding: a
+#: start already in shape, against which a ratio of gamma measures rounding error, not control.
+ROUNDING = 1e-12
+
+
+def _in_shape(ts: Series) -> bool:
+    """Whether gamma(0) is at rounding level for the team's spread at t = 0 (:data:`ROUNDING`)."""
+    q0 = ts["q"][0]
+    return float(ts["gamma"][0]) <= ROUNDING * float(np.sum((q0 - q0.mean(axis=0)) ** 2))
+
+
 def _gamma_ratio(ts: Series) -> float | None:
     g0 = float(ts["gamma"][0])
-    return float(ts["gamma"][-1]) / g0 if g0 > 0 else None
+    return None if g0 <= 0 or _in_shape(ts) else float(ts["gamma"][-1]) / g0
 
 
 def _time_to_1pct(ts: Series) -> float | None:
+    if _in_shape(ts):
+        return 0.0
     g = ts["gamma"]
     hit = np.flatnonzero(g <= 0.01 * g[0])
     return float(ts["t"][hit[0]]) if hit.size else None
@@ -147,8 +160,10 @@ def _safety_infeasible(ts: Series) -> float:
 SAFETY_TOLERANCE = 1e-9
 
 METRICS: tuple[Metric, ...] = (
-    Metric("gamma_ratio", "final gamma / gamma(0)", ("gamma",), _gamma_ratio),
-    Metric("time_to_1pct", "first time gamma <= 1 % of gamma(0), s", ("t", "gamma"), _time_to_1pct),
+    Metric("gamma_ratio", "final gamma / gamma(0) (null from a start in shape: gamma(0) at rounding level)",
+           ("gamma", "q"), _gamma_ratio),
+    Metric("time_to_1pct", "first time gamma <= 1 % of gamma(0), s (0 from a start in shape)", ("t", "gamma", "q"),
+           _time_to_1pct),
     Metric("path_length", "sum over robots of the distance travelled, m", ("q",), _path_length),
     Metric("control_effort", "integral of sum_i |u_i|^2 dt, m^2/s", ("t", "u"), _effort),
     Metric("centroid_drift", "largest distance of the centroid from its start, m", ("centroid",),

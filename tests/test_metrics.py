@@ -59,6 +59,11 @@ def test_undefined_metrics_are_none():
     assert m["time_to_1pct"] == 0.0
     run["gamma"] = np.array([1.0, 0.5, 0.1])
     assert metrics.summarize(run)["time_to_1pct"] is None
+    run["gamma"] = np.array([1e-28, 1e-20, 1e-29])  # a start in shape, up to rounding (spread: 50 m^2)
+    assert metrics.summarize(run)["gamma_ratio"] is None
+    assert metrics.summarize(run)["time_to_1pct"] == 0.0
+    run["gamma"] = np.array([1e-9, 1e-20, 1e-29])  # a small deformation, far above rounding
+    assert metrics.summarize(run)["gamma_ratio"] == pytest.approx(1e-20)
     short = {k: v[:1] for k, v in two_robot_run().items()}
     assert all(v is None for v in metrics.summarize(short).values())
 
