@@ -329,13 +329,13 @@ def table(report: engine.Report, command: str | None = None, paired_with: str | 
     columns = _columns(report)
     names = _laws(report, columns)
     seeds = len({row["seed"] for row in report.rows})
-    what = "laws" if _head(report.plan) == LAW_KEY else "arms"
-    what += " and variants" if _variant_keys(report) else ""
+    kind = "law" if _head(report.plan) == LAW_KEY else "arm"
+    what = kind + "s" + (" and variants" if _variant_keys(report) else "")
     lines = [f"# {report.plan.name}: {len(names)} {what} x {seeds} seeds", ""]
     if command:
         lines += [f"Produced by `{command}`.", ""]
     lines += [
-        "Mean ± half-width of the 95 % confidence interval (Student t) over each law's completed "
+        f"Mean ± half-width of the 95 % confidence interval (Student t) over each {kind}'s completed "
         "runs; the best mean in **bold** (lower is better unless the metric says higher). "
         "(k/n): only k of the n completed runs define the metric.",
         "",
