@@ -1,0 +1,148 @@
+"""The robots' world (docs/world.md): obstacles, static or moving, and the bounds of the arena,
+as planar geometry, and the violation counters of a run.
+
+An obstacle is a circle (centre, radius) or a box (centre, half sides, angle), whose centre is
+fixed, moves at a constant velocity, or follows waypoints (piecewise linear in time, held before
+the first and after the last). Its signed distance to a point is exact: negative inside, zero
+on the boundary, the Euclidean distance to it outside:
+
+- circle: |p - c| - r;
+- box: with p' = R(-angle) (p - c) the point in the box frame and e = |p'| - h (per axis, h the
+  half sides), |max(e, 0)| + min(max(e_x, e_y), 0).
+
+:func:`flags` marks, per recorded sample, the violations :data:`COUNTERS` names: robot-robot
+collisions (discs of radius r overlap, |q_i - q_j| < 2 r, or two robots coincide), robot discs
+penetrating an obstacle (signed distance < r), object vertices inside one (signed distance < 0),
+robots outside the bounds and samples at an actuator limit. Every function is vectorised over
+points and samples; nothing here knows a config.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["COUNTERS", "Bounds", "Motion", "Obstacle", "World", "flags", "in_bounds", "signed_distances"]
+
+#: The violation counters of every run (summary.json's ``violations``), in order.
+COUNTERS = ("robot_collisions", "robot_obstacle", "object_obstacle", "boundary_exits", "at_limit")
+
+
+@dataclass(frozen=True)
+class Motion:
+    """How an obstacle's centre moves: ``times`` (K,) increasing, s, and ``points`` (K, 2), m,
+    the waypoints, with ``velocity`` (2,) m/s the motion after the last one. A static centre is
+    one waypoint at velocity zero; a constant velocity one waypoint at t = 0; waypoints a zero
+    velocity (held after the last)."""
+
+    times: np.ndarray
+    points: np.ndarray
+    velocity: np.ndarray
+
+    @classmethod
+    def static(cls, center) -> Motion:
+        """A centre (2,) that never moves."""
+        return cls(np.zeros(1), np.asarray(center, dtype=float).reshape(1, 2), np.zeros(2))
+
+    @classmethod
+    def constant(cls, center, velocity) -> Motion:
+        """A centre (2,) at t = 0 moving at ``velocity`` (2,), m/s."""
+        return cls(np.zeros(1), np.asarray(center, dtype=float).reshape(1, 2), np.asarray(velocity, dtype=float))
+
+    @classmethod
+    def waypoints(cls, times, points) -> Motion:
+        """Waypoints: ``times`` (K,) increasing, s, ``points`` (K, 2), m."""
+        return cls(np.asarray(times, dtype=float), np.asarray(points, dtype=float).reshape(-1, 2), np.zeros(2))
+
+    @property
+    def moves(self) -> bool:
+        """Whether the centre ever moves."""
+        return len(self.times) > 1 or bool(np.any(self.velocity))
+
+    def at(self, t) -> np.ndarray:
+        """(..., 2) the centre at the times ``t`` (scalar or (...,) array), m."""
+        t = np.asarray(t, dtype=float)
+        x = np.stack([np.interp(t, self.times, self.points[:, k]) for k in range(2)], axis=-1)
+        return x + np.maximum(t - self.times[-1], 0.0)[..., None] * self.velocity
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A circle (``half`` None) of ``radius``, or a box of half sides ``half`` (2,) turned by
+    ``angle`` (rad, counter-clockwise), its centre moving by ``motion``."""
+
+    motion: Motion
+    radius: float = 0.0
+    half: np.ndarray | None = None
+    angle: float = 0.0
+
+    @property
+    def shape(self) -> str:
+        """"circle" or "box"."""
+        return "circle" if self.half is None else "box"
+
+    def signed_distance(self, points: np.ndarray, t) -> np.ndarray:
+        """(..., M) the signed distances of ``points`` (..., M, 2) from the obstacle at the times
+        ``t`` (scalar, or (...,) matching the points' leading axes), m: negative inside."""
+        rel = np.asarray(points, dtype=float)[..., :2] - self.motion.at(t)[..., None, :]
+        if self.half is None:
+            return np.sqrt(np.sum(rel * rel, axis=-1)) - self.radius
+        c, s = np.cos(self.angle), np.sin(self.angle)
+        local = np.stack([c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]], axis=-1)
+        e = np.abs(local) - self.half
+        outside = np.sqrt(np.sum(np.maximum(e, 0.0) ** 2, axis=-1))
+        return outside + np.minimum(np.max(e, axis=-1), 0.0)
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """The arena [lo, hi]: ``lo`` and ``hi`` (2,) its corners, m."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+@dataclass(frozen=True)
+class World:
+    """The obstacles and, optionally, the bounds of a planar world."""
+
+    obstacles: tuple[Obstacle, ...] = ()
+    bounds: Bounds | None = None
+
+
+def signed_distances(world: World, points: np.ndarray, t) -> np.ndarray:
+    """(..., M, O) the signed distance of each of ``points`` (..., M, 2) from each of the O
+    obstacles at the times ``t`` (scalar or (...,)), m; O may be 0."""
+    points = np.asarray(points, dtype=float)
+    columns = [o.signed_distance(points, t) for o in world.obstacles]
+    return np.stack(columns, axis=-1) if columns else np.zeros((*points.shape[:-1], 0))
+
+
+def in_bounds(bounds: Bounds, points: np.ndarray) -> np.ndarray:
+    """(..., M) whether each of ``points`` (..., M, 2) lies in the bounds (boundary included)."""
+    p = np.asarray(points, dtype=float)[..., :2]
+    return np.all((p >= bounds.lo) & (p <= bounds.hi), axis=-1)
+
+
+def flags(data, world: World | None, radius: float) -> dict[str, np.ndarray]:
+    """{counter of :data:`COUNTERS`: (T,) bool} the samples of a recorded timeseries ``data``
+    (``t`` (T,), ``q`` (T, N, d), ``distance`` (T, N, N), and ``object`` (T, V, 3) and
+    ``at_limit`` (T,) where recorded) at which the violation holds, for robots of ``radius`` m
+    in ``world`` (None: no obstacles, no bounds)."""
+    t, q, d = data["t"], data["q"], data["distance"]
+    rows, n = len(t), q.shape[1]
+    apart = d[:, ~np.eye(n, dtype=bool)]
+    none = np.zeros(rows, dtype=bool)
+    out = {"robot_collisions": np.any((apart < 2.0 * radius) | (apart == 0.0), axis=-1),
+           "robot_obstacle": none, "object_obstacle": none, "boundary_exits": none,
+           "at_limit": np.asarray(data["at_limit"], dtype=bool) if "at_limit" in data else none}
+    if world is None:
+        return out
+    if world.obstacles:
+        out["robot_obstacle"] = np.any(signed_distances(world, q, t) < radius, axis=(-2, -1))
+        if "object" in data:
+            out["object_obstacle"] = np.any(signed_distances(world, data["object"], t) < 0.0, axis=(-2, -1))
+    if world.bounds is not None:
+        out["boundary_exits"] = ~np.all(in_bounds(world.bounds, q), axis=-1)
+    return out
