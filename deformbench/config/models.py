@@ -37,7 +37,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from deformbench import control, laws, seeds
+from deformbench import control, laws, seeds, world
 from deformbench.config import cost, grid
 from deformbench.config.overrides import path_of
 from deformbench.shape import Shape, direction, distances, proper_rotation, rotation
@@ -49,6 +49,7 @@ __all__ = [
     "SIMULATORS",
     "STRATEGIES",
     "Bias",
+    "BoundsSection",
     "CompareSection",
     "Config",
     "ControllerSection",
@@ -59,6 +60,7 @@ __all__ = [
     "KinematicInitial",
     "KinematicTeam",
     "NoiseSection",
+    "ObstacleSection",
     "Phase",
     "PhaseBase",
     "Polygon",
@@ -74,6 +76,8 @@ __all__ = [
     "SweepSection",
     "Team",
     "TrackPhase",
+    "Waypoint",
+    "WorldSection",
 ]
 
 #: Relative tolerance for "an integer multiple of" checks on periods.
@@ -290,6 +294,9 @@ class Team(Section):
     dynamics: Annotated[DynamicsSection | None, Field(description=(
         "how each robot moves under the velocity command (docs/dynamics.md; null: a single integrator, "
         "eq. 1)"))] = None
+    radius: Annotated[_between(0.0, 1e3), Field(description=(
+        "each robot's radius for the violation counters, m: robots i and j collide when |q_i - q_j| < "
+        "2 radius (0: points, which collide only where they coincide; docs/world.md)"))] = 0.0
 
     @model_validator(mode="after")
     def _dynamics(self):
@@ -906,6 +913,107 @@ class CompareSection(Section):
         return self
 
 
+#: Most obstacles a world holds (every recorded sample measures each robot against each).
+MAX_OBSTACLES = 100
+#: Most waypoints of a moving obstacle.
+MAX_WAYPOINTS = 1000
+Point2 = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
+
+
+class Waypoint(Section):
+    """Where a moving obstacle's centre is at a time."""
+
+    t: Annotated[_between(0.0, 1e6), Field(description="time, s")]
+    at: Annotated[Point2, Field(description="the centre [x, y] at time t, m")]
+
+
+#: The keys of :class:`ObstacleSection` each shape takes beyond its centre and motion.
+SHAPE_KEYS = {"circle": ("radius",), "box": ("size", "angle_deg")}
+
+
+class ObstacleSection(Section):
+    """A circle or a box (docs/world.md), static at ``center``, moving from it at ``velocity``,
+    or following ``waypoints`` (piecewise linear in time, held before the first and after the
+    last; no ``center`` then)."""
+
+    shape: Annotated[Literal["circle", "box"], Field(description="circle (radius) or box (size, angle_deg)")]
+    center: Annotated[Point2 | None, Field(description=(
+        "the centre [x, y] at t = 0, m (null: with waypoints)"))] = None
+    radius: Annotated[Size | None, Field(description="circle: its radius, m")] = None
+    size: Annotated[Annotated[list[Size], Field(min_length=2, max_length=2)] | None, Field(description=(
+        "box: its sides [w, h] along its own axes, m"))] = None
+    angle_deg: Annotated[AngleDeg, Field(description=(
+        "box: the turn of its w side from +x, degrees (counter-clockwise)"))] = 0.0
+    velocity: Annotated[Annotated[list[_between(-1e3, 1e3)], Field(min_length=2, max_length=2)] | None, Field(
+        description="a constant velocity [vx, vy] of its centre, m/s (null: none)")] = None
+    waypoints: Annotated[list[Waypoint] | None, Field(min_length=1, max_length=MAX_WAYPOINTS, description=(
+        "the centre's path: [{t: 0, at: [x, y]}, ...], times increasing (null: none)"))] = None
+
+    @model_validator(mode="after")
+    def _keys(self):
+        for key in sorted(self.model_fields_set & {k for keys in SHAPE_KEYS.values() for k in keys}
+                          - set(SHAPE_KEYS[self.shape])):
+            raise fail(f"{key} is a key of a {'box' if self.shape == 'circle' else 'circle'}, and shape is "
+                       f"{self.shape}: remove it", key)
+        need = "radius" if self.shape == "circle" else "size"
+        if getattr(self, need) is None:
+            raise fail(f"missing: a {self.shape} needs {need} ({type(self).model_fields[need].description})", need)
+        if self.waypoints is None and self.center is None:
+            raise fail("missing: give the obstacle's center [x, y] (or its waypoints)", "center")
+        if self.waypoints is not None:
+            if self.center is not None or self.velocity is not None:
+                given = "center" if self.center is not None else "velocity"
+                raise fail(f"waypoints place the obstacle at every time: remove {given}", given)
+            times = [w.t for w in self.waypoints]
+            for k in range(1, len(times)):
+                if times[k] <= times[k - 1]:
+                    raise fail(f"{times[k]:g} s does not come after {times[k - 1]:g} s: give increasing times",
+                               "waypoints", k, "t")
+        return self
+
+    def obstacle(self) -> world.Obstacle:
+        """The core geometry (:class:`deformbench.world.Obstacle`) of this section."""
+        if self.waypoints is not None:
+            motion = world.Motion.waypoints([w.t for w in self.waypoints], [w.at for w in self.waypoints])
+        elif self.velocity is not None:
+            motion = world.Motion.constant(self.center, self.velocity)
+        else:
+            motion = world.Motion.static(self.center)
+        if self.shape == "circle":
+            return world.Obstacle(motion, radius=self.radius)
+        return world.Obstacle(motion, half=0.5 * np.array(self.size, dtype=float), angle=math.radians(self.angle_deg))
+
+
+class BoundsSection(Section):
+    """The arena: a robot outside [min, max] counts as a boundary exit."""
+
+    min: Annotated[Point2, Field(description="its lower corner [x, y], m")]
+    max: Annotated[Point2, Field(description="its upper corner [x, y], m")]
+
+    @model_validator(mode="after")
+    def _order(self):
+        for k, axis in enumerate("xy"):
+            if self.max[k] <= self.min[k]:
+                raise fail(f"max {axis} = {self.max[k]:g} is not above min {axis} = {self.min[k]:g}: give "
+                           "max above min on both axes", "max", k)
+        return self
+
+
+class WorldSection(Section):
+    """Obstacles and bounds of a planar world (docs/world.md): geometry for the violation
+    counters of every run (and the figures)."""
+
+    obstacles: Annotated[list[ObstacleSection], Field(default_factory=list, max_length=MAX_OBSTACLES,
+                                                      description="circles and boxes (empty: none)")]
+    bounds: Annotated[BoundsSection | None, Field(description="the arena (null: unbounded)")] = None
+
+    def geometry(self) -> world.World:
+        """The core geometry (:class:`deformbench.world.World`) of this section."""
+        bounds = None if self.bounds is None else world.Bounds(np.array(self.bounds.min, dtype=float),
+                                                               np.array(self.bounds.max, dtype=float))
+        return world.World(tuple(o.obstacle() for o in self.obstacles), bounds)
+
+
 class Config(Section):
     """An experiment, common to every simulator (docs/design.md section 5)."""
 
@@ -942,6 +1050,8 @@ class Config(Section):
         "parameter grid for `deformbench sweep` (null: none; `--grid` replaces it)"))] = None
     compare: Annotated[CompareSection | None, Field(description=(
         "the arms and snapshots of `deformbench compare` (null: every law, default snapshots)"))] = None
+    world: Annotated[WorldSection | None, Field(description=(
+        "obstacles and bounds, counted as violations (docs/world.md; null: none)"))] = None
     _notes: tuple[str, ...] = PrivateAttr(())
     #: The controller validation built (:meth:`_check_law`), until a run takes it
     #: (:meth:`controller_for_run`); shallow copies of the config share this list, so only one
@@ -988,6 +1098,7 @@ class Config(Section):
         self._check_snapshots()
         self._resolve_simulator()
         self._check_safety()
+        self._check_world()
         if self.record_bytes > MAX_RECORD_BYTES:
             raise fail(f"{self.samples} samples of {self._recorded()} need {self.record_bytes / 2**30:.1f} "
                        f"GiB: raise record.every or shorten the run (duration {self.duration:g} s; a "
@@ -1068,6 +1179,17 @@ class Config(Section):
                 raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts {pair(k)} "
                            f"{scale * c[k]:.3g} m apart, above their safety.max_distance "
                            f"{bound[k]:.3g} m: lower the size or raise the bound", "safety", "max_distance")
+
+    def _check_world(self) -> None:
+        """Refuse a world around a 3D team (worlds are planar for now)."""
+        if self.world is not None and self.dim != 2:
+            raise fail("a world is planar (obstacles and bounds [x, y]) and this team is 3D: remove the world "
+                       "section or give team.shape 2D points", "world")
+
+    @property
+    def world_geometry(self) -> world.World | None:
+        """The world's core geometry (:class:`deformbench.world.World`), None without one."""
+        return None if self.world is None else self.world.geometry()
 
     def max_distances(self) -> np.ndarray | None:
         """(N, N) the safety filter's largest distance of each pair, m (inf on the diagonal and

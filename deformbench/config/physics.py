@@ -106,6 +106,10 @@ class MujocoConfig(Config):
     def _resolve_simulator(self) -> None:
         """The physics keys' cross-checks, then the scene spec (whose errors name their key)."""
         check_frame_rate(self.render, self.record.every)
+        if self.world is not None and self.world.obstacles:
+            raise fail("obstacles are not yet geoms of the MuJoCo testbed (docs/world.md): remove "
+                       "world.obstacles (world.bounds are counted), or run them with simulator: kinematic",
+                       "world", "obstacles")
         if self.object.model != "flex":
             raise fail(f"an {self.object.model} object runs under simulator: {MODEL_SIMULATOR[self.object.model]}; "
                        "MuJoCo simulates flex objects: set object.model: flex (or remove it), or change the "
