@@ -143,6 +143,9 @@ def _run(args) -> int:
             print(f"  physics:    peak grasp force {s['peak_grasp_force']:.3g} N, peak strain "
                   f"{s['peak_strain']:.3g}, peak grasp error {s['peak_grasp_error'] * 1e3:.3g} mm, "
                   f"over-stretched samples {s['overstretched_samples']:.0f}, {_mujoco_warnings(s)}")
+        hits = [f"{name} {n}" for name, n in s["violations"].items() if n]
+        if hits:
+            print(f"  violations: {', '.join(hits)} (samples of {s['samples']}; docs/world.md)")
         counts = s.get("safety_status_counts")
         if counts is not None and (counts["relaxed"] or counts["fallback"]):
             low, closest, stretch = cfg.safety.min_distance, s["safety_min_pair_distance"], s["safety_max_stretch"]

@@ -17,8 +17,9 @@ team's ``rotation`` where a planar one has ``alpha_h``.
 Besides the sweep's results.csv and runs/, the comparison folder holds:
 
 - table.md: per law, the mean and 95 % confidence interval (Student t) of every metric of
-  :data:`deformbench.metrics.METRICS` over the law's completed runs, the best mean in bold
-  (by ``Metric.better``); a metric no run defines is left out;
+  :data:`deformbench.metrics.COLUMNS` (the metrics and the violation counters) over the law's
+  completed runs, the best mean in bold (by ``Metric.better``); a metric no run defines is left
+  out;
 - compare.png: gamma(t) / gamma(0) per law (mean over seeds, with a band from the smallest to
   the largest seed) above one box plot per metric.
 - snapshots.png (planar teams): the team polygon of each column's first seed at the
@@ -227,7 +228,7 @@ def _estimates(report: engine.Report, columns: dict[str, str]) -> list[tuple[met
     names = _laws(report, columns)
     done = {law: _completed(report, columns, law) for law in names}
     out = []
-    for m in metrics.METRICS:
+    for m in metrics.COLUMNS:
         per_law = {law: mean_ci(r[m.name] for r in done[law]) for law in names}
         if any(e.n for e in per_law.values()):
             out.append((m, per_law))
@@ -280,7 +281,7 @@ def paired(report: engine.Report, base: str) -> tuple[dict[str, int], list[tuple
               for law, runs in trials.items() if law != base}
     pairs = {law: len(both) for law, both in others.items()}
     out = []
-    for m in metrics.METRICS:
+    for m in metrics.COLUMNS:
         per_law = {law: mean_ci(_relative(x[m.name], b[m.name]) for x, b in both.values())
                    for law, both in others.items()}
         if any(e.n for e in per_law.values()):

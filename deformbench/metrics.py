@@ -23,7 +23,7 @@ import numpy as np
 
 from deformbench.shape import rotation_of, rotation_vector
 
-__all__ = ["METRICS", "Metric", "safety_summary", "summarize"]
+__all__ = ["COLUMNS", "METRICS", "VIOLATIONS", "Metric", "columns", "safety_summary", "summarize", "violations"]
 
 Series = Mapping[str, np.ndarray]
 
@@ -193,6 +193,32 @@ METRICS: tuple[Metric, ...] = (
            "state was outside them; the filter allowed the least violation)", ("safety_slack",),
            _safety_infeasible),
 )
+
+
+#: The violation counters of every run (summary.json's ``violations``, docs/world.md), each the
+#: samples at which its flag of :func:`deformbench.world.flags` is set.
+VIOLATIONS: tuple[Metric, ...] = tuple(Metric(name, description, (name,), _flagged(name)) for name, description in (
+    ("robot_collisions", "samples at which two robots' discs overlap (|q_i - q_j| < 2 team.radius) or two "
+     "robots coincide"),
+    ("robot_obstacle", "samples at which a robot's disc penetrates an obstacle (signed distance < team.radius)"),
+    ("object_obstacle", "samples at which an object vertex lies inside an obstacle"),
+    ("boundary_exits", "samples at which a robot is outside world.bounds"),
+    ("at_limit", "samples at an actuator limit of team.dynamics (the recorded at_limit flag)"),
+))
+#: The metrics of a run's row in results.csv and of `deformbench compare`'s table, in order.
+COLUMNS: tuple[Metric, ...] = (*METRICS, *VIOLATIONS)
+
+
+def violations(flags: Series) -> dict[str, int]:
+    """summary.json's ``violations``: {counter: samples flagged} of :data:`VIOLATIONS`, from the
+    (T,) flags of :func:`deformbench.world.flags`."""
+    return {m.name: int(m.compute(flags)) for m in VIOLATIONS}
+
+
+def columns(summary: Mapping) -> dict[str, float | None]:
+    """{metric of :data:`COLUMNS`: its value} of a run's summary.json (None where it has none)."""
+    counts = summary.get("violations") or {}
+    return {**{m.name: summary.get(m.name) for m in METRICS}, **{m.name: counts.get(m.name) for m in VIOLATIONS}}
 
 
 def summarize(ts: Series) -> dict[str, float | None]:

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deformbench import __version__, figures, metrics, rundir, signals, sim
+from deformbench import __version__, figures, metrics, rundir, signals, sim, world
 from deformbench.config import Config, dump
 from deformbench.control.force import ForceFeedback
 from deformbench.env import build_controller, build_noise, environment
@@ -266,8 +266,9 @@ def _final_rotation(data: dict[str, np.ndarray], dim: int) -> dict:
 
 def summarize(data: dict[str, np.ndarray], config: Config, status: str, message: str,
               wall_time: float, safety_counts: np.ndarray | None = None) -> dict:
-    """summary.json: the run, its final state and every metric of :mod:`deformbench.metrics`;
-    with a safety section, :func:`deformbench.metrics.safety_summary` of ``safety_counts``
+    """summary.json: the run, its final state, every metric of :mod:`deformbench.metrics` and the
+    violation counters (``violations``, :data:`deformbench.metrics.VIOLATIONS`); with a safety
+    section, :func:`deformbench.metrics.safety_summary` of ``safety_counts``
     (:attr:`Recording.safety_counts`, (4,) commands per status code)."""
     rows = len(data["t"])
     t_final = float(data["t"][-1]) if rows else 0.0
@@ -298,5 +299,6 @@ def summarize(data: dict[str, np.ndarray], config: Config, status: str, message:
         **_final_rotation(data, config.dim),
         "peak_speed": float(np.max(np.linalg.norm(data["u"], axis=-1))) if rows else None,
         **metrics.summarize(data),
+        "violations": metrics.violations(world.flags(data, config.world_geometry, config.team.radius)),
         **({} if config.safety is None else metrics.safety_summary(data, safety_counts, config.max_distances())),
     }

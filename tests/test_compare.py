@@ -65,7 +65,7 @@ def test_mean_and_confidence_interval_by_hand():
 def fake_report(rows) -> engine.Report:
     points = tuple(grid.Point({"controller.law": r["controller.law"], "seed": r["seed"]}, r["point"]) for r in rows)
     plan = engine.Plan("x.yaml", "fake", ("controller.law", "seed"), points, {})
-    full = [{"status": "completed", "message": "", **{m.name: None for m in metrics.METRICS}, **r} for r in rows]
+    full = [{"status": "completed", "message": "", **{m.name: None for m in metrics.COLUMNS}, **r} for r in rows]
     return engine.Report(Path("/nonexistent"), plan, full, len(rows), 0, None)
 
 

@@ -24,7 +24,7 @@ def fake_report(keys, rows) -> engine.Report:
     """A comparison's report of ``rows`` (point, params of ``keys``, metrics), no run folders."""
     points = tuple(grid.Point({k: r[k] for k in keys}, r["point"]) for r in rows)
     plan = engine.Plan("x.yaml", "fake", tuple(keys), points, {})
-    full = [{"status": "completed", "message": "", **{m.name: None for m in metrics.METRICS}, **r} for r in rows]
+    full = [{"status": "completed", "message": "", **{m.name: None for m in metrics.COLUMNS}, **r} for r in rows]
     return engine.Report(Path("/nonexistent"), plan, full, len(rows), 0, None)
 
 

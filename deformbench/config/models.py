@@ -942,8 +942,8 @@ class ObstacleSection(Section):
     radius: Annotated[Size | None, Field(description="circle: its radius, m")] = None
     size: Annotated[Annotated[list[Size], Field(min_length=2, max_length=2)] | None, Field(description=(
         "box: its sides [w, h] along its own axes, m"))] = None
-    angle_deg: Annotated[AngleDeg, Field(description=(
-        "box: the turn of its w side from +x, degrees (counter-clockwise)"))] = 0.0
+    angle_deg: Annotated[AngleDeg | None, Field(description=(
+        "box: the turn of its w side from +x, degrees (counter-clockwise; null: 0)"))] = None
     velocity: Annotated[Annotated[list[_between(-1e3, 1e3)], Field(min_length=2, max_length=2)] | None, Field(
         description="a constant velocity [vx, vy] of its centre, m/s (null: none)")] = None
     waypoints: Annotated[list[Waypoint] | None, Field(min_length=1, max_length=MAX_WAYPOINTS, description=(
@@ -981,7 +981,8 @@ class ObstacleSection(Section):
             motion = world.Motion.static(self.center)
         if self.shape == "circle":
             return world.Obstacle(motion, radius=self.radius)
-        return world.Obstacle(motion, half=0.5 * np.array(self.size, dtype=float), angle=math.radians(self.angle_deg))
+        return world.Obstacle(motion, half=0.5 * np.array(self.size, dtype=float),
+                              angle=math.radians(self.angle_deg or 0.0))
 
 
 class BoundsSection(Section):

@@ -61,7 +61,7 @@ KIND = "deformbench sweep"
 ERROR_FILE = "error.txt"
 #: Statuses of a run that a resumed sweep keeps.
 FINISHED = tuple(s for s in Status if s.finished)
-#: summary.json keys of results.csv besides the metrics of :data:`deformbench.metrics.METRICS`.
+#: summary.json keys of results.csv besides the metrics of :data:`deformbench.metrics.COLUMNS`.
 SUMMARY_COLUMNS = ("wall_time", "gamma_initial", "gamma_final")
 #: Metrics of the table printed at the end of a sweep.
 HEADLINE = ("gamma_ratio", "time_to_1pct", "path_length", "control_effort")
@@ -373,7 +373,7 @@ def _row(point: Point, summary: Mapping) -> dict:
         "status": summary.get("status", Status.PENDING),
         "message": summary.get("message", ""),
         **{k: summary.get(k) for k in SUMMARY_COLUMNS},
-        **{m.name: summary.get(m.name) for m in metrics.METRICS},
+        **metrics.columns(summary),
     }
 
 
@@ -382,7 +382,7 @@ class _Results:
 
     def __init__(self, path: Path, keys: Sequence[str], rows: dict[str, dict]):
         self.path, self.rows = path, rows
-        self.columns = ["point", *keys, "status", "message", *SUMMARY_COLUMNS, *(m.name for m in metrics.METRICS)]
+        self.columns = ["point", *keys, "status", "message", *SUMMARY_COLUMNS, *(m.name for m in metrics.COLUMNS)]
         self._last = -float("inf")
 
     def write(self, throttle: bool = False) -> None:

@@ -118,3 +118,11 @@ def test_obstacles_in_the_mujoco_testbed_are_refused_but_bounds_are_counted():
         "world={obstacles: [{shape: circle, center: [0, 0], radius: 0.1}]})")
     bounded = config.load(path, ["world={bounds: {min: [-5, -5], max: [5, 5]}}"])
     assert bounded.world_geometry.obstacles == () and np.array_equal(bounded.world_geometry.bounds.hi, [5.0, 5.0])
+
+
+def test_the_resolved_config_of_a_world_validates_again():
+    raw = _with({"obstacles": [CIRCLE, {"shape": "box", "size": [1, 1], "waypoints": [{"t": 0, "at": [0, 0]}]}],
+                 "bounds": {"min": [-1, -1], "max": [1, 1]}})
+    cfg = config.validate(raw)
+    again = config.validate(cfg.model_dump(mode="json", exclude_none=True))
+    assert again.world == cfg.world and again.team.radius == 0.0
