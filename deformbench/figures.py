@@ -6,7 +6,10 @@ Main rows, as in Fig. 3: initial (dashed) and final (solid) team shapes with rob
 square in both; the angle alpha_h of H (thick) with the team sizes s_q and s_d (thin, eqs. 6-8);
 the deformation gamma (eq. 4). Second main row: the desired geometry {c_i}; robot speeds |u_i|;
 distances between neighbouring robots with their Prop. 3 bounds (eq. 19). Phase boundaries are
-dotted lines labelled with their strategy. Drawn with matplotlib's Agg canvas (no display).
+dotted lines labelled with their strategy. A run in a world (docs/world.md) adds its obstacles at
+the last sample, the paths of the moving ones (faint) and its bounds (dotted) to the team-shape
+panel, and each snapshot's obstacles and bounds to its panel (one line each; none without a
+world). Drawn with matplotlib's Agg canvas (no display).
 
 A 3D team (desired points [x, y, z]) shares the layout; its first column holds two 3D views
 (equal aspect), the team at the first and at the last sample, each with the fitted desired
@@ -27,6 +30,7 @@ import numpy as np
 from deformbench import timeseries
 from deformbench.config import Config
 from deformbench.shape import rotation_vector
+from deformbench.world import World
 
 __all__ = ["DPI", "DRAWN", "draw", "envelope", "fitted", "outline", "png", "shapes"]
 
@@ -35,6 +39,10 @@ DPI = 100
 
 #: At most this many neighbour pairs get a distance curve (beyond, the panel is unreadable).
 MAX_PAIRS = 6
+
+#: Points of an obstacle's or the bounds' outline, and the colour of the world's lines.
+OUTLINE_POINTS = 64
+WORLD_COLOR = "0.35"
 
 
 #: The timeseries keys :func:`draw` reads (those a run of the config records: alpha_h in 2D,
@@ -115,7 +123,7 @@ def _draw(Figure, data, config: Config, status: str):
     colors = [f"C{i % 10}" for i in range(config.N)]
     fig.suptitle(_title(data, config, status), fontsize=12, y=1 - 0.19 / fig.get_figheight())  # 0.19 in from the top
     if planar:
-        _shapes(ax["shapes"], data, colors)
+        _shapes(ax["shapes"], data, colors, config.world_geometry)
         _desired(ax["desired"], config, colors)
     else:
         _view(ax["initial"], data, config, 0, colors)
@@ -213,15 +221,33 @@ def _snapshots(fig, cell, data, config: Config) -> None:
         outside = np.any((ghost < 0.0) | (ghost > side), axis=-1, keepdims=True)
         ghost = np.where(outside, np.nan, ghost + lefts[:, None, None] * [1.0, 0.0])
         ax.plot(*_panels(ghost).T, "x", ms=math.sqrt(18), color="C2", mew=1.0, zorder=2)
+    world = config.world_geometry
+    if world is not None:
+        _snapshot_world(ax, world, t[picks], lefts, corner, side)
     for left, k in zip(lefts, picks):
         ax.add_patch(Rectangle((left, 0.0), side, side, fill=False, lw=0.8, zorder=5, clip_on=False))
         ax.annotate(f"t = {t[k]:.3g} s", (left + half, side), xytext=(0, 6), textcoords="offset points",
                     ha="center", va="bottom", fontsize=9)
-    ax.annotate("orange: object; dots: robots (square: 0); x: H c_io + q_o", (0.0, 0.0), xytext=(0, -4),
+    legend = "orange: object; dots: robots (square: 0); x: H c_io + q_o" + ("" if world is None else "; grey: world")
+    ax.annotate(legend, (0.0, 0.0), xytext=(0, -4),
                 textcoords="offset points", ha="left", va="top", fontsize=8)
     ax.set_xlim(0.0, lefts[-1] + side)
     ax.set_ylim(0.0, side)
     ax.set_aspect("equal")
+
+
+def _snapshot_world(ax, world: World, times: np.ndarray, lefts: np.ndarray, corner: np.ndarray,
+                    side: float) -> None:
+    """The obstacles and bounds at each snapshot's time (``times``, (P,)) in its panel (left
+    edges ``lefts`` (P,), the row's box from ``corner`` (2,) of ``side``): one grey line, its
+    points outside their panel dropped."""
+    bounds = [] if world.bounds is None else [world.bounds.outline(OUTLINE_POINTS)]
+    parts = []
+    for left, t in zip(lefts, times):
+        local = _panels([*(o.outline(t, OUTLINE_POINTS) for o in world.obstacles), *bounds]) - corner
+        outside = np.any((local < 0.0) | (local > side), axis=-1, keepdims=True)
+        parts.append(np.where(outside, np.nan, local + [left, 0.0]))
+    ax.plot(*_panels(parts).T, color=WORLD_COLOR, lw=1.0, zorder=1)
 
 
 def _panels(points) -> np.ndarray:
@@ -315,7 +341,7 @@ def fitted(c: np.ndarray, H: np.ndarray, centroid: np.ndarray) -> np.ndarray:
     return (c - c.mean(axis=0)) @ H.T + centroid
 
 
-def _shapes(ax, data, colors) -> None:
+def _shapes(ax, data, colors, world: World | None) -> None:
     q = data["q"]
     ax.set_title("team shape: initial (dashed) and final (solid)")
     ax.set_aspect("equal", adjustable="datalim")
@@ -327,6 +353,8 @@ def _shapes(ax, data, colors) -> None:
         return
     for i, c in enumerate(colors):
         ax.plot(q[:, i, 0], q[:, i, 1], color=c, lw=0.8, alpha=0.45)
+    if world is not None:
+        _world(ax, world, data["t"])
     for k, style, label in ((0, "--", "initial"), (-1, "-", "final")):
         ring = outline(q[k])
         ax.plot(ring[:, 0], ring[:, 1], style, color="0.2", lw=1.6, label=label)
@@ -335,6 +363,19 @@ def _shapes(ax, data, colors) -> None:
                    edgecolors="k", linewidths=1.0, label="robot 0" if k == 0 else None)
     ax.plot(*data["centroid"][[0, -1]].T, "x", color="0.3", ms=7, label="centroid")
     ax.legend(loc="best", fontsize=8)
+
+
+def _world(ax, world: World, t: np.ndarray) -> None:
+    """The obstacles at the last sample (grey), the paths of the moving ones over the samples
+    ``t`` (T,) (faint) and the bounds (dotted): one line each, none for what the world lacks."""
+    if world.obstacles:
+        ax.plot(*_panels([o.outline(t[-1], OUTLINE_POINTS) for o in world.obstacles]).T, color=WORLD_COLOR,
+                lw=1.2, label="obstacles")
+        paths = [o.motion.at(t) for o in world.obstacles if o.motion.moves]
+        if paths:
+            ax.plot(*_panels(paths).T, color=WORLD_COLOR, lw=0.8, alpha=0.3)
+    if world.bounds is not None:
+        ax.plot(*world.bounds.outline(OUTLINE_POINTS).T, ":", color=WORLD_COLOR, lw=1.0, label="bounds")
 
 
 def _view(ax, data, config: Config, k: int, colors) -> None:

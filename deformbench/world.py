@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["COUNTERS", "Bounds", "Motion", "Obstacle", "World", "flags", "in_bounds", "signed_distances"]
+__all__ = ["COUNTERS", "Bounds", "Motion", "Obstacle", "World", "flags", "in_bounds", "rectangle",
+           "signed_distances"]
 
 #: The violation counters of every run (summary.json's ``violations``), in order.
 COUNTERS = ("robot_collisions", "robot_obstacle", "object_obstacle", "boundary_exits", "at_limit")
@@ -82,6 +83,18 @@ class Obstacle:
         """"circle" or "box"."""
         return "circle" if self.half is None else "box"
 
+    def outline(self, t: float, count: int = 64) -> np.ndarray:
+        """(count + 1, 2) the closed boundary at time t, m: ``count`` points around a circle, or
+        spread along a box's sides (its corners among them), the first repeated last."""
+        if self.half is None:
+            a = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
+            local = self.radius * np.stack([np.cos(a), np.sin(a)], axis=-1)
+            local = np.concatenate([local, local[:1]])
+        else:
+            local = rectangle(self.half, count)
+        c, s = np.cos(self.angle), np.sin(self.angle)
+        return local @ np.array([[c, s], [-s, c]]) + self.motion.at(t)
+
     def signed_distance(self, points: np.ndarray, t) -> np.ndarray:
         """(..., M) the signed distances of ``points`` (..., M, 2) from the obstacle at the times
         ``t`` (scalar, or (...,) matching the points' leading axes), m: negative inside."""
@@ -101,6 +114,20 @@ class Bounds:
 
     lo: np.ndarray
     hi: np.ndarray
+
+    def outline(self, count: int = 64) -> np.ndarray:
+        """(count + 1, 2) the closed boundary of the arena (as :meth:`Obstacle.outline`), m."""
+        return rectangle(0.5 * (self.hi - self.lo), count) + 0.5 * (self.lo + self.hi)
+
+
+def rectangle(half: np.ndarray, count: int) -> np.ndarray:
+    """(4 (count // 4) + 1, 2) the closed boundary of the rectangle [-half, half] (half (2,)),
+    counter-clockwise from the corner +half, count // 4 points a side, corners included."""
+    hx, hy = half
+    corners = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy], [hx, hy]])
+    k = max(count // 4, 1)
+    sides = [np.linspace(a, b, k, endpoint=False) for a, b in zip(corners[:-1], corners[1:])]
+    return np.concatenate([*sides, corners[-1:]])
 
 
 @dataclass(frozen=True)

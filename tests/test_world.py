@@ -155,3 +155,21 @@ def test_without_a_world_only_collisions_and_limits_are_flagged():
         "robot_collisions": [False, True, True], "robot_obstacle": [False] * 3, "object_obstacle": [False] * 3,
         "boundary_exits": [False] * 3, "at_limit": [False, True, True]}
     assert world.flags(data, None, 0.0)["robot_collisions"].tolist() == [False, True, False]
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_outlines_lie_on_the_boundary_and_close(seed):
+    rng = np.random.default_rng(500 + seed)
+    box = _random_box(rng)
+    circle = Obstacle(Motion.constant(rng.uniform(-2, 2, 2), rng.uniform(-1, 1, 2)), radius=rng.uniform(0.1, 2))
+    t = rng.uniform(0, 3)
+    for obstacle in (box, circle):
+        ring = obstacle.outline(t, 64)
+        assert ring.shape == (65, 2) and np.array_equal(ring[0], ring[-1])
+        np.testing.assert_allclose(obstacle.signed_distance(ring, t), 0.0, rtol=0, atol=1e-12)
+    corners = box.outline(t, 64)[::16]  # a box's corners every 16 points
+    np.testing.assert_allclose(np.abs(box.signed_distance(corners + 1e-3 * (corners - box.motion.at(t)), t)
+                                      - 1e-3 * np.linalg.norm(box.half)), 0.0, atol=1e-12)
+    bounds = Bounds(np.array([-1.0, -2.0]), np.array([3.0, 1.0])).outline(64)
+    assert bounds.shape == (65, 2) and np.array_equal(bounds[::16],
+                                                       [[3, 1], [-1, 1], [-1, -2], [3, -2], [3, 1]])
