@@ -13,7 +13,7 @@ import pytest
 
 from deformbench import cli, config, runner
 from deformbench.sweep.stats import mean_ci
-from tests.support import team_file, write
+from tests.support import shortened, team_file, write
 
 BASE = {"name": "v", "duration": 0.6, "dt": 0.01, "simulator": "kinematic",
         "team": {"shape": {"polygon": {"sides": 5}}, "initial": {"random": {"spread": 2.0}}},
@@ -121,3 +121,14 @@ def test_compare_has_the_counters_as_columns(tmp_path, capsys):
     table = (out / "table.md").read_text()
     assert f"| `robot_obstacle` | lower | {hits.format()} |" in table
     assert "| `boundary_exits` | lower | 0 ± 0 |" in table
+
+
+def test_the_shipped_obstacle_pentagon_runs_robot_1_through_a_circle():
+    cfg = shortened("obstacle_pentagon", 0.2)  # 6 s of the 30: robot 1 enters the circle at about 4.7 s
+    result = runner.execute(cfg)
+    counts = result.summary["violations"]
+    raw = {"team": {"radius": cfg.team.radius}, "world": cfg.world.model_dump(mode="json", exclude_none=True)}
+    assert counts == _recount(result.data, raw)
+    assert counts["robot_obstacle"] > 0 and counts["boundary_exits"] == counts["robot_collisions"] == 0
+    inside = cfg.world_geometry.obstacles[0].signed_distance(result.data["q"][:, 1:2], result.data["t"])
+    assert np.count_nonzero(inside[:, 0] < cfg.team.radius) == counts["robot_obstacle"]  # robot 1, circle 0 only
