@@ -132,3 +132,13 @@ def test_the_shipped_obstacle_pentagon_runs_robot_1_through_a_circle():
     assert counts["robot_obstacle"] > 0 and counts["boundary_exits"] == counts["robot_collisions"] == 0
     inside = cfg.world_geometry.obstacles[0].signed_distance(result.data["q"][:, 1:2], result.data["t"])
     assert np.count_nonzero(inside[:, 0] < cfg.team.radius) == counts["robot_obstacle"]  # robot 1, circle 0 only
+
+
+def test_object_obstacle_counts_the_samples_with_an_msm_particle_inside_an_obstacle():
+    cfg = shortened("msm_sheet", 0.1, ["world={obstacles: [{shape: circle, center: [0.0, 0.0], radius: 0.05}]}"])
+    result = runner.execute(cfg)
+    obj = result.data["object"]  # (T, V, 3): the sheet's particles, z = 0
+    inside = [any(np.hypot(*v[:2]) - 0.05 < 0 for v in vertices) for vertices in obj]
+    counts = result.summary["violations"]
+    assert counts["object_obstacle"] == sum(inside) == len(obj)  # the sheet's middle stays over the circle
+    assert counts["robot_obstacle"] == 0  # the robots hold its corners, 0.28 m or more from the centre
