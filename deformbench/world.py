@@ -28,6 +28,8 @@ __all__ = ["COUNTERS", "Bounds", "Motion", "Obstacle", "World", "flags", "in_bou
 
 #: The violation counters of every run (summary.json's ``violations``), in order.
 COUNTERS = ("robot_collisions", "robot_obstacle", "object_obstacle", "boundary_exits", "at_limit")
+#: Points measured against the obstacles at once by :func:`flags` (memory, not results).
+BLOCK = 2**16
 
 
 @dataclass(frozen=True)
@@ -152,6 +154,19 @@ def in_bounds(bounds: Bounds, points: np.ndarray) -> np.ndarray:
     return np.all((p >= bounds.lo) & (p <= bounds.hi), axis=-1)
 
 
+def _near(world: World, points: np.ndarray, t: np.ndarray, margin: float) -> np.ndarray:
+    """(T,) whether some of ``points`` (T, M, 2 or 3) lies closer than ``margin`` to some
+    obstacle (signed distance < margin) at the times ``t`` (T,): in blocks of about
+    :data:`BLOCK` points, so that a long recording of a large object needs no (T, M, O) array."""
+    hit = np.zeros(len(t), dtype=bool)
+    rows = max(1, BLOCK // max(points.shape[1], 1))
+    for a in range(0, len(t), rows):
+        block, at = points[a:a + rows], t[a:a + rows]
+        for o in world.obstacles:
+            hit[a:a + rows] |= np.any(o.signed_distance(block, at) < margin, axis=-1)
+    return hit
+
+
 def flags(data, world: World | None, radius: float) -> dict[str, np.ndarray]:
     """{counter of :data:`COUNTERS`: (T,) bool} the samples of a recorded timeseries ``data``
     (``t`` (T,), ``q`` (T, N, d), ``distance`` (T, N, N), and ``object`` (T, V, 3) and
@@ -167,9 +182,9 @@ def flags(data, world: World | None, radius: float) -> dict[str, np.ndarray]:
     if world is None:
         return out
     if world.obstacles:
-        out["robot_obstacle"] = np.any(signed_distances(world, q, t) < radius, axis=(-2, -1))
+        out["robot_obstacle"] = _near(world, q, t, radius)
         if "object" in data:
-            out["object_obstacle"] = np.any(signed_distances(world, data["object"], t) < 0.0, axis=(-2, -1))
+            out["object_obstacle"] = _near(world, data["object"], t, 0.0)
     if world.bounds is not None:
         out["boundary_exits"] = ~np.all(in_bounds(world.bounds, q), axis=-1)
     return out

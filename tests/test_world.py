@@ -173,3 +173,18 @@ def test_outlines_lie_on_the_boundary_and_close(seed):
     bounds = Bounds(np.array([-1.0, -2.0]), np.array([3.0, 1.0])).outline(64)
     assert bounds.shape == (65, 2) and np.array_equal(bounds[::16],
                                                        [[3, 1], [-1, 1], [-1, -2], [3, -2], [3, 1]])
+
+
+def test_flags_measure_in_blocks_as_at_once(monkeypatch):
+    rng = np.random.default_rng(600)
+    T, n = 40, 4
+    q = rng.uniform(-2, 2, (T, n, 2))
+    data = {"t": np.arange(T) * 0.1, "q": q, "distance": np.linalg.norm(q[:, :, None] - q[:, None], axis=-1),
+            "object": np.concatenate([rng.uniform(-2, 2, (T, 6, 2)), np.zeros((T, 6, 1))], axis=-1)}
+    w = World((_random_box(rng), Obstacle(Motion.static([0.0, 0.0]), radius=0.5)))
+    whole = world.flags(data, w, 0.1)
+    monkeypatch.setattr(world, "BLOCK", 7)  # one sample of robots, or of object vertices, a block
+    blocks = world.flags(data, w, 0.1)
+    assert {k: v.tolist() for k, v in blocks.items()} == {k: v.tolist() for k, v in whole.items()}
+    sd = world.signed_distances(w, data["q"], data["t"])
+    assert whole["robot_obstacle"].tolist() == np.any(sd < 0.1, axis=(1, 2)).tolist()

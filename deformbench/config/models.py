@@ -129,6 +129,8 @@ def _between(lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = Fal
 Coordinate = _between(-1e4, 1e4)
 #: A point [x, y] of a planar team, or [x, y, z] of a 3D one.
 Point = Annotated[list[Coordinate], Field(min_length=2, max_length=3)]
+#: A point [x, y] of the plane (a world's).
+Point2 = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
 Velocity = Annotated[list[_between(-1e3, 1e3)], Field(min_length=2, max_length=3)]
 #: A rotation axis [x, y, z] (any nonzero length).
 Axis = Annotated[list[_between(-1e3, 1e3)], Field(min_length=3, max_length=3)]
@@ -917,7 +919,6 @@ class CompareSection(Section):
 MAX_OBSTACLES = 100
 #: Most waypoints of a moving obstacle.
 MAX_WAYPOINTS = 1000
-Point2 = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
 
 
 class Waypoint(Section):
