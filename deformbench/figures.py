@@ -240,8 +240,10 @@ def _snapshot_world(ax, world: World, times: np.ndarray, lefts: np.ndarray, corn
                     side: float) -> None:
     """The obstacles and bounds at each snapshot's time (``times``, (P,)) in its panel (left
     edges ``lefts`` (P,), the row's box from ``corner`` (2,) of ``side``): one grey line, its
-    points outside their panel dropped."""
+    points outside their panel dropped; none for an empty world."""
     bounds = [] if world.bounds is None else [world.bounds.outline(OUTLINE_POINTS)]
+    if not (world.obstacles or bounds):
+        return
     parts = []
     for left, t in zip(lefts, times):
         local = _panels([*(o.outline(t, OUTLINE_POINTS) for o in world.obstacles), *bounds]) - corner

@@ -83,3 +83,15 @@ def test_the_snapshot_row_draws_each_panels_world_at_its_time_inside_its_panel(r
     want = np.concatenate(want)[:-1]
     np.testing.assert_allclose(line.get_xydata(), want, rtol=0, atol=1e-12)
     assert row.texts[-1].get_text().endswith("; grey: world")
+
+
+def test_an_empty_world_draws_no_world_line_in_either_row(runs, tmp_path):
+    plain, _, data = runs
+    empty = config.load(write(tmp_path, SQUARE + "world: {}\n"))
+    assert empty.world_geometry.obstacles == () and empty.world_geometry.bounds is None
+    data = data | {"object": data["q"][:, :1] + np.zeros((len(data["t"]), 9, 2))}
+    fig = figures.draw(data, empty)
+    assert len(_shape_axes(fig).lines) == plain.N + 3
+    (row,) = [a for a in fig.axes if not a.axison]
+    assert not any(line.get_color() == figures.WORLD_COLOR for a in fig.axes for line in a.lines)
+    assert len(row.get_lines()) == 3  # the object, the robots and robot 0
