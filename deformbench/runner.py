@@ -299,6 +299,6 @@ def summarize(data: dict[str, np.ndarray], config: Config, status: str, message:
         **_final_rotation(data, config.dim),
         "peak_speed": float(np.max(np.linalg.norm(data["u"], axis=-1))) if rows else None,
         **metrics.summarize(data),
-        "violations": metrics.violations(world.flags(data, config.world_geometry, config.team.radius)),
+        "violations": metrics.violations(world.flags(data, config.world_geometry, config.team.radius or 0.0)),
         **({} if config.safety is None else metrics.safety_summary(data, safety_counts, config.max_distances())),
     }

@@ -296,9 +296,9 @@ class Team(Section):
     dynamics: Annotated[DynamicsSection | None, Field(description=(
         "how each robot moves under the velocity command (docs/dynamics.md; null: a single integrator, "
         "eq. 1)"))] = None
-    radius: Annotated[_between(0.0, 1e3), Field(description=(
+    radius: Annotated[_between(0.0, 1e3) | None, Field(description=(
         "each robot's radius for the violation counters, m: robots i and j collide when |q_i - q_j| < "
-        "2 radius (0: points, which collide only where they coincide; docs/world.md)"))] = 0.0
+        "2 radius (null or 0: points, which collide only where they coincide; docs/world.md)"))] = None
 
     @model_validator(mode="after")
     def _dynamics(self):

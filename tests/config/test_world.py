@@ -34,7 +34,7 @@ def _refused(raw: dict) -> str:
 
 def test_no_world_and_point_robots_by_default():
     cfg = config.validate(copy.deepcopy(RAW))
-    assert cfg.world is None and cfg.world_geometry is None and cfg.team.radius == 0.0
+    assert cfg.world is None and cfg.world_geometry is None and cfg.team.radius is None  # points
 
 
 def test_a_circle_box_and_bounds_build_their_geometry():
@@ -125,4 +125,4 @@ def test_the_resolved_config_of_a_world_validates_again():
                  "bounds": {"min": [-1, -1], "max": [1, 1]}})
     cfg = config.validate(raw)
     again = config.validate(cfg.model_dump(mode="json", exclude_none=True))
-    assert again.world == cfg.world and again.team.radius == 0.0
+    assert again.world == cfg.world and again.team.radius is None
