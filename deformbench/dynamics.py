@@ -5,7 +5,7 @@ Two models, each over a step dt with its input held (exact for piecewise-constan
 
 - **Double integrator** (dq/dt = v, dv/dt = a): :func:`double_integrator_step`, with the
   acceleration of velocity tracking, a = k_v (u - v) clipped to a largest norm per robot
-  (:func:`track`).
+  (:func:`track`), or a law's own acceleration clipped the same way (:func:`clip_norm`).
 - **Unicycle** (dx/dt = v cos th, dy/dt = v sin th, dth/dt = w): :func:`unicycle_step`, the exact
   arc, with (v, w) from the Robotarium's offset-point diffeomorphism (:func:`offset_command`)
   and then the turn-rate and wheel-speed limits (:func:`limit_unicycle`).
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["double_integrator_step", "limit_unicycle", "offset_command", "offset_point", "offset_velocity",
+__all__ = ["clip_norm", "double_integrator_step", "limit_unicycle", "offset_command", "offset_point", "offset_velocity",
            "track", "unicycle_step"]
 
 
@@ -37,7 +37,7 @@ def double_integrator_step(q: np.ndarray, v: np.ndarray, a: np.ndarray, dt: floa
 
 def track(u: np.ndarray, v: np.ndarray, gain: float, max_accel: float | None) -> tuple[np.ndarray, bool]:
     """The velocity-tracking acceleration a = k_v (u - v), each robot's scaled down to norm
-    ``max_accel`` where it is longer (its direction kept).
+    ``max_accel`` where it is longer (its direction kept, :func:`clip_norm`).
 
     Args:
         u: (N, d) commanded velocities, m/s.
@@ -51,11 +51,21 @@ def track(u: np.ndarray, v: np.ndarray, gain: float, max_accel: float | None) ->
     a = gain * (u - v)
     if max_accel is None:
         return a, False
+    return clip_norm(a, max_accel)
+
+
+def clip_norm(a: np.ndarray, largest: float) -> tuple[np.ndarray, bool]:
+    """Each row of a, (N, d), longer than ``largest`` scaled down to it, its direction kept.
+
+    Returns:
+        (a itself when no row is longer, else a new (N, d) array; whether some row was clipped).
+    """
     norm = np.sqrt(np.einsum("ij,ij->i", a, a))
-    over = norm > max_accel
+    over = norm > largest
     if not over.any():
         return a, False
-    a[over] *= (max_accel / norm[over])[:, None]
+    a = a.copy()
+    a[over] *= (largest / norm[over])[:, None]
     return a, True
 
 

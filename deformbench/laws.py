@@ -15,6 +15,10 @@ support two strategies:
 ``fix_size`` as U_H + U_s (the journal's eqs. 9 and 17 at unit rates), so it compares with the
 baselines on their phases.
 
+``herguedas`` (Herguedas et al. 2022, :mod:`deformbench.control.herguedas`) outputs accelerations
+(``output``) for double-integrator teams and runs its own ``herguedas`` strategy: gains per term,
+the affine weight and the targets of the phase.
+
 The paper's other strategies (``rotate`` = S2, ``track`` = Prop. 6, ``spin`` = eq. 24) steer H
 through the deformation gradient, which the baselines do not have: the config refuses them.
 Baselines sense along a graph (``controller.edges``, complete by default); the deformation law
@@ -53,6 +57,8 @@ class Law:
     description: str
     strategies: Mapping[str, Strategy]
     graph: bool = False  #: whether the law senses along a graph (takes ``controller.edges``)
+    #: what its controllers output (their ``Controller.output``): "velocity" or "acceleration"
+    output: str = "velocity"
 
     def controller(self, phase, shape: Shape, *, gain, max_speed, edges=None) -> control.Controller:
         """The controller running ``phase`` for the desired ``shape``.
@@ -138,6 +144,22 @@ register(Law(
         "fix_size": lambda p, d: ("decoupled" if d == 2 else "decoupled3", {"size": p.size}),  # U_H + U_s
         "decoupled": _decoupled,
     },
+))
+
+
+def _herguedas(p, d: int) -> tuple[str, dict]:
+    """The herguedas strategy: U_f of Herguedas et al. 2022 with the phase's weights, gains and targets."""
+    return "herguedas", {"alpha_h": p.alpha_h, "alpha_g": p.alpha_g, "k_h": p.k_h, "k_g": p.k_g, "k_0": p.k_0,
+                         "k_s": p.k_s, "k_theta": p.k_theta, "centroid": p.centroid, "size": p.size,
+                         "angle": p.angle}
+
+
+register(Law(
+    name="herguedas",
+    description="Herguedas et al. 2022's accelerations for double integrators (eqs. 8-10, 17, 19, 20): "
+                "damped shape, affine, size, centroid and angle terms, gains k1/k2 per term",
+    strategies={"herguedas": _herguedas},
+    output="acceleration",
 ))
 
 

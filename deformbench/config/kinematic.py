@@ -76,6 +76,10 @@ class KinematicConfig(Config):
         if dynamics is None or dynamics.model == "single_integrator":
             return
         gain = dynamics.velocity_gain
+        if dynamics.model == "double_integrator" and gain is None and self.law_output == "velocity":
+            raise fail("missing: a double_integrator needs velocity_gain "
+                       f"({type(dynamics).model_fields['velocity_gain'].description}) to track a velocity law's "
+                       "commands", "team", "dynamics", "velocity_gain")
         if gain is not None and gain * self.dt > 1.0:
             raise fail(f"velocity_gain {gain:g} /s with dt = {self.dt:g} s is k_v dt = {gain * self.dt:.3g} > 1: "
                        "each step would overshoot the commanded velocity (and diverge at 2); lower velocity_gain "

@@ -228,21 +228,24 @@ DYNAMICS_KEYS = {
     "double_integrator": ("velocity_gain", "max_accel"),
     "unicycle": ("offset", "max_turn_rate", "max_wheel_speed", "wheel_base", "heading0_deg"),
 }
-#: The key each model cannot run without.
-_DYNAMICS_NEEDS = {"double_integrator": "velocity_gain", "unicycle": "offset"}
+#: The key each model cannot run without (a double integrator's velocity_gain: under a velocity law,
+#: :meth:`Config._check_dynamics`).
+_DYNAMICS_NEEDS = {"unicycle": "offset"}
 
 
 class DynamicsSection(Section):
     """How each robot moves under the law's velocity command u (docs/dynamics.md): the paper's
     single integrator (dq/dt = u), a double integrator tracking u (a = k_v (u - v), clipped to
-    max_accel) or a unicycle steering its offset point at u (the Robotarium's diffeomorphism,
-    then the turn-rate and wheel-speed limits). Kinematic simulator only; unicycles in the plane."""
+    max_accel; under a law that outputs accelerations, herguedas, driven by them directly) or a
+    unicycle steering its offset point at u (the Robotarium's diffeomorphism, then the turn-rate
+    and wheel-speed limits). Kinematic simulator only; unicycles in the plane."""
 
     model: Annotated[Literal["single_integrator", "double_integrator", "unicycle"], Field(description=(
         "single_integrator: the velocity as commanded (eq. 1); double_integrator: dv/dt = a; unicycle: "
         "forward speed and turn rate"))] = "single_integrator"
     velocity_gain: Annotated[Limit | None, Field(description=(
-        "double_integrator: k_v of the velocity tracking a = k_v (u - v), 1/s; at most 1 / dt"))] = None
+        "double_integrator: k_v of the velocity tracking a = k_v (u - v), 1/s; at most 1 / dt; required "
+        "under a velocity law, refused under one that outputs accelerations (herguedas)"))] = None
     max_accel: Annotated[Limit | None, Field(description=(
         "double_integrator: the largest |a| of each robot, m/s^2, direction kept (null: none)"))] = None
     offset: Annotated[Limit | None, Field(description=(
@@ -591,9 +594,50 @@ class SpinPhase(_Turning):
 
 
 Weight = _between(0.0, 1e3)
+#: The target centroid and size of the decoupled and herguedas phases.
+TargetCentroid = Annotated[Point | None, Field(description="target centroid q_0d, m (null: free)")]
+TargetSize = Annotated[Size | None, Field(description=(
+    "target team size, m: the scale s_d = size / sqrt(c_s / N) (eq. 7; null: free)"))]
 
 
-class DecoupledPhase(_Turning):
+class _Targeted(PhaseBase):
+    """A phase with the targets ``centroid``, ``angle_deg`` and ``size`` (each null: free); its
+    subclasses declare those fields."""
+
+    _angle: float | None = PrivateAttr(None)
+    _s_1: float = PrivateAttr(math.nan)
+
+    @model_validator(mode="after")
+    def _radians(self):
+        if self.angle_deg is not None:
+            self._angle = math.radians(self.angle_deg)
+        return self
+
+    def _check_dimension(self, dim: int) -> None:
+        super()._check_dimension(dim)
+        if self.centroid is not None and len(self.centroid) != dim:
+            raise fail(_dimension_mismatch("centroid", len(self.centroid), dim), "centroid")
+
+    def _check_shape(self, shape: Shape) -> None:
+        """Refuse the affine term on a desired shape of rank below d (its G = Q_b C_b^+ needs C_b^+)."""
+        if self.alpha_g > 0:
+            try:
+                control.decoupled.affine_basis(shape)
+            except ValueError as exc:
+                raise fail(str(exc), "alpha_g") from None
+
+    @property
+    def angle(self) -> float | None:
+        """Target angle theta_d, radians (None: free)."""
+        return self._angle
+
+    @property
+    def s_1(self) -> float:
+        """Target scale s_d = size / sqrt(c_s / N) (eq. 7), set at load (nan without size)."""
+        return self._s_1
+
+
+class DecoupledPhase(_Targeted, _Turning):
     """The journal's decoupled full controller U_f (Aranda et al. 2022, eqs. 12, 15-21;
     docs/journal.md), for ``controller.law: decoupled``: U_H and U_G shape the team while U_0,
     U_theta and U_s drive the centroid, the angle and the size to their targets, each at its own
@@ -615,19 +659,16 @@ class DecoupledPhase(_Turning):
     alpha_hd: Annotated[Weight, Field(description=(
         "weight of U_Hd = H_d C_b - Q_b (eq. 21), H_d = s_d R_d from size and angle_deg (3D: about "
         "axis), 1/s; the journal's rotation and size control for 3D teams"))] = 0.0
-    centroid: Annotated[Point | None, Field(description="target centroid q_0d, m (null: free)")] = None
+    centroid: TargetCentroid = None
     angle_deg: Annotated[AngleDeg | None, Field(description=(
         "target angle theta_d of H, degrees (null: free); 3D teams: of R_d about axis"))] = None
-    size: Annotated[Size | None, Field(description=(
-        "target team size, m: the scale s_d = size / sqrt(c_s / N) (eq. 7; null: free)"))] = None
+    size: TargetSize = None
     rotation_term: Annotated[Literal["h", "q"], Field(description=(
         "h: U_theta turns the fitted shape H C_b (eq. 16, decoupled); q: it turns the current shape "
         "Q_b (eq. 19)"))] = "h"
     scale_term: Annotated[Literal["h", "q"], Field(description=(
         "h: U_s scales the fitted shape H C_b (eq. 17, decoupled); q: it scales the current shape "
         "Q_b (eq. 20)"))] = "h"
-    _angle: float | None = PrivateAttr(None)
-    _s_1: float = PrivateAttr(math.nan)
 
     @model_validator(mode="after")
     def _targets(self):
@@ -638,8 +679,6 @@ class DecoupledPhase(_Turning):
         if self.alpha_0 > 0 and self.centroid is not None and self.centroid_velocity is not None:
             raise fail("U_0 holds the centroid at the target centroid, which centroid_velocity would keep "
                        "moving: give one of them (or set alpha_0: 0)", "centroid_velocity")
-        if self.angle_deg is not None:
-            self._angle = math.radians(self.angle_deg)
         return self
 
     def _needs_axis(self) -> bool:
@@ -647,8 +686,6 @@ class DecoupledPhase(_Turning):
 
     def _check_dimension(self, dim: int) -> None:
         super()._check_dimension(dim)
-        if self.centroid is not None and len(self.centroid) != dim:
-            raise fail(_dimension_mismatch("centroid", len(self.centroid), dim), "centroid")
         if dim == 3 and self.alpha_theta is not None and self.alpha_theta > 0:
             raise fail("U_theta (eqs. 16, 19) turns the team by the planar quarter turn S, which a 3D team does "
                        "not have (the journal's Sec. V-D uses eqs. 15, 17, 20 and 21 there): remove alpha_theta "
@@ -657,23 +694,10 @@ class DecoupledPhase(_Turning):
             raise fail("rotation_term: q is U_theta_q (eq. 19), a planar term: remove it for a 3D team "
                        "(use alpha_hd, angle_deg and axis)", "rotation_term")
 
-    def _check_shape(self, shape: Shape) -> None:
-        """Refuse the affine term on a desired shape of rank below d (eq. 10 needs C_b^+)."""
-        if self.alpha_g > 0:
-            try:
-                control.decoupled.affine_basis(shape)
-            except ValueError as exc:
-                raise fail(str(exc), "alpha_g") from None
-
     @property
     def theta_gain(self) -> float:
         """alpha_theta of a planar team (1 when left null)."""
         return 1.0 if self.alpha_theta is None else self.alpha_theta
-
-    @property
-    def angle(self) -> float | None:
-        """Target angle theta_d, radians (None: free)."""
-        return self._angle
 
     @property
     def target(self) -> np.ndarray | None:
@@ -683,10 +707,60 @@ class DecoupledPhase(_Turning):
             return None
         return np.eye(3) if self._axis is None else rotation(self._axis, self._angle)
 
-    @property
-    def s_1(self) -> float:
-        """Target scale s_d = size / sqrt(c_s / N) (eq. 7), set at load (nan without size)."""
-        return self._s_1
+
+#: (k1, k2) of a term of the herguedas law: its proportional and damping gains.
+ShapeGains = Annotated[list[_between(-1e3, 1e3)], Field(min_length=2, max_length=2)]
+RateGains = Annotated[list[Gain], Field(min_length=2, max_length=2)]
+
+
+class HerguedasPhase(_Targeted):
+    """Herguedas et al.'s controller for double integrators (ICRA 2022, eqs. 8-10, 17, 19, 20;
+    docs/dynamics.md), for ``controller.law: herguedas``: accelerations whose shape terms U_H
+    and U_G (weights alpha_h, alpha_g) shape the team while U_s, U_g and U_theta drive the size,
+    centroid and angle to their targets, each term with a proportional gain k1 and a damping
+    gain k2: [k1, k2]. U_gamma's gains must pass the Hurwitz check of eqs. 11-15. A target left
+    out (null) switches its term off. Planar teams of double integrators."""
+
+    strategy: Literal["herguedas"]
+    alpha_h: Annotated[Weight, Field(description="weight alpha_H of U_H (eq. 10)")] = 1.0
+    alpha_g: Annotated[Weight, Field(description=(
+        "weight alpha_G of the affine term U_G (eq. 10); > 0 needs a desired shape that is not collinear"))] = 10.0
+    k_h: Annotated[ShapeGains, Field(description=(
+        "[k1H, k2H] of U_H = k1H (H C_b - P_b) + k2H (dH/dt C_b - dP_b/dt) (eq. 8), 1/s^2 and 1/s"))] = [4.0, 2.0]
+    k_g: Annotated[ShapeGains, Field(description=(
+        "[k1G, k2G] of U_G, the affine term of eq. 9, 1/s^2 and 1/s"))] = [4.0, 2.0]
+    k_0: Annotated[RateGains, Field(description=(
+        "[k1g, k2g] of U_g = -k1g e_g - k2g dP/dt (eq. 19) to the target centroid, 1/s^2 and 1/s"))] = [0.2, 1.0]
+    k_s: Annotated[RateGains, Field(description=(
+        "[k1s, k2s] of U_s = -k1s e_s (1/s) H C_b - k2s dP_b/dt (eq. 17) to the target size, 1/s^2 and "
+        "1/s"))] = [3.0, 1.0]
+    k_theta: Annotated[RateGains, Field(description=(
+        "[k1t, k2t] of U_theta = -k1t e_theta S H C_b - k2t dP_b/dt (eq. 20) to the target angle, 1/s^2 "
+        "and 1/s"))] = [3.0, 1.0]
+    centroid: TargetCentroid = None
+    angle_deg: Annotated[AngleDeg | None, Field(description=(
+        "target angle theta_d of H, degrees (null: free)"))] = None
+    size: TargetSize = None
+
+    @model_validator(mode="after")
+    def _accelerations(self):
+        if self.centroid_velocity is not None:
+            raise fail("the herguedas law outputs accelerations, and centroid_velocity is added to velocity "
+                       "commands: remove it and steer the centroid with centroid and k_0", "centroid_velocity")
+        return self
+
+    def _check_dimension(self, dim: int) -> None:
+        if dim != 2:
+            raise fail("the herguedas law is planar (U_theta turns by the quarter turn S, eq. 20): give team.shape "
+                       "2D points [x, y]", "strategy")
+        super()._check_dimension(dim)
+
+    def _check_shape(self, shape: Shape) -> None:
+        """The affine term's rank (:class:`_Targeted`), then the Hurwitz check of eqs. 11-15."""
+        super()._check_shape(shape)
+        problem = control.herguedas.unstable(shape, self.alpha_h, self.alpha_g, self.k_h, self.k_g)
+        if problem is not None:
+            raise fail(problem, "k_h")
 
 
 #: Phase strategy name -> its model.
@@ -697,6 +771,7 @@ STRATEGIES: dict[str, type[PhaseBase]] = {
     "track": TrackPhase,
     "spin": SpinPhase,
     "decoupled": DecoupledPhase,
+    "herguedas": HerguedasPhase,
 }
 
 
@@ -711,7 +786,8 @@ Phase = Annotated[
     | Annotated[RotatePhase, Tag("strategy:rotate")]
     | Annotated[TrackPhase, Tag("strategy:track")]
     | Annotated[SpinPhase, Tag("strategy:spin")]
-    | Annotated[DecoupledPhase, Tag("strategy:decoupled")],
+    | Annotated[DecoupledPhase, Tag("strategy:decoupled")]
+    | Annotated[HerguedasPhase, Tag("strategy:herguedas")],
     Discriminator(_strategy_tag, custom_error_type="strategy", custom_error_message="unknown strategy",
                   custom_error_context={"allowed": list(STRATEGIES)}),
 ]
@@ -1170,14 +1246,17 @@ class Config(Section):
             except PydanticCustomError as exc:
                 raise fail(exc.message(), "phases", i, *exc.context["at"]) from None
             _check_observable(phase, shape, i)
-            if isinstance(phase, (FixSizePhase, TrackPhase, DecoupledPhase)) and phase.size is not None:
+            if isinstance(phase, (FixSizePhase, TrackPhase, _Targeted)) and phase.size is not None:
                 phase._s_1 = shape.scale_of(phase.size)
         self._check_law(law, shape)
 
     def _check_law(self, law: laws.Law, shape: Shape) -> None:
-        """The sensing graph, then the phases' controllers built, once: what the law refuses
-        (affine with N < 4, say) is a config error here rather than a failed run later, and
-        the first run of this config takes them (:meth:`controller_for_run`)."""
+        """What a law that outputs accelerations needs (:meth:`_check_accelerations`), the sensing
+        graph, then the phases' controllers built, once: what the law refuses (affine with N < 4,
+        say) is a config error here rather than a failed run later, and the first run of this
+        config takes them (:meth:`controller_for_run`)."""
+        if law.output == "acceleration":
+            self._check_accelerations(law)
         edges = self.controller.edges
         if edges is not None:
             if not law.graph:
@@ -1191,6 +1270,35 @@ class Config(Section):
             self._built[:] = [self._phased(law, shape)]
         except ValueError as exc:
             raise fail(str(exc), "controller", "law") from None
+
+    def _check_accelerations(self, law: laws.Law) -> None:
+        """Refuse what cannot take a law's accelerations: robots other than double integrators,
+        and the options that act on velocity commands (the shared gain, a speed limit, the safety
+        filter, actuation noise and bias)."""
+        if self.team.model != "double_integrator":
+            raise fail(f"controller.law {law.name} outputs accelerations, which drive double integrators: set "
+                       f"team.dynamics: {{model: double_integrator}} under simulator: kinematic (a "
+                       f"{self.team.model} takes velocity commands)",
+                       "team", "dynamics", *(("model",) if self.team.dynamics is not None else ()))
+        refused = [
+            (self.controller.gain != 1.0, ("controller", "gain"), f"the {law.name} law sets its gains per term"),
+            (self.team.max_speed is not None, ("team", "max_speed"),
+             "a speed limit bounds velocity commands (bound the accelerations with team.dynamics.max_accel)"),
+            (self.team.dynamics.velocity_gain is not None, ("team", "dynamics", "velocity_gain"),
+             "nothing is tracked: the accelerations drive the robots directly"),
+            (self.safety is not None, ("safety",), "the safety filter filters velocity commands"),
+            (self.noise.actuation_std > 0.0, ("noise", "actuation_std"), "actuation noise perturbs velocity commands"),
+            (self.noise.bias is not None, ("noise", "bias"), "a bias is a velocity error"),
+        ]
+        for given, at, why in refused:
+            if given:
+                raise fail(f"{why}, and controller.law {law.name} outputs accelerations: remove "
+                           f"{'.'.join(at)}", *at)
+
+    @property
+    def law_output(self) -> str:
+        """What the team law outputs: "velocity" or "acceleration" (:attr:`deformbench.laws.Law.output`)."""
+        return laws.get(self.controller.law).output
 
     def _phased(self, law: laws.Law, shape: Shape) -> control.Phased:
         """The phases' controllers under ``law`` for the desired ``shape``, as one

@@ -2,11 +2,13 @@
 
 See :mod:`deformbench.control.deformation` for the paper's laws,
 :mod:`deformbench.control.decoupled` for the journal's decoupled full controller,
+:mod:`deformbench.control.herguedas` for Herguedas et al.'s law for double integrators (it
+outputs accelerations: :class:`SecondOrder`),
 :mod:`deformbench.control.spatial` for the strategies in 3D and
 :mod:`deformbench.control.orientation` for the gripper orientation law (eq. 31).
 """
 
-from deformbench.control.base import Controller, available, get, make, register, saturate
+from deformbench.control.base import Controller, SecondOrder, available, get, make, register, saturate
 from deformbench.control.baselines import Affine, Anchored, CoordinateFree, Displacement, Distance, adjacency
 from deformbench.control.decoupled import Decoupled, Decoupled3
 from deformbench.control.deformation import (
@@ -18,6 +20,7 @@ from deformbench.control.deformation import (
     Standard,
     Track,
 )
+from deformbench.control.herguedas import Herguedas
 from deformbench.control.orientation import desired_orientations, orientation_rates, wrap
 from deformbench.control.phased import Phased
 from deformbench.control.spatial import FixSize3, Rotate3, Spin3, Track3
@@ -34,10 +37,12 @@ __all__ = [
     "adjacency",
     "FixSize",
     "FixSize3",
+    "Herguedas",
     "Phased",
     "Rotate",
     "Rotate3",
     "RotationPreserving",
+    "SecondOrder",
     "ScalePreserving",
     "Spin",
     "Spin3",

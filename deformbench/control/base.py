@@ -9,6 +9,11 @@ applied after the law, in this order:
   changing H or gamma (the decoupling noted after eq. 17 of the paper): the transport primitive.
 - ``max_speed``: a speed limit, one for every robot or one per robot; a command faster than
   its robot's limit is scaled down to it, keeping its direction.
+
+A law declares what it outputs in :attr:`Controller.output`: "velocity" (every law of the seed
+paper and the journal, ``u = controller(q, t)``), or "acceleration" for a second-order law
+(:class:`SecondOrder`, ``a = controller(q, t, v)`` with the robots' velocities v, (N, d)),
+which drives double integrators directly (docs/dynamics.md).
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ import numpy as np
 from deformbench.registry import Registry
 from deformbench.shape import Shape
 
-__all__ = ["Controller", "available", "per_robot", "get", "make", "register", "saturate"]
+__all__ = ["Controller", "SecondOrder", "available", "per_robot", "get", "make", "register", "saturate"]
 
 _REGISTRY: Registry[type[Controller]] = Registry("control law")
 
@@ -104,6 +109,8 @@ class Controller(abc.ABC):
 
     name: ClassVar[str] = ""
     dims: ClassVar[tuple[int, ...]] = (2, 3)
+    #: What the law outputs: "velocity" (m/s) or "acceleration" (m/s^2, :class:`SecondOrder`).
+    output: ClassVar[str] = "velocity"
 
     def __init__(self, shape, *, gain=1.0, centroid_velocity=None, max_speed=None):
         self.shape = shape if isinstance(shape, Shape) else Shape(shape)
@@ -165,3 +172,40 @@ class Controller(abc.ABC):
     @abc.abstractmethod
     def velocity(self, q: np.ndarray, t: float) -> np.ndarray:
         """The law itself: a new (N, d) array of commands for positions q, (N, d)."""
+
+
+class SecondOrder(Controller):
+    """Base of a law that outputs accelerations: ``a = controller(q, t, v)``, (N, d) m/s^2, for
+    measured positions q and velocities v, (N, d) each. It drives double integrators directly.
+
+    Its gains are its own (per term): the shared ``gain``, ``centroid_velocity`` and
+    ``max_speed`` of velocity laws are refused (ValueError) unless left at their defaults.
+    Subclasses implement :meth:`acceleration`.
+    """
+
+    output: ClassVar[str] = "acceleration"
+
+    def __init__(self, shape, *, gain=1.0, centroid_velocity=None, max_speed=None):
+        for key, value, default in (("gain", gain, 1.0), ("centroid_velocity", centroid_velocity, None),
+                                    ("max_speed", max_speed, None)):
+            if value != default:
+                raise ValueError(f"the {self.name} law outputs accelerations and sets its gains per term: "
+                                 f"{key} (a velocity law's option) must be left at {default!r}, got {value!r}")
+        super().__init__(shape)
+
+    def __call__(self, q: np.ndarray, t: float = 0.0, v: np.ndarray | None = None) -> np.ndarray:
+        """(N, d) accelerations for measured positions q and velocities v, (N, d) each, at time t."""
+        if q.shape != self._expected:
+            raise ValueError(f"positions q must have shape {self._expected}, got {q.shape}")
+        if v is None or v.shape != self._expected:
+            got = "none" if v is None else f"shape {v.shape}"
+            raise ValueError(f"the {self.name} law outputs accelerations from the positions and the velocities: "
+                             f"velocities v must have shape {self._expected}, got {got}")
+        return self.acceleration(q, v, t)
+
+    def velocity(self, q, t):
+        raise TypeError(f"the {self.name} law outputs accelerations: call it as law(q, t, v)")
+
+    @abc.abstractmethod
+    def acceleration(self, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
+        """The law itself: a new (N, d) array of accelerations for positions q and velocities v."""

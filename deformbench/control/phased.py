@@ -19,7 +19,9 @@ class Phased:
         phases: (until, controller) pairs with strictly increasing ``until`` times; the last
             phase also covers any time after its ``until``.
 
-    Called like a controller, ``phased(q, t)``; :meth:`index` tells which phase runs at t.
+    Called like its controllers, ``phased(q, t)`` (or ``phased(q, t, v)`` when they output
+    accelerations: :attr:`output`, common to every phase); :meth:`index` tells which phase runs
+    at t.
     """
 
     def __init__(self, phases: Sequence[tuple[float, Controller]]):
@@ -33,6 +35,11 @@ class Phased:
         if len(shapes) != 1:
             raise ValueError(f"every phase must control the same team, got (N, d) in {sorted(shapes)}")
         self.shape = self.controllers[0].shape
+        outputs = {getattr(c, "output", "velocity") for c in self.controllers}
+        if len(outputs) != 1:
+            raise ValueError(f"every phase must output the same quantity, got {sorted(outputs)}")
+        #: what every phase outputs: "velocity" or "acceleration"
+        self.output = outputs.pop()
 
     def index(self, t: float) -> int:
         """The index of the phase active at time t."""
@@ -42,5 +49,5 @@ class Phased:
         for c in self.controllers:
             c.reset()
 
-    def __call__(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
-        return self.controllers[self.index(t)](q, t)
+    def __call__(self, q: np.ndarray, t: float = 0.0, *v: np.ndarray) -> np.ndarray:
+        return self.controllers[self.index(t)](q, t, *v)

@@ -6,7 +6,9 @@ command before it reaches the plant; the observation's ``q`` carries its measure
 
 Actions take one path, whatever their form (:meth:`Environment.command` shows its result):
 
-1. **Form.** The (N, d) velocity command, m/s; a dict ``{"velocity": (N, d), "turn_rate": (N,)
+1. **Form.** The (N, d) velocity command, m/s (the (N, d) acceleration, m/s^2, when the plant
+   takes accelerations: a double-integrator team under a law that outputs them, ``plant.input``
+   is "acceleration"; the plant clips it to max_accel itself); a dict ``{"velocity": (N, d), "turn_rate": (N,)
    or (N, 3)}`` (rad/s) when the experiment hands the gripper orientation to the policy; or a
    :class:`Command`, taken apart into those same parts (its ``safety`` is never read).
 2. **Validation.** Each part must have its shape and a real numeric dtype: any float or
@@ -77,7 +79,7 @@ class Command(NamedTuple):
 
     Attributes:
         velocity: (N, d) velocities, m/s, each robot's speed bounded by its max_speed (read-only
-            when the environment made it).
+            when the environment made it); the accelerations, m/s^2, when the plant takes them.
         turn_rate: gripper turn rates, rad/s ((N,) about z in the plane, (N, 3) angular
             velocities in 3D), when the policy turns them; else None.
         safety: what the environment's safety filter did to the velocities (None: no filter);
@@ -108,6 +110,10 @@ class Environment(dm_env.Environment):
         safety: a :class:`~deformbench.control.safety.SafetyFilter` every command passes
             through, fed the measured positions (None: commands go as they are).
 
+    A plant whose ``input`` is "acceleration" takes (N, d) accelerations as its action; it
+    takes no speed limit, safety filter, actuation noise nor bias (ValueError): they act on
+    velocities.
+
     Attributes:
         diverged: the :class:`~deformbench.errors.Diverged` that ended the episode, or None.
         k: physics steps taken in this episode; ``t`` = k dt.
@@ -125,6 +131,12 @@ class Environment(dm_env.Environment):
         self.control_every, self.steps = int(control_every), int(steps)
         self.noise = noise or Noise()
         self.N, self.dim = plant.positions().shape
+        #: what an action holds: "velocity" (m/s) or "acceleration" (m/s^2), as the plant takes
+        self.input = getattr(plant, "input", "velocity")
+        if self.input == "acceleration" and (max_speed is not None or safety is not None or self.noise.actuation_std > 0
+                                             or self.noise.bias_robot is not None):
+            raise ValueError("this plant takes accelerations: a speed limit, a safety filter, actuation noise and a "
+                             "bias act on velocity commands; bound the accelerations with the plant's max_accel")
         self.noise.validate(self.N, self.dim)
         # gripper turn rates: about z in the plane, angular velocity vectors (world frame) in 3D
         self._turn_shape = (self.N,) if self.dim == 2 else (self.N, 3)
@@ -283,7 +295,8 @@ class Environment(dm_env.Environment):
             else:
                 action = action.velocity
         if not self.task.turn_by_policy:
-            return self._numbers(action, "the action", f"(N, d) = {(N, d)} velocities, m/s", (N, d)), None
+            what = "velocities, m/s" if self.input == "velocity" else "accelerations, m/s^2"
+            return self._numbers(action, "the action", f"(N, d) = {(N, d)} {what}", (N, d)), None
         if not isinstance(action, Mapping) or set(action) != {"velocity", "turn_rate"}:
             got = f"keys {sorted(map(str, action))}" if isinstance(action, Mapping) else type(action).__name__
             raise ActionError("this experiment hands the gripper orientation to the policy: the action must be "
@@ -390,8 +403,15 @@ class Environment(dm_env.Environment):
         """(N, d) velocities, m/s, within +-max_speed per coordinate when it is set: one scalar
         bound for every robot, or (N, d) bounds whose row i is robot i's limit (the environment
         also bounds each robot's speed by it); with policy orientation a dict that adds
-        ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s."""
+        ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s. A plant that takes accelerations:
+        (N, d) accelerations, m/s^2, within +-max_accel per coordinate when it is set (the plant
+        bounds each robot's norm by it)."""
         N, d = self.N, self.dim
+        if self.input == "acceleration":
+            bound = self.plant.max_accel
+            if bound is None:
+                return specs.Array((N, d), np.float64, name="acceleration")
+            return specs.BoundedArray((N, d), np.float64, -bound, bound, name="acceleration")
         if self.max_speed is None:
             velocity = specs.Array((N, d), np.float64, name="velocity")
         else:

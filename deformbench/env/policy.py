@@ -20,7 +20,9 @@ class ControllerPolicy:
 
     Args:
         controller: callable (q (N, d), t) -> u (N, d), e.g. a
-            :class:`~deformbench.control.Controller` or :class:`~deformbench.control.Phased`.
+            :class:`~deformbench.control.Controller` or :class:`~deformbench.control.Phased`; one
+            whose ``output`` is "acceleration" is called as (q, t, v) with the observed
+            ``velocity`` v (N, d) and returns accelerations.
         orientation: an orientation law (:class:`~deformbench.control.orientation.OrientationLaw`)
             for an experiment that hands the gripper orientation to the policy: the action then
             also carries its turn rates, from the observed q and the observation key the law
@@ -30,7 +32,9 @@ class ControllerPolicy:
     def __init__(self, controller, orientation=None):
         self.controller, self.orientation = controller, orientation
         self._heading = None if orientation is None else orientation.observes
-        self.observations = ("q", "t") if orientation is None else ("q", "t", self._heading)
+        self._velocity = getattr(controller, "output", "velocity") == "acceleration"
+        own = ("q", "t", "velocity") if self._velocity else ("q", "t")
+        self.observations = own if orientation is None else (*own, self._heading)
 
     def reset(self) -> None:
         if hasattr(self.controller, "reset"):
@@ -44,7 +48,10 @@ class ControllerPolicy:
         if timestep.first():  # a new episode: forget the last one (phase-start scales, ...)
             self.reset()
         obs = timestep.observation
-        u = self.controller(obs["q"], obs["t"])
+        if self._velocity:
+            u = self.controller(obs["q"], obs["t"], obs["velocity"])
+        else:
+            u = self.controller(obs["q"], obs["t"])
         if self.orientation is None:
             return u
         if timestep.first():

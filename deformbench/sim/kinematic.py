@@ -37,6 +37,9 @@ class KinematicPlant:
         dt: the integration step, s (> 0).
     """
 
+    #: What :meth:`apply` takes: velocities (a double integrator may take accelerations).
+    input = "velocity"
+
     def __init__(self, q0, dt: float):
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
@@ -178,35 +181,44 @@ class _Limited:
 
 
 class DoubleIntegratorPlant(_Limited, KinematicPlant):
-    """N double integrators, dq/dt = v, dv/dt = a, tracking the held velocity command u: at every
-    step a = k_v (u - v), each robot's clipped to norm max_accel (direction kept), held over the
-    step by the exact update (:func:`deformbench.dynamics.double_integrator_step`).
+    """N double integrators, dq/dt = v, dv/dt = a, driven by the held input: a velocity command
+    u, tracked at every step by a = k_v (u - v), or (``input = "acceleration"``, for a law that
+    outputs accelerations) the acceleration a itself. Either is clipped to norm max_accel per
+    robot (direction kept) and held over the step by the exact update
+    (:func:`deformbench.dynamics.double_integrator_step`).
 
     Args:
         q0: (N, d) initial positions, m (the robots start at rest).
         dt: the step, s (> 0).
-        gain: k_v, 1/s.
+        gain: k_v, 1/s (None with accelerations: nothing is tracked).
         max_accel: the largest |a| of a robot, m/s^2 (None: none).
+        accelerations: whether :meth:`apply` takes (N, d) accelerations, m/s^2, rather than
+            velocity commands.
 
     Attributes:
         velocity: (N, d) the robots' velocities, m/s, updated in place.
+        input: what :meth:`apply` takes, "velocity" or "acceleration".
     """
 
-    def __init__(self, q0, dt: float, gain: float, max_accel: float | None = None):
+    def __init__(self, q0, dt: float, gain: float | None, max_accel: float | None = None, *,
+                 accelerations: bool = False):
         super().__init__(q0, dt)
-        self.gain, self.max_accel = float(gain), max_accel
+        if gain is None and not accelerations:
+            raise ValueError("a double integrator tracking velocity commands needs the tracking gain k_v")
+        self.gain, self.max_accel = None if gain is None else float(gain), max_accel
+        self.input = "acceleration" if accelerations else "velocity"
         self.velocity = np.zeros_like(self.q)
 
     def __getstate__(self) -> dict:
         """The robots' state (:meth:`KinematicPlant.__getstate__`), their velocities, the tracking
-        gain, the limit and the flag."""
+        gain, the limit, the input and the flag."""
         return super().__getstate__() | {"velocity": self.velocity, "gain": self.gain, "max_accel": self.max_accel,
-                                         "at_limit": self.at_limit}
+                                         "input": self.input, "at_limit": self.at_limit}
 
     def __setstate__(self, state: dict) -> None:
         super().__setstate__(state)
         self.velocity, self.gain, self.max_accel = state["velocity"], state["gain"], state["max_accel"]
-        self.at_limit = state["at_limit"]
+        self.input, self.at_limit = state["input"], state["at_limit"]
 
     def reset(self, q0=None) -> None:
         """Back to the start (or to q0, (N, d)), at rest, the flag cleared."""
@@ -220,8 +232,15 @@ class DoubleIntegratorPlant(_Limited, KinematicPlant):
         return {"velocity": self.velocity.copy}
 
     def step(self) -> None:
-        """The tracking acceleration, clipped, then the exact update over dt."""
-        a, clipped = dynamics.track(self._v.reshape(self.q.shape), self.velocity, self.gain, self.max_accel)
+        """The input's acceleration (the tracking one for a velocity command), clipped, then the
+        exact update over dt."""
+        held = self._v.reshape(self.q.shape)
+        if self.input == "velocity":
+            a, clipped = dynamics.track(held, self.velocity, self.gain, self.max_accel)
+        elif self.max_accel is None:
+            a, clipped = held, False
+        else:
+            a, clipped = dynamics.clip_norm(held, self.max_accel)
         dynamics.double_integrator_step(self.q, self.velocity, a, self.dt)
         self.at_limit |= clipped
 
@@ -350,7 +369,8 @@ def plant(config: KinematicConfig) -> KinematicPlant:
     q0 = np.zeros((config.N, config.dim)) if initial.points is None else np.array(initial.points, dtype=float)
     d = config.team.dynamics
     if config.team.model == "double_integrator":
-        return DoubleIntegratorPlant(q0, config.dt, d.velocity_gain, d.max_accel)
+        return DoubleIntegratorPlant(q0, config.dt, d.velocity_gain, d.max_accel,
+                                     accelerations=config.law_output == "acceleration")
     if config.team.model == "unicycle":
         return UnicyclePlant(q0, config.dt, d.offset, d.headings(config.N), d.max_turn_rate, d.max_wheel_speed,
                              d.wheel_base)
