@@ -111,11 +111,11 @@ def unstable(shape: Shape, alpha_h: float, alpha_g: float, k_h, k_g) -> str | No
     i = int(np.argmax(lam.real))
     if lam[i].real < 0.0:
         return None
-    a21, a22 = A[i, 1, 0], A[i, 1, 1]
+    a21, a22, lam = A[i, 1, 0] + 0.0, A[i, 1, 1] + 0.0, lam[i] + 0.0  # (+ 0.0: no "-0")
     return (f"U_gamma = alpha_h U_H + alpha_g U_G (Herguedas et al. 2022, eqs. 8-10) is not stable with "
             f"alpha_h = {alpha_h:g}, alpha_g = {alpha_g:g}, k_h = [{k_h[0]:g}, {k_h[1]:g}], k_g = "
             f"[{k_g[0]:g}, {k_g[1]:g}]: robot {i}'s closed loop [[0, 1], [a21, a22]] = [[0, 1], "
-            f"[{a21 + 0.0:.6g}, {a22 + 0.0:.6g}]] (eqs. 11-13) has the eigenvalue {lam[i].real + 0.0:.6g}{lam[i].imag:+.6g}i "
+            f"[{a21:.6g}, {a22:.6g}]] (eqs. 11-13) has the eigenvalue {lam.real:.6g}{lam.imag:+.6g}i "
             f"(eq. 15), whose real part is not < 0; it is Hurwitz exactly when a21 < 0 (raise the proportional "
             f"gains k_h[0], k_g[0]) and a22 < 0 (raise the damping gains k_h[1], k_g[1])")
 

@@ -101,8 +101,8 @@ def test_the_centroid_error_obeys_its_second_order_ode():
         k_0, target = tuple(rng.uniform(0.1, 4, size=2)), rng.normal(size=2)
         law = Herguedas(C, k_0=k_0, centroid=target, size=1.0, angle=0.5)
         # d^2 e_g / dt^2 = -k1g e_g - k2g de_g/dt (eq. 19): every other term averages to zero
-        np.testing.assert_allclose(law(q, 0.0, v).mean(axis=0),
-                                   -k_0[0] * (q.mean(axis=0) - target) - k_0[1] * v.mean(axis=0), rtol=1e-12, atol=1e-12)
+        expected = -k_0[0] * (q.mean(axis=0) - target) - k_0[1] * v.mean(axis=0)
+        np.testing.assert_allclose(law(q, 0.0, v).mean(axis=0), expected, rtol=1e-12, atol=1e-12)
 
 
 def _rates(shape: Shape, q, v, u) -> tuple[float, float, float, float, float, float]:
@@ -190,7 +190,7 @@ def test_the_law_outputs_accelerations_from_positions_and_velocities():
 
 def test_phases_of_velocity_and_acceleration_laws_are_refused():
     shape = Shape([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]])
-    with pytest.raises(ValueError, match=r"every phase must output the same quantity, got \['acceleration', 'velocity'\]"):
+    with pytest.raises(ValueError, match=r"output the same quantity, got \['acceleration', 'velocity'\]"):
         Phased([(1.0, control.make("standard", shape)), (2.0, control.make("herguedas", shape))])
 
 
