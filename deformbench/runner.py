@@ -253,6 +253,13 @@ def _interrupted_writing(result: RunResult, folder: Path, stop) -> RunResult:
     return dataclasses.replace(result, status=Status.INTERRUPTED, message=message, summary=summary)
 
 
+def _peak_speed(config: Config, data: dict[str, np.ndarray]) -> float:
+    """The largest commanded speed, m/s; under a law that outputs accelerations, which commands
+    none, the largest recorded speed of a robot (``velocity``)."""
+    key = "velocity" if config.law_output == "acceleration" else "u"
+    return float(np.max(np.linalg.norm(data[key], axis=-1)))
+
+
 def _final_rotation(data: dict[str, np.ndarray], dim: int) -> dict:
     """The final rotation of H: its angle alpha_h (2D); its angle and unit axis (3D)."""
     rows = len(data["t"])
@@ -296,7 +303,7 @@ def summarize(data: dict[str, np.ndarray], config: Config, status: str, message:
         "s_q_final": at("s_q", -1),
         "dimension": config.dim,
         **_final_rotation(data, config.dim),
-        "peak_speed": float(np.max(np.linalg.norm(data["u"], axis=-1))) if rows else None,
+        "peak_speed": _peak_speed(config, data) if rows else None,
         **metrics.summarize(data),
         **({} if config.safety is None else metrics.safety_summary(data, safety_counts, config.max_distances())),
     }

@@ -85,7 +85,8 @@ class Key:
 _KEYS = (
     Key("t", ("T",), "s", "always", "time of the sample"),
     Key("q", ("T", "N", "d"), "m", "always", "robot positions (eq. 1)"),
-    Key("u", ("T", "N", "d"), "m/s", "always", "commanded velocities (before actuation noise)"),
+    Key("u", ("T", "N", "d"), "m/s", "always", "commanded velocities (before actuation noise); under a law that "
+        "outputs accelerations (herguedas), the commanded accelerations, m/s^2"),
     Key("phase", ("T",), "-", "always", "index of the active phase", np.int64),
     Key("gamma", ("T",), "m^2", "always", "deformation (eq. 4)"),
     Key("s_h", ("T",), "1", "always", "scale of H (eq. 5)"),

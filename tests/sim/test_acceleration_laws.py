@@ -131,8 +131,8 @@ def test_a_copied_or_pickled_environment_steps_on_bit_for_bit():
 def test_a_run_drives_gamma_and_the_errors_down():
     # k_0 critically damped at the double root -2 (the paper's 0.2, 1 leaves 12 % of e_g after 8 s)
     cfg = config.validate(_raw(duration=8.0, centroid=[1.0, 1.0], size=1.5, angle_deg=30.0, k_0=[4.0, 4.0]))
-    data = runner.execute(cfg).data
-    shape = cfg.team.shape.geometry
+    result = runner.execute(cfg)
+    data, shape = result.data, cfg.team.shape.geometry
 
     def errors(q: np.ndarray) -> tuple[float, float, float]:
         """|e_g|, |e_s|, |e_theta| of positions q, (4, 2)."""
@@ -145,3 +145,11 @@ def test_a_run_drives_gamma_and_the_errors_down():
     # e_g decays at the double root -2; e_s and e_theta at about -0.55 (D = k2s + k2t + k2g = 6)
     assert end[0] < 1e-4 * start[0] and end[1] < 0.02 * start[1] and end[2] < 0.02 * start[2]
     assert np.abs(data["velocity"][-1]).max() < 0.02  # (the size and angle still settling)
+
+
+def test_the_summary_peak_speed_is_the_robots_and_u_records_the_accelerations():
+    result = runner.execute(config.validate(_raw(duration=1.0, centroid=[1.0, 1.0])))
+    data = result.data
+    assert result.summary["peak_speed"] == float(np.max(np.linalg.norm(data["velocity"], axis=-1)))
+    # u is the law's acceleration before the plant clips it to max_accel = 5 m/s^2 (at_limit: it did)
+    assert np.max(np.linalg.norm(data["u"], axis=-1)) > 5.0 and data["at_limit"][1:].max() == 1
