@@ -483,7 +483,7 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("file", metavar="FILE", help="experiment YAML file, or a shipped experiment's name")
     p.add_argument("--laws", metavar="A,B,...", help="team laws to compare, comma-separated "
-                   f"(default: all: {','.join(laws.available())}); for a file with compare.arms, "
+                   f"(default: the velocity laws: {','.join(laws.comparable())}); for a file with compare.arms, "
                    "the arms to compare (default: every arm)")
     p.add_argument("--seeds", type=_positive_int, default=10, metavar="N",
                    help="run every law at seeds 0..N-1 (default: 10)")

@@ -66,8 +66,9 @@ SNAPSHOT_FRACTIONS = (0.0, 1 / 27, 1 / 9, 1 / 3, 1.0)
 
 def plan(path: str | Path, names: Sequence[str] | None, seeds: Sequence[int], overrides: Sequence[str] = (),
          progress: bool = False, variants: Sequence[tuple[str, list]] = ()) -> engine.Plan:
-    """The sweep of a comparison: every law in ``names`` (None: all) at every seed, validated; with
-    ``variants``, (key path, values) axes, at each of their values too (``--with``).
+    """The sweep of a comparison: every law in ``names`` (None: the velocity laws,
+    :func:`deformbench.laws.comparable`) at every seed, validated; with ``variants``, (key path,
+    values) axes, at each of their values too (``--with``).
 
     A file with ``compare.arms`` compares its arms instead: ``names`` picks arms by name (None:
     every arm, in file order), each the file (after ``overrides``) with the arm's own overrides.
@@ -80,7 +81,7 @@ def plan(path: str | Path, names: Sequence[str] | None, seeds: Sequence[int], ov
     """
     arms = _arms(path, overrides)
     if arms is None:
-        names = laws.available() if names is None else list(names)
+        names = laws.comparable() if names is None else list(names)
         _check_laws(names)
         key, what, presets = LAW_KEY, "laws", None
     else:
@@ -138,7 +139,7 @@ def _arms(path: str | Path, overrides: Sequence[str]) -> dict[str, list[config.O
 def _check_arm_names(path: str | Path, names: Sequence[str], arms: Mapping[str, list]) -> None:
     """ConfigError for an arm ``--laws`` names that the file does not have, a repeated one, or none."""
     hint = (f"its arms: {', '.join(arms)} (compare.arms; --set compare=null compares the laws "
-            f"{', '.join(laws.available())} instead)")
+            f"{', '.join(laws.comparable())} instead)")
     for name in names:
         if name not in arms:
             raise ConfigError(f"--laws: {path} has no arm {name!r}{did_you_mean(name, arms)}; {hint}")

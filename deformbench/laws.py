@@ -43,7 +43,7 @@ from deformbench import control
 from deformbench.registry import Registry
 from deformbench.shape import Shape, similarity
 
-__all__ = ["Law", "available", "get", "register"]
+__all__ = ["Law", "available", "comparable", "get", "register"]
 
 #: A strategy: (phase, d) -> (name of a registered control law, its keyword options).
 Strategy = Callable[[Any, int], tuple[str, dict]]
@@ -101,6 +101,14 @@ def register(law: Law) -> Law:
 def available() -> list[str]:
     """Names of the registered team laws, in registration order."""
     return _LAWS.names()
+
+
+def comparable() -> list[str]:
+    """The laws ``deformbench compare`` runs when ``--laws`` names none: every law that outputs
+    velocities, in registration order. They all run one file's team and phases; a law that
+    outputs accelerations (herguedas) needs double integrators and its own phases, so a
+    comparison runs it only when named."""
+    return [name for name in _LAWS.names() if _LAWS.get(name).output == "velocity"]
 
 
 def get(name: str) -> Law:

@@ -136,8 +136,8 @@ def test_baseline_scales_edges_and_what_the_laws_refuse(tmp_path):
 
 def test_shipped_comparison_validates_for_every_law():
     path = REPO / "experiments" / "compare_kinematic.yaml"
-    plan = compare.plan(path, compare.laws.available(), range(2))
-    assert len(plan.points) == 2 * len(compare.laws.available()) == 14
+    plan = compare.plan(path, compare.laws.comparable(), range(2))
+    assert len(plan.points) == 2 * len(compare.laws.comparable()) == 14
 
 
 TINY_3D = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nnoise: {actuation_std: 0.01}\nteam:\n"
@@ -183,8 +183,8 @@ def test_3d_baselines_refuse_what_they_cannot_run(tmp_path):
     four = TINY_3D.replace(", [1, 1, 1]]", "]")  # a tetrahedron: no stress on 4 non-coplanar points
     with pytest.raises(config.ConfigError, match="the affine law needs N >= 5 robots"):
         compare.plan(write(tmp_path, four, "four.yaml"), ["affine"], range(1))
-    plan = compare.plan(path, compare.laws.available(), range(2))
-    assert len(plan.points) == 2 * len(compare.laws.available())
+    plan = compare.plan(path, compare.laws.comparable(), range(2))
+    assert len(plan.points) == 2 * len(compare.laws.comparable())
 
 
 def test_with_adds_a_column_per_law_and_variant(tmp_path):
@@ -204,3 +204,15 @@ def test_with_adds_a_column_per_law_and_variant(tmp_path):
     assert "| runs completed | | 2/2 | 2/2 | 2/2 | 2/2 |" in table
     row = next(line for line in table.splitlines() if line.startswith("| `safety_share`"))
     assert row.count("(0/2)") == 2
+
+
+def test_the_default_laws_are_those_that_output_velocities(tmp_path):
+    assert compare.laws.comparable() == [n for n in compare.laws.available() if n != "herguedas"]
+    plan = compare.plan(REPO / "experiments" / "compare_kinematic.yaml", None, range(1))
+    assert compare.chosen(plan) == compare.laws.comparable()
+    herguedas = ("duration: 0.2\ndt: 0.01\nteam:\n  shape: {points: [[1, 0], [0, 1], [-1, 0], [0, -1]]}\n"
+                 "  initial: {points: [[0, 0], [2, 0], [2, 2], [0, 2]]}\n  dynamics: {model: double_integrator}\n"
+                 "controller: {law: herguedas}\nphases:\n  - {strategy: herguedas, size: 1.0}\n")
+    path = tmp_path / "herguedas.yaml"
+    path.write_text(herguedas)
+    assert compare.chosen(compare.plan(path, ["herguedas"], range(2))) == ["herguedas"]

@@ -71,7 +71,7 @@ def test_arms_times_seeds_are_planned_in_file_order(tmp_path):
 def test_laws_picks_arms_by_name_and_refuses_others(tmp_path):
     path = write(tmp_path, TINY)
     hint = (f"its arms: shape, held (compare.arms; --set compare=null compares the laws "
-            f"{', '.join(compare.laws.available())} instead)")
+            f"{', '.join(compare.laws.comparable())} instead)")
     with pytest.raises(config.ConfigError) as err:
         compare.plan(path, ["deformation"], range(1))
     assert str(err.value) == f"--laws: {path} has no arm 'deformation'; {hint}"

@@ -185,7 +185,7 @@ def test_resume_and_force_refuse_a_folder_that_is_not_a_sweep(tmp_path, capsys):
 def test_too_large_grids_and_comparisons_and_empty_laws_are_refused(tmp_path, capsys):
     path = write(tmp_path, TINY)
     out = tmp_path / "never"
-    n = len(laws.available())
+    n = len(laws.comparable())  # compare's default laws
     allowed = ", ".join(laws.available())
     for argv, message in [
         (["compare", "--seeds", "1000000"], f"--seeds: {n} laws x 1000000 seeds = {n * 1000000} runs, more than "
