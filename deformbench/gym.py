@@ -55,7 +55,9 @@ class DeformbenchEnv(gymnasium.Env):
     (N, d) velocity command (d = 2 or 3), m/s, a Box within +-max_speed when the experiment
     sets one (row i within robot i's own limit when it sets one per robot), or a Dict adding
     ``turn_rate`` ((N,) in the plane, (N, 3) in 3D), rad/s, when it sets
-    ``grippers.orientation: policy``.
+    ``grippers.orientation: policy``. A team of double integrators under a law that outputs
+    accelerations (herguedas) takes the (N, d) acceleration, m/s^2, a Box within +-max_accel
+    when the experiment sets one.
 
     Episodes: a step runs one controller period (:attr:`control_dt`). ``truncated`` at the
     experiment's duration; ``terminated`` when the simulation diverges, with the reason in
@@ -112,7 +114,8 @@ class DeformbenchEnv(gymnasium.Env):
 
     def default_policy(self):
         """The experiment's own law and phases as a policy of this environment's observations,
-        observation -> action (it reads q and t; theta too when the policy turns the grippers)."""
+        observation -> action (it reads q and t; theta too when the policy turns the grippers, and
+        velocity under a law that outputs accelerations)."""
         policy = self.env.default_policy()
 
         def act(obs):

@@ -10,9 +10,10 @@ import pickle
 
 import numpy as np
 import pytest
+import yaml
 from dm_env import specs
 
-from deformbench import config, control, env, runner
+from deformbench import config, control, dynamics, env, runner
 from deformbench.env import ControllerPolicy
 from deformbench.errors import ActionError
 from deformbench.sim import kinematic
@@ -153,3 +154,16 @@ def test_the_summary_peak_speed_is_the_robots_and_u_records_the_accelerations():
     assert result.summary["peak_speed"] == float(np.max(np.linalg.norm(data["velocity"], axis=-1)))
     # u is the law's acceleration before the plant clips it to max_accel = 5 m/s^2 (at_limit: it did)
     assert np.max(np.linalg.norm(data["u"], axis=-1)) > 5.0 and data["at_limit"][1:].max() == 1
+
+
+def test_the_gymnasium_action_space_is_the_bounded_acceleration(tmp_path):
+    from deformbench.gym import DeformbenchEnv
+
+    path = tmp_path / "acc.yaml"
+    path.write_text(yaml.safe_dump(_raw(duration=0.1)))
+    g = DeformbenchEnv(str(path))
+    assert g.action_space.shape == (4, 2) and np.all(g.action_space.low == -5.0) and np.all(g.action_space.high == 5.0)
+    obs, _ = g.reset()
+    a = g.default_policy()(obs)
+    obs, *_ = g.step(a)
+    assert np.array_equal(obs["velocity"], 0.01 * dynamics.clip_norm(a, 5.0)[0])  # one step of dt = 0.01 s
