@@ -601,8 +601,8 @@ TargetSize = Annotated[Size | None, Field(description=(
 
 
 class _Targeted(PhaseBase):
-    """A phase with the targets ``centroid``, ``angle_deg`` and ``size`` (each null: free); its
-    subclasses declare those fields."""
+    """A phase with the targets ``centroid``, ``angle_deg`` and ``size`` (each null: free) and the
+    affine weight ``alpha_g``: the decoupled and herguedas phases, which declare those fields."""
 
     _angle: float | None = PrivateAttr(None)
     _s_1: float = PrivateAttr(math.nan)

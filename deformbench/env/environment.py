@@ -7,10 +7,11 @@ command before it reaches the plant; the observation's ``q`` carries its measure
 Actions take one path, whatever their form (:meth:`Environment.command` shows its result):
 
 1. **Form.** The (N, d) velocity command, m/s (the (N, d) acceleration, m/s^2, when the plant
-   takes accelerations: a double-integrator team under a law that outputs them, ``plant.input``
-   is "acceleration"; the plant clips it to max_accel itself); a dict ``{"velocity": (N, d), "turn_rate": (N,)
-   or (N, 3)}`` (rad/s) when the experiment hands the gripper orientation to the policy; or a
-   :class:`Command`, taken apart into those same parts (its ``safety`` is never read).
+   takes accelerations, ``plant.input == "acceleration"``: a double-integrator team under a law
+   that outputs them; the plant clips it to max_accel itself); a dict ``{"velocity": (N, d),
+   "turn_rate": (N,) or (N, 3)}`` (rad/s) when the experiment hands the gripper orientation to
+   the policy; or a :class:`Command`, taken apart into those same parts (its ``safety`` is
+   never read).
 2. **Validation.** Each part must have its shape and a real numeric dtype: any float or
    integer dtype (converted to float64); bool, complex, object and text are refused.
    Otherwise :class:`~deformbench.errors.ActionError` names the spec it expects (shapes, keys,

@@ -67,7 +67,9 @@ class Plant(Protocol):
 
     The core below is every plant's; its simulator's :class:`Capabilities` say which of the
     optional readouts it adds (listed there). ``observables`` are the readouts an observation
-    may hold (:mod:`deformbench.env.task`).
+    may hold (:mod:`deformbench.env.task`). A plant that takes accelerations rather than
+    velocities in :meth:`apply` says so in an ``input`` attribute, "acceleration" (read with
+    "velocity" as its default: the kinematic double integrator under an acceleration law).
 
     Attributes:
         dt: the physics step, s.
