@@ -84,10 +84,12 @@ class Law:
 
     def phased(self, phases, shape: Shape, *, gain, max_speed, edges=None) -> control.Phased:
         """The controllers of ``phases`` (validated phases, each with its ``until``) as one
-        :class:`~deformbench.control.Phased` controller; arguments and ValueError as for
+        :class:`~deformbench.control.Phased` controller (a :class:`~deformbench.control.
+        SecondOrderPhased` for a law that outputs accelerations); arguments and ValueError as for
         :meth:`controller`."""
-        return control.Phased([(p.until, self.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
-                               for p in phases])
+        kind = control.SecondOrderPhased if self.output == "acceleration" else control.Phased
+        return kind([(p.until, self.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
+                     for p in phases])
 
 
 _LAWS: Registry[Law] = Registry("law")

@@ -22,7 +22,7 @@ from deformbench.control.deformation import (
 )
 from deformbench.control.herguedas import Herguedas
 from deformbench.control.orientation import desired_orientations, orientation_rates, wrap
-from deformbench.control.phased import Phased
+from deformbench.control.phased import Phased, SecondOrderPhased
 from deformbench.control.spatial import FixSize3, Rotate3, Spin3, Track3
 
 __all__ = [
@@ -43,6 +43,7 @@ __all__ = [
     "Rotate3",
     "RotationPreserving",
     "SecondOrder",
+    "SecondOrderPhased",
     "ScalePreserving",
     "Spin",
     "Spin3",

@@ -9,7 +9,7 @@ import numpy as np
 
 from deformbench.control.base import Controller
 
-__all__ = ["Phased"]
+__all__ = ["Phased", "SecondOrderPhased"]
 
 
 class Phased:
@@ -19,9 +19,9 @@ class Phased:
         phases: (until, controller) pairs with strictly increasing ``until`` times; the last
             phase also covers any time after its ``until``.
 
-    Called like its controllers, ``phased(q, t)`` (or ``phased(q, t, v)`` when they output
-    accelerations: :attr:`output`, common to every phase); :meth:`index` tells which phase runs
-    at t.
+    Called like a controller, ``phased(q, t)``; :meth:`index` tells which phase runs at t.
+    :attr:`output` is what every phase outputs (they must agree); phases of laws that output
+    accelerations are a :class:`SecondOrderPhased`.
     """
 
     def __init__(self, phases: Sequence[tuple[float, Controller]]):
@@ -49,5 +49,21 @@ class Phased:
         for c in self.controllers:
             c.reset()
 
-    def __call__(self, q: np.ndarray, t: float = 0.0, *v: np.ndarray) -> np.ndarray:
-        return self.controllers[self.index(t)](q, t, *v)
+    def __call__(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
+        return self.controllers[self.index(t)](q, t)
+
+
+class SecondOrderPhased(Phased):
+    """Phases of laws that output accelerations (:class:`~deformbench.control.SecondOrder`),
+    called as they are: ``a = phased(q, t, v)`` with the velocities v, (N, d). (A class of its
+    own so that the velocity laws' ``phased(q, t)`` stays as it was: it is on every run's hot
+    path.)"""
+
+    def __init__(self, phases: Sequence[tuple[float, Controller]]):
+        super().__init__(phases)
+        if self.output != "acceleration":
+            raise ValueError(f"SecondOrderPhased takes laws that output accelerations, got {self.output} laws: "
+                             "use Phased")
+
+    def __call__(self, q: np.ndarray, t: float = 0.0, v: np.ndarray | None = None) -> np.ndarray:
+        return self.controllers[self.index(t)](q, t, v)

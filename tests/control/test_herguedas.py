@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from deformbench import control, laws
-from deformbench.control import Herguedas, Phased, SecondOrder
+from deformbench.control import Herguedas, Phased, SecondOrder, SecondOrderPhased
 from deformbench.control.herguedas import closed_loop, eigenvalues, unstable
 from deformbench.shape import Shape
 
@@ -183,9 +183,11 @@ def test_the_law_outputs_accelerations_from_positions_and_velocities():
         law(np.zeros((3, 2)), 0.0)
     with pytest.raises(TypeError, match="outputs accelerations: call it as law"):
         law.velocity(np.zeros((3, 2)), 0.0)
-    phased = Phased([(1.0, law)])
+    phased = SecondOrderPhased([(1.0, law)])
     q, v = np.eye(3)[:, :2] * 2.0, np.ones((3, 2))
     assert phased.output == "acceleration" and np.array_equal(phased(q, 0.5, v), law(q, 0.5, v))
+    with pytest.raises(ValueError, match="SecondOrderPhased takes laws that output accelerations, got velocity laws"):
+        SecondOrderPhased([(1.0, control.make("standard", law.shape))])
 
 
 def test_phases_of_velocity_and_acceleration_laws_are_refused():
