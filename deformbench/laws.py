@@ -157,22 +157,6 @@ register(Law(
 ))
 
 
-def _herguedas(p, d: int) -> tuple[str, dict]:
-    """The herguedas strategy: U_f of Herguedas et al. 2022 with the phase's weights, gains and targets."""
-    return "herguedas", {"alpha_h": p.alpha_h, "alpha_g": p.alpha_g, "k_h": p.k_h, "k_g": p.k_g, "k_0": p.k_0,
-                         "k_s": p.k_s, "k_theta": p.k_theta, "centroid": p.centroid, "size": p.size,
-                         "angle": p.angle}
-
-
-register(Law(
-    name="herguedas",
-    description="Herguedas et al. 2022's accelerations for double integrators (eqs. 8-10, 17, 19, 20): "
-                "damped shape, affine, size, centroid and angle terms, gains k1/k2 per term",
-    strategies={"herguedas": _herguedas},
-    output="acceleration",
-))
-
-
 def _baseline(name: str, description: str) -> Law:
     """A baseline of docs/design.md section 2: ``standard`` holds the phase-start s_h, ``fix_size`` s_1."""
     return register(Law(
@@ -195,3 +179,19 @@ _baseline("coordinate_free", "rotation-only Procrustes (Aranda et al. 2015): the
 _baseline("affine", "stress-matrix formation (Zhao 2018): converges to an affine image of c; N >= 4, "
                     "complete graph")
 _baseline("anchored", "fixed targets from the optimal similarity at the start: nothing free")
+
+
+def _herguedas(p, d: int) -> tuple[str, dict]:
+    """The herguedas strategy: U_f of Herguedas et al. 2022 with the phase's weights, gains and targets."""
+    return "herguedas", {"alpha_h": p.alpha_h, "alpha_g": p.alpha_g, "k_h": p.k_h, "k_g": p.k_g, "k_0": p.k_0,
+                         "k_s": p.k_s, "k_theta": p.k_theta, "centroid": p.centroid, "size": p.size,
+                         "angle": p.angle}
+
+
+register(Law(
+    name="herguedas",
+    description="Herguedas et al. 2022's accelerations for double integrators (eqs. 8-10, 17, 19, 20): "
+                "damped shape, affine, size, centroid and angle terms, gains k1/k2 per term",
+    strategies={"herguedas": _herguedas},
+    output="acceleration",
+))
