@@ -15,6 +15,10 @@ support two strategies:
 ``fix_size`` as U_H + U_s (the journal's eqs. 9 and 17 at unit rates), so it compares with the
 baselines on their phases.
 
+``herguedas`` (Herguedas et al. 2022, :mod:`deformbench.control.herguedas`) outputs accelerations
+(``output``) for double-integrator teams and runs its own ``herguedas`` strategy: gains per term,
+the affine weight and the targets of the phase.
+
 The paper's other strategies (``rotate`` = S2, ``track`` = Prop. 6, ``spin`` = eq. 24) steer H
 through the deformation gradient, which the baselines do not have: the config refuses them.
 Baselines sense along a graph (``controller.edges``, complete by default); the deformation law
@@ -39,7 +43,7 @@ from deformbench import control
 from deformbench.registry import Registry
 from deformbench.shape import Shape, similarity
 
-__all__ = ["Law", "available", "get", "register"]
+__all__ = ["Law", "available", "comparable", "get", "register"]
 
 #: A strategy: (phase, d) -> (name of a registered control law, its keyword options).
 Strategy = Callable[[Any, int], tuple[str, dict]]
@@ -53,6 +57,8 @@ class Law:
     description: str
     strategies: Mapping[str, Strategy]
     graph: bool = False  #: whether the law senses along a graph (takes ``controller.edges``)
+    #: what its controllers output (their ``Controller.output``): "velocity" or "acceleration"
+    output: str = "velocity"
 
     def controller(self, phase, shape: Shape, *, gain, max_speed, edges=None) -> control.Controller:
         """The controller running ``phase`` for the desired ``shape``.
@@ -78,10 +84,12 @@ class Law:
 
     def phased(self, phases, shape: Shape, *, gain, max_speed, edges=None) -> control.Phased:
         """The controllers of ``phases`` (validated phases, each with its ``until``) as one
-        :class:`~deformbench.control.Phased` controller; arguments and ValueError as for
+        :class:`~deformbench.control.Phased` controller (a :class:`~deformbench.control.
+        SecondOrderPhased` for a law that outputs accelerations); arguments and ValueError as for
         :meth:`controller`."""
-        return control.Phased([(p.until, self.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
-                               for p in phases])
+        kind = control.SecondOrderPhased if self.output == "acceleration" else control.Phased
+        return kind([(p.until, self.controller(p, shape, gain=gain, max_speed=max_speed, edges=edges))
+                     for p in phases])
 
 
 _LAWS: Registry[Law] = Registry("law")
@@ -95,6 +103,14 @@ def register(law: Law) -> Law:
 def available() -> list[str]:
     """Names of the registered team laws, in registration order."""
     return _LAWS.names()
+
+
+def comparable() -> list[str]:
+    """The laws ``deformbench compare`` runs when ``--laws`` names none: every law that outputs
+    velocities, in registration order. They all run one file's team and phases; a law that
+    outputs accelerations (herguedas) needs double integrators and its own phases, so a
+    comparison runs it only when named."""
+    return [name for name in _LAWS.names() if _LAWS.get(name).output == "velocity"]
 
 
 def get(name: str) -> Law:
@@ -163,3 +179,19 @@ _baseline("coordinate_free", "rotation-only Procrustes (Aranda et al. 2015): the
 _baseline("affine", "stress-matrix formation (Zhao 2018): converges to an affine image of c; N >= 4, "
                     "complete graph")
 _baseline("anchored", "fixed targets from the optimal similarity at the start: nothing free")
+
+
+def _herguedas(p, d: int) -> tuple[str, dict]:
+    """The herguedas strategy: U_f of Herguedas et al. 2022 with the phase's weights, gains and targets."""
+    return "herguedas", {"alpha_h": p.alpha_h, "alpha_g": p.alpha_g, "k_h": p.k_h, "k_g": p.k_g, "k_0": p.k_0,
+                         "k_s": p.k_s, "k_theta": p.k_theta, "centroid": p.centroid, "size": p.size,
+                         "angle": p.angle}
+
+
+register(Law(
+    name="herguedas",
+    description="Herguedas et al. 2022's accelerations for double integrators (eqs. 8-10, 17, 19, 20): "
+                "damped shape, affine, size, centroid and angle terms, gains k1/k2 per term",
+    strategies={"herguedas": _herguedas},
+    output="acceleration",
+))
