@@ -384,15 +384,31 @@ def _gamma_ratios(report: engine.Report, columns: dict[str, str], law: str) -> t
     return t, ratios
 
 
+def boxed(report: engine.Report) -> list[tuple[metrics.Metric, list[list[float]]]]:
+    """The box plots of compare.png: (metric, its defined values in each law's completed runs, one
+    list per law in table order) for every metric whose value differs between runs. One equal in
+    every run (a counter at 0, say) has its row in table.md and no panel: a box plot of one value
+    compares nothing."""
+    columns = _columns(report)
+    names = _laws(report, columns)
+    out = []
+    for m, _ in _estimates(report, columns):
+        values = [[r[m.name] for r in _completed(report, columns, law) if r[m.name] is not None] for law in names]
+        if len({x for v in values for x in v}) > 1:
+            out.append((m, values))
+    return out
+
+
 def figure(report: engine.Report) -> bytes:
-    """compare.png: gamma / gamma(0) over time per law (mean, min-max band), metric box plots."""
+    """compare.png: gamma / gamma(0) over time per law (mean, min-max band), and the box plots of
+    :func:`boxed`."""
     from matplotlib.figure import Figure
 
     columns = _columns(report)
     names = _laws(report, columns)
     colors = {law: f"C{k % 10}" for k, law in enumerate(names)}
     dashes = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2))]  # overlapping laws stay visible
-    estimates = _estimates(report, columns)
+    estimates = boxed(report)
     cols = 5
     rows = math.ceil(len(estimates) / cols)
     height = 5.0 + 3.3 * rows
@@ -417,9 +433,8 @@ def figure(report: engine.Report) -> bytes:
     ax.grid(True, which="major", alpha=0.3)
     if ax.lines:
         ax.legend(loc="best", fontsize=9)
-    for k, (m, _) in enumerate(estimates):
+    for k, (m, values) in enumerate(estimates):
         box = fig.add_subplot(grid[1 + k // cols, k % cols])
-        values = [[r[m.name] for r in _completed(report, columns, law) if r[m.name] is not None] for law in names]
         parts = box.boxplot([v if v else [np.nan] for v in values], patch_artist=True, widths=0.6,
                             medianprops={"color": "black"})
         for patch, law in zip(parts["boxes"], names):

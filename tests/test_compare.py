@@ -69,6 +69,19 @@ def fake_report(rows) -> engine.Report:
     return engine.Report(Path("/nonexistent"), plan, full, len(rows), 0, None)
 
 
+def test_compare_png_boxes_only_the_metrics_that_differ_between_runs():
+    rows = [
+        {"point": "a0", "controller.law": "a", "seed": 0, "path_length": 1.0, "min_distance": 0.5, "at_limit": 0},
+        {"point": "a1", "controller.law": "a", "seed": 1, "path_length": 2.0, "min_distance": 0.5, "at_limit": 0},
+        {"point": "b0", "controller.law": "b", "seed": 0, "path_length": 1.0, "min_distance": None, "at_limit": 0},
+        {"point": "b1", "controller.law": "b", "seed": 1, "path_length": 4.0, "min_distance": 0.7, "at_limit": 0,
+         "status": "diverged"},
+    ]
+    boxes = compare.boxed(fake_report(rows))
+    # at_limit is 0 everywhere and min_distance 0.5 in every completed run that defines it: no panel
+    assert [(m.name, values) for m, values in boxes] == [("path_length", [[1.0, 2.0], [1.0]])]
+
+
 def test_table_statistics_match_a_hand_computation():
     rows = [
         {"point": "a0", "controller.law": "a", "seed": 0, "path_length": 1.0, "min_distance": 0.1},

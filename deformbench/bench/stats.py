@@ -6,9 +6,9 @@ and on until the row has used ``budget`` seconds. A machine that drifts over sec
 both sides of a pair alike, and the ratio of each pair is what the row reports: the median of
 the pairs' ratios, with their min-max range and the number of pairs.
 
-As :mod:`timeit` does, the garbage collector is off inside each measurement, after a full
-collection just before it: a collection of garbage the previous measurement (or the row's set-up)
-left lands in no one's time. Without this, whole runs, which allocate, moved by up to 30 % from
+As :mod:`timeit` does, the garbage collector is off inside each measurement: a collection
+triggered by garbage the previous measurement (or the row's set-up) left lands in no one's time,
+only between measurements. Without this, whole runs, which allocate, moved by up to 30 % from
 pair to pair.
 
 A target ("<= 1.05", ">= 0.9") is met only when the median meets it; the range *straddles* it
@@ -58,17 +58,15 @@ def rounds(measures: Sequence[Callable[[], float | tuple[float, ...]]], effort: 
     functions returned (a float, or a tuple of floats for a measure of several parts), in order."""
     for _ in range(warmup):
         for measure in measures:
-            _collected(measure)
+            _without_gc(measure)
     out, start = [], clock()
     while len(out) < effort.repeat or clock() - start < effort.budget:
-        out.append(tuple(float(x) for measure in measures for x in np.atleast_1d(_collected(measure))))
+        out.append(tuple(float(x) for measure in measures for x in np.atleast_1d(_without_gc(measure))))
     return out
 
 
-def _collected(measure: Callable[[], float | tuple[float, ...]]):
-    """``measure()`` after a full garbage collection, with the collector off while it runs
-    (and back as it was after)."""
-    gc.collect()
+def _without_gc(measure: Callable[[], float | tuple[float, ...]]):
+    """``measure()`` with the garbage collector off while it runs (and back as it was after)."""
     enabled = gc.isenabled()
     gc.disable()
     try:
