@@ -144,19 +144,33 @@ def _draw(Figure, data, config: Config, status: str):
             ax[key].set_xlabel("t (s)")
             ax[key].grid(alpha=0.3)
     for a in fig.axes:
-        _ticks_in_view(a)
+        _ticks(a)
     return fig
 
 
-def _ticks_in_view(ax) -> None:
-    """Major ticks of a planar ``ax`` only inside its view: matplotlib's locators add one beyond
-    each end, which it builds (a tick is five artists) but does not draw."""
+#: Most intervals between the major ticks of a plot's axis (maps of equal aspect keep
+#: matplotlib's, whose x and y spacings match). A tick is five artists: ticks are most of the
+#: drawing time.
+TICK_BINS = 5
+
+
+def _ticks(ax) -> None:
+    """The major ticks of a planar ``ax``: at most about :data:`TICK_BINS` intervals on a plot of
+    unequal aspect (a log axis: about as many decades), and only those inside the view:
+    matplotlib's locators add one beyond each end, which it builds but does not draw."""
+    from matplotlib.ticker import LogLocator, MaxNLocator
+
     if ax.name == "3d":
         return
     in_view = _in_view_locator()
     for axis in (ax.xaxis, ax.yaxis):  # a twin shares its host's x locator: wrapped once
-        if not isinstance(axis.get_major_locator(), in_view):
-            axis.set_major_locator(in_view(axis.get_major_locator()))
+        locator = axis.get_major_locator()
+        if isinstance(locator, in_view):
+            continue
+        if ax.get_aspect() == "auto":
+            log = axis.get_scale() == "log"
+            locator = LogLocator(numticks=TICK_BINS + 1) if log else MaxNLocator(TICK_BINS, steps=[1, 2, 2.5, 5, 10])
+        axis.set_major_locator(in_view(locator))
 
 
 @functools.cache

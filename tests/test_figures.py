@@ -93,7 +93,7 @@ def test_the_snapshot_row_is_one_axes_without_ticks_of_translated_panels(planar)
                                + np.c_[np.arange(len(picks)) * (1 + figures.SNAPSHOT_GAP) * side, 0 * picks])
 
 
-def test_major_ticks_are_built_only_inside_the_view(planar):
+def test_major_ticks_are_few_on_plots_and_built_only_inside_the_view(planar):
     import io
 
     cfg, data = planar
@@ -104,3 +104,5 @@ def test_major_ticks_are_built_only_inside_the_view(planar):
             lo, hi = sorted(axis.get_view_interval())
             locs = axis.get_majorticklocs()
             assert len(locs) >= 2 and np.all((locs >= lo - 1e-9 * (hi - lo)) & (locs <= hi + 1e-9 * (hi - lo)))
+            if a.get_aspect() == "auto" and axis.get_scale() == "linear":  # a plot, not a map
+                assert len(locs) <= figures.TICK_BINS + 1
