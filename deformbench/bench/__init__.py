@@ -62,10 +62,16 @@ def _us(pairs) -> tuple[tuple[float, ...], ...]:
     return tuple(tuple(x * 1e6 for x in p) for p in pairs)
 
 
+#: Least rounds of a physics-loop row: a pair is two runs of about a second each, and the machine's
+#: drift over such a pair moves its ratio by up to 25 %; the median of 15 pairs holds within a few
+#: per cent from one bench to the next.
+PHYSICS_ROUNDS = 15
+
+
 def _physics(effort: Effort) -> list[Row]:
     from deformbench.bench import physics
 
-    section, rows = "1 physics-loop overhead", []
+    section, rows, effort = "1 physics-loop overhead", [], effort.at_least(PHYSICS_ROUNDS)
     for label, name, sets in physics.CASES:
         cfg = _experiment(name, _seconds(effort), [*sets, f"control_dt={config.read(catalog.resolve(name))['dt']}",
                                                    "render.enabled=false"])

@@ -17,6 +17,7 @@ when its two ends fall on opposite sides of the bound (the runs disagree about t
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import operator
 import time
@@ -38,6 +39,10 @@ class Effort:
     repeat: int = 5
     budget: float = 0.0
     quick: bool = False
+
+    def at_least(self, repeat: int) -> Effort:
+        """This effort with at least ``repeat`` rounds (unless quick: the CI shape check)."""
+        return self if self.quick or self.repeat >= repeat else dataclasses.replace(self, repeat=repeat)
 
 
 @dataclass(frozen=True)

@@ -88,7 +88,7 @@ def saturate(u: np.ndarray, max_speed: float | np.ndarray) -> np.ndarray:
         if limit.shape != speed.shape:
             raise ValueError(f"max_speed must be one number or N = {speed.size} (one per robot), "
                              f"got {limit.size}")
-        too_fast = np.any(speed > limit)
+        too_fast = (speed > limit).any()
     else:
         too_fast = np.maximum.reduce(speed) > limit  # speed.max() without its Python wrapper
     if too_fast:

@@ -358,7 +358,7 @@ class Environment(dm_env.Environment):
         x = v.reshape(-1)
         if np.dot(x, x) > self._max_speed2:  # some robot may be too fast (none is below the lowest limit)
             speed = np.hypot.reduce(v, axis=1)  # no overflow, even at 1e200 m/s
-            if np.any(speed > self._speed_bound):  # scale the faster ones down, directions kept
+            if (speed > self._speed_bound).any():  # scale the faster ones down, directions kept
                 v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
         return v
 

@@ -69,3 +69,9 @@ def test_a_range_straddles_a_target_only_with_ends_on_both_sides():
     assert not straddles(Spread(1.02, 1.0, 1.04, 5), "<= 1.05")
     assert not straddles(Spread(1.2, 1.1, 1.3, 5), "<= 1.05")
     assert straddles(Spread(0.95, 0.8, 1.0, 5), ">= 0.9")
+
+
+def test_at_least_raises_the_rounds_of_a_full_effort_only():
+    assert Effort(repeat=5).at_least(15) == Effort(repeat=15)
+    assert Effort(repeat=20, budget=3.0).at_least(15) == Effort(repeat=20, budget=3.0)
+    assert Effort(repeat=2, quick=True).at_least(15) == Effort(repeat=2, quick=True)  # the CI shape check
