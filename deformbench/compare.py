@@ -402,6 +402,7 @@ def boxed(report: engine.Report) -> list[tuple[metrics.Metric, list[list[float]]
 def figure(report: engine.Report) -> bytes:
     """compare.png: gamma / gamma(0) over time per law (mean, min-max band), and the box plots of
     :func:`boxed`."""
+    import matplotlib
     from matplotlib.figure import Figure
 
     columns = _columns(report)
@@ -449,7 +450,8 @@ def figure(report: engine.Report) -> bytes:
         box.tick_params(axis="y", labelsize=8)
         box.grid(True, axis="y", alpha=0.3)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
+    with matplotlib.rc_context(figures.RASTER):
+        fig.savefig(buf, format="png", dpi=90)
     return buf.getvalue()
 
 
@@ -487,6 +489,7 @@ def snapshots(report: engine.Report) -> bytes | None:
     run, the team polygon (robots in order, closed) and the fitted desired shape H c_io + q_o at
     each snapshot time, with a last panel at the first self-intersecting sample of a run that has
     one; self-intersecting snapshots drawn red. None for a 3D team."""
+    import matplotlib
     from matplotlib.figure import Figure
 
     columns = _columns(report)
@@ -522,7 +525,8 @@ def snapshots(report: engine.Report) -> bytes | None:
             ax.text(0.5, 0.5, "no finished run", ha="center", transform=ax.transAxes)
             ax.set(xticks=[], yticks=[], ylabel=col)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
+    with matplotlib.rc_context(figures.RASTER):
+        fig.savefig(buf, format="png", dpi=90)
     return buf.getvalue()
 
 

@@ -57,15 +57,22 @@ def shapes(config: Config) -> dict[str, tuple]:
     return timeseries.shapes(config, DRAWN)
 
 
+#: matplotlib's settings while a figure is rasterised: text without glyph hinting (FreeType's
+#: autohinter took about a sixth of figure.png's time; at 90-100 dpi the text looks the same).
+RASTER = {"text.hinting": "none"}
+
+
 def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") -> bytes:
     """The figure of a run as PNG bytes (see :func:`draw`), RGB: the figure is opaque, and an
     alpha channel a quarter more to compress."""
+    import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from PIL import Image
 
     canvas = FigureCanvasAgg(draw(data, config, status))
     canvas.figure.set_dpi(DPI)
-    with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's data overflows
+    # a diverged run's data overflows
+    with np.errstate(over="ignore", invalid="ignore"), matplotlib.rc_context(RASTER):
         canvas.draw()
     rgb = np.asarray(canvas.buffer_rgba())[..., :3]
     buf = io.BytesIO()

@@ -106,3 +106,18 @@ def test_major_ticks_are_few_on_plots_and_built_only_inside_the_view(planar):
             assert len(locs) >= 2 and np.all((locs >= lo - 1e-9 * (hi - lo)) & (locs <= hi + 1e-9 * (hi - lo)))
             if a.get_aspect() == "auto" and axis.get_scale() == "linear":  # a plot, not a map
                 assert len(locs) <= figures.TICK_BINS + 1
+
+
+def test_png_rasterises_without_hinting_and_leaves_matplotlibs_settings(planar, monkeypatch):
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    cfg, data = planar
+    seen = []
+    draw = FigureCanvasAgg.draw
+    monkeypatch.setattr(FigureCanvasAgg, "draw", lambda self: seen.append(matplotlib.rcParams["text.hinting"])
+                        or draw(self))
+    before = dict(matplotlib.rcParams)
+    png = figures.png(data, cfg)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and seen == ["none"]
+    assert dict(matplotlib.rcParams) == before
