@@ -199,24 +199,29 @@ def _cell(row: Row) -> str:
 
 
 def compare(before: Path, after: Path) -> str:
-    """The change of every row from the bench JSON ``before`` to ``after`` (markdown): the
-    medians of the ratio (else the value) with their ranges, the change of the median and
-    whether the two ranges overlap (when they do, the change may be noise). BenchFileError when
-    a file is not a bench JSON or the two do not hold the same rows."""
+    """The change of every row that both bench JSONs ``before`` and ``after`` hold (markdown):
+    the medians of the ratio (else the value) with their ranges, the change of the median and
+    whether the two ranges overlap (when they do, the change may be noise). Rows in one file only
+    (a bench --only, or another version's rows) are counted in a line below the table.
+    BenchFileError when a file is not a bench JSON or the two share no row."""
     (_, old), (_, new) = read(before), read(after)
     key = {(r.section, r.case): r for r in old}
     other = {(r.section, r.case): r for r in new}
-    if key.keys() != other.keys():
-        only = [f"only in {p}: " + "; ".join(f"{s}: {c}" for s, c in keys)
-                for p, keys in ((before, key.keys() - other.keys()), (after, other.keys() - key.keys())) if keys]
-        raise BenchFileError(f"{before} and {after} do not hold the same rows ({'. '.join(only)}): compare two "
-                             "runs of the same deformbench bench")
+    if not key.keys() & other.keys():
+        raise BenchFileError(f"{before} and {after} share no row: compare two runs of deformbench bench "
+                             "(with the same --only sections)")
     lines = ["| section | case | before | after | change | ranges overlap |", "|---|---|---|---|---|---|"]
     for k, a in key.items():
+        if k not in other:
+            continue
         b = other[k]
         change = overlap = ""
         if a.samples and b.samples:
             change = f"{(b.judged.median / a.judged.median - 1) * 100:+.1f} %"
             overlap = "yes" if _overlap(a.judged, b.judged) else "no"
         lines.append(f"| {k[0]} | {k[1]} | {_cell(a)} | {_cell(b)} | {change} | {overlap} |")
+    alone = [f"{len(keys)} only in {p}" for p, keys in ((before, key.keys() - other.keys()),
+                                                        (after, other.keys() - key.keys())) if keys]
+    if alone:
+        lines += ["", f"Rows not compared: {'; '.join(alone)}."]
     return "\n".join(lines)

@@ -92,11 +92,18 @@ def test_compare_gives_each_rows_change_and_whether_the_ranges_overlap(tmp_path)
         "| 7 | p | not yet measured (issue 23) | not yet measured (issue 23) |  |  |"]
 
 
-def test_compare_refuses_files_that_do_not_hold_the_same_rows(tmp_path):
+def test_compare_takes_the_rows_both_files_hold_and_counts_the_others(tmp_path):
     before = write(tmp_path / "before.json", [row(), row(case="old")])
-    after = write(tmp_path / "after.json", [row(), row(case="new")])
-    with pytest.raises(BenchFileError, match=r"before.json and .*after.json do not hold the same rows \(only in "
-                                             r".*before.json: 1 s: old\. only in .*after.json: 1 s: new\)"):
+    after = write(tmp_path / "after.json", [row(), row(case="new"), row(case="newer")])
+    lines = compare(before, after).splitlines()
+    assert lines[2:] == ["| 1 s | c | 1.1 (0.9 to 1.3, 5) | 1.1 (0.9 to 1.3, 5) | +0.0 % | yes |", "",
+                         f"Rows not compared: 1 only in {before}; 2 only in {after}."]
+
+
+def test_compare_refuses_files_that_share_no_row(tmp_path):
+    before = write(tmp_path / "before.json", [row(case="old")])
+    after = write(tmp_path / "after.json", [row(case="new")])
+    with pytest.raises(BenchFileError, match=r"before.json and .*after.json share no row: compare two runs"):
         compare(before, after)
 
 
