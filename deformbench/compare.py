@@ -390,11 +390,11 @@ def boxed(report: engine.Report) -> list[tuple[metrics.Metric, list[list[float]]
     every run (a counter at 0, say) has its row in table.md and no panel: a box plot of one value
     compares nothing."""
     columns = _columns(report)
-    names = _laws(report, columns)
+    done = [_completed(report, columns, law) for law in _laws(report, columns)]
     out = []
-    for m, _ in _estimates(report, columns):
-        values = [[r[m.name] for r in _completed(report, columns, law) if r[m.name] is not None] for law in names]
-        if len({x for v in values for x in v}) > 1:
+    for m in metrics.COLUMNS:
+        values = [[r[m.name] for r in rows if r[m.name] is not None] for rows in done]
+        if len({x for v in values for x in v}) > 1:  # two values at least: the metric is defined, too
             out.append((m, values))
     return out
 

@@ -93,6 +93,17 @@ def shortened(name: str, factor: float = 0.5, sets=()):
     return config.validate(raw, name, [config.overrides.parse(s) for s in sets])
 
 
+def invalid(raw: dict) -> str:
+    """The message of the ConfigError that validating the raw experiment ``raw`` must raise."""
+    import pytest
+
+    from deformbench import config
+
+    with pytest.raises(config.ConfigError) as info:
+        config.validate(raw)
+    return str(info.value)
+
+
 def refused(capsys, *argv, fragments=()) -> str:
     """Run the CLI: exit 2 and one line on stderr without a traceback, holding ``fragments``."""
     from deformbench import cli

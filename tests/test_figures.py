@@ -54,19 +54,15 @@ def test_a_log_axis_has_minor_ticks_only_over_few_decades(decades, minor):
     assert isinstance(ax.yaxis.get_minor_locator(), NullLocator) is not minor
 
 
-SQUARE = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nteam:\n"
-          "  shape: {points: [[0, 0], [1, 0], [1, 1], [0, 1]]}\n"
-          "  initial: {random: {spread: 2.0}}\n"
-          "phases:\n  - {strategy: standard}\n")
 
 
 @pytest.fixture(scope="module")
 def planar(tmp_path_factory):
     """A planar run with a synthesised object (a rod of 9 vertices): a snapshot row."""
     from deformbench import config, runner
-    from tests.support import write
+    from tests.support import team_file, write
 
-    cfg = config.load(write(tmp_path_factory.mktemp("fig"), SQUARE))
+    cfg = config.load(write(tmp_path_factory.mktemp("fig"), team_file(duration=1.0, sides=4, record=0.05)))
     data = runner.execute(cfg).data
     rng = np.random.default_rng(3)
     return cfg, data | {"object": data["q"][:, :1] + rng.normal(size=(len(data["t"]), 9, 2)) * 0.2}

@@ -19,6 +19,7 @@ which drives double integrators directly (docs/dynamics.md).
 from __future__ import annotations
 
 import abc
+import math
 from typing import ClassVar
 
 import numpy as np
@@ -26,7 +27,7 @@ import numpy as np
 from deformbench.registry import Registry
 from deformbench.shape import Shape
 
-__all__ = ["Controller", "SecondOrder", "available", "per_robot", "get", "make", "register", "saturate"]
+__all__ = ["Controller", "SecondOrder", "available", "per_robot", "get", "make", "register", "saturate", "weight"]
 
 _REGISTRY: Registry[type[Controller]] = Registry("control law")
 
@@ -73,6 +74,14 @@ def per_robot(value, n: int, what: str, *, positive: bool = True) -> float | np.
     if k.ndim > 1 or (k.ndim == 1 and k.shape != (n,)) or not np.all(ok):
         raise ValueError(f"{what} must be one or N = {n} {kind} numbers, got {value!r}")
     return float(k) if k.ndim == 0 else k.reshape(n, 1)
+
+
+def weight(value, name: str) -> float:
+    """A term's weight or rate ``name`` as a float >= 0 (0 switches the term off); ValueError
+    for anything else."""
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ValueError(f"{name} must be a number >= 0 (0 switches its term off), got {value!r}")
+    return float(value)
 
 
 def saturate(u: np.ndarray, max_speed: float | np.ndarray) -> np.ndarray:

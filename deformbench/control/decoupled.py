@@ -50,7 +50,7 @@ import math
 import numpy as np
 
 from deformbench import blas
-from deformbench.control.base import Controller, register
+from deformbench.control.base import Controller, register, weight
 from deformbench.control.deformation import DENSE_MAX_N, linear_matrix
 from deformbench.control.orientation import wrap
 from deformbench.shape import Shape, proper_rotation
@@ -80,12 +80,6 @@ def affine_basis(shape: Shape) -> np.ndarray:
     return shape.c_io @ np.linalg.inv(shape.c_io.T @ shape.c_io)
 
 
-def _weight(value, name: str) -> float:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a number >= 0 (0 switches its term off), got {value!r}")
-    return float(value)
-
-
 def _term(value, name: str) -> str:
     if value not in TERMS:
         raise ValueError(f"{name} must be 'h' (act on H C_b) or 'q' (act on the current shape Q_b), got {value!r}")
@@ -112,9 +106,9 @@ class _Decoupled(Controller):
                  centroid=None, size=None, scale_term="h", **kwargs):
         super().__init__(shape, **kwargs)
         s = self.shape
-        self.alpha_h, self.alpha_g = _weight(alpha_h, "alpha_h"), _weight(alpha_g, "alpha_g")
-        self.alpha_0, self.alpha_s = _weight(alpha_0, "alpha_0"), _weight(alpha_s, "alpha_s")
-        self.alpha_hd = _weight(alpha_hd, "alpha_hd")
+        self.alpha_h, self.alpha_g = weight(alpha_h, "alpha_h"), weight(alpha_g, "alpha_g")
+        self.alpha_0, self.alpha_s = weight(alpha_0, "alpha_0"), weight(alpha_s, "alpha_s")
+        self.alpha_hd = weight(alpha_hd, "alpha_hd")
         self.scale_term = _term(scale_term, "scale_term")
         if centroid is None:
             self.centroid = None
@@ -167,7 +161,7 @@ class Decoupled(_Decoupled):
 
     def __init__(self, shape, *, alpha_theta=1.0, angle=None, rotation_term="h", **kwargs):
         super().__init__(shape, **kwargs)
-        self.alpha_theta = _weight(alpha_theta, "alpha_theta")
+        self.alpha_theta = weight(alpha_theta, "alpha_theta")
         self.rotation_term = _term(rotation_term, "rotation_term")
         if angle is not None and not math.isfinite(angle):
             raise ValueError(f"target angle must be a finite number of radians, got {angle!r}")

@@ -60,8 +60,8 @@ import math
 
 import numpy as np
 
-from deformbench.control.base import SecondOrder, register
-from deformbench.control.decoupled import _weight, affine_basis
+from deformbench.control.base import SecondOrder, register, weight
+from deformbench.control.decoupled import affine_basis
 from deformbench.control.orientation import wrap
 from deformbench.shape import Shape
 
@@ -148,7 +148,7 @@ class Herguedas(SecondOrder):
                  k_s=(3.0, 1.0), k_theta=(3.0, 1.0), centroid=None, size=None, angle=None, **kwargs):
         super().__init__(shape, **kwargs)
         s = self.shape
-        self.alpha_h, self.alpha_g = _weight(alpha_h, "alpha_h"), _weight(alpha_g, "alpha_g")
+        self.alpha_h, self.alpha_g = weight(alpha_h, "alpha_h"), weight(alpha_g, "alpha_g")
         self.k_h, self.k_g = _pair(k_h, "k_h", positive=False), _pair(k_g, "k_g", positive=False)
         self.k_0, self.k_s = _pair(k_0, "k_0", positive=True), _pair(k_s, "k_s", positive=True)
         self.k_theta = _pair(k_theta, "k_theta", positive=True)

@@ -9,7 +9,7 @@ import pytest
 
 from deformbench import config
 from deformbench.config import ConfigError
-from tests.support import shortened
+from tests.support import invalid, shortened
 
 RAW = {"name": "dyn", "duration": 0.1, "dt": 0.01, "simulator": "kinematic",
        "team": {"shape": {"polygon": {"sides": 3}}, "initial": {"points": [[0, 0], [1, 0], [0, 1]]}}}
@@ -20,12 +20,6 @@ def _with(dynamics: dict, **top) -> dict:
     raw = copy.deepcopy(RAW) | top
     raw["team"]["dynamics"] = dynamics
     return raw
-
-
-def _refused(raw: dict) -> str:
-    with pytest.raises(ConfigError) as info:
-        config.validate(raw)
-    return str(info.value)
 
 
 def test_no_section_is_a_single_integrator():
@@ -43,7 +37,7 @@ def test_a_unicycle_takes_one_heading_or_one_per_robot_in_degrees():
 
 
 def test_an_unknown_model_is_refused_with_the_models():
-    assert _refused(_with({"model": "bicycle"})) == (
+    assert invalid(_with({"model": "bicycle"})) == (
         "<config>: team.dynamics.model: must be 'single_integrator', 'double_integrator' or 'unicycle', got 'bicycle'")
 
 
@@ -54,36 +48,36 @@ def test_an_unknown_model_is_refused_with_the_models():
 def test_a_limit_at_or_below_zero_is_refused_naming_it(key, model, value):
     needs = {"double_integrator": {"velocity_gain": 10.0}, "unicycle": {"offset": 0.05}}[model]
     pair = {"max_wheel_speed": {"wheel_base": 0.1}, "wheel_base": {"max_wheel_speed": 1.0}}.get(key, {})
-    message = _refused(_with({"model": model, **needs, **pair, key: value}))
+    message = invalid(_with({"model": model, **needs, **pair, key: value}))
     assert message == f"<config>: team.dynamics.{key}: must be > 0, got {value!r}"
 
 
 def test_a_key_of_another_model_is_refused_naming_its_model():
-    assert _refused(_with({"model": "unicycle", "offset": 0.05, "max_accel": 2.0})) == (
+    assert invalid(_with({"model": "unicycle", "offset": 0.05, "max_accel": 2.0})) == (
         "<config>: team.dynamics.max_accel: max_accel is a double_integrator key, and model is unicycle: remove it "
         "or set model: double_integrator")
-    assert _refused(_with({"max_turn_rate": 2.0})) == (
+    assert invalid(_with({"max_turn_rate": 2.0})) == (
         "<config>: team.dynamics.max_turn_rate: max_turn_rate is a unicycle key, and model is single_integrator: "
         "remove it or set model: unicycle")
-    assert _refused(_with({"model": "double_integrator", "velocity_gain": 5.0, "heading0_deg": 0})).startswith(
+    assert invalid(_with({"model": "double_integrator", "velocity_gain": 5.0, "heading0_deg": 0})).startswith(
         "<config>: team.dynamics.heading0_deg: heading0_deg is a unicycle key, and model is double_integrator")
 
 
 def test_each_model_needs_its_conversion():
-    assert _refused(_with({"model": "double_integrator"})).startswith(
+    assert invalid(_with({"model": "double_integrator"})).startswith(
         "<config>: team.dynamics.velocity_gain: missing: a double_integrator needs velocity_gain (")
-    assert _refused(_with({"model": "unicycle"})).startswith(
+    assert invalid(_with({"model": "unicycle"})).startswith(
         "<config>: team.dynamics.offset: missing: a unicycle needs offset (")
 
 
 def test_a_wheel_speed_limit_needs_the_wheel_base():
-    assert _refused(_with({"model": "unicycle", "offset": 0.05, "max_wheel_speed": 1.0})) == (
+    assert invalid(_with({"model": "unicycle", "offset": 0.05, "max_wheel_speed": 1.0})) == (
         "<config>: team.dynamics.wheel_base: max_wheel_speed needs wheel_base: the wheel speeds are v +- w "
         "wheel_base / 2; give both or neither")
 
 
-def test_a_velocity_gain_that_overshoots_in_one_step_is_refused():
-    assert _refused(_with({"model": "double_integrator", "velocity_gain": 150.0})) == (
+def test_a_velocity_gain_that_overshoots_in_one_step_isinvalid():
+    assert invalid(_with({"model": "double_integrator", "velocity_gain": 150.0})) == (
         "<config>: team.dynamics.velocity_gain: velocity_gain 150 /s with dt = 0.01 s is k_v dt = 1.5 > 1: each "
         "step would overshoot the commanded velocity (and diverge at 2); lower velocity_gain to at most 100 or "
         "lower dt")
@@ -91,16 +85,16 @@ def test_a_velocity_gain_that_overshoots_in_one_step_is_refused():
         == 100.0
 
 
-def test_a_unicycle_team_in_3d_is_refused():
+def test_a_unicycle_team_in_3d_isinvalid():
     raw = _with({"model": "unicycle", "offset": 0.05})
     raw["team"] = {**raw["team"], "shape": {"points": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]},
                    "initial": {"points": [[0, 0, 1], [1, 0, 1], [0, 1, 1]]}}
-    assert _refused(raw) == ("<config>: team.dynamics.model: a unicycle drives in the plane: give team.shape 2D "
+    assert invalid(raw) == ("<config>: team.dynamics.model: a unicycle drives in the plane: give team.shape 2D "
                              "points [x, y], or use model: double_integrator for a 3D team")
 
 
-def test_a_heading_list_of_the_wrong_length_is_refused():
-    assert _refused(_with({"model": "unicycle", "offset": 0.05, "heading0_deg": [0, 90]})) == (
+def test_a_heading_list_of_the_wrong_length_isinvalid():
+    assert invalid(_with({"model": "unicycle", "offset": 0.05, "heading0_deg": [0, 90]})) == (
         "<config>: team.dynamics.heading0_deg: 2 initial headings for a team of 3 robots: give one initial "
         "heading, or one per robot")
 

@@ -8,7 +8,7 @@ import copy
 import pytest
 
 from deformbench import config
-from deformbench.config import ConfigError
+from tests.support import invalid
 
 SQUARE = [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]
 RAW = {"name": "herg", "duration": 0.1, "dt": 0.01, "simulator": "kinematic",
@@ -24,12 +24,6 @@ def _with(phase: dict | None = None, **top) -> dict:
     for key, value in top.items():
         raw[key] = raw[key] | value if isinstance(raw.get(key), dict) and isinstance(value, dict) else value
     return raw
-
-
-def _refused(raw: dict) -> str:
-    with pytest.raises(ConfigError) as info:
-        config.validate(raw)
-    return str(info.value)
 
 
 def test_the_phase_defaults_are_the_paper_gains():
@@ -48,14 +42,14 @@ def test_the_targets_reach_the_law():
 
 
 def test_an_unstable_u_gamma_is_refused_at_k_h_with_its_eigenvalue():
-    assert _refused(_with({"alpha_g": 0.0, "k_h": [4.0, 0.0]})) == (
+    assert invalid(_with({"alpha_g": 0.0, "k_h": [4.0, 0.0]})) == (
         "<config>: phases[0].k_h: U_gamma = alpha_h U_H + alpha_g U_G (Herguedas et al. 2022, eqs. 8-10) is not "
         "stable with alpha_h = 1, alpha_g = 0, k_h = [4, 0], k_g = [4, 2]: robot 0's closed loop [[0, 1], [a21, "
         "a22]] = [[0, 1], [-4, 0]] (eqs. 11-13) has the eigenvalue 0+2i (eq. 15), whose real part is not < 0; it is "
         "Hurwitz exactly when a21 < 0 (raise the proportional gains k_h[0], k_g[0]) and a22 < 0 (raise the damping "
         "gains k_h[1], k_g[1])")
     # U_G can make it unstable too: m_i = 1/2 on a square, so a21 = -4 + 10 (4)(-1/2), a22 = -2 + 10 (-2)(-1/2)
-    assert "a22]] = [[0, 1], [-24, 8]]" in _refused(_with({"k_g": [4.0, -2.0]}))
+    assert "a22]] = [[0, 1], [-24, 8]]" in invalid(_with({"k_g": [4.0, -2.0]}))
 
 
 @pytest.mark.parametrize("team_dynamics, key, model", [
@@ -63,13 +57,13 @@ def test_an_unstable_u_gamma_is_refused_at_k_h_with_its_eigenvalue():
     ({"model": "single_integrator"}, "team.dynamics.model", "single_integrator"),
     ({"model": "unicycle", "offset": 0.05}, "team.dynamics.model", "unicycle"),
 ])
-def test_robots_that_take_velocity_commands_are_refused(team_dynamics, key, model):
+def test_robots_that_take_velocity_commands_areinvalid(team_dynamics, key, model):
     raw = copy.deepcopy(RAW)
     if team_dynamics is None:
         del raw["team"]["dynamics"]
     else:
         raw["team"]["dynamics"] = team_dynamics
-    assert _refused(raw) == (
+    assert invalid(raw) == (
         f"<config>: {key}: controller.law herguedas outputs accelerations, which drive double integrators: set "
         f"team.dynamics: {{model: double_integrator}} under simulator: kinematic (a {model} takes velocity commands)")
 
@@ -82,15 +76,15 @@ def test_robots_that_take_velocity_commands_are_refused(team_dynamics, key, mode
     ("noise", {"actuation_std": 0.1}, "noise.actuation_std", "actuation noise perturbs velocity commands"),
     ("noise", {"bias": {"robot": 0, "velocity": [0.1, 0.0]}}, "noise.bias", "a bias is a velocity error"),
 ])
-def test_options_that_act_on_velocity_commands_are_refused(section, value, key, why):
-    assert _refused(_with(**{section: value})) == (
+def test_options_that_act_on_velocity_commands_areinvalid(section, value, key, why):
+    assert invalid(_with(**{section: value})) == (
         f"<config>: {key}: {why}, and controller.law herguedas outputs accelerations: remove {key}")
 
 
 def test_a_velocity_gain_is_refused_under_an_acceleration_law():
     raw = _with()
     raw["team"]["dynamics"]["velocity_gain"] = 10.0
-    assert _refused(raw) == (
+    assert invalid(raw) == (
         "<config>: team.dynamics.velocity_gain: nothing is tracked: the accelerations drive the robots directly, "
         "and controller.law herguedas outputs accelerations: remove team.dynamics.velocity_gain")
 
@@ -98,40 +92,40 @@ def test_a_velocity_gain_is_refused_under_an_acceleration_law():
 def test_a_velocity_law_on_double_integrators_still_needs_the_velocity_gain():
     raw = _with(controller={"law": "deformation"})
     raw["phases"] = [{"strategy": "standard"}]
-    assert _refused(raw).startswith(
+    assert invalid(raw).startswith(
         "<config>: team.dynamics.velocity_gain: missing: a double_integrator needs velocity_gain (")
 
 
-def test_a_centroid_velocity_is_refused():
-    assert _refused(_with({"centroid_velocity": [0.1, 0.0]})) == (
+def test_a_centroid_velocity_isinvalid():
+    assert invalid(_with({"centroid_velocity": [0.1, 0.0]})) == (
         "<config>: phases[0].centroid_velocity: the herguedas law outputs accelerations, and centroid_velocity is "
         "added to velocity commands: remove it and steer the centroid with centroid and k_0")
 
 
-def test_a_3d_team_is_refused():
+def test_a_3d_team_isinvalid():
     raw = _with()
     raw["team"]["shape"] = {"points": [[1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, 0, 1]]}
     raw["team"]["initial"] = {"points": [[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 1]]}
-    assert _refused(raw) == ("<config>: phases[0].strategy: the herguedas law is planar (U_theta turns by the "
+    assert invalid(raw) == ("<config>: phases[0].strategy: the herguedas law is planar (U_theta turns by the "
                              "quarter turn S, eq. 20): give team.shape 2D points [x, y]")
 
 
 def test_the_affine_term_on_a_collinear_shape_is_refused_at_alpha_g():
     raw = _with()
     raw["team"]["shape"] = {"points": [[0, 0], [1, 0], [2, 0], [3, 0]]}
-    assert _refused(raw).startswith("<config>: phases[0].alpha_g: alpha_g > 0 needs a desired shape that spans "
+    assert invalid(raw).startswith("<config>: phases[0].alpha_g: alpha_g > 0 needs a desired shape that spans "
                                     "the plane, but its points are collinear")
     assert config.validate(raw | {"phases": [{"strategy": "herguedas", "alpha_g": 0.0}]}).phases[0].alpha_g == 0.0
 
 
 @pytest.mark.parametrize("key, value", [("k_s", [1.0, 0.0]), ("k_0", [-1.0, 1.0]), ("k_theta", [1.0, 2000.0])])
 def test_rate_gains_out_of_range_are_refused_with_their_key(key, value):
-    assert _refused(_with({key: value})).startswith(f"<config>: phases[0].{key}[")
+    assert invalid(_with({key: value})).startswith(f"<config>: phases[0].{key}[")
 
 
 def test_the_herguedas_strategy_needs_its_law_and_the_law_its_strategy():
-    assert _refused(_with(controller={"law": "decoupled"})).startswith(
+    assert invalid(_with(controller={"law": "decoupled"})).startswith(
         "<config>: phases[0].strategy: strategy 'herguedas' is not available with controller.law 'decoupled' "
         "(laws that have it: herguedas)")
-    assert _refused(_with() | {"phases": [{"strategy": "standard"}]}).startswith(
+    assert invalid(_with() | {"phases": [{"strategy": "standard"}]}).startswith(
         "<config>: phases[0].strategy: strategy 'standard' is not available with controller.law 'herguedas'")

@@ -11,6 +11,7 @@ import pytest
 
 from deformbench import config
 from deformbench.config import ConfigError
+from tests.support import invalid
 
 RAW = {"name": "w", "duration": 0.1, "dt": 0.01, "simulator": "kinematic",
        "team": {"shape": {"polygon": {"sides": 3}}, "initial": {"points": [[0, 0], [1, 0], [0, 1]]}}}
@@ -24,12 +25,6 @@ def _with(world: dict, **top) -> dict:
 
 def _obstacle(obstacle: dict) -> dict:
     return _with({"obstacles": [obstacle]})
-
-
-def _refused(raw: dict) -> str:
-    with pytest.raises(ConfigError) as info:
-        config.validate(raw)
-    return str(info.value)
 
 
 def test_no_world_and_point_robots_by_default():
@@ -86,26 +81,26 @@ def test_team_radius_is_read():
     (CIRCLE | {"radius": 0}, "world.obstacles[0].radius: must be > 0, got 0"),
 ])
 def test_a_bad_obstacle_is_refused_naming_its_key(obstacle, message):
-    assert _refused(_obstacle(obstacle)) == f"<config>: {message}"
+    assert invalid(_obstacle(obstacle)) == f"<config>: {message}"
 
 
-def test_bounds_with_max_not_above_min_are_refused():
-    assert _refused(_with({"bounds": {"min": [0, 0], "max": [1, 0]}})) == (
+def test_bounds_with_max_not_above_min_areinvalid():
+    assert invalid(_with({"bounds": {"min": [0, 0], "max": [1, 0]}})) == (
         "<config>: world.bounds.max[1]: max y = 0 is not above min y = 0: give max above min on both axes")
 
 
-def test_a_world_around_a_3d_team_is_refused():
+def test_a_world_around_a_3d_team_isinvalid():
     raw = _with({"obstacles": [CIRCLE]})
     raw["team"] = {"shape": {"points": [[0, 0, 0], [1, 0, 0], [0, 1, 1]]},
                    "initial": {"points": [[0, 0, 0], [1, 0, 0], [0, 1, 1]]}}
-    assert _refused(raw) == ("<config>: world: a world is planar (obstacles and bounds [x, y]) and this team is "
+    assert invalid(raw) == ("<config>: world: a world is planar (obstacles and bounds [x, y]) and this team is "
                              "3D: remove the world section or give team.shape 2D points")
 
 
-def test_a_negative_radius_is_refused():
+def test_a_negative_radius_isinvalid():
     raw = copy.deepcopy(RAW)
     raw["team"]["radius"] = -0.1
-    assert _refused(raw) == "<config>: team.radius: must be >= 0, got -0.1"
+    assert invalid(raw) == "<config>: team.radius: must be >= 0, got -0.1"
 
 
 def test_obstacles_in_the_mujoco_testbed_are_refused_but_bounds_are_counted():
