@@ -35,8 +35,9 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -47,6 +48,9 @@ from deformbench.errors import Status
 from deformbench.registry import did_you_mean
 from deformbench.sweep import engine
 from deformbench.sweep.stats import Estimate, format_number, mean_ci
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["ARM_KEY", "LAW_KEY", "check_paired", "chosen", "figure", "paired", "plan", "snapshots", "table",
            "write"]
@@ -399,10 +403,28 @@ def boxed(report: engine.Report) -> list[tuple[metrics.Metric, list[list[float]]
     return out
 
 
+def _png(build: Callable[[engine.Report], Figure | None], report: engine.Report) -> bytes | None:
+    """The figure ``build(report)`` as PNG bytes at 90 dpi, built and drawn under
+    :data:`deformbench.figures.RASTER` (None when it draws none)."""
+    import matplotlib
+
+    with matplotlib.rc_context(figures.RASTER):
+        fig = build(report)
+        if fig is None:
+            return None
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=90)
+    return buf.getvalue()
+
+
 def figure(report: engine.Report) -> bytes:
     """compare.png: gamma / gamma(0) over time per law (mean, min-max band), and the box plots of
     :func:`boxed`."""
-    import matplotlib
+    return _png(_figure, report)
+
+
+def _figure(report: engine.Report) -> Figure:
+    """The Figure of :func:`figure`."""
     from matplotlib.figure import Figure
 
     columns = _columns(report)
@@ -449,10 +471,7 @@ def figure(report: engine.Report) -> bytes:
         box.set_title(m.name + arrow, fontsize=9)
         box.tick_params(axis="y", labelsize=8)
         box.grid(True, axis="y", alpha=0.3)
-    buf = io.BytesIO()
-    with matplotlib.rc_context(figures.RASTER):
-        fig.savefig(buf, format="png", dpi=90)
-    return buf.getvalue()
+    return fig
 
 
 def _first_runs(report: engine.Report, columns: dict[str, str]) -> dict[str, str | None]:
@@ -489,7 +508,11 @@ def snapshots(report: engine.Report) -> bytes | None:
     run, the team polygon (robots in order, closed) and the fitted desired shape H c_io + q_o at
     each snapshot time, with a last panel at the first self-intersecting sample of a run that has
     one; self-intersecting snapshots drawn red. None for a 3D team."""
-    import matplotlib
+    return _png(_snapshots, report)
+
+
+def _snapshots(report: engine.Report) -> Figure | None:
+    """The Figure of :func:`snapshots` (None for a 3D team)."""
     from matplotlib.figure import Figure
 
     columns = _columns(report)
@@ -524,10 +547,7 @@ def snapshots(report: engine.Report) -> bytes | None:
             ax = fig.add_subplot(cells[r, 0])
             ax.text(0.5, 0.5, "no finished run", ha="center", transform=ax.transAxes)
             ax.set(xticks=[], yticks=[], ylabel=col)
-    buf = io.BytesIO()
-    with matplotlib.rc_context(figures.RASTER):
-        fig.savefig(buf, format="png", dpi=90)
-    return buf.getvalue()
+    return fig
 
 
 def _snapshot(ax, data: dict[str, np.ndarray], c: np.ndarray, k: int, first_crossing: bool) -> None:

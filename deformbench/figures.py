@@ -57,9 +57,11 @@ def shapes(config: Config) -> dict[str, tuple]:
     return timeseries.shapes(config, DRAWN)
 
 
-#: matplotlib's settings while a figure is rasterised: text without glyph hinting (FreeType's
-#: autohinter took about a sixth of figure.png's time; at 90-100 dpi the text looks the same).
-RASTER = {"text.hinting": "none"}
+#: matplotlib's settings while a figure is built and rasterised: text without glyph hinting
+#: (FreeType's autohinter took about a sixth of figure.png's time; at 90-100 dpi the text looks
+#: the same), and each title at the top of its axes (its automatic placement measures every
+#: tick label of the axes to lift the title over ticks on top, which these figures never have).
+RASTER = {"text.hinting": "none", "axes.titley": 1.0}
 
 
 def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") -> bytes:
@@ -69,10 +71,10 @@ def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from PIL import Image
 
-    canvas = FigureCanvasAgg(draw(data, config, status))
-    canvas.figure.set_dpi(DPI)
     # a diverged run's data overflows
     with np.errstate(over="ignore", invalid="ignore"), matplotlib.rc_context(RASTER):
+        canvas = FigureCanvasAgg(draw(data, config, status))
+        canvas.figure.set_dpi(DPI)
         canvas.draw()
     rgb = np.asarray(canvas.buffer_rgba())[..., :3]
     buf = io.BytesIO()

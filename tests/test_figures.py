@@ -104,16 +104,20 @@ def test_major_ticks_are_few_on_plots_and_built_only_inside_the_view(planar):
                 assert len(locs) <= figures.TICK_BINS + 1
 
 
-def test_png_rasterises_without_hinting_and_leaves_matplotlibs_settings(planar, monkeypatch):
+def test_png_is_built_and_rasterised_under_its_settings_and_leaves_matplotlibs(planar, monkeypatch):
     import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     cfg, data = planar
-    seen = []
-    draw = FigureCanvasAgg.draw
+    seen, figs = [], []
+    draw, build = FigureCanvasAgg.draw, figures.draw
     monkeypatch.setattr(FigureCanvasAgg, "draw", lambda self: seen.append(matplotlib.rcParams["text.hinting"])
                         or draw(self))
+    monkeypatch.setattr(figures, "draw", lambda *a: figs.append(build(*a)) or figs[-1])
     before = dict(matplotlib.rcParams)
     png = figures.png(data, cfg)
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and seen == ["none"]
+    # every title sits at the top of its axes: none is placed by measuring the tick labels
+    titled = [ax for ax in figs[0].axes if ax.get_title()]
+    assert titled and all(ax._autotitlepos is False and ax.title.get_position()[1] == 1.0 for ax in titled)
     assert dict(matplotlib.rcParams) == before

@@ -27,6 +27,10 @@ FILES = ["config.yaml", "figure.png", "summary.json", "timeseries.npz"]
 #: The one run of ``runs`` that draws figure.png (drawing is most of a short run's time);
 #: test_every_kinematic_experiment_draws_its_figure (slow) draws the others' from their data.
 FIGURED = "paper_fig3_pentagon"
+#: The runs whose trajectories the tests below check against the paper, at half their duration;
+#: the others are held only to the run-folder contract, which a tenth of theirs shows as well.
+CLAIMED = {"paper_fig3_pentagon", "paper_fig3_pentagon_noiseless", "kinematic_rotate", "kinematic_track",
+           "kinematic_transport"}
 
 
 def png_size(png: bytes) -> tuple[int, int]:
@@ -37,12 +41,15 @@ def png_size(png: bytes) -> tuple[int, int]:
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Every shipped kinematic experiment at half its duration: name -> (config, outcome,
-    timeseries, folder); only FIGURED's folder has a figure.png. The physics experiments have
-    tests of their own (test_testbed.py)."""
+    """Every shipped kinematic experiment, the CLAIMED ones at half their duration and the others
+    at a tenth: name -> (config, outcome, timeseries, folder); only FIGURED's folder has a
+    figure.png. The physics experiments have tests of their own (test_testbed.py)."""
     out = {}
     for path in sorted(EXPERIMENTS.glob("*.yaml")):
         cfg = shortened(path.stem)
+        if path.stem not in CLAIMED:  # a tenth, ending on a recorded sample as the shipped durations do
+            every = cfg.record.every
+            cfg = shortened(path.stem, 0.1, [f"duration={round(math.ceil(cfg.duration / 5 / every) * every, 9)!r}"])
         if cfg.simulator != "kinematic":
             continue
         folder = tmp_path_factory.mktemp(path.stem) / "run"
