@@ -62,9 +62,8 @@ def _us(pairs) -> tuple[tuple[float, ...], ...]:
     return tuple(tuple(x * 1e6 for x in p) for p in pairs)
 
 
-#: Least rounds of a physics-loop row: a pair is two runs of about a second each, and the machine's
-#: drift over such a pair moves its ratio by up to 25 %; the median of 15 pairs holds within a few
-#: per cent from one bench to the next.
+#: Least rounds of a physics-loop row: a pair is a run of about a second with its replay taking
+#: the same steps between the run's (:meth:`physics.Replay.interleaved`).
 PHYSICS_ROUNDS = 15
 
 
@@ -76,7 +75,7 @@ def _physics(effort: Effort) -> list[Row]:
         cfg = _experiment(name, _seconds(effort), [*sets, f"control_dt={config.read(catalog.resolve(name))['dt']}",
                                                    "render.enabled=false"])
         replay = physics.Replay(cfg)
-        pairs = rounds([lambda cfg=cfg: physics.run_step(cfg), replay.bare], effort)
+        pairs = rounds([lambda cfg=cfg, replay=replay: replay.interleaved(cfg)], effort)
         rows.append(Row(section, f"{label}, controller at every step", "us/step", _us(pairs), target="<= 1.05",
                         note=f"{cfg.steps} steps", bound=">= 1"))
         if label == physics.CASES[0][0]:  # there also the floor of any Python controller
@@ -86,7 +85,7 @@ def _physics(effort: Effort) -> list[Row]:
     for label, name, sets in physics.SHIPPED_RATES:
         cfg = _experiment(name, _seconds(effort), [*sets, "render.enabled=false"])
         replay = physics.Replay(cfg)
-        pairs = rounds([lambda cfg=cfg: physics.run_step(cfg), replay.bare], effort)
+        pairs = rounds([lambda cfg=cfg, replay=replay: replay.interleaved(cfg)], effort)
         rows.append(Row(section, f"{label}, shipped rates", "us/step", _us(pairs), target="<= 1.08",
                         note=f"{cfg.steps} steps, controller every {cfg.control_every}", bound=">= 1"))
     return rows

@@ -10,6 +10,11 @@ means the testbed costs nothing beyond physics.
 The same replay plus the least a Python controller can do at each step (read the gripper
 positions, one (2N + 2, 2N) matrix product) is the floor of any per-step controller written in
 Python, against which the run's ratio is to be read.
+
+A run and its replay are measured together (:meth:`Replay.interleaved`): the replay steps
+between the run's controller periods, :data:`CHUNK_STEPS` physics steps at a time (tens of
+milliseconds), so both halves of a pair see the machine in the same state. Measured one after
+the other, a second apart, the two halves of a pair drifted apart by up to a quarter.
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ from deformbench import runner
 from deformbench.config import Config
 from deformbench.env import environment
 
-__all__ = ["CASES", "SHIPPED_RATES", "Replay", "run_step"]
+__all__ = ["CASES", "CHUNK_STEPS", "SHIPPED_RATES", "Replay", "run_step"]
 
 #: (label, experiment, --set overrides) of the cases measured.
 CASES = (
@@ -37,6 +42,10 @@ SHIPPED_RATES = (
     ("rod, position servos", "paper_fig2_rod", ("grippers.actuation=position",)),
     ("ring, mocap", "ring_pentagon", ()),
 )
+
+
+#: Physics steps the run takes before the replay takes the same steps (about 20-60 ms each).
+CHUNK_STEPS = 250
 
 
 def run_step(cfg: Config) -> float:
@@ -85,14 +94,40 @@ class Replay:
         """Seconds per step of the replay with the least Python controller before each step."""
         return self._replay(True)
 
+    def interleaved(self, cfg: Config) -> tuple[float, float]:
+        """(run, replay) seconds per step: one run of ``cfg`` (as :func:`run_step` times it) with
+        the bare replay taking the same steps between its controller periods, every
+        :data:`CHUNK_STEPS` steps; the replay's share is taken out of the run's wall time."""
+        self.plant.restore(self.start)
+        ends = np.cumsum([n for n, _, _ in self.periods])  # steps done after each period
+        done, periods, replayed = 0, 0, 0.0  # periods replayed, periods the run has taken
+
+        def between() -> None:  # the loop's stop check, once per controller period: never stops
+            nonlocal done, periods, replayed
+            if periods > done and ends[periods - 1] - (ends[done - 1] if done else 0) >= CHUNK_STEPS:
+                replayed += self._segment(done, periods, False)
+                done = periods
+            periods += 1
+
+        wall = runner.execute(cfg, stop=between).summary["wall_time"]
+        rest = self._segment(done, len(self.periods), False)
+        self._check()
+        return (wall - replayed) / self.steps, (replayed + rest) / self.steps
+
     def _replay(self, controller: bool) -> float:
+        self.plant.restore(self.start)
+        elapsed = self._segment(0, len(self.periods), controller)
+        self._check()
+        return elapsed / self.steps
+
+    def _segment(self, first: int, end: int, controller: bool) -> float:
+        """Seconds to replay periods ``first`` .. ``end`` - 1 from where the replay stands."""
         import mujoco
 
         plant, matrix = self.plant, self.matrix
         m, d = plant.model, plant.data
-        plant.restore(self.start)
         t0 = time.perf_counter()
-        for n, ctrl, writes in self.periods:
+        for n, ctrl, writes in self.periods[first:end]:
             d.ctrl[:] = ctrl
             for j in range(n):
                 if controller:
@@ -100,7 +135,8 @@ class Replay:
                 for target, values in writes:
                     target[:] = values[j]
                 mujoco.mj_step(m, d)
-        elapsed = time.perf_counter() - t0
-        if not np.array_equal(d.qpos, self.end):
+        return time.perf_counter() - t0
+
+    def _check(self) -> None:
+        if not np.array_equal(self.plant.data.qpos, self.end):
             raise RuntimeError("the replay did not end where the run did: its inputs are not the run's")
-        return elapsed / self.steps

@@ -1,0 +1,34 @@
+"""bench.physics: a run and its bare replay measured together, the replay stepping between the
+run's controller periods in chunks (never a speed: what is replayed, and when)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from deformbench.bench import physics
+from tests.support import shortened
+
+
+def test_the_replay_takes_the_runs_steps_in_order_in_chunks_between_its_periods(monkeypatch):
+    cfg = shortened("paper_fig2_rod", 0.02, ["render.enabled=false", "control_dt=0.002"])
+    replay = physics.Replay(cfg)
+    segments, segment = [], replay._segment
+
+    def spy(first, end, controller):
+        segments.append((first, end, controller))
+        return segment(first, end, controller)
+
+    monkeypatch.setattr(replay, "_segment", spy)
+    run, bare = replay.interleaved(cfg)  # raises unless the replay ends where the run did
+    assert math.isfinite(run) and run > 0 and math.isfinite(bare) and bare > 0
+    steps = [n for n, _, _ in replay.periods]
+    assert len(steps) == cfg.steps and set(steps) == {1}  # a controller period per physics step here
+    # consecutive segments cover every period once, in order; each but the last is one chunk
+    assert [s[0] for s in segments] == [0] + [s[1] for s in segments[:-1]] and segments[-1][1] == len(steps)
+    sizes = [sum(steps[a:b]) for a, b, _ in segments]
+    assert sizes[:-1] == [physics.CHUNK_STEPS] * (len(sizes) - 1) and 0 <= sizes[-1] <= physics.CHUNK_STEPS
+    assert len(sizes) == math.ceil(cfg.steps / physics.CHUNK_STEPS) + (cfg.steps % physics.CHUNK_STEPS == 0)
+    assert not any(s[2] for s in segments)  # the bare replay
+    np.testing.assert_array_equal(replay.plant.data.qpos, replay.end)
