@@ -6,6 +6,8 @@ import importlib.util
 import json
 from pathlib import Path
 
+import pytest
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -17,6 +19,9 @@ def load(name: str):
     return module
 
 
+# fast: tests/control/test_force.py::test_grasp_forces_stay_near_the_limit_after_the_first_second (the
+# example's policy, force feedback, on the same rod); this runs the example itself, two physics runs
+@pytest.mark.slow
 def test_force_feedback_holds_the_rod_more_gently_and_still_shapes_it(tmp_path, capsys):
     example = load("force_feedback")
     out = tmp_path / "run"

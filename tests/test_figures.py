@@ -68,9 +68,30 @@ def planar(tmp_path_factory):
     return cfg, data | {"object": data["q"][:, :1] + rng.normal(size=(len(data["t"]), 9, 2)) * 0.2}
 
 
-def test_the_snapshot_row_is_one_axes_without_ticks_of_translated_panels(planar):
+@pytest.fixture(scope="module")
+def drawn(planar):
+    """figure.png of ``planar`` as :func:`figures.png` makes it: (the Figure it built, the PNG
+    bytes, text.hinting while the canvas drew, matplotlib's settings before and after)."""
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     cfg, data = planar
-    fig = figures.draw(data, cfg)
+    seen, figs = [], []
+    draw, build = FigureCanvasAgg.draw, figures.draw
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(FigureCanvasAgg, "draw", lambda self: seen.append(matplotlib.rcParams["text.hinting"])
+                      or draw(self))
+        patch.setattr(figures, "draw", lambda *a: figs.append(build(*a)) or figs[-1])
+        before = dict(matplotlib.rcParams)
+        png = figures.png(data, cfg)
+        after = dict(matplotlib.rcParams)
+    (fig,) = figs
+    return fig, png, seen, before, after
+
+
+def test_the_snapshot_row_is_one_axes_without_ticks_of_translated_panels(planar, drawn):
+    cfg, data = planar
+    fig = drawn[0]
     (row,) = [a for a in fig.axes if not a.axison]
     assert len(fig.axes) == 8  # the row, six main axes and the sizes' twin
     t, picks = data["t"], np.unique(np.linspace(0, len(data["t"]) - 1, figures.SNAPSHOTS).round().astype(int))
@@ -89,12 +110,8 @@ def test_the_snapshot_row_is_one_axes_without_ticks_of_translated_panels(planar)
                                + np.c_[np.arange(len(picks)) * (1 + figures.SNAPSHOT_GAP) * side, 0 * picks])
 
 
-def test_major_ticks_are_few_on_plots_and_built_only_inside_the_view(planar):
-    import io
-
-    cfg, data = planar
-    fig = figures.draw(data, cfg)
-    fig.savefig(io.BytesIO(), format="png", dpi=figures.DPI)
+def test_major_ticks_are_few_on_plots_and_built_only_inside_the_view(drawn):
+    fig = drawn[0]  # drawn into figure.png
     for a in fig.axes:
         for axis in (a.xaxis, a.yaxis) if a.axison else ():
             lo, hi = sorted(axis.get_view_interval())
@@ -104,20 +121,10 @@ def test_major_ticks_are_few_on_plots_and_built_only_inside_the_view(planar):
                 assert len(locs) <= figures.TICK_BINS + 1
 
 
-def test_png_is_built_and_rasterised_under_its_settings_and_leaves_matplotlibs(planar, monkeypatch):
-    import matplotlib
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    cfg, data = planar
-    seen, figs = [], []
-    draw, build = FigureCanvasAgg.draw, figures.draw
-    monkeypatch.setattr(FigureCanvasAgg, "draw", lambda self: seen.append(matplotlib.rcParams["text.hinting"])
-                        or draw(self))
-    monkeypatch.setattr(figures, "draw", lambda *a: figs.append(build(*a)) or figs[-1])
-    before = dict(matplotlib.rcParams)
-    png = figures.png(data, cfg)
+def test_png_is_built_and_rasterised_under_its_settings_and_leaves_matplotlibs(drawn):
+    fig, png, seen, before, after = drawn
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and seen == ["none"]
     # every title sits at the top of its axes: none is placed by measuring the tick labels
-    titled = [ax for ax in figs[0].axes if ax.get_title()]
+    titled = [ax for ax in fig.axes if ax.get_title()]
     assert titled and all(ax._autotitlepos is False and ax.title.get_position()[1] == 1.0 for ax in titled)
-    assert dict(matplotlib.rcParams) == before
+    assert after == before

@@ -11,7 +11,7 @@ import json
 import numpy as np
 import pytest
 
-from deformbench import cli, config, runner
+from deformbench import cli, compare, config, runner
 from deformbench.sweep.stats import mean_ci
 from tests.support import shortened, team_file, write
 
@@ -105,7 +105,10 @@ def test_the_cli_prints_the_violations_line_only_when_a_counter_is_non_zero(tmp_
     assert f"  violations: boundary_exits {exits} (samples of 11; docs/world.md)\n" in loud
 
 
-def test_compare_has_the_counters_as_columns(tmp_path, capsys):
+def test_compare_has_the_counters_as_columns(tmp_path, capsys, monkeypatch):
+    # compare.png and snapshots.png, most of this test's time, are tests/test_compare.py's
+    monkeypatch.setattr(compare, "figure", lambda report: b"")
+    monkeypatch.setattr(compare, "snapshots", lambda report: None)
     path = write(tmp_path, team_file(duration=0.5, record=0.05) +
                  "world: {obstacles: [{shape: circle, center: [0, 0], radius: 0.4}]}\n")
     out = tmp_path / "cmp"

@@ -21,7 +21,6 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import imageio_ffmpeg
-import mediapy
 import mujoco
 import numpy as np
 
@@ -124,8 +123,14 @@ def _count_grippers(model: mujoco.MjModel) -> int:
     return n
 
 
-def _use_bundled_ffmpeg() -> None:
+def _writer(path: Path, shape: tuple[int, int], fps: float):
+    """mediapy's VideoWriter of (H, W) = ``shape`` frames into ``path``, on imageio-ffmpeg's ffmpeg.
+    mediapy is imported here, not with this module: it loads matplotlib.pyplot and IPython
+    (about a second), which a process that renders no video never needs."""
+    import mediapy
+
     mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+    return mediapy.VideoWriter(path, shape=shape, fps=fps)
 
 
 class Video:
@@ -140,8 +145,7 @@ class Video:
     def add(self, frame: np.ndarray) -> None:
         """Append a (H, W, 3) uint8 frame; the first fixes the size."""
         if self._writer is None:
-            _use_bundled_ffmpeg()
-            self._writer = mediapy.VideoWriter(self.path, shape=frame.shape[:2], fps=self.fps)
+            self._writer = _writer(self.path, frame.shape[:2], self.fps)
             self._writer.__enter__()
         self._writer.add_image(frame)
         self.frames += 1

@@ -269,13 +269,13 @@ def test_s2_reaches_the_angle_without_rescaling():
     q0 = regular_polygon(4, 0.7) + [[0.05, 0], [0, 0.1], [0, 0], [-0.1, 0]]
     s_h0 = shape.fit(q0, c).s_h
     target = math.radians(150.0)
-    traj = simulate(control.Rotate(c, angle=target, k_r=-2.0), q0, dt=2e-3, duration=40.0, record_every=100)
+    traj = simulate(control.Rotate(c, angle=target, k_r=-4.0), q0, dt=2e-3, duration=20.0, record_every=100)
     fits = [shape.fit(q, c) for q in traj.q]
     assert fits[-1].alpha_h == pytest.approx(target, abs=1e-6)
     # s_h is constant in continuous time. Euler turns H by d_alpha = omega dt a step, which
     # scales s_h by sqrt(1 + d_alpha^2): with omega = lam e0 exp(-lam t) that adds up to
     # dt lam e0^2 / 4 (relative), first order in dt.
-    lam = 2.0 * 1.0 / 4.0  # -k_c k_r |c_0o|^2 / c_s
+    lam = 4.0 * 1.0 / 4.0  # -k_c k_r |c_0o|^2 / c_s: exp(-lam t) is 2e-9 at the end
     e0 = target - shape.fit(q0, c).alpha_h
     drift = fits[-1].s_h / s_h0 - 1
     assert drift == pytest.approx(2e-3 * lam * e0**2 / 4, rel=0.05)
