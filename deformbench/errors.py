@@ -8,11 +8,13 @@ its message as one line with exit status 2):
 - :class:`RunFolderError`: a run or sweep folder that cannot be written as asked;
 - :class:`BackendError`: a sweep backend that is missing or unreachable;
 - :class:`ActionError`: an environment action of the wrong shape or kind (not real numbers);
+- :class:`RecordingError`: a recording file (:mod:`deformbench.recordings`) that cannot be read
+  or used;
 - :class:`PhysicsError`: a model that cannot be built or stepped as configured; its subclass
   :class:`Diverged` is a simulation that went wrong on the way (non-finite state, unstable
   physics) and ends a run with :attr:`Status.DIVERGED`.
 
-These five are also ``ValueError`` (bad input), so code written against the builtin keeps
+These six are also ``ValueError`` (bad input), so code written against the builtin keeps
 working.
 """
 
@@ -20,8 +22,8 @@ from __future__ import annotations
 
 import enum
 
-__all__ = ["ActionError", "BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RunFolderError",
-           "SpecError", "Status"]
+__all__ = ["ActionError", "BackendError", "ConfigError", "Diverged", "Error", "PhysicsError", "RecordingError",
+           "RunFolderError", "SpecError", "Status"]
 
 
 class Error(Exception):
@@ -56,6 +58,11 @@ class BackendError(Error, ValueError):
 class ActionError(Error, ValueError):
     """An action :class:`deformbench.env.Environment` cannot take (wrong shape, keys or dtype);
     the message names the action spec it expects."""
+
+
+class RecordingError(Error, ValueError):
+    """A recording (a DEFORM pickle, an .npz or .csv file of markers) that cannot be read or used;
+    the message names the file, what is wrong and what was expected."""
 
 
 class PhysicsError(Error):

@@ -136,3 +136,20 @@ def alive(pid: int) -> bool:
     except OSError:
         return False
     return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def arc_markers(frames: int = 4, count: int = 13, radius: float = 0.3, angle: float = 2.5) -> np.ndarray:
+    """(frames, count, 3) markers evenly spaced by angle on a circle arc of ``radius`` and ``angle``
+    (radians) in a vertical plane, z up, the arc moved 0.01 m along x a frame: a recording's markers
+    of known length ``radius * angle``."""
+    a = np.linspace(0.0, angle, count)
+    arc = np.stack([radius * np.cos(a), np.zeros(count), 0.5 + radius * np.sin(a)], axis=1)
+    return arc + 0.01 * np.arange(frames)[:, None, None] * np.array([1.0, 0.0, 0.0])
+
+
+def deform_pickle(markers: np.ndarray) -> bytes:
+    """The bytes of a DEFORM-format recording of ``markers`` (T, M, 3): a pickled plain nested
+    list of T frames x 3 coordinates x M markers."""
+    import pickle
+
+    return pickle.dumps(np.asarray(markers).transpose(0, 2, 1).tolist())
