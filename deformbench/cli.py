@@ -375,6 +375,52 @@ def _schema(args) -> int:
     return 0
 
 
+def _hertz(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected samples per second > 0, got {text!r}")
+    return value
+
+
+def _recording_arguments(p: argparse.ArgumentParser) -> None:
+    actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    info = actions.add_parser("info", help="frames, markers, rate, duration, rope length and held markers of each file",
+                              description="Print, per file, its frames, markers, rate, duration, rope length (the "
+                                          "spline through the markers: mean, min and max over frames) and held "
+                                          "markers (docs/recordings.md).")
+    info.add_argument("files", metavar="FILE", nargs="+",
+                      help="recordings: DEFORM .pkl/.pickle, .npz or .csv (docs/recordings.md)")
+    info.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
+    info.add_argument("--rate", type=_hertz, metavar="HZ", help="the files' sample rate (default: the file's; "
+                      "DEFORM 100 Hz; a csv has none)")
+
+
+@command("recording", "read recordings of markers (DEFORM pickles, .npz, .csv) and describe them", """
+    deformbench recording info DEFORM/data_set/DLO1/eval/*.pkl
+    deformbench recording info rope.csv --rate 120
+    """, _recording_arguments)
+def _recording(args) -> int:
+    from deformbench import recordings
+
+    status = 0
+    for name in args.files:
+        try:
+            rec = recordings.read(name, format=args.format, rate=args.rate)
+        except Error as exc:
+            print(f"deformbench: error: {exc}", file=sys.stderr)
+            status = EXIT_USAGE
+            continue
+        length = recordings.lengths(rec.markers)
+        rate = "uneven times" if rec.rate is None else f"{rec.rate:g} Hz"
+        print(f"{name}: {rec.frames} frames, {rec.count} markers, {rate}, {rec.duration:g} s; rope length "
+              f"{length.mean():.4g} m (min {length.min():.4g}, max {length.max():.4g}); held "
+              f"{', '.join(map(str, rec.held))}")
+    return status
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)

@@ -202,3 +202,43 @@ def test_usage_errors_are_one_line(capsys):
     with pytest.raises(SystemExit) as info:
         cli.main(["run", "x.yaml", "--seed", "one"])
     assert info.value.code == 2 and "argument --seed: invalid int value: 'one'" in capsys.readouterr().err
+
+
+def test_recording_info_describes_each_file(tmp_path, capsys):
+    from deformbench import recordings
+    from tests.support import arc_markers, deform_pickle
+
+    (tmp_path / "take.pkl").write_bytes(deform_pickle(arc_markers()))
+    recordings.write(recordings.read(tmp_path / "take.pkl", held=((0, 1),)), tmp_path / "take.npz")
+    assert cli.main(["recording", "info", str(tmp_path / "take.pkl"), str(tmp_path / "take.npz")]) == 0
+    assert capsys.readouterr().out == (
+        f"{tmp_path / 'take.pkl'}: 4 frames, 13 markers, 100 Hz, 0.03 s; rope length 0.75 m (min 0.75, max 0.75); "
+        "held (0, 1), (12, 11)\n"
+        f"{tmp_path / 'take.npz'}: 4 frames, 13 markers, 100 Hz, 0.03 s; rope length 0.75 m (min 0.75, max 0.75); "
+        "held (0, 1)\n")
+
+
+def test_recording_info_takes_the_rate_of_a_csv_from_its_flag(tmp_path, capsys):
+    from deformbench import recordings
+    from tests.support import arc_markers
+
+    rec = recordings.Recording(t=np.arange(4) / 50.0, markers=arc_markers(), held=((0, 1), (12, 11)), rate=50.0,
+                               source="made")
+    recordings.write(rec, tmp_path / "take.csv")
+    assert cli.main(["recording", "info", str(tmp_path / "take.csv"), "--rate", "50"]) == 0
+    assert capsys.readouterr().out.startswith(f"{tmp_path / 'take.csv'}: 4 frames, 13 markers, 50 Hz, 0.06 s;")
+    usage_error(capsys, "recording", "info", tmp_path / "take.csv", "--rate", "0",
+                fragments=["argument --rate: expected samples per second > 0, got '0'"])
+
+
+def test_recording_info_reports_a_bad_file_in_one_line_and_goes_on_to_the_next(tmp_path, capsys):
+    from tests.support import arc_markers, deform_pickle
+
+    (tmp_path / "good.pkl").write_bytes(deform_pickle(arc_markers()))
+    (tmp_path / "cut.pkl").write_bytes(deform_pickle(arc_markers())[:100])
+    assert cli.main(["recording", "info", str(tmp_path / "cut.pkl"), str(tmp_path / "good.pkl")]) == 2
+    out, err = capsys.readouterr()
+    assert out.startswith(f"{tmp_path / 'good.pkl'}: 4 frames") and out.count("\n") == 1
+    assert err.startswith(f"deformbench: error: {tmp_path / 'cut.pkl'}: not a complete pickle") and err.count("\n") == 1
+    refused(capsys, "recording", "info", tmp_path / "missing.npz",
+            fragments=[f"{tmp_path / 'missing.npz'}: cannot read it: No such file or directory"])
