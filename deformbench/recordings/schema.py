@@ -14,7 +14,7 @@ made, so code holding one can trust it:
   every step of ``t`` is 1 / rate within :data:`RATE_TOLERANCE` of it;
 - ``source``: where it came from (the file), the prefix of every error message about it.
 
-The arrays are float64 copies, read-only.
+The arrays are float64 copies, read-only; recordings compare by identity (as arrays do not).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def ends(markers: int) -> tuple[tuple[int, int], ...]:
     return ((0, 1), (markers - 1, markers - 2))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Recording:
     """Markers of an object over time (see the module docstring for every field's meaning).
 
