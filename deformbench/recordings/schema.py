@@ -14,7 +14,7 @@ made, so code holding one can trust it:
   every step of ``t`` is 1 / rate within :data:`RATE_TOLERANCE` of it;
 - ``source``: where it came from (the file), the prefix of every error message about it.
 
-The arrays are float64 copies, read-only; recordings compare by identity (as arrays do not).
+The arrays are float64 copies, read-only; recordings compare by identity (== of their arrays has no single truth value).
 """
 
 from __future__ import annotations
