@@ -74,7 +74,8 @@ def write(recording: Recording, path: str | Path, *, format: str | None = None) 
     path = Path(path)
     kind = _format(path, format)
     if kind == "npz":
-        arrays = {"markers": recording.markers, "t": recording.t, "held": np.asarray(recording.held, dtype=np.int64)}
+        held = np.asarray(recording.held, dtype=np.int64).reshape(-1, 2)  # (K, 2), (0, 2) when none
+        arrays = {"markers": recording.markers, "t": recording.t, "held": held}
         if recording.rate is not None:
             arrays["rate"] = np.float64(recording.rate)
         rundir.write_npz(path, arrays)

@@ -164,6 +164,9 @@ def test_an_npz_round_trip_gives_the_same_recording(deform_file, tmp_path):
     rec = read(deform_file, held=((0, 1), (12, 10)))
     write(rec, tmp_path / "rope.npz")
     assert _same(read(tmp_path / "rope.npz"), rec)
+    loose = Recording(t=rec.t, markers=rec.markers, held=(), rate=None, source="no held ends")
+    write(loose, tmp_path / "loose.npz")
+    assert _same(read(tmp_path / "loose.npz"), loose)
 
 
 def test_a_csv_round_trip_gives_the_same_recording_with_its_rate_given(tmp_path):
