@@ -16,7 +16,7 @@ from pydantic import Field, PrivateAttr, model_validator
 
 from deformbench import timeseries
 from deformbench.config import cost
-from deformbench.config.models import SIMULATORS, Config, KinematicTeam, fail
+from deformbench.config.models import MUJOCO_DYNAMICS_KEYS, SIMULATORS, Config, KinematicTeam, fail
 from deformbench.config.objects import ObjectSpec, RenderSection, check_frame_rate
 
 __all__ = ["KinematicConfig"]
@@ -70,16 +70,18 @@ class KinematicConfig(Config):
         self._grasp = self._resolve_grasp()
 
     def _check_dynamics(self) -> None:
-        """Refuse a velocity tracking that overshoots in one step (velocity_gain dt > 1) and
+        """Refuse the keys of MuJoCo's actuated bases, a velocity tracking that overshoots in one
+        step (velocity_gain dt > 1) and
         dynamics with an MSM object (its particles follow single integrators only, for now)."""
         dynamics = self.team.dynamics
         if dynamics is None or dynamics.model == "single_integrator":
             return
+        for key in MUJOCO_DYNAMICS_KEYS:
+            if getattr(dynamics, key) is not None:
+                raise fail(f"{key} is a key of MuJoCo's actuated bases (a point robot has no mass, damping or hinge): "
+                           "remove it, or run the team with simulator: mujoco", "team", "dynamics", key)
+        self._check_tracking()
         gain = dynamics.velocity_gain
-        if dynamics.model == "double_integrator" and gain is None and self.law_output == "velocity":
-            raise fail("missing: a double_integrator needs velocity_gain "
-                       f"({type(dynamics).model_fields['velocity_gain'].description}) to track a velocity law's "
-                       "commands", "team", "dynamics", "velocity_gain")
         if gain is not None and gain * self.dt > 1.0:
             raise fail(f"velocity_gain {gain:g} /s with dt = {self.dt:g} s is k_v dt = {gain * self.dt:.3g} > 1: "
                        "each step would overshoot the commanded velocity (and diverge at 2); lower velocity_gain "

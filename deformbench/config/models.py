@@ -231,9 +231,11 @@ Limit = _between(0.0, 1e6, lo_open=True)
 #: The keys of :class:`DynamicsSection` each model takes beyond ``model`` (docs/dynamics.md).
 DYNAMICS_KEYS = {
     "single_integrator": (),
-    "double_integrator": ("velocity_gain", "max_accel"),
+    "double_integrator": ("velocity_gain", "max_accel", "mass", "damping", "max_torque"),
     "unicycle": ("offset", "max_turn_rate", "max_wheel_speed", "wheel_base", "heading0_deg"),
 }
+#: The double integrator's keys that only MuJoCo's actuated bases take (docs/dynamics.md, "In MuJoCo").
+MUJOCO_DYNAMICS_KEYS = ("mass", "damping", "max_torque")
 #: The key each model cannot run without (a double integrator's velocity_gain: under a velocity law,
 #: :meth:`Config._check_dynamics`).
 _DYNAMICS_NEEDS = {"unicycle": "offset"}
@@ -244,16 +246,27 @@ class DynamicsSection(Section):
     single integrator (dq/dt = u), a double integrator tracking u (a = k_v (u - v), clipped to
     max_accel; under a law that outputs accelerations, herguedas, driven by them directly) or a
     unicycle steering its offset point at u (the Robotarium's diffeomorphism, then the turn-rate
-    and wheel-speed limits). Kinematic simulator only; unicycles in the plane."""
+    and wheel-speed limits). Unicycles in the plane; under simulator: mujoco, planar double
+    integrators only (actuated bases: mass, damping and max_torque are theirs)."""
 
     model: Annotated[Literal["single_integrator", "double_integrator", "unicycle"], Field(description=(
         "single_integrator: the velocity as commanded (eq. 1); double_integrator: dv/dt = a; unicycle: "
         "forward speed and turn rate"))] = "single_integrator"
     velocity_gain: Annotated[Limit | None, Field(description=(
-        "double_integrator: k_v of the velocity tracking a = k_v (u - v), 1/s; at most 1 / dt; required "
-        "under a velocity law, refused under one that outputs accelerations (herguedas)"))] = None
+        "double_integrator: k_v of the velocity tracking a = k_v (u - v), 1/s; at most 1 / dt under simulator: "
+        "kinematic (MuJoCo's tracking is implicit: any k_v); required under a velocity law, refused under one "
+        "that outputs accelerations (herguedas)"))] = None
     max_accel: Annotated[Limit | None, Field(description=(
         "double_integrator: the largest |a| of each robot, m/s^2, direction kept (null: none)"))] = None
+    mass: Annotated[Limit | None, Field(description=(
+        "double_integrator, simulator: mujoco: each actuated base's mass m, kg (null: 1 kg); its motors' force "
+        "limit is m max_accel per axis, a velocity law is tracked with force m velocity_gain (u - v)"))] = None
+    damping: Annotated[_between(0.0, 1e6) | None, Field(description=(
+        "double_integrator, simulator: mujoco: the viscous damping b of each base's slide joints, N s/m: "
+        "m dv/dt = F - b v (null: 0)"))] = None
+    max_torque: Annotated[Limit | None, Field(description=(
+        "double_integrator, simulator: mujoco: the torque limit of each base's hinge (the gripper's turn), "
+        "N m (null: none)"))] = None
     offset: Annotated[Limit | None, Field(description=(
         "unicycle: the distance l of the steered point ahead of the wheels' axle centre, m: "
         "v = cos th ux + sin th uy, w = (-sin th ux + cos th uy) / l"))] = None
@@ -264,9 +277,9 @@ class DynamicsSection(Section):
         "(null: none)"))] = None
     wheel_base: Annotated[Limit | None, Field(description=(
         "unicycle: the distance between the wheels, m (with max_wheel_speed)"))] = None
-    heading0_deg: Annotated[_one_or_per_robot(AngleDeg), Field(description=(
+    heading0_deg: Annotated[_one_or_per_robot(AngleDeg) | None, Field(description=(
         "unicycle: the initial heading of every robot, or a list of N, degrees (counter-clockwise "
-        "from +x)"))] = 0.0
+        "from +x; null: 0)"))] = None
 
     @model_validator(mode="after")
     def _keys(self):
@@ -286,7 +299,8 @@ class DynamicsSection(Section):
 
     def headings(self, n: int) -> np.ndarray:
         """(n,) the initial headings, rad."""
-        return np.radians(np.broadcast_to(np.asarray(self.heading0_deg, dtype=float), (n,))).copy()
+        heading = 0.0 if self.heading0_deg is None else self.heading0_deg
+        return np.radians(np.broadcast_to(np.asarray(heading, dtype=float), (n,))).copy()
 
 
 class Team(Section):
@@ -1401,7 +1415,7 @@ class Config(Section):
         filter, actuation noise and bias)."""
         if self.team.model != "double_integrator":
             raise fail(f"controller.law {law.name} outputs accelerations, which drive double integrators: set "
-                       f"team.dynamics: {{model: double_integrator}} under simulator: kinematic (a "
+                       f"team.dynamics: {{model: double_integrator}} (a "
                        f"{self.team.model} takes velocity commands)",
                        "team", "dynamics", *(("model",) if self.team.dynamics is not None else ()))
         refused = [
@@ -1418,6 +1432,14 @@ class Config(Section):
             if given:
                 raise fail(f"{why}, and controller.law {law.name} outputs accelerations: remove "
                            f"{'.'.join(at)}", *at)
+
+    def _check_tracking(self) -> None:
+        """Refuse a double-integrator team under a velocity law without the tracking gain."""
+        dynamics = self.team.dynamics
+        if self.team.model == "double_integrator" and dynamics.velocity_gain is None and self.law_output == "velocity":
+            raise fail("missing: a double_integrator needs velocity_gain "
+                       f"({type(dynamics).model_fields['velocity_gain'].description}) to track a velocity law's "
+                       "commands", "team", "dynamics", "velocity_gain")
 
     @property
     def law_output(self) -> str:

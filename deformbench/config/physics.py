@@ -27,7 +27,7 @@ from deformbench.config.objects import (
     Step,
     check_frame_rate,
 )
-from deformbench.config.scene import Floor, GripperSpec, SceneSpec
+from deformbench.config.scene import BASE_MASS, Floor, GripperSpec, SceneSpec
 from deformbench.config.topology import clamped, default_grasp, grasp_rest_distances, tangent_edges
 from deformbench.errors import SpecError
 
@@ -77,11 +77,16 @@ class MujocoTeam(Team):
         description="robots start where they hold the object")] = "from_object"
 
     @model_validator(mode="after")
-    def _no_dynamics(self):
-        if self.dynamics is not None:
-            raise fail("team.dynamics is not yet available in physics: MuJoCo's grippers are mocap bodies that "
-                       "take the commanded velocity at once (single integrators; actuated bases come next, "
-                       "issue 23); remove team.dynamics, or run it with simulator: kinematic", "dynamics")
+    def _actuated_bases(self):
+        model = self.model
+        if model == "unicycle":
+            raise fail("unicycles are not yet available in physics (docs/dynamics.md, \"Not yet\"): use model: "
+                       "double_integrator (actuated bases), or run the unicycles with simulator: kinematic",
+                       "dynamics", "model")
+        if model == "double_integrator" and self.dim != 2:
+            raise fail("MuJoCo's actuated bases move in the plane (slides x, y and a hinge): a 3D team's grippers "
+                       "are mocap or position servos; remove team.dynamics, or give team.shape 2D points",
+                       "dynamics", "model")
         return self
 
 
@@ -115,6 +120,11 @@ class MujocoConfig(Config):
                        "MuJoCo simulates flex objects: set object.model: flex (or remove it), or change the "
                        "simulator", "object", "model")
         self._check_dimension()
+        self._check_tracking()
+        if self.team.model != "single_integrator" and self.grippers.actuation != "mocap":
+            raise fail(f"team.dynamics gives the grippers actuated bases of their own, which replace "
+                       f"grippers.actuation: {self.grippers.actuation}: remove grippers.actuation (or team.dynamics)",
+                       "grippers", "actuation")
         if self.force_feedback is not None and self.grippers.orientation == "policy":
             raise fail("force feedback is a policy of its own and turns the grippers by the law: set "
                        "grippers.orientation: law", "force_feedback")
@@ -204,15 +214,22 @@ class MujocoConfig(Config):
             return super().max_distances()
         return grasp_rest_distances(self._spec)
 
+    def _gripper_spec(self) -> GripperSpec:
+        """The grippers section's spec, or actuated bases under team.dynamics (:func:`_base_spec`)."""
+        if self.team.model == "double_integrator":
+            return _base_spec(self)
+        g = self.grippers
+        return GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
+                           force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass)
+
     def _build_spec(self):
-        g, r = self.grippers, self.render
+        r = self.render
         floor = self.floor if self.floor is not None else (FloorSection() if self.spatial else None)
         on = floor is not None and floor.enabled
         spec = SceneSpec(
             object=self.object,
             robots=self.N,
-            grippers=GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
-                                 force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass),
+            grippers=self._gripper_spec(),
             dt=self.dt,
             floor=Floor(floor.friction, floor.gravity) if on else None,
             gravity=(0.0, 0.0, -floor.gravity) if floor is not None and not on else (0.0, 0.0, 0.0),
@@ -223,6 +240,14 @@ class MujocoConfig(Config):
         grasp = spec.object.grasp or default_grasp(spec.object, self.N)
         self._clamps = clamped(spec.object, grasp, tangent_edges(spec.object, grasp)).shape[1]
         return spec
+
+
+def _base_spec(config: MujocoConfig):
+    """The :class:`GripperSpec` of actuated bases from ``config.team.dynamics`` (a double integrator)."""
+    d = config.team.dynamics
+    return GripperSpec(actuation="base", mass=BASE_MASS if d.mass is None else d.mass,
+                       tracking_gain=d.velocity_gain if config.law_output == "velocity" else None,
+                       damping=d.damping or 0.0, max_accel=d.max_accel, max_torque=d.max_torque)
 
 
 def _render_state(spec) -> int:

@@ -19,9 +19,11 @@ from deformbench.config import stiffness
 from deformbench.config.objects import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
 from deformbench.errors import SpecError
 
-__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS"]
+__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS", "BASE_MASS"]
 
-ACTUATIONS = ("mocap", "position")
+ACTUATIONS = ("mocap", "position", "base")
+#: The mass of an actuated base when team.dynamics.mass is not given, kg (a gripper's default too).
+BASE_MASS = 1.0
 #: The checks of the scene's step and frame size: the config's own (``dt``, ``render.width``).
 _STEP, _PIXELS = rule(Step), rule(Pixels)
 
@@ -47,14 +49,20 @@ class GripperSpec:
             "position" (servos on the integrated velocity targets plus velocity feed-forward, so
             the object can push back: in the plane a body on slide x, slide y, hinge z; in 3D a
             free body pulled toward its own mocap target pose by Cartesian servos, see
-            :mod:`deformbench.physics.scene`).
+            :mod:`deformbench.physics.scene`) or "base" (planar actuated bases of team.dynamics:
+            slide x, slide y and a hinge, driven by motors with force and torque limits).
         kp: position gain of the translational servos, N/m. The rotational servos get kp I / m
             (the same natural frequency).
         damping_ratio: damping ratio of the servos; kv = 2 zeta sqrt(kp m) acts on the velocity
             error (commanded minus actual), so steady motion has no lag.
         force_limit: bound on the servo force of each translational axis, N.
         torque_limit: bound on the servo torque of each rotational axis, N m.
-        mass: gripper mass m, kg (position actuation).
+        mass: gripper mass m, kg (position actuation, actuated bases).
+        tracking_gain: actuated bases: k_v of the velocity tracking F = m k_v (u - v), 1/s (a
+            MuJoCo velocity actuator); None: the bases take accelerations, F = m a (a motor).
+        damping: actuated bases: viscous damping b of the slides, N s/m.
+        max_accel: actuated bases: the motors' force limit per axis is m max_accel, N (None: none).
+        max_torque: actuated bases: the hinge motor's torque limit, N m (None: none).
 
     How the grippers turn is the task's (eq. 31: :class:`deformbench.control.orientation.OrientationLaw`),
     given to :meth:`deformbench.physics.MujocoPlant.apply` as turn rates.
@@ -70,6 +78,10 @@ class GripperSpec:
     force_limit: float = 200.0
     torque_limit: float = 20.0
     mass: float = 1.0
+    tracking_gain: float | None = None
+    damping: float = 0.0
+    max_accel: float | None = None
+    max_torque: float | None = None
 
     #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
     SIZE = 0.03
@@ -81,6 +93,10 @@ class GripperSpec:
                              f"got {self.actuation!r}")
         for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
             _positive(own, name, getattr(self, name))
+        _positive(own, "damping", self.damping, allow_zero=True)
+        for name in ("tracking_gain", "max_accel", "max_torque"):
+            if getattr(self, name) is not None:
+                _positive(own, name, getattr(self, name))
 
     @property
     def inertia(self) -> float:

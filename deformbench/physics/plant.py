@@ -15,8 +15,14 @@ environment's task computes them with the orientation law of eq. 31
 - ``position`` grippers have servos on the integral of the commanded velocity (an integrator
   actuator per joint: MuJoCo integrates the setpoint) and the velocity fed forward; the servos
   have the spec's gain and force/torque limits, so the object can push back.
+- ``base`` grippers (team.dynamics: double_integrator) are actuated bases on the same joints:
+  their motors track the commanded velocities (force m k_v (u - v)) or, under a law that
+  outputs accelerations (``input == "acceleration"``), apply m a; the hinge tracks the turn
+  rate. Forces within m max_accel per axis, the hinge's torque within max_torque
+  (:func:`deformbench.physics.scene._base_motors`); :meth:`MujocoPlant.at_limit` says whether
+  one is at its limit.
 
-:meth:`advance` takes the n physics steps of one controller period: servo grippers in one
+:meth:`advance` takes the n physics steps of one controller period: servo grippers and bases in one
 ``mj_step(model, data, n)`` call; for mocap grippers the poses of all n steps are computed at
 once, so each step costs one copy into MjData and ``mj_step``. After them, the
 model's own warning counters (``MjData.warning``) are read: a warning of bad physics (bad qpos,
@@ -469,6 +475,10 @@ class MujocoPlant(FlexPlant):
     RAW_ONLY = RAW_ONLY  # the module's (see its comment)
 
     def __init__(self, scene: Scene):
+        g = scene.spec.grippers
+        self.base = g.actuation == "base"
+        self.input = "acceleration" if self.base and g.tracking_gain is None else "velocity"
+        self.max_accel = g.max_accel if self.base else None
         self._step_pos = np.zeros((scene.N, 3))  # dt (u_x, u_y, 0): a mocap position's change per step
         self._half_step = np.zeros(scene.N)  # dt omega / 2: the change of half the yaw per step
         super().__init__(scene)
@@ -496,6 +506,9 @@ class MujocoPlant(FlexPlant):
             return
         self._gq = np.array([[m.jnt_qposadr[m.joint(f"{names.gripper(i)}_{dof}").id]
                               for dof in names.DOFS] for i in range(N)])  # (N, 3)
+        if self.base:
+            self._lookup_bases()
+            return
         act = np.array([[m.actuator(f"{names.gripper(i)}_{dof}_{kind}").id
                          for kind in ("pos", "vel") for dof in names.DOFS] for i in range(N)])
         if not np.array_equal(act.ravel(), np.arange(6 * N)):
@@ -505,6 +518,27 @@ class MujocoPlant(FlexPlant):
         self._gact = m.actuator_actadr[act[:, :3]]  # (N, 3) the servos' setpoints in MjData.act
         if np.any(self._gact < 0):
             raise RuntimeError("the gripper servos must be integrator actuators (scene builder change?)")
+
+    def _lookup_bases(self) -> None:
+        """The motors of actuated bases: ctrl, their force limits and the slides' velocities."""
+        m, d, N = self.model, self.data, self.N
+        act = np.array([[m.actuator(f"{names.gripper(i)}_{dof}_motor").id for dof in names.DOFS] for i in range(N)])
+        if not np.array_equal(act.ravel(), np.arange(3 * N)):
+            raise RuntimeError("the bases' motors must come first, three per gripper (x y yaw)")
+        self._ctrl = d.ctrl[:3 * N].reshape(N, 3)  # a view: commanded velocities (or accelerations), turn rate
+        self._force = d.actuator_force[:3 * N]  # a view
+        limited = m.actuator_forcelimited[:3 * N].astype(bool)
+        self._force_limit = np.where(limited, m.actuator_forcerange[:3 * N, 1], np.inf)  # (3 N,) N or N m
+        self._gv = m.jnt_dofadr[[m.joint(f"{names.gripper(i)}_{dof}").id for i in range(N) for dof in names.DOFS[:2]]]
+        self._gv = self._gv.reshape(N, 2)  # (N, 2) qvel of the slides x, y
+
+    def velocities(self) -> np.ndarray:
+        """(N, 2) the actuated bases' velocities, m/s (a new array)."""
+        return self.data.qvel[self._gv]
+
+    def at_limit(self) -> bool:
+        """Whether some base motor's force (or the hinge's torque) is at its limit in the last step."""
+        return bool((np.abs(self._force) >= self._force_limit).any())
 
     def _lookup_origins(self) -> None:
         """Where the gripper origins sit in :meth:`render_state` rows, and what they add to."""
@@ -531,7 +565,8 @@ class MujocoPlant(FlexPlant):
             d.qpos[self._gq[:, 0]] = p[:, 0] - self._g0[:, 0]
             d.qpos[self._gq[:, 1]] = p[:, 1] - self._g0[:, 1]
             d.qpos[self._gq[:, 2]] = yaw
-            d.act[self._gact] = d.qpos[self._gq]  # setpoints where the grippers are
+            if not self.base:
+                d.act[self._gact] = d.qpos[self._gq]  # setpoints where the grippers are
             self._ctrl[:] = 0.0
         if self._ghost is not None:
             d.mocap_pos[self._ghost, :2] = p[:, :2]
@@ -557,11 +592,13 @@ class MujocoPlant(FlexPlant):
         """
         v = np.asarray(v, dtype=float)
         if v.shape != (self.N, 2):
-            raise ValueError(f"velocity commands must have shape ({self.N}, 2), got {v.shape}")
+            raise ValueError(f"{self.input} commands must have shape ({self.N}, 2), got {v.shape}")
         self._command[:, :2] = v
         self._command[:, 2] = 0.0 if omega is None else omega
         self._hold()
-        if not self.mocap:
+        if self.base:
+            self._ctrl[:] = self._command  # tracked (or, accelerations, applied) by the motors
+        elif not self.mocap:
             self._ctrl[:, :3] = self._command  # integrated into the setpoints
             self._ctrl[:, 3:] = self._command  # and fed forward
 
@@ -609,8 +646,9 @@ class MujocoPlant(FlexPlant):
     @property
     def observables(self) -> dict:
         """Observation key -> the readout that computes it (a new array; :mod:`deformbench.env.task`)."""
-        return {"theta": self.angles, "object": self.vertices, "grasp_force": self.grasp_force,
-                "grasp_moment": self.grasp_moment, "strain": self.strain}
+        out = {"theta": self.angles, "object": self.vertices, "grasp_force": self.grasp_force,
+               "grasp_moment": self.grasp_moment, "strain": self.strain}
+        return out | {"velocity": self.velocities} if self.base else out
 
     def grasp_error(self) -> np.ndarray:
         """(N,) per gripper, the largest distance (m) between a clamped vertex and its grasp point.
@@ -638,7 +676,11 @@ class MujocoPlant(FlexPlant):
         return self.grasp_wrench()[1][:, 2]
 
     def _raw_pose(self) -> dict[str, np.ndarray]:
-        return {"gripper_yaw": self._turned()}
+        """The gripper yaws and, for actuated bases, their velocities (N, 2) and the motors' at_limit flag."""
+        pose = {"gripper_yaw": self._turned()}
+        if self.base:
+            pose |= {"velocity": self.velocities(), "at_limit": np.int8(self.at_limit())}
+        return pose
 
     def readouts(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """What :meth:`sample` derives, from :meth:`raw` records with any leading sample axes.

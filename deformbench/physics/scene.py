@@ -31,8 +31,9 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
 - N planar grippers ``gripper_<i>`` at their held vertices: mocap bodies, or bodies with
   ``gripper_<i>_x``/``_y`` slides and a ``gripper_<i>_yaw`` hinge (declared in that order, so
   the slides stay world-aligned) driven by position servos ``gripper_<i>_<dof>_pos`` plus
-  velocity feed-forward ``gripper_<i>_<dof>_vel``; their look is :data:`LOOK` on a frame body
-  ``gripper_<i>_look`` (no contacts, no mass; its materials in ``assets/scene.xml``);
+  velocity feed-forward ``gripper_<i>_<dof>_vel``, or (team.dynamics) actuated bases on the
+  same joints driven by motors ``gripper_<i>_<dof>_motor`` (:func:`_base_motors`); their look
+  is :data:`LOOK` on a frame body ``gripper_<i>_look`` (no contacts, no mass; its materials in ``assets/scene.xml``);
 - the rigid grasp: connect equalities ``grasp_<i>_0`` (held vertex) and ``grasp_<i>_1`` (its
   neighbour along the chain) with body1 = the vertex, body2 = the gripper, so the constraint
   force rows are the force on the object from the gripper; each the stiffest spring the step
@@ -331,9 +332,15 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
         axes = {"x": ("slide", [1, 0, 0]), "y": ("slide", [0, 1, 0]), "yaw": ("hinge", [0, 0, 1])}
         for dof in DOFS:
             kind, axis = axes[dof]
+            if g.actuation == "base":
+                body.add("joint", name=f"{name}_{dof}", type=kind, axis=axis,
+                         damping=g.damping if dof != "yaw" else 0.0)
+                continue
             limit = g.torque_limit if dof == "yaw" else g.force_limit
             body.add("joint", name=f"{name}_{dof}", type=kind, axis=axis,
                      actuatorfrcrange=[-limit, limit])
+    if g.actuation == "base":
+        _base_motors(root, spec, name)
     if g.actuation == "position":
         for dof in DOFS:  # a servo on its own integral of the commanded velocity (activation)
             kp = g.kp * (g.inertia / g.mass if dof == "yaw" else 1.0)
@@ -346,6 +353,29 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
             kv = 2.0 * g.damping_ratio * math.sqrt(kp * inertia)
             root.actuator.add("velocity", name=f"{name}_{dof}_vel", joint=f"{name}_{dof}", kv=kv)
     return body
+
+
+def _base_motors(root, spec: SceneSpec, name: str) -> None:
+    """The motors ``<name>_<dof>_motor`` of an actuated base (x, y, yaw, in that order).
+
+    The slides: velocity tracking, force m k_v (ctrl - v), ctrl the commanded velocity (a
+    velocity actuator, kv = m k_v), or, without a tracking gain, force m ctrl, ctrl the
+    commanded acceleration; either within m max_accel per axis. The hinge tracks the commanded
+    turn rate with torque I (ctrl - omega) / dt within max_torque (under the discrete
+    integrator, implicit in the actuator's gain: the turn-rate error halves every step).
+    """
+    g = spec.grippers
+    force = None if g.max_accel is None else g.mass * g.max_accel
+    for dof in DOFS[:2]:
+        limits = {} if force is None else {"forcerange": [-force, force], "forcelimited": "true"}
+        if g.tracking_gain is None:
+            root.actuator.add("general", name=f"{name}_{dof}_motor", joint=f"{name}_{dof}", gainprm=[g.mass, 0, 0],
+                              **limits)
+        else:
+            root.actuator.add("velocity", name=f"{name}_{dof}_motor", joint=f"{name}_{dof}",
+                              kv=g.mass * g.tracking_gain, **limits)
+    limits = {} if g.max_torque is None else {"forcerange": [-g.max_torque, g.max_torque], "forcelimited": "true"}
+    root.actuator.add("velocity", name=f"{name}_yaw_motor", joint=f"{name}_yaw", kv=g.inertia / spec.dt, **limits)
 
 
 def _spatial_gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):

@@ -99,14 +99,22 @@ def test_a_heading_list_of_the_wrong_length_isinvalid():
         "heading, or one per robot")
 
 
-def test_dynamics_under_mujoco_is_refused_as_not_yet_available():
+def test_unicycles_under_mujoco_are_refused_as_not_yet_available():
     with pytest.raises(ConfigError) as info:
-        shortened("paper_fig2_rod", 0.001, ["team.dynamics={model: double_integrator, velocity_gain: 10}"])
+        shortened("paper_fig2_rod", 0.001, ["team.dynamics={model: unicycle, offset: 0.05}"])
     assert str(info.value) == (
-        "paper_fig2_rod: team.dynamics: team.dynamics is not yet available in physics: MuJoCo's grippers are mocap "
-        "bodies that take the commanded velocity at once (single integrators; actuated bases come next, issue 23); "
-        "remove team.dynamics, or run it with simulator: kinematic (set by --set team.dynamics={model: "
-        "double_integrator, velocity_gain: 10})")
+        "paper_fig2_rod: team.dynamics.model: unicycles are not yet available in physics (docs/dynamics.md, \"Not "
+        "yet\"): use model: double_integrator (actuated bases), or run the unicycles with simulator: kinematic (set "
+        "by --set team.dynamics={model: unicycle, offset: 0.05})")
+
+
+def test_double_integrators_under_mujoco_in_3d_are_refused():
+    with pytest.raises(ConfigError) as info:
+        shortened("cable_arc", 0.001, ["team.dynamics={model: double_integrator, velocity_gain: 10}"])
+    assert str(info.value) == (
+        "cable_arc: team.dynamics.model: MuJoCo's actuated bases move in the plane (slides x, y and a hinge): a 3D "
+        "team's grippers are mocap or position servos; remove team.dynamics, or give team.shape 2D points (set by "
+        "--set team.dynamics={model: double_integrator, velocity_gain: 10})")
 
 
 def test_dynamics_with_an_msm_object_is_refused_as_not_yet_available():

@@ -65,7 +65,7 @@ def test_robots_that_take_velocity_commands_areinvalid(team_dynamics, key, model
         raw["team"]["dynamics"] = team_dynamics
     assert invalid(raw) == (
         f"<config>: {key}: controller.law herguedas outputs accelerations, which drive double integrators: set "
-        f"team.dynamics: {{model: double_integrator}} under simulator: kinematic (a {model} takes velocity commands)")
+        f"team.dynamics: {{model: double_integrator}} (a {model} takes velocity commands)")
 
 
 @pytest.mark.parametrize("section, value, key, why", [
