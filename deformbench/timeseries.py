@@ -151,7 +151,8 @@ _KEYS = (
         "robot headings th (counter-clockwise from +x); q holds the offset points ahead of the axles"),
     Key("at_limit", ("T",), "-", "dynamics",
         "1 where a limit (max_accel, max_turn_rate, max_wheel_speed) clipped some robot's input in a step "
-        "since the previous sample, else 0", np.int8),
+        "since the previous sample (MuJoCo's actuated bases: where a base motor is at its force or torque limit "
+        "at the sample's step), else 0", np.int8),
 )
 
 #: Every declared key by name, in declaration order.

@@ -40,7 +40,6 @@ __all__ = ["SECTIONS", "BenchFileError", "Effort", "Row", "compare", "format_tab
 #: Rows left for the next issues to fill: (case, unit, issue).
 PENDING = (
     ("safety QP with three obstacles, N = 4, 10, 50, 100", "us/call", 23),
-    ("actuated grippers at shipped rates vs bare replay", "us/step", 23),
     ("replay of a recorded rope vs real time", "s", 24),
 )
 
@@ -83,11 +82,11 @@ def _physics(effort: Effort) -> list[Row]:
             rows.append(Row(section, f"{label}: the least Python controller", "us/step",
                             _us(rounds([replay.least, replay.bare], effort)),
                             note="bare replay + reading q and one matrix product per step", bound=">= 1"))
-    for label, name, sets in physics.SHIPPED_RATES:
+    for label, name, sets, target in physics.SHIPPED_RATES:
         cfg = _experiment(name, _seconds(effort), [*sets, "render.enabled=false"])
         replay = physics.Replay(cfg)
         pairs = rounds([lambda cfg=cfg: physics.run_step(cfg), replay.bare], effort)
-        rows.append(Row(section, f"{label}, shipped rates", "us/step", _us(pairs), target="<= 1.08",
+        rows.append(Row(section, f"{label}, shipped rates", "us/step", _us(pairs), target=target,
                         note=f"{cfg.steps} steps, controller every {cfg.control_every}", bound=">= 1"))
     return rows
 

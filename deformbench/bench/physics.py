@@ -2,8 +2,9 @@
 
 The run is a shipped experiment without video; its wall time per step (what summary.json
 reports: the loop and the records derived from it after the loop) is divided by the time per
-step of ``mj_step`` alone, replaying the same inputs (mocap poses or actuator controls, step by
-step: what :meth:`~deformbench.physics.MujocoPlant.advance` writes into MjData) on the same
+step of ``mj_step`` alone, replaying the same inputs (mocap poses step by step, or the actuator
+controls of a controller period in one ``mj_step(model, data, n)`` call: what
+:meth:`~deformbench.physics.MujocoPlant.advance` writes into MjData) on the same
 compiled model from the same start state, so both integrate the same trajectory. A ratio of 1
 means the testbed costs nothing beyond physics.
 
@@ -31,11 +32,14 @@ CASES = (
     ("ring, mocap", "ring_pentagon", ()),
     ("sheet, mocap", "sheet_square", ()),
 )
-#: The cases measured at the experiments' own controller and physics rates.
+#: The cases measured at the experiments' own controller and physics rates (100 Hz and 500 Hz),
+#: with their targets: the actuated bases' (MuJoCo steps them in C between controller calls)
+#: beside the mocap ring's.
 SHIPPED_RATES = (
-    ("rod, mocap", "paper_fig2_rod", ()),
-    ("rod, position servos", "paper_fig2_rod", ("grippers.actuation=position",)),
-    ("ring, mocap", "ring_pentagon", ()),
+    ("rod, mocap", "paper_fig2_rod", (), "<= 1.08"),
+    ("rod, position servos", "paper_fig2_rod", ("grippers.actuation=position",), "<= 1.08"),
+    ("ring, mocap", "ring_pentagon", (), "<= 1.08"),
+    ("ring, actuated bases", "actuated_ring", (), "<= 1.05"),
 )
 
 
@@ -94,6 +98,9 @@ class Replay:
         t0 = time.perf_counter()
         for n, ctrl, writes in self.periods:
             d.ctrl[:] = ctrl
+            if not (writes or controller):  # servos and bases: the period's n steps in one call, in C
+                mujoco.mj_step(m, d, n)
+                continue
             for j in range(n):
                 if controller:
                     matrix @ plant.positions().reshape(-1)

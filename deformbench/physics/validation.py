@@ -42,7 +42,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from deformbench.config.scene import Floor, ObjectSpec, SceneSpec
+from deformbench.config.scene import Floor, GripperSpec, ObjectSpec, SceneSpec
 from deformbench.config.topology import ring_length
 from deformbench.loop import Diverged
 from deformbench.physics import log
@@ -800,6 +800,38 @@ def grasp_frame_3d(memo: Memo) -> list[Measurement]:
     return out
 
 
+
+
+# --------------------------------------------------------------------------- actuated bases
+CARRIED = {"mass": 0.8, "accel": (0.3, -0.2), "steps": 250}
+
+
+@case("P(t) = sum_i F_i t for bases pushed by motor forces F_i = m a_i, carrying a rod", 1e-9, "ratio",
+      "Newton's second law for the whole system (bases, grasps, rod): the grasps' and the rod's "
+      "forces are internal, so the total momentum grows by exactly the motors' impulse; MuJoCo's "
+      "velocity step keeps that sum to round-off (measured 2e-16)")
+def carried_momentum(memo: Memo) -> list[Measurement]:
+    """Two actuated bases (team.dynamics: double_integrator, mass m, no damping) hold the ends
+    of a rod at rest and their motors push with held forces m a_0 and m a_1 (a law's
+    accelerations, :func:`deformbench.physics.scene._base_motors`) for 0.5 s: the momentum of
+    bases and rod, M v_com, is (m a_0 + m a_1) t along each axis."""
+    c = CARRIED
+    obj = ObjectSpec(kind="rod", length=0.5, vertices=21, radius=0.01, young=1e6, damping=0.1, mass=0.1)
+    spec = SceneSpec(object=obj, robots=2, ghosts=False,
+                     grippers=GripperSpec(actuation="base", mass=c["mass"], tracking_gain=None))
+    plant = MujocoPlant(build(spec))
+    a = np.array([c["accel"], [-c["accel"][1], c["accel"][0]]])
+    plant.apply(a, omega=np.zeros(2))
+    plant.advance(c["steps"])
+    m, d = plant.model, plant.data
+    mujoco.mj_forward(m, d)  # the body velocities of the state reached (mj_step leaves the previous step's)
+    mujoco.mj_subtreeVel(m, d)
+    momentum = m.body_subtreemass[0] * d.subtree_linvel[0, :2]
+    impulse = c["mass"] * a.sum(axis=0) * c["steps"] * plant.dt
+    axis = int(np.argmax(np.abs(impulse)))
+    return [Measurement(f"2 bases of {c['mass']:g} kg, rod 0.1 kg, t = {c['steps'] * plant.dt:g} s",
+                        f"momentum along {'xy'[axis]}, kg m/s", float(momentum[axis]), float(impulse[axis]),
+                        f"other axis: {momentum[1 - axis]:.6g} vs {impulse[1 - axis]:.6g} kg m/s")]
 
 
 def select(names: list[str] | None = None) -> list[Case]:
