@@ -232,10 +232,10 @@ Limit = _between(0.0, 1e6, lo_open=True)
 DYNAMICS_KEYS = {
     "single_integrator": (),
     "double_integrator": ("velocity_gain", "max_accel", "mass", "damping", "max_torque"),
-    "unicycle": ("offset", "max_turn_rate", "max_wheel_speed", "wheel_base", "heading0_deg"),
+    "unicycle": ("offset", "max_turn_rate", "max_wheel_speed", "wheel_base", "heading0_deg", "mass"),
 }
 #: The double integrator's keys that only MuJoCo's actuated bases take (docs/dynamics.md, "In MuJoCo").
-MUJOCO_DYNAMICS_KEYS = ("mass", "damping", "max_torque")
+MUJOCO_DYNAMICS_KEYS = ("mass", "damping", "max_torque")  # mass also a unicycle base's
 #: The key each model cannot run without (a double integrator's velocity_gain: under a velocity law,
 #: :meth:`Config._check_dynamics`).
 _DYNAMICS_NEEDS = {"unicycle": "offset"}
@@ -246,8 +246,8 @@ class DynamicsSection(Section):
     single integrator (dq/dt = u), a double integrator tracking u (a = k_v (u - v), clipped to
     max_accel; under a law that outputs accelerations, herguedas, driven by them directly) or a
     unicycle steering its offset point at u (the Robotarium's diffeomorphism, then the turn-rate
-    and wheel-speed limits). Unicycles in the plane; under simulator: mujoco, planar double
-    integrators only (actuated bases: mass, damping and max_torque are theirs)."""
+    and wheel-speed limits). Unicycles in the plane; under simulator: mujoco, planar teams only
+    (actuated bases: mass, damping and max_torque are theirs)."""
 
     model: Annotated[Literal["single_integrator", "double_integrator", "unicycle"], Field(description=(
         "single_integrator: the velocity as commanded (eq. 1); double_integrator: dv/dt = a; unicycle: "
@@ -259,7 +259,7 @@ class DynamicsSection(Section):
     max_accel: Annotated[Limit | None, Field(description=(
         "double_integrator: the largest |a| of each robot, m/s^2, direction kept (null: none)"))] = None
     mass: Annotated[Limit | None, Field(description=(
-        "double_integrator, simulator: mujoco: each actuated base's mass m, kg (null: 1 kg); its motors' force "
+        "simulator: mujoco: each actuated base's mass m, kg (null: 1 kg); a double integrator's motors' force "
         "limit is m max_accel per axis, a velocity law is tracked with force m velocity_gain (u - v)"))] = None
     damping: Annotated[_between(0.0, 1e6) | None, Field(description=(
         "double_integrator, simulator: mujoco: the viscous damping b of each base's slide joints, N s/m: "

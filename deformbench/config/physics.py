@@ -78,12 +78,7 @@ class MujocoTeam(Team):
 
     @model_validator(mode="after")
     def _actuated_bases(self):
-        model = self.model
-        if model == "unicycle":
-            raise fail("unicycles are not yet available in physics (docs/dynamics.md, \"Not yet\"): use model: "
-                       "double_integrator (actuated bases), or run the unicycles with simulator: kinematic",
-                       "dynamics", "model")
-        if model == "double_integrator" and self.dim != 2:
+        if self.model == "double_integrator" and self.dim != 2:
             raise fail("MuJoCo's actuated bases move in the plane (slides x, y and a hinge): a 3D team's grippers "
                        "are mocap or position servos; remove team.dynamics, or give team.shape 2D points",
                        "dynamics", "model")
@@ -216,7 +211,7 @@ class MujocoConfig(Config):
 
     def _gripper_spec(self) -> GripperSpec:
         """The grippers section's spec, or actuated bases under team.dynamics (:func:`_base_spec`)."""
-        if self.team.model == "double_integrator":
+        if self.team.model != "single_integrator":
             return _base_spec(self)
         g = self.grippers
         return GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
@@ -243,8 +238,13 @@ class MujocoConfig(Config):
 
 
 def _base_spec(config: MujocoConfig):
-    """The :class:`GripperSpec` of actuated bases from ``config.team.dynamics`` (a double integrator)."""
+    """The :class:`GripperSpec` of actuated bases from ``config.team.dynamics``: double
+    integrators or unicycles."""
     d = config.team.dynamics
+    if d.model == "unicycle":
+        return GripperSpec(actuation="unicycle", mass=BASE_MASS if d.mass is None else d.mass, offset=d.offset,
+                           heading0=tuple(d.headings(config.N).tolist()), max_turn_rate=d.max_turn_rate,
+                           max_wheel_speed=d.max_wheel_speed, wheel_base=d.wheel_base)
     return GripperSpec(actuation="base", mass=BASE_MASS if d.mass is None else d.mass,
                        tracking_gain=d.velocity_gain if config.law_output == "velocity" else None,
                        damping=d.damping or 0.0, max_accel=d.max_accel, max_torque=d.max_torque)
@@ -253,8 +253,9 @@ def _base_spec(config: MujocoConfig):
 def _render_state(spec) -> int:
     """S, the length of the render state: qpos (2 or 3 slides per vertex, the V - 1 twist hinges
     of a rod or cable in 3D, the x, y and yaw joints of planar servo grippers, the free joints
-    (7 numbers) of 3D ones) and a position and a quaternion (7 numbers) per mocap body (the
-    ghosts, mocap grippers, the targets of 3D servo grippers)."""
+    (7 numbers) of 3D ones, a unicycle base's x, y, heading and wrist) and a position and a
+    quaternion (7 numbers) per mocap body (the ghosts, mocap grippers, the targets of 3D servo
+    grippers)."""
     o, n = spec.object, spec.robots
     v = o.vertex_count
     qpos = (2 if spec.planar else 3) * v + (v - 1 if o.kind in ("rod", "cable") and not spec.planar else 0)
@@ -264,8 +265,8 @@ def _render_state(spec) -> int:
     elif o.spatial:
         qpos += 7 * n
         mocap += n
-    else:
-        qpos += 3 * n
+    else:  # slides x, y and a hinge; a unicycle's wrist hinge too
+        qpos += (4 if spec.grippers.actuation == "unicycle" else 3) * n
     return qpos + 7 * mocap
 
 

@@ -21,7 +21,7 @@ from deformbench.errors import SpecError
 
 __all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS", "BASE_MASS"]
 
-ACTUATIONS = ("mocap", "position", "base")
+ACTUATIONS = ("mocap", "position", "base", "unicycle")
 #: The mass of an actuated base when team.dynamics.mass is not given, kg (a gripper's default too).
 BASE_MASS = 1.0
 #: The checks of the scene's step and frame size: the config's own (``dt``, ``render.width``).
@@ -50,7 +50,8 @@ class GripperSpec:
             the object can push back: in the plane a body on slide x, slide y, hinge z; in 3D a
             free body pulled toward its own mocap target pose by Cartesian servos, see
             :mod:`deformbench.physics.scene`) or "base" (planar actuated bases of team.dynamics:
-            slide x, slide y and a hinge, driven by motors with force and torque limits).
+            slide x, slide y and a hinge, driven by motors with force and torque limits) or
+            "unicycle" (a base that rolls along its heading, the gripper on a wrist l ahead).
         kp: position gain of the translational servos, N/m. The rotational servos get kp I / m
             (the same natural frequency).
         damping_ratio: damping ratio of the servos; kv = 2 zeta sqrt(kp m) acts on the velocity
@@ -63,6 +64,9 @@ class GripperSpec:
         damping: actuated bases: viscous damping b of the slides, N s/m.
         max_accel: actuated bases: the motors' force limit per axis is m max_accel, N (None: none).
         max_torque: actuated bases: the hinge motor's torque limit, N m (None: none).
+        offset, heading0, max_turn_rate, max_wheel_speed, wheel_base: unicycle bases: the
+            distance l of the gripper ahead of the axle, m; the (N,) initial headings, rad; the
+            limits of :func:`deformbench.dynamics.limit_unicycle`.
 
     How the grippers turn is the task's (eq. 31: :class:`deformbench.control.orientation.OrientationLaw`),
     given to :meth:`deformbench.physics.MujocoPlant.apply` as turn rates.
@@ -82,6 +86,11 @@ class GripperSpec:
     damping: float = 0.0
     max_accel: float | None = None
     max_torque: float | None = None
+    offset: float | None = None
+    heading0: tuple[float, ...] | None = None
+    max_turn_rate: float | None = None
+    max_wheel_speed: float | None = None
+    wheel_base: float | None = None
 
     #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
     SIZE = 0.03
@@ -94,7 +103,10 @@ class GripperSpec:
         for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
             _positive(own, name, getattr(self, name))
         _positive(own, "damping", self.damping, allow_zero=True)
-        for name in ("tracking_gain", "max_accel", "max_torque"):
+        if self.actuation == "unicycle" and (self.offset is None or self.heading0 is None):
+            raise SpecError((own, "offset"), "a unicycle base needs its offset and initial headings")
+        for name in ("tracking_gain", "max_accel", "max_torque", "offset", "max_turn_rate", "max_wheel_speed",
+                     "wheel_base"):
             if getattr(self, name) is not None:
                 _positive(own, name, getattr(self, name))
 

@@ -73,7 +73,12 @@ _log.install()  # after dm_control's import, which installs a warning callback o
 
 def plant(scene: Scene) -> MujocoPlant | SpatialPlant:
     """The plant of a built scene: :class:`SpatialPlant` for a 3D object (cloth, cable),
+    :class:`~deformbench.physics.unicycle.UnicycleBasePlant` for unicycle bases,
     :class:`MujocoPlant` (planar grippers) otherwise."""
+    if scene.spec.grippers.actuation == "unicycle":
+        from deformbench.physics.unicycle import UnicycleBasePlant
+
+        return UnicycleBasePlant(scene)
     return (SpatialPlant if scene.spec.object.spatial else MujocoPlant)(scene)
 
 

@@ -557,20 +557,25 @@ class MujocoPlant(FlexPlant):
         tangent = start[scene.edges[:, 1]] - start[scene.edges[:, 0]]
         yaw = wrap(np.arctan2(tangent[:, 1], tangent[:, 0]) - scene.theta0)
         p = start[list(scene.grasp)]
+        self._place_grippers(p, yaw)
+        if self._ghost is not None:
+            d.mocap_pos[self._ghost, :2] = p[:, :2]
+        mujoco.mj_forward(m, d)
+
+    def _place_grippers(self, p: np.ndarray, yaw: np.ndarray) -> None:
+        """Put the grippers at rest at ``p`` (N, 3), m, turned by ``yaw`` (N,) from their rest angles, rad."""
+        d = self.data
         if self.mocap:
             self._mpos[:, :2] = p[:, :2]
             self._yaw[:] = yaw
             self._write_quat()
-        else:
-            d.qpos[self._gq[:, 0]] = p[:, 0] - self._g0[:, 0]
-            d.qpos[self._gq[:, 1]] = p[:, 1] - self._g0[:, 1]
-            d.qpos[self._gq[:, 2]] = yaw
-            if not self.base:
-                d.act[self._gact] = d.qpos[self._gq]  # setpoints where the grippers are
-            self._ctrl[:] = 0.0
-        if self._ghost is not None:
-            d.mocap_pos[self._ghost, :2] = p[:, :2]
-        mujoco.mj_forward(m, d)
+            return
+        d.qpos[self._gq[:, 0]] = p[:, 0] - self._g0[:, 0]
+        d.qpos[self._gq[:, 1]] = p[:, 1] - self._g0[:, 1]
+        d.qpos[self._gq[:, 2]] = yaw
+        if not self.base:
+            d.act[self._gact] = d.qpos[self._gq]  # setpoints where the grippers are
+        self._ctrl[:] = 0.0
 
     def _write_quat(self) -> None:
         self._mquat[:, 0] = np.cos(0.5 * self._yaw)
@@ -682,6 +687,12 @@ class MujocoPlant(FlexPlant):
             pose |= {"velocity": self.velocities(), "at_limit": np.int8(self.at_limit())}
         return pose
 
+    def _origins_of(self, state: np.ndarray) -> np.ndarray:
+        """(..., N, 3) the gripper origins, m, of render states (..., S)."""
+        origin = np.broadcast_to(self._origin_base, (*state.shape[:-1], self.N, 3)).copy()
+        origin[..., :self._origin_col.shape[1]] += state[..., self._origin_col]
+        return origin
+
     def readouts(self, raw: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """What :meth:`sample` derives, from :meth:`raw` records with any leading sample axes.
 
@@ -691,10 +702,8 @@ class MujocoPlant(FlexPlant):
         (rods only).
         """
         state = raw["render_state"]
-        origin = np.broadcast_to(self._origin_base, (*state.shape[:-1], self.N, 3)).copy()
-        origin[..., :self._origin_col.shape[1]] += state[..., self._origin_col]
-        error = readout.grasp_error(origin, raw["gripper_yaw"], self._vertices_of(state), self._clamped,
-                                    self._offset)
+        error = readout.grasp_error(self._origins_of(state), raw["gripper_yaw"], self._vertices_of(state),
+                                    self._clamped, self._offset)
         out = self._object_readouts(raw, error)
         out["grasp_force"], out["grasp_moment"] = out["grasp_force"][..., :2], out["grasp_moment"][..., 2]
         return {"theta": wrap(self.scene.theta0 + raw["gripper_yaw"]), **out}

@@ -89,6 +89,9 @@ ELASTIC2D = {"sheet": "stretch", "cloth": "both"}
 AXES = ("x", "y", "z", "rx", "ry", "rz")
 FLOOR = "floor"
 DOFS = ("x", "y", "yaw")
+#: A unicycle base: its wrist's (the gripper's) mass and inertia over the base's, and its lateral
+#: damper's gain over the forward servo's (the nonholonomic constraint, :func:`_unicycle`).
+WRIST_MASS, LATERAL = 0.1, 1000.0
 GHOST_RADIUS = 0.012
 #: Half side of the ground plane, in views (wide enough to reach the perspective camera's horizon).
 FLOOR_SIZE = 12.0
@@ -324,6 +327,8 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
     position servos and velocity feed-forward."""
     g = spec.grippers
     name = gripper(i)
+    if g.actuation == "unicycle":
+        return _unicycle(root, spec, name, pos)
     if g.actuation == "mocap":
         body = root.worldbody.add("body", name=name, mocap=True, pos=pos)
     else:
@@ -376,6 +381,34 @@ def _base_motors(root, spec: SceneSpec, name: str) -> None:
                               kv=g.mass * g.tracking_gain, **limits)
     limits = {} if g.max_torque is None else {"forcerange": [-g.max_torque, g.max_torque], "forcelimited": "true"}
     root.actuator.add("velocity", name=f"{name}_yaw_motor", joint=f"{name}_yaw", kv=g.inertia / spec.dt, **limits)
+
+
+def _unicycle(root, spec: SceneSpec, name: str, pos: np.ndarray):
+    """A unicycle base ``<name>_axle`` (mass m on slides x, y and the hinge ``<name>_heading``,
+    at rest heading along +x, ``offset`` behind ``pos``) carrying the gripper ``name`` at
+    ``pos`` on a wrist hinge ``<name>_yaw`` (mass m WRIST_MASS). Motors, in this order:
+    ``<name>_forward_motor`` (a velocity servo along the heading, gain M / dt, M the base's
+    and the wrist's mass), ``_lateral_motor`` (the nonholonomic constraint: a damper across the
+    heading, gain M LATERAL / dt, held at zero), ``_heading_motor`` and ``_yaw_motor``
+    (turn-rate servos, gain I / dt, I the inertia they turn): a free base's forward speed error
+    halves every step (implicit under the discrete integrator), its turn rates' about so."""
+    g = spec.grippers
+    axle = root.worldbody.add("body", name=f"{name}_axle", pos=pos - np.array([g.offset, 0.0, 0.0]))
+    axle.add("inertial", pos=[0, 0, 0], mass=g.mass, diaginertia=[g.inertia] * 3)
+    for dof, kind, axis in (("x", "slide", [1, 0, 0]), ("y", "slide", [0, 1, 0]), ("heading", "hinge", [0, 0, 1])):
+        axle.add("joint", name=f"{name}_{dof}", type=kind, axis=axis)
+    axle.add("site", name=f"{name}_axle", size=[0.001], group=5)
+    body = axle.add("body", name=name, pos=[g.offset, 0.0, 0.0])
+    body.add("inertial", pos=[0, 0, 0], mass=WRIST_MASS * g.mass, diaginertia=[WRIST_MASS * g.inertia] * 3)
+    body.add("joint", name=f"{name}_yaw", type="hinge", axis=[0, 0, 1])
+    h, mass = spec.dt, (1.0 + WRIST_MASS) * g.mass  # the base carries its wrist
+    turning = g.inertia + WRIST_MASS * (g.inertia + g.mass * g.offset**2)  # about the axle
+    for dof, gear, kv in (("forward", [1, 0, 0, 0, 0, 0], mass / h),
+                          ("lateral", [0, 1, 0, 0, 0, 0], LATERAL * mass / h)):
+        root.actuator.add("velocity", name=f"{name}_{dof}_motor", site=f"{name}_axle", gear=gear, kv=kv)
+    root.actuator.add("velocity", name=f"{name}_heading_motor", joint=f"{name}_heading", kv=turning / h)
+    root.actuator.add("velocity", name=f"{name}_yaw_motor", joint=f"{name}_yaw", kv=WRIST_MASS * g.inertia / h)
+    return body
 
 
 def _spatial_gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):

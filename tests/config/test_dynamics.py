@@ -99,15 +99,6 @@ def test_a_heading_list_of_the_wrong_length_isinvalid():
         "heading, or one per robot")
 
 
-def test_unicycles_under_mujoco_are_refused_as_not_yet_available():
-    with pytest.raises(ConfigError) as info:
-        shortened("paper_fig2_rod", 0.001, ["team.dynamics={model: unicycle, offset: 0.05}"])
-    assert str(info.value) == (
-        "paper_fig2_rod: team.dynamics.model: unicycles are not yet available in physics (docs/dynamics.md, \"Not "
-        "yet\"): use model: double_integrator (actuated bases), or run the unicycles with simulator: kinematic (set "
-        "by --set team.dynamics={model: unicycle, offset: 0.05})")
-
-
 def test_double_integrators_under_mujoco_in_3d_are_refused():
     with pytest.raises(ConfigError) as info:
         shortened("cable_arc", 0.001, ["team.dynamics={model: double_integrator, velocity_gain: 10}"])

@@ -17,6 +17,7 @@ from dm_env import specs
 
 from deformbench import config, physics
 from deformbench.env import environment
+from deformbench.physics import scene
 from tests.support import EXPERIMENTS, invalid, shortened
 
 RAW = config.read(EXPERIMENTS / "actuated_ring.yaml")
@@ -154,7 +155,6 @@ def test_the_shipped_actuated_ring_records_the_bases_velocities_and_at_limit(tmp
 
 
 @pytest.mark.parametrize(("dynamics", "key", "fragment"), [
-    ({"model": "unicycle", "offset": 0.05}, "team.dynamics.model", "unicycles are not yet available in physics"),
     ({"model": "double_integrator"}, "team.dynamics.velocity_gain",
      "missing: a double_integrator needs velocity_gain"),
 ])
@@ -171,10 +171,72 @@ def test_physics_refuses_actuated_bases_beside_position_servos():
     assert invalid(raw).startswith("<config>: grippers.actuation: team.dynamics gives the grippers actuated bases")
 
 
-@pytest.mark.parametrize("key", ["mass", "damping", "max_torque"])
-def test_the_kinematic_simulator_refuses_the_bases_keys(key):
+@pytest.mark.parametrize(("model", "key"), [("double_integrator", "mass"), ("double_integrator", "damping"),
+                                            ("double_integrator", "max_torque"), ("unicycle", "mass")])
+def test_the_kinematic_simulator_refuses_the_bases_keys(model, key):
+    given = {"velocity_gain": 5.0} if model == "double_integrator" else {"offset": 0.05}
     raw = {"simulator": "kinematic", "duration": 1.0, "dt": 0.01,
            "team": {"shape": {"polygon": {"sides": 3, "radius": 1.0}},
                     "initial": {"points": [[0, 0], [1, 0], [0, 1]]},
-                    "dynamics": {"model": "double_integrator", "velocity_gain": 5.0, key: 1.0}}}
+                    "dynamics": {"model": model, **given, key: 1.0}}}
     assert invalid(raw).startswith(f"<config>: team.dynamics.{key}: {key} is a key of MuJoCo's actuated bases")
+
+
+# ----------------------------------------------------------------- unicycle bases
+def _unicycle(**dynamics) -> dict:
+    return _raw(**{"model": "unicycle", "offset": 0.05} | dynamics)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_unicycle_base_rolls_along_its_heading_at_the_halving_servo_law(seed):
+    rng = np.random.default_rng(seed)
+    headings = rng.uniform(-np.pi, np.pi, size=5)
+    plant = _free_plant(_unicycle(heading0_deg=np.degrees(headings).tolist(), mass=rng.uniform(0.5, 3.0)))
+    speed, n = rng.uniform(-0.3, 0.3, size=5), int(rng.integers(1, 40))
+    along = np.column_stack([np.cos(headings), np.sin(headings)])
+    plant.apply(speed[:, None] * along)  # the offset points commanded along the headings: w = 0
+    plant.advance(n)
+    np.testing.assert_allclose(plant.velocities(), (speed * (1 - 0.5**n))[:, None] * along, rtol=1e-9, atol=1e-13)
+    np.testing.assert_allclose(plant.base_headings(), headings, rtol=0, atol=1e-12)
+
+
+def test_a_turning_unicycle_base_slips_sideways_by_v_w_dt_and_turns_as_its_servo_allows():
+    plant = _free_plant(_unicycle())
+    u = np.tile([[0.2, 0.1]], (5, 1))  # heading 0: v = 0.2 m/s, w = 0.1 / 0.05 = 2 rad/s
+    plant.apply(u)
+    plant.advance(200)
+    h, offset, m, r = plant.dt, 0.05, 1.0, 0.03
+    inertia = 0.5 * m * r**2
+    turning = inertia + scene.WRIST_MASS * (inertia + m * offset**2)
+    # the wrist's centripetal force m_w v w at l is a torque the heading servo (gain I / h) must carry
+    w = 2.0 / (1.0 + scene.WRIST_MASS * m * 0.2 * offset * h / turning)
+    np.testing.assert_allclose(plant.data.qvel[plant._gv[:, 2]], w, rtol=1e-6)
+    np.testing.assert_allclose(plant.lateral_velocities(), -0.2 * w * h, rtol=2e-3)  # the step's lag of the heading
+
+
+def test_a_unicycle_base_turn_rate_limit_clips_and_raises_at_limit():
+    plant = _free_plant(_unicycle(max_turn_rate=1.0))
+    plant.apply(np.tile([[0.0, 0.2]], (5, 1)))  # w = 4 rad/s commanded
+    plant.advance(60)
+    np.testing.assert_allclose(plant.data.qvel[plant._gv[:, 2]], 1.0, rtol=1e-4)
+    assert plant.take_at_limit() and not plant.take_at_limit()
+
+
+def test_the_unicycle_ring_follows_the_mocap_ring_within_5_mm(tmp_path):
+    from deformbench import runner
+
+    runs = {}
+    for name, dynamics in (("unicycle", "{model: unicycle, offset: 0.05}"), ("mocap", "null")):
+        runner.run(shortened("actuated_ring", 0.25, [f"team.dynamics={dynamics}"]), tmp_path / name, figure=False)
+        runs[name] = dict(np.load(tmp_path / name / "timeseries.npz"))
+    uni = runs["unicycle"]
+    assert uni["heading"].shape == (len(uni["t"]), 5) and uni["at_limit"].dtype == np.int8
+    assert "velocity" not in uni
+    assert np.abs(uni["q"] - runs["mocap"]["q"]).max() < 0.005
+
+
+def test_the_action_spec_of_unicycle_bases_is_the_offset_points_velocity():
+    env = environment(config.validate(_unicycle()))
+    spec = env.action_spec()
+    assert (type(spec), spec.shape, spec.name) == (specs.BoundedArray, (5, 2), "velocity")
+    assert {"velocity", "heading"} <= set(env.observation_spec())
