@@ -469,6 +469,10 @@ class MujocoPlant(FlexPlant):
     Attributes:
         dt: the physics step, s. model, data: the plain MjModel / MjData. scene: the scene.
         k: steps taken since the start (or the restored snapshot's count).
+        base: whether the grippers are actuated bases (team.dynamics: double_integrator).
+        input: what :meth:`apply` takes: "velocity", or "acceleration" (bases under a law that
+            outputs accelerations). max_accel: the bases' acceleration limit per axis, m/s^2
+            (None: none, or no bases).
     """
 
     COMMAND, POSE, POSITION = 3, 1, 2  # vx, vy, omega; the yaw theta - theta0; a robot's x, y
@@ -529,8 +533,8 @@ class MujocoPlant(FlexPlant):
         self._force = d.actuator_force[:3 * N]  # a view
         limited = m.actuator_forcelimited[:3 * N].astype(bool)
         self._force_limit = np.where(limited, m.actuator_forcerange[:3 * N, 1], np.inf)  # (3 N,) N or N m
-        self._gv = m.jnt_dofadr[[m.joint(f"{names.gripper(i)}_{dof}").id for i in range(N) for dof in names.DOFS[:2]]]
-        self._gv = self._gv.reshape(N, 2)  # (N, 2) qvel of the slides x, y
+        self._gv = np.array([[m.joint(f"{names.gripper(i)}_{dof}").dofadr[0] for dof in names.DOFS[:2]]
+                             for i in range(N)])  # (N, 2) qvel of the slides x, y
 
     def velocities(self) -> np.ndarray:
         """(N, 2) the actuated bases' velocities, m/s (a new array)."""

@@ -69,7 +69,8 @@ class Plant(Protocol):
     optional readouts it adds (listed there). ``observables`` are the readouts an observation
     may hold (:mod:`deformbench.env.task`). A plant that takes accelerations rather than
     velocities in :meth:`apply` says so in an ``input`` attribute, "acceleration" (read with
-    "velocity" as its default: the kinematic double integrator under an acceleration law).
+    "velocity" as its default: a double integrator under an acceleration law, kinematic or
+    MuJoCo's actuated bases).
 
     Attributes:
         dt: the physics step, s.
