@@ -27,7 +27,7 @@ from deformbench.config.objects import (
     Step,
     check_frame_rate,
 )
-from deformbench.config.scene import Floor, GripperSpec, SceneSpec
+from deformbench.config.scene import BASE_MASS, Floor, GripperSpec, SceneSpec
 from deformbench.config.topology import clamped, default_grasp, grasp_rest_distances, tangent_edges
 from deformbench.errors import SpecError
 
@@ -77,11 +77,11 @@ class MujocoTeam(Team):
         description="robots start where they hold the object")] = "from_object"
 
     @model_validator(mode="after")
-    def _no_dynamics(self):
-        if self.dynamics is not None:
-            raise fail("team.dynamics is not yet available in physics: MuJoCo's grippers are mocap bodies that "
-                       "take the commanded velocity at once (single integrators; actuated bases come next, "
-                       "issue 23); remove team.dynamics, or run it with simulator: kinematic", "dynamics")
+    def _actuated_bases(self):
+        if self.model == "double_integrator" and self.dim != 2:
+            raise fail("MuJoCo's actuated bases move in the plane (slides x, y and a hinge): a 3D team's grippers "
+                       "are mocap or position servos; remove team.dynamics, or give team.shape 2D points",
+                       "dynamics", "model")
         return self
 
 
@@ -115,6 +115,11 @@ class MujocoConfig(Config):
                        "MuJoCo simulates flex objects: set object.model: flex (or remove it), or change the "
                        "simulator", "object", "model")
         self._check_dimension()
+        self._check_tracking()
+        if self.team.model != "single_integrator" and self.grippers.actuation != "mocap":
+            raise fail(f"team.dynamics gives the grippers actuated bases of their own, which replace "
+                       f"grippers.actuation: {self.grippers.actuation}: remove grippers.actuation (or team.dynamics)",
+                       "grippers", "actuation")
         if self.force_feedback is not None and self.grippers.orientation == "policy":
             raise fail("force feedback is a policy of its own and turns the grippers by the law: set "
                        "grippers.orientation: law", "force_feedback")
@@ -204,15 +209,22 @@ class MujocoConfig(Config):
             return super().max_distances()
         return grasp_rest_distances(self._spec)
 
+    def _gripper_spec(self) -> GripperSpec:
+        """The grippers section's spec, or actuated bases under team.dynamics (:func:`_base_spec`)."""
+        if self.team.model != "single_integrator":
+            return _base_spec(self)
+        g = self.grippers
+        return GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
+                           force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass)
+
     def _build_spec(self):
-        g, r = self.grippers, self.render
+        r = self.render
         floor = self.floor if self.floor is not None else (FloorSection() if self.spatial else None)
         on = floor is not None and floor.enabled
         spec = SceneSpec(
             object=self.object,
             robots=self.N,
-            grippers=GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
-                                 force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass),
+            grippers=self._gripper_spec(),
             dt=self.dt,
             floor=Floor(floor.friction, floor.gravity) if on else None,
             gravity=(0.0, 0.0, -floor.gravity) if floor is not None and not on else (0.0, 0.0, 0.0),
@@ -225,11 +237,25 @@ class MujocoConfig(Config):
         return spec
 
 
+def _base_spec(config: MujocoConfig):
+    """The :class:`GripperSpec` of actuated bases from ``config.team.dynamics``: double
+    integrators or unicycles."""
+    d = config.team.dynamics
+    if d.model == "unicycle":
+        return GripperSpec(actuation="unicycle", mass=BASE_MASS if d.mass is None else d.mass, offset=d.offset,
+                           heading0=tuple(d.headings(config.N).tolist()), max_turn_rate=d.max_turn_rate,
+                           max_wheel_speed=d.max_wheel_speed, wheel_base=d.wheel_base)
+    return GripperSpec(actuation="base", mass=BASE_MASS if d.mass is None else d.mass,
+                       tracking_gain=d.velocity_gain if config.law_output == "velocity" else None,
+                       damping=d.damping or 0.0, max_accel=d.max_accel, max_torque=d.max_torque)
+
+
 def _render_state(spec) -> int:
     """S, the length of the render state: qpos (2 or 3 slides per vertex, the V - 1 twist hinges
     of a rod or cable in 3D, the x, y and yaw joints of planar servo grippers, the free joints
-    (7 numbers) of 3D ones) and a position and a quaternion (7 numbers) per mocap body (the
-    ghosts, mocap grippers, the targets of 3D servo grippers)."""
+    (7 numbers) of 3D ones, a unicycle base's x, y, heading and wrist) and a position and a
+    quaternion (7 numbers) per mocap body (the ghosts, mocap grippers, the targets of 3D servo
+    grippers)."""
     o, n = spec.object, spec.robots
     v = o.vertex_count
     qpos = (2 if spec.planar else 3) * v + (v - 1 if o.kind in ("rod", "cable") and not spec.planar else 0)
@@ -239,8 +265,8 @@ def _render_state(spec) -> int:
     elif o.spatial:
         qpos += 7 * n
         mocap += n
-    else:
-        qpos += 3 * n
+    else:  # slides x, y and a hinge; a unicycle's wrist hinge too
+        qpos += (4 if spec.grippers.actuation == "unicycle" else 3) * n
     return qpos + 7 * mocap
 
 
