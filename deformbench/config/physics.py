@@ -10,6 +10,7 @@ the other way round).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
@@ -17,7 +18,7 @@ from pydantic import Field, PrivateAttr, model_validator
 
 from deformbench import timeseries
 from deformbench.config import cost
-from deformbench.config.models import SIMULATORS, Config, Section, Team, _between, fail
+from deformbench.config.models import SIMULATORS, Config, Section, Team, _between, _set, fail
 from deformbench.config.objects import (
     GRID_KINDS,
     MODEL_SIMULATOR,
@@ -29,7 +30,8 @@ from deformbench.config.objects import (
 )
 from deformbench.config.scene import Floor, GripperSpec, SceneSpec
 from deformbench.config.topology import clamped, default_grasp, grasp_rest_distances, tangent_edges
-from deformbench.errors import SpecError
+from deformbench.errors import RecordingError, SpecError
+from deformbench.recordings import trajectory
 
 __all__ = ["FloorSection", "GrippersSection", "MujocoConfig", "RenderSection"]
 
@@ -75,6 +77,13 @@ class MujocoTeam(Team):
 
     initial: Annotated[Literal["from_object"], Field(
         description="robots start where they hold the object")] = "from_object"
+    trajectory: Annotated[str | None, Field(min_length=1, description=(
+        "an .npz of gripper poses that drive the grippers instead of the velocity commands (3D, "
+        "mocap grippers): t (T,) s, position (T, N, 3) m, optionally rotation (T, N, 3, 3), each "
+        "gripper's rotation since its world-aligned rest; linear in position, normalised-linear "
+        "quaternions between samples, held after the last; times must cover 0 .. duration. A "
+        "relative path is from the working directory (config.yaml keeps it absolute; "
+        "docs/recordings.md)"))] = None
 
     @model_validator(mode="after")
     def _no_dynamics(self):
@@ -101,6 +110,7 @@ class MujocoConfig(Config):
                                                description="the grippers")]
     render: Annotated[RenderSection, Field(default_factory=RenderSection, description="video")]
     _spec: object = PrivateAttr(None)
+    _trajectory: object = PrivateAttr(None)  # the PoseTrajectory read from team.trajectory
     _clamps: int = PrivateAttr(0)  # K, the vertices each gripper clamps (topology.clamped)
 
     def _resolve_simulator(self) -> None:
@@ -125,12 +135,28 @@ class MujocoConfig(Config):
                 and not self.spatial and any(len(p) == 3 for p in self.object.start.points):
             raise fail(f"a {self.object.kind} lies in the plane: give its start points as [x, y]",
                        "object", "start", "points")
+        self._read_trajectory()
         try:
             self._spec = self._build_spec()
         except SpecError as exc:
             raise fail(exc.reason, *_config_key(exc.at)) from None
         except ValueError as exc:  # a rule without a key of its own (the start arc, say)
             raise fail(str(exc), "object") from None
+
+    def _read_trajectory(self) -> None:
+        """team.trajectory's file read and checked against the team and the duration (its path
+        made absolute, so config.yaml reruns from anywhere)."""
+        name = self.team.trajectory
+        if name is None:
+            return
+        path = Path(name).expanduser().absolute()
+        try:
+            track = trajectory.read(path)
+            track.check_run(self.N, self.duration)
+        except RecordingError as exc:
+            raise fail(f"{exc}", "team", "trajectory") from None
+        _set(self.team, "trajectory", str(path))
+        self._trajectory = track
 
     @property
     def spatial(self) -> bool:
@@ -219,6 +245,7 @@ class MujocoConfig(Config):
             width=r.width,
             height=r.height,
             view=r.view,
+            trajectory=self._trajectory,
         )
         grasp = spec.object.grasp or default_grasp(spec.object, self.N)
         self._clamps = clamped(spec.object, grasp, tangent_edges(spec.object, grasp)).shape[1]

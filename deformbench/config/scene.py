@@ -18,6 +18,7 @@ import numpy as np
 from deformbench.config import stiffness
 from deformbench.config.objects import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
 from deformbench.errors import SpecError
+from deformbench.recordings.trajectory import PoseTrajectory
 
 __all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS"]
 
@@ -127,6 +128,9 @@ class SceneSpec:
             such a rod in the plane unless contact pushes it out; MuJoCo's preconditioner of
             the flex stiffness solve converges where it fails under ``dof="2d"`` on fine, thin
             rods (docs/physics.md, "MuJoCo's warnings").
+        trajectory: a :class:`~deformbench.recordings.trajectory.PoseTrajectory` of N poses whose
+            poses the grippers take at every step instead of following velocity commands (3D
+            mocap grippers only; ``team.trajectory``), or None.
     """
 
     object: ObjectSpec = field(default_factory=ObjectSpec)
@@ -140,6 +144,7 @@ class SceneSpec:
     view: float | None = None
     ghosts: bool = True
     in_plane: bool = True
+    trajectory: PoseTrajectory | None = None
 
     def __post_init__(self):
         if not isinstance(self.object, ObjectSpec):
@@ -172,10 +177,25 @@ class SceneSpec:
                 f"{edge.requested:.4g} N/m (vertex mass {obj.vertex_mass:.3g} kg): use dt <= "
                 f"{largest:.3g} s, a heavier object or a lower young, or allow clamping "
                 "(object.clamp: true)")
+        self._check_trajectory()
         for name in ("width", "height"):
             check(_PIXELS, getattr(self, name), f"scene.{name}")
         if self.view is not None:
             _positive("scene", "view", self.view)
+
+    def _check_trajectory(self) -> None:
+        """A pose trajectory drives N mocap grippers of a 3D object."""
+        track = self.trajectory
+        if track is None:
+            return
+        if not isinstance(track, PoseTrajectory):
+            raise SpecError(("scene", "trajectory"), f"must be a PoseTrajectory or None, got {type(track).__name__}")
+        if not self.object.spatial or self.grippers.actuation != "mocap":
+            raise SpecError(("team", "trajectory"), "poses drive the mocap grippers of a 3D object (cable, cloth): "
+                            "use grippers.actuation: mocap and a 3D object, or remove team.trajectory")
+        if track.N != self.robots:
+            raise SpecError(("team", "trajectory"), f"{track.source}: it holds poses of {track.N} grippers, the "
+                            f"team has {self.robots}: give one position column per robot, in team order")
 
     @property
     def edge_spring(self) -> stiffness.Spring | None:

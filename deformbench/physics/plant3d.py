@@ -12,6 +12,11 @@ world-frame angular velocities omega_i, (N, 3) rad/s (zero when not given).
   the target's axes, within the force and torque limits, so the object can push back. The
   commanded velocity is fed forward in the target's frame, so steady motion has no lag.
 
+With a pose trajectory (``team.trajectory``, :attr:`SceneSpec.trajectory
+<deformbench.config.scene.SceneSpec.trajectory>`, mocap grippers only) the poses come from it
+instead: at every physics step the mocap pose is the trajectory's at the step's end time (and at
+t = 0 its first pose), and the held commands move nothing (:meth:`SpatialPlant.schedule`).
+
 The gripper's orientation is its rotation since the rest configuration (where every gripper
 is world-aligned): :meth:`SpatialPlant.heading` gives it as (N, 4) unit quaternions (w, x, y,
 z), what the 3D orientation law (:class:`deformbench.control.orientation.FrameLaw`) turns.
@@ -74,6 +79,7 @@ class SpatialPlant(FlexPlant):
     def __init__(self, scene: Scene):
         self._step_pos = np.zeros((scene.N, 3))  # dt v: a mocap position's change per step
         self._next_pose = np.zeros((scene.N, 4))  # the orientations after the scheduled steps
+        self._track = scene.spec.trajectory  # a PoseTrajectory driving the grippers, or None
         super().__init__(scene)
 
     # ----------------------------------------------------------------- lookups (once)
@@ -112,6 +118,11 @@ class SpatialPlant(FlexPlant):
         p = start[list(scene.grasp)]
         for i, row in enumerate(self._clamped):
             self._pose[i] = quaternion.from_matrix(align(self._offset[i, 1:], start[row[1:]] - p[i]))
+        if self._track is not None:  # the trajectory's first pose
+            position, quats = self._track.at(np.zeros(1))
+            p = position[0]
+            if quats is not None:
+                self._pose[:] = quats[0]
         self._mpos[:] = p
         self._mquat[:] = self._pose
         if not self.mocap:
@@ -167,7 +178,11 @@ class SpatialPlant(FlexPlant):
         pairs, ``target`` an MjData array (a view) and ``values`` (n, *target.shape) what it
         holds at each step: the mocap positions (of the grippers, or the servos' targets), and
         while turning their quaternions (and the servos' feed-forward in the turning frames).
-        ``values`` are buffers of the plant, overwritten by the next call."""
+        ``values`` are buffers of the plant, overwritten by the next call. With a pose
+        trajectory, the mocap poses at the steps' end times instead (:meth:`_track_poses`)."""
+        if self._track is not None:
+            position, quats = self._track_poses(self.dt * np.arange(self.k + 1.0, self.k + n + 1.0))
+            return [(self._mpos, position)] if quats is None else [(self._mpos, position), (self._mquat, quats)]
         buf = self._buffers.get(n)
         if buf is None:
             buf = self._buffers[n] = (np.arange(1.0, n + 1.0)[:, None, None], np.empty((n, self.N, 3)))
@@ -183,6 +198,16 @@ class SpatialPlant(FlexPlant):
         if not self.mocap:
             writes.append((self._ctrl, self._in_target_frame(quats)))
         return writes
+
+    def _track_poses(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The trajectory's mocap positions (n, N, 3) and quaternions (n, N, 4) (None without
+        rotations) at ``times`` (n,) s; the last quaternions become the exact orientations
+        after the steps (what :meth:`_advanced` keeps)."""
+        position, quats = self._track.at(times)
+        if quats is not None:
+            self._next_pose = quats[-1]
+            self._turning = True
+        return position, quats
 
     def _advanced(self, n: int) -> None:
         if self._turning:

@@ -9,10 +9,10 @@ measured (docs/recordings.md).
   markers, the markers' arc-length positions, the held ends' poses, velocities.
 """
 
-from deformbench.recordings import baselines
+from deformbench.recordings import baselines, trajectory
 from deformbench.recordings.geometry import arc_lengths, end_poses, lengths, normalised, tangent_frames, velocities
 from deformbench.recordings.readers import read, write
 from deformbench.recordings.schema import Recording, ends
 
 __all__ = ["Recording", "arc_lengths", "baselines", "end_poses", "ends", "lengths", "normalised", "read",
-           "tangent_frames", "velocities", "write"]
+           "tangent_frames", "trajectory", "velocities", "write"]
