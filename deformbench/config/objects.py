@@ -14,13 +14,15 @@ own keys (:data:`MODEL_KEYS`) are refused on the other's objects.
 from __future__ import annotations
 
 import math
+import zipfile
+from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import ConfigDict, Field, TypeAdapter, ValidationError, model_serializer, model_validator
+from pydantic import ConfigDict, Field, PrivateAttr, TypeAdapter, ValidationError, model_serializer, model_validator
 
 from deformbench import msm
-from deformbench.config.models import Point, Section, Size, _between, fail
+from deformbench.config.models import Point, Section, Size, Velocity, _between, fail
 from deformbench.errors import SpecError
 
 __all__ = ["DEFAULT_HEIGHT", "FEWEST_VERTICES", "GRID_KINDS", "KINDS", "MAX_DT", "MAX_SHEET_SIDE", "MAX_VERTICES",
@@ -77,7 +79,9 @@ Pixels = Annotated[int, Field(ge=16, le=4096)]
 
 
 class StartSection(Section):
-    """The object's start shape: exactly one of ``arc_deg`` (rod) or ``points``."""
+    """The object's start shape: exactly one of ``arc_deg`` (rod, cable), ``points`` (one per
+    vertex) or ``polyline`` (rod, cable: any points, resampled); optionally the vertices' start
+    ``velocity`` (cable)."""
 
     arc_deg: Annotated[_between(-350.0, 350.0) | None, Field(
         description="rod (cable) bent into a circular arc whose tangent turns by this angle, "
@@ -88,12 +92,76 @@ class StartSection(Section):
     points: Annotated[list[Point] | None, Field(min_length=3, max_length=10_000, description=(
         "every vertex [x, y] or [x, y, z], m, in vertex order (rod, ring and cable edges must "
         "keep their rest length within 2 %)"))] = None
+    polyline: Annotated[list[Point] | str | None, Field(min_length=1, max_length=100_000, description=(
+        "rod, cable: a polyline [[x, y(, z)], ...] m from the first vertex to the last, or an .npz "
+        "file of points (P, 3) m and optionally velocity (P, 3) m/s (a relative path is from the "
+        "working directory); the vertices are put on it at equal arc length. Its length must be "
+        "object.length within 2 %; the rest shape stays straight"))] = None
+    velocity: Annotated[list[Velocity] | None, Field(min_length=2, max_length=100_000, description=(
+        "cable: the start velocity, m/s, one [vx, vy, vz] per point of points or polyline, "
+        "interpolated along the polyline at the vertices (null: at rest)"))] = None
+    _polyline: np.ndarray | None = PrivateAttr(None)  # (P, 3) or (P, 2) the polyline's points
+    _velocity: np.ndarray | None = PrivateAttr(None)  # (P, 3) their start velocities
 
     @model_validator(mode="after")
     def _one(self):
-        if (self.arc_deg is None) == (self.points is None):
-            raise fail("give exactly one of 'arc_deg' or 'points'")
+        if sum(x is not None for x in (self.arc_deg, self.points, self.polyline)) != 1:
+            raise fail("give exactly one of 'arc_deg', 'points' or 'polyline'")
+        if isinstance(self.polyline, str):
+            self._read_polyline()
+        elif self.polyline is not None:
+            if len(self.polyline) < 2:
+                raise fail("a polyline needs at least 2 points", "polyline")
+            self._polyline = _points(self.polyline)
+        if self.velocity is not None:
+            self._velocity = _points(self.velocity)
+        if self._velocity is not None:
+            given = len(self.points) if self.points is not None else (
+                len(self._polyline) if self._polyline is not None else None)
+            if given is None:
+                raise fail("a start velocity goes with points or polyline (one per point), not arc_deg", "velocity")
+            if len(self._velocity) != given or self._velocity.shape[1] != 3:
+                raise fail(f"{len(self._velocity)} velocities of {self._velocity.shape[1]} components for {given} "
+                           "points: give one [vx, vy, vz] per point, m/s", "velocity")
         return self
+
+    def _read_polyline(self) -> None:
+        """polyline's .npz file: points (P, 3) and optionally velocity (P, 3); the path made absolute."""
+        path = Path(self.polyline).expanduser().absolute()
+        try:
+            with np.load(path, allow_pickle=False) as npz:
+                arrays = {key: npz[key] for key in npz.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise fail(f"{path}: cannot read it as an .npz of arrays ({exc})", "polyline") from None
+        if set(arrays) - {"points", "velocity"} or "points" not in arrays:
+            raise fail(f"{path}: a polyline file holds points (P, 3) and optionally velocity (P, 3); this one has "
+                       f"{', '.join(sorted(arrays)) or 'no arrays'}", "polyline")
+        for key, value in arrays.items():
+            if value.ndim != 2 or value.shape[1] != 3 or len(value) < 2 or value.dtype.kind not in "iuf" \
+                    or not np.isfinite(value).all():
+                raise fail(f"{path}: {key} must be (P, 3) finite numbers with P >= 2, got {value.dtype} of shape "
+                           f"{value.shape}", "polyline")
+        if "velocity" in arrays and self.velocity is not None:
+            raise fail(f"{path} holds a velocity and start.velocity gives one too: keep one", "velocity")
+        object.__setattr__(self, "polyline", str(path))
+        self._polyline = arrays["points"].astype(float)
+        self._velocity = arrays["velocity"].astype(float) if "velocity" in arrays else None
+
+    def resampled(self, vertices: int) -> tuple[np.ndarray, np.ndarray | None, float]:
+        """The polyline's ``vertices`` points at equal arc length (V, dim), their interpolated
+        velocities (V, 3) or None, and the polyline's length, m."""
+        p = self._polyline
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+        at = np.linspace(0.0, s[-1], vertices)
+        out = np.column_stack([np.interp(at, s, p[:, k]) for k in range(p.shape[1])])
+        v = None if self._velocity is None else np.column_stack([np.interp(at, s, self._velocity[:, k])
+                                                                 for k in range(3)])
+        return out, v, float(s[-1])
+
+
+def _points(rows) -> np.ndarray:
+    """(P, dim) float array of a list of points."""
+    return np.array(rows, dtype=float)
 
 
 class ObjectSpec(Section):
@@ -261,7 +329,10 @@ class ObjectSpec(Section):
         s, z = self.start, self.radius + self.rest_height
         if s is None:
             return None
-        if s.arc_deg is None:
+        if s.polyline is not None:
+            out = s.resampled(self.vertices)[0]
+            out = np.column_stack([out, np.full(len(out), z)]) if out.shape[1] == 2 else out
+        elif s.arc_deg is None:
             out = np.array([[*p, z] if len(p) == 2 else p for p in s.points], dtype=float)
         else:
             xy = arc(self.length, self.vertices, math.radians(s.arc_deg))
@@ -269,6 +340,17 @@ class ObjectSpec(Section):
                 out = np.column_stack([xy[:, 0], np.zeros(len(xy)), z + xy[:, 1]])
             else:
                 out = np.column_stack([xy, np.full(len(xy), z)])
+        out.flags.writeable = False
+        return out
+
+    def start_velocities(self) -> np.ndarray | None:
+        """(V, 3) read-only start velocities of the vertices, m/s, or None (at rest):
+        ``start.velocity`` (or the polyline file's) at the vertices."""
+        s = self.start
+        if s is None or s._velocity is None:
+            return None
+        out = s._velocity if s.points is not None else s.resampled(self.vertices)[1]
+        out = np.array(out, dtype=float)
         out.flags.writeable = False
         return out
 
@@ -370,6 +452,17 @@ class ObjectSpec(Section):
         if self.start.arc_deg is not None and self.kind not in ("rod", "cable"):
             raise fail(f"an arc start shape is for the rod and the cable, not the {self.kind}: "
                        "give start.points instead", "start", "arc_deg")
+        if self.start.polyline is not None and self.kind not in ("rod", "cable"):
+            raise fail(f"a polyline start shape is for the rod and the cable, not the {self.kind}: give "
+                       "start.points instead", "start", "polyline")
+        if self.start._velocity is not None and self.kind != "cable":
+            raise fail(f"a start velocity is for the cable, not the {self.kind}: remove start.velocity",
+                       "start", "velocity")
+        if self.start.polyline is not None:
+            long = self.start.resampled(self.vertices)[2]
+            if abs(long / self.length - 1.0) > 0.02:
+                raise fail(f"the polyline is {long:.4g} m long, object.length is {self.length:.4g} m: they must "
+                           "agree within 2 % (the vertices sit on it at equal arc length)", "start", "polyline")
         a = self.start_vertices()
         if len(a) != self.vertex_count:
             raise fail(f"{len(a)} start points for the {self.vertex_count} vertices of this {self.kind}: "

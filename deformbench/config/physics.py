@@ -131,10 +131,12 @@ class MujocoConfig(Config):
         if self.N < 2 and self.grippers.orientation_gain > 0:
             raise fail("eq. 31 aims each gripper at its neighbours: it needs at least 2 robots; set "
                        "grippers.orientation_gain: 0 for a single gripper", "grippers", "orientation_gain")
-        if self.object.start is not None and self.object.start.points is not None \
-                and not self.spatial and any(len(p) == 3 for p in self.object.start.points):
-            raise fail(f"a {self.object.kind} lies in the plane: give its start points as [x, y]",
-                       "object", "start", "points")
+        start = self.object.start
+        for key in ("points", "polyline"):
+            given = None if start is None else getattr(start, key)
+            if isinstance(given, list) and not self.spatial and any(len(p) == 3 for p in given):
+                raise fail(f"a {self.object.kind} lies in the plane: give its start {key} as [x, y]",
+                           "object", "start", key)
         self._read_trajectory()
         try:
             self._spec = self._build_spec()

@@ -99,6 +99,12 @@ class SpatialPlant(FlexPlant):
             raise RuntimeError("gripper servos must come first, six per gripper (x y z rx ry rz)")
         self._ctrl = d.ctrl[:6 * N].reshape(N, 6)  # a view: the velocity fed forward
 
+    def _lookup_vertices(self) -> None:
+        super()._lookup_vertices()
+        m = self.model
+        bodies = [m.body(names.vertex(v)).id for v in range(len(self.scene.rest))]
+        self._vdof = m.jnt_dofadr[m.body_jntadr[bodies]][:, None] + np.arange(3)  # (V, 3) qvel of x, y, z
+
     def _lookup_origins(self) -> None:
         """Where the gripper origins and orientations sit in :meth:`render_state` rows."""
         if self.mocap:
@@ -115,6 +121,9 @@ class SpatialPlant(FlexPlant):
         mujoco.mj_resetData(m, d)
         start = scene.start
         d.qpos[self._vq] = (start - self._v0)[:, :self._vdim]
+        velocity = scene.spec.object.start_velocities()
+        if velocity is not None:  # (V, 3) the cable's start velocities, on its vertex slides
+            d.qvel[self._vdof] = velocity
         p = start[list(scene.grasp)]
         for i, row in enumerate(self._clamped):
             self._pose[i] = quaternion.from_matrix(align(self._offset[i, 1:], start[row[1:]] - p[i]))
@@ -228,6 +237,10 @@ class SpatialPlant(FlexPlant):
         orientation (N, 4), object (V, 3), grasp_force (N, 3), grasp_moment (N, 3), strain (E,)."""
         return {"orientation": self.heading, "object": self.vertices, "grasp_force": self.grasp_force,
                 "grasp_moment": self.grasp_moment, "strain": self.strain}
+
+    def vertex_velocities(self) -> np.ndarray:
+        """(V, 3) the object's vertex velocities, m/s (a new array)."""
+        return self.data.qvel[self._vdof]
 
     def grasp_force(self) -> np.ndarray:
         """(N, 3) force each gripper exerts on the object, world frame, N."""
