@@ -421,6 +421,43 @@ def _recording(args) -> int:
     return status
 
 
+def _replay_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("files", metavar="RECORDING", nargs="+",
+                   help="recordings held by their two ends: DEFORM .pkl/.pickle, .npz or .csv (docs/recordings.md)")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="the replay folder: DIR/<recording name>/ per recording, and DIR/table.md")
+    p.add_argument("--object", metavar="FILE.yaml",
+                   help="take the cable's material from this file's object: section (not kind, length, start)")
+    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                   help="override a key of every replay's experiment (as for run; repeatable)")
+    p.add_argument("--velocity", action="store_true",
+                   help="start the cable with the markers' velocity at frame 0 (default: at rest)")
+    p.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
+    p.add_argument("--rate", type=_hertz, metavar="HZ", help="the files' sample rate (default: the file's)")
+    p.add_argument("--force", action="store_true", help="replace the run files of existing run folders")
+    _backend_arguments(p)
+    p.add_argument("--quiet", action="store_true", help="print only the table's path")
+
+
+@command("replay", "replay recorded ropes with a cable held by grippers that follow the recorded ends, and "
+         "score it", """
+    deformbench replay DEFORM/data_set/DLO1/eval/*.pkl --out runs/dlo1
+    deformbench replay take.npz --out runs/take --object rope.yaml --velocity --set object.vertices=60
+    """, _replay_arguments)
+def _replay(args) -> int:
+    from deformbench import recordings, replay
+
+    obj = None if args.object is None else replay.object_section(args.object)
+    planned = replay.plan(args.files, args.out, obj=obj, overrides=args.set, velocity=args.velocity,
+                          force=args.force,
+                          read=lambda path: recordings.read(path, format=args.format, rate=args.rate))
+    backend = _backend(args)(len(planned))
+    with backend:
+        summaries = replay.run(planned, args.out, backend, log=(lambda line: None) if args.quiet else print)
+    print(Path(args.out) / replay.TABLE)
+    return 0 if all(s["status"] == Status.COMPLETED for s in summaries) else EXIT_DIVERGED
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -442,6 +479,13 @@ def _many_arguments(p: argparse.ArgumentParser) -> None:
                             "failed or interrupted (or whose experiment changed)")
     again.add_argument("--force", action="store_true",
                        help="rerun every point in an existing --out DIR, replacing its run files")
+    _backend_arguments(p)
+    p.add_argument("--figures", action="store_true", help="draw every run's figure.png (default: none)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or table; print only the folder")
+
+
+def _backend_arguments(p: argparse.ArgumentParser) -> None:
+    """Where many runs execute (sweep, compare, replay): workers and backend."""
     p.add_argument("--workers", type=_positive_int, metavar="N",
                    help="worker processes (default: this machine's cores, at most one per run; "
                         "1 runs in this process)")
@@ -452,8 +496,6 @@ def _many_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", metavar="ADDR",
                    help="shorthand: --scheduler tcp://HOST:PORT = --backend dask --address tcp://HOST:PORT; "
                         "--scheduler local = --backend dask (a LocalCluster)")
-    p.add_argument("--figures", action="store_true", help="draw every run's figure.png (default: none)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar or table; print only the folder")
 
 
 def _backend(args):

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["KEYS", "RAW", "WHEN", "Key", "declared", "fit_row", "markdown", "raw_keys", "recorded", "robot_values",
-           "row_shape", "shapes", "sizes", "team_keys", "write_markdown"]
+__all__ = ["KEYS", "RAW", "REPLAY", "WHEN", "Key", "declared", "fit_row", "markdown", "raw_keys", "recorded",
+           "robot_values", "row_shape", "shapes", "sizes", "team_keys", "write_markdown"]
 
 #: Object kinds whose bending energy is recorded (deformbench.physics.plant.BENDING; not
 #: imported: this module must not load MuJoCo).
@@ -168,6 +168,24 @@ RAW: dict[str, Key] = {k.name: k for k in (
         "each gripper's contact sensor (found, force, torque, position: the net wrench of its jaw pads)"),
     Key("gripper_xpos", ("T", "N", 3), "m", "physics", "the gripper origins"),
     Key("gripper_yaw", ("T", "N"), "rad", "planar physics", "gripper turns since the start"),
+)}
+
+
+#: The arrays of a replay run folder's replay.npz (``deformbench replay``, deformbench.replay):
+#: the recording's markers and the simulated cable sampled at the same normalised arc lengths,
+#: frame by frame (T the recording's frames, M its markers), and their distances; each is always
+#: there.
+REPLAY: dict[str, Key] = {k.name: k for k in (
+    Key("t", ("T",), "s", "always", "time of the recorded frame, from the first frame's"),
+    Key("real_markers", ("T", "M", 3), "m", "always", "the recorded markers"),
+    Key("sim_markers", ("T", "M", 3), "m", "always",
+        "the simulated cable at each marker's frame-0 normalised arc length"),
+    Key("marker_error", ("T", "M"), "m", "always", "each marker's Euclidean distance, simulated to recorded"),
+    Key("free_error", ("T",), "m", "always", "the free (not held) markers' mean Euclidean distance"),
+    Key("baseline_straight", ("T",), "m", "always",
+        "free_error of the straight-segment baseline (deformbench.recordings.baselines.straight)"),
+    Key("baseline_rigid", ("T",), "m", "always",
+        "free_error of frame 0 carried rigidly by the first held end (baselines.rigid)"),
 )}
 
 

@@ -10,9 +10,17 @@ measured (docs/recordings.md).
 """
 
 from deformbench.recordings import baselines, trajectory
-from deformbench.recordings.geometry import arc_lengths, end_poses, lengths, normalised, tangent_frames, velocities
+from deformbench.recordings.geometry import (
+           arc_lengths,
+           curve,
+           end_poses,
+           lengths,
+           normalised,
+           tangent_frames,
+           velocities,
+)
 from deformbench.recordings.readers import read, write
 from deformbench.recordings.schema import Recording, ends
 
-__all__ = ["Recording", "arc_lengths", "baselines", "end_poses", "ends", "lengths", "normalised", "read",
+__all__ = ["Recording", "arc_lengths", "baselines", "curve", "end_poses", "ends", "lengths", "normalised", "read",
            "tangent_frames", "trajectory", "velocities", "write"]

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["NODES", "PARALLEL", "arc_lengths", "end_poses", "lengths", "normalised", "tangent_frames", "velocities"]
+__all__ = ["NODES", "PARALLEL", "arc_lengths", "curve", "end_poses", "lengths", "normalised", "tangent_frames",
+           "velocities"]
 
 #: Gauss-Legendre nodes per piece of the spline.
 NODES = 8
@@ -62,6 +63,20 @@ def arc_lengths(markers: np.ndarray) -> np.ndarray:
     """
     pieces = _piece_lengths(np.asarray(markers, dtype=float))
     return np.concatenate([np.zeros((len(pieces), 1)), np.cumsum(pieces, axis=1)], axis=1)
+
+
+def curve(markers: np.ndarray, per: int) -> np.ndarray:
+    """(T, (M-1) per + 1, 3) points of the spline through ``markers`` (T, M, 3): ``per`` points
+    a piece at equal steps of its parameter, from each marker on, and the last marker (a
+    polyline whose length approaches the spline's as per^-2)."""
+    markers = np.asarray(markers, dtype=float)
+    h, m = _tangents(markers)
+    s = (np.arange(per) / per)[None, None, :, None]  # (1, 1, per, 1) against (T, M-1, per, 3)
+    a, b = markers[:, :-1, None], markers[:, 1:, None]
+    ma, mb, hh = m[:, :-1, None], m[:, 1:, None], h[:, :, None, None]
+    points = ((2 * s**3 - 3 * s**2 + 1) * a + (-2 * s**3 + 3 * s**2) * b
+              + hh * ((s**3 - 2 * s**2 + s) * ma + (s**3 - s**2) * mb))
+    return np.concatenate([points.reshape(len(markers), -1, 3), markers[:, -1:]], axis=1)
 
 
 def lengths(markers: np.ndarray) -> np.ndarray:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from deformbench.recordings import arc_lengths, end_poses, lengths, normalised, tangent_frames, velocities
+from deformbench.recordings import arc_lengths, curve, end_poses, lengths, normalised, tangent_frames, velocities
 from tests.support import arc_markers
 
 
@@ -101,3 +101,16 @@ def test_velocities_are_exact_for_motion_linear_in_time_and_quadratic_inside():
     a = np.array([1.0, 0.0, -2.0])
     quadratic = start + 0.5 * t[:, None, None] ** 2 * a
     assert np.abs(velocities(t, quadratic)[1:-1] - t[1:-1, None, None] * a).max() < 1e-12
+
+
+def test_curve_passes_through_the_markers_and_hugs_the_arc():
+    """The spline's points: every 16th is a marker (exactly), all within 2e-5 m of the 0.3 m
+    circle the 13 markers lie on (measured 1.7e-5), and the polyline's length is the spline's
+    within 1e-5 of it."""
+    markers = arc_markers(2)
+    points = curve(markers, 16)
+    assert points.shape == (2, 12 * 16 + 1, 3)
+    np.testing.assert_array_equal(points[:, ::16], markers)
+    assert np.abs(np.linalg.norm(points[0] - [0.0, 0.0, 0.5], axis=1) - 0.3).max() < 2e-5  # frame 1 is moved
+    polyline = np.linalg.norm(np.diff(points, axis=1), axis=2).sum(axis=1)
+    np.testing.assert_allclose(polyline, lengths(markers), rtol=1e-5)

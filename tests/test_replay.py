@@ -1,0 +1,208 @@
+"""deformbench replay: a recording made by the simulator itself replays to the generating run,
+the run folder's summary and arrays agree, the baselines are recordings.baselines', and user
+mistakes are one line naming the file."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from deformbench import cli, config, quaternion, recordings, replay, runner, timeseries
+from deformbench.recordings import baselines, trajectory
+from deformbench.recordings.geometry import tangent_frames
+from deformbench.recordings.trajectory import PoseTrajectory
+from tests.support import arc_markers, refused, write
+
+V, L, DURATION = 13, 0.48, 0.2
+H = L / (V - 1)
+
+
+def generating_poses() -> PoseTrajectory:
+    """Known end poses at 100 Hz: the ends of a straight 0.48 m cable move in, sideways and up
+    while their tangents turn up by 0.8 rad/s, the grippers' frames the replay's own
+    (:func:`replay.gripper_trajectory`: tangent frames, the last flipped)."""
+    t = np.arange(0.0, DURATION + 1e-9, 0.01)
+    a = 0.8 * t
+    zero = np.zeros_like(t)
+    inward = [np.stack([np.cos(a), zero, np.sin(a)], 1), np.stack([-np.cos(a), zero, np.sin(a)], 1)]
+    position = np.stack([np.stack([-L / 2 + 0.1 * t, 0.05 * t, 0.305 + zero], 1),
+                         np.stack([L / 2 - 0.1 * t, zero, 0.305 + 0.05 * t], 1)], axis=1)
+    rotation = np.stack([tangent_frames(inward[0]), tangent_frames(inward[1]) @ replay.FLIP], axis=1)
+    return PoseTrajectory(t=t, position=position, rotation=rotation, source="generating")
+
+
+def generating_run(folder):
+    """The run of a 13-vertex cable (no floor, gravity on) driven by
+    :func:`generating_poses`, and the recording of its markers: one per vertex, the held pairs
+    the grippers' origins and their grasp points (origin + R (+-H, 0, 0)), the cable's
+    straight rest at t = 0."""
+    trajectory.write(generating_poses(), folder / "poses.npz")
+    raw = {"name": "gen", "simulator": "mujoco", "duration": DURATION, "dt": 0.002, "control_dt": 0.01,
+           "team": {"shape": {"points": [[-1, 0, 0], [1, 0, 0]]}, "trajectory": str(folder / "poses.npz")},
+           "controller": {"law": "deformation", "gain": 1.0}, "floor": {"enabled": False},
+           "grippers": {"actuation": "mocap", "orientation_gain": 0.0},
+           "object": {"kind": "cable", "length": L, "vertices": V}, "record": {"every": 0.01}}
+    data = runner.execute(config.validate(raw)).data
+    R = quaternion.to_matrix(data["orientation"])
+    markers = data["object"].copy()
+    markers[:, [0, -1]] = data["q"]
+    markers[:, 1] = data["q"][:, 0] + H * R[:, 0, :, 0]
+    markers[:, -2] = data["q"][:, 1] - H * R[:, 1, :, 0]
+    rec = recordings.Recording(t=data["t"], markers=markers, held=recordings.ends(V), rate=100.0,
+                               source=str(folder / "synthetic.npz"))
+    recordings.write(rec, folder / "synthetic.npz")
+    return data, rec
+
+
+@pytest.fixture(scope="module")
+def replayed(tmp_path_factory):
+    """The generating run, its recording, and the replay's folder (by the CLI, one worker)."""
+    folder = tmp_path_factory.mktemp("replay")
+    data, rec = generating_run(folder)
+    out = folder / "out"
+    assert cli.main(["replay", str(folder / "synthetic.npz"), "--out", str(out), "--set", f"object.vertices={V}",
+                     "--workers", "1", "--quiet"]) == 0
+    run = out / "synthetic"
+    return data, rec, out, run, json.loads((run / "summary.json").read_text()), dict(np.load(run / "replay.npz"))
+
+
+def test_replay_of_the_generating_run_reproduces_its_cable(replayed):
+    """Same cable, same start, same end poses: the replay's vertices are the generating run's
+    at every frame to 1e-12 m (measured 2e-16)."""
+    data, _, _, run, _, _ = replayed
+    np.testing.assert_allclose(np.load(run / "timeseries.npz")["object"], data["object"], rtol=0, atol=1e-12)
+
+
+def test_replay_of_the_generating_run_scores_below_a_tenth_of_a_millimetre_mean(replayed):
+    """The free markers' error is what the marker interpolation leaves: the simulated cable is
+    read at the markers' frame-0 normalised arc lengths, the recorded markers are vertices, and
+    the edges stretch unevenly (up to 0.4 % inside, more on the grasped edges), which moves the
+    vertices off those arc lengths by a fraction of a millimetre (measured 0.1 mm mean, 0.7 mm
+    max): below 0.2 mm mean and 1 mm max, and a two-hundredth of the baselines."""
+    _, _, _, _, summary, _ = replayed
+    assert summary["status"] == "completed" and summary["frames_compared"] == 21
+    assert summary["error_mean_mm"] < 0.2 and summary["error_max_mm"] < 1.0
+    assert summary["error_mean_mm"] < min(summary["baseline_straight_mm"], summary["baseline_rigid_mm"]) / 200
+
+
+def test_summary_keys_are_the_replay_arrays_recomputed(replayed):
+    """summary.json's scores recomputed from replay.npz's markers: free mean and max (mm), L1 (m),
+    the baselines' free means (mm)."""
+    _, rec, _, _, summary, arrays = replayed
+    real, sim = arrays["real_markers"], arrays["sim_markers"]
+    free = list(rec.free)
+    distance = np.linalg.norm(sim - real, axis=2)
+    assert free == list(range(2, V - 2))
+    assert summary["error_mean_mm"] == pytest.approx(1e3 * distance[:, free].mean(), rel=1e-12)
+    assert summary["error_max_mm"] == pytest.approx(1e3 * distance[:, free].max(), rel=1e-12)
+    assert summary["l1_m"] == pytest.approx(np.abs(sim - real).mean(), rel=1e-12)
+    assert summary["baseline_straight_mm"] == pytest.approx(1e3 * arrays["baseline_straight"].mean(), rel=1e-12)
+    assert summary["baseline_rigid_mm"] == pytest.approx(1e3 * arrays["baseline_rigid"].mean(), rel=1e-12)
+    np.testing.assert_allclose(arrays["marker_error"], distance, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(arrays["free_error"], distance[:, free].mean(axis=1), rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(real, rec.markers)
+
+
+def test_baselines_are_recordings_baselines_on_the_same_markers(replayed):
+    _, rec, _, _, summary, arrays = replayed
+    straight = baselines.straight(rec.markers, rec.held)
+    rigid = baselines.rigid(rec.markers, rec.held)
+    np.testing.assert_array_equal(arrays["baseline_straight"], baselines.free_error(straight, rec.markers, rec.free))
+    np.testing.assert_array_equal(arrays["baseline_rigid"], baselines.free_error(rigid, rec.markers, rec.free))
+    assert summary["baseline_straight_l1_m"] == baselines.l1(straight, rec.markers)
+    assert summary["baseline_rigid_l1_m"] == baselines.l1(rigid, rec.markers)
+
+
+def test_replay_arrays_are_declared_in_the_timeseries_schema(replayed):
+    """replay.npz holds exactly timeseries.REPLAY's keys, in their declared shapes and dtypes."""
+    _, _, _, _, _, arrays = replayed
+    sizes = {"T": 21, "M": V}
+    assert {k: a.shape for k, a in arrays.items()} == {
+        k: tuple(sizes.get(n, n) for n in key.shape) for k, key in timeseries.REPLAY.items()}
+    assert all(a.dtype == np.dtype(timeseries.REPLAY[k].dtype) for k, a in arrays.items())
+
+
+def test_run_folder_holds_the_run_files_trajectory_and_table(replayed):
+    """A normal run folder (config.yaml reruns it: its trajectory is the folder's), figure.png,
+    and table.md's row and mean."""
+    _, rec, out, run, summary, _ = replayed
+    assert {p.name for p in run.iterdir()} == {"config.yaml", "timeseries.npz", "summary.json", "figure.png",
+                                               "trajectory.npz", "replay.npz"}
+    cfg = config.load(run / "config.yaml")
+    assert cfg.team.trajectory == str(run / "trajectory.npz") and cfg.object.vertices == V
+    assert (run / "figure.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    lines = (out / "table.md").read_text().splitlines()
+    assert len(lines) == 4 and lines[2].startswith(f"| {rec.source} | completed | {summary['error_mean_mm']:.4g} |")
+    assert lines[3].startswith("| mean | 1 of 1 |")
+
+
+def test_gripper_trajectory_is_the_ends_outer_markers_and_tangents():
+    """Gripper 0 sits on marker 0 looking along marker 0 -> 1; the last sits on marker M-1 and
+    its rest axis -x (towards the cable) looks along marker M-1 -> M-2."""
+    rec = recordings.Recording(t=np.arange(4) / 100, markers=arc_markers(), held=recordings.ends(13), rate=100.0,
+                               source="arc")
+    track = replay.gripper_trajectory(rec, "arc")
+    np.testing.assert_array_equal(track.position, rec.markers[:, [0, 12]])
+    inward = [rec.markers[:, 1] - rec.markers[:, 0], rec.markers[:, 11] - rec.markers[:, 12]]
+    for i, sign in ((0, 1.0), (1, -1.0)):
+        np.testing.assert_allclose(sign * track.rotation[:, i, :, 0],
+                                   inward[i] / np.linalg.norm(inward[i], axis=1, keepdims=True), atol=1e-15)
+
+
+def test_velocity_start_is_the_markers_frame_0_velocity():
+    """--velocity: the start polyline's velocity at each marker is the markers' frame-0 velocity
+    (recordings.velocities), linear in between."""
+    rec = recordings.Recording(t=np.arange(4) / 100, markers=arc_markers(), held=recordings.ends(13), rate=100.0,
+                               source="arc")
+    start = replay.experiment(rec, None, velocity=True)["object"]["start"]
+    v = np.array(start["velocity"])
+    np.testing.assert_allclose(v[::replay.CURVE_PER], recordings.velocities(rec.t, rec.markers)[0], atol=1e-15)
+    assert len(v) == len(start["polyline"]) == 12 * replay.CURVE_PER + 1
+
+
+def test_missing_recording_is_one_line_naming_it(tmp_path, capsys):
+    refused(capsys, "replay", tmp_path / "none.npz", "--out", tmp_path / "out",
+            fragments=[f"{tmp_path / 'none.npz'}: cannot read it"])
+    assert not (tmp_path / "out").exists()
+
+
+def test_recording_held_elsewhere_than_its_ends_is_one_line_naming_it(tmp_path, capsys):
+    rec = recordings.Recording(t=np.arange(4) / 100, markers=arc_markers(), held=((0, 1), (6, 5)), rate=100.0,
+                               source="x")
+    recordings.write(rec, tmp_path / "middle.npz")
+    refused(capsys, "replay", tmp_path / "middle.npz", "--out", tmp_path / "out",
+            fragments=[f"{tmp_path / 'middle.npz'}: the replay holds the rope by its two ends", "(0, 1), (6, 5)"])
+    assert not (tmp_path / "out").exists()
+
+
+def test_object_file_that_sets_the_length_is_one_line_naming_it(tmp_path, capsys):
+    recordings.write(recordings.Recording(t=np.arange(4) / 100, markers=arc_markers(), held=recordings.ends(13),
+                                          rate=100.0, source="x"), tmp_path / "arc.npz")
+    rope = write(tmp_path, "object: {length: 2.0, young: 1.0e7}\n", "rope.yaml")
+    refused(capsys, "replay", tmp_path / "arc.npz", "--out", tmp_path / "out", "--object", rope,
+            fragments=[f"{rope}: object.length: the replay sets it from the recording"])
+
+
+def test_existing_run_folder_needs_force(replayed, capsys):
+    _, rec, out, _, _, _ = replayed
+    refused(capsys, "replay", rec.source, "--out", out, "--set", f"object.vertices={V}",
+            fragments=[f"{out / 'synthetic'} exists and is not empty: pass --force"])
+
+
+@pytest.mark.slow
+def test_several_recordings_run_in_parallel_into_one_folder_each_and_a_table(replayed, tmp_path, capsys):
+    """Two recordings on two local workers: a folder each with the same scores as one at a time,
+    and table.md's two rows and mean."""
+    _, rec, _, _, summary, _ = replayed
+    second = tmp_path / "again.npz"
+    recordings.write(recordings.read(rec.source), second)
+    out = tmp_path / "two"
+    assert cli.main(["replay", rec.source, str(second), "--out", str(out), "--set", f"object.vertices={V}",
+                     "--workers", "2", "--quiet"]) == 0
+    for name in ("synthetic", "again"):
+        got = json.loads((out / name / "summary.json").read_text())
+        assert got["error_mean_mm"] == summary["error_mean_mm"] and got["l1_m"] == summary["l1_m"]
+    lines = (out / "table.md").read_text().splitlines()
+    assert len(lines) == 5 and lines[4].startswith("| mean | 2 of 2 |")
