@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from deformbench import config, recordings, rundir, runner
+from deformbench import config, figures, recordings, rundir, runner
 from deformbench.config import ConfigError
 from deformbench.config.loader import parse_overrides
 from deformbench.config.overrides import apply
@@ -55,7 +55,9 @@ __all__ = ["CURVE_PER", "FLIP", "MAX_STEP", "SET_BY_REPLAY", "SUMMARY_KEYS", "TA
 #: 1e-5 on DEFORM's spacing).
 CURVE_PER = 16
 #: The coarsest physics step, s: the step is the recording's period divided into whole steps
-#: of at most this.
+#: of at most this (5 steps a frame at 100 Hz). On DLO1's 14 eval files with the default
+#: material, 0.005 s (--set dt=0.005) runs the loop about 1.4 times as fast but moves the
+#: free-marker error by up to 18 mm (file 67: 130.5 -> 148.3 mm; the mean 72.1 -> 73.5 mm).
 MAX_STEP = 0.002
 #: The object keys the recording sets (refused in --object's section).
 SET_BY_REPLAY = ("kind", "length", "start")
@@ -305,12 +307,14 @@ def figure(arrays: dict[str, np.ndarray], cable: np.ndarray, name: str, summary:
                      ylabel="y (m)" if j == 1 else "z (m)")
             view.set_adjustable("datalim")
     view.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    with matplotlib.rc_context({"text.hinting": "none"}):
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.06, top=0.96, hspace=0.35, wspace=0.3)  # no tight layout: 1 s
+    with matplotlib.rc_context(figures.RASTER):
         canvas = FigureCanvasAgg(fig)
+        canvas.figure.set_dpi(figures.DPI)
         canvas.draw()
     buf = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])).save(buf, format="png")
+    Image.fromarray(np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])).save(
+        buf, format="png", compress_level=1)
     return buf.getvalue()
 
 

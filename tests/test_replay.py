@@ -17,6 +17,8 @@ from tests.support import arc_markers, refused, write
 
 V, L, DURATION = 13, 0.48, 0.2
 H = L / (V - 1)
+#: The replay's options that make its cable and step the generating run's.
+SAME = ("--set", f"object.vertices={V}", "--set", "dt=0.002")
 
 
 def generating_poses() -> PoseTrajectory:
@@ -62,14 +64,14 @@ def replayed(tmp_path_factory):
     folder = tmp_path_factory.mktemp("replay")
     data, rec = generating_run(folder)
     out = folder / "out"
-    assert cli.main(["replay", str(folder / "synthetic.npz"), "--out", str(out), "--set", f"object.vertices={V}",
-                     "--workers", "1", "--quiet"]) == 0
+    assert cli.main(["replay", str(folder / "synthetic.npz"), "--out", str(out), *SAME, "--workers", "1",
+                     "--quiet"]) == 0
     run = out / "synthetic"
     return data, rec, out, run, json.loads((run / "summary.json").read_text()), dict(np.load(run / "replay.npz"))
 
 
 def test_replay_of_the_generating_run_reproduces_its_cable(replayed):
-    """Same cable, same start, same end poses: the replay's vertices are the generating run's
+    """Same cable, same step, same start, same end poses: the replay's vertices are the generating run's
     at every frame to 1e-12 m (measured 2e-16)."""
     data, _, _, run, _, _ = replayed
     np.testing.assert_allclose(np.load(run / "timeseries.npz")["object"], data["object"], rtol=0, atol=1e-12)
@@ -187,7 +189,7 @@ def test_object_file_that_sets_the_length_is_one_line_naming_it(tmp_path, capsys
 
 def test_existing_run_folder_needs_force(replayed, capsys):
     _, rec, out, _, _, _ = replayed
-    refused(capsys, "replay", rec.source, "--out", out, "--set", f"object.vertices={V}",
+    refused(capsys, "replay", rec.source, "--out", out, *SAME,
             fragments=[f"{out / 'synthetic'} exists and is not empty: pass --force"])
 
 
@@ -199,8 +201,7 @@ def test_several_recordings_run_in_parallel_into_one_folder_each_and_a_table(rep
     second = tmp_path / "again.npz"
     recordings.write(recordings.read(rec.source), second)
     out = tmp_path / "two"
-    assert cli.main(["replay", rec.source, str(second), "--out", str(out), "--set", f"object.vertices={V}",
-                     "--workers", "2", "--quiet"]) == 0
+    assert cli.main(["replay", rec.source, str(second), "--out", str(out), *SAME, "--workers", "2", "--quiet"]) == 0
     for name in ("synthetic", "again"):
         got = json.loads((out / name / "summary.json").read_text())
         assert got["error_mean_mm"] == summary["error_mean_mm"] and got["l1_m"] == summary["l1_m"]
