@@ -434,6 +434,8 @@ def _replay_arguments(p: argparse.ArgumentParser) -> None:
                    help="start the cable with the markers' velocity at frame 0 (default: at rest)")
     p.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
     p.add_argument("--rate", type=_hertz, metavar="HZ", help="the files' sample rate (default: the file's)")
+    p.add_argument("--video", action="store_true",
+                   help="also write each run's video.mp4, the recorded markers drawn as ghost spheres")
     p.add_argument("--force", action="store_true", help="replace the run files of existing run folders")
     _backend_arguments(p)
     p.add_argument("--quiet", action="store_true", help="print only the table's path")
@@ -453,7 +455,8 @@ def _replay(args) -> int:
                           read=lambda path: recordings.read(path, format=args.format, rate=args.rate))
     backend = _backend(args)(len(planned))
     with backend:
-        summaries = replay.run(planned, args.out, backend, log=(lambda line: None) if args.quiet else print)
+        summaries = replay.run(planned, args.out, backend, log=(lambda line: None) if args.quiet else print,
+                               movie=args.video)
     print(Path(args.out) / replay.TABLE)
     return 0 if all(s["status"] == Status.COMPLETED for s in summaries) else EXIT_DIVERGED
 

@@ -15,7 +15,8 @@ and come back here; this process writes every folder::
 
     OUT/<name>/    a run folder: config.yaml, timeseries.npz, summary.json (the run's keys plus
                    the replay's, :data:`SUMMARY_KEYS`), figure.png (:func:`figure`),
-                   trajectory.npz (the grippers' input) and replay.npz (:data:`deformbench.timeseries.REPLAY`)
+                   trajectory.npz (the grippers' input), replay.npz (:data:`deformbench.timeseries.REPLAY`)
+                   and, with --video, video.mp4 (:func:`video`: the recorded markers as ghost spheres)
     OUT/table.md   one row per recording and their mean (:func:`table`)
 
 Workers read each point's trajectory.npz from OUT: Dask workers on other hosts need OUT on a
@@ -49,7 +50,7 @@ from deformbench.sweep.backends import Backend
 
 __all__ = ["CURVE_PER", "FLIP", "MAX_STEP", "SET_BY_REPLAY", "SUMMARY_KEYS", "TABLE", "Replay", "check_held",
            "experiment", "figure", "gripper_trajectory", "object_section", "plan", "run", "sample", "scores", "table",
-           "write"]
+           "video", "write"]
 
 #: Spline points per marker piece of the start polyline (its length is the spline's within
 #: 1e-5 on DEFORM's spacing).
@@ -197,9 +198,10 @@ def plan(paths: Sequence[str | Path], out: str | Path, *, obj: dict | None = Non
     return planned
 
 
-def run(replays: Sequence[Replay], out: str | Path, backend: Backend, log=print) -> list[dict]:
-    """Run the planned replays on ``backend`` and write their folders and OUT/table.md; the
-    summaries, in the order of ``replays`` (an error's: its status and message only)."""
+def run(replays: Sequence[Replay], out: str | Path, backend: Backend, log=print, movie: bool = False) -> list[dict]:
+    """Run the planned replays on ``backend`` and write their folders (with video.mp4 when
+    ``movie``) and OUT/table.md; the summaries, in the order of ``replays`` (an error's: its
+    status and message only)."""
     out = Path(out)
     for r in replays:
         r.folder.mkdir(parents=True, exist_ok=True)
@@ -212,7 +214,7 @@ def run(replays: Sequence[Replay], out: str | Path, backend: Backend, log=print)
             message = str(outcome) if isinstance(outcome, BaseException) else outcome.message
             summaries[i] = {"name": r.name, "status": Status.ERROR, "message": message}
         else:
-            summaries[i] = write(r, outcome.run)
+            summaries[i] = write(r, outcome.run, movie)
         log(f"{r.folder}: {_line(summaries[i])}")
     rundir.write_bytes(out / TABLE, table(replays, summaries).encode())
     return summaries
@@ -262,8 +264,8 @@ def scores(rec: recordings.Recording, sim: np.ndarray) -> tuple[dict[str, np.nda
     return arrays, summary
 
 
-def write(replay: Replay, result: runner.RunResult) -> dict:
-    """Write the run folder of a finished replay; its summary."""
+def write(replay: Replay, result: runner.RunResult, movie: bool = False) -> dict:
+    """Write the run folder of a finished replay (video.mp4 too when ``movie``); its summary."""
     rec = replay.recording
     u = recordings.normalised(recordings.arc_lengths(rec.markers[:1]))[0]
     sim = sample(result.data["object"], u)
@@ -274,6 +276,9 @@ def write(replay: Replay, result: runner.RunResult) -> dict:
     runner.save(dataclasses.replace(result, summary=summary), replay.folder, figure=False)
     rundir.write_npz(replay.folder / ARRAYS, arrays)
     rundir.write_bytes(replay.folder / "figure.png", figure(arrays, result.data["object"], replay.name, summary))
+    if movie:
+        summary["video"] = video(replay, result, arrays["real_markers"], replay.folder / "video.mp4")
+        rundir.write_json(replay.folder / "summary.json", summary)
     return summary
 
 
@@ -316,6 +321,41 @@ def figure(arrays: dict[str, np.ndarray], cable: np.ndarray, name: str, summary:
     Image.fromarray(np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])).save(
         buf, format="png", compress_level=1)
     return buf.getvalue()
+
+
+#: video.mp4 (--video): frames per second of simulated time, size in pixels, and the free
+#: camera: from the front (-y) and ELEVATION degrees above, at DISTANCE times the recorded
+#: markers' largest extent from their centre.
+FPS, WIDTH, HEIGHT, ELEVATION, DISTANCE = 25, 640, 480, 20.0, 1.6
+
+
+def video(replay: Replay, result: runner.RunResult, real: np.ndarray, path: Path) -> str:
+    """video.mp4: the simulated cable and grippers (the recorded render states) with the
+    recorded markers ``real`` (T, M, 3) drawn as ghost spheres, from a free camera framing the
+    markers (the scene's ghosts of the team's desired shape hidden); a one-line report (why not,
+    without OpenGL)."""
+    import mujoco
+
+    from deformbench.physics import build, render
+    from deformbench.physics.scene import GHOST_RADIUS
+
+    status = render.available()
+    if not status.available:
+        return status.reason
+    t, states = result.data["t"], result.data["render_state"]
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    points = real.reshape(-1, 3)
+    camera.lookat[:] = (points.min(axis=0) + points.max(axis=0)) / 2
+    camera.distance = DISTANCE * float(np.ptp(points, axis=0).max() + 4 * GHOST_RADIUS)
+    camera.azimuth, camera.elevation = 90.0, -ELEVATION
+    option = mujoco.MjvOption()
+    option.sitegroup[2] = 0  # the ghosts of the desired shape
+    frames = np.minimum(np.searchsorted(t, np.arange(0.0, t[-1] + 1e-12, 1.0 / FPS) - 1e-9), len(t) - 1)
+    model = build(result.config.scene_spec()).compile()
+    with render.Renderer(model, WIDTH, HEIGHT, camera=camera, option=option) as r:
+        render.write_video(path, (r.frame(states[k], spheres=real[k]) for k in frames), FPS)
+    return f"{len(frames)} frames at {FPS} fps, {status.reason}"
 
 
 #: table.md's columns: header and summary key (None: the status).

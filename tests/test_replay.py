@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from deformbench import cli, config, quaternion, recordings, replay, runner, timeseries
+from deformbench.physics import render
 from deformbench.recordings import baselines, trajectory
 from deformbench.recordings.geometry import tangent_frames
 from deformbench.recordings.trajectory import PoseTrajectory
@@ -191,6 +192,17 @@ def test_existing_run_folder_needs_force(replayed, capsys):
     _, rec, out, _, _, _ = replayed
     refused(capsys, "replay", rec.source, "--out", out, *SAME,
             fragments=[f"{out / 'synthetic'} exists and is not empty: pass --force"])
+
+
+@pytest.mark.skipif(not render.available().available, reason="no OpenGL here")
+def test_video_has_a_frame_every_25th_of_a_second_with_the_markers(replayed, tmp_path):
+    """--video: video.mp4 of 0.2 s at 25 fps (6 frames), said in summary.json."""
+    _, rec, _, _, _, _ = replayed
+    out = tmp_path / "video"
+    assert cli.main(["replay", rec.source, "--out", str(out), *SAME, "--workers", "1", "--video", "--quiet"]) == 0
+    frames = render.read_video(out / "synthetic" / "video.mp4")
+    assert frames.shape == (6, replay.HEIGHT, replay.WIDTH, 3)
+    assert json.loads((out / "synthetic" / "summary.json").read_text())["video"].startswith("6 frames at 25 fps")
 
 
 @pytest.mark.slow

@@ -29,9 +29,12 @@ from deformbench.physics import scene as names
 from deformbench.physics.plant import RENDER_STATE
 from deformbench.rundir import writable
 
-__all__ = ["Renderer", "Video", "available", "read_video", "rerender", "run_video", "write_video"]
+__all__ = ["ARROW_RGBA", "SPHERE_RGBA", "Renderer", "Video", "available", "read_video", "rerender", "run_video",
+           "write_video"]
 
 ARROW_RGBA = np.array([0.9, 0.1, 0.1, 0.9], dtype=np.float32)
+#: Extra ghost spheres of a frame (:meth:`Renderer.frame`'s ``spheres``: recorded markers, say).
+SPHERE_RGBA = np.array([0.1, 0.5, 0.95, 0.5], dtype=np.float32)
 
 
 def available() -> gl.GLStatus:
@@ -46,22 +49,24 @@ class Renderer:
     Args:
         model: the scene's MjModel (``plant.model``, or ``scene.compile()`` to re-render).
         width, height: frame size in pixels (at most the scene's off-screen size).
-        camera: camera name.
+        camera: camera name, or a ``mujoco.MjvCamera`` (a free camera placed by the caller).
         shadows: render shadows (about 5x slower with llvmpipe).
         samples: multisample anti-aliasing, samples per pixel (MuJoCo's visual/quality
             ``offsamples`` for this renderer's context; the model is left as it was): 0 off.
         force_scale: arrow length per newton of grasp force, m/N (used when forces are given).
+        option: the ``mujoco.MjvOption`` of what is drawn (None: MuJoCo's default).
 
     Raises RuntimeError with the one-line reason when no GL is available.
     """
 
     def __init__(self, model: mujoco.MjModel, width: int = 640, height: int = 480, *,
-                 camera: str = names.CAMERA, shadows: bool = False, samples: int = 0, force_scale: float = 0.01):
+                 camera: str | mujoco.MjvCamera = names.CAMERA, shadows: bool = False, samples: int = 0,
+                 force_scale: float = 0.01, option: mujoco.MjvOption | None = None):
         status = available()
         if not status.available:
             raise RuntimeError(status.reason)
         self.model = model
-        self.camera = camera
+        self.camera, self.option = camera, option
         self.force_scale = float(force_scale)
         self._data = mujoco.MjData(model)
         self._grip = np.array([model.body(names.gripper(i)).id for i in range(_count_grippers(model))])
@@ -75,21 +80,35 @@ class Renderer:
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = int(shadows)
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
 
-    def frame(self, state: np.ndarray, forces: np.ndarray | None = None) -> np.ndarray:
-        """(height, width, 3) uint8 frame of a render state, with optional force arrows.
+    def frame(self, state: np.ndarray, forces: np.ndarray | None = None,
+              spheres: np.ndarray | None = None) -> np.ndarray:
+        """(height, width, 3) uint8 frame of a render state, with optional force arrows and
+        ghost spheres.
 
         Args:
             state: (S,) a ``plant.render_state()`` row.
             forces: optional (N, 2) or (N, 3) grasp forces on the object, N: an arrow each,
                 from the gripper, ``force_scale`` metres per newton.
+            spheres: optional (K, 3) centres of translucent spheres (:data:`SPHERE_RGBA`, radius
+                :data:`~deformbench.physics.scene.GHOST_RADIUS`), m: recorded markers, say.
         """
         m, d = self.model, self._data
         mujoco.mj_setState(m, d, np.asarray(state, dtype=float), RENDER_STATE)
         mujoco.mj_forward(m, d)
-        self._renderer.update_scene(d, camera=self.camera)
+        self._renderer.update_scene(d, camera=self.camera, scene_option=self.option)
         if forces is not None:
             self._arrows(np.asarray(forces, dtype=float))
+        if spheres is not None:
+            self._spheres(np.asarray(spheres, dtype=float))
         return self._renderer.render()
+
+    def _spheres(self, centres: np.ndarray) -> None:
+        scn = self._renderer.scene
+        size = np.array([names.GHOST_RADIUS, 0.0, 0.0])
+        for p in centres[:max(scn.maxgeom - scn.ngeom, 0)]:
+            mujoco.mjv_initGeom(scn.geoms[scn.ngeom], mujoco.mjtGeom.mjGEOM_SPHERE, size, p, np.eye(3).ravel(),
+                                SPHERE_RGBA)
+            scn.ngeom += 1
 
     def _arrows(self, forces: np.ndarray) -> None:
         scn = self._renderer.scene
