@@ -12,6 +12,11 @@ world-frame angular velocities omega_i, (N, 3) rad/s (zero when not given).
   the target's axes, within the force and torque limits, so the object can push back. The
   commanded velocity is fed forward in the target's frame, so steady motion has no lag.
 
+With a pose trajectory (``team.trajectory``, :attr:`SceneSpec.trajectory
+<deformbench.config.scene.SceneSpec.trajectory>`, mocap grippers only) the poses come from it
+instead: at every physics step the mocap pose is the trajectory's at the step's end time (and at
+t = 0 its first pose), and the held commands move nothing (:meth:`SpatialPlant.schedule`).
+
 The gripper's orientation is its rotation since the rest configuration (where every gripper
 is world-aligned): :meth:`SpatialPlant.heading` gives it as (N, 4) unit quaternions (w, x, y,
 z), what the 3D orientation law (:class:`deformbench.control.orientation.FrameLaw`) turns.
@@ -74,6 +79,7 @@ class SpatialPlant(FlexPlant):
     def __init__(self, scene: Scene):
         self._step_pos = np.zeros((scene.N, 3))  # dt v: a mocap position's change per step
         self._next_pose = np.zeros((scene.N, 4))  # the orientations after the scheduled steps
+        self._track = scene.spec.trajectory  # a PoseTrajectory driving the grippers, or None
         super().__init__(scene)
 
     # ----------------------------------------------------------------- lookups (once)
@@ -93,6 +99,12 @@ class SpatialPlant(FlexPlant):
             raise RuntimeError("gripper servos must come first, six per gripper (x y z rx ry rz)")
         self._ctrl = d.ctrl[:6 * N].reshape(N, 6)  # a view: the velocity fed forward
 
+    def _lookup_vertices(self) -> None:
+        super()._lookup_vertices()
+        m = self.model
+        bodies = [m.body(names.vertex(v)).id for v in range(len(self.scene.rest))]
+        self._vdof = m.jnt_dofadr[m.body_jntadr[bodies]][:, None] + np.arange(3)  # (V, 3) qvel of x, y, z
+
     def _lookup_origins(self) -> None:
         """Where the gripper origins and orientations sit in :meth:`render_state` rows."""
         if self.mocap:
@@ -109,9 +121,17 @@ class SpatialPlant(FlexPlant):
         mujoco.mj_resetData(m, d)
         start = scene.start
         d.qpos[self._vq] = (start - self._v0)[:, :self._vdim]
+        velocity = scene.spec.object.start_velocities()
+        if velocity is not None:  # (V, 3) the cable's start velocities, on its vertex slides
+            d.qvel[self._vdof] = velocity
         p = start[list(scene.grasp)]
         for i, row in enumerate(self._clamped):
             self._pose[i] = quaternion.from_matrix(align(self._offset[i, 1:], start[row[1:]] - p[i]))
+        if self._track is not None:  # the trajectory's first pose
+            position, quats = self._track.at(np.zeros(1))
+            p = position[0]
+            if quats is not None:
+                self._pose[:] = quats[0]
         self._mpos[:] = p
         self._mquat[:] = self._pose
         if not self.mocap:
@@ -167,7 +187,11 @@ class SpatialPlant(FlexPlant):
         pairs, ``target`` an MjData array (a view) and ``values`` (n, *target.shape) what it
         holds at each step: the mocap positions (of the grippers, or the servos' targets), and
         while turning their quaternions (and the servos' feed-forward in the turning frames).
-        ``values`` are buffers of the plant, overwritten by the next call."""
+        ``values`` are buffers of the plant, overwritten by the next call. With a pose
+        trajectory, the mocap poses at the steps' end times instead (:meth:`_track_poses`)."""
+        if self._track is not None:
+            position, quats = self._track_poses(self.dt * np.arange(self.k + 1.0, self.k + n + 1.0))
+            return [(self._mpos, position)] if quats is None else [(self._mpos, position), (self._mquat, quats)]
         buf = self._buffers.get(n)
         if buf is None:
             buf = self._buffers[n] = (np.arange(1.0, n + 1.0)[:, None, None], np.empty((n, self.N, 3)))
@@ -183,6 +207,16 @@ class SpatialPlant(FlexPlant):
         if not self.mocap:
             writes.append((self._ctrl, self._in_target_frame(quats)))
         return writes
+
+    def _track_poses(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The trajectory's mocap positions (n, N, 3) and quaternions (n, N, 4) (None without
+        rotations) at ``times`` (n,) s; the last quaternions become the exact orientations
+        after the steps (what :meth:`_advanced` keeps)."""
+        position, quats = self._track.at(times)
+        if quats is not None:
+            self._next_pose = quats[-1]
+            self._turning = True
+        return position, quats
 
     def _advanced(self, n: int) -> None:
         if self._turning:
@@ -203,6 +237,10 @@ class SpatialPlant(FlexPlant):
         orientation (N, 4), object (V, 3), grasp_force (N, 3), grasp_moment (N, 3), strain (E,)."""
         return {"orientation": self.heading, "object": self.vertices, "grasp_force": self.grasp_force,
                 "grasp_moment": self.grasp_moment, "strain": self.strain}
+
+    def vertex_velocities(self) -> np.ndarray:
+        """(V, 3) the object's vertex velocities, m/s (a new array)."""
+        return self.data.qvel[self._vdof]
 
     def grasp_force(self) -> np.ndarray:
         """(N, 3) force each gripper exerts on the object, world frame, N."""
