@@ -194,6 +194,9 @@ def test_existing_run_folder_needs_force(replayed, capsys):
             fragments=[f"{out / 'synthetic'} exists and is not empty: pass --force"])
 
 
+# fast: tests/physics/test_render3d.py::test_ghost_spheres_are_drawn_where_given_and_only_there (the
+# markers' spheres) and the replay's run-folder tests above; this renders and encodes a whole replay
+@pytest.mark.slow
 @pytest.mark.skipif(not render.available().available, reason="no OpenGL here")
 def test_video_has_a_frame_every_25th_of_a_second_with_the_markers(replayed, tmp_path):
     """--video: video.mp4 of 0.2 s at 25 fps (6 frames), said in summary.json."""
