@@ -69,6 +69,16 @@ class Motion:
         x = np.stack([np.interp(t, self.times, self.points[:, k]) for k in range(2)], axis=-1)
         return x + np.maximum(t - self.times[-1], 0.0)[..., None] * self.velocity
 
+    def velocity_at(self, t: float) -> np.ndarray:
+        """(2,) the centre's velocity at the time ``t``, m/s: the waypoint segment's (zero before
+        the first waypoint), ``velocity`` after the last; at a waypoint, the segment it starts."""
+        if t >= self.times[-1]:
+            return self.velocity.copy()
+        k = int(np.searchsorted(self.times, t, side="right"))
+        if k == 0:
+            return np.zeros(2)
+        return (self.points[k] - self.points[k - 1]) / (self.times[k] - self.times[k - 1])
+
 
 @dataclass(frozen=True)
 class Obstacle:
@@ -108,6 +118,35 @@ class Obstacle:
         e = np.abs(local) - self.half
         outside = np.sqrt(np.sum(np.maximum(e, 0.0) ** 2, axis=-1))
         return outside + np.minimum(np.max(e, axis=-1), 0.0)
+
+    def normal(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The gradient n (M, 2) of the signed distance at ``points`` (M, 2) at the time ``t``
+        (unit, pointing away from the obstacle) and its curvature kappa (M,), 1/m, such that the
+        signed distance's Hessian there is kappa (I - n n^T).
+
+        - circle: n = (p - c) / |p - c|, kappa = 1 / |p - c| (n = +x, kappa = 0 at the centre);
+        - box, outside: n from the nearest point of the box to p; kappa = 1 / |p - corner| in a
+          corner's region, 0 beside a side; inside: n the outward normal of the nearest side,
+          kappa = 0.
+        """
+        rel = np.asarray(points, dtype=float)[:, :2] - self.motion.at(t)
+        if self.half is None:
+            r = np.sqrt(np.sum(rel * rel, axis=-1))
+            at_centre = r == 0.0
+            n = np.where(at_centre[:, None], np.array([1.0, 0.0]), rel / np.where(at_centre, 1.0, r)[:, None])
+            return n, np.where(at_centre, 0.0, 1.0 / np.where(at_centre, 1.0, r))
+        c, s = np.cos(self.angle), np.sin(self.angle)
+        local = np.stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]], axis=-1)
+        side = np.where(local >= 0.0, 1.0, -1.0)
+        e = np.abs(local) - self.half
+        out = np.maximum(e, 0.0)
+        far = np.sqrt(np.sum(out * out, axis=-1))
+        outside = far > 0.0
+        nearest = (np.arange(2) == np.argmax(e, axis=-1)[:, None]).astype(float)  # inside: the nearest side
+        n_local = side * np.where(outside[:, None], out / np.where(outside, far, 1.0)[:, None], nearest)
+        corner = np.all(e > 0.0, axis=-1)
+        kappa = np.where(corner, 1.0 / np.where(corner, far, 1.0), 0.0)
+        return np.stack([c * n_local[:, 0] - s * n_local[:, 1], s * n_local[:, 0] + c * n_local[:, 1]], axis=-1), kappa
 
 
 @dataclass(frozen=True)

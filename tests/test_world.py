@@ -188,3 +188,40 @@ def test_flags_measure_in_blocks_as_at_once(monkeypatch):
     assert {k: v.tolist() for k, v in blocks.items()} == {k: v.tolist() for k, v in whole.items()}
     sd = world.signed_distances(w, data["q"], data["t"])
     assert whole["robot_obstacle"].tolist() == np.any(sd < 0.1, axis=(1, 2)).tolist()
+
+
+def _random_circle(rng) -> Obstacle:
+    return Obstacle(Motion.constant(rng.uniform(-2, 2, 2), rng.uniform(-1, 1, 2)), radius=rng.uniform(0.05, 1.5))
+
+
+@pytest.mark.parametrize("seed", range(10))
+@pytest.mark.parametrize("make", [_random_box, _random_circle], ids=["box", "circle"])
+def test_normal_and_curvature_are_the_signed_distances_gradient_and_hessian(make, seed):
+    rng = np.random.default_rng(700 + seed)
+    o, t, h = make(rng), rng.uniform(0, 2), 1e-5
+    p = o.motion.at(t) + rng.uniform(-3, 3, (200, 2))
+    n, kappa = o.normal(p, t)
+    steps = h * np.eye(2)
+    grad = np.stack([(o.signed_distance(p + e, t) - o.signed_distance(p - e, t)) / (2 * h) for e in steps], axis=-1)
+    np.testing.assert_allclose(n, grad, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(np.sum(n * n, axis=-1), 1.0, rtol=0, atol=1e-12)
+    # the Hessian along the tangent -n_y, n_x is kappa (second difference, h = 1e-4)
+    tangent, k = np.stack([-n[:, 1], n[:, 0]], axis=-1), 1e-4
+    second = (o.signed_distance(p + k * tangent, t) - 2 * o.signed_distance(p, t)
+              + o.signed_distance(p - k * tangent, t)) / k**2
+    np.testing.assert_allclose(kappa, second, rtol=1e-3, atol=1e-3)
+
+
+def test_the_normal_at_a_circles_centre_is_x_with_no_curvature():
+    n, kappa = Obstacle(Motion.static([1.0, 2.0]), radius=0.5).normal(np.array([[1.0, 2.0]]), 0.0)
+    assert n.tolist() == [[1.0, 0.0]] and kappa.tolist() == [0.0]
+
+
+def test_velocity_at_is_the_waypoint_segments_and_the_constant_velocity_after():
+    motion = Motion.waypoints([1.0, 2.0, 4.0], [[0.0, 0.0], [1.0, 0.0], [1.0, 4.0]])
+    assert motion.velocity_at(0.5).tolist() == [0.0, 0.0]  # held before the first waypoint
+    assert motion.velocity_at(1.0).tolist() == [1.0, 0.0] and motion.velocity_at(1.5).tolist() == [1.0, 0.0]
+    assert motion.velocity_at(3.0).tolist() == [0.0, 2.0]
+    assert motion.velocity_at(4.0).tolist() == [0.0, 0.0]  # held after the last
+    assert Motion.constant([1.0, 1.0], [0.3, -0.2]).velocity_at(7.0).tolist() == [0.3, -0.2]
+    assert Motion.static([1.0, 1.0]).velocity_at(3.0).tolist() == [0.0, 0.0]

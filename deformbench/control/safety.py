@@ -221,7 +221,7 @@ class SafetyFilter:
             u = x.reshape(q.shape)
             u, slack, status = self._inside(q, u) * u, 0.0, SafetyStatus.ACTIVE
         else:  # no command may meet every bound: the least violation
-            relaxed = self._relaxed(x0, A, b, cones, soft)
+            relaxed = relax(x0, A, b, cones, soft, self._settings)
             if relaxed is None:
                 return self._stop(q, u_nom)
             x, slack = relaxed
@@ -239,21 +239,6 @@ class SafetyFilter:
         change = float(np.max(np.linalg.norm(u_nom, axis=1))) if np.all(np.isfinite(u_nom)) else math.inf
         self.last = Intervention(change, 0.0 if kept else math.inf, SafetyStatus.FALLBACK)
         return np.zeros(q.shape)
-
-    def _relaxed(self, x0, A, b, cones, soft):
-        """The program with an L1 slack on every distance constraint (the speed limit kept):
-        (u flattened, total slack), or None on a solver failure."""
-        m, k = x0.size, len(soft)
-        S = np.zeros((A.shape[0], k))
-        S[soft, np.arange(k)] = -1.0  # a linear row: a u - s <= b; a cone: its radius D + s
-        A = np.block([[A, S], [np.zeros((k, m)), -np.eye(k)]])  # and s >= 0
-        P = sparse.block_diag([sparse.identity(m), sparse.csc_matrix((k, k))], format="csc")
-        weight = _PENALTY * (1.0 + float(np.abs(x0).max(initial=0.0)) ** 2)
-        x = _solve(P, np.concatenate([-x0, np.full(k, weight)]), A, np.concatenate([b, np.zeros(k)]),
-                   [*cones, clarabel.NonnegativeConeT(k)], self._settings)
-        if x is None:
-            return None
-        return x[:m], float(np.sum(np.maximum(x[m:], 0.0)))
 
     def _within_bounds(self, q: np.ndarray) -> bool:
         """Whether the positions q meet the distance bounds (so u = 0 is a safe command)."""
@@ -295,6 +280,23 @@ class SafetyFilter:
             if np.any(over):
                 best = min(best, float(np.min(self._speed[over] / speed[over])))
         return math.nextafter(best, 0.0) if best < 1.0 else best  # the root, rounded inwards
+
+
+def relax(x0: np.ndarray, A, b: np.ndarray, cones, soft: np.ndarray, settings):
+    """The program min |x - x0|^2 under A x + s = b, s in the cones, with an L1 slack on the rows
+    ``soft`` (a linear row a x - s <= b; a cone's first row, its radius, widened to r + s; every
+    other row kept): (x (m,), total slack), or None on a solver failure. A: (rows, m), dense or
+    sparse."""
+    m, k = x0.size, len(soft)
+    S = sparse.csc_matrix((-np.ones(k), (soft, np.arange(k))), shape=(A.shape[0], k))
+    A = sparse.bmat([[sparse.csc_matrix(A), S], [None, -sparse.identity(k)]], format="csc")  # and s >= 0
+    P = sparse.block_diag([sparse.identity(m), sparse.csc_matrix((k, k))], format="csc")
+    weight = _PENALTY * (1.0 + float(np.abs(x0).max(initial=0.0)) ** 2)
+    x = _solve(P, np.concatenate([-x0, np.full(k, weight)]), A, np.concatenate([b, np.zeros(k)]),
+               [*cones, clarabel.NonnegativeConeT(k)], settings)
+    if x is None:
+        return None
+    return x[:m], float(np.sum(np.maximum(x[m:], 0.0)))
 
 
 def _solve(P, c, A: np.ndarray, b: np.ndarray, cones, settings) -> np.ndarray | None:
