@@ -466,7 +466,7 @@ def _sizes(ax, data, config: Config) -> None:
     ax.set_title(f"team sizes s_q, s_d (thin) and angle {name} (thick)", pad=_PHASE_TITLE_PAD)
     _curve(ax, t, data["s_q"], color="C0", lw=1.0, label="s_q (current)")
     _curve(ax, t, data["s_d"], color="C1", lw=1.0, label="s_d (destination)")
-    targets = np.array([getattr(p, "size", np.nan) for p in config.phases])[data["phase"]]
+    targets = np.array([np.nan if getattr(p, "size", None) is None else p.size for p in config.phases])[data["phase"]]
     if np.isfinite(targets).any():
         _curve(ax, t, targets, ":", color="C1", lw=1.2, label="target size")
     ax.set_ylabel("size (m)")
@@ -494,7 +494,8 @@ def _target_angle(phase, planar: bool) -> float:
     """The target angle of H a phase steers to, degrees: alpha_1 (planar), the angle of R_1 (3D);
     NaN for a phase without one."""
     if planar:
-        return getattr(phase, "angle_deg", math.nan)
+        angle = getattr(phase, "angle_deg", None)
+        return math.nan if angle is None else angle
     target = getattr(phase, "target", None)
     return math.nan if target is None else math.degrees(float(np.linalg.norm(rotation_vector(target))))
 

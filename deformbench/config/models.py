@@ -860,7 +860,20 @@ class SafetySection(Section):
         "team.max_speed, if set"))] = None
     rate: Annotated[_between(0.0, 1.0, lo_open=True), Field(description=(
         "barrier rate as a fraction of 1 / control_dt: the share of its remaining margin a pair "
-        "may close in one control period"))] = 0.5
+        "may close in one control period (velocity commands)"))] = 0.5
+    clearance: Annotated[Size | None, Field(description=(
+        "least distance from a robot's centre to an obstacle's surface or a side of world.bounds, m "
+        "(null: team.radius; needed with a world)"))] = None
+    barrier_gain: Annotated[_between(0.0, 1e3, lo_open=True), Field(description=(
+        "gamma of the braking-distance barriers dh/dt >= -gamma h on robots, obstacles and sides, 1/s "
+        "(double integrators under an acceleration law; Herguedas et al. 2022: 3)"))] = 3.0
+    stretch_gain: Annotated[_between(0.0, 1e3, lo_open=True), Field(description=(
+        "gamma of the maximum-distance barriers, 1/s (double integrators under an acceleration law; "
+        "Herguedas et al. 2022: 1)"))] = 1.0
+
+    #: The keys that act on velocity commands only, and those on accelerations only.
+    VELOCITY_KEYS: ClassVar[tuple[str, ...]] = ("max_speed", "rate")
+    ACCELERATION_KEYS: ClassVar[tuple[str, ...]] = ("barrier_gain", "stretch_gain")
 
     @model_validator(mode="before")
     @classmethod
@@ -875,9 +888,10 @@ class SafetySection(Section):
 
     @model_validator(mode="after")
     def _something(self):
-        if self.min_distance is None and self.max_distance is None and self.max_speed is None:
-            raise fail("the safety section bounds nothing: give min_distance, max_distance or "
-                       "max_speed (or remove the section)")
+        if self.min_distance is None and self.max_distance is None and self.max_speed is None \
+                and self.clearance is None:
+            raise fail("the safety section bounds nothing: give min_distance, max_distance, max_speed "
+                       "or clearance (or remove the section)")
         if isinstance(self.max_distance, float) and self.min_distance is not None \
                 and self.min_distance >= self.max_distance:
             raise fail(f"min_distance {self.min_distance:g} m is not below max_distance "
@@ -1218,6 +1232,7 @@ class Config(Section):
         safety = self.safety
         if safety is None:
             return
+        self._check_safety_keys()
         if self.N > MAX_SAFETY_ROBOTS:
             raise fail(f"the safety filter solves a program over every pair of robots at each control step: "
                        f"{self.N} robots are {self.N * (self.N - 1) // 2} pairs; it takes at most "
@@ -1257,6 +1272,33 @@ class Config(Section):
                 raise fail(f"at the target size {phase.size:g} m of phases[{i}] the desired shape puts {pair(k)} "
                            f"{scale * c[k]:.3g} m apart, above their safety.max_distance "
                            f"{bound[k]:.3g} m: lower the size or raise the bound", "safety", "max_distance")
+
+    def _check_safety_keys(self) -> None:
+        """Refuse the safety keys of the other kind of command: the velocity filter's (max_speed,
+        rate) under a law that outputs accelerations, the barriers' gains under one that outputs
+        velocities; and a barrier filter without team.dynamics.max_accel (its braking bound)."""
+        accelerations = self.law_output == "acceleration"
+        law = self.controller.law
+        if accelerations:
+            wrong, why = SafetySection.VELOCITY_KEYS, (f"controller.law {law} outputs accelerations, filtered by "
+                                                       "braking-distance barriers (docs/safety.md)")
+        else:
+            wrong, why = SafetySection.ACCELERATION_KEYS, (f"controller.law {law} outputs velocity commands "
+                                                           "(its filter is the velocity one, docs/safety.md)")
+        for key in (k for k in wrong if k in self.safety.model_fields_set):
+            raise fail(f"safety.{key} is a key of the {'velocity' if accelerations else 'acceleration'} filter, "
+                       f"and {why}: remove it", "safety", key)
+        if accelerations and self.team.dynamics.max_accel is None:
+            raise fail(f"the braking-distance barriers brake at each robot's largest acceleration, and controller.law "
+                       f"{law} outputs accelerations with none set: give team.dynamics.max_accel (m/s^2)",
+                       "team", "dynamics", "max_accel")
+
+    @property
+    def safety_clearance(self) -> float:
+        """The safety filter's least distance from a robot's centre to the world's obstacles and
+        sides, m: safety.clearance, else team.radius, else 0."""
+        given = None if self.safety is None else self.safety.clearance
+        return given if given is not None else (self.team.radius or 0.0)
 
     def _check_world(self) -> None:
         """Refuse a world around a 3D team (worlds are planar for now)."""
@@ -1397,8 +1439,8 @@ class Config(Section):
 
     def _check_accelerations(self, law: laws.Law) -> None:
         """Refuse what cannot take a law's accelerations: robots other than double integrators,
-        and the options that act on velocity commands (the shared gain, a speed limit, the safety
-        filter, actuation noise and bias)."""
+        and the options that act on velocity commands (the shared gain, a speed limit, actuation
+        noise and bias; the safety filter's velocity keys: :meth:`_check_safety`)."""
         if self.team.model != "double_integrator":
             raise fail(f"controller.law {law.name} outputs accelerations, which drive double integrators: set "
                        f"team.dynamics: {{model: double_integrator}} under simulator: kinematic (a "
@@ -1410,7 +1452,6 @@ class Config(Section):
              "a speed limit bounds velocity commands (bound the accelerations with team.dynamics.max_accel)"),
             (self.team.dynamics.velocity_gain is not None, ("team", "dynamics", "velocity_gain"),
              "nothing is tracked: the accelerations drive the robots directly"),
-            (self.safety is not None, ("safety",), "the safety filter filters velocity commands"),
             (self.noise.actuation_std > 0.0, ("noise", "actuation_std"), "actuation noise perturbs velocity commands"),
             (self.noise.bias is not None, ("noise", "bias"), "a bias is a velocity error"),
         ]

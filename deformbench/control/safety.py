@@ -126,6 +126,10 @@ class SafetyFilter:
     :class:`Intervention` of that call.
     """
 
+    #: What the filter filters: velocity commands (:class:`~deformbench.control.barrier.BarrierFilter`
+    #: filters accelerations).
+    input = "velocity"
+
     def __init__(self, n: int, dim: int, *, period: float, min_distance: float | None = None,
                  max_distance=None, max_speed: float | np.ndarray | None = None, rate: float = 0.5):
         if not (math.isfinite(period) and period > 0):

@@ -64,11 +64,20 @@ def build_policy(config: Config):
 
 
 def build_safety(config: Config):
-    """The config's :class:`~deformbench.control.safety.SafetyFilter` on every command (None
-    without a safety section; its conic solver is imported only then)."""
+    """The config's safety filter on every command: the velocity one
+    (:class:`~deformbench.control.safety.SafetyFilter`), or the braking-distance barriers
+    (:class:`~deformbench.control.barrier.BarrierFilter`) under a law that outputs accelerations;
+    None without a safety section (its conic solver is imported only then)."""
     safety = config.safety
     if safety is None:
         return None
+    if config.law_output == "acceleration":
+        from deformbench.control.barrier import BarrierFilter
+
+        return BarrierFilter(config.N, period=config.control_dt, max_accel=config.team.dynamics.max_accel,
+                             min_distance=safety.min_distance, max_distance=config.max_distances(),
+                             world=config.world_geometry, clearance=config.safety_clearance,
+                             gain=safety.barrier_gain, stretch_gain=safety.stretch_gain)
     from deformbench.control.safety import SafetyFilter
 
     return SafetyFilter(config.N, config.dim, period=config.control_dt, min_distance=safety.min_distance,

@@ -22,7 +22,8 @@ Actions take one path, whatever their form (:meth:`Environment.command` shows it
 4. **Saturation.** A robot faster than its ``max_speed`` (one limit for every robot, or one per
    robot) is slowed to it, its direction kept.
 5. **Safety.** The safety filter (if any) turns the velocities into safe ones, fed the
-   environment's private copy of the measured positions; ``Command.safety`` is what it did.
+   environment's private copy of the measured positions (accelerations: the braking-distance
+   barriers, fed the plant's velocities and the time too); ``Command.safety`` is what it did.
 
 The :class:`Command` that :meth:`Environment.command` returns holds read-only arrays, and
 :meth:`Environment.step` executes that very object as it is (it is what the one loop,
@@ -62,6 +63,7 @@ from deformbench.errors import ActionError, Diverged
 from deformbench.noise import Noise
 
 if TYPE_CHECKING:  # the filter's solver loads only for experiments with a safety section
+    from deformbench.control.barrier import BarrierFilter
     from deformbench.control.safety import Intervention, SafetyFilter
 
 __all__ = ["POSITION_BOUND", "Command", "Environment"]
@@ -109,11 +111,13 @@ class Environment(dm_env.Environment):
             robot); None: none.
         default_policy: what :meth:`default_policy` returns (the experiment's own law).
         safety: a :class:`~deformbench.control.safety.SafetyFilter` every command passes
-            through, fed the measured positions (None: commands go as they are).
+            through, fed the measured positions, or for a plant that takes accelerations a
+            :class:`~deformbench.control.barrier.BarrierFilter`, fed the plant's velocities and
+            the time too (its ``input`` must be the plant's, else ValueError; None: commands go
+            as they are).
 
     A plant whose ``input`` is "acceleration" takes (N, d) accelerations as its action; it
-    takes no speed limit, safety filter, actuation noise nor bias (ValueError): they act on
-    velocities.
+    takes no speed limit, actuation noise nor bias (ValueError): they act on velocities.
 
     Attributes:
         diverged: the :class:`~deformbench.errors.Diverged` that ended the episode, or None.
@@ -123,7 +127,7 @@ class Environment(dm_env.Environment):
     def __init__(self, plant, task: Task, *, control_every: int, steps: int, noise: Noise | None = None,
                  seed: int | np.random.SeedSequence | np.random.Generator = 0, observations=None,
                  max_speed: float | Sequence[float] | None = None, default_policy=None,
-                 safety: SafetyFilter | None = None):
+                 safety: SafetyFilter | BarrierFilter | None = None):
         if int(control_every) != control_every or control_every < 1:
             raise ValueError(f"control_every must be an integer >= 1, got {control_every!r}")
         if int(steps) != steps or steps < 0:
@@ -134,10 +138,14 @@ class Environment(dm_env.Environment):
         self.N, self.dim = plant.positions().shape
         #: what an action holds: "velocity" (m/s) or "acceleration" (m/s^2), as the plant takes
         self.input = getattr(plant, "input", "velocity")
-        if self.input == "acceleration" and (max_speed is not None or safety is not None or self.noise.actuation_std > 0
+        if self.input == "acceleration" and (max_speed is not None or self.noise.actuation_std > 0
                                              or self.noise.bias_robot is not None):
-            raise ValueError("this plant takes accelerations: a speed limit, a safety filter, actuation noise and a "
-                             "bias act on velocity commands; bound the accelerations with the plant's max_accel")
+            raise ValueError("this plant takes accelerations: a speed limit, actuation noise and a bias act on "
+                             "velocity commands; bound the accelerations with the plant's max_accel")
+        if safety is not None and safety.input != self.input:
+            raise ValueError(f"this plant takes {self.input} commands and the safety filter filters "
+                             f"{safety.input} ones: give a "
+                             f"{'BarrierFilter' if self.input == 'acceleration' else 'SafetyFilter'}")
         self.noise.validate(self.N, self.dim)
         # gripper turn rates: about z in the plane, angular velocity vectors (world frame) in 3D
         self._turn_shape = (self.N,) if self.dim == 2 else (self.N, 3)
@@ -280,11 +288,18 @@ class Environment(dm_env.Environment):
             problem, v = None, self._saturate(v)
         safety = None
         if self.safety is not None:  # (a non-finite command comes back as the stop, status fallback)
-            v, safety = self.safety(self._measured, v), self.safety.last
+            v, safety = self._filter(v), self.safety.last
         for part in (v, omega):
             if part is not None:
                 part.setflags(write=False)
         return Command(v, omega, safety), problem
+
+    def _filter(self, v: np.ndarray) -> np.ndarray:
+        """The safety filter's command for ``v``, (N, d), at the measured positions (and, for
+        accelerations, the plant's velocities and the time: moving obstacles)."""
+        if self.input == "acceleration":
+            return self.safety(self._measured, v, velocity=self.plant.velocity.copy(), t=self.t)
+        return self.safety(self._measured, v)
 
     def _parts(self, action) -> tuple[np.ndarray, np.ndarray | None]:
         """The velocities (N, d) and turn rates (or None) of ``action``, validated: new float64

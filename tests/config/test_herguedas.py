@@ -7,7 +7,9 @@ import copy
 
 import pytest
 
-from deformbench import config
+from deformbench import config, env
+from deformbench.control.barrier import BarrierFilter
+from deformbench.env.build import build_safety
 from tests.support import invalid
 
 SQUARE = [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]
@@ -72,7 +74,6 @@ def test_robots_that_take_velocity_commands_areinvalid(team_dynamics, key, model
     ("controller", {"gain": 2.0}, "controller.gain", "the herguedas law sets its gains per term"),
     ("team", {"max_speed": 1.0}, "team.max_speed",
      "a speed limit bounds velocity commands (bound the accelerations with team.dynamics.max_accel)"),
-    ("safety", {"min_distance": 0.1}, "safety", "the safety filter filters velocity commands"),
     ("noise", {"actuation_std": 0.1}, "noise.actuation_std", "actuation noise perturbs velocity commands"),
     ("noise", {"bias": {"robot": 0, "velocity": [0.1, 0.0]}}, "noise.bias", "a bias is a velocity error"),
 ])
@@ -129,3 +130,43 @@ def test_the_herguedas_strategy_needs_its_law_and_the_law_its_strategy():
         "(laws that have it: herguedas)")
     assert invalid(_with() | {"phases": [{"strategy": "standard"}]}).startswith(
         "<config>: phases[0].strategy: strategy 'standard' is not available with controller.law 'herguedas'")
+
+
+def test_a_safety_section_builds_the_barrier_filter_with_the_world_and_the_team_radius():
+    raw = _with(safety={"min_distance": 0.5, "max_distance": 5.0, "barrier_gain": 2.0},
+                world={"obstacles": [{"shape": "circle", "center": [5.0, 5.0], "radius": 0.5}]})
+    raw["team"]["radius"] = 0.175
+    cfg = config.validate(raw)
+    f = build_safety(cfg)
+    assert type(f) is BarrierFilter and f.input == "acceleration" and env.environment(cfg).safety.input == "acceleration"
+    assert (f.min_distance, f.clearance, f.gain, f.stretch_gain, f.period) == (0.5, 0.175, 2.0, 1.0, 0.01)
+    assert f.alpha.tolist() == [5.0] * 4 and len(f.world.obstacles) == 1
+    assert cfg.safety_clearance == 0.175
+    raw["safety"]["clearance"] = 0.3
+    assert build_safety(config.validate(raw)).clearance == 0.3
+
+
+@pytest.mark.parametrize("key, value", [("max_speed", 1.0), ("rate", 0.5)])
+def test_the_velocity_filters_keys_are_refused_under_an_acceleration_law(key, value):
+    assert invalid(_with(safety={"min_distance": 0.5, key: value})) == (
+        f"<config>: safety.{key}: safety.{key} is a key of the velocity filter, and controller.law herguedas "
+        "outputs accelerations, filtered by braking-distance barriers (docs/safety.md): remove it")
+
+
+@pytest.mark.parametrize("key", ["barrier_gain", "stretch_gain"])
+def test_the_barriers_gains_are_refused_under_a_velocity_law(key):
+    raw = _with(safety={"min_distance": 0.5, key: 2.0}, controller={"law": "deformation"},
+                phases=[{"strategy": "standard"}])
+    raw["team"]["dynamics"]["velocity_gain"] = 50.0
+    assert invalid(raw) == (
+        f"<config>: safety.{key}: safety.{key} is a key of the acceleration filter, and controller.law deformation "
+        "outputs velocity commands (its filter is the velocity one, docs/safety.md): remove it")
+
+
+def test_the_barriers_need_max_accel():
+    raw = _with(safety={"min_distance": 0.5})
+    del raw["team"]["dynamics"]["max_accel"]
+    assert invalid(raw) == (
+        "<config>: team.dynamics.max_accel: the braking-distance barriers brake at each robot's largest "
+        "acceleration, and controller.law herguedas outputs accelerations with none set: give "
+        "team.dynamics.max_accel (m/s^2)")

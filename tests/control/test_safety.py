@@ -114,7 +114,7 @@ def test_bounds_that_cannot_hold_are_reported_not_ignored(tmp_path):
 
 
 @pytest.mark.parametrize("safety, fragment", [
-    ("{}", "safety: the safety section bounds nothing: give min_distance, max_distance or max_speed"),
+    ("{}", "safety: the safety section bounds nothing: give min_distance, max_distance, max_speed or clearance"),
     ("{min_distance: 1.0, max_distance: 0.5}", "safety.min_distance: min_distance 1 m is not below max_distance 0.5 m"),
     ("{min_distance: 0.5, max_distance: 0.6}", "safety: the desired shape's distances span a ratio of 1.41"),
     ("{max_distance: object}", "safety.max_distance: point robots hold no object: give max_distance in metres"),

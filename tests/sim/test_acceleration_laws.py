@@ -105,8 +105,8 @@ def test_an_acceleration_environment_refuses_velocity_options():
     cfg = config.validate(_raw())
     parts = dict(plant=env.build_plant(cfg), task=env.build_task(cfg), control_every=1, steps=10)
     for extra in ({"max_speed": 1.0}, {"noise": env.build_noise(cfg).__class__(actuation_std=0.1)}):
-        with pytest.raises(ValueError, match="this plant takes accelerations: a speed limit, a safety filter, "
-                                             "actuation noise and a bias act on velocity commands"):
+        with pytest.raises(ValueError, match="this plant takes accelerations: a speed limit, actuation noise and a "
+                                             "bias act on velocity commands"):
             env.Environment(**parts, **extra)
 
 

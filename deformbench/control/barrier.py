@@ -1,0 +1,321 @@
+"""A safety filter for double integrators: the smallest change of an acceleration command that
+keeps the team's braking-distance barriers (Herguedas, Aranda, Lopez-Nicolas, Sagues, Mezouar,
+ICRA 2022, Sec. IV; "eq." below is that paper's) non-negative.
+
+The robots are double integrators, dP/dt = V, dV/dt = U (eq. 1). For positions P, velocities
+V, (N, 2), and a nominal command U_nom, (N, 2), the filter solves (eq. 35)
+
+    min_U sum_i |U_i - U_nom,i|^2  s.t.  |U_i| <= alpha_i  and, for every barrier h_k,
+                                         dh_k/dt + gamma_k h_k >= 0  (eq. 28, eps(h) = gamma h).
+
+The acceleration bound is the Euclidean norm |U_i|_2 (a second-order cone), not the paper's
+|U_i|_inf: the plant clips each robot's acceleration to that norm (team.dynamics.max_accel,
+direction kept), so a command within an inf-norm box could still be clipped and leave the
+barrier's guarantee. Braking at alpha_i along any direction is within either bound.
+
+**The barriers.** Each is a distance d between robot i and something j (another robot, an
+obstacle's surface, a side of the bounds), with n = grad_p d the unit direction of growing
+distance, w the relative velocity of i with respect to j and rho = n . w the rate of d (the
+normal component of the relative velocity, eq. 25):
+
+- minimum distance (eq. 27):  h = 2 a (d - D) - rho_c^2,  a = alpha_i + alpha_j (alpha_j = 0
+  for an obstacle or a side), D the least distance, rho_c = min(rho - T a, 0);
+- maximum distance (eq. 33):  h = 2 a (D - d) - rho_c^2, rho_c = max(rho + T a, 0), for pairs of
+  robots, D their largest distance.
+
+rho_c is the closing speed the pair may reach within one control period T of full acceleration
+(rho +- T a), where eq. 27 squares rho itself. Two reasons, both measured:
+
+- eq. 27's derivation (eqs. 24-26: the distance covered while braking at a until rho = 0) holds
+  for a closing pair; with rho squared, a robot leaving an obstacle fast along a tangent counts
+  as unsafe (its rho grows by kappa |w_t|^2, below, which can pass alpha_i, and no bounded
+  acceleration keeps h from falling: the program was infeasible with every h >= 2);
+- the condition below holds at the start of each period, for a command held over it. With
+  rho_c = min(rho, 0), a pair at rest at the bound has no row at all (rho_c = 0), one period of
+  the law's full closing acceleration takes it past the bound, and the pair chatters in (h fell
+  to -0.6 for two robots meeting head on at dt = 0.01 s). One period ahead, such a pair's row
+  already bounds its closing acceleration. The cost is a margin of at most T^2 a / 2 (0.5 mm at
+  T = 0.01 s, a = 10 m/s^2) at rest; h >= 0 still means d >= D (eq. 27's safe set or smaller).
+
+rho_c is a C^1 function of the state (its square is), and full braking (n . U_ij = a) keeps a
+closing pair's h growing: dh/dt = 2 a (rho - rho_c) = 2 T a^2 > 0.
+
+- robot-robot: d = |P_ij|, P_ij = P_i - P_j, n = P_ij / |P_ij|, w = V_i - V_j; D = D_min
+  (``min_distance``) or D_max,ij (``max_distance``);
+- robot-obstacle: d the signed distance of P_i from the obstacle's surface
+  (:meth:`deformbench.world.Obstacle.normal`), w = V_i - (the obstacle's velocity), D the
+  clearance (``clearance``);
+- robot-side: each side of the bounds a wall, d the distance of P_i inside it (n the inward
+  normal), w = V_i, D the clearance.
+
+**dh/dt, exactly.** The signed distance's Hessian is kappa (I - n n^T) (kappa = 1 / |P_ij| for a
+pair of robots, 1 / |P_i - c| for a circle of centre c, 1 / |P_i - corner| in a box's corner
+region, 0 beside a box's side and for a wall), and obstacles translate at piecewise-constant
+velocities (their acceleration 0, as W_j = 0 in eq. 23), so with U_ij = U_i - U_j (U_i alone
+for an obstacle or a side) and w_t the tangential part of w:
+
+    dd/dt = rho,
+    drho/dt = (dn/dt) . w + n . dw/dt = kappa (|w|^2 - rho^2) + n . U_ij = kappa |w_t|^2 + n . U_ij,
+    dh/dt = 2 s a rho - 2 rho_c drho/dt,     s = +1 (minimum), -1 (maximum)
+
+(d(rho_c^2)/dt = 2 rho_c drho/dt, rho_c being rho -+ T a or 0). The condition dh/dt + gamma h >= 0 is
+then one linear row in U (eqs. 29, 34, 36-39, here with the tangential term that eq. 29 leaves
+out):
+
+    2 rho_c n . U_ij <= 2 s a rho - 2 rho_c kappa |w_t|^2 + gamma h.
+
+A pair that cannot close within a period has rho_c = 0: its row bounds nothing while h >= 0.
+gamma is ``gain`` for the minimum-distance barriers (the paper: eps = 3 h) and ``stretch_gain``
+for the maximum ones (eps' = h'). Coincident robots (|P_ij| below
+:data:`~deformbench.control.safety.COINCIDENT` D) take the fixed direction of the velocity
+filter's coincident pairs (:class:`~deformbench.control.safety.SafetyFilter`) with kappa = 0.
+
+**What is reported** (:class:`~deformbench.control.safety.Intervention`, as the velocity
+filter does; ``change`` and the slack in m/s^2 and barrier units):
+
+- ``ok``: U_nom meets every row and bound already and passes unchanged, bit for bit;
+- ``active``: the program's solution, every barrier row and bound met (to 1e-10);
+- ``relaxed``: some h < 0 at the measured state, or the program infeasible (the acceleration
+  bounds cannot meet every row at once): the least-violation program (an L1 slack on every
+  barrier row, the bounds kept, :func:`~deformbench.control.safety.relax`), its total slack > 0
+  (U_nom itself, slack 0, when it already meets every row);
+- ``fallback``: P, V or U_nom not finite, or the solver failed: every robot brakes, U_i =
+  -V_i / max(T, |V_i| / alpha_i) (full braking, or the stop within the period T), slack inf (not
+  known to keep every barrier); zeros when V is not finite.
+"""
+
+from __future__ import annotations
+
+import math
+
+import clarabel
+import numpy as np
+from scipy import sparse
+
+from deformbench.control.base import per_robot
+from deformbench.control.safety import COINCIDENT, Intervention, SafetyStatus, _solve, _solver_settings, relax
+from deformbench.world import World
+
+__all__ = ["Barriers", "BarrierFilter"]
+
+
+class Barriers:
+    """The braking-distance barriers of one state: row k is 2 rho_c,k n_k . U_ij <= b_k.
+
+    Attributes:
+        h: (K,) the barriers' values at the state.
+        i, j: (K,) robot i of each barrier, and robot j (-1: an obstacle or a side).
+        coef: (K, 2) 2 rho_c n, the coefficient of U_i (of -U_j).
+        b: (K,) the right-hand side 2 s a rho - 2 rho_c kappa |w_t|^2 + gamma h.
+    """
+
+    def __init__(self, h, i, j, coef, b):
+        self.h, self.i, self.j, self.coef, self.b = h, i, j, coef, b
+
+    def lhs(self, U: np.ndarray) -> np.ndarray:
+        """(K,) 2 rho_c n . U_ij for accelerations U, (N, 2)."""
+        Uij = U[self.i] - np.where(self.j[:, None] >= 0, U[self.j], 0.0)
+        return np.einsum("kc,kc->k", self.coef, Uij)
+
+
+def _barrier(d, n, kappa, w, a, D, gain, sign, period):
+    """(h, coef, b) of the barriers of distances d (K,), directions n (K, 2), curvatures kappa
+    (K,), relative velocities w (K, 2), braking a (K,), bounds D (K,), for a minimum (sign +1:
+    h = 2 a (d - D) - rho_c^2) or a maximum (sign -1: h = 2 a (D - d) - rho_c^2), rho_c the
+    closing speed one control period T ahead (the module's docstring)."""
+    rho = np.einsum("kc,kc->k", n, w)
+    ahead = rho - sign * period * a
+    closing = np.where(sign * ahead < 0.0, ahead, 0.0)
+    h = 2.0 * a * sign * (d - D) - closing * closing
+    tangential = kappa * (np.einsum("kc,kc->k", w, w) - rho * rho)
+    return h, 2.0 * closing[:, None] * n, 2.0 * (sign * a * rho - closing * tangential) + gain * h
+
+
+def _cones(rows: int, n: int) -> list:
+    """The program's cones: ``rows`` barrier rows (non-negative), then (alpha_i, U_i) per robot."""
+    return [clarabel.NonnegativeConeT(rows), *(clarabel.SecondOrderConeT(3) for _ in range(n))]
+
+
+class BarrierFilter:
+    """Braking-distance barriers (the module's docstring) on the accelerations of N planar double
+    integrators.
+
+    Args:
+        n: number of robots N.
+        period: the control period T the command is held for, s (the fallback's stop).
+        max_accel: alpha_i, m/s^2: one for every robot, or N.
+        min_distance: D_min between every pair of robots, m (None: no robot-robot barrier).
+        max_distance: D_max,ij, m: a number for every pair, or an (N, N) symmetric array (inf: no
+            bound on that pair); None: none.
+        world: the obstacles and bounds (None: none).
+        clearance: D of the robot-obstacle and robot-side barriers, m (>= 0, given with a world).
+        gain: gamma of the minimum-distance barriers, 1/s (> 0).
+        stretch_gain: gamma of the maximum-distance barriers, 1/s (> 0).
+
+    Call ``U = filter(P, U_nom, velocity=V, t=t)`` with (N, 2) arrays and the time t, s (moving
+    obstacles); :attr:`last` is the :class:`~deformbench.control.safety.Intervention` of that
+    call and :attr:`barriers` its :class:`Barriers`.
+    """
+
+    #: What the filter filters: accelerations (the environment passes it the velocities).
+    input = "acceleration"
+
+    def __init__(self, n: int, *, period: float, max_accel, min_distance: float | None = None, max_distance=None,
+                 world: World | None = None, clearance: float | None = None, gain: float = 3.0,
+                 stretch_gain: float = 1.0):
+        if not (math.isfinite(period) and period > 0):
+            raise ValueError(f"period must be a positive number of seconds, got {period!r}")
+        for name, value in (("gain", gain), ("stretch_gain", stretch_gain)):
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number (1/s), got {value!r}")
+        if min_distance is not None and not (math.isfinite(min_distance) and min_distance > 0):
+            raise ValueError(f"min_distance must be a positive number or None, got {min_distance!r}")
+        has_world = world is not None and (world.obstacles or world.bounds is not None)
+        if has_world and not (clearance is not None and math.isfinite(clearance) and clearance >= 0):
+            raise ValueError(f"a world's barriers need a clearance >= 0, m, got {clearance!r}")
+        self.n, self.period, self.dim = n, float(period), 2
+        self.alpha = np.broadcast_to(per_robot(max_accel, n, "max_accel"), (n, 1)).reshape(n).astype(float)
+        self.min_distance, self.world, self.clearance = min_distance, world if has_world else None, clearance
+        self.gain, self.stretch_gain = float(gain), float(stretch_gain)
+        i, j = np.triu_indices(n, 1)
+        self._pairs = (i, j)
+        vertex = 2.0 * np.pi * np.arange(n) / n
+        p = np.column_stack([np.cos(vertex), np.sin(vertex)])
+        apart = p[i] - p[j]
+        self._apart = apart / np.linalg.norm(apart, axis=1, keepdims=True)  # (P, 2) e_ij
+        D = None if max_distance is None else np.broadcast_to(np.asarray(max_distance, dtype=float), (n, n))
+        if D is not None and (np.any(D[i, j] <= 0) or np.any(np.isnan(D))):
+            raise ValueError("max_distance must be positive (inf: no bound on a pair)")
+        bounded = np.zeros(len(i), bool) if D is None else np.isfinite(D[i, j])
+        self._far = (np.flatnonzero(bounded), None if D is None else D[i, j][bounded])
+        self._settings = _solver_settings()
+        self.last = Intervention(0.0, 0.0)
+        self.barriers: Barriers | None = None
+        self._structure()
+
+    def _structure(self) -> None:
+        """The program's fixed parts: its rows' sparsity (every barrier's robots are fixed; only
+        the coefficients change), the cost's identity and the cones."""
+        n = self.n
+        zero = np.zeros((n, 2))
+        bars = self.evaluate(zero + np.arange(n)[:, None], zero)  # any finite state: the robots of each row
+        K, pair = len(bars.h), bars.j >= 0
+        rows = np.concatenate([np.repeat(np.arange(K), 2), np.repeat(np.flatnonzero(pair), 2),
+                               K + np.arange(3 * n).reshape(n, 3)[:, 1:].reshape(-1)])
+        cols = np.concatenate([(2 * bars.i[:, None] + np.arange(2)).reshape(-1),
+                               (2 * bars.j[pair][:, None] + np.arange(2)).reshape(-1), np.arange(2 * n)])
+        order = sparse.csc_matrix((np.arange(1.0, len(rows) + 1.0), (rows, cols)), shape=(K + 3 * n, 2 * n))
+        order.sort_indices()
+        self._csc = (order.indices, order.indptr, order.shape, order.data.astype(np.intp) - 1, pair)
+        self._cost = sparse.identity(2 * n, format="csc")
+        self._cones = _cones(K, n)
+        self._bound_b = np.column_stack([self.alpha, np.zeros((n, 2))]).reshape(-1)
+
+    def __getstate__(self) -> dict:
+        """Everything but the solver's settings and cones (clarabel objects that do not pickle:
+        rebuilt by ``__setstate__``)."""
+        state = self.__dict__.copy()
+        del state["_settings"], state["_cones"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._settings = _solver_settings()
+        self._cones = _cones(len(self._csc[4]), self.n)
+
+    # ----------------------------------------------------------------- barriers
+    def evaluate(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> Barriers:
+        """Every barrier at positions q and velocities v, (N, 2), at the time t, s."""
+        parts = [part for part in (self._robots(q, v), self._obstacles(q, v, t), self._sides(q, v)) if part]
+        return Barriers(*(np.concatenate([p[k] for p in parts]) for k in range(5))) if parts else \
+            Barriers(np.zeros(0), np.zeros(0, int), np.zeros(0, int), np.zeros((0, 2)), np.zeros(0))
+
+    def _robots(self, q, v):
+        """(h, i, j, coef, b) of the robot-robot barriers (minimum over every pair, maximum over
+        the bounded ones), or None without either."""
+        i, j = self._pairs
+        far, D_max = self._far
+        if self.min_distance is None and not len(far):
+            return None
+        qij, w = q[i] - q[j], v[i] - v[j]
+        d = np.sqrt(np.einsum("pc,pc->p", qij, qij))
+        close = d < COINCIDENT * (self.min_distance or 1.0)
+        n = np.where(close[:, None], self._apart, qij / np.where(close, 1.0, d)[:, None])
+        kappa = np.where(close, 0.0, 1.0 / np.where(close, 1.0, d))
+        a = self.alpha[i] + self.alpha[j]
+        out = []
+        if self.min_distance is not None:
+            out.append((i, j, *_barrier(d, n, kappa, w, a, self.min_distance, self.gain, 1.0, self.period)))
+        if len(far):
+            out.append((i[far], j[far], *_barrier(d[far], n[far], kappa[far], w[far], a[far], D_max,
+                                                   self.stretch_gain, -1.0, self.period)))
+        return tuple(np.concatenate([o[k] for o in out]) for k in (2, 0, 1, 3, 4))
+
+    def _obstacles(self, q, v, t):
+        """(h, i, j, coef, b) of the robot-obstacle barriers (alpha_j = 0), or None."""
+        if self.world is None or not self.world.obstacles:
+            return None
+        out = []
+        for o in self.world.obstacles:
+            d = o.signed_distance(q, t)
+            n, kappa = o.normal(q, t)
+            h, coef, b = _barrier(d, n, kappa, v - o.motion.velocity_at(t), self.alpha, self.clearance, self.gain, 1.0, self.period)
+            out.append((h, np.arange(self.n), np.full(self.n, -1), coef, b))
+        return tuple(np.concatenate([o[k] for o in out]) for k in range(5))
+
+    def _sides(self, q, v):
+        """(h, i, j, coef, b) of the robot-side barriers, each side of the bounds a wall, or None."""
+        bounds = None if self.world is None else self.world.bounds
+        if bounds is None:
+            return None
+        eye = np.eye(2)
+        d = np.concatenate([q - bounds.lo, bounds.hi - q], axis=1).T.reshape(-1)  # (4 N,) side by side
+        n = np.repeat(np.concatenate([eye, -eye]), self.n, axis=0)
+        robot = np.tile(np.arange(self.n), 4)
+        h, coef, b = _barrier(d, n, np.zeros(4 * self.n), v[robot], self.alpha[robot], self.clearance, self.gain, 1.0, self.period)
+        return h, robot, np.full(4 * self.n, -1), coef, b
+
+    # ----------------------------------------------------------------- filter
+    def __call__(self, q: np.ndarray, u_nom: np.ndarray, *, velocity: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """The safe accelerations, (N, 2), closest to u_nom, (N, 2), for measured positions q and
+        velocities ``velocity``, (N, 2), at the time t, s; :attr:`last` says how."""
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(velocity)) and np.all(np.isfinite(u_nom))):
+            return self._brake(velocity, u_nom)
+        bars = self.barriers = self.evaluate(q, velocity, t)
+        inside = bool(np.all(bars.h >= 0.0))
+        if np.all(bars.lhs(u_nom) <= bars.b) and np.all(np.einsum("ic,ic->i", u_nom, u_nom) <= self.alpha**2):
+            self.last = Intervention(0.0, 0.0, SafetyStatus.OK if inside else SafetyStatus.RELAXED)
+            return u_nom
+        A, b, cones = self._program(bars)
+        x0 = u_nom.reshape(-1)
+        x = _solve(self._cost, -x0, A, b, cones, self._settings) if inside else None
+        slack, status = 0.0, SafetyStatus.ACTIVE
+        if x is None:
+            relaxed = relax(x0, A, b, cones, np.arange(len(bars.h)), self._settings)
+            if relaxed is None:
+                return self._brake(velocity, u_nom)
+            (x, slack), status = relaxed, SafetyStatus.RELAXED
+        u = x.reshape(q.shape)  # each robot's bound exactly, whatever the tolerance (the plant clips above it)
+        u = u * np.minimum(1.0, self.alpha / np.maximum(np.sqrt(np.einsum("ic,ic->i", u, u)), 1e-300))[:, None]
+        self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack, status)
+        return u
+
+    def _program(self, bars: Barriers):
+        """A (sparse), b and the cones of A U + s = b: the barrier rows (non-negative cone), then
+        (alpha_i, U_i) in a second-order cone per robot."""
+        indices, indptr, shape, order, pair = self._csc
+        values = np.concatenate([bars.coef.reshape(-1), -bars.coef[pair].reshape(-1), np.full(2 * self.n, -1.0)])
+        A = sparse.csc_matrix((values[order], indices, indptr), shape=shape)
+        return A, np.concatenate([bars.b, self._bound_b]), self._cones
+
+    def _brake(self, v: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
+        """The fallback, (N, 2): every robot brakes, -v_i / max(T, |v_i| / alpha_i) (zeros for a
+        non-finite v); slack inf, change max_i |U_i - U_nom,i| (inf for a non-finite U_nom)."""
+        if np.all(np.isfinite(v)):
+            speed = np.sqrt(np.einsum("ic,ic->i", v, v))
+            u = -v / np.maximum(self.period, speed / self.alpha)[:, None]
+        else:
+            u = np.zeros(v.shape)
+        change = float(np.max(np.linalg.norm(u - u_nom, axis=1))) if np.all(np.isfinite(u_nom)) else math.inf
+        self.last = Intervention(change, math.inf, SafetyStatus.FALLBACK)
+        return u
