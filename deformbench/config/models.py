@@ -816,7 +816,8 @@ class NoiseSection(Section):
     measurement_std: Annotated[_between(0.0, 10.0), Field(
         description="std of Gaussian noise on every measured coordinate, m")] = 0.0
     actuation_std: Annotated[_between(0.0, 10.0), Field(
-        description="std of Gaussian noise on every commanded velocity coordinate, m/s")] = 0.0
+        description=("std of Gaussian noise on every commanded velocity coordinate, m/s (on every "
+                     "acceleration coordinate, m/s^2, under a law that outputs accelerations)"))] = 0.0
     bias: Annotated[Bias | None, Field(description="systematic velocity error of one robot")] = None
 
 
@@ -1439,8 +1440,9 @@ class Config(Section):
 
     def _check_accelerations(self, law: laws.Law) -> None:
         """Refuse what cannot take a law's accelerations: robots other than double integrators,
-        and the options that act on velocity commands (the shared gain, a speed limit, actuation
-        noise and bias; the safety filter's velocity keys: :meth:`_check_safety`)."""
+        and the options that act on velocity commands (the shared gain, a speed limit and a bias;
+        the safety filter's velocity keys: :meth:`_check_safety`). Actuation noise perturbs the
+        accelerations."""
         if self.team.model != "double_integrator":
             raise fail(f"controller.law {law.name} outputs accelerations, which drive double integrators: set "
                        f"team.dynamics: {{model: double_integrator}} under simulator: kinematic (a "
@@ -1452,7 +1454,6 @@ class Config(Section):
              "a speed limit bounds velocity commands (bound the accelerations with team.dynamics.max_accel)"),
             (self.team.dynamics.velocity_gain is not None, ("team", "dynamics", "velocity_gain"),
              "nothing is tracked: the accelerations drive the robots directly"),
-            (self.noise.actuation_std > 0.0, ("noise", "actuation_std"), "actuation noise perturbs velocity commands"),
             (self.noise.bias is not None, ("noise", "bias"), "a bias is a velocity error"),
         ]
         for given, at, why in refused:

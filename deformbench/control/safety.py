@@ -8,13 +8,24 @@ the filter returns the u closest to u_nom (least squares) under
   control, Herguedas et al., ICRA 2022):  2 q_ij . (u_i - u_j) >= -(rate / T) h_ij;
 - **maximum distance** D_ij per pair (so the object is never asked to stretch), exactly at the
   end of the period:  |q_ij + T (u_i - u_j)| <= D_ij;
-- **speed**  |u_i| <= v_max,i (one limit for every robot, or one per robot).
+- **speed**  |u_i| <= v_max,i (one limit for every robot, or one per robot);
+- **obstacles and bounds** (a :class:`~deformbench.world.World`): the signed distance d_io of
+  robot i from obstacle o's surface (:meth:`~deformbench.world.Obstacle.normal`: its gradient
+  n_io), and the distance of robot i inside each side of the bounds (n the inward normal), kept
+  at least the clearance D:  n_io . (u_i - v_o) >= -(rate / T) (d_io - D), v_o the obstacle's
+  velocity (0 for a side).
 
 Why these keep the bounds for the whole period, not only at its ends (robots move in straight
 lines under a held command): along q_ij + tau u_ij, h_ij = |q_ij|^2 - d_min^2 gains
 2 tau q_ij . u_ij + tau^2 |u_ij|^2 >= -tau (rate / T) h_ij, so h_ij(tau) >= (1 - rate tau / T)
 h_ij >= 0 for rate <= 1; and |q_ij + tau u_ij| is convex in tau, so it stays below D_ij inside
-the period when it does at both ends.
+the period when it does at both ends. The signed distance of a convex set (a circle, a box, a
+half-plane) is convex, so along the relative straight line it stays above its tangent,
+d_io + tau n_io . (u_i - v_o) >= (1 - rate tau / T) (d_io - D) + D >= D.
+
+A moving obstacle may make the stop u = 0 unsafe (it approaches a robot at rest faster than the
+barrier allows). The filter then solves the least-violation program below from the start; a
+command that meets every bound is reported ``active`` (its slack 0), as the program's answer.
 
 The program (a quadratic cost, linear and second-order-cone constraints) is solved by Clarabel
 (Goulart and Chen, 2024), an interior-point conic solver. Its solution meets the constraints to
@@ -58,6 +69,7 @@ import numpy as np
 from scipy import sparse
 
 from deformbench.control.base import per_robot
+from deformbench.world import World
 
 __all__ = ["COINCIDENT", "STATUS_CODES", "Intervention", "SafetyFilter", "SafetyStatus"]
 
@@ -67,6 +79,9 @@ _PENALTY = 1e6
 #: A pair closer than this share of d_min counts as coincident: its barrier gradient is taken
 #: along the pair's fixed direction (the module's docstring).
 COINCIDENT = 1e-6
+#: The least-violation program's total slack at or below which it met every bound (the solver's
+#: tolerance): a command for a state inside its bounds is then ``active``, its slack 0.
+_FEASIBLE = 1e-9
 #: Clarabel's statuses whose solution the filter uses (any other is a solver failure).
 _SOLVED = (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved)
 
@@ -121,9 +136,11 @@ class SafetyFilter:
             None: none.
         rate: the barrier's rate as a fraction of 1 / T, in (0, 1] (1: a pair may close all its
             remaining margin within one period).
+        world: planar obstacles and bounds to keep every robot ``clearance`` m off (None: none).
+        clearance: D, m, of the obstacle and side constraints (>= 0).
 
-    Call ``u = filter(q, u_nom)`` with (N, d) arrays; :attr:`last` is the
-    :class:`Intervention` of that call.
+    Call ``u = filter(q, u_nom, t=t)`` with (N, d) arrays and the time t, s (moving obstacles);
+    :attr:`last` is the :class:`Intervention` of that call.
     """
 
     #: What the filter filters: velocity commands (:class:`~deformbench.control.barrier.BarrierFilter`
@@ -131,14 +148,19 @@ class SafetyFilter:
     input = "velocity"
 
     def __init__(self, n: int, dim: int, *, period: float, min_distance: float | None = None,
-                 max_distance=None, max_speed: float | np.ndarray | None = None, rate: float = 0.5):
+                 max_distance=None, max_speed: float | np.ndarray | None = None, rate: float = 0.5,
+                 world: World | None = None, clearance: float = 0.0):
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"period must be a positive number of seconds, got {period!r}")
         if not (0.0 < rate <= 1.0):
             raise ValueError(f"rate must be in (0, 1], got {rate!r}")
         if min_distance is not None and not (math.isfinite(min_distance) and min_distance > 0):
             raise ValueError(f"min_distance must be a positive number or None, got {min_distance!r}")
+        if world is not None and (dim != 2 or not (math.isfinite(clearance) and clearance >= 0)):
+            raise ValueError(f"a world is planar and needs a clearance >= 0, m: got dim {dim}, clearance {clearance!r}")
         self.n, self.dim, self.period, self.rate = n, dim, float(period), float(rate)
+        has_world = world is not None and (world.obstacles or world.bounds is not None)
+        self.world, self.clearance = world if has_world else None, float(clearance)
         self.min_distance = min_distance
         self.max_speed = None if max_speed is None else per_robot(max_speed, n, "max_speed")
         #: (N,) v_max,i of every robot (None: no limit)
@@ -176,7 +198,26 @@ class SafetyFilter:
         close = np.einsum("pk,pk->p", qij, qij) < (COINCIDENT * self.min_distance) ** 2
         return np.where(close[:, None], self.min_distance * self._apart, qij)
 
-    def _program(self, q: np.ndarray):
+    def _world_rows(self, q: np.ndarray, t: float):
+        """(robot (R,), n (R, d), rhs (R,)) of the obstacle and side constraints n . u_robot >=
+        -rhs, rhs = (rate / T) (d - D) - n . v_o: each obstacle's, then each side's (the lower x,
+        y sides, then the upper)."""
+        robots, normals, rhs = [], [], []
+        k = self.rate / self.period
+        for o in self.world.obstacles:
+            n_io, _ = o.normal(q, t)
+            robots.append(np.arange(self.n))
+            normals.append(n_io)
+            rhs.append(k * (o.signed_distance(q, t) - self.clearance) - n_io @ o.motion.velocity_at(t))
+        bounds = self.world.bounds
+        if bounds is not None:
+            eye = np.eye(2)
+            robots.append(np.tile(np.arange(self.n), 4))
+            normals.append(np.repeat(np.concatenate([eye, -eye]), self.n, axis=0))
+            rhs.append(k * (np.concatenate([q - bounds.lo, bounds.hi - q], axis=1).T.reshape(-1) - self.clearance))
+        return np.concatenate(robots), np.concatenate(normals), np.concatenate(rhs)
+
+    def _program(self, q: np.ndarray, t: float):
         """The constraints A u + s = b, s in the cones, for u flattened to (N d,): (A dense,
         b, cones, rows of the distance constraints that may take a slack)."""
         n, d, T = self.n, self.dim, self.period
@@ -188,6 +229,12 @@ class SafetyFilter:
             b.append((self.rate / T) * (np.einsum("pk,pk->p", qij, qij) - self.min_distance**2))
             cones.append(clarabel.NonnegativeConeT(len(i)))
             soft.extend(range(len(i)))
+        if self.world is not None:  # -n_io . u_i <= (rate / T) (d_io - D) - n_io . v_o
+            robot, n_io, rhs = self._world_rows(q, t)
+            A.append(_pair_rows(n, d, robot, None, -n_io))
+            b.append(rhs)
+            cones.append(clarabel.NonnegativeConeT(len(robot)))
+            soft.extend(sum(len(x) for x in b[:-1]) + np.arange(len(robot)))
         i, j, D = self._far
         if len(i):  # (D_ij, q_ij + T u_ij) in a second-order cone per pair
             rows = np.zeros((len(i), d + 1, n * d))
@@ -207,45 +254,62 @@ class SafetyFilter:
         return np.concatenate(A), np.concatenate(b), cones, np.array(soft, dtype=int)
 
     # ----------------------------------------------------------------- filter
-    def __call__(self, q: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
-        """The safe command, (N, d), closest to u_nom, (N, d), for measured positions q, (N, d);
-        :attr:`last` says how (its status: the module's docstring)."""
+    def __call__(self, q: np.ndarray, u_nom: np.ndarray, *, t: float = 0.0) -> np.ndarray:
+        """The safe command, (N, d), closest to u_nom, (N, d), for measured positions q, (N, d),
+        at the time t, s (moving obstacles); :attr:`last` says how (its status: the module's
+        docstring)."""
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(u_nom))):
-            return self._stop(q, u_nom)
-        inside = self._within_bounds(q)
-        if self._inside(q, u_nom) >= 1.0:  # every constraint holds already: unchanged
+            return self._stop(q, u_nom, t)
+        inside = self._within_bounds(q, t)
+        if self._inside(q, u_nom, t) >= 1.0:  # every constraint holds already: unchanged
             self.last = Intervention(0.0, 0.0, SafetyStatus.OK if inside else SafetyStatus.RELAXED)
             return u_nom
-        A, b, cones, soft = self._program(q)
+        A, b, cones, soft = self._program(q, t)
         x0 = u_nom.reshape(-1)
-        if inside:  # u = 0 is feasible: the solver's answer, scaled inside exactly
+        if inside and self._stop_safe(q, t):  # u = 0 is feasible: the solver's answer, scaled inside exactly
             x = _solve(sparse.identity(x0.size, format="csc"), -x0, A, b, cones, self._settings)
             if x is None:
-                return self._stop(q, u_nom)
+                return self._stop(q, u_nom, t)
             u = x.reshape(q.shape)
-            u, slack, status = self._inside(q, u) * u, 0.0, SafetyStatus.ACTIVE
-        else:  # no command may meet every bound: the least violation
+            u, slack, status = self._inside(q, u, t) * u, 0.0, SafetyStatus.ACTIVE
+        else:  # no command may meet every bound (or a moving obstacle makes the stop unsafe): the least violation
             relaxed = relax(x0, A, b, cones, soft, self._settings)
             if relaxed is None:
-                return self._stop(q, u_nom)
+                return self._stop(q, u_nom, t)
             x, slack = relaxed
-            u, status = x.reshape(q.shape), SafetyStatus.RELAXED
+            u = x.reshape(q.shape)
+            status = SafetyStatus.RELAXED
+            if inside and slack <= _FEASIBLE:  # the stop was unsafe, not the state: every bound holds
+                slack, status = 0.0, SafetyStatus.ACTIVE
             if self._speed is not None:  # each robot's speed limit exactly, whatever the tolerance
                 speed = np.linalg.norm(u, axis=1)
                 u = u * np.minimum(1.0, self._speed / np.maximum(speed, 1e-300))[:, None]
         self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack, status)
         return u
 
-    def _stop(self, q: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
+    def _stop(self, q: np.ndarray, u_nom: np.ndarray, t: float) -> np.ndarray:
         """The fallback: u = 0, (N, d). Its slack is 0 when the stop keeps every bound (finite q
-        within them), inf otherwise; its change max_i |u_nom,i| (inf for a non-finite u_nom)."""
-        kept = bool(np.all(np.isfinite(q))) and self._within_bounds(q)
+        within them, no obstacle approaching too fast), inf otherwise; its change max_i |u_nom,i|
+        (inf for a non-finite u_nom)."""
+        kept = bool(np.all(np.isfinite(q))) and self._within_bounds(q, t) and self._stop_safe(q, t)
         change = float(np.max(np.linalg.norm(u_nom, axis=1))) if np.all(np.isfinite(u_nom)) else math.inf
         self.last = Intervention(change, 0.0 if kept else math.inf, SafetyStatus.FALLBACK)
         return np.zeros(q.shape)
 
-    def _within_bounds(self, q: np.ndarray) -> bool:
-        """Whether the positions q meet the distance bounds (so u = 0 is a safe command)."""
+    def _stop_safe(self, q: np.ndarray, t: float) -> bool:
+        """Whether u = 0 meets the obstacle rows at the time t (a moving obstacle may approach a
+        robot at rest faster than the barrier allows); True without a world."""
+        return self.world is None or bool(np.all(self._world_rows(q, t)[2] >= 0.0))
+
+    def _within_bounds(self, q: np.ndarray, t: float) -> bool:
+        """Whether the positions q meet the distance bounds (the pairs', the obstacles' and the
+        sides' at the time t)."""
+        if self.world is not None:
+            d = [o.signed_distance(q, t) for o in self.world.obstacles]
+            if self.world.bounds is not None:
+                d.append(np.concatenate([q - self.world.bounds.lo, self.world.bounds.hi - q]).reshape(-1))
+            if np.any(np.concatenate(d) < self.clearance):
+                return False
         if self.min_distance is not None:
             i, j = self._pairs
             if np.any(np.einsum("pk,pk->p", q[i] - q[j], q[i] - q[j]) < self.min_distance**2):
@@ -253,10 +317,18 @@ class SafetyFilter:
         i, j, D = self._far
         return not len(i) or bool(np.all(np.einsum("pk,pk->p", q[i] - q[j], q[i] - q[j]) <= D * D))
 
-    def _inside(self, q: np.ndarray, u: np.ndarray) -> float:
+    def _inside(self, q: np.ndarray, u: np.ndarray, t: float) -> float:
         """The largest lambda in [0, 1] for which lambda u meets every constraint exactly (0 when
-        the measured state itself is outside a bound)."""
+        the measured state itself is outside a bound, or the stop is not safe)."""
         T, best = self.period, 1.0
+        if self.world is not None:  # lambda (-n . u_robot) <= rhs
+            robot, n_io, rhs = self._world_rows(q, t)
+            lhs = -np.einsum("rk,rk->r", n_io, u[robot])
+            over = lhs > rhs
+            if np.any(over & (rhs < 0.0)):
+                return 0.0
+            if np.any(over):
+                best = min(best, float(np.min(np.where(over, rhs / np.where(over, lhs, 1.0), 1.0))))
         if self.min_distance is not None:
             i, j = self._pairs
             qij, uij = q[i] - q[j], u[i] - u[j]
@@ -320,10 +392,12 @@ def _solver_settings() -> clarabel.DefaultSettings:
     return settings
 
 
-def _pair_rows(n: int, d: int, i: np.ndarray, j: np.ndarray, coef: np.ndarray) -> np.ndarray:
-    """(len(i), n d) rows: row r holds coef[r] (d,) at robot i[r]'s block and -coef[r] at j[r]'s."""
+def _pair_rows(n: int, d: int, i: np.ndarray, j: np.ndarray | None, coef: np.ndarray) -> np.ndarray:
+    """(len(i), n d) rows: row r holds coef[r] (d,) at robot i[r]'s block and -coef[r] at j[r]'s
+    (j None: robot i's alone)."""
     rows = np.zeros((len(i), n, d))
     r = np.arange(len(i))
     rows[r, i] = coef
-    rows[r, j] = -coef
+    if j is not None:
+        rows[r, j] = -coef
     return rows.reshape(len(i), n * d)

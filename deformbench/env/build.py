@@ -81,7 +81,8 @@ def build_safety(config: Config):
     from deformbench.control.safety import SafetyFilter
 
     return SafetyFilter(config.N, config.dim, period=config.control_dt, min_distance=safety.min_distance,
-                        max_distance=config.max_distances(), rate=safety.rate,
+                        max_distance=config.max_distances(), rate=safety.rate, world=config.world_geometry,
+                        clearance=config.safety_clearance,
                         max_speed=safety.max_speed if safety.max_speed is not None else config.team.max_speed)
 
 

@@ -117,7 +117,8 @@ class Environment(dm_env.Environment):
             as they are).
 
     A plant whose ``input`` is "acceleration" takes (N, d) accelerations as its action; it
-    takes no speed limit, actuation noise nor bias (ValueError): they act on velocities.
+    takes no speed limit nor bias (ValueError): they act on velocities. Its actuation noise
+    perturbs the accelerations.
 
     Attributes:
         diverged: the :class:`~deformbench.errors.Diverged` that ended the episode, or None.
@@ -138,10 +139,9 @@ class Environment(dm_env.Environment):
         self.N, self.dim = plant.positions().shape
         #: what an action holds: "velocity" (m/s) or "acceleration" (m/s^2), as the plant takes
         self.input = getattr(plant, "input", "velocity")
-        if self.input == "acceleration" and (max_speed is not None or self.noise.actuation_std > 0
-                                             or self.noise.bias_robot is not None):
-            raise ValueError("this plant takes accelerations: a speed limit, actuation noise and a bias act on "
-                             "velocity commands; bound the accelerations with the plant's max_accel")
+        if self.input == "acceleration" and (max_speed is not None or self.noise.bias_robot is not None):
+            raise ValueError("this plant takes accelerations: a speed limit and a bias act on velocity commands; "
+                             "bound the accelerations with the plant's max_accel")
         if safety is not None and safety.input != self.input:
             raise ValueError(f"this plant takes {self.input} commands and the safety filter filters "
                              f"{safety.input} ones: give a "
@@ -295,11 +295,11 @@ class Environment(dm_env.Environment):
         return Command(v, omega, safety), problem
 
     def _filter(self, v: np.ndarray) -> np.ndarray:
-        """The safety filter's command for ``v``, (N, d), at the measured positions (and, for
-        accelerations, the plant's velocities and the time: moving obstacles)."""
+        """The safety filter's command for ``v``, (N, d), at the measured positions and the time
+        (moving obstacles), and for accelerations the plant's velocities."""
         if self.input == "acceleration":
             return self.safety(self._measured, v, velocity=self.plant.velocity.copy(), t=self.t)
-        return self.safety(self._measured, v)
+        return self.safety(self._measured, v, t=self.t)
 
     def _parts(self, action) -> tuple[np.ndarray, np.ndarray | None]:
         """The velocities (N, d) and turn rates (or None) of ``action``, validated: new float64

@@ -74,7 +74,6 @@ def test_robots_that_take_velocity_commands_areinvalid(team_dynamics, key, model
     ("controller", {"gain": 2.0}, "controller.gain", "the herguedas law sets its gains per term"),
     ("team", {"max_speed": 1.0}, "team.max_speed",
      "a speed limit bounds velocity commands (bound the accelerations with team.dynamics.max_accel)"),
-    ("noise", {"actuation_std": 0.1}, "noise.actuation_std", "actuation noise perturbs velocity commands"),
     ("noise", {"bias": {"robot": 0, "velocity": [0.1, 0.0]}}, "noise.bias", "a bias is a velocity error"),
 ])
 def test_options_that_act_on_velocity_commands_areinvalid(section, value, key, why):

@@ -178,8 +178,8 @@ def filter_calls(monkeypatch):
     seen: list[SafetyStatus] = []
     call = SafetyFilter.__call__
 
-    def logged(self, q, u_nom):
-        u = call(self, q, u_nom)
+    def logged(self, q, u_nom, **when):
+        u = call(self, q, u_nom, **when)
         seen.append(self.last.status)
         return u
 

@@ -104,10 +104,20 @@ def test_the_default_policy_passes_the_observed_velocity():
 def test_an_acceleration_environment_refuses_velocity_options():
     cfg = config.validate(_raw())
     parts = dict(plant=env.build_plant(cfg), task=env.build_task(cfg), control_every=1, steps=10)
-    for extra in ({"max_speed": 1.0}, {"noise": env.build_noise(cfg).__class__(actuation_std=0.1)}):
-        with pytest.raises(ValueError, match="this plant takes accelerations: a speed limit, actuation noise and a "
-                                             "bias act on velocity commands"):
+    for extra in ({"max_speed": 1.0}, {"noise": env.build_noise(cfg).__class__(bias_robot=0, bias_velocity=(0.1, 0.0))}):
+        with pytest.raises(ValueError, match="this plant takes accelerations: a speed limit and a bias act on "
+                                             "velocity commands"):
             env.Environment(**parts, **extra)
+
+
+def test_actuation_noise_perturbs_the_accelerations():
+    raw = _raw()
+    raw["noise"] = {"actuation_std": 0.25}
+    e = env.environment(config.validate(raw))
+    e.reset()
+    e.step(np.zeros((4, 2)))  # one step of dt = 0.01 s from rest: v = dt (0 + noise)
+    draw = np.random.default_rng(np.random.SeedSequence(0).spawn(2)[1]).normal(0.0, 0.25, (4, 2))
+    np.testing.assert_allclose(e.plant.velocity, 0.01 * draw, rtol=1e-12, atol=0)
 
 
 def test_a_copied_or_pickled_environment_steps_on_bit_for_bit():
