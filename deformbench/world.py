@@ -119,10 +119,11 @@ class Obstacle:
         outside = np.sqrt(np.sum(np.maximum(e, 0.0) ** 2, axis=-1))
         return outside + np.minimum(np.max(e, axis=-1), 0.0)
 
-    def normal(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """The gradient n (M, 2) of the signed distance at ``points`` (M, 2) at the time ``t``
-        (unit, pointing away from the obstacle) and its curvature kappa (M,), 1/m, such that the
-        signed distance's Hessian there is kappa (I - n n^T).
+    def normal(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The signed distance d (M,) of ``points`` (M, 2) at the time ``t`` (as
+        :meth:`signed_distance`), its gradient n (M, 2) there (unit, pointing away from the
+        obstacle) and its curvature kappa (M,), 1/m, such that its Hessian there is kappa
+        (I - n n^T).
 
         - circle: n = (p - c) / |p - c|, kappa = 1 / |p - c| (n = +x, kappa = 0 at the centre);
         - box, outside: n from the nearest point of the box to p; kappa = 1 / |p - corner| in a
@@ -134,7 +135,7 @@ class Obstacle:
             r = np.sqrt(np.sum(rel * rel, axis=-1))
             at_centre = r == 0.0
             n = np.where(at_centre[:, None], np.array([1.0, 0.0]), rel / np.where(at_centre, 1.0, r)[:, None])
-            return n, np.where(at_centre, 0.0, 1.0 / np.where(at_centre, 1.0, r))
+            return r - self.radius, n, np.where(at_centre, 0.0, 1.0 / np.where(at_centre, 1.0, r))
         c, s = np.cos(self.angle), np.sin(self.angle)
         local = np.stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]], axis=-1)
         side = np.where(local >= 0.0, 1.0, -1.0)
@@ -146,7 +147,8 @@ class Obstacle:
         n_local = side * np.where(outside[:, None], out / np.where(outside, far, 1.0)[:, None], nearest)
         corner = np.all(e > 0.0, axis=-1)
         kappa = np.where(corner, 1.0 / np.where(corner, far, 1.0), 0.0)
-        return np.stack([c * n_local[:, 0] - s * n_local[:, 1], s * n_local[:, 0] + c * n_local[:, 1]], axis=-1), kappa
+        d = far + np.minimum(np.max(e, axis=-1), 0.0)
+        return d, np.stack([c * n_local[:, 0] - s * n_local[:, 1], s * n_local[:, 0] + c * n_local[:, 1]], axis=-1), kappa
 
 
 @dataclass(frozen=True)

@@ -196,11 +196,12 @@ def _random_circle(rng) -> Obstacle:
 
 @pytest.mark.parametrize("seed", range(10))
 @pytest.mark.parametrize("make", [_random_box, _random_circle], ids=["box", "circle"])
-def test_normal_and_curvature_are_the_signed_distances_gradient_and_hessian(make, seed):
+def test_normal_gives_the_signed_distance_its_gradient_and_hessian(make, seed):
     rng = np.random.default_rng(700 + seed)
     o, t, h = make(rng), rng.uniform(0, 2), 1e-5
     p = o.motion.at(t) + rng.uniform(-3, 3, (200, 2))
-    n, kappa = o.normal(p, t)
+    d, n, kappa = o.normal(p, t)
+    assert np.array_equal(d, o.signed_distance(p, t))
     steps = h * np.eye(2)
     grad = np.stack([(o.signed_distance(p + e, t) - o.signed_distance(p - e, t)) / (2 * h) for e in steps], axis=-1)
     np.testing.assert_allclose(n, grad, rtol=0, atol=1e-6)
@@ -213,8 +214,8 @@ def test_normal_and_curvature_are_the_signed_distances_gradient_and_hessian(make
 
 
 def test_the_normal_at_a_circles_centre_is_x_with_no_curvature():
-    n, kappa = Obstacle(Motion.static([1.0, 2.0]), radius=0.5).normal(np.array([[1.0, 2.0]]), 0.0)
-    assert n.tolist() == [[1.0, 0.0]] and kappa.tolist() == [0.0]
+    d, n, kappa = Obstacle(Motion.static([1.0, 2.0]), radius=0.5).normal(np.array([[1.0, 2.0]]), 0.0)
+    assert d.tolist() == [-0.5] and n.tolist() == [[1.0, 0.0]] and kappa.tolist() == [0.0]
 
 
 def test_velocity_at_is_the_waypoint_segments_and_the_constant_velocity_after():

@@ -17,9 +17,11 @@ the project's issues on benchmarks):
 5. object resolution: the rod's step cost at 20..160 vertices and its fitted exponent;
 6. where users wait: ``make demo`` in its parts (simulation, rendering, encoding, figure) and
    the whole ``deformbench run`` command against the same run without a recorder;
-7. the safety filter (on against off, same run), the journal's decoupled law against the
-   standard law per kinematic step (<= 1.5 at N = 4 and 1e4) and its MSM sheet (>= 10 000
-   kinematic steps/s; :mod:`deformbench.bench.journal`), and the rows the next issues fill.
+7. the safety filter (on against off, same run), the braking-distance barrier filter per call
+   among three obstacles (<= 1 ms at N = 5; against its own Clarabel solve at N = 4 .. 100:
+   :mod:`deformbench.bench.barrier`), the journal's decoupled law against the standard law per
+   kinematic step (<= 1.5 at N = 4 and 1e4) and its MSM sheet (>= 10 000 kinematic steps/s;
+   :mod:`deformbench.bench.journal`), and the rows the next issues fill.
 
 ``Effort.quick`` shortens every measurement and takes fewer rounds (CI runs it); the figures are
 then noisier, the table complete. Nothing here asserts a speed: the table reports, the reader
@@ -39,7 +41,6 @@ __all__ = ["SECTIONS", "BenchFileError", "Effort", "Row", "compare", "format_tab
 
 #: Rows left for the next issues to fill: (case, unit, issue).
 PENDING = (
-    ("safety QP with three obstacles, N = 4, 10, 50, 100", "us/call", 23),
     ("actuated grippers at shipped rates vs bare replay", "us/step", 23),
     ("replay of a recorded rope vs real time", "s", 24),
 )
@@ -183,7 +184,26 @@ def _next(effort: Effort) -> list[Row]:
     pairs = rounds([lambda: physics.run_step(on), lambda: physics.run_step(off)], effort)
     rows = [Row(section, "safety filter (QP) on vs off, kinematic N = 8", "us/step", _us(pairs),
                 note=f"compare_crowded, {on.steps} steps, a QP every step")]
-    return rows + _journal(effort, section) + [Row(section, case, unit, issue=issue) for case, unit, issue in PENDING]
+    return rows + _barriers(effort, section) + _journal(effort, section) + [
+        Row(section, case, unit, issue=issue) for case, unit, issue in PENDING]
+
+
+def _barriers(effort: Effort, section: str) -> list[Row]:
+    """The braking-distance barrier filter per call among three obstacles, against Clarabel on
+    its program (issue 23; :mod:`deformbench.bench.barrier`): the call itself at N = 5, whose
+    target is the issue's (<= 1 ms), and the ratio at every N."""
+    from deformbench.bench import barrier
+
+    rows = []
+    for n in barrier.CASES:
+        pairs = _us(barrier.calls(n, effort))
+        note = "double integrators, 3 obstacles (2 moving) and bounds, D_min and D_max on every pair"
+        if n == 5:
+            rows.append(Row(section, "barrier filter (QP) per call, 3 obstacles, N = 5", "us/call",
+                            tuple((p[0],) for p in pairs), target="<= 1000", note=note + "; the paper: about 3 ms"))
+        rows.append(Row(section, f"barrier filter (QP) vs its Clarabel solve, 3 obstacles, N = {n}", "us/call", pairs,
+                        note=note + "; reference: Clarabel on the same program, built once"))
+    return rows
 
 
 def _journal(effort: Effort, section: str) -> list[Row]:

@@ -264,9 +264,9 @@ class DynamicsSection(Section):
         "(null: none)"))] = None
     wheel_base: Annotated[Limit | None, Field(description=(
         "unicycle: the distance between the wheels, m (with max_wheel_speed)"))] = None
-    heading0_deg: Annotated[_one_or_per_robot(AngleDeg), Field(description=(
+    heading0_deg: Annotated[_one_or_per_robot(AngleDeg) | None, Field(description=(
         "unicycle: the initial heading of every robot, or a list of N, degrees (counter-clockwise "
-        "from +x)"))] = 0.0
+        "from +x; null: 0)"))] = None
 
     @model_validator(mode="after")
     def _keys(self):
@@ -286,7 +286,8 @@ class DynamicsSection(Section):
 
     def headings(self, n: int) -> np.ndarray:
         """(n,) the initial headings, rad."""
-        return np.radians(np.broadcast_to(np.asarray(self.heading0_deg, dtype=float), (n,))).copy()
+        heading = 0.0 if self.heading0_deg is None else self.heading0_deg
+        return np.radians(np.broadcast_to(np.asarray(heading, dtype=float), (n,))).copy()
 
 
 class Team(Section):
@@ -859,22 +860,30 @@ class SafetySection(Section):
     max_speed: Annotated[_one_or_per_robot(Speed) | None, Field(description=(
         "speed limit, m/s: one for every robot, or a list of N (robot i's limit); null: "
         "team.max_speed, if set"))] = None
-    rate: Annotated[_between(0.0, 1.0, lo_open=True), Field(description=(
+    rate: Annotated[_between(0.0, 1.0, lo_open=True) | None, Field(description=(
         "barrier rate as a fraction of 1 / control_dt: the share of its remaining margin a pair "
-        "may close in one control period (velocity commands)"))] = 0.5
+        "may close in one control period (velocity commands; null: 0.5)"))] = None
     clearance: Annotated[Size | None, Field(description=(
         "least distance from a robot's centre to an obstacle's surface or a side of world.bounds, m "
         "(null: team.radius; needed with a world)"))] = None
-    barrier_gain: Annotated[_between(0.0, 1e3, lo_open=True), Field(description=(
+    barrier_gain: Annotated[_between(0.0, 1e3, lo_open=True) | None, Field(description=(
         "gamma of the braking-distance barriers dh/dt >= -gamma h on robots, obstacles and sides, 1/s "
-        "(double integrators under an acceleration law; Herguedas et al. 2022: 3)"))] = 3.0
-    stretch_gain: Annotated[_between(0.0, 1e3, lo_open=True), Field(description=(
+        "(double integrators under an acceleration law; null: 3, Herguedas et al. 2022's)"))] = None
+    stretch_gain: Annotated[_between(0.0, 1e3, lo_open=True) | None, Field(description=(
         "gamma of the maximum-distance barriers, 1/s (double integrators under an acceleration law; "
-        "Herguedas et al. 2022: 1)"))] = 1.0
+        "null: 1, Herguedas et al. 2022's)"))] = None
 
-    #: The keys that act on velocity commands only, and those on accelerations only.
+    #: The keys that act on velocity commands only, and those on accelerations only (null when
+    #: left out, so a resolved config written back out validates the same).
     VELOCITY_KEYS: ClassVar[tuple[str, ...]] = ("max_speed", "rate")
     ACCELERATION_KEYS: ClassVar[tuple[str, ...]] = ("barrier_gain", "stretch_gain")
+    #: The value of each of these keys left out (null).
+    DEFAULTS: ClassVar[dict[str, float]] = {"rate": 0.5, "barrier_gain": 3.0, "stretch_gain": 1.0}
+
+    def value(self, key: str) -> float:
+        """The number ``key`` of :data:`DEFAULTS` holds: as given, or its default when left out."""
+        given = getattr(self, key)
+        return self.DEFAULTS[key] if given is None else given
 
     @model_validator(mode="before")
     @classmethod
@@ -1286,7 +1295,7 @@ class Config(Section):
         else:
             wrong, why = SafetySection.ACCELERATION_KEYS, (f"controller.law {law} outputs velocity commands "
                                                            "(its filter is the velocity one, docs/safety.md)")
-        for key in (k for k in wrong if k in self.safety.model_fields_set):
+        for key in (k for k in wrong if getattr(self.safety, k) is not None):
             raise fail(f"safety.{key} is a key of the {'velocity' if accelerations else 'acceleration'} filter, "
                        f"and {why}: remove it", "safety", key)
         if accelerations and self.team.dynamics.max_accel is None:

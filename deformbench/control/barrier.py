@@ -118,17 +118,18 @@ class Barriers:
         return np.einsum("kc,kc->k", self.coef, Uij)
 
 
-def _barrier(d, n, kappa, w, a, D, gain, sign, period):
-    """(h, coef, b) of the barriers of distances d (K,), directions n (K, 2), curvatures kappa
-    (K,), relative velocities w (K, 2), braking a (K,), bounds D (K,), for a minimum (sign +1:
-    h = 2 a (d - D) - rho_c^2) or a maximum (sign -1: h = 2 a (D - d) - rho_c^2), rho_c the
-    closing speed one control period T ahead (the module's docstring)."""
+def _barrier(d, n, kappa, w, a, D, gain, sign, period, i, j):
+    """(h, i, j, coef, b) of the barriers of robots i and j (K,) (j -1: an obstacle or a side)
+    at distances d (K,), directions n (K, 2), curvatures kappa (K,), relative velocities w (K, 2),
+    braking a (K,), bounds D (K,), gains gamma (K,), each a minimum (sign +1: h = 2 a (d - D) -
+    rho_c^2) or a maximum (sign -1: h = 2 a (D - d) - rho_c^2), rho_c the closing speed one
+    control period T ahead (the module's docstring)."""
     rho = np.einsum("kc,kc->k", n, w)
     ahead = rho - sign * period * a
     closing = np.where(sign * ahead < 0.0, ahead, 0.0)
     h = 2.0 * a * sign * (d - D) - closing * closing
     tangential = kappa * (np.einsum("kc,kc->k", w, w) - rho * rho)
-    return h, 2.0 * closing[:, None] * n, 2.0 * (sign * a * rho - closing * tangential) + gain * h
+    return h, i, j, 2.0 * closing[:, None] * n, 2.0 * (sign * a * rho - closing * tangential) + gain * h
 
 
 def _cones(rows: int, n: int) -> list:
@@ -197,11 +198,11 @@ class BarrierFilter:
         """The program's fixed parts: its rows' sparsity (every barrier's robots are fixed; only
         the coefficients change), the cost's identity and the cones."""
         n = self.n
-        zero = np.zeros((n, 2))
-        bars = self.evaluate(zero + np.arange(n)[:, None], zero)  # any finite state: the robots of each row
-        K, pair = len(bars.h), bars.j >= 0
+        self._layout()
+        bars = Barriers(None, *self._rows[:2], None, None)
+        K, pair = len(bars.i), bars.j >= 0
         rows = np.concatenate([np.repeat(np.arange(K), 2), np.repeat(np.flatnonzero(pair), 2),
-                               K + np.arange(3 * n).reshape(n, 3)[:, 1:].reshape(-1)])
+                               K + np.arange(3 * n).reshape(n, 3)[:, 1:].reshape(-1)]).astype(int)
         cols = np.concatenate([(2 * bars.i[:, None] + np.arange(2)).reshape(-1),
                                (2 * bars.j[pair][:, None] + np.arange(2)).reshape(-1), np.arange(2 * n)])
         order = sparse.csc_matrix((np.arange(1.0, len(rows) + 1.0), (rows, cols)), shape=(K + 3 * n, 2 * n))
@@ -224,56 +225,57 @@ class BarrierFilter:
         self._cones = _cones(len(self._csc[4]), self.n)
 
     # ----------------------------------------------------------------- barriers
+    def _layout(self) -> None:
+        """Each row's fixed parts, in the order of :meth:`evaluate`: (i, j (-1: an obstacle or a
+        side), a, D, gamma, s) over the minimum-distance pairs, the maximum-distance pairs, each
+        obstacle's robots, then each side's robots (the lower x, y sides, then the upper)."""
+        n, (i, j), (far, D_max) = self.n, self._pairs, self._far
+        robots = np.arange(n)
+        obstacles = 0 if self.world is None else len(self.world.obstacles)
+        sides = 0 if self.world is None or self.world.bounds is None else 4
+        groups = []  # (i, j, D, gamma, s)
+        if self.min_distance is not None:
+            groups.append((i, j, np.full(len(i), self.min_distance), self.gain, 1.0))
+        if len(far):
+            groups.append((i[far], j[far], D_max, self.stretch_gain, -1.0))
+        for _ in range(obstacles + sides):
+            groups.append((robots, np.full(n, -1), np.full(n, self.clearance), self.gain, 1.0))
+        rows = [np.concatenate([np.broadcast_to(np.asarray(g[k], dtype=float if k > 1 else int), (len(g[0]),))
+                                for g in groups]) if groups else np.zeros(0, dtype=float if k > 1 else int)
+                for k in range(5)]
+        i_all, j_all = rows[0], rows[1]
+        a = self.alpha[i_all] + np.where(j_all >= 0, self.alpha[np.maximum(j_all, 0)], 0.0)
+        self._rows = (i_all, j_all, a, rows[2], rows[3], rows[4])
+
     def evaluate(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> Barriers:
         """Every barrier at positions q and velocities v, (N, 2), at the time t, s."""
-        parts = [part for part in (self._robots(q, v), self._obstacles(q, v, t), self._sides(q, v)) if part]
-        return Barriers(*(np.concatenate([p[k] for p in parts]) for k in range(5))) if parts else \
-            Barriers(np.zeros(0), np.zeros(0, int), np.zeros(0, int), np.zeros((0, 2)), np.zeros(0))
-
-    def _robots(self, q, v):
-        """(h, i, j, coef, b) of the robot-robot barriers (minimum over every pair, maximum over
-        the bounded ones), or None without either."""
-        i, j = self._pairs
-        far, D_max = self._far
-        if self.min_distance is None and not len(far):
-            return None
-        qij, w = q[i] - q[j], v[i] - v[j]
-        d = np.sqrt(np.einsum("pc,pc->p", qij, qij))
-        close = d < COINCIDENT * (self.min_distance or 1.0)
-        n = np.where(close[:, None], self._apart, qij / np.where(close, 1.0, d)[:, None])
-        kappa = np.where(close, 0.0, 1.0 / np.where(close, 1.0, d))
-        a = self.alpha[i] + self.alpha[j]
-        out = []
-        if self.min_distance is not None:
-            out.append((i, j, *_barrier(d, n, kappa, w, a, self.min_distance, self.gain, 1.0, self.period)))
-        if len(far):
-            out.append((i[far], j[far], *_barrier(d[far], n[far], kappa[far], w[far], a[far], D_max,
-                                                   self.stretch_gain, -1.0, self.period)))
-        return tuple(np.concatenate([o[k] for o in out]) for k in (2, 0, 1, 3, 4))
-
-    def _obstacles(self, q, v, t):
-        """(h, i, j, coef, b) of the robot-obstacle barriers (alpha_j = 0), or None."""
-        if self.world is None or not self.world.obstacles:
-            return None
-        out = []
-        for o in self.world.obstacles:
-            d = o.signed_distance(q, t)
-            n, kappa = o.normal(q, t)
-            h, coef, b = _barrier(d, n, kappa, v - o.motion.velocity_at(t), self.alpha, self.clearance, self.gain, 1.0, self.period)
-            out.append((h, np.arange(self.n), np.full(self.n, -1), coef, b))
-        return tuple(np.concatenate([o[k] for o in out]) for k in range(5))
-
-    def _sides(self, q, v):
-        """(h, i, j, coef, b) of the robot-side barriers, each side of the bounds a wall, or None."""
-        bounds = None if self.world is None else self.world.bounds
-        if bounds is None:
-            return None
-        eye = np.eye(2)
-        d = np.concatenate([q - bounds.lo, bounds.hi - q], axis=1).T.reshape(-1)  # (4 N,) side by side
-        n = np.repeat(np.concatenate([eye, -eye]), self.n, axis=0)
-        robot = np.tile(np.arange(self.n), 4)
-        h, coef, b = _barrier(d, n, np.zeros(4 * self.n), v[robot], self.alpha[robot], self.clearance, self.gain, 1.0, self.period)
-        return h, robot, np.full(4 * self.n, -1), coef, b
+        i, j, a, D, gain, sign = self._rows
+        parts = []  # (d, n, kappa, w) of each group, in the order of _layout
+        if self.min_distance is not None or len(self._far[0]):
+            pi, pj = self._pairs
+            qij, w = q[pi] - q[pj], v[pi] - v[pj]
+            d = np.sqrt(np.einsum("pc,pc->p", qij, qij))
+            close = d < COINCIDENT * (self.min_distance or 1.0)
+            n = np.where(close[:, None], self._apart, qij / np.where(close, 1.0, d)[:, None])
+            kappa = np.where(close, 0.0, 1.0 / np.where(close, 1.0, d))
+            if self.min_distance is not None:
+                parts.append((d, n, kappa, w))
+            far = self._far[0]
+            if len(far):
+                parts.append((d[far], n[far], kappa[far], w[far]))
+        if self.world is not None:
+            for o in self.world.obstacles:
+                parts.append((*o.normal(q, t), v - o.motion.velocity_at(t)))
+            bounds = self.world.bounds
+            if bounds is not None:
+                eye = np.eye(2)
+                d = np.concatenate([q - bounds.lo, bounds.hi - q], axis=1).T.reshape(-1)  # (4 N,) side by side
+                parts.append((d, np.repeat(np.concatenate([eye, -eye]), self.n, axis=0), np.zeros(4 * self.n),
+                              np.tile(v, (4, 1))))
+        if not parts:
+            return Barriers(np.zeros(0), i, j, np.zeros((0, 2)), np.zeros(0))
+        d, n, kappa, w = (np.concatenate([p[k] for p in parts]) for k in range(4))
+        return Barriers(*_barrier(d, n, kappa, w, a, D, gain, sign, self.period, i, j))
 
     # ----------------------------------------------------------------- filter
     def __call__(self, q: np.ndarray, u_nom: np.ndarray, *, velocity: np.ndarray, t: float = 0.0) -> np.ndarray:
@@ -296,7 +298,8 @@ class BarrierFilter:
                 return self._brake(velocity, u_nom)
             (x, slack), status = relaxed, SafetyStatus.RELAXED
         u = x.reshape(q.shape)  # each robot's bound exactly, whatever the tolerance (the plant clips above it)
-        u = u * np.minimum(1.0, self.alpha / np.maximum(np.sqrt(np.einsum("ic,ic->i", u, u)), 1e-300))[:, None]
+        norm = np.sqrt(np.einsum("ic,ic->i", u, u))
+        u = u * np.where(norm > self.alpha, np.nextafter(self.alpha / np.maximum(norm, 1e-300), 0.0), 1.0)[:, None]
         self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack, status)
         return u
 

@@ -205,10 +205,10 @@ class SafetyFilter:
         robots, normals, rhs = [], [], []
         k = self.rate / self.period
         for o in self.world.obstacles:
-            n_io, _ = o.normal(q, t)
+            d_io, n_io, _ = o.normal(q, t)
             robots.append(np.arange(self.n))
             normals.append(n_io)
-            rhs.append(k * (o.signed_distance(q, t) - self.clearance) - n_io @ o.motion.velocity_at(t))
+            rhs.append(k * (d_io - self.clearance) - n_io @ o.motion.velocity_at(t))
         bounds = self.world.bounds
         if bounds is not None:
             eye = np.eye(2)

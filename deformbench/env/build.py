@@ -77,11 +77,11 @@ def build_safety(config: Config):
         return BarrierFilter(config.N, period=config.control_dt, max_accel=config.team.dynamics.max_accel,
                              min_distance=safety.min_distance, max_distance=config.max_distances(),
                              world=config.world_geometry, clearance=config.safety_clearance,
-                             gain=safety.barrier_gain, stretch_gain=safety.stretch_gain)
+                             gain=safety.value("barrier_gain"), stretch_gain=safety.value("stretch_gain"))
     from deformbench.control.safety import SafetyFilter
 
     return SafetyFilter(config.N, config.dim, period=config.control_dt, min_distance=safety.min_distance,
-                        max_distance=config.max_distances(), rate=safety.rate, world=config.world_geometry,
+                        max_distance=config.max_distances(), rate=safety.value("rate"), world=config.world_geometry,
                         clearance=config.safety_clearance,
                         max_speed=safety.max_speed if safety.max_speed is not None else config.team.max_speed)
 

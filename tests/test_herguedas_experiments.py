@@ -1,0 +1,76 @@
+"""The Herguedas et al. (ICRA 2022) scenarios, herguedas_square (Fig. 2) and herguedas_pentagon
+(Figs. 3-4): under the braking-distance barriers every barrier h >= 0 at every recorded sample and
+no violation is counted; without them a robot runs into an obstacle; the target is reached
+(slow: the whole runs).
+
+The end values the paper plots (Fig. 4, gamma, e_s, e_theta and 0.1 |e_g| over 40 s) all settle
+on the time axis by the end of the run. This project could not render the paper's vector figure
+to read them to more digits, so the bounds below (END) are the plot's resolution, about 1 % of
+its initial values: gamma <= 1e-2, |e_s| <= 1e-2, |e_theta| <= 1e-2 rad, 0.1 |e_g| <= 1e-2 m.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from deformbench import config, runner
+from deformbench.control.orientation import wrap
+from deformbench.env.build import build_safety
+from tests.support import EXPERIMENTS
+
+#: The end values (module docstring): gamma, |e_s|, |e_theta| (rad), 0.1 |e_g| (m).
+END = {"gamma": 1e-2, "e_s": 1e-2, "e_theta": 1e-2, "e_g_tenth": 1e-2}
+#: Seconds in which each scenario's unfiltered team first hits an obstacle (robot 3 in both).
+FIRST_HIT = {"herguedas_square": 4.0, "herguedas_pentagon": 5.01}
+
+
+def _run(name: str, *sets: str) -> runner.RunResult:
+    raw = config.read(EXPERIMENTS / f"{name}.yaml")
+    raw.setdefault("name", name)
+    return runner.execute(config.validate(raw, name, [config.overrides.parse(s) for s in ("compare=null", *sets)]))
+
+
+def _lowest_barrier(result: runner.RunResult) -> float:
+    """The smallest barrier value over every recorded sample (the run's own filter's barriers,
+    from the recorded positions and velocities)."""
+    f, data = build_safety(result.config), result.data
+    return min(float(f.evaluate(q, v, t).h.min()) for q, v, t in zip(data["q"], data["velocity"], data["t"]))
+
+
+def _errors(result: runner.RunResult) -> dict[str, float]:
+    """The final gamma and the non-shape errors e_s, e_theta (rad) and 0.1 |e_g| (m)."""
+    data, phase = result.data, result.config.phases[0]
+    return {"gamma": float(data["gamma"][-1]), "e_s": abs(float(data["s_h"][-1]) - phase.s_1),
+            "e_theta": abs(wrap(float(data["alpha_h"][-1]) - math.radians(phase.angle_deg))),
+            "e_g_tenth": 0.1 * float(np.linalg.norm(data["centroid"][-1] - np.array(phase.centroid)))}
+
+
+@pytest.mark.parametrize("name", sorted(FIRST_HIT))
+def test_under_the_barriers_every_barrier_holds_at_every_sample_and_nothing_is_hit(name):
+    result = _run(name, f"duration={FIRST_HIT[name]}")
+    assert _lowest_barrier(result) >= 0.0
+    assert set(result.summary["violations"].values()) - {result.summary["violations"]["at_limit"]} <= {0}
+    assert result.summary["safety_status_counts"]["fallback"] == 0
+
+
+@pytest.mark.parametrize("name", sorted(FIRST_HIT))
+def test_without_the_barriers_a_robot_runs_into_an_obstacle(name):
+    result = _run(name, f"duration={FIRST_HIT[name]}", "safety=null")
+    assert result.summary["violations"]["robot_obstacle"] >= 1
+    assert "safety_status_counts" not in result.summary
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(FIRST_HIT))
+def test_the_whole_scenario_reaches_its_target_with_no_violation(name):
+    result = _run(name)
+    assert _lowest_barrier(result) >= 0.0
+    violations = result.summary["violations"]
+    assert (violations["robot_collisions"], violations["robot_obstacle"], violations["boundary_exits"]) == (0, 0, 0)
+    errors = _errors(result)
+    assert all(errors[k] <= END[k] for k in END), errors
+    unfiltered = _run(name, "safety=null")
+    assert unfiltered.summary["violations"]["robot_obstacle"] >= 1
