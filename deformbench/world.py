@@ -148,7 +148,8 @@ class Obstacle:
         corner = np.all(e > 0.0, axis=-1)
         kappa = np.where(corner, 1.0 / np.where(corner, far, 1.0), 0.0)
         d = far + np.minimum(np.max(e, axis=-1), 0.0)
-        return d, np.stack([c * n_local[:, 0] - s * n_local[:, 1], s * n_local[:, 0] + c * n_local[:, 1]], axis=-1), kappa
+        n = np.stack([c * n_local[:, 0] - s * n_local[:, 1], s * n_local[:, 0] + c * n_local[:, 1]], axis=-1)
+        return d, n, kappa
 
 
 @dataclass(frozen=True)

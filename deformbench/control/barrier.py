@@ -199,12 +199,12 @@ class BarrierFilter:
         the coefficients change), the cost's identity and the cones."""
         n = self.n
         self._layout()
-        bars = Barriers(None, *self._rows[:2], None, None)
-        K, pair = len(bars.i), bars.j >= 0
+        i, j = self._rows[:2]
+        K, pair = len(i), j >= 0
         rows = np.concatenate([np.repeat(np.arange(K), 2), np.repeat(np.flatnonzero(pair), 2),
-                               K + np.arange(3 * n).reshape(n, 3)[:, 1:].reshape(-1)]).astype(int)
-        cols = np.concatenate([(2 * bars.i[:, None] + np.arange(2)).reshape(-1),
-                               (2 * bars.j[pair][:, None] + np.arange(2)).reshape(-1), np.arange(2 * n)])
+                               K + np.arange(3 * n).reshape(n, 3)[:, 1:].reshape(-1)])
+        cols = np.concatenate([(2 * i[:, None] + np.arange(2)).reshape(-1),
+                               (2 * j[pair][:, None] + np.arange(2)).reshape(-1), np.arange(2 * n)])
         order = sparse.csc_matrix((np.arange(1.0, len(rows) + 1.0), (rows, cols)), shape=(K + 3 * n, 2 * n))
         order.sort_indices()
         self._csc = (order.indices, order.indptr, order.shape, order.data.astype(np.intp) - 1, pair)

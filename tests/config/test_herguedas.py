@@ -137,7 +137,8 @@ def test_a_safety_section_builds_the_barrier_filter_with_the_world_and_the_team_
     raw["team"]["radius"] = 0.175
     cfg = config.validate(raw)
     f = build_safety(cfg)
-    assert type(f) is BarrierFilter and f.input == "acceleration" and env.environment(cfg).safety.input == "acceleration"
+    assert type(f) is BarrierFilter and f.input == "acceleration"
+    assert env.environment(cfg).safety.input == "acceleration"
     assert (f.min_distance, f.clearance, f.gain, f.stretch_gain, f.period) == (0.5, 0.175, 2.0, 1.0, 0.01)
     assert f.alpha.tolist() == [5.0] * 4 and len(f.world.obstacles) == 1
     assert cfg.safety_clearance == 0.175

@@ -104,7 +104,8 @@ def test_the_default_policy_passes_the_observed_velocity():
 def test_an_acceleration_environment_refuses_velocity_options():
     cfg = config.validate(_raw())
     parts = dict(plant=env.build_plant(cfg), task=env.build_task(cfg), control_every=1, steps=10)
-    for extra in ({"max_speed": 1.0}, {"noise": env.build_noise(cfg).__class__(bias_robot=0, bias_velocity=(0.1, 0.0))}):
+    biased = env.build_noise(cfg).__class__(bias_robot=0, bias_velocity=(0.1, 0.0))
+    for extra in ({"max_speed": 1.0}, {"noise": biased}):
         with pytest.raises(ValueError, match="this plant takes accelerations: a speed limit and a bias act on "
                                              "velocity commands"):
             env.Environment(**parts, **extra)
