@@ -74,3 +74,14 @@ def test_the_whole_scenario_reaches_its_target_with_no_violation(name):
     assert all(errors[k] <= END[k] for k in END), errors
     unfiltered = _run(name, "safety=null")
     assert unfiltered.summary["violations"]["robot_obstacle"] >= 1
+
+
+def test_the_figure_of_a_herguedas_phase_without_size_or_angle_targets_draws():
+    """A herguedas phase leaves size and angle_deg null (free): the sizes panel draws no target
+    line for them instead of failing on None."""
+    from deformbench import figures
+
+    result = _run("herguedas_square", "duration=0.2", "phases[0].size=null", "phases[0].angle_deg=null")
+    fig = figures.draw(result.data, result.config)
+    labels = [line.get_label() for ax in fig.axes for line in ax.get_lines()]
+    assert "s_q (current)" in labels and "target size" not in labels and "target angle" not in labels
