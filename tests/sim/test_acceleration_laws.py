@@ -178,3 +178,18 @@ def test_the_gymnasium_action_space_is_the_bounded_acceleration(tmp_path):
     a = g.default_policy()(obs)
     obs, *_ = g.step(a)
     assert np.array_equal(obs["velocity"], 0.01 * dynamics.clip_norm(a, 5.0)[0])  # one step of dt = 0.01 s
+
+
+def test_an_environment_refuses_a_safety_filter_of_the_other_input():
+    from deformbench.control.barrier import BarrierFilter
+    from deformbench.control.safety import SafetyFilter
+
+    velocity_filter = SafetyFilter(4, 2, period=0.01, min_distance=0.1)
+    barriers = BarrierFilter(4, period=0.01, max_accel=5.0, min_distance=0.1)
+    for cfg, f, takes, filters, give in ((config.validate(_raw()), velocity_filter, "acceleration", "velocity",
+                                          "BarrierFilter"),
+                                         (config.validate(_raw(law="deformation")), barriers, "velocity",
+                                          "acceleration", "SafetyFilter")):
+        with pytest.raises(ValueError, match=f"this plant takes {takes} commands and the safety filter filters "
+                                             f"{filters} ones: give a {give}"):
+            env.Environment(env.build_plant(cfg), env.build_task(cfg), control_every=1, steps=10, safety=f)
