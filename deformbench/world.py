@@ -66,6 +66,8 @@ class Motion:
     def at(self, t) -> np.ndarray:
         """(..., 2) the centre at the times ``t`` (scalar or (...,) array), m."""
         t = np.asarray(t, dtype=float)
+        if len(self.times) == 1:  # static, or one waypoint and a velocity: held before it
+            return self.points[0] + np.maximum(t - self.times[0], 0.0)[..., None] * self.velocity
         x = np.stack([np.interp(t, self.times, self.points[:, k]) for k in range(2)], axis=-1)
         return x + np.maximum(t - self.times[-1], 0.0)[..., None] * self.velocity
 

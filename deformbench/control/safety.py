@@ -376,9 +376,10 @@ def relax(x0: np.ndarray, A, b: np.ndarray, cones, soft: np.ndarray, settings):
 
 
 def _solve(P, c, A: np.ndarray, b: np.ndarray, cones, settings) -> np.ndarray | None:
-    """Clarabel's x minimising x P x / 2 + c x under A x + s = b, s in the cones; None unless it
-    solved the program (:data:`_SOLVED`) with a finite x."""
-    result = clarabel.DefaultSolver(P, c, sparse.csc_matrix(A), b, cones, settings).solve()
+    """Clarabel's x minimising x P x / 2 + c x under A x + s = b, s in the cones (A dense, or
+    sparse in CSC); None unless it solved the program (:data:`_SOLVED`) with a finite x."""
+    A = A if sparse.issparse(A) else sparse.csc_matrix(A)  # (a sparse A is the caller's CSC)
+    result = clarabel.DefaultSolver(P, c, A, b, cones, settings).solve()
     x = np.array(result.x)
     return x if result.status in _SOLVED and x.size == c.size and np.all(np.isfinite(x)) else None
 
