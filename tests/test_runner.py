@@ -78,6 +78,10 @@ def test_run_folder_contract(runs):
                        "gamma_obj_rigid": (T,), "object_self_intersects": (T,)}
         if cfg.team.model == "unicycle":  # robots with dynamics (docs/dynamics.md): headings and the limit flag
             shapes |= {"heading": (T, N), "at_limit": (T,)}
+        if cfg.team.model == "double_integrator":  # velocities and the limit flag
+            shapes |= {"velocity": (T, N, d), "at_limit": (T,)}
+        if cfg.safety is not None:  # what the filter did (docs/safety.md)
+            shapes |= {"safety_change": (T,), "safety_slack": (T,), "safety_status": (T,)}
         assert {k: v.shape for k, v in ts.items()} == shapes
         assert ts["phase"].dtype == np.int64 and all(np.isfinite(v).all() for v in ts.values())
         np.testing.assert_allclose(ts["t"], np.arange(T) * cfg.record.every, rtol=0, atol=1e-9)

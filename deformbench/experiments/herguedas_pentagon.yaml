@@ -17,7 +17,7 @@
 #     deformbench compare herguedas_pentagon
 description: "Herguedas et al. 2022 Fig. 3: five double integrators, square to pentagon at (10, 10), two moving obstacles"
 seed: 0
-duration: 39.99           # s (the paper plots 40 s; a multiple of dt)
+duration: 39.96           # s (the paper plots 40 s; a multiple of dt, and half of it too)
 simulator: kinematic
 dt: 0.03                  # s: the paper's control step
 team:
