@@ -140,18 +140,17 @@ class Obstacle:
             return r - self.radius, n, np.where(at_centre, 0.0, 1.0 / np.where(at_centre, 1.0, r))
         c, s = np.cos(self.angle), np.sin(self.angle)
         local = np.stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]], axis=-1)
-        side = np.where(local >= 0.0, 1.0, -1.0)
         e = np.abs(local) - self.half
         out = np.maximum(e, 0.0)
         far = np.sqrt(np.sum(out * out, axis=-1))
-        outside = far > 0.0
-        nearest = (np.arange(2) == np.argmax(e, axis=-1)[:, None]).astype(float)  # inside: the nearest side
-        n_local = side * np.where(outside[:, None], out / np.where(outside, far, 1.0)[:, None], nearest)
-        corner = np.all(e > 0.0, axis=-1)
-        kappa = np.where(corner, 1.0 / np.where(corner, far, 1.0), 0.0)
-        d = far + np.minimum(np.max(e, axis=-1), 0.0)
-        n = np.stack([c * n_local[:, 0] - s * n_local[:, 1], s * n_local[:, 0] + c * n_local[:, 1]], axis=-1)
-        return d, n, kappa
+        inside = far == 0.0
+        if inside.any():  # the outward normal of the nearest side (the first of two at a diagonal)
+            first = e[:, 0] >= e[:, 1]
+            out[inside] = np.column_stack([first, ~first])[inside]
+        n_local = np.where(local >= 0.0, out, -out) / np.where(inside, 1.0, far)[:, None]
+        kappa = np.where(out.min(axis=-1) > 0.0, 1.0 / np.where(inside, 1.0, far), 0.0)  # a corner's region
+        d = far + np.minimum(e.max(axis=-1), 0.0)
+        return d, n_local @ np.array([[c, s], [-s, c]]), kappa
 
 
 @dataclass(frozen=True)
