@@ -104,10 +104,21 @@ def test_the_default_policy_passes_the_observed_velocity():
 def test_an_acceleration_environment_refuses_velocity_options():
     cfg = config.validate(_raw())
     parts = dict(plant=env.build_plant(cfg), task=env.build_task(cfg), control_every=1, steps=10)
-    for extra in ({"max_speed": 1.0}, {"noise": env.build_noise(cfg).__class__(actuation_std=0.1)}):
-        with pytest.raises(ValueError, match="this plant takes accelerations: a speed limit, a safety filter, "
-                                             "actuation noise and a bias act on velocity commands"):
+    biased = env.build_noise(cfg).__class__(bias_robot=0, bias_velocity=(0.1, 0.0))
+    for extra in ({"max_speed": 1.0}, {"noise": biased}):
+        with pytest.raises(ValueError, match="this plant takes accelerations: a speed limit and a bias act on "
+                                             "velocity commands"):
             env.Environment(**parts, **extra)
+
+
+def test_actuation_noise_perturbs_the_accelerations():
+    raw = _raw()
+    raw["noise"] = {"actuation_std": 0.25}
+    e = env.environment(config.validate(raw))
+    e.reset()
+    e.step(np.zeros((4, 2)))  # one step of dt = 0.01 s from rest: v = dt (0 + noise)
+    draw = np.random.default_rng(np.random.SeedSequence(0).spawn(2)[1]).normal(0.0, 0.25, (4, 2))
+    np.testing.assert_allclose(e.plant.velocity, 0.01 * draw, rtol=1e-12, atol=0)
 
 
 def test_a_copied_or_pickled_environment_steps_on_bit_for_bit():
@@ -167,3 +178,18 @@ def test_the_gymnasium_action_space_is_the_bounded_acceleration(tmp_path):
     a = g.default_policy()(obs)
     obs, *_ = g.step(a)
     assert np.array_equal(obs["velocity"], 0.01 * dynamics.clip_norm(a, 5.0)[0])  # one step of dt = 0.01 s
+
+
+def test_an_environment_refuses_a_safety_filter_of_the_other_input():
+    from deformbench.control.barrier import BarrierFilter
+    from deformbench.control.safety import SafetyFilter
+
+    velocity_filter = SafetyFilter(4, 2, period=0.01, min_distance=0.1)
+    barriers = BarrierFilter(4, period=0.01, max_accel=5.0, min_distance=0.1)
+    for cfg, f, takes, filters, give in ((config.validate(_raw()), velocity_filter, "acceleration", "velocity",
+                                          "BarrierFilter"),
+                                         (config.validate(_raw(law="deformation")), barriers, "velocity",
+                                          "acceleration", "SafetyFilter")):
+        with pytest.raises(ValueError, match=f"this plant takes {takes} commands and the safety filter filters "
+                                             f"{filters} ones: give a {give}"):
+            env.Environment(env.build_plant(cfg), env.build_task(cfg), control_every=1, steps=10, safety=f)
