@@ -7,7 +7,8 @@ and after" as a command.
     python tools/timeseries_digest.py compare before.json after.json
 
 ``write`` runs each shipped experiment in memory (no folder, no video, no figure), with
-``--set duration=T`` when ``--duration`` is given (its phases are cut to it), and stores the
+``--set duration=T`` when ``--duration`` is given (its phases are cut to it; T is cut down to a
+whole number of the experiment's recording periods, for one whose steps do not fit), and stores the
 SHA-256 of every recorded array (dtype, shape and bytes). ``compare`` prints, per experiment,
 the keys whose arrays differ, the keys only one side has, and exits 1 if any array that both
 sides record differs (a key added by a new feature is reported, not a failure).
@@ -18,6 +19,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -38,8 +40,10 @@ def write(out: Path, duration: float | None, only: list[str]) -> int:
     for name, path in catalog.shipped().items():
         if only and name not in only:
             continue
-        sets = [] if duration is None else [f"duration={duration:g}"]
-        cfg = config.load(path, sets)
+        cfg = config.load(path)
+        if duration is not None:
+            every = cfg.record.every
+            cfg = config.load(path, [f"duration={round(max(1, math.floor(duration / every + 1e-9)) * every, 9)!r}"])
         result = runner.execute(cfg)
         table[name] = {"status": str(result.status), "arrays": {k: digest(v) for k, v in sorted(result.data.items())}}
         print(f"{name}: {result.status}, {len(result.data)} arrays", file=sys.stderr)
