@@ -40,9 +40,7 @@ __all__ = ["SECTIONS", "BenchFileError", "Effort", "Row", "compare", "format_tab
            "summary_table", "to_json"]
 
 #: Rows left for the next issues to fill: (case, unit, issue).
-PENDING = (
-    ("replay of a recorded rope vs real time", "s", 24),
-)
+PENDING: tuple[tuple[str, str, int], ...] = ()  # none now: issues 23 and 24 filled theirs
 
 
 def _experiment(name: str, seconds: float, sets=()) -> config.Config:
@@ -182,8 +180,19 @@ def _next(effort: Effort) -> list[Row]:
     pairs = rounds([lambda: physics.run_step(on), lambda: physics.run_step(off)], effort)
     rows = [Row(section, "safety filter (QP) on vs off, kinematic N = 8", "us/step", _us(pairs),
                 note=f"compare_crowded, {on.steps} steps, a QP every step")]
-    return rows + _barriers(effort, section) + _journal(effort, section) + [
+    return rows + _barriers(effort, section) + _journal(effort, section) + _recorded(effort, section) + [
         Row(section, case, unit, issue=issue) for case, unit, issue in PENDING]
+
+
+def _recorded(effort: Effort, section: str) -> list[Row]:
+    """A recorded rope replayed against real time, one core (issue 24; :mod:`deformbench.bench.recorded`)."""
+    from deformbench.bench import recorded
+
+    seconds = 1.0 if effort.quick else 5.0
+    return [Row(section, "replay of a recorded rope vs real time, one core", "x real time",
+                tuple(recorded.speeds(seconds, effort)), target=">= 2",
+                note=f"deformbench replay of a synthetic DLO1-like rope ({recorded.MARKERS} markers, "
+                     f"{seconds:g} s at {recorded.RATE:g} Hz): plan, run, files and figure")]
 
 
 def _barriers(effort: Effort, section: str) -> list[Row]:

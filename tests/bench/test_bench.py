@@ -25,9 +25,9 @@ def test_quick_bench_table_is_complete(tmp_path):
     rows = doc["rows"]
     sections = [r["section"] for r in rows]
     counts = {s: sections.count(s) for s in dict.fromkeys(sections)}
-    assert counts == {"1 physics-loop overhead": 8, "2 kinematic throughput": 8, "3 rendering": 1,
+    assert counts == {"1 physics-loop overhead": 9, "2 kinematic throughput": 8, "3 rendering": 1,
                       "4 sweep scaling": 1, "5 object resolution": 5, "6 where users wait": 6,
-                      "7 safety and next issues": 11}
+                      "7 safety and next issues": 15}
     for r in rows:
         if r["issue"] is not None:
             assert r["samples"] == [] and r["value_stats"] is None and r["met"] is None, r
@@ -35,8 +35,8 @@ def test_quick_bench_table_is_complete(tmp_path):
         assert len(r["samples"]) == 2 and all(math.isfinite(x) and x > 0 for s in r["samples"] for x in s), r
         if r["target"]:
             assert isinstance(r["met"], bool) and isinstance(r["straddles"], bool), r
-    exponent = rows[22]
+    exponent = rows[23]  # the last of section 5
     assert exponent["case"].startswith("fitted exponent") and 0.2 < exponent["value_stats"]["median"] < 3.0
     lines = proc.stdout.strip().splitlines()
     assert lines[0].startswith("| section | case | value") and len(lines) == 2 + len(rows)
-    assert sum("not yet measured (issue" in line for line in lines) == 3
+    assert not any("not yet measured (issue" in line for line in lines)  # issues 23 and 24 filled theirs
