@@ -47,6 +47,7 @@ WHEN: dict[str, tuple[str, Callable[..., bool]]] = {
     "3D physics": ("3D physics", lambda c: _physics(c) and c.dim == 3),
     "bending": ("physics, rod or cable", lambda c: _physics(c) and c.object.kind in BENDING),
     "floor": ("physics with a floor", lambda c: _physics(c) and c.scene_spec().floor is not None),
+    "obstacles": ("physics among obstacles", lambda c: _physics(c) and bool(c.scene_spec().obstacles)),
     "safety": ("with a safety filter", lambda c: c.safety is not None),
     "force feedback": ("with force feedback", lambda c: c.force_feedback is not None),
     "double integrator": ("double integrators", lambda c: c.team.model == "double_integrator"),
@@ -108,6 +109,9 @@ _KEYS = (
         "qpos and mocap poses (an MSM object's display model: mocap poses only): what a video frame "
         "depends on (`deformbench render`)"),
     Key("floor_force", ("T", 3), "N", "floor", "contact force of the floor on the object"),
+    Key("obstacle_contact", ("T",), "-", "obstacles",
+        "1 where the object touches an obstacle (a contact of the two that MuJoCo solved at the "
+        "sample's step), else 0: the object_obstacle counter of a physics run", np.int8),
     Key("ghost", ("T", "N", "d"), "m", "object", "the desired shape H c_io + q_o shown in the video"),
     Key("theta", ("T", "N"), "rad", "planar physics", "gripper angles (eq. 31)"),
     Key("orientation", ("T", "N", 4), "1", "3D physics",

@@ -212,9 +212,11 @@ def _near(world: World, points: np.ndarray, t: np.ndarray, margin: float) -> np.
 
 def flags(data, world: World | None, radius: float) -> dict[str, np.ndarray]:
     """{counter of :data:`COUNTERS`: (T,) bool} the samples of a recorded timeseries ``data``
-    (``t`` (T,), ``q`` (T, N, d), ``distance`` (T, N, N), and ``object`` (T, V, 3) and
-    ``at_limit`` (T,) where recorded) at which the violation holds, for robots of ``radius`` m
-    in ``world`` (None: no obstacles, no bounds)."""
+    (``t`` (T,), ``q`` (T, N, d), ``distance`` (T, N, N), and ``object`` (T, V, 3),
+    ``obstacle_contact`` (T,) and ``at_limit`` (T,) where recorded) at which the violation holds,
+    for robots of ``radius`` m in ``world`` (None: no obstacles, no bounds). An object touches an
+    obstacle where a physics run recorded a contact (``obstacle_contact``), else where one of
+    its vertices lies inside it."""
     t, q, d = data["t"], data["q"], data["distance"]
     rows, n = len(t), q.shape[1]
     apart = d[:, ~np.eye(n, dtype=bool)]
@@ -226,7 +228,9 @@ def flags(data, world: World | None, radius: float) -> dict[str, np.ndarray]:
         return out
     if world.obstacles:
         out["robot_obstacle"] = _near(world, q, t, radius)
-        if "object" in data:
+        if "obstacle_contact" in data:
+            out["object_obstacle"] = np.asarray(data["obstacle_contact"], dtype=bool)
+        elif "object" in data:
             out["object_obstacle"] = _near(world, data["object"], t, 0.0)
     if world.bounds is not None:
         out["boundary_exits"] = ~np.all(in_bounds(world.bounds, q), axis=-1)

@@ -31,6 +31,9 @@ RUNS = {
     "kinematic MSM sheet": ("msm_sheet", 0.01, ["render.enabled=false"]),
     "3D double integrators": ("kinematic_3d", 0.01, ["team.dynamics={model: double_integrator, velocity_gain: 20}"]),
     "unicycles": ("unicycle_pentagon", 0.01, []),
+    "planar rod among obstacles": ("paper_fig2_rod", 0.001, [
+        "render.enabled=false", "object.vertices=12",
+        "world={obstacles: [{shape: circle, center: [0, 0.3], radius: 0.05, velocity: [0.01, 0]}]}"]),
 }
 
 

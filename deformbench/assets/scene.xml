@@ -14,6 +14,7 @@
     <material name="ground" texture="grid" texrepeat="8 8" texuniform="true" reflectance="0"/>
     <material name="object" rgba="0.85 0.35 0.15 1" specular="0.2"/>
     <material name="ghost" rgba="0.1 0.7 0.3 0.45"/>
+    <material name="obstacle" rgba="0.45 0.45 0.5 1" specular="0.1"/>
     <material name="gripper_palm" rgba="0.2 0.35 0.8 1" specular="0.3"/>
     <material name="gripper_jaw" rgba="0.15 0.15 0.2 1"/>
   </asset>

@@ -116,10 +116,6 @@ class MujocoConfig(Config):
     def _resolve_simulator(self) -> None:
         """The physics keys' cross-checks, then the scene spec (whose errors name their key)."""
         check_frame_rate(self.render, self.record.every)
-        if self.world is not None and self.world.obstacles:
-            raise fail("obstacles are not yet geoms of the MuJoCo testbed (docs/world.md): remove "
-                       "world.obstacles (world.bounds are counted), or run them with simulator: kinematic",
-                       "world", "obstacles")
         if self.object.model != "flex":
             raise fail(f"an {self.object.model} object runs under simulator: {MODEL_SIMULATOR[self.object.model]}; "
                        "MuJoCo simulates flex objects: set object.model: flex (or remove it), or change the "
@@ -260,6 +256,7 @@ class MujocoConfig(Config):
             height=r.height,
             view=r.view,
             trajectory=self._trajectory,
+            obstacles=() if self.world is None else self.world_geometry.obstacles,
         )
         grasp = spec.object.grasp or default_grasp(spec.object, self.N)
         self._clamps = clamped(spec.object, grasp, tangent_edges(spec.object, grasp)).shape[1]
@@ -284,11 +281,11 @@ def _render_state(spec) -> int:
     of a rod or cable in 3D, the x, y and yaw joints of planar servo grippers, the free joints
     (7 numbers) of 3D ones, a unicycle base's x, y, heading and wrist) and a position and a
     quaternion (7 numbers) per mocap body (the ghosts, mocap grippers, the targets of 3D servo
-    grippers)."""
+    grippers, moving obstacles)."""
     o, n = spec.object, spec.robots
     v = o.vertex_count
     qpos = (2 if spec.planar else 3) * v + (v - 1 if o.kind in ("rod", "cable") and not spec.planar else 0)
-    mocap = n if spec.ghosts else 0
+    mocap = (n if spec.ghosts else 0) + sum(ob.motion.moves for ob in spec.obstacles)
     if spec.grippers.actuation == "mocap":
         mocap += n
     elif o.spatial:

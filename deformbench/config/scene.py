@@ -19,6 +19,7 @@ from deformbench.config import stiffness
 from deformbench.config.objects import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
 from deformbench.errors import SpecError
 from deformbench.recordings.trajectory import PoseTrajectory
+from deformbench.world import Obstacle
 
 __all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS", "BASE_MASS"]
 
@@ -159,6 +160,9 @@ class SceneSpec:
         trajectory: a :class:`~deformbench.recordings.trajectory.PoseTrajectory` of N poses whose
             poses the grippers take at every step instead of following velocity commands (3D
             mocap grippers only; ``team.trajectory``), or None.
+        obstacles: the world's :class:`~deformbench.world.Obstacle` s (``world.obstacles``, a
+            planar object's): upright columns that the object and the jaw pads collide with,
+            static ones geoms of the world, moving ones mocap bodies moved at every step.
     """
 
     object: ObjectSpec = field(default_factory=ObjectSpec)
@@ -173,12 +177,19 @@ class SceneSpec:
     ghosts: bool = True
     in_plane: bool = True
     trajectory: PoseTrajectory | None = None
+    obstacles: tuple[Obstacle, ...] = ()
 
     def __post_init__(self):
         if not isinstance(self.object, ObjectSpec):
             raise SpecError(("scene", "object"), f"must be an ObjectSpec, got {type(self.object).__name__}")
         if not isinstance(self.grippers, GripperSpec):
             raise SpecError(("scene", "grippers"), f"must be a GripperSpec, got {type(self.grippers).__name__}")
+        if not all(isinstance(o, Obstacle) for o in self.obstacles):
+            raise SpecError(("scene", "obstacles"), "must be deformbench.world.Obstacle s")
+        if self.obstacles and self.object.spatial:
+            raise SpecError(("world", "obstacles"), f"obstacles stand around a planar object; a "
+                                                    f"{self.object.kind} has none yet")
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
         if self.floor is not None and not isinstance(self.floor, Floor):
             raise SpecError(("scene", "floor"), f"must be a Floor or None, got {type(self.floor).__name__}")
         if not isinstance(self.robots, (int, np.integer)) or self.robots < 1:

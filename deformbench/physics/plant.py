@@ -144,6 +144,8 @@ class FlexPlant:
         self._edge = m.flex_edge[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._edge_rest = m.flexedge_length0[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._floor = m.geom(names.FLOOR).id
+        obstacles = spec.obstacles
+        self._obstacles = np.array([m.geom(names.obstacle(k)).id for k in range(len(obstacles))]) if obstacles else None
         adr = [m.sensor_adr[m.sensor(names.pad_sensor(i)).id] for i in range(N)]
         if not np.array_equal(np.diff(adr), np.full(N - 1, 10)):
             raise RuntimeError("the grippers' contact sensors must be consecutive, 10 numbers each")
@@ -335,7 +337,8 @@ class FlexPlant:
         """The state a run records per sample, as new arrays: gathers only (the derivations are
         :meth:`readouts`, for all samples at once). render_state (S,) (qpos and mocap poses:
         what a frame depends on, and where the vertices and grippers are), floor_force (3,) N
-        with a floor, and the :attr:`RAW_ONLY` keys."""
+        with a floor, obstacle_contact () int8 among obstacles (:meth:`obstacle_contact`), and
+        the :attr:`RAW_ONLY` keys."""
         out = {
             "render_state": self.render_state(),
             "grasp_connect": self._connect_forces(),
@@ -346,7 +349,17 @@ class FlexPlant:
         }
         if self.scene.spec.floor is not None:
             out["floor_force"] = self.floor_force()
+        if self._obstacles is not None:
+            out["obstacle_contact"] = self.obstacle_contact()
         return out
+
+    def obstacle_contact(self) -> np.int8:
+        """1 if MuJoCo solved a contact of an obstacle with the object at the last step, else 0."""
+        c = self.data.contact
+        if not len(c.geom):
+            return np.int8(0)
+        touching = np.isin(c.geom, self._obstacles).any(axis=1) & (c.flex >= 0).any(axis=1) & (c.efc_address >= 0)
+        return np.int8(touching.any())
 
     def _raw_pose(self) -> dict[str, np.ndarray]:
         """The gripper orientation state :meth:`raw` gathers beyond the render state (subclasses)."""
@@ -486,6 +499,33 @@ class MujocoPlant(FlexPlant):
         self._step_pos = np.zeros((scene.N, 3))  # dt (u_x, u_y, 0): a mocap position's change per step
         self._half_step = np.zeros(scene.N)  # dt omega / 2: the change of half the yaw per step
         super().__init__(scene)
+        self._lookup_obstacles()
+
+    def _lookup_obstacles(self) -> None:
+        """The moving obstacles (their motions) and their mocap positions (a view of the last
+        mocap rows, scene.py's :func:`~deformbench.physics.scene._obstacles`)."""
+        m = self.model
+        moving = [(k, o) for k, o in enumerate(self.scene.spec.obstacles) if o.motion.moves]
+        self._movers = tuple(o.motion for _, o in moving)
+        self._obstacle_pos = self._obstacle_buffers = None
+        if not moving:
+            return
+        ids = np.array([m.body_mocapid[m.body(names.obstacle(k)).id] for k, _ in moving])
+        if not np.array_equal(ids, np.arange(m.nmocap - len(ids), m.nmocap)):
+            raise RuntimeError("moving obstacles must be the last mocap bodies")
+        self._obstacle_pos = self.data.mocap_pos[ids[0]:]
+        self._obstacle_buffers = {}
+
+    def _obstacles_in(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """(the moving obstacles' mocap positions, (n, K, 3) where they are at the end of each of
+        the next n steps): a :meth:`schedule` pair."""
+        out = self._obstacle_buffers.get(n)
+        if out is None:
+            out = self._obstacle_buffers[n] = np.repeat(self._obstacle_pos[None], n, axis=0)
+        times = (self.k + np.arange(1.0, n + 1.0)) * self.dt
+        for j, motion in enumerate(self._movers):
+            out[:, j, :2] = motion.at(times)
+        return self._obstacle_pos, out
 
     @property
     def _yaw(self) -> np.ndarray:
@@ -621,7 +661,8 @@ class MujocoPlant(FlexPlant):
         """The inputs of the next n physics steps under the held commands: (target, values)
         pairs, ``target`` an MjData array (a view) and ``values`` (n, *target.shape) what it
         holds at each step (mocap positions, and quaternions while turning; nothing for servo
-        grippers, whose inputs stay the same over the period).
+        grippers, whose inputs stay the same over the period; and the moving obstacles' mocap
+        positions).
         ``values`` are buffers of the plant, overwritten by the next call."""
         buf = self._buffers.get(n)
         if buf is None:
@@ -629,17 +670,18 @@ class MujocoPlant(FlexPlant):
             buf = self._buffers[n] = (np.arange(1.0, n + 1.0)[:, None, None], np.empty((n, self.N, 3)),
                                       np.empty((n, self.N)), quat, quat[:, :, 0], quat[:, :, 3])
         ramp, out, half, quat, qw, qz = buf
+        moved = [self._obstacles_in(n)] if self._movers else []
         if not self.mocap:
-            return []  # the servos integrate their setpoints themselves
+            return moved  # the servos integrate their setpoints themselves
         np.multiply(ramp, self._step_pos, out=out)  # (n, N, 3): dt (u_x, u_y, 0) j
         out += self._mpos
         if not self._turning:
-            return [(self._mpos, out)]
+            return [(self._mpos, out), *moved]
         np.multiply(ramp[:, :, 0], self._half_step, out=half)
         half += 0.5 * self._yaw  # (n, N): half the gripper yaw at each step
         np.cos(half, out=qw)
         np.sin(half, out=qz)
-        return [(self._mpos, out), (self._mquat, quat)]
+        return [(self._mpos, out), (self._mquat, quat), *moved]
 
     def angles(self, wrapped: bool = True) -> np.ndarray:
         """(N,) gripper angles theta_i (the object's tangent angle at the grasp), rad: wrapped to

@@ -40,6 +40,8 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   allows, so the grasp's stiffness does not fall with the edge length. A weld to a flex
   vertex is never used (vertex bodies cannot rotate);
 - mocap ghost markers ``ghost_<i>`` (a non-colliding site each) for the desired shape;
+- the world's obstacles ``obstacle_<k>`` (:func:`_obstacles`): upright cylinders and boxes that
+  the object and the jaw pads collide with; a moving one is a mocap body the plant moves;
 - a top-down camera ``top`` and a ``perspective`` one (from the front and above, for 3D
   scenes), a ground plane ``floor`` (colliding only with a Floor, which also
   locks the rod's twist joints and selects the elliptic friction cone);
@@ -97,8 +99,13 @@ GHOST_RADIUS = 0.012
 FLOOR_SIZE = 12.0
 FOVY = 45.0
 #: Contact bits (contype, conaffinity): the flex meets the floor, itself and the jaw pads;
-#: pads meet only the flex.
-FLEX_BITS, FLOOR_BITS, JAW_BITS = (1, 3), (1, 1), (2, 0)
+#: pads meet only the flex; obstacles meet the flex (even one without contact of its own,
+#: which then takes FLOOR_BITS) and the pads (obstacles, the floor and mocap grippers are all
+#: static: MuJoCo collides no two of them).
+FLEX_BITS, FLOOR_BITS, JAW_BITS, OBSTACLE_BITS = (1, 3), (1, 1), (2, 0), (1, 2)
+#: An obstacle's column: half its height at least, m (it stands on z = 0 and reaches at least
+#: twice the object's rest plane).
+OBSTACLE_HALF_HEIGHT = 0.05
 #: Gap between a jaw pad and the held edge's surface, in object radii; the pad's half
 #: thickness, in object radii.
 JAW_CLEARANCE, JAW_HALF = 0.5, 0.5
@@ -115,10 +122,10 @@ CONTACT_SOLIMP = (0.95, 0.99, 0.0001, 0.5, 2.0)
 
 #: The names of the scene's elements, each a function of its indices: gripper i, its jaw pad k,
 #: its contact sensor, the mocap target of a 3D servo gripper, ghost i, connect k of gripper i,
-#: object vertex v.
-gripper, pad, pad_sensor, target_body, ghost, grasp, vertex = (template.format for template in (
+#: object vertex v, obstacle k (its geom, and the mocap body of a moving one).
+gripper, pad, pad_sensor, target_body, ghost, grasp, vertex, obstacle = (template.format for template in (
     "gripper_{}", "gripper_{}_pad_{}", "gripper_{}_contacts", "gripper_{}_target", "ghost_{}", "grasp_{}_{}",
-    f"{OBJECT}_{{}}"))
+    f"{OBJECT}_{{}}", "obstacle_{}"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -236,11 +243,30 @@ def build(spec: SceneSpec) -> Scene:
             g = root.worldbody.add("body", name=ghost(i), mocap=True, pos=rest[v])
             g.add("site", name=ghost(i), type="sphere", size=[GHOST_RADIUS], material="ghost",
                   group=2)
+    _obstacles(root, spec)
     if spec.floor is not None and obj.kind == "rod":
         for name in _twist_joints(obj.vertices):
             root.equality.add("joint", joint1=name)
     return Scene(spec=spec, mjcf=root, grasp=tuple(grasp_v), edges=edges, clamped=held, rest=rest,
                  start=start, theta0=theta0)
+
+
+def _obstacles(root, spec: SceneSpec) -> None:
+    """The world's obstacles: upright cylinders (circles) and boxes standing on z = 0, static
+    ones geoms of the world body, moving ones a mocap body each (after every other mocap
+    body, so theirs are the last mocap rows), placed at t = 0; their contacts as stiff as the
+    object's own (the stiffest solref the step allows, :data:`CONTACT_SOLIMP`)."""
+    half = max(OBSTACLE_HALF_HEIGHT, spec.object.radius + spec.object.rest_height)
+    for k, o in enumerate(spec.obstacles):
+        size = [o.radius, half] if o.shape == "circle" else [*o.half, half]
+        place = {"pos": [*o.motion.at(0.0), half], "quat": [math.cos(o.angle / 2), 0.0, 0.0, math.sin(o.angle / 2)]}
+        parent = root.worldbody
+        if o.motion.moves:
+            parent = root.worldbody.add("body", name=obstacle(k), mocap=True, **place)
+            place = {}
+        parent.add("geom", name=obstacle(k), type="cylinder" if o.shape == "circle" else "box", size=size,
+                   material="obstacle", contype=OBSTACLE_BITS[0], conaffinity=OBSTACLE_BITS[1], condim=3,
+                   solref=[2.0 * spec.dt, 1.0], solimp=list(CONTACT_SOLIMP), **place)
 
 
 def _options(root, spec: SceneSpec) -> None:
@@ -307,7 +333,7 @@ def _object(root, spec: SceneSpec) -> None:
     fc.elasticity.poisson = obj.poisson
     fc.elasticity.damping = obj.damping
     c = fc.contact
-    if spec.floor is None and not obj.contact:
+    if spec.floor is None and not obj.contact and not spec.obstacles:
         c.contype, c.conaffinity, c.selfcollide = 0, 0, "none"
         return
     c.contype, c.conaffinity = FLEX_BITS if obj.contact else FLOOR_BITS

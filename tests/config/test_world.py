@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from deformbench import config
+from deformbench import config, timeseries
 from deformbench.config import ConfigError
 from tests.support import invalid
 
@@ -103,16 +103,20 @@ def test_a_negative_radius_isinvalid():
     assert invalid(raw) == "<config>: team.radius: must be >= 0, got -0.1"
 
 
-def test_obstacles_in_the_mujoco_testbed_are_refused_but_bounds_are_counted():
+def test_obstacles_in_the_mujoco_testbed_are_the_scenes_and_bounds_are_counted():
     path = "experiments/paper_fig2_rod.yaml"
-    with pytest.raises(ConfigError) as info:
-        config.load(path, ["world={obstacles: [{shape: circle, center: [0, 0], radius: 0.1}]}"])
-    assert str(info.value) == (
-        f"{path}: world.obstacles: obstacles are not yet geoms of the MuJoCo testbed (docs/world.md): remove "
-        "world.obstacles (world.bounds are counted), or run them with simulator: kinematic (set by --set "
-        "world={obstacles: [{shape: circle, center: [0, 0], radius: 0.1}]})")
+    held = config.load(path, ["world={obstacles: [{shape: circle, center: [0, 0.3], radius: 0.1}]}"])
+    (column,) = held.scene_spec().obstacles
+    assert column.shape == "circle" and column.radius == 0.1 and np.array_equal(column.motion.at(0.0), [0.0, 0.3])
+    assert "obstacle_contact" in timeseries.recorded(held)
     bounded = config.load(path, ["world={bounds: {min: [-5, -5], max: [5, 5]}}"])
     assert bounded.world_geometry.obstacles == () and np.array_equal(bounded.world_geometry.bounds.hi, [5.0, 5.0])
+    assert bounded.scene_spec().obstacles == () and "obstacle_contact" not in timeseries.recorded(bounded)
+    with pytest.raises(ConfigError) as info:  # a 3D object
+        config.load("experiments/cloth_lift.yaml",
+                    ["world={obstacles: [{shape: circle, center: [0, 0], radius: 0.1}]}"])
+    assert str(info.value).startswith("experiments/cloth_lift.yaml: world.obstacles: obstacles stand around a planar "
+                                      "object; a cloth has none yet")
 
 
 def test_the_resolved_config_of_a_world_validates_again():
