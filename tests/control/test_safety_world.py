@@ -78,3 +78,28 @@ def test_a_world_needs_a_planar_team_and_a_clearance():
     w = world.World((world.Obstacle(world.Motion.static([2.0, 0.0]), radius=0.5),))
     with pytest.raises(ValueError, match=r"a world is planar and needs a clearance >= 0, m: got dim 3, clearance 0.0"):
         SafetyFilter(2, 3, period=T, world=w, min_distance=0.1)
+
+
+#: unicycle_pentagon with robot 1's circle of obstacle_pentagon on its path (hit from t = 4.35 s).
+UNICYCLES = ["team.radius=0.05", "world={obstacles: [{shape: circle, center: [-1.1, -0.25], radius: 0.12}]}",
+             "duration=9"]
+
+
+# fast: the single-integrator tests above (the same filter on the offset points' velocities)
+@pytest.mark.slow
+def test_unicycles_are_kept_off_an_obstacle_through_their_offset_points():
+    """The filter acts on the offset points' velocities (a unicycle's offset point is a single
+    integrator up to its turn-rate limit, docs/dynamics.md): with it no offset point's disc
+    touches the circle that robot 1 runs through without it; the turn-rate limit makes the
+    offset points lag the filtered command, reported as relaxed commands, never silent."""
+    from deformbench import runner
+    from tests.support import shortened
+
+    free = runner.execute(shortened("unicycle_pentagon", 1.0, UNICYCLES))
+    kept = runner.execute(shortened("unicycle_pentagon", 1.0,
+                                    [*UNICYCLES, "safety={min_distance: 0.1, clearance: 0.08}"]))
+    assert free.summary["violations"]["robot_obstacle"] > 0 == kept.summary["violations"]["robot_obstacle"]
+    assert kept.summary["safety_status_counts"]["fallback"] == 0
+    circle = kept.config.world_geometry.obstacles[0]
+    gap = circle.signed_distance(kept.data["q"], kept.data["t"])  # (T, N)
+    assert gap.shape == kept.data["q"].shape[:2] and gap.min() > 0.05
