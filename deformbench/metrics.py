@@ -216,7 +216,8 @@ VIOLATIONS: tuple[Metric, ...] = tuple(Metric(name, description, (name,), _flagg
     ("robot_collisions", "samples at which two robots' discs overlap (|q_i - q_j| < 2 team.radius) or two "
      "robots coincide"),
     ("robot_obstacle", "samples at which a robot's disc penetrates an obstacle (signed distance < team.radius)"),
-    ("object_obstacle", "samples at which an object vertex lies inside an obstacle"),
+    ("object_obstacle", "samples at which the object touches an obstacle (physics: a solved contact; kinematic: an "
+                        "object vertex inside one)"),
     ("boundary_exits", "samples at which a robot is outside world.bounds"),
     ("at_limit", "samples at an actuator limit of team.dynamics (the recorded at_limit flag)"),
 ))
