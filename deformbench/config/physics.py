@@ -18,7 +18,7 @@ from pydantic import Field, PrivateAttr, model_validator
 
 from deformbench import timeseries
 from deformbench.config import cost
-from deformbench.config.models import SIMULATORS, Config, Section, Team, _between, _set, fail
+from deformbench.config.models import SIMULATORS, Config, Point2, Section, Team, _between, _set, fail
 from deformbench.config.objects import (
     GRID_KINDS,
     MODEL_SIMULATOR,
@@ -106,6 +106,9 @@ class MujocoConfig(Config):
     object: Annotated[ObjectSpec, Field(default_factory=ObjectSpec, description="the object")]
     floor: Annotated[FloorSection | None, Field(description=(
         "floor with gravity (null: none in the plane; the default floor in 3D)"))] = None
+    gravity: Annotated[Point2 | None, Field(description=(
+        "gravity in the plane of a planar object, [g_x, g_y] m/s^2: a vertical workspace seen from "
+        "the side, e.g. [0, -9.81] (null: none; not with a floor, whose gravity is along -z)"))] = None
     grippers: Annotated[GrippersSection, Field(default_factory=GrippersSection,
                                                description="the grippers")]
     render: Annotated[RenderSection, Field(default_factory=RenderSection, description="video")]
@@ -178,6 +181,9 @@ class MujocoConfig(Config):
         if self.floor is not None and not self.floor.enabled and kind not in SPATIAL_KINDS:
             raise fail("floor.enabled: false is for 3D objects; in the plane use floor: null",
                        "floor", "enabled")
+        if self.gravity is not None and (kind in SPATIAL_KINDS or self.floor is not None):
+            raise fail("gravity in the plane is for a planar object without a floor: remove gravity (a floor "
+                       "or a 3D object has gravity along -z: floor.gravity)", "gravity")
 
     def _sample_values(self) -> int:
         """The kinematic numbers of a sample plus the physics ones (deformbench.testbed): the
@@ -241,6 +247,11 @@ class MujocoConfig(Config):
         return GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
                            force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass)
 
+    def _plane_gravity(self) -> tuple[float, float, float]:
+        """(g_x, g_y, 0) of the ``gravity`` key, m/s^2 (zero without one)."""
+        gx, gy = self.gravity or (0.0, 0.0)
+        return (float(gx), float(gy), 0.0)
+
     def _build_spec(self):
         r = self.render
         floor = self.floor if self.floor is not None else (FloorSection() if self.spatial else None)
@@ -251,7 +262,7 @@ class MujocoConfig(Config):
             grippers=self._gripper_spec(),
             dt=self.dt,
             floor=Floor(floor.friction, floor.gravity) if on else None,
-            gravity=(0.0, 0.0, -floor.gravity) if floor is not None and not on else (0.0, 0.0, 0.0),
+            gravity=(0.0, 0.0, -floor.gravity) if floor is not None and not on else self._plane_gravity(),
             width=r.width,
             height=r.height,
             view=r.view,

@@ -693,6 +693,20 @@ def _hanging_cable() -> dict:
             "label": f"L = {c['length']:g} m, span {c['span']:g} m, V = {c['vertices']}"}
 
 
+@case("sum_i F_y,i = m g (planar rod at rest under gravity g along -y in its plane)", 1e-3, "ratio",
+      "Newton's first law with gravity in the plane (the config's gravity [0, -g]): the grasp connects "
+      "carry the rod's whole weight (measured 1 + 3e-5); a missed load path would show as O(1)")
+def rod_weight_in_plane(memo: Memo) -> list[Measurement]:
+    """A 1 m rod of 21 vertices held at its two ends by mocap grippers, under gravity (0, -g)
+    in its plane (a vertical workspace), settled: the grippers carry its weight."""
+    obj = ObjectSpec(kind="rod", length=1.0, vertices=21, damping=0.05)
+    plant = MujocoPlant(build(SceneSpec(object=obj, robots=2, ghosts=False, gravity=(0.0, -GRAVITY, 0.0))))
+    _hold(plant)
+    lift, note = _settle(plant, lambda: float(plant.grasp_force()[:, 1].sum()))
+    return [Measurement("rod L = 1 m, V = 21, held at its ends", "sum of in-plane grasp forces along +y, N", lift,
+                        obj.mass * GRAVITY, note)]
+
+
 @case("sum_i F_z,i = m g (3D cable at rest)", 1e-3, "ratio",
       "Newton's first law: the grasp connects carry all of it (measured 1 + 1e-8); a missed "
       "load path would show as O(1)")
