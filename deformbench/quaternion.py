@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["IDENTITY", "from_matrix", "from_rotation_vector", "multiply", "to_matrix"]
+__all__ = ["IDENTITY", "conjugate", "from_matrix", "from_rotation_vector", "multiply", "to_matrix",
+           "to_rotation_vector"]
 
 IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 
@@ -36,6 +37,28 @@ def from_rotation_vector(r: np.ndarray) -> np.ndarray:
         scale = np.where(angle > 1e-8, np.sin(half) / np.where(angle > 1e-8, angle, 1.0),
                          0.5 - angle**2 / 48.0)
     return np.concatenate([np.cos(half)[..., None], scale[..., None] * r], axis=-1)
+
+
+def conjugate(q: np.ndarray) -> np.ndarray:
+    """(..., 4) the conjugates (w, -x, -y, -z) of quaternions (..., 4): of a unit one, its inverse."""
+    q = np.asarray(q, dtype=float)
+    return np.concatenate([q[..., :1], -q[..., 1:]], axis=-1)
+
+
+def to_rotation_vector(q: np.ndarray) -> np.ndarray:
+    """(..., 3) the rotation vectors (axis times angle, the angle in [0, pi]) of quaternions
+    (..., 4) (normalised first; q and -q are one rotation): the inverse of
+    :func:`from_rotation_vector`."""
+    q = np.asarray(q, dtype=float)
+    q = q * np.where(q[..., :1] < 0.0, -1.0, 1.0) / np.sqrt(np.einsum("...i,...i->...", q, q))[..., None]
+    v = q[..., 1:]
+    s = np.sqrt(np.einsum("...i,...i->...", v, v))
+    angle = 2.0 * np.arctan2(s, q[..., 0])
+    # angle / |v| = angle / sin(angle / 2), with its limit 2 / w at small angles (|v| <= 1e-8:
+    # the next term, of order |v|^2, is below the rounding)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(s > 1e-8, angle / np.where(s > 1e-8, s, 1.0), 2.0 / q[..., 0])
+    return scale[..., None] * v
 
 
 def to_matrix(q: np.ndarray) -> np.ndarray:

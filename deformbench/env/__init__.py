@@ -25,11 +25,12 @@ from collections.abc import Iterable, Sequence
 from deformbench.env.build import build_controller, build_noise, build_plant, build_task, environment
 from deformbench.env.environment import POSITION_BOUND, Command, Environment
 from deformbench.env.policy import ControllerPolicy
+from deformbench.env.poses import PoseActions
 from deformbench.env.task import OBSERVATIONS, PHYSICS_OBSERVATIONS, Reward, Task
 
 __all__ = ["OBSERVATIONS", "PHYSICS_OBSERVATIONS", "POSITION_BOUND", "Command", "ControllerPolicy", "Environment",
-           "Reward", "Task", "build_controller", "build_noise", "build_plant", "build_task", "environment",
-           "make"]
+           "PoseActions", "Reward", "Task", "build_controller", "build_noise", "build_plant", "build_task",
+           "environment", "make"]
 
 
 def make(experiment: str, overrides: str | Iterable[str] = (), seed: int | None = None, *,
