@@ -885,13 +885,19 @@ class SafetySection(Section):
     stretch_gain: Annotated[_between(0.0, 1e3, lo_open=True) | None, Field(description=(
         "gamma of the maximum-distance barriers, 1/s (double integrators under an acceleration law; "
         "null: 1, Herguedas et al. 2022's)"))] = None
+    virtual_agents: Annotated[Annotated[int, Field(ge=0, le=1000)] | None, Field(description=(
+        "virtual agents evenly spaced on each edge of the team polygon (robots in order, closed), "
+        "kept clearance off every obstacle so an obstacle cannot enter between two robots "
+        "(Herguedas et al. 2022 eq. 30: their 16 on four edges is 4; double integrators under an "
+        "acceleration law; null: 0, none)"))] = None
 
     #: The keys that act on velocity commands only, and those on accelerations only (null when
     #: left out, so a resolved config written back out validates the same).
     VELOCITY_KEYS: ClassVar[tuple[str, ...]] = ("max_speed", "rate")
-    ACCELERATION_KEYS: ClassVar[tuple[str, ...]] = ("barrier_gain", "stretch_gain")
+    ACCELERATION_KEYS: ClassVar[tuple[str, ...]] = ("barrier_gain", "stretch_gain", "virtual_agents")
     #: The value of each of these keys left out (null).
-    DEFAULTS: ClassVar[dict[str, float]] = {"rate": 0.5, "barrier_gain": 3.0, "stretch_gain": 1.0}
+    DEFAULTS: ClassVar[dict[str, float]] = {"rate": 0.5, "barrier_gain": 3.0, "stretch_gain": 1.0,
+                                            "virtual_agents": 0}
 
     def value(self, key: str) -> float:
         """The number ``key`` of :data:`DEFAULTS` holds: as given, or its default when left out."""

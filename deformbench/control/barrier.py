@@ -47,6 +47,17 @@ closing pair's h growing: dh/dt = 2 a (rho - rho_c) = 2 T a^2 > 0.
   clearance (``clearance``);
 - robot-side: each side of the bounds a wall, d the distance of P_i inside it (n the inward
   normal), w = V_i, D the clearance.
+- virtual agent-obstacle (Sec. IV-A, eq. 30; ``virtual_agents`` K per edge): the team polygon's
+  edges join robots i and j = i + 1 (mod N, closed); K virtual agents sit on each, at
+  nu = k / (K + 1), k = 1..K, of the way from P_i to P_j: P_v = (1 - nu) P_i + nu P_j, so
+  V_v = (1 - nu) V_i + nu V_j and U_v = (1 - nu) U_i + nu U_j (eq. 30; nu fixed, as
+  |P_v - P_i| / |P_j - P_i| is). A virtual agent is a double integrator braking at
+  alpha_v = (1 - nu) alpha_i + nu alpha_j (eq. 38; |U_v| <= alpha_v whenever |U_i| <= alpha_i and
+  |U_j| <= alpha_j, and U_i = alpha_i e, U_j = alpha_j e give U_v = alpha_v e), kept off every
+  obstacle as a robot is: d the signed distance of P_v, w = V_v - (the obstacle's velocity),
+  a = alpha_v, D the clearance. Its row is a robot's with U_v for U_i,
+  2 rho_c n . ((1 - nu) U_i + nu U_j) <= b: linear in the two robots' accelerations, no new
+  variable. (The bounds are convex: the edges stay inside them when the robots do.)
 
 **dh/dt, exactly.** The signed distance's Hessian is kappa (I - n n^T) (kappa = 1 / |P_ij| for a
 pair of robots, 1 / |P_i - c| for a circle of centre c, 1 / |P_i - corner| in a box's corner
@@ -100,26 +111,29 @@ __all__ = ["Barriers", "BarrierFilter"]
 
 
 class Barriers:
-    """The braking-distance barriers of one state: row k is 2 rho_c,k n_k . U_ij <= b_k.
+    """The braking-distance barriers of one state: row k is 2 rho_c,k n_k . (w_i,k U_i + w_j,k U_j)
+    <= b_k (U_ij = U_i - U_j of a pair: w = (1, -1); U_i of an obstacle or a side: (1, 0); a
+    virtual agent's U_v = (1 - nu) U_i + nu U_j, eq. 30: (1 - nu, nu)).
 
     Attributes:
         h: (K,) the barriers' values at the state.
         i, j: (K,) robot i of each barrier, and robot j (-1: an obstacle or a side).
-        coef: (K, 2) 2 rho_c n, the coefficient of U_i (of -U_j).
+        coef: (K, 2) 2 rho_c n, the coefficient of the row's acceleration.
         b: (K,) the right-hand side 2 s a rho - 2 rho_c kappa |w_t|^2 + gamma h.
+        wi, wj: (K,) the weights of U_i and U_j in the row's acceleration.
     """
 
-    def __init__(self, h, i, j, coef, b):
-        self.h, self.i, self.j, self.coef, self.b = h, i, j, coef, b
+    def __init__(self, h, i, j, coef, b, wi, wj):
+        self.h, self.i, self.j, self.coef, self.b, self.wi, self.wj = h, i, j, coef, b, wi, wj
 
     def lhs(self, U: np.ndarray) -> np.ndarray:
-        """(K,) 2 rho_c n . U_ij for accelerations U, (N, 2)."""
-        Uij = U[self.i] - np.where(self.j[:, None] >= 0, U[self.j], 0.0)
+        """(K,) 2 rho_c n . (w_i U_i + w_j U_j) for accelerations U, (N, 2)."""
+        Uij = U[self.i] * self.wi[:, None] + np.where(self.j[:, None] >= 0, U[self.j] * self.wj[:, None], 0.0)
         return np.einsum("kc,kc->k", self.coef, Uij)
 
 
-def _barrier(d, n, kappa, w, a, D, gain, sign, period, i, j):
-    """(h, i, j, coef, b) of the barriers of robots i and j (K,) (j -1: an obstacle or a side)
+def _barrier(d, n, kappa, w, a, D, gain, sign, period, i, j, wi, wj):
+    """(h, i, j, coef, b, wi, wj) of the barriers of robots i and j (K,) (j -1: an obstacle or a side)
     at distances d (K,), directions n (K, 2), curvatures kappa (K,), relative velocities w (K, 2),
     braking a (K,), bounds D (K,), gains gamma (K,), each a minimum (sign +1: h = 2 a (d - D) -
     rho_c^2) or a maximum (sign -1: h = 2 a (D - d) - rho_c^2), rho_c the closing speed one
@@ -129,7 +143,16 @@ def _barrier(d, n, kappa, w, a, D, gain, sign, period, i, j):
     closing = np.where(sign * ahead < 0.0, ahead, 0.0)
     h = 2.0 * a * sign * (d - D) - closing * closing
     tangential = kappa * (np.einsum("kc,kc->k", w, w) - rho * rho)
-    return h, i, j, 2.0 * closing[:, None] * n, 2.0 * (sign * a * rho - closing * tangential) + gain * h
+    return h, i, j, 2.0 * closing[:, None] * n, 2.0 * (sign * a * rho - closing * tangential) + gain * h, wi, wj
+
+
+def _virtual_agents(n: int, per_edge: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(i, j, nu), each (V,), of ``per_edge`` virtual agents evenly spaced on every edge of the
+    team polygon: robots i and j = i + 1 (mod N; the one edge of two robots, none of one), at
+    nu = k / (K + 1), k = 1..K, of the way from robot i to robot j."""
+    i = np.arange(n if n > 2 else n - 1)
+    nu = np.arange(1, per_edge + 1) / (per_edge + 1.0)
+    return np.repeat(i, per_edge), np.repeat((i + 1) % n, per_edge), np.tile(nu, len(i))
 
 
 def _cones(rows: int, n: int) -> list:
@@ -152,6 +175,8 @@ class BarrierFilter:
         clearance: D of the robot-obstacle and robot-side barriers, m (>= 0, given with a world).
         gain: gamma of the minimum-distance barriers, 1/s (> 0).
         stretch_gain: gamma of the maximum-distance barriers, 1/s (> 0).
+        virtual_agents: K, the virtual agents on each edge of the team polygon (robots i, i + 1,
+            closed), kept ``clearance`` off every obstacle (the module's docstring; 0: none).
 
     Call ``U = filter(P, U_nom, velocity=V, t=t)`` with (N, 2) arrays and the time t, s (moving
     obstacles); :attr:`last` is the :class:`~deformbench.control.safety.Intervention` of that
@@ -163,7 +188,7 @@ class BarrierFilter:
 
     def __init__(self, n: int, *, period: float, max_accel, min_distance: float | None = None, max_distance=None,
                  world: World | None = None, clearance: float | None = None, gain: float = 3.0,
-                 stretch_gain: float = 1.0):
+                 stretch_gain: float = 1.0, virtual_agents: int = 0):
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"period must be a positive number of seconds, got {period!r}")
         for name, value in (("gain", gain), ("stretch_gain", stretch_gain)):
@@ -171,6 +196,8 @@ class BarrierFilter:
                 raise ValueError(f"{name} must be a positive number (1/s), got {value!r}")
         if min_distance is not None and not (math.isfinite(min_distance) and min_distance > 0):
             raise ValueError(f"min_distance must be a positive number or None, got {min_distance!r}")
+        if isinstance(virtual_agents, bool) or not (isinstance(virtual_agents, int) and virtual_agents >= 0):
+            raise ValueError(f"virtual_agents must be a whole number >= 0 (per edge), got {virtual_agents!r}")
         has_world = world is not None and (world.obstacles or world.bounds is not None)
         if has_world and not (clearance is not None and math.isfinite(clearance) and clearance >= 0):
             raise ValueError(f"a world's barriers need a clearance >= 0, m, got {clearance!r}")
@@ -189,6 +216,7 @@ class BarrierFilter:
             raise ValueError("max_distance must be positive (inf: no bound on a pair)")
         bounded = np.zeros(len(i), bool) if D is None else np.isfinite(D[i, j])
         self._far = (np.flatnonzero(bounded), None if D is None else D[i, j][bounded])
+        self._virtual = _virtual_agents(n, virtual_agents if self.world is not None and self.world.obstacles else 0)
         self._settings = _solver_settings()
         self.last = Intervention(0.0, 0.0)
         self.barriers: Barriers | None = None
@@ -227,29 +255,40 @@ class BarrierFilter:
     # ----------------------------------------------------------------- barriers
     def _layout(self) -> None:
         """Each row's fixed parts, in the order of :meth:`evaluate`: (i, j (-1: an obstacle or a
-        side), a, D, gamma, s) over the minimum-distance pairs, the maximum-distance pairs, each
-        obstacle's robots, then each side's robots (the lower x, y sides, then the upper)."""
-        n, (i, j), (far, D_max) = self.n, self._pairs, self._far
+        side), a, D, gamma, s, w_i, w_j) over the minimum-distance pairs, the maximum-distance
+        pairs, each obstacle's robots, each side's robots (the lower x, y sides, then the upper),
+        then each obstacle's virtual agents. a = |w_i| alpha_i + |w_j| alpha_j: alpha_i + alpha_j
+        for a pair, alpha_i for an obstacle or a side, (1 - nu) alpha_i + nu alpha_j for a virtual
+        agent (eq. 38)."""
+        n, (i, j), (far, D_max), (vi, vj, nu) = self.n, self._pairs, self._far, self._virtual
         robots = np.arange(n)
         obstacles = 0 if self.world is None else len(self.world.obstacles)
         sides = 0 if self.world is None or self.world.bounds is None else 4
-        groups = []  # (i, j, D, gamma, s)
+        groups = []  # (i, j, D, gamma, s, w_i, w_j)
         if self.min_distance is not None:
-            groups.append((i, j, np.full(len(i), self.min_distance), self.gain, 1.0))
+            groups.append((i, j, np.full(len(i), self.min_distance), self.gain, 1.0, 1.0, -1.0))
         if len(far):
-            groups.append((i[far], j[far], D_max, self.stretch_gain, -1.0))
+            groups.append((i[far], j[far], D_max, self.stretch_gain, -1.0, 1.0, -1.0))
         for _ in range(obstacles + sides):
-            groups.append((robots, np.full(n, -1), np.full(n, self.clearance), self.gain, 1.0))
+            groups.append((robots, np.full(n, -1), np.full(n, self.clearance), self.gain, 1.0, 1.0, 0.0))
+        for _ in range(obstacles if len(nu) else 0):
+            groups.append((vi, vj, np.full(len(nu), self.clearance), self.gain, 1.0, 1.0 - nu, nu))
         rows = [np.concatenate([np.broadcast_to(np.asarray(g[k], dtype=float if k > 1 else int), (len(g[0]),))
                                 for g in groups]) if groups else np.zeros(0, dtype=float if k > 1 else int)
-                for k in range(5)]
-        i_all, j_all = rows[0], rows[1]
-        a = self.alpha[i_all] + np.where(j_all >= 0, self.alpha[np.maximum(j_all, 0)], 0.0)
-        self._rows = (i_all, j_all, a, rows[2], rows[3], rows[4])
+                for k in range(7)]
+        i_all, j_all, wi, wj = rows[0], rows[1], rows[5], rows[6]
+        a = np.abs(wi) * self.alpha[i_all] + np.where(j_all >= 0, np.abs(wj) * self.alpha[np.maximum(j_all, 0)], 0.0)
+        self._rows = (i_all, j_all, a, rows[2], rows[3], rows[4], wi, wj)
+
+    def virtual_positions(self, q: np.ndarray) -> np.ndarray:
+        """The virtual agents' positions (1 - nu) q_i + nu q_j, (V, 2), of positions q, (N, 2)
+        (or their velocities, of velocities), edge by edge."""
+        vi, vj, nu = self._virtual
+        return q[vi] * (1.0 - nu)[:, None] + q[vj] * nu[:, None]
 
     def evaluate(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> Barriers:
         """Every barrier at positions q and velocities v, (N, 2), at the time t, s."""
-        i, j, a, D, gain, sign = self._rows
+        i, j, a, D, gain, sign, wi, wj = self._rows
         parts = []  # (d, n, kappa, w) of each group, in the order of _layout
         if self.min_distance is not None or len(self._far[0]):
             pi, pj = self._pairs
@@ -272,10 +311,14 @@ class BarrierFilter:
                 d = np.concatenate([q - bounds.lo, bounds.hi - q], axis=1).T.reshape(-1)  # (4 N,) side by side
                 parts.append((d, np.repeat(np.concatenate([eye, -eye]), self.n, axis=0), np.zeros(4 * self.n),
                               np.tile(v, (4, 1))))
+            if len(self._virtual[2]):
+                qv, vv = self.virtual_positions(q), self.virtual_positions(v)
+                for o in self.world.obstacles:
+                    parts.append((*o.normal(qv, t), vv - o.motion.velocity_at(t)))
         if not parts:
-            return Barriers(np.zeros(0), i, j, np.zeros((0, 2)), np.zeros(0))
+            return Barriers(np.zeros(0), i, j, np.zeros((0, 2)), np.zeros(0), wi, wj)
         d, n, kappa, w = (np.concatenate([p[k] for p in parts]) for k in range(4))
-        return Barriers(*_barrier(d, n, kappa, w, a, D, gain, sign, self.period, i, j))
+        return Barriers(*_barrier(d, n, kappa, w, a, D, gain, sign, self.period, i, j, wi, wj))
 
     # ----------------------------------------------------------------- filter
     def __call__(self, q: np.ndarray, u_nom: np.ndarray, *, velocity: np.ndarray, t: float = 0.0) -> np.ndarray:
@@ -307,7 +350,8 @@ class BarrierFilter:
         """A (sparse), b and the cones of A U + s = b: the barrier rows (non-negative cone), then
         (alpha_i, U_i) in a second-order cone per robot."""
         indices, indptr, shape, order, pair = self._csc
-        values = np.concatenate([bars.coef.reshape(-1), -bars.coef[pair].reshape(-1), np.full(2 * self.n, -1.0)])
+        values = np.concatenate([(bars.coef * bars.wi[:, None]).reshape(-1),
+                                 (bars.coef[pair] * bars.wj[pair, None]).reshape(-1), np.full(2 * self.n, -1.0)])
         A = sparse.csc_matrix((values[order], indices, indptr), shape=shape)
         return A, np.concatenate([bars.b, self._bound_b]), self._cones
 

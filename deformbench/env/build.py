@@ -77,7 +77,8 @@ def build_safety(config: Config):
         return BarrierFilter(config.N, period=config.control_dt, max_accel=config.team.dynamics.max_accel,
                              min_distance=safety.min_distance, max_distance=config.max_distances(),
                              world=config.world_geometry, clearance=config.safety_clearance,
-                             gain=safety.value("barrier_gain"), stretch_gain=safety.value("stretch_gain"))
+                             gain=safety.value("barrier_gain"), stretch_gain=safety.value("stretch_gain"),
+                             virtual_agents=safety.value("virtual_agents"))
     from deformbench.control.safety import SafetyFilter
 
     return SafetyFilter(config.N, config.dim, period=config.control_dt, min_distance=safety.min_distance,

@@ -170,3 +170,30 @@ def test_the_barriers_need_max_accel():
         "<config>: team.dynamics.max_accel: the braking-distance barriers brake at each robot's largest "
         "acceleration, and controller.law herguedas outputs accelerations with none set: give "
         "team.dynamics.max_accel (m/s^2)")
+
+
+def test_safety_virtual_agents_reach_the_barrier_filter_per_edge():
+    raw = _with(safety={"min_distance": 0.5, "virtual_agents": 4},
+                world={"obstacles": [{"shape": "circle", "center": [5.0, 5.0], "radius": 0.5}]})
+    f = build_safety(config.validate(raw))
+    vi, vj, nu = f._virtual
+    assert vi.tolist() == [0] * 4 + [1] * 4 + [2] * 4 + [3] * 4 and vj.tolist() == [1] * 4 + [2] * 4 + [3] * 4 + [0] * 4
+    assert nu.tolist() == [0.2, 0.4, 0.6, 0.8] * 4
+    del raw["safety"]["virtual_agents"]
+    assert build_safety(config.validate(raw))._virtual[2].size == 0
+
+
+@pytest.mark.parametrize("value, why", [(2.5, "expected an integer, got 2.5"), (-1, "must be >= 0, got -1")])
+def test_safety_virtual_agents_must_be_a_whole_number_of_agents_per_edge(value, why):
+    assert invalid(_with(safety={"min_distance": 0.5, "virtual_agents": value})) == (
+        f"<config>: safety.virtual_agents: {why}")
+
+
+def test_safety_virtual_agents_are_refused_under_a_velocity_law():
+    raw = _with(safety={"min_distance": 0.5, "virtual_agents": 2}, controller={"law": "deformation"},
+                phases=[{"strategy": "standard"}])
+    raw["team"]["dynamics"]["velocity_gain"] = 50.0
+    assert invalid(raw) == (
+        "<config>: safety.virtual_agents: safety.virtual_agents is a key of the acceleration filter, and "
+        "controller.law deformation outputs velocity commands (its filter is the velocity one, docs/safety.md): "
+        "remove it")
