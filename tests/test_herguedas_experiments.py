@@ -1,7 +1,7 @@
 """The Herguedas et al. (ICRA 2022) scenarios, herguedas_square (Fig. 2) and herguedas_pentagon
 (Figs. 3-4): under the braking-distance barriers every barrier h >= 0 at every recorded sample and
-no violation is counted; without them a robot runs into an obstacle; the target is reached
-(slow: the whole runs).
+no violation is counted and, with the paper's virtual agents, no obstacle enters the team polygon;
+without them a robot runs into an obstacle; the target is reached (slow: the whole runs).
 
 The end values the paper plots (Fig. 4, gamma, e_s, e_theta and 0.1 |e_g| over 40 s) all settle
 on the time axis by the end of the run. This project could not render the paper's vector figure
@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from deformbench import config, runner
+from deformbench import config, runner, world
 from deformbench.control.orientation import wrap
 from deformbench.env.build import build_safety
 from tests.support import EXPERIMENTS
@@ -38,6 +38,16 @@ def _lowest_barrier(result: runner.RunResult) -> float:
     from the recorded positions and velocities)."""
     f, data = build_safety(result.config), result.data
     return min(float(f.evaluate(q, v, t).h.min()) for q, v, t in zip(data["q"], data["velocity"], data["t"]))
+
+
+def _edge_samples_inside(result: runner.RunResult) -> int:
+    """The recorded samples at which a point of the team polygon's edges (robots in order, closed;
+    101 points an edge) is inside an obstacle."""
+    q, t = result.data["q"][:, :, :2], result.data["t"]
+    s = np.linspace(0.0, 1.0, 101)[None, None, :, None]
+    edges = q[:, :, None, :] * (1.0 - s) + np.roll(q, -1, axis=1)[:, :, None, :] * s
+    d = world.signed_distances(result.config.world_geometry, edges.reshape(len(t), -1, 2), t)
+    return int(np.count_nonzero(np.any(d < 0.0, axis=(1, 2))))
 
 
 def _errors(result: runner.RunResult) -> dict[str, float]:
@@ -63,6 +73,14 @@ def test_without_the_barriers_a_robot_runs_into_an_obstacle(name):
     assert "safety_status_counts" not in result.summary
 
 
+@pytest.mark.parametrize("name", sorted(FIRST_HIT))
+def test_the_virtual_agents_keep_every_obstacle_out_of_the_team_polygon(name):
+    """The paper's virtual agents on the edges (eq. 30): no edge point inside an obstacle; with the
+    barriers on the robots alone an obstacle enters the formation before the first hit's time."""
+    assert _edge_samples_inside(_run(name, f"duration={FIRST_HIT[name]}")) == 0
+    assert _edge_samples_inside(_run(name, f"duration={FIRST_HIT[name]}", "safety.virtual_agents=0")) >= 1
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(FIRST_HIT))
 def test_the_whole_scenario_reaches_its_target_with_no_violation(name):
@@ -72,6 +90,7 @@ def test_the_whole_scenario_reaches_its_target_with_no_violation(name):
     assert (violations["robot_collisions"], violations["robot_obstacle"], violations["boundary_exits"]) == (0, 0, 0)
     errors = _errors(result)
     assert all(errors[k] <= END[k] for k in END), errors
+    assert _edge_samples_inside(result) == 0
     unfiltered = _run(name, "safety=null")
     assert unfiltered.summary["violations"]["robot_obstacle"] >= 1
 

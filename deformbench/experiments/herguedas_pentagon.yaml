@@ -13,7 +13,11 @@
 # noise pushed h to -1e-3 in a first layout; the paper: with noise "it might be necessary to
 # increase the safety distance"). Without the filter robots run into all three obstacles
 # (robot_obstacle counts them); with it none does, every barrier stays >= 0 and the target is
-# reached.
+# reached. The paper's 15 virtual agents, 3 on each edge (safety.virtual_agents, eq. 30), keep the
+# obstacles out of the formation: points 1 cm apart on the edges, at every 0.06 s sample of the
+# 40 s, none inside an obstacle with them (the nearest 0.31 m off a surface); 61 samples with an
+# edge point inside one with the barriers on the robots alone (safety.virtual_agents=0, 4.74 to
+# 9.36 s, 0.39 m deep), 55 without the filter.
 #     deformbench compare herguedas_pentagon
 description: "Herguedas et al. 2022 Fig. 3: five double integrators, square to pentagon at (10, 10), two moving obstacles"
 seed: 0
@@ -29,7 +33,7 @@ controller: {law: herguedas}
 phases:
   - {strategy: herguedas, centroid: [10.0, 10.0], size: 1.5, angle_deg: 0.0}
 noise: {actuation_std: 0.144}   # m/s^2 on U (m/s on the formation arm's velocity commands)
-safety: {min_distance: 0.85, max_distance: 5.0, clearance: 0.3}
+safety: {min_distance: 0.85, max_distance: 5.0, clearance: 0.3, virtual_agents: 3}
 world:
   obstacles:
     - {shape: circle, center: [5.4, 2.5], radius: 0.4}                         # static, on robot 3's path

@@ -9,6 +9,12 @@
 # d_r = 0.35 m diameter) kept 0.25 m off the obstacles' surfaces (clearance), and bounds around the
 # scene. Without the filter robot 3 runs through the lower circle (robot_obstacle counts it); with
 # it no violation is counted and the target is still reached (gamma ~ 0 at 30 s).
+# The paper's 16 virtual agents, 4 on each edge of the team polygon (safety.virtual_agents, eq. 30),
+# keep the circles out of the formation (its Fig. 2, left: without them "it penetrates into the
+# formation"). Points 1 cm apart on the edges, at every 0.05 s sample of the 30 s: with them none is
+# inside a circle (the nearest 0.27 m off a surface); with the barriers on the robots alone
+# (safety.virtual_agents=0) 144 samples have an edge point inside one (3.4 to 10.55 s, 0.49 m deep);
+# without the filter, 15.
 #     deformbench compare herguedas_square
 description: "Herguedas et al. 2022 Fig. 2: four double integrators, square to rectangle at (10, 10) between two circles"
 seed: 0
@@ -23,7 +29,7 @@ team:
 controller: {law: herguedas}
 phases:
   - {strategy: herguedas, centroid: [10.0, 10.0], size: 1.8027756377319946, angle_deg: 0.0}
-safety: {min_distance: 1.35, max_distance: 5.0, clearance: 0.25}
+safety: {min_distance: 1.35, max_distance: 5.0, clearance: 0.25, virtual_agents: 4}
 world:
   obstacles:
     - {shape: circle, center: [5.8, 3.3], radius: 0.5}    # on robot 3's path: hit without the filter
