@@ -198,7 +198,7 @@ def _recorded(effort: Effort, section: str) -> list[Row]:
 def _barriers(effort: Effort, section: str) -> list[Row]:
     """The braking-distance barrier filter per call among three obstacles, against Clarabel on
     its program (issue 23; :mod:`deformbench.bench.barrier`): the call itself at N = 5, whose
-    target is the issue's (<= 1 ms), and the ratio at every N."""
+    target is the issue's (<= 1 ms), and the ratio at every N and at N = 5 with virtual agents."""
     from deformbench.bench import barrier
 
     rows = []
@@ -210,6 +210,11 @@ def _barriers(effort: Effort, section: str) -> list[Row]:
                             tuple((p[0],) for p in pairs), target="<= 1000", note=note + "; the paper: about 3 ms"))
         rows.append(Row(section, f"barrier filter (QP) vs its Clarabel solve, 3 obstacles, N = {n}", "us/call", pairs,
                         note=note + "; reference: Clarabel on the same program, built once"))
+        if n == 5:
+            k = barrier.VIRTUAL
+            rows.append(Row(section, f"barrier filter (QP) vs its Clarabel solve, 3 obstacles, N = 5, {k} virtual "
+                            "agents an edge", "us/call", _us(barrier.calls(n, effort, k)),
+                            note=note + f"; {5 * k} virtual agents (herguedas_pentagon's), a row each per obstacle"))
     return rows
 
 

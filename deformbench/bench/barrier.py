@@ -19,19 +19,22 @@ from deformbench.bench.stats import Effort, rounds
 from deformbench.bench.timing import batch
 from deformbench.control.barrier import BarrierFilter
 
-__all__ = ["ALPHA", "CASES", "calls", "scene"]
+__all__ = ["ALPHA", "CASES", "VIRTUAL", "calls", "scene"]
 
 #: Team sizes of the rows; the issue's target (<= 1 ms a call) is for N = 5.
 CASES = (4, 5, 10, 50, 100)
 #: alpha_i, m/s^2; D_min and D_max, m; the clearance, m (herguedas_square's).
 ALPHA, D_MIN, D_MAX, CLEARANCE = 5.0, 1.35, 5.0, 0.25
+#: Virtual agents per edge of the row with them, at N = 5 (herguedas_pentagon's, the paper's 15).
+VIRTUAL = 3
 
 
-def scene(n: int) -> tuple[BarrierFilter, np.ndarray, np.ndarray, np.ndarray]:
+def scene(n: int, virtual_agents: int = 0) -> tuple[BarrierFilter, np.ndarray, np.ndarray, np.ndarray]:
     """(filter, positions (n, 2), velocities (n, 2), nominal accelerations (n, 2)): the robots on
     a circle 1.5 D_min apart, D_max on every pair (inf beyond the circle's neighbours for n > 5,
     so the state is inside every barrier), moving at 1 m/s towards the obstacles and pushed at
-    2 alpha_i, so the program is solved (status active)."""
+    2 alpha_i, so the program is solved (status active); ``virtual_agents`` on each edge of the
+    team polygon."""
     radius = 1.5 * D_MIN / (2.0 * np.sin(np.pi / n))
     a = 2.0 * np.pi * np.arange(n) / n
     q = radius * np.column_stack([np.cos(a), np.sin(a)])
@@ -42,14 +45,15 @@ def scene(n: int) -> tuple[BarrierFilter, np.ndarray, np.ndarray, np.ndarray]:
     gap = np.abs(np.subtract.outer(np.arange(n), np.arange(n)))
     D = np.where(np.minimum(gap, n - gap) <= 1, D_MAX, np.inf) if n > 5 else D_MAX
     f = BarrierFilter(n, period=0.01, max_accel=ALPHA, min_distance=D_MIN, max_distance=D,
-                      world=world.World(obstacles, bounds), clearance=CLEARANCE)
+                      world=world.World(obstacles, bounds), clearance=CLEARANCE, virtual_agents=virtual_agents)
     v = q / np.linalg.norm(q, axis=1, keepdims=True)
     return f, q, v, 2.0 * ALPHA * v
 
 
-def calls(n: int, effort: Effort) -> list[tuple[float, float]]:
-    """(filter call, Clarabel on its program) seconds at N = n, one pair per round."""
-    f, q, v, u = scene(n)
+def calls(n: int, effort: Effort, virtual_agents: int = 0) -> list[tuple[float, float]]:
+    """(filter call, Clarabel on its program) seconds at N = n with ``virtual_agents`` on each
+    edge, one pair per round."""
+    f, q, v, u = scene(n, virtual_agents)
     f(q, u, velocity=v)
     if f.last.status != "active":
         raise RuntimeError(f"the bench scene at N = {n} ended {f.last.status}, not active")
