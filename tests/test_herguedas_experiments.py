@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from deformbench import config, runner, world
+from deformbench import compare, config, runner, world
 from deformbench.control.orientation import wrap
 from deformbench.env.build import build_safety
 from tests.support import EXPERIMENTS
@@ -79,6 +79,15 @@ def test_the_virtual_agents_keep_every_obstacle_out_of_the_team_polygon(name):
     barriers on the robots alone an obstacle enters the formation before the first hit's time."""
     assert _edge_samples_inside(_run(name, f"duration={FIRST_HIT[name]}")) == 0
     assert _edge_samples_inside(_run(name, f"duration={FIRST_HIT[name]}", "safety.virtual_agents=0")) >= 1
+
+
+@pytest.mark.parametrize("name, per_edge", [("herguedas_square", 4), ("herguedas_pentagon", 3)])
+def test_every_compare_arm_validates_and_only_the_barriers_have_virtual_agents(name, per_edge):
+    """The paper's 16 and 15 virtual agents; the formation arm's velocity filter has none."""
+    path = EXPERIMENTS / f"{name}.yaml"
+    arms = {arm: config.load(path, sets) for arm, sets in compare._arms(path, []).items()}
+    assert arms["barriers"].safety.virtual_agents == per_edge and arms["unfiltered"].safety is None
+    assert arms["formation"].safety.virtual_agents is None and arms["formation"].law_output == "velocity"
 
 
 @pytest.mark.slow
