@@ -82,12 +82,12 @@ def test_the_virtual_agents_keep_every_obstacle_out_of_the_team_polygon(name):
 
 
 @pytest.mark.parametrize("name, per_edge", [("herguedas_square", 4), ("herguedas_pentagon", 3)])
-def test_every_compare_arm_validates_and_only_the_barriers_have_virtual_agents(name, per_edge):
-    """The paper's 16 and 15 virtual agents; the formation arm's velocity filter has none."""
+def test_every_compare_arm_validates_and_the_filtered_ones_have_virtual_agents(name, per_edge):
+    """The paper's 16 and 15 virtual agents, on the barriers and on the formation arm's velocity filter."""
     path = EXPERIMENTS / f"{name}.yaml"
     arms = {arm: config.load(path, sets) for arm, sets in compare._arms(path, []).items()}
     assert arms["barriers"].safety.virtual_agents == per_edge and arms["unfiltered"].safety is None
-    assert arms["formation"].safety.virtual_agents is None and arms["formation"].law_output == "velocity"
+    assert arms["formation"].safety.virtual_agents == per_edge and arms["formation"].law_output == "velocity"
 
 
 @pytest.mark.slow

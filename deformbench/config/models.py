@@ -888,13 +888,12 @@ class SafetySection(Section):
     virtual_agents: Annotated[Annotated[int, Field(ge=0, le=1000)] | None, Field(description=(
         "virtual agents evenly spaced on each edge of the team polygon (robots in order, closed), "
         "kept clearance off every obstacle so an obstacle cannot enter between two robots "
-        "(Herguedas et al. 2022 eq. 30: their 16 on four edges is 4; double integrators under an "
-        "acceleration law; null: 0, none)"))] = None
+        "(Herguedas et al. 2022 eq. 30: their 16 on four edges is 4; either filter; null: 0, none)"))] = None
 
     #: The keys that act on velocity commands only, and those on accelerations only (null when
     #: left out, so a resolved config written back out validates the same).
     VELOCITY_KEYS: ClassVar[tuple[str, ...]] = ("max_speed", "rate")
-    ACCELERATION_KEYS: ClassVar[tuple[str, ...]] = ("barrier_gain", "stretch_gain", "virtual_agents")
+    ACCELERATION_KEYS: ClassVar[tuple[str, ...]] = ("barrier_gain", "stretch_gain")
     #: The value of each of these keys left out (null).
     DEFAULTS: ClassVar[dict[str, float]] = {"rate": 0.5, "barrier_gain": 3.0, "stretch_gain": 1.0,
                                             "virtual_agents": 0}

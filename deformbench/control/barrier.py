@@ -104,7 +104,8 @@ import numpy as np
 from scipy import sparse
 
 from deformbench.control.base import per_robot
-from deformbench.control.safety import COINCIDENT, Intervention, SafetyStatus, _solve, _solver_settings, relax
+from deformbench.control.safety import (COINCIDENT, Intervention, SafetyStatus, _solve, _solver_settings,
+                                        check_virtual_agents, relax, virtual_agents_on_edges)
 from deformbench.world import World
 
 __all__ = ["Barriers", "BarrierFilter"]
@@ -144,15 +145,6 @@ def _barrier(d, n, kappa, w, a, D, gain, sign, period, i, j, wi, wj):
     h = 2.0 * a * sign * (d - D) - closing * closing
     tangential = kappa * (np.einsum("kc,kc->k", w, w) - rho * rho)
     return h, i, j, 2.0 * closing[:, None] * n, 2.0 * (sign * a * rho - closing * tangential) + gain * h, wi, wj
-
-
-def _virtual_agents(n: int, per_edge: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(i, j, nu), each (V,), of ``per_edge`` virtual agents evenly spaced on every edge of the
-    team polygon: robots i and j = i + 1 (mod N; the one edge of two robots, none of one), at
-    nu = k / (K + 1), k = 1..K, of the way from robot i to robot j."""
-    i = np.arange(n if n > 2 else n - 1)
-    nu = np.arange(1, per_edge + 1) / (per_edge + 1.0)
-    return np.repeat(i, per_edge), np.repeat((i + 1) % n, per_edge), np.tile(nu, len(i))
 
 
 def _cones(rows: int, n: int) -> list:
@@ -196,8 +188,7 @@ class BarrierFilter:
                 raise ValueError(f"{name} must be a positive number (1/s), got {value!r}")
         if min_distance is not None and not (math.isfinite(min_distance) and min_distance > 0):
             raise ValueError(f"min_distance must be a positive number or None, got {min_distance!r}")
-        if isinstance(virtual_agents, bool) or not (isinstance(virtual_agents, int) and virtual_agents >= 0):
-            raise ValueError(f"virtual_agents must be a whole number >= 0 (per edge), got {virtual_agents!r}")
+        check_virtual_agents(virtual_agents)
         has_world = world is not None and (world.obstacles or world.bounds is not None)
         if has_world and not (clearance is not None and math.isfinite(clearance) and clearance >= 0):
             raise ValueError(f"a world's barriers need a clearance >= 0, m, got {clearance!r}")
@@ -216,7 +207,7 @@ class BarrierFilter:
             raise ValueError("max_distance must be positive (inf: no bound on a pair)")
         bounded = np.zeros(len(i), bool) if D is None else np.isfinite(D[i, j])
         self._far = (np.flatnonzero(bounded), None if D is None else D[i, j][bounded])
-        self._virtual = _virtual_agents(n, virtual_agents if self.world is not None and self.world.obstacles else 0)
+        self._virtual = virtual_agents_on_edges(n, virtual_agents if self.world is not None and self.world.obstacles else 0)
         self._settings = _solver_settings()
         self.last = Intervention(0.0, 0.0)
         self.barriers: Barriers | None = None

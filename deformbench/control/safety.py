@@ -13,7 +13,11 @@ the filter returns the u closest to u_nom (least squares) under
   robot i from obstacle o's surface (:meth:`~deformbench.world.Obstacle.normal`: its gradient
   n_io), and the distance of robot i inside each side of the bounds (n the inward normal), kept
   at least the clearance D:  n_io . (u_i - v_o) >= -(rate / T) (d_io - D), v_o the obstacle's
-  velocity (0 for a side).
+  velocity (0 for a side);
+- **virtual agents** (``virtual_agents`` K per edge of the team polygon, robots i and j = i + 1
+  closed, at nu = k / (K + 1); Herguedas et al. 2022 eq. 30): the point p_v = (1 - nu) q_i +
+  nu q_j moves at u_v = (1 - nu) u_i + nu u_j, and is kept off every obstacle by the obstacle
+  constraint with p_v, u_v for q_i, u_i: a row linear in u_i and u_j.
 
 Why these keep the bounds for the whole period, not only at its ends (robots move in straight
 lines under a held command): along q_ij + tau u_ij, h_ij = |q_ij|^2 - d_min^2 gains
@@ -21,7 +25,8 @@ lines under a held command): along q_ij + tau u_ij, h_ij = |q_ij|^2 - d_min^2 ga
 h_ij >= 0 for rate <= 1; and |q_ij + tau u_ij| is convex in tau, so it stays below D_ij inside
 the period when it does at both ends. The signed distance of a convex set (a circle, a box, a
 half-plane) is convex, so along the relative straight line it stays above its tangent,
-d_io + tau n_io . (u_i - v_o) >= (1 - rate tau / T) (d_io - D) + D >= D.
+d_io + tau n_io . (u_i - v_o) >= (1 - rate tau / T) (d_io - D) + D >= D (a virtual agent moves
+on a straight line too, p_v + tau u_v).
 
 A moving obstacle may make the stop u = 0 unsafe (it approaches a robot at rest faster than the
 barrier allows). The filter then solves the least-violation program below from the start; a
@@ -138,6 +143,8 @@ class SafetyFilter:
             remaining margin within one period).
         world: planar obstacles and bounds to keep every robot ``clearance`` m off (None: none).
         clearance: D, m, of the obstacle and side constraints (>= 0).
+        virtual_agents: K, the virtual agents on each edge of the team polygon kept ``clearance``
+            off every obstacle (the module's docstring; 0: none).
 
     Call ``u = filter(q, u_nom, t=t)`` with (N, d) arrays and the time t, s (moving obstacles);
     :attr:`last` is the :class:`Intervention` of that call.
@@ -149,7 +156,7 @@ class SafetyFilter:
 
     def __init__(self, n: int, dim: int, *, period: float, min_distance: float | None = None,
                  max_distance=None, max_speed: float | np.ndarray | None = None, rate: float = 0.5,
-                 world: World | None = None, clearance: float = 0.0):
+                 world: World | None = None, clearance: float = 0.0, virtual_agents: int = 0):
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"period must be a positive number of seconds, got {period!r}")
         if not (0.0 < rate <= 1.0):
@@ -161,6 +168,10 @@ class SafetyFilter:
         self.n, self.dim, self.period, self.rate = n, dim, float(period), float(rate)
         has_world = world is not None and (world.obstacles or world.bounds is not None)
         self.world, self.clearance = world if has_world else None, float(clearance)
+        check_virtual_agents(virtual_agents)
+        agents = virtual_agents_on_edges(n, virtual_agents if self.world is not None and self.world.obstacles else 0)
+        #: (N + V, N) the robots' and the virtual agents' weights on the robots (None: no agent)
+        self._mix = None if not len(agents[2]) else np.vstack([np.eye(n), _weights(n, *agents)])
         self.min_distance = min_distance
         self.max_speed = None if max_speed is None else per_robot(max_speed, n, "max_speed")
         #: (N,) v_max,i of every robot (None: no limit)
@@ -198,15 +209,22 @@ class SafetyFilter:
         close = np.einsum("pk,pk->p", qij, qij) < (COINCIDENT * self.min_distance) ** 2
         return np.where(close[:, None], self.min_distance * self._apart, qij)
 
+    def _points(self, x: np.ndarray) -> np.ndarray:
+        """The robots' rows of x, (N, d), then the virtual agents' (V, d) blends of them (x alone
+        without virtual agents): positions of positions, velocities of velocities."""
+        return x if self._mix is None else self._mix @ x
+
     def _world_rows(self, q: np.ndarray, t: float):
-        """(robot (R,), n (R, d), rhs (R,)) of the obstacle and side constraints n . u_robot >=
-        -rhs, rhs = (rate / T) (d - D) - n . v_o: each obstacle's, then each side's (the lower x,
-        y sides, then the upper)."""
+        """(point (R,), n (R, d), rhs (R,)) of the obstacle and side constraints n . u_point >=
+        -rhs, rhs = (rate / T) (d - D) - n . v_o: each obstacle's (its robots, then its virtual
+        agents: points N.., :meth:`_points`), then each side's robots (the lower x, y sides, then
+        the upper)."""
         robots, normals, rhs = [], [], []
         k = self.rate / self.period
+        points = self._points(q)
         for o in self.world.obstacles:
-            d_io, n_io, _ = o.normal(q, t)
-            robots.append(np.arange(self.n))
+            d_io, n_io, _ = o.normal(points, t)
+            robots.append(np.arange(len(points)))
             normals.append(n_io)
             rhs.append(k * (d_io - self.clearance) - n_io @ o.motion.velocity_at(t))
         bounds = self.world.bounds
@@ -231,7 +249,8 @@ class SafetyFilter:
             soft.extend(range(len(i)))
         if self.world is not None:  # -n_io . u_i <= (rate / T) (d_io - D) - n_io . v_o
             robot, n_io, rhs = self._world_rows(q, t)
-            A.append(_pair_rows(n, d, robot, None, -n_io))
+            rows = _pair_rows(len(self._points(q)), d, robot, None, -n_io)
+            A.append(rows if self._mix is None else rows @ np.kron(self._mix, np.eye(d)))
             b.append(rhs)
             cones.append(clarabel.NonnegativeConeT(len(robot)))
             soft.extend(sum(len(x) for x in b[:-1]) + np.arange(len(robot)))
@@ -305,7 +324,7 @@ class SafetyFilter:
         """Whether the positions q meet the distance bounds (the pairs', the obstacles' and the
         sides' at the time t)."""
         if self.world is not None:
-            d = [o.signed_distance(q, t) for o in self.world.obstacles]
+            d = [o.signed_distance(self._points(q), t) for o in self.world.obstacles]
             if self.world.bounds is not None:
                 d.append(np.concatenate([q - self.world.bounds.lo, self.world.bounds.hi - q]).reshape(-1))
             if np.any(np.concatenate(d) < self.clearance):
@@ -323,7 +342,7 @@ class SafetyFilter:
         T, best = self.period, 1.0
         if self.world is not None:  # lambda (-n . u_robot) <= rhs
             robot, n_io, rhs = self._world_rows(q, t)
-            lhs = -np.einsum("rk,rk->r", n_io, u[robot])
+            lhs = -np.einsum("rk,rk->r", n_io, self._points(u)[robot])
             over = lhs > rhs
             if np.any(over & (rhs < 0.0)):
                 return 0.0
@@ -356,6 +375,29 @@ class SafetyFilter:
             if np.any(over):
                 best = min(best, float(np.min(self._speed[over] / speed[over])))
         return math.nextafter(best, 0.0) if best < 1.0 else best  # the root, rounded inwards
+
+
+def check_virtual_agents(per_edge) -> None:
+    """ValueError unless ``per_edge`` (the filters' ``virtual_agents``) is a whole number >= 0."""
+    if isinstance(per_edge, bool) or not (isinstance(per_edge, int) and per_edge >= 0):
+        raise ValueError(f"virtual_agents must be a whole number >= 0 (per edge), got {per_edge!r}")
+
+
+def virtual_agents_on_edges(n: int, per_edge: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(i, j, nu), each (V,), of ``per_edge`` virtual agents evenly spaced on every edge of the
+    team polygon: robots i and j = i + 1 (mod N; the one edge of two robots, none of one), at
+    nu = k / (K + 1), k = 1..K, of the way from robot i to robot j."""
+    i = np.arange(n if n > 2 else n - 1)
+    nu = np.arange(1, per_edge + 1) / (per_edge + 1.0)
+    return np.repeat(i, per_edge), np.repeat((i + 1) % n, per_edge), np.tile(nu, len(i))
+
+
+def _weights(n: int, i: np.ndarray, j: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """(V, N) the weights (1 - nu) of robot i and nu of robot j of each virtual agent."""
+    w = np.zeros((len(nu), n))
+    w[np.arange(len(nu)), i] = 1.0 - nu
+    w[np.arange(len(nu)), j] += nu
+    return w
 
 
 def relax(x0: np.ndarray, A, b: np.ndarray, cones, soft: np.ndarray, settings):

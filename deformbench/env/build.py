@@ -83,7 +83,7 @@ def build_safety(config: Config):
 
     return SafetyFilter(config.N, config.dim, period=config.control_dt, min_distance=safety.min_distance,
                         max_distance=config.max_distances(), rate=safety.value("rate"), world=config.world_geometry,
-                        clearance=config.safety_clearance,
+                        clearance=config.safety_clearance, virtual_agents=safety.value("virtual_agents"),
                         max_speed=safety.max_speed if safety.max_speed is not None else config.team.max_speed)
 
 

@@ -47,5 +47,4 @@ compare:
     barriers: {}          # the file as it is
     unfiltered: {safety: null}
     formation: {controller.law: displacement, phases: [{strategy: fix_size, size: 1.5}],
-                safety.virtual_agents: null,   # the velocity filter has none (docs/safety.md)
                 team.dynamics.velocity_gain: 10.0}   # a formation baseline (velocity filter, tracked)

@@ -7,8 +7,11 @@ import copy
 
 import pytest
 
+import numpy as np
+
 from deformbench import config, env
 from deformbench.control.barrier import BarrierFilter
+from deformbench.control.safety import SafetyFilter
 from deformbench.env.build import build_safety
 from tests.support import invalid
 
@@ -189,11 +192,11 @@ def test_safety_virtual_agents_must_be_a_whole_number_of_agents_per_edge(value, 
         f"<config>: safety.virtual_agents: {why}")
 
 
-def test_safety_virtual_agents_are_refused_under_a_velocity_law():
+def test_safety_virtual_agents_reach_the_velocity_filter_under_a_velocity_law():
     raw = _with(safety={"min_distance": 0.5, "virtual_agents": 2}, controller={"law": "deformation"},
-                phases=[{"strategy": "standard"}])
+                phases=[{"strategy": "standard"}],
+                world={"obstacles": [{"shape": "circle", "center": [5.0, 5.0], "radius": 0.5}]})
     raw["team"]["dynamics"]["velocity_gain"] = 50.0
-    assert invalid(raw) == (
-        "<config>: safety.virtual_agents: safety.virtual_agents is a key of the acceleration filter, and "
-        "controller.law deformation outputs velocity commands (its filter is the velocity one, docs/safety.md): "
-        "remove it")
+    f = build_safety(config.validate(raw))
+    assert type(f) is SafetyFilter and f._mix.shape == (4 + 4 * 2, 4)
+    np.testing.assert_allclose(f._mix[4:6], [[2 / 3, 1 / 3, 0.0, 0.0], [1 / 3, 2 / 3, 0.0, 0.0]], rtol=0, atol=1e-15)

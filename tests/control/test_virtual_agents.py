@@ -1,6 +1,8 @@
-"""deformbench.control.barrier's virtual agents (Herguedas et al. 2022 eq. 30): points on the team
-polygon's edges kept off the obstacles by braking-distance barriers whose rows are linear in their
-two robots' accelerations, so an obstacle cannot pass between two robots; none: nothing changes."""
+"""Virtual agents (Herguedas et al. 2022 eq. 30) in both safety filters: points on the team
+polygon's edges kept off the obstacles by rows linear in their two robots' commands (the braking-
+distance barriers of deformbench.control.barrier on accelerations, the obstacle constraints of
+deformbench.control.safety on velocities), so an obstacle cannot pass between two robots; none:
+nothing changes."""
 
 from __future__ import annotations
 
@@ -9,7 +11,7 @@ import pytest
 
 from deformbench import world
 from deformbench.control.barrier import BarrierFilter
-from deformbench.control.safety import SafetyStatus
+from deformbench.control.safety import SafetyFilter, SafetyStatus
 from deformbench.dynamics import double_integrator_step
 
 BOX = world.Obstacle(world.Motion.constant([3.0, 2.0], [-0.4, 0.3]), half=np.array([0.5, 0.3]), angle=0.4)
@@ -103,39 +105,50 @@ def _edge_distance(q: np.ndarray, centre: np.ndarray) -> float:
     return float(np.linalg.norm(q[0] + s * e - centre))
 
 
-def _sweep(virtual_agents: int):
+def _sweep(virtual_agents: int, velocity: bool = False):
     """Two robots 2.4 m apart (at most 3 m) pass either side of a circle (radius 0.4 m at (3, 0),
     clearance 0.2 m) under a PD law to goals beyond it, 4 s at 100 Hz: (the least distance from
     the circle's centre to the edge between them, the least signed distance of a virtual agent
-    from the circle, the longest edge, the statuses seen)."""
+    from the circle, the longest edge, the statuses seen). ``velocity``: single integrators under
+    the velocity filter, u_nom = 2 (goal - q)."""
     circle = world.Obstacle(world.Motion.constant([3.0, 0.0], [0.0, 0.0]), radius=0.4)
-    f = BarrierFilter(2, period=0.01, max_accel=5.0, min_distance=1.0, max_distance=3.0,
-                      world=world.World((circle,), None), clearance=0.2, virtual_agents=virtual_agents)
+    scene = dict(period=0.01, min_distance=1.0, max_distance=3.0, world=world.World((circle,), None), clearance=0.2,
+                 virtual_agents=virtual_agents)
+    f = SafetyFilter(2, 2, **scene) if velocity else BarrierFilter(2, max_accel=5.0, **scene)
     q, v = np.array([[0.0, 1.2], [0.0, -1.2]]), np.zeros((2, 2))
     goal = q + [6.0, 0.0]
     edge, agent, longest, statuses = np.inf, np.inf, 0.0, set()
     for _ in range(400):
-        u = f(q, 4.0 * (goal - q) - 3.0 * v, velocity=v)
+        if velocity:
+            q = q + 0.01 * f(q, 2.0 * (goal - q))
+        else:
+            double_integrator_step(q, v, f(q, 4.0 * (goal - q) - 3.0 * v, velocity=v), 0.01)
         statuses.add(f.last.status)
-        double_integrator_step(q, v, u, 0.01)
         edge = min(edge, _edge_distance(q, np.array([3.0, 0.0])))
         longest = max(longest, float(np.linalg.norm(q[1] - q[0])))
-        if virtual_agents:
-            agent = min(agent, float(np.min(circle.signed_distance(f.virtual_positions(q), 0.0))))
+        agents = q[:1] * (1.0 - _fractions(virtual_agents))[:, None] + q[1:] * _fractions(virtual_agents)[:, None]
+        agent = min(agent, float(np.min(circle.signed_distance(agents, 0.0), initial=np.inf)))
     return edge, agent, longest, statuses
 
 
-def test_without_virtual_agents_the_edge_between_two_robots_sweeps_across_a_circle():
-    edge, _, _, statuses = _sweep(0)
+def _fractions(per_edge: int) -> np.ndarray:
+    """(K,) the fractions k / (K + 1) of the agents on an edge."""
+    return np.arange(1, per_edge + 1) / (per_edge + 1.0)
+
+
+@pytest.mark.parametrize("velocity", [False, True], ids=["barriers", "velocity_filter"])
+def test_without_virtual_agents_the_edge_between_two_robots_sweeps_across_a_circle(velocity):
+    edge, _, _, statuses = _sweep(0, velocity)
     assert edge < 0.4 and statuses <= {SafetyStatus.OK, SafetyStatus.ACTIVE}  # the circle is inside the team
 
 
+@pytest.mark.parametrize("velocity", [False, True], ids=["barriers", "velocity_filter"])
 @pytest.mark.parametrize("per_edge", [3, 5])
-def test_virtual_agents_keep_every_point_of_the_edge_off_the_circle(per_edge):
+def test_virtual_agents_keep_every_point_of_the_edge_off_the_circle(per_edge, velocity):
     """K agents on the edge (spacing s = L / (K + 1), L <= 3 m) each stay D = 0.2 m off the circle
     (r = 0.4 m): every edge point between two of them is at least sqrt((r + D)^2 - (s / 2)^2) from
     its centre (docs/safety.md), above r while s < 2 sqrt(D (2 r + D)) = 0.8 m."""
-    edge, agent, longest, statuses = _sweep(per_edge)
+    edge, agent, longest, statuses = _sweep(per_edge, velocity)
     spacing = longest / (per_edge + 1)
     assert agent >= 0.2 - 1e-9 and longest <= 3.0
     assert edge >= np.sqrt(0.6**2 - (spacing / 2) ** 2) - 1e-9 > 0.4
@@ -146,3 +159,37 @@ def test_virtual_agents_must_be_a_whole_number():
     for bad in (-1, 2.0, True):
         with pytest.raises(ValueError, match=r"virtual_agents must be a whole number >= 0 \(per edge\), got "):
             _filter(virtual_agents=bad)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_the_velocity_filters_virtual_rows_are_the_obstacle_constraint_on_the_blended_command(seed):
+    """Each obstacle's rows after its robots': -n_v . u_v <= (rate / T) (d_v - D) - n_v . v_o for
+    the agent p_v = (1 - nu) q_i + nu q_j, u_v = (1 - nu) u_i + nu u_j, in the program's matrix."""
+    rng = np.random.default_rng(seed)
+    q, u, t = rng.uniform(-4, 4, (4, 2)), rng.uniform(-3, 3, (4, 2)), rng.uniform(0, 1.5)
+    f = SafetyFilter(4, 2, period=0.01, min_distance=0.5, world=WORLD, clearance=0.2, virtual_agents=2)
+    A, b, _, soft = f._program(q, t)
+    i, j, nu = np.repeat([0, 1, 2, 3], 2), np.repeat([1, 2, 3, 0], 2), np.tile([1 / 3, 2 / 3], 4)
+    pv, uv = q[i] * (1 - nu)[:, None] + q[j] * nu[:, None], u[i] * (1 - nu)[:, None] + u[j] * nu[:, None]
+    start = 6  # the pairs' rows, then each obstacle's 4 robots and 8 agents, then the sides
+    for k, o in enumerate(WORLD.obstacles):
+        d, n, _ = o.normal(pv, t)
+        rows = slice(start + 12 * k + 4, start + 12 * (k + 1))
+        np.testing.assert_allclose(A[rows] @ u.reshape(-1), -np.einsum("kc,kc->k", n, uv), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(b[rows], 0.5 / 0.01 * (d - 0.2) - n @ o.motion.velocity_at(t), rtol=1e-12)
+    assert A.shape[0] == 6 + 2 * 12 + 16 and len(soft) == A.shape[0]
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_velocity_filter_without_virtual_agents_is_the_robots_alone(seed):
+    """virtual_agents = 0 or a world without obstacles: the same program and command, bit for bit."""
+    rng = np.random.default_rng(seed)
+    q, u = rng.uniform(-4, 4, (4, 2)), rng.uniform(-3, 3, (4, 2))
+    args = dict(period=0.01, min_distance=0.5, max_distance=4.0, world=WORLD, clearance=0.2)
+    plain, virtual = SafetyFilter(4, 2, **args), SafetyFilter(4, 2, **args, virtual_agents=2)
+    A, A_v = plain._program(q, 0.7)[0], virtual._program(q, 0.7)[0]
+    assert np.array_equal(A[:6 + 4], A_v[:6 + 4]) and A_v.shape[0] == A.shape[0] + 2 * 8
+    walls = args | {"world": world.World((), WORLD.bounds)}
+    a, b = SafetyFilter(4, 2, **walls), SafetyFilter(4, 2, **walls, virtual_agents=3)
+    assert np.array_equal(a(q, u), b(q, u)) and a.last == b.last
+    assert np.array_equal(a._program(q, 0.7)[0], b._program(q, 0.7)[0])
