@@ -76,7 +76,8 @@ from scipy import sparse
 from deformbench.control.base import per_robot
 from deformbench.world import World
 
-__all__ = ["COINCIDENT", "STATUS_CODES", "Intervention", "SafetyFilter", "SafetyStatus"]
+__all__ = ["COINCIDENT", "STATUS_CODES", "Intervention", "SafetyFilter", "SafetyStatus", "check_virtual_agents",
+           "virtual_agents_on_edges"]
 
 #: Weight of the L1 slack of the relaxed program, relative to the cost's scale: larger than any
 #: constraint multiplier the filter meets, so a feasible program keeps zero slack.
