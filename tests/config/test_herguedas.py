@@ -7,8 +7,11 @@ import copy
 
 import pytest
 
+import numpy as np
+
 from deformbench import config, env
 from deformbench.control.barrier import BarrierFilter
+from deformbench.control.safety import SafetyFilter
 from deformbench.env.build import build_safety
 from tests.support import invalid
 
@@ -170,3 +173,30 @@ def test_the_barriers_need_max_accel():
         "<config>: team.dynamics.max_accel: the braking-distance barriers brake at each robot's largest "
         "acceleration, and controller.law herguedas outputs accelerations with none set: give "
         "team.dynamics.max_accel (m/s^2)")
+
+
+def test_safety_virtual_agents_reach_the_barrier_filter_per_edge():
+    raw = _with(safety={"min_distance": 0.5, "virtual_agents": 4},
+                world={"obstacles": [{"shape": "circle", "center": [5.0, 5.0], "radius": 0.5}]})
+    f = build_safety(config.validate(raw))
+    vi, vj, nu = f._virtual
+    assert vi.tolist() == [0] * 4 + [1] * 4 + [2] * 4 + [3] * 4 and vj.tolist() == [1] * 4 + [2] * 4 + [3] * 4 + [0] * 4
+    assert nu.tolist() == [0.2, 0.4, 0.6, 0.8] * 4
+    del raw["safety"]["virtual_agents"]
+    assert build_safety(config.validate(raw))._virtual[2].size == 0
+
+
+@pytest.mark.parametrize("value, why", [(2.5, "expected an integer, got 2.5"), (-1, "must be >= 0, got -1")])
+def test_safety_virtual_agents_must_be_a_whole_number_of_agents_per_edge(value, why):
+    assert invalid(_with(safety={"min_distance": 0.5, "virtual_agents": value})) == (
+        f"<config>: safety.virtual_agents: {why}")
+
+
+def test_safety_virtual_agents_reach_the_velocity_filter_under_a_velocity_law():
+    raw = _with(safety={"min_distance": 0.5, "virtual_agents": 2}, controller={"law": "deformation"},
+                phases=[{"strategy": "standard"}],
+                world={"obstacles": [{"shape": "circle", "center": [5.0, 5.0], "radius": 0.5}]})
+    raw["team"]["dynamics"]["velocity_gain"] = 50.0
+    f = build_safety(config.validate(raw))
+    assert type(f) is SafetyFilter and f._mix.shape == (4 + 4 * 2, 4)
+    np.testing.assert_allclose(f._mix[4:6], [[2 / 3, 1 / 3, 0.0, 0.0], [1 / 3, 2 / 3, 0.0, 0.0]], rtol=0, atol=1e-15)
