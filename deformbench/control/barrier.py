@@ -104,8 +104,16 @@ import numpy as np
 from scipy import sparse
 
 from deformbench.control.base import per_robot
-from deformbench.control.safety import (COINCIDENT, Intervention, SafetyStatus, _solve, _solver_settings,
-                                        check_virtual_agents, relax, virtual_agents_on_edges)
+from deformbench.control.safety import (
+    COINCIDENT,
+    Intervention,
+    SafetyStatus,
+    check_virtual_agents,
+    relax,
+    solve,
+    solver_settings,
+    virtual_agents_on_edges,
+)
 from deformbench.world import World
 
 __all__ = ["Barriers", "BarrierFilter"]
@@ -207,8 +215,9 @@ class BarrierFilter:
             raise ValueError("max_distance must be positive (inf: no bound on a pair)")
         bounded = np.zeros(len(i), bool) if D is None else np.isfinite(D[i, j])
         self._far = (np.flatnonzero(bounded), None if D is None else D[i, j][bounded])
-        self._virtual = virtual_agents_on_edges(n, virtual_agents if self.world is not None and self.world.obstacles else 0)
-        self._settings = _solver_settings()
+        among = self.world is not None and self.world.obstacles  # agents only have obstacles to keep off
+        self._virtual = virtual_agents_on_edges(n, virtual_agents if among else 0)
+        self._settings = solver_settings()
         self.last = Intervention(0.0, 0.0)
         self.barriers: Barriers | None = None
         self._structure()
@@ -240,7 +249,7 @@ class BarrierFilter:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._settings = _solver_settings()
+        self._settings = solver_settings()
         self._cones = _cones(len(self._csc[4]), self.n)
 
     # ----------------------------------------------------------------- barriers
@@ -324,7 +333,7 @@ class BarrierFilter:
             return u_nom
         A, b, cones = self._program(bars)
         x0 = u_nom.reshape(-1)
-        x = _solve(self._cost, -x0, A, b, cones, self._settings) if inside else None
+        x = solve(self._cost, -x0, A, b, cones, self._settings) if inside else None
         slack, status = 0.0, SafetyStatus.ACTIVE
         if x is None:
             relaxed = relax(x0, A, b, cones, np.arange(len(bars.h)), self._settings)

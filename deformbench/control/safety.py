@@ -77,7 +77,7 @@ from deformbench.control.base import per_robot
 from deformbench.world import World
 
 __all__ = ["COINCIDENT", "STATUS_CODES", "Intervention", "SafetyFilter", "SafetyStatus", "check_virtual_agents",
-           "virtual_agents_on_edges"]
+           "relax", "solve", "solver_settings", "virtual_agents_on_edges"]
 
 #: Weight of the L1 slack of the relaxed program, relative to the cost's scale: larger than any
 #: constraint multiplier the filter meets, so a feasible program keeps zero slack.
@@ -189,7 +189,7 @@ class SafetyFilter:
             raise ValueError("max_distance must be positive (inf: no bound on a pair)")
         bounded = np.zeros(len(i), bool) if D is None else np.isfinite(D[i, j])
         self._far = (i[bounded], j[bounded], None if D is None else D[i, j][bounded])
-        self._settings = _solver_settings()
+        self._settings = solver_settings()
         self.last = Intervention(0.0, 0.0)
 
     def __getstate__(self) -> dict:
@@ -201,7 +201,7 @@ class SafetyFilter:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._settings = _solver_settings()
+        self._settings = solver_settings()
 
     # ----------------------------------------------------------------- constraints
     def _gradient_pairs(self, qij: np.ndarray) -> np.ndarray:
@@ -287,7 +287,7 @@ class SafetyFilter:
         A, b, cones, soft = self._program(q, t)
         x0 = u_nom.reshape(-1)
         if inside and self._stop_safe(q, t):  # u = 0 is feasible: the solver's answer, scaled inside exactly
-            x = _solve(sparse.identity(x0.size, format="csc"), -x0, A, b, cones, self._settings)
+            x = solve(sparse.identity(x0.size, format="csc"), -x0, A, b, cones, self._settings)
             if x is None:
                 return self._stop(q, u_nom, t)
             u = x.reshape(q.shape)
@@ -411,14 +411,14 @@ def relax(x0: np.ndarray, A, b: np.ndarray, cones, soft: np.ndarray, settings):
     A = sparse.bmat([[sparse.csc_matrix(A), S], [None, -sparse.identity(k)]], format="csc")  # and s >= 0
     P = sparse.block_diag([sparse.identity(m), sparse.csc_matrix((k, k))], format="csc")
     weight = _PENALTY * (1.0 + float(np.abs(x0).max(initial=0.0)) ** 2)
-    x = _solve(P, np.concatenate([-x0, np.full(k, weight)]), A, np.concatenate([b, np.zeros(k)]),
+    x = solve(P, np.concatenate([-x0, np.full(k, weight)]), A, np.concatenate([b, np.zeros(k)]),
                [*cones, clarabel.NonnegativeConeT(k)], settings)
     if x is None:
         return None
     return x[:m], float(np.sum(np.maximum(x[m:], 0.0)))
 
 
-def _solve(P, c, A: np.ndarray, b: np.ndarray, cones, settings) -> np.ndarray | None:
+def solve(P, c, A: np.ndarray, b: np.ndarray, cones, settings) -> np.ndarray | None:
     """Clarabel's x minimising x P x / 2 + c x under A x + s = b, s in the cones (A dense, or
     sparse in CSC); None unless it solved the program (:data:`_SOLVED`) with a finite x."""
     A = A if sparse.issparse(A) else sparse.csc_matrix(A)  # (a sparse A is the caller's CSC)
@@ -427,7 +427,7 @@ def _solve(P, c, A: np.ndarray, b: np.ndarray, cones, settings) -> np.ndarray | 
     return x if result.status in _SOLVED and x.size == c.size and np.all(np.isfinite(x)) else None
 
 
-def _solver_settings() -> clarabel.DefaultSettings:
+def solver_settings() -> clarabel.DefaultSettings:
     """Clarabel's settings for the filter's programs: silent, gap and feasibility to 1e-10."""
     settings = clarabel.DefaultSettings()
     settings.verbose = False

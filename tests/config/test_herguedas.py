@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import copy
 
-import pytest
-
 import numpy as np
+import pytest
 
 from deformbench import config, env
 from deformbench.control.barrier import BarrierFilter
