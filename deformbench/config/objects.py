@@ -52,9 +52,9 @@ MODELS = ("flex", "msm")
 #: polygon), a bar (a thin grid) and a ring (particles on a circle, one or two rows).
 MSM_KINDS = ("sheet", "bar", "ring")
 #: The keys only one model's objects take (the shared ones: model, kind, length, vertices,
-#: mass, grasp).
+#: mass, grasp, drag).
 MODEL_KEYS = {"flex": ("radius", "height", "young", "poisson", "damping", "start", "stretch", "clamp", "contact"),
-              "msm": ("alpha", "beta", "mode", "drag", "width", "rows", "polygon")}
+              "msm": ("alpha", "beta", "mode", "width", "rows", "polygon")}
 #: An MSM object's defaults by kind for the keys left null: the bar's and ring's width, m,
 #: and rows of particles (a sheet's grid has neither).
 MSM_DEFAULTS = {"width": {"bar": 0.1, "ring": 0.05}, "rows": {"bar": 2, "ring": 1}}
@@ -218,8 +218,10 @@ class ObjectSpec(Section):
         "msm: the goal positions' deformation: rigid, linear or quadratic (Mueller et al. 2005, "
         "Secs. 4.1-4.3)"))] = "linear"
     drag: Annotated[_between(0.0, 1e4), Field(description=(
-        "msm: damping c of the particles' velocity, 1/s: each step removes c dt of it "
-        "(0: the paper's update; c dt <= 1)"))] = 0.0
+        "velocity drag c, 1/s: a force -c m v on each vertex (particle) of mass m moving at v, "
+        "so a free object's motion decays as exp(-c t). flex: a damper on each vertex's slide "
+        "joints (integrated implicitly); msm: each step removes c dt of the velocity (0: the "
+        "paper's update; c dt <= 1)"))] = 0.0
     width: Annotated[Size | None, Field(description=(
         "msm: the bar's width, or the gap between a ring's two rows, m (null: "
         f"{MSM_DEFAULTS['width']['bar']:g} for the bar, {MSM_DEFAULTS['width']['ring']:g} for the ring)"))] = None

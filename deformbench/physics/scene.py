@@ -164,6 +164,8 @@ class Scene:
             raise PhysicsError(_compile_error(self.spec.object.kind, str(exc))) from None
         if self.spec.object.kind == "ring":
             _straight_rest_ring(m, self.spec.object.vertices)
+        if self.spec.object.drag:
+            _vertex_drag(m, self.spec.object.drag, len(self.rest))
         return m
 
 
@@ -196,6 +198,24 @@ def _straight_rest_ring(m: mujoco.MjModel, vertices: int) -> None:
             raise RuntimeError("unexpected layout of MuJoCo's flex_bending for the ring (MuJoCo "
                                "version change?): cannot give it a straight rest shape")
         records[:, 6:8] = 0.0
+
+
+def _vertex_drag(m: mujoco.MjModel, drag: float, vertices: int) -> None:
+    """Give every slide joint of the object's vertex bodies the damping c m_v (N s/m), c =
+    ``drag`` (1/s), m_v the vertex's mass: the force -c m_v v on each vertex, so a free object's
+    momentum decays as exp(-c t).
+
+    MuJoCo refuses joint damping on a flexcomp's vertex bodies in the model file (a compile
+    error), so it is set on the compiled model; the discrete integrator treats joint damping
+    implicitly (the velocity falls by 1 / (1 + c dt) a step without other forces), so any drag
+    is stable. The twist hinges of a cable keep none (the drag acts on translation). The medium
+    (option viscosity) is not used: it acts on every body of the scene, grippers too, with a
+    force set by each body's inertia box rather than its mass.
+    """
+    for v in range(vertices):
+        b = m.body(vertex(v)).id
+        a, n = m.body_dofadr[b], m.body_dofnum[b]
+        m.dof_damping[a:a + n] = drag * m.body_mass[b]
 
 
 def build(spec: SceneSpec) -> Scene:

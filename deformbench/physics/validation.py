@@ -802,6 +802,38 @@ def grasp_frame_3d(memo: Memo) -> list[Measurement]:
 
 
 
+#: The drag check: a cable of drag c (1/s) released in zero gravity with a uniform velocity
+#: (m/s), its momentum read after ``time`` s.
+DRAG = {"drag": 2.0, "velocity": (0.0, 0.3, 0.1), "time": 0.5}
+
+
+@case("P(t) = P(0) exp(-c t) (free cable, drag c)", 0.01, "ratio",
+      "the drag -c m_v v on every vertex is the only external force, so the momentum obeys "
+      "dP/dt = -c P; MuJoCo's implicit damping gives (1 + c dt)^(-t / dt), within c^2 dt t / 2 = "
+      "2e-3 of the exponential here (measured 2e-3)")
+def drag_decay(memo: Memo) -> list[Measurement]:
+    """A free cable's momentum decays under object.drag as exp(-c t) (Newton's second law with
+    the force -c m_v v on each vertex): L = 0.5 m, V = 21, c = 2 /s, in zero gravity, started
+    straight with a uniform velocity; its one gripper's grasp connects are switched off, so
+    nothing holds it. The mean vertex velocity (its momentum over its mass: equal vertex
+    masses) after 0.5 s, against v0 exp(-c t)."""
+    c = DRAG
+    v0 = np.array(c["velocity"])
+    rest = np.column_stack([np.linspace(-0.25, 0.25, 21), np.zeros(21), np.zeros(21)])
+    obj = ObjectSpec(kind="cable", length=0.5, vertices=21, radius=0.005, young=1e6, mass=0.05, damping=0.1,
+                     height=0.0, drag=c["drag"], start=_points(rest) | {"velocity": np.tile(v0, (21, 1)).tolist()})
+    plant = _spatial(obj, 1, gravity=0.0)
+    for k in range(len(plant.scene.clamped[0])):
+        plant.data.eq_active[plant.model.eq(names.grasp(0, k)).id] = 0
+    steps = round(c["time"] / plant.dt)
+    plant.advance(steps)
+    v = plant.vertex_velocities().mean(axis=0)
+    t = steps * plant.dt
+    return [Measurement(f"c = {c['drag']:g} /s, t = {t:g} s", "speed of the centre of mass, m/s",
+                        float(np.linalg.norm(v)), float(np.linalg.norm(v0) * math.exp(-c["drag"] * t)),
+                        f"direction error {math.degrees(math.acos(min(1.0, v @ v0 / np.linalg.norm(v) / np.linalg.norm(v0)))):.2g} deg")]
+
+
 # --------------------------------------------------------------------------- actuated bases
 CARRIED = {"mass": 0.8, "accel": (0.3, -0.2), "steps": 250}
 
