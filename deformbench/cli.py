@@ -461,6 +461,76 @@ def _replay(args) -> int:
     return 0 if all(s["status"] == Status.COMPLETED for s in summaries) else EXIT_DIVERGED
 
 
+def _calibrate_arguments(p: argparse.ArgumentParser) -> None:
+    from deformbench import calibrate
+
+    p.add_argument("files", metavar="TRAIN", nargs="+",
+                   help="train recordings held by their two ends: DEFORM .pkl/.pickle, .npz or .csv")
+    p.add_argument("--params", required=True, metavar="NAME,...",
+                   help=f"the object parameters to fit, comma separated: {', '.join(calibrate.PARAMETERS)}")
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="the calibration folder: DIR/object.yaml, history.csv, objective.png, eval/")
+    p.add_argument("--eval", metavar="RECORDING", nargs="+", default=[],
+                   help="recordings to replay with the fitted object into DIR/eval/ (a replay folder)")
+    p.add_argument("--metric", choices=list(calibrate.METRICS), default="error",
+                   help="the objective: error, the free markers' mean Euclidean error, mm (default), or "
+                        "l1, DEFORM's mean absolute coordinate error over all markers, m; mean over TRAIN")
+    p.add_argument("--budget", type=_positive_int, default=40, metavar="N",
+                   help="most evaluations of the objective (default 40)")
+    p.add_argument("--frames", type=_positive_int, metavar="N",
+                   help="replay only the first N frames of each train recording (default: all)")
+    p.add_argument("--every", type=_positive_int, default=1, metavar="K",
+                   help="fit on every K-th train recording (default 1: all)")
+    p.add_argument("--object", metavar="FILE.yaml",
+                   help="start from this file's object: section (not kind, length, start; default: the "
+                        "object defaults)")
+    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                   help="override a key of every replay's experiment (as for replay; repeatable)")
+    p.add_argument("--velocity", action="store_true",
+                   help="start each cable with the markers' velocity at frame 0 (default: at rest)")
+    p.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
+    p.add_argument("--rate", type=_hertz, metavar="HZ", help="the files' sample rate (default: the file's)")
+    p.add_argument("--force", action="store_true", help="replace the files of an existing DIR")
+    _backend_arguments(p)
+    p.add_argument("--quiet", action="store_true", help="no progress bar or lines; print only object.yaml's path")
+
+
+@command("calibrate", "fit a cable's material to recorded ropes: the mean replay error over train recordings, "
+         "minimised by scipy's Nelder-Mead", """
+    deformbench calibrate DEFORM/data_set/DLO1/train/*.pkl --params young,damping,drag --out runs/fit
+    deformbench calibrate train/*.pkl --params young,damping --out runs/fit --every 4 --frames 200 --budget 30 \\
+        --eval DEFORM/data_set/DLO1/eval/*.pkl --workers 2
+    """, _calibrate_arguments)
+def _calibrate(args) -> int:
+    from deformbench import calibrate, recordings, replay
+
+    names = calibrate.parameters(args.params)
+    out = Path(args.out)
+    if out.exists() and any(out.iterdir()) and not args.force:
+        raise rundir.RunFolderError(f"{out} exists and is not empty: pass --force to replace its files, or pick "
+                                    "another --out")
+    obj = None if args.object is None else replay.object_section(args.object)
+    read = lambda path: recordings.read(path, format=args.format, rate=args.rate)  # noqa: E731
+    for path in args.eval:  # checked before the calibration spends its time
+        replay.check_held(read(path))
+    train = calibrate.subsample([read(path) for path in args.files], every=args.every, frames=args.frames)
+    say = (lambda line: None) if args.quiet else print
+    with _backend(args)(len(train)) as backend:
+        fit = calibrate.calibrate(train, names, out, backend, obj=obj, overrides=args.set, velocity=args.velocity,
+                                  metric=args.metric, budget=args.budget, log=say, progress=not args.quiet)
+    say(f"best: {calibrate.describe(fit.best)}: {calibrate.METRICS[args.metric]} {fit.objective:.4g}")
+    status = 0
+    if args.eval:
+        planned = replay.plan(args.eval, out / calibrate.EVAL, obj=fit.section, overrides=args.set,
+                              velocity=args.velocity, force=True, read=read)
+        with _backend(args)(len(planned)) as backend:
+            summaries = replay.run(planned, out / calibrate.EVAL, backend, log=say)
+        say(str(out / calibrate.EVAL / replay.TABLE))
+        status = 0 if all(s["status"] == Status.COMPLETED for s in summaries) else EXIT_DIVERGED
+    print(out / calibrate.OBJECT)
+    return status
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)

@@ -49,8 +49,8 @@ from deformbench.sweep import engine
 from deformbench.sweep.backends import Backend
 
 __all__ = ["CURVE_PER", "FLIP", "MAX_STEP", "SET_BY_REPLAY", "SUMMARY_KEYS", "TABLE", "Replay", "check_held",
-           "experiment", "figure", "gripper_trajectory", "object_section", "plan", "run", "sample", "scores", "table",
-           "video", "write"]
+           "execute", "experiment", "figure", "gripper_trajectory", "object_section", "plan", "run", "sample", "scores",
+           "simulated", "table", "video", "write"]
 
 #: Spline points per marker piece of the start polyline (its length is the spline's within
 #: 1e-5 on DEFORM's spacing).
@@ -203,21 +203,37 @@ def run(replays: Sequence[Replay], out: str | Path, backend: Backend, log=print,
     ``movie``) and OUT/table.md; the summaries, in the order of ``replays`` (an error's: its
     status and message only)."""
     out = Path(out)
+    summaries: list[dict | None] = [None] * len(replays)
+    for i, result in execute(replays, backend):
+        r = replays[i]
+        if isinstance(result, str):
+            summaries[i] = {"name": r.name, "status": Status.ERROR, "message": result}
+        else:
+            summaries[i] = write(r, result, movie)
+        log(f"{r.folder}: {_line(summaries[i])}")
+    rundir.write_bytes(out / TABLE, table(replays, summaries).encode())
+    return summaries
+
+
+def execute(replays: Sequence[Replay], backend: Backend):
+    """Write each replay's trajectory.npz (its folder made) and run the replays on ``backend``;
+    yields (index in ``replays``, its RunResult, or the message of its error) as they finish."""
     for r in replays:
         r.folder.mkdir(parents=True, exist_ok=True)
         trajectory.write(r.trajectory, r.folder / TRAJECTORY)
     tasks = [engine.Task(r.name, r.config) for r in replays]
-    summaries: list[dict | None] = [None] * len(replays)
     for i, outcome in backend.map(engine.run_point, tasks):
-        r = replays[i]
         if isinstance(outcome, BaseException) or outcome.run is None:
-            message = str(outcome) if isinstance(outcome, BaseException) else outcome.message
-            summaries[i] = {"name": r.name, "status": Status.ERROR, "message": message}
+            yield i, str(outcome) if isinstance(outcome, BaseException) else outcome.message
         else:
-            summaries[i] = write(r, outcome.run, movie)
-        log(f"{r.folder}: {_line(summaries[i])}")
-    rundir.write_bytes(out / TABLE, table(replays, summaries).encode())
-    return summaries
+            yield i, outcome.run
+
+
+def simulated(replay: Replay, result: runner.RunResult) -> np.ndarray:
+    """(T, M, 3) the simulated markers of a finished replay: its cable at the recorded markers'
+    frame-0 normalised arc lengths (:func:`sample`)."""
+    u = recordings.normalised(recordings.arc_lengths(replay.recording.markers[:1]))[0]
+    return sample(result.data["object"], u)
 
 
 def _line(summary: dict) -> str:
@@ -267,9 +283,7 @@ def scores(rec: recordings.Recording, sim: np.ndarray) -> tuple[dict[str, np.nda
 def write(replay: Replay, result: runner.RunResult, movie: bool = False) -> dict:
     """Write the run folder of a finished replay (video.mp4 too when ``movie``); its summary."""
     rec = replay.recording
-    u = recordings.normalised(recordings.arc_lengths(rec.markers[:1]))[0]
-    sim = sample(result.data["object"], u)
-    arrays, extra = scores(rec, sim)
+    arrays, extra = scores(rec, simulated(replay, result))
     summary = result.summary | {"recording": rec.source, "markers": rec.count, "frames": rec.frames,
                                 "length_m": replay.config["object"]["length"],
                                 "start_velocity": "velocity" in replay.config["object"]["start"], **extra}

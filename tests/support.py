@@ -153,3 +153,50 @@ def deform_pickle(markers: np.ndarray) -> bytes:
     import pickle
 
     return pickle.dumps(np.asarray(markers).transpose(0, 2, 1).tolist())
+
+
+def synthetic_poses(length: float, duration: float):
+    """Known end poses at 100 Hz: the ends of a straight cable of ``length`` m move in, sideways
+    and up while their tangents turn up by 0.8 rad/s, the grippers' frames the replay's own
+    (:func:`deformbench.replay.gripper_trajectory`: tangent frames, the last flipped)."""
+    from deformbench import replay
+    from deformbench.recordings.geometry import tangent_frames
+    from deformbench.recordings.trajectory import PoseTrajectory
+
+    t = np.arange(0.0, duration + 1e-9, 0.01)
+    a = 0.8 * t
+    zero = np.zeros_like(t)
+    inward = [np.stack([np.cos(a), zero, np.sin(a)], 1), np.stack([-np.cos(a), zero, np.sin(a)], 1)]
+    position = np.stack([np.stack([-length / 2 + 0.1 * t, 0.05 * t, 0.305 + zero], 1),
+                         np.stack([length / 2 - 0.1 * t, zero, 0.305 + 0.05 * t], 1)], axis=1)
+    rotation = np.stack([tangent_frames(inward[0]), tangent_frames(inward[1]) @ replay.FLIP], axis=1)
+    return PoseTrajectory(t=t, position=position, rotation=rotation, source="generating")
+
+
+def synthetic_recording(folder: Path, vertices: int, length: float, duration: float, obj: dict | None = None,
+                        name: str = "synthetic.npz"):
+    """The run of a cable of ``vertices`` and ``length`` m (no floor, gravity on; the object keys
+    ``obj`` over the defaults) driven by :func:`synthetic_poses`, and the recording of its
+    markers, written to ``folder / name``: one per vertex, the held pairs the grippers' origins
+    and their grasp points (origin + R (+-h, 0, 0)), the cable's straight rest at t = 0."""
+    from deformbench import config, quaternion, recordings, runner
+    from deformbench.recordings import trajectory
+
+    trajectory.write(synthetic_poses(length, duration), folder / "poses.npz")
+    raw = {"name": "gen", "simulator": "mujoco", "duration": duration, "dt": 0.002, "control_dt": 0.01,
+           "team": {"shape": {"points": [[-1, 0, 0], [1, 0, 0]]}, "trajectory": str(folder / "poses.npz")},
+           "controller": {"law": "deformation", "gain": 1.0}, "floor": {"enabled": False},
+           "grippers": {"actuation": "mocap", "orientation_gain": 0.0},
+           "object": {"kind": "cable", "length": length, "vertices": vertices, **(obj or {})},
+           "record": {"every": 0.01}}
+    data = runner.execute(config.validate(raw)).data
+    h = length / (vertices - 1)
+    R = quaternion.to_matrix(data["orientation"])
+    markers = data["object"].copy()
+    markers[:, [0, -1]] = data["q"]
+    markers[:, 1] = data["q"][:, 0] + h * R[:, 0, :, 0]
+    markers[:, -2] = data["q"][:, 1] - h * R[:, 1, :, 0]
+    rec = recordings.Recording(t=data["t"], markers=markers, held=recordings.ends(vertices), rate=100.0,
+                               source=str(folder / name))
+    recordings.write(rec, folder / name)
+    return data, rec

@@ -22,7 +22,7 @@ LAYERS = (
     ("simulators", {"sim"}),
     ("environment", {"env"}),
     ("runs", {"kinematic", "runner"}),
-    ("many runs", {"sweep", "compare", "bench", "replay"}),
+    ("many runs", {"sweep", "compare", "bench", "replay", "calibrate"}),
     ("interfaces", {"cli", "gym", "docs", "__main__", "deformbench"}),
 )
 LAYER = {top: rank for rank, (_, tops) in enumerate(LAYERS) for top in tops}

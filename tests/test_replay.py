@@ -9,12 +9,10 @@ import json
 import numpy as np
 import pytest
 
-from deformbench import cli, config, quaternion, recordings, replay, runner, timeseries
+from deformbench import cli, config, recordings, replay, timeseries
 from deformbench.physics import render
-from deformbench.recordings import baselines, trajectory
-from deformbench.recordings.geometry import tangent_frames
-from deformbench.recordings.trajectory import PoseTrajectory
-from tests.support import arc_markers, refused, write
+from deformbench.recordings import baselines
+from tests.support import arc_markers, refused, synthetic_recording, write
 
 V, L, DURATION = 13, 0.48, 0.2
 H = L / (V - 1)
@@ -22,41 +20,9 @@ H = L / (V - 1)
 SAME = ("--set", f"object.vertices={V}", "--set", "dt=0.002")
 
 
-def generating_poses() -> PoseTrajectory:
-    """Known end poses at 100 Hz: the ends of a straight 0.48 m cable move in, sideways and up
-    while their tangents turn up by 0.8 rad/s, the grippers' frames the replay's own
-    (:func:`replay.gripper_trajectory`: tangent frames, the last flipped)."""
-    t = np.arange(0.0, DURATION + 1e-9, 0.01)
-    a = 0.8 * t
-    zero = np.zeros_like(t)
-    inward = [np.stack([np.cos(a), zero, np.sin(a)], 1), np.stack([-np.cos(a), zero, np.sin(a)], 1)]
-    position = np.stack([np.stack([-L / 2 + 0.1 * t, 0.05 * t, 0.305 + zero], 1),
-                         np.stack([L / 2 - 0.1 * t, zero, 0.305 + 0.05 * t], 1)], axis=1)
-    rotation = np.stack([tangent_frames(inward[0]), tangent_frames(inward[1]) @ replay.FLIP], axis=1)
-    return PoseTrajectory(t=t, position=position, rotation=rotation, source="generating")
-
-
 def generating_run(folder):
-    """The run of a 13-vertex cable (no floor, gravity on) driven by
-    :func:`generating_poses`, and the recording of its markers: one per vertex, the held pairs
-    the grippers' origins and their grasp points (origin + R (+-H, 0, 0)), the cable's
-    straight rest at t = 0."""
-    trajectory.write(generating_poses(), folder / "poses.npz")
-    raw = {"name": "gen", "simulator": "mujoco", "duration": DURATION, "dt": 0.002, "control_dt": 0.01,
-           "team": {"shape": {"points": [[-1, 0, 0], [1, 0, 0]]}, "trajectory": str(folder / "poses.npz")},
-           "controller": {"law": "deformation", "gain": 1.0}, "floor": {"enabled": False},
-           "grippers": {"actuation": "mocap", "orientation_gain": 0.0},
-           "object": {"kind": "cable", "length": L, "vertices": V}, "record": {"every": 0.01}}
-    data = runner.execute(config.validate(raw)).data
-    R = quaternion.to_matrix(data["orientation"])
-    markers = data["object"].copy()
-    markers[:, [0, -1]] = data["q"]
-    markers[:, 1] = data["q"][:, 0] + H * R[:, 0, :, 0]
-    markers[:, -2] = data["q"][:, 1] - H * R[:, 1, :, 0]
-    rec = recordings.Recording(t=data["t"], markers=markers, held=recordings.ends(V), rate=100.0,
-                               source=str(folder / "synthetic.npz"))
-    recordings.write(rec, folder / "synthetic.npz")
-    return data, rec
+    """The 13-vertex cable's run and its recording (:func:`tests.support.synthetic_recording`)."""
+    return synthetic_recording(folder, V, L, DURATION)
 
 
 @pytest.fixture(scope="module")

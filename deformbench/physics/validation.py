@@ -829,9 +829,10 @@ def drag_decay(memo: Memo) -> list[Measurement]:
     plant.advance(steps)
     v = plant.vertex_velocities().mean(axis=0)
     t = steps * plant.dt
+    turn = math.degrees(math.acos(min(1.0, float(v @ v0) / (np.linalg.norm(v) * np.linalg.norm(v0)))))
     return [Measurement(f"c = {c['drag']:g} /s, t = {t:g} s", "speed of the centre of mass, m/s",
                         float(np.linalg.norm(v)), float(np.linalg.norm(v0) * math.exp(-c["drag"] * t)),
-                        f"direction error {math.degrees(math.acos(min(1.0, v @ v0 / np.linalg.norm(v) / np.linalg.norm(v0)))):.2g} deg")]
+                        f"direction error {turn:.2g} deg")]
 
 
 # --------------------------------------------------------------------------- actuated bases
