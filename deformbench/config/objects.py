@@ -25,9 +25,9 @@ from deformbench import msm
 from deformbench.config.models import Point, Section, Size, Velocity, _between, fail
 from deformbench.errors import SpecError
 
-__all__ = ["DEFAULT_HEIGHT", "FEWEST_VERTICES", "GRID_KINDS", "KINDS", "MAX_DT", "MAX_SHEET_SIDE", "MAX_VERTICES",
-           "MIN_VERTEX_MASS", "MODELS", "MODEL_KEYS", "MODEL_SIMULATOR", "MSM_DEFAULTS", "MSM_KINDS", "SPATIAL_KINDS",
-           "STRETCH", "ObjectSpec", "Pixels", "RenderSection", "StartSection", "Step", "arc", "check",
+__all__ = ["DEFAULT_HEIGHT", "FEWEST_VERTICES", "GRID_KINDS", "KINDS", "MATERIALS", "MAX_DT", "MAX_SHEET_SIDE",
+           "MAX_VERTICES", "MIN_VERTEX_MASS", "MODELS", "MODEL_KEYS", "MODEL_SIMULATOR", "MSM_DEFAULTS", "MSM_KINDS",
+           "SPATIAL_KINDS", "STRETCH", "ObjectSpec", "Pixels", "RenderSection", "StartSection", "Step", "arc", "check",
            "check_frame_rate", "rule"]
 
 #: Most vertices per side of a sheet. Building the scene (compile and first forward pass) took
@@ -53,8 +53,19 @@ MODELS = ("flex", "msm")
 MSM_KINDS = ("sheet", "bar", "ring")
 #: The keys only one model's objects take (the shared ones: model, kind, length, vertices,
 #: mass, grasp, drag).
-MODEL_KEYS = {"flex": ("radius", "height", "young", "poisson", "damping", "start", "stretch", "clamp", "contact"),
+MODEL_KEYS = {"flex": ("material", "radius", "height", "young", "poisson", "damping", "start", "stretch", "clamp",
+                       "contact"),
               "msm": ("alpha", "beta", "mode", "width", "rows", "polygon")}
+#: Material presets (``object.material``): the object keys each sets, unless the object gives
+#: them. ``dlo1``: a rope like DEFORM's DLO1 (github.com/roahmlab/DEFORM, commit b73b8b8), fitted
+#: by ``deformbench calibrate`` on 2026-12-21 (docs/recordings.md "Calibrate"): young, damping
+#: and drag on every second of DLO1's train recordings (27 of the 54 that replay; 90 and 105
+#: start folded), started with the markers' velocity, the other keys the defaults (40 vertices,
+#: r = 5 mm, 0.1 kg), the objective the free markers' mean error over 40 evaluations (42.7 mm
+#: on those 27; on the 14 eval files 38.0 mm, L1 0.0132 m, with --velocity):
+#: ``deformbench calibrate TRAIN... --every 2 --params young,damping,drag --velocity --budget 40
+#: --workers 2 --eval DLO1/eval/*.pkl`` (TRAIN: the train files but 90.pkl and 105.pkl).
+MATERIALS = {"dlo1": {"young": 5.991e6, "damping": 0.01627, "drag": 0.5475}}
 #: An MSM object's defaults by kind for the keys left null: the bar's and ring's width, m,
 #: and rows of particles (a sheet's grid has neither).
 MSM_DEFAULTS = {"width": {"bar": 0.1, "ring": 0.05}, "rows": {"bar": 2, "ring": 1}}
@@ -168,6 +179,10 @@ class ObjectSpec(Section):
     """The deformable object the grippers hold (a MuJoCo flexcomp); the physics layer builds
     this same model (deformbench.physics.SceneSpec), at rest in the plane z = radius + height."""
 
+    material: Annotated[Literal[tuple(MATERIALS)] | None, Field(description=(
+        "flex: a material preset, the keys it sets unless given (dlo1: a rope like DEFORM's DLO1, "
+        "fitted by deformbench calibrate: " + ", ".join(f"{k} {v:.4g}" for k, v in MATERIALS["dlo1"].items())
+        + "; null: none)"))] = None
     model: Annotated[Literal[MODELS], Field(description=(
         "flex: a MuJoCo flexcomp (simulator: mujoco); msm: Meshless Shape Matching particles "
         "(simulator: kinematic, docs/msm.md)"))] = "flex"
@@ -366,6 +381,14 @@ class ObjectSpec(Section):
         """The object as a mapping of its own model's keys (a dump, config.yaml, loads back)."""
         other = MODEL_KEYS[MODELS[1 - MODELS.index(self.model)]]
         return {k: v for k, v in handler(self).items() if k not in other}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data):
+        """The keys of ``material``'s preset under those the object gives."""
+        if isinstance(data, dict) and isinstance(data.get("material"), str) and data["material"] in MATERIALS:
+            return MATERIALS[data["material"]] | data
+        return data
 
     @model_validator(mode="after")
     def _buildable(self):
