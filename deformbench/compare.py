@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from deformbench import config, figures, laws, metrics, rundir
+from deformbench import collector, config, figures, laws, metrics, rundir
 from deformbench.config import ConfigError, grid
 from deformbench.config import overrides as _overrides
 from deformbench.errors import Status
@@ -408,7 +408,7 @@ def _png(build: Callable[[engine.Report], Figure | None], report: engine.Report)
     :data:`deformbench.figures.RASTER` (None when it draws none)."""
     import matplotlib
 
-    with matplotlib.rc_context(figures.RASTER):
+    with matplotlib.rc_context(figures.RASTER), collector.paused():
         fig = build(report)
         if fig is None:
             return None

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from deformbench import timeseries
+from deformbench import collector, timeseries
 from deformbench.config import Config
 from deformbench.shape import rotation_vector
 from deformbench.world import World
@@ -71,8 +71,8 @@ def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from PIL import Image
 
-    # a diverged run's data overflows
-    with np.errstate(over="ignore", invalid="ignore"), matplotlib.rc_context(RASTER):
+    # a diverged run's data overflows; the collector would walk the process for the artists' sake
+    with np.errstate(over="ignore", invalid="ignore"), matplotlib.rc_context(RASTER), collector.paused():
         canvas = FigureCanvasAgg(draw(data, config, status))
         canvas.figure.set_dpi(DPI)
         canvas.draw()

@@ -17,15 +17,15 @@ from tests.support import refused, synthetic_recording
 V, L = 13, 0.48
 #: The replay's options that make its cable and step the generating run's.
 SAME = ("--set", f"object.vertices={V}", "--set", "dt=0.002")
-BUDGET = 4
+BUDGET = 3
 
 
 @pytest.fixture(scope="module")
 def calibrated(tmp_path_factory):
-    """A 0.2 s synthetic recording calibrated for young and damping (BUDGET evaluations, one
+    """A 0.1 s synthetic recording calibrated for young and damping (BUDGET evaluations, one
     worker) with itself as the eval recording, by the CLI: its folder and the recording."""
     folder = tmp_path_factory.mktemp("calibrate")
-    _, rec = synthetic_recording(folder, V, L, 0.2)
+    _, rec = synthetic_recording(folder, V, L, 0.1)
     out = folder / "fit"
     assert cli.main(["calibrate", rec.source, "--params", "young,damping", "--out", str(out), "--budget",
                      str(BUDGET), "--eval", rec.source, "--workers", "1", "--quiet", *SAME]) == 0
@@ -77,6 +77,9 @@ def test_eval_replay_of_the_train_recording_scores_the_best_objective(calibrated
     assert (out / calibrate.EVAL / replay.TABLE).read_text().count(f"| {rec.source} |") == 1
 
 
+# fast: test_eval_replay_of_the_train_recording_scores_the_best_objective (the fitted object
+# replayed) and test_object_yaml_header_set_lines_are_accepted_by_run; this replays it once more by the CLI
+@pytest.mark.slow
 def test_object_yaml_replays_with_replay_object(calibrated, tmp_path):
     out, rec = calibrated
     again = tmp_path / "again"

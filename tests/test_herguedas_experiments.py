@@ -58,7 +58,13 @@ def _errors(result: runner.RunResult) -> dict[str, float]:
             "e_g_tenth": 0.1 * float(np.linalg.norm(data["centroid"][-1] - np.array(phase.centroid)))}
 
 
-@pytest.mark.parametrize("name", sorted(FIRST_HIT))
+#: The scenarios of the fast checks that run to the first hit: the square (fast: its filter's rows
+#: are the pentagon's, bar the moving obstacles of tests/control/test_barrier.py) and the
+#: pentagon in the slow step.
+FIRST_HITS = ["herguedas_square", pytest.param("herguedas_pentagon", marks=pytest.mark.slow)]
+
+
+@pytest.mark.parametrize("name", FIRST_HITS)
 def test_under_the_barriers_every_barrier_holds_at_every_sample_and_nothing_is_hit(name):
     result = _run(name, f"duration={FIRST_HIT[name]}")
     assert _lowest_barrier(result) >= 0.0
@@ -73,7 +79,7 @@ def test_without_the_barriers_a_robot_runs_into_an_obstacle(name):
     assert "safety_status_counts" not in result.summary
 
 
-@pytest.mark.parametrize("name", sorted(FIRST_HIT))
+@pytest.mark.parametrize("name", FIRST_HITS)
 def test_the_virtual_agents_keep_every_obstacle_out_of_the_team_polygon(name):
     """The paper's virtual agents on the edges (eq. 30): no edge point inside an obstacle; with the
     barriers on the robots alone an obstacle enters the formation before the first hit's time."""

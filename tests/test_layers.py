@@ -14,7 +14,7 @@ PACKAGE = Path(deformbench.__file__).resolve().parent
 
 #: The layers, lowest first: a module may import its own layer and those below.
 LAYERS = (
-    ("foundation", {"errors", "registry", "blas", "seeds", "quaternion", "signals", "rundir", "loop"}),
+    ("foundation", {"errors", "registry", "blas", "seeds", "quaternion", "signals", "rundir", "loop", "collector"}),
     ("core", {"shape", "measures", "noise", "control", "laws", "msm", "dynamics", "world", "recordings"}),
     ("config", {"config", "catalog", "timeseries"}),
     ("records", {"recorder", "metrics", "figures"}),

@@ -18,13 +18,14 @@ when its two ends fall on opposite sides of the bound (the runs disagree about t
 from __future__ import annotations
 
 import dataclasses
-import gc
 import operator
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from deformbench import collector
 
 __all__ = ["Effort", "Spread", "meets", "rounds", "spread", "straddles"]
 
@@ -72,13 +73,8 @@ def rounds(measures: Sequence[Callable[[], float | tuple[float, ...]]], effort: 
 
 def _without_gc(measure: Callable[[], float | tuple[float, ...]]):
     """``measure()`` with the garbage collector off while it runs (and back as it was after)."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
+    with collector.paused():
         return measure()
-    finally:
-        if enabled:
-            gc.enable()
 
 
 def spread(samples: Sequence[float]) -> Spread:

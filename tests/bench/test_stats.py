@@ -75,3 +75,4 @@ def test_at_least_raises_the_rounds_of_a_full_effort_only():
     assert Effort(repeat=5).at_least(15) == Effort(repeat=15)
     assert Effort(repeat=20, budget=3.0).at_least(15) == Effort(repeat=20, budget=3.0)
     assert Effort(repeat=2, quick=True).at_least(15) == Effort(repeat=2, quick=True)  # the CI shape check
+

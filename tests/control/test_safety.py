@@ -42,7 +42,10 @@ def check_bounds(data, low=None, high=None):
         assert d.max() <= high * (1 + 1e-12)
 
 
-@pytest.mark.parametrize("law", LAWS)
+# fast: the deformation and distance laws (the filter does not know the law: the others' nominal
+# commands differ, not what the filter does with them); the slow step runs all six
+@pytest.mark.parametrize("law", [law if law in ("deformation", "distance") else
+                                 pytest.param(law, marks=pytest.mark.slow) for law in LAWS])
 def test_no_law_brings_two_robots_closer_than_the_minimum(tmp_path, law):
     """Six robots from random starts outside each other's 0.35 m, a desired hexagon much smaller
     than that (every law drives them together); the filter keeps every pair apart at every step

@@ -14,9 +14,9 @@ from deformbench.shape import rotation, rotation_vector
 from tests.support import seeds
 
 SEEDS = range(12)
-#: Fewer random teams for the tests that run thousands of 3D fits each; the fast suite runs two
-#: of them, `make test-slow` the other four.
-LONG_SEEDS = seeds(6, fast=2)
+#: Fewer random teams for the tests that run thousands of 3D fits each; the fast suite runs one
+#: of them, `make test-slow` the other five.
+LONG_SEEDS = seeds(6, fast=1)
 
 
 def team(seed: int, n: int = 5):

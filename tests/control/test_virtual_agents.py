@@ -143,7 +143,7 @@ def test_without_virtual_agents_the_edge_between_two_robots_sweeps_across_a_circ
 
 
 @pytest.mark.parametrize("velocity", [False, True], ids=["barriers", "velocity_filter"])
-@pytest.mark.parametrize("per_edge", [3, 5])
+@pytest.mark.parametrize("per_edge", [3, pytest.param(5, marks=pytest.mark.slow)])  # fast: 3 (the same rows)
 def test_virtual_agents_keep_every_point_of_the_edge_off_the_circle(per_edge, velocity):
     """K agents on the edge (spacing s = L / (K + 1), L <= 3 m) each stay D = 0.2 m off the circle
     (r = 0.4 m): every edge point between two of them is at least sqrt((r + D)^2 - (s / 2)^2) from

@@ -222,6 +222,8 @@ def test_a_unicycle_base_turn_rate_limit_clips_and_raises_at_limit():
     assert plant.take_at_limit() and not plant.take_at_limit()
 
 
+# fast: the unicycle base tests above (its rolling, slip and limits, on one base); this runs a ring
+@pytest.mark.slow
 def test_the_unicycle_ring_follows_the_mocap_ring_within_5_mm(tmp_path):
     from deformbench import runner
 

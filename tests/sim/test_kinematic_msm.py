@@ -107,6 +107,9 @@ def test_a_video_without_an_object_is_refused():
         config.validate(raw)
 
 
+# fast: tests/test_figures.py's snapshot-row test (an object's figure) and test_runner.py's run-folder
+# contract (the MSM experiments' folders); this saves a whole MSM run with its figure
+@pytest.mark.slow
 def test_a_saved_run_has_a_figure_with_the_object(tmp_path):
     result = runner.run(config.validate(_raw()), tmp_path / "run")
     assert result.status == "completed"
