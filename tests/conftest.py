@@ -3,6 +3,7 @@ that builds each shared fixture once under pytest-xdist. Plain helpers are in te
 
 from __future__ import annotations
 
+import gc
 import zlib
 
 import numpy as np
@@ -25,6 +26,14 @@ def rng(request):
     """A Generator seeded from the test's name: the same draws in every process and session
     (Python's hash() of a str changes with each process), different ones for each test."""
     return np.random.default_rng(zlib.crc32(request.node.name.encode()))
+
+
+def pytest_collection_finish(session):
+    """Move everything collection imported (the package, MuJoCo, matplotlib, the test modules) to
+    the collector's permanent generation: a collection during a test then walks only what tests
+    made since, not the whole process (measured: 2.5 to 3.1 s of a worker's 40 s went to
+    collections, 1.4 s with the freeze)."""
+    gc.freeze()
 
 
 def pytest_collection_modifyitems(items):
