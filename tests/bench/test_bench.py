@@ -27,7 +27,7 @@ def test_quick_bench_table_is_complete(tmp_path):
     counts = {s: sections.count(s) for s in dict.fromkeys(sections)}
     assert counts == {"1 physics-loop overhead": 9, "2 kinematic throughput": 8, "3 rendering": 1,
                       "4 sweep scaling": 1, "5 object resolution": 5, "6 where users wait": 6,
-                      "7 safety and next issues": 15}
+                      "7 safety and next issues": 16}
     for r in rows:
         if r["issue"] is not None:
             assert r["samples"] == [] and r["value_stats"] is None and r["met"] is None, r
