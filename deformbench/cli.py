@@ -421,6 +421,17 @@ def _recording(args) -> int:
     return status
 
 
+def _recording_arguments(p: argparse.ArgumentParser) -> None:
+    """How replay and calibrate read recordings and build each replay's experiment: --set,
+    --velocity, --format, --rate."""
+    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                   help="override a key of every replay's experiment (as for run; repeatable)")
+    p.add_argument("--velocity", action="store_true",
+                   help="start each cable with the markers' velocity at frame 0 (default: at rest)")
+    p.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
+    p.add_argument("--rate", type=_hertz, metavar="HZ", help="the files' sample rate (default: the file's)")
+
+
 def _replay_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("files", metavar="RECORDING", nargs="+",
                    help="recordings held by their two ends: DEFORM .pkl/.pickle, .npz or .csv (docs/recordings.md)")
@@ -428,12 +439,7 @@ def _replay_arguments(p: argparse.ArgumentParser) -> None:
                    help="the replay folder: DIR/<recording name>/ per recording, and DIR/table.md")
     p.add_argument("--object", metavar="FILE.yaml",
                    help="take the cable's material from this file's object: section (not kind, length, start)")
-    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
-                   help="override a key of every replay's experiment (as for run; repeatable)")
-    p.add_argument("--velocity", action="store_true",
-                   help="start the cable with the markers' velocity at frame 0 (default: at rest)")
-    p.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
-    p.add_argument("--rate", type=_hertz, metavar="HZ", help="the files' sample rate (default: the file's)")
+    _recording_arguments(p)
     p.add_argument("--video", action="store_true",
                    help="also write each run's video.mp4, the recorded markers drawn as ghost spheres")
     p.add_argument("--force", action="store_true", help="replace the run files of existing run folders")
@@ -484,12 +490,7 @@ def _calibrate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--object", metavar="FILE.yaml",
                    help="start from this file's object: section (not kind, length, start; default: the "
                         "object defaults)")
-    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
-                   help="override a key of every replay's experiment (as for replay; repeatable)")
-    p.add_argument("--velocity", action="store_true",
-                   help="start each cable with the markers' velocity at frame 0 (default: at rest)")
-    p.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
-    p.add_argument("--rate", type=_hertz, metavar="HZ", help="the files' sample rate (default: the file's)")
+    _recording_arguments(p)
     p.add_argument("--force", action="store_true", help="replace the files of an existing DIR")
     _backend_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar or lines; print only object.yaml's path")

@@ -200,3 +200,18 @@ def synthetic_recording(folder: Path, vertices: int, length: float, duration: fl
                                source=str(folder / name))
     recordings.write(rec, folder / name)
     return data, rec
+
+
+def barrier_rates(f, q, v, u, t: float, tau: float = 1e-6):
+    """(the rows' dh/dt under the accelerations u (N, d), b - gamma h - lhs(u) with gamma = 2, the
+    barrier filter ``f``'s own; a central difference of h along the exact double-integrator motion
+    under u, obstacles moving): both (rows,), for a BarrierFilter at positions q, velocities v, time t."""
+    from deformbench.dynamics import double_integrator_step
+
+    bars = f.evaluate(q, v, t)
+    h = []
+    for step in (tau, -tau):
+        qq, vv = q.copy(), v.copy()
+        double_integrator_step(qq, vv, u, step)
+        h.append(f.evaluate(qq, vv, t + step).h)
+    return bars.b - 2.0 * bars.h - bars.lhs(u), (h[0] - h[1]) / (2 * tau)

@@ -15,6 +15,7 @@ from deformbench import world
 from deformbench.control.barrier import BarrierFilter
 from deformbench.control.safety import SafetyStatus
 from deformbench.dynamics import double_integrator_step
+from tests.support import barrier_rates
 
 BOX = world.Obstacle(world.Motion.constant([3.0, 2.0], [-0.4, 0.3]), half=np.array([0.5, 0.3]), angle=0.4)
 CIRCLE = world.Obstacle(world.Motion.waypoints([0.0, 2.0], [[-1.0, 1.0], [0.0, 3.0]]), radius=0.6)
@@ -38,16 +39,9 @@ def test_each_rows_derivative_is_the_barriers_exact_rate(seed):
     rng = np.random.default_rng(seed)
     f = _filter()
     q, v, u, t = _state(rng)
-    bars = f.evaluate(q, v, t)
-    rate = bars.b - 2.0 * bars.h - bars.lhs(u)
-    tau = 1e-6
-    h = []
-    for step in (tau, -tau):
-        qq, vv = q.copy(), v.copy()
-        double_integrator_step(qq, vv, u, step)
-        h.append(f.evaluate(qq, vv, t + step).h)
-    np.testing.assert_allclose(rate, (h[0] - h[1]) / (2 * tau), rtol=1e-5, atol=1e-4)
-    assert len(bars.h) == 6 + 6 + 4 * 2 + 4 * 4  # pairs (min, max), obstacles, sides
+    rate, difference = barrier_rates(f, q, v, u, t)
+    np.testing.assert_allclose(rate, difference, rtol=1e-5, atol=1e-4)
+    assert len(rate) == 6 + 6 + 4 * 2 + 4 * 4  # pairs (min, max), obstacles, sides
 
 
 def test_the_barriers_count_the_closing_speed_one_period_ahead():

@@ -13,6 +13,7 @@ from deformbench import world
 from deformbench.control.barrier import BarrierFilter
 from deformbench.control.safety import SafetyFilter, SafetyStatus
 from deformbench.dynamics import double_integrator_step
+from tests.support import barrier_rates
 
 BOX = world.Obstacle(world.Motion.constant([3.0, 2.0], [-0.4, 0.3]), half=np.array([0.5, 0.3]), angle=0.4)
 CIRCLE = world.Obstacle(world.Motion.waypoints([0.0, 2.0], [[-1.0, 1.0], [0.0, 3.0]]), radius=0.6)
@@ -58,17 +59,11 @@ def test_a_virtual_agents_row_is_its_barriers_exact_rate(seed):
     rng = np.random.default_rng(seed)
     f = _filter(virtual_agents=int(rng.integers(1, 5)))
     q, v, u, t = rng.uniform(-4, 4, (4, 2)), rng.uniform(-3, 3, (4, 2)), rng.uniform(-6, 6, (4, 2)), rng.uniform(0, 1.5)
-    bars = f.evaluate(q, v, t)
-    rate = bars.b - 2.0 * bars.h - bars.lhs(u)
-    tau = 1e-6
-    h = []
-    for step in (tau, -tau):
-        qq, vv = q.copy(), v.copy()
-        double_integrator_step(qq, vv, u, step)
-        h.append(f.evaluate(qq, vv, t + step).h)
+    rate, difference = barrier_rates(f, q, v, u, t)
     virtual = slice(36, None)
-    np.testing.assert_allclose(rate[virtual], ((h[0] - h[1]) / (2 * tau))[virtual], rtol=1e-5, atol=1e-4)
+    np.testing.assert_allclose(rate[virtual], difference[virtual], rtol=1e-5, atol=1e-4)
     uv = f.virtual_positions(u)  # the rows' acceleration is U_v, obstacle by obstacle
+    bars = f.evaluate(q, v, t)
     np.testing.assert_allclose(bars.lhs(u)[virtual], np.einsum("kc,kc->k", bars.coef[virtual], np.tile(uv, (2, 1))),
                                rtol=1e-12, atol=1e-12)
 
