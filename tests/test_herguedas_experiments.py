@@ -3,10 +3,12 @@
 no violation is counted and, with the paper's virtual agents, no obstacle enters the team polygon;
 without them a robot runs into an obstacle; the target is reached (slow: the whole runs).
 
-The end values the paper plots (Fig. 4, gamma, e_s, e_theta and 0.1 |e_g| over 40 s) all settle
-on the time axis by the end of the run. This project could not render the paper's vector figure
-to read them to more digits, so the bounds below (END) are the plot's resolution, about 1 % of
-its initial values: gamma <= 1e-2, |e_s| <= 1e-2, |e_theta| <= 1e-2 rad, 0.1 |e_g| <= 1e-2 m.
+The end values are the paper's (Fig. 4, the pentagon with noise and moving obstacles: gamma,
+e_s, e_theta and 0.1 |e_g| over 40 s), read from the vector paths of its PDF at t = 40 s with
+gamma's plateau as zero (gamma >= 0; the curves are 0.0087 units wide at the figure's scale):
+|e_s| 0.0039, |e_theta| 0.0017 rad, 0.1 |e_g| 0.0038 m, gamma 0 within its line's half width
+(docs/safety.md, "The Herguedas scenarios"). The square's figure (Fig. 2) plots no errors: it is
+held to the same values.
 """
 
 from __future__ import annotations
@@ -21,8 +23,8 @@ from deformbench.control.orientation import wrap
 from deformbench.env.build import build_safety
 from tests.support import EXPERIMENTS
 
-#: The end values (module docstring): gamma, |e_s|, |e_theta| (rad), 0.1 |e_g| (m).
-END = {"gamma": 1e-2, "e_s": 1e-2, "e_theta": 1e-2, "e_g_tenth": 1e-2}
+#: The paper's plotted end values (module docstring): gamma, |e_s|, |e_theta| (rad), 0.1 |e_g| (m).
+END = {"gamma": 0.0087 / 2, "e_s": 0.0039, "e_theta": 0.0017, "e_g_tenth": 0.0038}
 #: Seconds in which each scenario's unfiltered team first hits an obstacle (robot 3 in both).
 FIRST_HIT = {"herguedas_square": 4.0, "herguedas_pentagon": 5.01}
 
