@@ -76,9 +76,9 @@ def png(data: dict[str, np.ndarray], config: Config, status: str = "completed") 
         canvas = FigureCanvasAgg(draw(data, config, status))
         canvas.figure.set_dpi(DPI)
         canvas.draw()
-    rgb = np.asarray(canvas.buffer_rgba())[..., :3]
-    buf = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(rgb)).save(buf, format="png", compress_level=1, dpi=(DPI, DPI))
+    buf = io.BytesIO()  # PIL drops the alpha channel faster than a strided NumPy copy does
+    Image.fromarray(np.asarray(canvas.buffer_rgba())).convert("RGB").save(buf, format="png", compress_level=1,
+                                                                        dpi=(DPI, DPI))
     return buf.getvalue()
 
 
