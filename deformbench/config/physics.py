@@ -28,7 +28,7 @@ from deformbench.config.objects import (
     Step,
     check_frame_rate,
 )
-from deformbench.config.scene import BASE_MASS, Floor, GripperSpec, SceneSpec
+from deformbench.config.scene import BASE_MASS, GRASPS, Floor, GripperSpec, SceneSpec
 from deformbench.config.topology import clamped, default_grasp, grasp_rest_distances, tangent_edges
 from deformbench.errors import RecordingError, SpecError
 from deformbench.recordings import trajectory
@@ -70,6 +70,10 @@ class GrippersSection(Section):
     torque_limit: Annotated[_between(0.0, 1e6, lo_open=True), Field(
         description="servo torque limit per axis, N m (position)")] = 20.0
     mass: Annotated[_between(0.0, 1e4, lo_open=True), Field(description="gripper mass, kg (position)")] = 1.0
+    grasp: Annotated[Literal[GRASPS], Field(description=(
+        "clamp: each gripper holds its vertex and the next one (position and tangent: the grasp "
+        "carries a moment); pin: its vertex alone, and the object turns freely about it (no "
+        "moment, no jaw pads; rod, ring and sheet only; docs/physics.md, \"The grasp\")"))] = "clamp"
 
 
 class MujocoTeam(Team):
@@ -245,7 +249,7 @@ class MujocoConfig(Config):
             return _base_spec(self)
         g = self.grippers
         return GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
-                           force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass)
+                           force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass, grasp=g.grasp)
 
     def _plane_gravity(self) -> tuple[float, float, float]:
         """(g_x, g_y, 0) of the ``gravity`` key, m/s^2 (zero without one)."""
@@ -270,7 +274,7 @@ class MujocoConfig(Config):
             obstacles=() if self.world is None else self.world_geometry.obstacles,
         )
         grasp = spec.object.grasp or default_grasp(spec.object, self.N)
-        self._clamps = clamped(spec.object, grasp, tangent_edges(spec.object, grasp)).shape[1]
+        self._clamps = clamped(spec.object, grasp, tangent_edges(spec.object, grasp), spec.grippers.pinned).shape[1]
         return spec
 
 
@@ -281,10 +285,11 @@ def _base_spec(config: MujocoConfig):
     if d.model == "unicycle":
         return GripperSpec(actuation="unicycle", mass=BASE_MASS if d.mass is None else d.mass, offset=d.offset,
                            heading0=tuple(d.headings(config.N).tolist()), max_turn_rate=d.max_turn_rate,
-                           max_wheel_speed=d.max_wheel_speed, wheel_base=d.wheel_base)
+                           max_wheel_speed=d.max_wheel_speed, wheel_base=d.wheel_base, grasp=config.grippers.grasp)
     return GripperSpec(actuation="base", mass=BASE_MASS if d.mass is None else d.mass,
                        tracking_gain=d.velocity_gain if config.law_output == "velocity" else None,
-                       damping=d.damping or 0.0, max_accel=d.max_accel, max_torque=d.max_torque)
+                       damping=d.damping or 0.0, max_accel=d.max_accel, max_torque=d.max_torque,
+                       grasp=config.grippers.grasp)
 
 
 def _render_state(spec) -> int:

@@ -21,9 +21,12 @@ from deformbench.errors import SpecError
 from deformbench.recordings.trajectory import PoseTrajectory
 from deformbench.world import Obstacle
 
-__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS", "BASE_MASS"]
+__all__ = ["Floor", "GripperSpec", "ObjectSpec", "SceneSpec", "ACTUATIONS", "BASE_MASS", "GRASPS"]
 
 ACTUATIONS = ("mocap", "position", "base", "unicycle")
+#: How a gripper holds the object: clamp (its vertex and the next: position and tangent) or pin
+#: (its vertex alone: position; the object turns freely about it; planar objects only).
+GRASPS = ("clamp", "pin")
 #: The mass of an actuated base when team.dynamics.mass is not given, kg (a gripper's default too).
 BASE_MASS = 1.0
 #: The checks of the scene's step and frame size: the config's own (``dt``, ``render.width``).
@@ -69,6 +72,10 @@ class GripperSpec:
         offset, heading0, max_turn_rate, max_wheel_speed, wheel_base: unicycle bases: the
             distance l of the gripper ahead of the axle, m; the (N,) initial headings, rad; the
             limits of :func:`deformbench.dynamics.limit_unicycle`.
+        grasp: "clamp" (a connect on the held vertex and one on the next along the object:
+            position and tangent, the grasp carries a moment) or "pin" (one connect on the held
+            vertex: position only, the object turns freely about it and the grasp carries no
+            moment; planar objects: rod, ring, sheet). :data:`GRASPS`.
 
     How the grippers turn is the task's (eq. 31: :class:`deformbench.control.orientation.OrientationLaw`),
     given to :meth:`deformbench.physics.MujocoPlant.apply` as turn rates.
@@ -93,6 +100,7 @@ class GripperSpec:
     max_turn_rate: float | None = None
     max_wheel_speed: float | None = None
     wheel_base: float | None = None
+    grasp: str = "clamp"
 
     #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
     SIZE = 0.03
@@ -102,6 +110,8 @@ class GripperSpec:
         if self.actuation not in ACTUATIONS:
             raise SpecError(("grippers", "actuation"), f"must be one of {', '.join(ACTUATIONS)}, "
                              f"got {self.actuation!r}")
+        if self.grasp not in GRASPS:
+            raise SpecError((own, "grasp"), f"must be one of {', '.join(GRASPS)}, got {self.grasp!r}")
         for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
             _positive(own, name, getattr(self, name))
         _positive(own, "damping", self.damping, allow_zero=True)
@@ -111,6 +121,11 @@ class GripperSpec:
                      "wheel_base"):
             if getattr(self, name) is not None:
                 _positive(own, name, getattr(self, name))
+
+    @property
+    def pinned(self) -> bool:
+        """Whether each gripper pins its vertex (``grasp: pin``) instead of clamping an edge."""
+        return self.grasp == "pin"
 
     @property
     def inertia(self) -> float:
@@ -190,6 +205,9 @@ class SceneSpec:
             raise SpecError(("world", "obstacles"), f"obstacles stand around a planar object; a "
                                                     f"{self.object.kind} has none yet")
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        if self.grippers.pinned and self.object.spatial:
+            raise SpecError(("grippers", "grasp"), f"a pin holds a planar object (rod, ring, sheet); a "
+                            f"{self.object.kind}'s grippers clamp it (its edge or local frame): use grasp: clamp")
         if self.floor is not None and not isinstance(self.floor, Floor):
             raise SpecError(("scene", "floor"), f"must be a Floor or None, got {type(self.floor).__name__}")
         if not isinstance(self.robots, (int, np.integer)) or self.robots < 1:

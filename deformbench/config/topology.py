@@ -5,9 +5,10 @@ from x = -L/2 to x = +L/2; a ring's run counter-clockwise from (R, 0); a sheet's
 cloth's) index is ix * n + iy for the grid point (-S/2 + ix h, -S/2 + iy h). At rest all objects
 lie in the plane z = radius + height.
 
-A gripper holds two adjacent vertices (a rigid grasp: position and tangent), a cloth's gripper
-three (the held vertex and its neighbours along both grid directions: position and the whole
-local frame; :func:`clamped`). Its *held* vertex is the grasp vertex, where the gripper's
+A gripper holds two adjacent vertices (a rigid grasp, ``grippers.grasp: clamp``: position and
+tangent), a cloth's gripper three (the held vertex and its neighbours along both grid directions:
+position and the whole local frame; :func:`clamped`); a pin (``grippers.grasp: pin``, planar
+objects) holds the held vertex alone, and the object turns freely about it. Its *held* vertex is the grasp vertex, where the gripper's
 origin sits; the *tangent* edge (from, to) gives the gripper's orientation theta = angle of
 x_to - x_from, the rod's tangent angle at the robot (Sec. VI of the paper).
 """
@@ -115,15 +116,18 @@ def tangent_edges(obj: ObjectSpec, grasp) -> np.ndarray:
     return e
 
 
-def clamped(obj: ObjectSpec, grasp, edges: np.ndarray) -> np.ndarray:
+def clamped(obj: ObjectSpec, grasp, edges: np.ndarray, pin: bool = False) -> np.ndarray:
     """(N, K) the vertices each gripper holds by a connect, its held vertex first.
 
-    K = 2 (held vertex and the other end of its tangent edge ``edges``, (N, 2)) but for the
-    cloth, where K = 3: the held vertex (ix, iy) and its grid neighbours (ix +- 1, iy) and
+    K = 1 under a ``pin`` (the held vertex alone: the object turns freely about it); else K = 2
+    (held vertex and the other end of its tangent edge ``edges``, (N, 2)) but for the cloth,
+    where K = 3: the held vertex (ix, iy) and its grid neighbours (ix +- 1, iy) and
     (ix, iy +- 1) toward the interior, so that the grasp keeps the cloth's whole local frame.
     Raises ValueError when two grippers would hold one vertex.
     """
     held = np.asarray(grasp, dtype=int)
+    if pin:
+        return held[:, None]
     if obj.kind != "cloth":
         return np.column_stack([held, edges.sum(axis=1) - held])
     n = obj.vertices
@@ -150,7 +154,8 @@ def grasp_rest_distances(spec) -> np.ndarray:
     stretch, m (the safety filter's ``max_distance: object``); inf on the diagonal.
 
     On a chain (rod, cable, ring: along the shorter way round) between held vertices g_i and g_j
-    the rest length is L = |g_j - g_i| l0 (l0 an edge's rest length). A gripper's clamped edge
+    the rest length is L = |g_j - g_i| l0 (l0 an edge's rest length); pinned grippers
+    (``grippers.grasp: pin``) clamp no edge, so the bound is L itself. A gripper's clamped edge
     that lies on that stretch is rigid, so what can stretch is the free part between the clamped
     ends, of rest length L - k l0 with k (0 to 2) such edges: the bound is that free length.
     Held along the line between the grippers, the clamped ends are then k l0 inside it (slack);
@@ -162,7 +167,7 @@ def grasp_rest_distances(spec) -> np.ndarray:
     only).
 
     Args:
-        spec: a :class:`~deformbench.physics.SceneSpec` (its object, robots and grasp).
+        spec: a :class:`~deformbench.physics.SceneSpec` (its object, robots, grasp and grippers).
     """
     obj = spec.object
     grasp = np.array(obj.grasp or default_grasp(obj, spec.robots))
@@ -173,7 +178,8 @@ def grasp_rest_distances(spec) -> np.ndarray:
         np.fill_diagonal(D, np.inf)
         return D
     l0 = float(np.linalg.norm(rest[1] - rest[0]))
-    other = clamped(obj, grasp, tangent_edges(obj, grasp))[:, 1]  # the other end of each clamped edge
+    # the other end of each clamped edge (a pin's held vertex itself: no edge lies on the stretch)
+    other = clamped(obj, grasp, tangent_edges(obj, grasp), spec.grippers.pinned)[:, -1]
     V, n = len(rest), len(grasp)
     D = np.full((n, n), np.inf)
     for i in range(n):

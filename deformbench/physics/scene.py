@@ -34,11 +34,13 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   velocity feed-forward ``gripper_<i>_<dof>_vel``, or (team.dynamics) actuated bases on the
   same joints driven by motors ``gripper_<i>_<dof>_motor`` (:func:`_base_motors`); their look
   is :data:`LOOK` on a frame body ``gripper_<i>_look`` (no contacts, no mass; its materials in ``assets/scene.xml``);
-- the rigid grasp: connect equalities ``grasp_<i>_0`` (held vertex) and ``grasp_<i>_1`` (its
-  neighbour along the chain) with body1 = the vertex, body2 = the gripper, so the constraint
-  force rows are the force on the object from the gripper; each the stiffest spring the step
-  allows, so the grasp's stiffness does not fall with the edge length. A weld to a flex
-  vertex is never used (vertex bodies cannot rotate);
+- the rigid grasp (``grippers.grasp: clamp``): connect equalities ``grasp_<i>_0`` (held vertex)
+  and ``grasp_<i>_1`` (its neighbour along the chain) with body1 = the vertex, body2 = the
+  gripper, so the constraint force rows are the force on the object from the gripper; each the
+  stiffest spring the step allows, so the grasp's stiffness does not fall with the edge length.
+  A weld to a flex vertex is never used (vertex bodies cannot rotate). A pin (``grasp: pin``,
+  planar objects) is ``grasp_<i>_0`` alone: the held vertex stays at the gripper's origin and
+  the object turns freely about it (a pin joint; no jaw pads, which would stop the turn);
 - mocap ghost markers ``ghost_<i>`` (a non-colliding site each) for the desired shape;
 - the world's obstacles ``obstacle_<k>`` (:func:`_obstacles`): upright cylinders and boxes that
   the object and the jaw pads collide with; a moving one is a mocap body the plant moves;
@@ -136,9 +138,10 @@ class Scene:
         spec: the :class:`SceneSpec` it was built from.
         mjcf: the dm_control.mjcf RootElement (edit freely before :meth:`compile`).
         grasp: (N,) the vertex each gripper holds, in chain order.
-        edges: (N, 2) the clamped tangent edge (from, to) of each gripper.
+        edges: (N, 2) the tangent edge (from, to) of each gripper (the clamped one; under a pin
+            the edge that sets the gripper's rest angle only).
         clamped: (N, K) the vertices each gripper's connects hold, its held vertex first (K = 2;
-            3 for the cloth: :func:`~deformbench.config.topology.clamped`).
+            3 for the cloth; 1 under a pin: :func:`~deformbench.config.topology.clamped`).
         rest: (V, 3) rest vertex positions (the model's reference configuration), m.
         start: (V, 3) vertex positions at t = 0 (the spec's start shape, or ``rest``), m.
         theta0: (N,) rest angle of each gripper's tangent edge, rad.
@@ -230,7 +233,8 @@ def build(spec: SceneSpec) -> Scene:
     obj = spec.object
     grasp_v = obj.grasp if obj.grasp is not None else topology.default_grasp(obj, spec.robots)
     edges = topology.tangent_edges(obj, grasp_v)
-    held = topology.clamped(obj, grasp_v, edges)
+    pinned = spec.grippers.pinned
+    held = topology.clamped(obj, grasp_v, edges, pinned)
     rest = topology.rest_vertices(obj)
     start = obj.start_vertices()
     start = rest if start is None else start
@@ -248,7 +252,7 @@ def build(spec: SceneSpec) -> Scene:
     for i, v in enumerate(grasp_v):
         body = (_spatial_gripper if obj.spatial else _gripper)(root, spec, i, rest[v])
         look(body, i, theta0[i])
-        if obj.contact and obj.kind in ("rod", "ring"):
+        if obj.contact and obj.kind in ("rod", "ring") and not pinned:
             _jaw_pads(body, spec, i, theta0[i], 1.0 if edges[i, 0] == v else -1.0)
         # the net wrench of the gripper's contacts (its jaw pads) on the object, found by MuJoCo
         # at each step: (found, force, torque, position), world frame, from the gripper on it

@@ -24,7 +24,8 @@ Textbook references: [GT] J. M. Gere, S. P. Timoshenko, *Mechanics of Materials*
 (cantilever and fixed-guided beam deflections, Appendix G; pure bending M = E I kappa, sect.
 5.4 and 9.2; axial members, sect. 2.2; thin rings, sect. 2.7 thin-walled pressure vessels and
 rings); [TG] S. P. Timoshenko, J. M. Gere, *Theory of Elastic Stability*, 2nd ed. (bending
-energy of a bar, sect. 2.1); Newton's laws for the balance of a body at rest.
+energy of a bar, sect. 2.1; the elastica of a buckled bar, sect. 2.7); Newton's laws for the
+balance of a body at rest.
 
 Every case uses the object's defaults: contact on, edges that stretch as E A / l0.
 """
@@ -41,6 +42,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from scipy import optimize, special
 
 from deformbench.config.scene import Floor, GripperSpec, ObjectSpec, SceneSpec
 from deformbench.config.topology import ring_length
@@ -168,10 +170,12 @@ def _points(vertices: np.ndarray) -> dict:
     return {"points": np.asarray(vertices).tolist()}
 
 
-def _plant(obj: ObjectSpec, robots: int, in_plane: bool = True) -> MujocoPlant:
+def _plant(obj: ObjectSpec, robots: int, in_plane: bool = True, grasp: str = "clamp") -> MujocoPlant:
     """A plant of ``obj`` held by ``robots`` mocap grippers at rest (no ghosts, zero gravity;
-    ``in_plane``: :class:`~deformbench.config.scene.SceneSpec`'s)."""
-    plant = MujocoPlant(build(SceneSpec(object=obj, robots=robots, ghosts=False, in_plane=in_plane)))
+    ``in_plane``: :class:`~deformbench.config.scene.SceneSpec`'s; ``grasp``: clamp or pin,
+    :class:`~deformbench.config.scene.GripperSpec`'s)."""
+    plant = MujocoPlant(build(SceneSpec(object=obj, robots=robots, ghosts=False, in_plane=in_plane,
+                                        grippers=GripperSpec(grasp=grasp))))
     _hold(plant)
     return plant
 
@@ -433,6 +437,81 @@ def guided_beam(memo: Memo) -> list[Measurement]:
     force, note = _settle(plant, lambda: float(plant.grasp_force()[1, 1]), rtol=1e-5)
     return [Measurement(f"V = {n + 1}, delta = {delta * 1e3:.3g} mm", "transverse grasp force, N", force,
                         12 * EI * delta / L**3 / ((1 - 1 / n) * (1 - 2 / n)), note)]
+
+
+# --------------------------------------------------------------------------- pinned grasps
+#: The pinned-pinned elastica: a rod pinned at its end vertices, ends CHORD L apart.
+ELASTICA = {"length": 1.0, "radius": 0.005, "young": 1e7, "mass": 0.1, "damping": 0.1, "chord": 0.9}
+ELASTICA_VERTICES = (20, 40, 80)
+
+
+def elastica(chord: float) -> tuple[float, float]:
+    """The pinned-pinned elastica whose ends are ``chord`` L apart, 0 < chord < 1 ([TG] 2.7):
+    with p = sin(alpha / 2) (alpha the end slope) and m = p^2, D / L = 2 E(m) / K(m) - 1 (K, E
+    the complete elliptic integrals) fixes m. Returns P L^2 / E I = 4 K(m)^2 (the end force; pi^2
+    at the onset, Euler's load of the full length) and delta / L = p / K(m) (the mid-span rise)."""
+    m = optimize.brentq(lambda m: 2.0 * special.ellipe(m) / special.ellipk(m) - 1.0 - chord, 1e-15, 1.0 - 1e-15)
+    K = float(special.ellipk(m))
+    return 4.0 * K**2, math.sqrt(m) / K
+
+
+def _pinned_elastica(V: int) -> dict:
+    """A rod of :data:`ELASTICA` pinned at its end vertices by two grippers (``grasp: pin``), its
+    ends ``chord`` L apart: it starts on the discrete arc of that chord (its straight rest shape
+    is past Euler's load) and settles on the elastica. Measured: the axial end force
+    (F_0x - F_1x) / 2, the mid-span rise (the farthest vertex from the chord), the largest end
+    moment |M_z| about the pins, with the note."""
+    p = ELASTICA
+    L, h = p["length"], p["length"] / (V - 1)
+
+    def chord(kappa: float) -> float:
+        x, _ = discrete_arc(V, h, kappa)
+        return float(x[-1, 0] - x[0, 0])
+
+    kappa = optimize.brentq(lambda k: chord(k) - p["chord"] * L, 1e-9, math.pi / L)
+    start, _ = discrete_arc(V, h, kappa)
+    obj = ObjectSpec(kind="rod", length=L, vertices=V, radius=p["radius"], young=p["young"], damping=p["damping"],
+                     mass=p["mass"], start=_points(start))
+    plant = _plant(obj, 2, grasp="pin")
+    force, note = _settle(plant, lambda: float(plant.grasp_force()[0, 0] - plant.grasp_force()[1, 0]) / 2.0,
+                          rtol=1e-5)
+    x = plant.vertices()
+    return {"force": force, "rise": float(np.abs(x[:, 1] - x[0, 1]).max()), "note": note,
+            "moment": float(np.abs(plant.grasp_moment()).max())}
+
+
+@case("P = 4 K(m)^2 E I / L^2, delta = sqrt(m) L / K(m), D / L = 2 E(m) / K(m) - 1", 0.01, "ratio",
+      "the discrete rod converges to the elastica as 1 / V^2 (measured 1 + 6e-4 at V = 20, 1 + 6e-5 at "
+      "80) and a pin holds the full length L (a clamp holds one edge, h, of it); edge strain P / E A "
+      "~ 6e-5 and the pin's slip (1e-7 m) are below the tolerance")
+def pinned_elastica(memo: Memo) -> list[Measurement]:
+    """The pinned-pinned elastica ([TG] 2.7, large deflections of buckled bars): a rod of
+    :data:`ELASTICA` (L = 1 m, r = 5 mm, E = 10 MPa) pinned at both ends (``grippers.grasp:
+    pin``) with its ends 0.9 L apart, past Euler's load pi^2 E I / L^2 of its full length: the
+    end force and the mid-span rise against the elastica (:func:`elastica`), V = 20, 40, 80."""
+    EI = ELASTICA["young"] * second_moment(ELASTICA["radius"])
+    L = ELASTICA["length"]
+    load, rise = elastica(ELASTICA["chord"])
+    out = []
+    for V in ELASTICA_VERTICES:
+        e = _once(memo, ("elastica", V), lambda V=V: _pinned_elastica(V))
+        out.append(Measurement(f"V = {V}, D = {ELASTICA['chord']:g} L", "axial end force, N", e["force"],
+                               load * EI / L**2, e["note"]))
+    e = _once(memo, ("elastica", 40), lambda: _pinned_elastica(40))
+    out.append(Measurement(f"V = 40, D = {ELASTICA['chord']:g} L: rise", "mid-span rise, m", e["rise"], rise * L,
+                           e["note"]))
+    return out
+
+
+@case("|M_z| / (P delta) = 0 at a pin", 1e-6, "zero",
+      "a pin's connect acts at the gripper origin and carries no moment: what is left is its slip "
+      "(the grasp error, 1e-7 m) times its force, 1e-6 of P delta at most (measured 1e-13, rounding)")
+def pinned_moment(memo: Memo) -> list[Measurement]:
+    """The moment the pins of :func:`pinned_elastica` carry, relative to the largest bending
+    moment in the rod, P delta at mid-span: zero (a pin joint transmits force only), V = 40."""
+    e = _once(memo, ("elastica", 40), lambda: _pinned_elastica(40))
+    return [Measurement(f"V = 40, D = {ELASTICA['chord']:g} L", "largest |grasp moment| / (P delta)",
+                        e["moment"] / (e["force"] * e["rise"]), 0.0, e["note"])]
 
 
 # --------------------------------------------------------------------------- stretching
