@@ -413,6 +413,36 @@ def cantilever(memo: Memo) -> list[Measurement]:
                         F * L**3 / (3 * EI) * factor, note)]
 
 
+#: The gravity in the plane of :func:`cantilever_weight`, m/s^2: weak, so the beam of BEAM sags by
+#: 0.5 % of its length (linear beam theory; the nonlinearity is ~ (w / L)^2).
+WEAK_GRAVITY = 0.25
+
+
+@case("w = q L^4 / (8 E I) (discrete: sum over the vertices' weights)", 0.02, "ratio",
+      "exact for the linear discrete rod; what is left is the grasp's rotational compliance (the clamp "
+      "turns under the root moment q L^2 / 2, adding ~ 4 E I / (K L) = 0.3 % to w) and nonlinearity "
+      "~ (w / L)^2 = 2.5e-5")
+def cantilever_weight(memo: Memo) -> list[Measurement]:
+    """Cantilever under its own weight, q = m g / L: w = q L^4 / (8 E I) ([GT] App. G, case 1
+    under a uniform load). One gripper clamps edge (0, 1) of the beam of :data:`BEAM`, gravity
+    (0, -g) in its plane (the config's ``gravity``), g = :data:`WEAK_GRAVITY`. Discrete
+    correction: each of the V vertices weighs m g / V, so vertex k (1 .. n - 1) carries
+    M_k = (m g / V) h sum_{i=1}^{n-k} i and the tip sinks by w = h sum_k (n - k) M_k h / (E I)
+    = (m g / V) h^3 / (2 E I) sum_{i=1}^{n-1} i^2 (i + 1) (-> q L^4 / (8 E I) as n grows)."""
+    b = BEAM
+    obj = ObjectSpec(kind="rod", length=b["length"], vertices=b["vertices"], radius=b["radius"],
+                     young=b["young"], damping=b["damping"], mass=b["mass"])
+    plant = MujocoPlant(build(SceneSpec(object=obj, robots=1, ghosts=False, gravity=(0.0, -WEAK_GRAVITY, 0.0))))
+    _hold(plant)
+    n, h = b["vertices"] - 1, b["length"] / (b["vertices"] - 1)
+    EI = b["young"] * second_moment(b["radius"])
+    sag, note = _settle(plant, lambda: float(plant.vertices()[0, 1] - plant.vertices()[n, 1]), rtol=1e-5)
+    i = np.arange(1, n)
+    weight = b["mass"] * WEAK_GRAVITY / b["vertices"]
+    return [Measurement(f"V = {n + 1}, g = {WEAK_GRAVITY:g} m/s^2", "tip deflection, m", sag,
+                        weight * h**3 / (2 * EI) * float(np.sum(i**2 * (i + 1))), note)]
+
+
 @case("F = 12 E I delta / L^3 / ((1 - 1/n)(1 - 2/n))", 0.02, "ratio",
       "exact for the linear discrete rod; both clamps carry F L / 2 and turn with the grasp's "
       "compliance; the discrete beam loses 6 % more projection than 3/5 delta^2 / L (n = 20), "
