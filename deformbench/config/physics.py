@@ -29,7 +29,7 @@ from deformbench.config.objects import (
     check_frame_rate,
 )
 from deformbench.config.scene import BASE_MASS, GRASPS, Floor, GripperSpec, SceneSpec
-from deformbench.config.topology import clamped, default_grasp, grasp_rest_distances, tangent_edges
+from deformbench.config.topology import SIDES, grasp_rest_distances, held
 from deformbench.errors import RecordingError, SpecError
 from deformbench.recordings import trajectory
 
@@ -74,6 +74,11 @@ class GrippersSection(Section):
         "clamp: each gripper holds its vertex and the next one (position and tangent: the grasp "
         "carries a moment); pin: its vertex alone, and the object turns freely about it (no "
         "moment, no jaw pads; rod, ring and sheet only; docs/physics.md, \"The grasp\")"))] = "clamp"
+    hold_edge: Annotated[Literal[SIDES] | None, Field(description=(
+        "sheet, cloth: the side the grippers clamp whole, bottom (y = -S/2), right (x = +S/2), top "
+        "(y = +S/2) or left (x = -S/2) of the rest sheet: each gripper its run of n / N consecutive "
+        "vertices (a cloth's also the neighbour inward of its grasp vertex), held at the run's "
+        "middle; object.vertices a multiple of N, no object.grasp (null: grasps at single vertices)"))] = None
 
 
 class MujocoTeam(Team):
@@ -249,7 +254,8 @@ class MujocoConfig(Config):
             return _base_spec(self)
         g = self.grippers
         return GripperSpec(actuation=g.actuation, kp=g.kp, damping_ratio=g.damping_ratio,
-                           force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass, grasp=g.grasp)
+                           force_limit=g.force_limit, torque_limit=g.torque_limit, mass=g.mass, grasp=g.grasp,
+                           hold_edge=g.hold_edge)
 
     def _plane_gravity(self) -> tuple[float, float, float]:
         """(g_x, g_y, 0) of the ``gravity`` key, m/s^2 (zero without one)."""
@@ -273,8 +279,7 @@ class MujocoConfig(Config):
             trajectory=self._trajectory,
             obstacles=() if self.world is None else self.world_geometry.obstacles,
         )
-        grasp = spec.object.grasp or default_grasp(spec.object, self.N)
-        self._clamps = clamped(spec.object, grasp, tangent_edges(spec.object, grasp), spec.grippers.pinned).shape[1]
+        self._clamps = held(spec)[2].shape[1]
         return spec
 
 
@@ -285,11 +290,12 @@ def _base_spec(config: MujocoConfig):
     if d.model == "unicycle":
         return GripperSpec(actuation="unicycle", mass=BASE_MASS if d.mass is None else d.mass, offset=d.offset,
                            heading0=tuple(d.headings(config.N).tolist()), max_turn_rate=d.max_turn_rate,
-                           max_wheel_speed=d.max_wheel_speed, wheel_base=d.wheel_base, grasp=config.grippers.grasp)
+                           max_wheel_speed=d.max_wheel_speed, wheel_base=d.wheel_base, grasp=config.grippers.grasp,
+                           hold_edge=config.grippers.hold_edge)
     return GripperSpec(actuation="base", mass=BASE_MASS if d.mass is None else d.mass,
                        tracking_gain=d.velocity_gain if config.law_output == "velocity" else None,
                        damping=d.damping or 0.0, max_accel=d.max_accel, max_torque=d.max_torque,
-                       grasp=config.grippers.grasp)
+                       grasp=config.grippers.grasp, hold_edge=config.grippers.hold_edge)
 
 
 def _render_state(spec) -> int:

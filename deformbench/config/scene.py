@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from deformbench.config import stiffness
+from deformbench.config import stiffness, topology
 from deformbench.config.objects import GRID_KINDS, ObjectSpec, Pixels, Step, check, rule
 from deformbench.errors import SpecError
 from deformbench.recordings.trajectory import PoseTrajectory
@@ -76,6 +76,9 @@ class GripperSpec:
             position and tangent, the grasp carries a moment) or "pin" (one connect on the held
             vertex: position only, the object turns freely about it and the grasp carries no
             moment; planar objects: rod, ring, sheet). :data:`GRASPS`.
+        hold_edge: None, or the side of a sheet or cloth (:data:`~deformbench.config.topology.SIDES`)
+            the grippers clamp whole: each its run of n / N consecutive vertices of it
+            (:func:`~deformbench.config.topology.clamped`), the grasp vertices their runs' middles.
 
     How the grippers turn is the task's (eq. 31: :class:`deformbench.control.orientation.OrientationLaw`),
     given to :meth:`deformbench.physics.MujocoPlant.apply` as turn rates.
@@ -101,6 +104,7 @@ class GripperSpec:
     max_wheel_speed: float | None = None
     wheel_base: float | None = None
     grasp: str = "clamp"
+    hold_edge: str | None = None
 
     #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
     SIZE = 0.03
@@ -112,6 +116,12 @@ class GripperSpec:
                              f"got {self.actuation!r}")
         if self.grasp not in GRASPS:
             raise SpecError((own, "grasp"), f"must be one of {', '.join(GRASPS)}, got {self.grasp!r}")
+        if self.hold_edge is not None and self.hold_edge not in topology.SIDES:
+            raise SpecError((own, "hold_edge"), f"must be one of {', '.join(topology.SIDES)} or None, got "
+                            f"{self.hold_edge!r}")
+        if self.hold_edge is not None and self.pinned:
+            raise SpecError((own, "hold_edge"), "a pin holds one vertex, an edge is clamped whole: remove "
+                            "grippers.grasp: pin or grippers.hold_edge")
         for name in ("kp", "damping_ratio", "force_limit", "torque_limit", "mass"):
             _positive(own, name, getattr(self, name))
         _positive(own, "damping", self.damping, allow_zero=True)
@@ -205,6 +215,7 @@ class SceneSpec:
             raise SpecError(("world", "obstacles"), f"obstacles stand around a planar object; a "
                                                     f"{self.object.kind} has none yet")
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        self._check_hold_edge()
         if self.grippers.pinned and self.object.spatial:
             raise SpecError(("grippers", "grasp"), f"a pin holds a planar object (rod, ring, sheet); a "
                             f"{self.object.kind}'s grippers clamp it (its edge or local frame): use grasp: clamp")
@@ -239,6 +250,19 @@ class SceneSpec:
             check(_PIXELS, getattr(self, name), f"scene.{name}")
         if self.view is not None:
             _positive("scene", "view", self.view)
+
+    def _check_hold_edge(self) -> None:
+        """A held edge is a side of a sheet or cloth, and sets the grasp vertices itself."""
+        edge, obj = self.grippers.hold_edge, self.object
+        if edge is None:
+            return
+        if obj.kind not in GRID_KINDS:
+            raise SpecError(("grippers", "hold_edge"), f"a {obj.kind} has no sides: hold_edge is for a sheet or a "
+                            "cloth (remove it, or choose the vertices with object.grasp)")
+        if obj.grasp is not None:
+            raise SpecError(("object", "grasp"), f"grippers.hold_edge: {edge} places the grasps along that side: "
+                            "remove object.grasp")
+        topology.default_grasp(obj, self.robots, edge)  # its vertices split evenly among the grippers
 
     def _check_trajectory(self) -> None:
         """A pose trajectory drives N mocap grippers of a 3D object."""

@@ -23,11 +23,16 @@ from deformbench import msm
 from deformbench.config.objects import GRID_KINDS, ObjectSpec, arc
 from deformbench.errors import SpecError
 
-__all__ = ["arc", "boundary", "clamped", "contour", "default_grasp", "grasp_rest_distances", "rest_vertices",
-           "ring_length", "tangent_edges"]
+__all__ = ["SIDES", "arc", "boundary", "clamped", "contour", "default_grasp", "grasp_rest_distances", "held",
+           "rest_vertices", "ring_length", "side", "tangent_edges"]
 
 #: Objects whose vertices form a chain from end to end.
 _OPEN = ("rod", "cable")
+#: The sides of a sheet or cloth (``grippers.hold_edge``), in contour order: y = -S/2, x = +S/2,
+#: y = +S/2, x = -S/2 of the flat rest sheet seen from above.
+SIDES = ("bottom", "right", "top", "left")
+#: The index step from a vertex of each side to its neighbour toward the interior (ix * n + iy).
+_INWARD = {"bottom": lambda n: 1, "right": lambda n: -n, "top": lambda n: -1, "left": lambda n: n}
 
 
 def rest_vertices(obj: ObjectSpec) -> np.ndarray:
@@ -81,13 +86,37 @@ def boundary(obj: ObjectSpec) -> tuple[np.ndarray, bool]:
         step = (step, obj.msm_key("width") / (obj.msm_key("rows") - 1))
     return msm.grid_boundary(obj.particles(), step), True
 
-def default_grasp(obj: ObjectSpec, robots: int) -> tuple[int, ...]:
+def side(obj: ObjectSpec, name: str) -> np.ndarray:
+    """(n,) the vertices of the sheet's or cloth's side ``name`` (:data:`SIDES`), counter-clockwise."""
+    n = obj.vertices
+    k = SIDES.index(name)
+    return np.take(contour(obj), np.arange(k * (n - 1), k * (n - 1) + n), mode="wrap")
+
+
+def _chunks(obj: ObjectSpec, name: str, robots: int) -> np.ndarray:
+    """(N, n / N) side ``name`` cut into one run of consecutive vertices per gripper, in order."""
+    n = obj.vertices
+    if n % robots:
+        raise SpecError(("grippers", "hold_edge"),
+                        f"{name}: its {n} vertices do not split evenly among {robots} grippers: give object.vertices "
+                        f"a multiple of {robots}")
+    return side(obj, name).reshape(robots, n // robots)
+
+
+def default_grasp(obj: ObjectSpec, robots: int, edge: str | None = None) -> tuple[int, ...]:
     """One vertex per robot, in chain order, spread along the object.
 
     Rod, cable: evenly from end to end (both ends included). Ring: evenly around the loop.
     Sheet, cloth: the four corners (counter-clockwise from (-S/2, -S/2)) for 4 robots, evenly
-    along the contour otherwise.
+    along the contour otherwise; holding the side ``edge`` (``grippers.hold_edge``): the middle
+    vertex of each gripper's run of it (:func:`_chunks`; of two, the one nearer the side's middle).
     """
+    if edge is not None:
+        runs = _chunks(obj, edge, robots)
+        c, n = runs.shape[1], obj.vertices
+        middle = np.arange(robots) * c + (c - 1) / 2  # each run's middle, in vertices along the side
+        j = np.where(middle < (n - 1) / 2, np.ceil(middle), np.floor(middle)).astype(int) - np.arange(robots) * c
+        return tuple(int(v) for v in runs[np.arange(robots), j])
     if obj.kind in _OPEN:
         return tuple(int(v) for v in np.rint(np.linspace(0, obj.vertices - 1, robots)))
     c = contour(obj)
@@ -116,18 +145,38 @@ def tangent_edges(obj: ObjectSpec, grasp) -> np.ndarray:
     return e
 
 
-def clamped(obj: ObjectSpec, grasp, edges: np.ndarray, pin: bool = False) -> np.ndarray:
+def held(spec) -> tuple[tuple[int, ...], np.ndarray, np.ndarray]:
+    """What the grippers of a :class:`~deformbench.config.scene.SceneSpec` hold: (N,) their
+    grasp vertices (``object.grasp``, or :func:`default_grasp`), (N, 2) their tangent edges
+    (:func:`tangent_edges`) and (N, K) the vertices their connects hold (:func:`clamped`)."""
+    obj, g = spec.object, spec.grippers
+    grasp = tuple(obj.grasp) if obj.grasp is not None else default_grasp(obj, spec.robots, g.hold_edge)
+    edges = tangent_edges(obj, grasp)
+    return grasp, edges, clamped(obj, grasp, edges, g.pinned, g.hold_edge)
+
+
+def clamped(obj: ObjectSpec, grasp, edges: np.ndarray, pin: bool = False, edge: str | None = None) -> np.ndarray:
     """(N, K) the vertices each gripper holds by a connect, its held vertex first.
 
     K = 1 under a ``pin`` (the held vertex alone: the object turns freely about it); else K = 2
     (held vertex and the other end of its tangent edge ``edges``, (N, 2)) but for the cloth,
     where K = 3: the held vertex (ix, iy) and its grid neighbours (ix +- 1, iy) and
     (ix, iy +- 1) toward the interior, so that the grasp keeps the cloth's whole local frame.
-    Raises ValueError when two grippers would hold one vertex.
+    Holding a sheet's or cloth's side ``edge`` (:data:`SIDES`; ``grasp`` its :func:`default_grasp`):
+    K = n / N, each gripper's run of the side, its held vertex first, and on a cloth also the held
+    vertex's neighbour toward the interior (K = n / N + 1: the run alone is a line, about which
+    the cloth could turn). Raises ValueError when two grippers would hold one vertex.
     """
     held = np.asarray(grasp, dtype=int)
     if pin:
         return held[:, None]
+    if edge is not None:
+        runs = _chunks(obj, edge, len(held))
+        rest = np.array([[v for v in run if v != h] for run, h in zip(runs, held)], dtype=int).reshape(len(held), -1)
+        out = [held[:, None], rest]
+        if obj.kind == "cloth":
+            out.append(held[:, None] + _INWARD[edge](obj.vertices))
+        return np.hstack(out)
     if obj.kind != "cloth":
         return np.column_stack([held, edges.sum(axis=1) - held])
     n = obj.vertices
@@ -170,7 +219,8 @@ def grasp_rest_distances(spec) -> np.ndarray:
         spec: a :class:`~deformbench.physics.SceneSpec` (its object, robots, grasp and grippers).
     """
     obj = spec.object
-    grasp = np.array(obj.grasp or default_grasp(obj, spec.robots))
+    grasp, edges, holds = held(spec)
+    grasp = np.array(grasp)
     rest = rest_vertices(obj)
     if obj.kind in GRID_KINDS:
         diff = rest[grasp][:, None, :] - rest[grasp][None, :, :]
@@ -179,7 +229,7 @@ def grasp_rest_distances(spec) -> np.ndarray:
         return D
     l0 = float(np.linalg.norm(rest[1] - rest[0]))
     # the other end of each clamped edge (a pin's held vertex itself: no edge lies on the stretch)
-    other = clamped(obj, grasp, tangent_edges(obj, grasp), spec.grippers.pinned)[:, -1]
+    other = holds[:, -1]
     V, n = len(rest), len(grasp)
     D = np.full((n, n), np.inf)
     for i in range(n):

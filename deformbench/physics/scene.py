@@ -231,10 +231,8 @@ def _vertex_drag(m: mujoco.MjModel, drag: float, vertices: int) -> None:
 def build(spec: SceneSpec) -> Scene:
     """Build the MJCF scene for ``spec``. Raises ValueError for an inconsistent grasp."""
     obj = spec.object
-    grasp_v = obj.grasp if obj.grasp is not None else topology.default_grasp(obj, spec.robots)
-    edges = topology.tangent_edges(obj, grasp_v)
+    grasp_v, edges, held = topology.held(spec)
     pinned = spec.grippers.pinned
-    held = topology.clamped(obj, grasp_v, edges, pinned)
     rest = topology.rest_vertices(obj)
     start = obj.start_vertices()
     start = rest if start is None else start
