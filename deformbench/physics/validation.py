@@ -17,7 +17,8 @@ elastic rods*, 2008): V vertices, V - 1 edges of rest length h; the interior ver
 edges of turning angle psi_k stores k_b |kb_k|^2 with k_b = E I / (2 h), |kb| = 2 tan(psi / 2)
 and I = pi r^4 / 4. To first order that is E I psi_k^2 / (2 h): the bending moment carried
 across vertex k is M_k = E I psi_k / h, and the edges between vertices are rigid links. A
-gripper clamps two adjacent vertices (position and tangent of one edge). The linear-beam
+gripper clamps two adjacent vertices (position and tangent of one edge), or, in the pinned
+cases (``grippers.grasp: pin``), holds one vertex and lets the rod turn about it. The linear-beam
 corrections below follow from these two facts, summed exactly over the vertices.
 
 Textbook references: [GT] J. M. Gere, S. P. Timoshenko, *Mechanics of Materials*, 4th ed.
