@@ -8,9 +8,10 @@ lie in the plane z = radius + height.
 A gripper holds two adjacent vertices (a rigid grasp, ``grippers.grasp: clamp``: position and
 tangent), a cloth's gripper three (the held vertex and its neighbours along both grid directions:
 position and the whole local frame; :func:`clamped`); a pin (``grippers.grasp: pin``, planar
-objects) holds the held vertex alone, and the object turns freely about it. Its *held* vertex is the grasp vertex, where the gripper's
-origin sits; the *tangent* edge (from, to) gives the gripper's orientation theta = angle of
-x_to - x_from, the rod's tangent angle at the robot (Sec. VI of the paper).
+objects) holds the held vertex alone, and the object turns freely about it; ``grippers.hold_edge``
+clamps a whole side of a sheet or cloth (:func:`held`). Its *held* vertex is the grasp vertex,
+where the gripper's origin sits; the *tangent* edge (from, to) gives the gripper's orientation
+theta = angle of x_to - x_from, the rod's tangent angle at the robot (Sec. VI of the paper).
 """
 
 from __future__ import annotations

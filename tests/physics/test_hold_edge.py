@@ -69,7 +69,8 @@ def test_hold_edge_from_yaml_reaches_the_scene_and_records_every_clamped_vertex(
 
 
 @pytest.mark.parametrize("change, message", [
-    ({"grippers": {"hold_edge": "front"}}, "grippers.hold_edge: must be 'bottom', 'right', 'top' or 'left', got 'front'"),
+    ({"grippers": {"hold_edge": "front"}},
+     "grippers.hold_edge: must be 'bottom', 'right', 'top' or 'left', got 'front'"),
     ({"object": {"kind": "cloth", "length": 0.4, "vertices": 9, "height": 0.5}},
      "grippers.hold_edge: top: its 9 vertices do not split evenly among 2 grippers: give object.vertices a "
      "multiple of 2"),

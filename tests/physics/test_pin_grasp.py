@@ -8,9 +8,8 @@ import pytest
 
 from deformbench import config, physics
 from deformbench.config import topology
-from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec
+from deformbench.physics import GripperSpec, ObjectSpec, SceneSpec, validation
 from deformbench.physics import scene as names
-from deformbench.physics import validation
 from tests.support import invalid
 
 ROD = ObjectSpec(kind="rod", vertices=11, length=0.5, radius=0.01, young=1e7, damping=0.1)
