@@ -57,11 +57,10 @@ def calls(n: int, effort: Effort, virtual_agents: int = 0) -> list[tuple[float, 
     f(q, u, velocity=v)
     if f.last.status != "active":
         raise RuntimeError(f"the bench scene at N = {n} ended {f.last.status}, not active")
-    A, b, cones = f._program(f.barriers)
-    P, c = f._cost, -u.reshape(-1)
+    program = f.program()
 
     def solve():
-        clarabel.DefaultSolver(P, c, A, b, cones, f._settings).solve()
+        clarabel.DefaultSolver(*program).solve()
 
     min_time = 0.02 if effort.quick else 0.2
     return rounds([batch(lambda: f(q, u, velocity=v), min_time=min_time), batch(solve, min_time=min_time)], effort)

@@ -141,18 +141,18 @@ class Barriers:
         return np.einsum("kc,kc->k", self.coef, Uij)
 
 
-def _barrier(d, n, kappa, w, a, D, gain, sign, period, i, j, wi, wj):
-    """(h, i, j, coef, b, wi, wj) of the barriers of robots i and j (K,) (j -1: an obstacle or a side)
-    at distances d (K,), directions n (K, 2), curvatures kappa (K,), relative velocities w (K, 2),
-    braking a (K,), bounds D (K,), gains gamma (K,), each a minimum (sign +1: h = 2 a (d - D) -
-    rho_c^2) or a maximum (sign -1: h = 2 a (D - d) - rho_c^2), rho_c the closing speed one
-    control period T ahead (the module's docstring)."""
+def _barrier(d, n, kappa, w, D, gain, sign, reach, scale, drift):
+    """(h, coef, b) of K barriers at distances d (K,), directions n (K, 2), curvatures kappa (K,)
+    and relative velocities w (K, 2), with bounds D (K,), gains gamma (K,), each a minimum (sign
+    +1: h = 2 a (d - D) - rho_c^2) or a maximum (sign -1: h = 2 a (D - d) - rho_c^2), rho_c the
+    closing speed one control period T ahead (the module's docstring), and the rows' constants of
+    their braking a (K,): reach = s T a, scale = 2 a s, drift = s a."""
     rho = np.einsum("kc,kc->k", n, w)
-    ahead = rho - sign * period * a
+    ahead = rho - reach
     closing = np.where(sign * ahead < 0.0, ahead, 0.0)
-    h = 2.0 * a * sign * (d - D) - closing * closing
+    h = scale * (d - D) - closing * closing
     tangential = kappa * (np.einsum("kc,kc->k", w, w) - rho * rho)
-    return h, i, j, 2.0 * closing[:, None] * n, 2.0 * (sign * a * rho - closing * tangential) + gain * h, wi, wj
+    return h, 2.0 * closing[:, None] * n, 2.0 * (drift * rho - closing * tangential) + gain * h
 
 
 def _cones(rows: int, n: int) -> list:
@@ -218,13 +218,15 @@ class BarrierFilter:
         among = self.world is not None and self.world.obstacles  # agents only have obstacles to keep off
         self._virtual = virtual_agents_on_edges(n, virtual_agents if among else 0)
         self._settings = solver_settings()
+        self._alpha2 = self.alpha**2
         self.last = Intervention(0.0, 0.0)
         self.barriers: Barriers | None = None
         self._structure()
 
     def _structure(self) -> None:
-        """The program's fixed parts: its rows' sparsity (every barrier's robots are fixed; only
-        the coefficients change), the cost's identity and the cones."""
+        """The program's fixed parts, built once: its rows' sparsity (every barrier's robots are
+        fixed; only the coefficients change) in one CSC matrix whose numbers each call replaces,
+        the cost's identity and the cones."""
         n = self.n
         self._layout()
         i, j = self._rows[:2]
@@ -235,10 +237,12 @@ class BarrierFilter:
                                (2 * j[pair][:, None] + np.arange(2)).reshape(-1), np.arange(2 * n)])
         order = sparse.csc_matrix((np.arange(1.0, len(rows) + 1.0), (rows, cols)), shape=(K + 3 * n, 2 * n))
         order.sort_indices()
-        self._csc = (order.indices, order.indptr, order.shape, order.data.astype(np.intp) - 1, pair)
+        self._order, self._pair = order.data.astype(np.intp) - 1, pair
+        self._A = sparse.csc_matrix((np.zeros(order.nnz), order.indices, order.indptr), shape=order.shape)
         self._cost = sparse.identity(2 * n, format="csc")
         self._cones = _cones(K, n)
         self._bound_b = np.column_stack([self.alpha, np.zeros((n, 2))]).reshape(-1)
+        self._bound_a = np.full(2 * n, -1.0)
 
     def __getstate__(self) -> dict:
         """Everything but the solver's settings and cones (clarabel objects that do not pickle:
@@ -250,7 +254,7 @@ class BarrierFilter:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._settings = solver_settings()
-        self._cones = _cones(len(self._csc[4]), self.n)
+        self._cones = _cones(len(self._pair), self.n)
 
     # ----------------------------------------------------------------- barriers
     def _layout(self) -> None:
@@ -259,7 +263,8 @@ class BarrierFilter:
         pairs, each obstacle's robots, each side's robots (the lower x, y sides, then the upper),
         then each obstacle's virtual agents. a = |w_i| alpha_i + |w_j| alpha_j: alpha_i + alpha_j
         for a pair, alpha_i for an obstacle or a side, (1 - nu) alpha_i + nu alpha_j for a virtual
-        agent (eq. 38)."""
+        agent (eq. 38). Also where each group's rows are (:attr:`_places`) and the rows that are
+        the same at every state (:attr:`_fixed`: the sides' normals, every kappa 0)."""
         n, (i, j), (far, D_max), (vi, vj, nu) = self.n, self._pairs, self._far, self._virtual
         robots = np.arange(n)
         obstacles = 0 if self.world is None else len(self.world.obstacles)
@@ -279,6 +284,30 @@ class BarrierFilter:
         i_all, j_all, wi, wj = rows[0], rows[1], rows[5], rows[6]
         a = np.abs(wi) * self.alpha[i_all] + np.where(j_all >= 0, np.abs(wj) * self.alpha[np.maximum(j_all, 0)], 0.0)
         self._rows = (i_all, j_all, a, rows[2], rows[3], rows[4], wi, wj)
+        sign = rows[4]
+        self._terms = (sign * self.period * a, 2.0 * a * sign, sign * a)  # _barrier's reach, scale, drift
+        self._places = self._groups(obstacles, sides)
+        normal = np.zeros((len(i_all), 2))
+        if sides:
+            eye = np.eye(2)
+            normal[self._places[3]] = np.repeat(np.concatenate([eye, -eye]), n, axis=0)  # inward, side by side
+        self._fixed = (normal, np.zeros(len(i_all)))
+
+    def _groups(self, obstacles: int, sides: int) -> tuple:
+        """(near, far, at, sides): the rows of the minimum-distance pairs and of the maximum ones
+        (slices, None: none), each obstacle's rows ((N + V,) indices: its robots', then its V
+        virtual agents'; a slice without agents), and the sides' rows (a slice of 4 N, None: no
+        bounds)."""
+        n, pairs, far, agents = self.n, len(self._pairs[0]), len(self._far[0]), len(self._virtual[2])
+        start = pairs if self.min_distance is not None else 0
+        near = slice(0, start) if self.min_distance is not None else None
+        far_rows = slice(start, start + far) if far else None
+        robots = start + far  # the first obstacle's first robot row
+        virtual = robots + (obstacles + sides) * n
+        at = [np.concatenate([robots + k * n + np.arange(n), virtual + k * agents + np.arange(agents)]) if agents
+              else slice(robots + k * n, robots + (k + 1) * n) for k in range(obstacles)]
+        side_rows = slice(robots + obstacles * n, virtual) if sides else None
+        return near, far_rows, at, side_rows
 
     def virtual_positions(self, q: np.ndarray) -> np.ndarray:
         """The virtual agents' positions (1 - nu) q_i + nu q_j, (V, 2), of positions q, (N, 2)
@@ -288,51 +317,51 @@ class BarrierFilter:
 
     def evaluate(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> Barriers:
         """Every barrier at positions q and velocities v, (N, 2), at the time t, s."""
-        i, j, a, D, gain, sign, wi, wj = self._rows
-        parts = []  # (d, n, kappa, w) of each group, in the order of _layout
-        if self.min_distance is not None or len(self._far[0]):
-            pi, pj = self._pairs
-            qij, w = q[pi] - q[pj], v[pi] - v[pj]
-            d = np.sqrt(np.einsum("pc,pc->p", qij, qij))
-            close = d < COINCIDENT * (self.min_distance or 1.0)
-            n = np.where(close[:, None], self._apart, qij / np.where(close, 1.0, d)[:, None])
-            kappa = np.where(close, 0.0, 1.0 / np.where(close, 1.0, d))
-            if self.min_distance is not None:
-                parts.append((d, n, kappa, w))
-            far = self._far[0]
-            if len(far):
-                parts.append((d[far], n[far], kappa[far], w[far]))
-        if self.world is not None:
-            for o in self.world.obstacles:
-                parts.append((*o.normal(q, t), v - o.motion.velocity_at(t)))
-            bounds = self.world.bounds
-            if bounds is not None:
-                eye = np.eye(2)
-                d = np.concatenate([q - bounds.lo, bounds.hi - q], axis=1).T.reshape(-1)  # (4 N,) side by side
-                parts.append((d, np.repeat(np.concatenate([eye, -eye]), self.n, axis=0), np.zeros(4 * self.n),
-                              np.tile(v, (4, 1))))
-            if len(self._virtual[2]):
-                qv, vv = self.virtual_positions(q), self.virtual_positions(v)
-                for o in self.world.obstacles:
-                    parts.append((*o.normal(qv, t), vv - o.motion.velocity_at(t)))
-        if not parts:
+        i, j, _, D, gain, sign, wi, wj = self._rows
+        if not len(i):
             return Barriers(np.zeros(0), i, j, np.zeros((0, 2)), np.zeros(0), wi, wj)
-        d, n, kappa, w = (np.concatenate([p[k] for p in parts]) for k in range(4))
-        return Barriers(*_barrier(d, n, kappa, w, a, D, gain, sign, self.period, i, j, wi, wj))
+        near, far, at, sides = self._places
+        d, w, (n, kappa) = np.empty(len(i)), np.empty((len(i), 2)), (x.copy() for x in self._fixed)
+        if near is not None or far is not None:
+            pi, pj = self._pairs
+            qij, wij = q[pi] - q[pj], v[pi] - v[pj]
+            dij = np.sqrt(np.einsum("pc,pc->p", qij, qij))
+            close = dij < COINCIDENT * (self.min_distance or 1.0)
+            nij = np.where(close[:, None], self._apart, qij / np.where(close, 1.0, dij)[:, None])
+            kij = np.where(close, 0.0, 1.0 / np.where(close, 1.0, dij))
+            if near is not None:
+                d[near], n[near], kappa[near], w[near] = dij, nij, kij, wij
+            if far is not None:
+                k = self._far[0]
+                d[far], n[far], kappa[far], w[far] = dij[k], nij[k], kij[k], wij[k]
+        if at:  # each obstacle's robots and virtual agents at once
+            points, velocities = q, v
+            if len(self._virtual[2]):
+                points = np.concatenate([q, self.virtual_positions(q)])
+                velocities = np.concatenate([v, self.virtual_positions(v)])
+            for o, rows in zip(self.world.obstacles, at):
+                d[rows], n[rows], kappa[rows] = o.normal(points, t)
+                w[rows] = velocities - o.motion.velocity_at(t)
+        if sides is not None:  # side by side: d of the lower x, y sides, then of the upper
+            bounds, walls = self.world.bounds, d[sides].reshape(4, self.n)
+            walls[:2], walls[2:] = (q - bounds.lo).T, (bounds.hi - q).T
+            w[sides].reshape(4, self.n, 2)[:] = v
+        h, coef, b = _barrier(d, n, kappa, w, D, gain, sign, *self._terms)
+        return Barriers(h, i, j, coef, b, wi, wj)
 
     # ----------------------------------------------------------------- filter
     def __call__(self, q: np.ndarray, u_nom: np.ndarray, *, velocity: np.ndarray, t: float = 0.0) -> np.ndarray:
         """The safe accelerations, (N, 2), closest to u_nom, (N, 2), for measured positions q and
         velocities ``velocity``, (N, 2), at the time t, s; :attr:`last` says how."""
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(velocity)) and np.all(np.isfinite(u_nom))):
+        if not (np.isfinite(q).all() and np.isfinite(velocity).all() and np.isfinite(u_nom).all()):
             return self._brake(velocity, u_nom)
         bars = self.barriers = self.evaluate(q, velocity, t)
-        inside = bool(np.all(bars.h >= 0.0))
-        if np.all(bars.lhs(u_nom) <= bars.b) and np.all(np.einsum("ic,ic->i", u_nom, u_nom) <= self.alpha**2):
+        x0 = self._nominal = u_nom.reshape(-1).copy()
+        inside = bool((bars.h >= 0.0).all())
+        if (bars.lhs(u_nom) <= bars.b).all() and (np.einsum("ic,ic->i", u_nom, u_nom) <= self._alpha2).all():
             self.last = Intervention(0.0, 0.0, SafetyStatus.OK if inside else SafetyStatus.RELAXED)
             return u_nom
         A, b, cones = self._program(bars)
-        x0 = u_nom.reshape(-1)
         x = solve(self._cost, -x0, A, b, cones, self._settings) if inside else None
         slack, status = 0.0, SafetyStatus.ACTIVE
         if x is None:
@@ -346,14 +375,29 @@ class BarrierFilter:
         self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack, status)
         return u
 
+    def program(self) -> tuple:
+        """The program of the last call that measured the barriers (every call with finite
+        inputs), as Clarabel takes it: ``(P, q, A, b, cones, settings)``, min x P x / 2 + q x
+        under A x + s = b, s in the cones, x = U flattened (2 N,). P the identity, q = -U_nom,
+        A (K + 3 N, 2 N) and b (K + 3 N,) the K barrier rows (non-negative cone), then (alpha_i,
+        U_i) in a second-order cone per robot; settings the filter's (gap and feasibility to
+        1e-10). Its own copies: the filter's next call changes none of them. A ``relaxed`` call
+        solved this program with a slack on every barrier row (module docstring). ValueError
+        before the first such call."""
+        if self.barriers is None:
+            raise ValueError("the filter has no program yet: call it with finite positions, velocities and command")
+        A, b, cones = self._program(self.barriers)
+        return self._cost.copy(), -self._nominal, A.copy(), b, list(cones), solver_settings()
+
     def _program(self, bars: Barriers):
         """A (sparse), b and the cones of A U + s = b: the barrier rows (non-negative cone), then
-        (alpha_i, U_i) in a second-order cone per robot."""
-        indices, indptr, shape, order, pair = self._csc
+        (alpha_i, U_i) in a second-order cone per robot. A is the filter's one matrix, its numbers
+        replaced (the solver copies them; :meth:`program` hands out a copy)."""
+        pair = self._pair
         values = np.concatenate([(bars.coef * bars.wi[:, None]).reshape(-1),
-                                 (bars.coef[pair] * bars.wj[pair, None]).reshape(-1), np.full(2 * self.n, -1.0)])
-        A = sparse.csc_matrix((values[order], indices, indptr), shape=shape)
-        return A, np.concatenate([bars.b, self._bound_b]), self._cones
+                                 (bars.coef[pair] * bars.wj[pair, None]).reshape(-1), self._bound_a])
+        self._A.data = values[self._order]
+        return self._A, np.concatenate([bars.b, self._bound_b]), self._cones
 
     def _brake(self, v: np.ndarray, u_nom: np.ndarray) -> np.ndarray:
         """The fallback, (N, 2): every robot brakes, -v_i / max(T, |v_i| / alpha_i) (zeros for a

@@ -8,6 +8,7 @@ import copy
 import math
 import pickle
 
+import clarabel
 import numpy as np
 import pytest
 
@@ -78,6 +79,50 @@ def test_an_active_command_meets_every_row_and_bound_and_is_the_closest(seed):
     assert np.all(np.linalg.norm(out, axis=1) <= 5.0)
     assert f.last.change == pytest.approx(float(np.max(np.linalg.norm(out - 5.0 * u, axis=1))), rel=1e-15)
 
+
+def _active(seed: int):
+    """A filter after an ``active`` call: (filter, positions, velocities, nominal command, time, output)."""
+    rng = np.random.default_rng(seed)
+    f = _filter()
+    while True:
+        q, v, u, t = _state(rng)
+        out = f(q, 5.0 * u, velocity=0.3 * v, t=t)
+        if f.last.status is SafetyStatus.ACTIVE:
+            return f, q, 0.3 * v, 5.0 * u, t, out
+
+
+def test_the_last_program_has_the_barriers_rows_then_each_robots_bound():
+    f, q, v, u, t, out = _active(3)
+    P, c, A, b, cones, settings = f.program()
+    bars, K = f.barriers, len(f.barriers.h)
+    assert A.shape == (K + 3 * 4, 8) and P.toarray().tolist() == np.eye(8).tolist()
+    assert c.tolist() == (-u).ravel().tolist()
+    x = np.random.default_rng(0).normal(size=(4, 2))
+    np.testing.assert_allclose(A[:K] @ x.ravel(), bars.lhs(x), rtol=1e-14, atol=1e-12)
+    assert b[:K].tolist() == bars.b.tolist() and b[K:].tolist() == [5.0, 0.0, 0.0] * 4
+    assert (A[K:] @ x.ravel()).tolist() == np.column_stack([np.zeros(4), -x]).ravel().tolist()
+    assert [type(k).__name__ for k in cones] == ["NonnegativeConeT"] + ["SecondOrderConeT"] * 4
+    assert (settings.tol_gap_abs, settings.tol_gap_rel, settings.tol_feas) == (1e-10, 1e-10, 1e-10)
+
+
+def test_clarabel_on_the_last_program_gives_the_filters_command():
+    f, *_, out = _active(4)
+    x = np.array(clarabel.DefaultSolver(*f.program()).solve().x)
+    np.testing.assert_allclose(x, out.ravel(), rtol=0, atol=1e-9)  # the filter scales inside each bound exactly
+
+
+def test_the_program_handed_out_is_not_changed_by_later_calls():
+    f, q, v, u, t, _ = _active(5)
+    P, c, A, b, _, _ = f.program()
+    before = [P.toarray(), c.copy(), A.toarray(), b.copy()]
+    f(q + 0.3, 2.0 * u, velocity=-v, t=t + 0.1)
+    assert all(np.array_equal(x, y) for x, y in zip(before, [P.toarray(), c, A.toarray(), b]))
+    assert not np.array_equal(f.program()[3], b)
+
+
+def test_the_program_before_any_call_is_refused():
+    with pytest.raises(ValueError, match="the filter has no program yet: call it with finite positions"):
+        _filter().program()
 
 def test_a_state_outside_a_barrier_is_relaxed_with_its_slack_and_the_bound_kept():
     f = BarrierFilter(2, period=0.01, max_accel=5.0, min_distance=1.0)
