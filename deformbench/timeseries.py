@@ -48,6 +48,7 @@ WHEN: dict[str, tuple[str, Callable[..., bool]]] = {
     "bending": ("physics, rod or cable", lambda c: _physics(c) and c.object.kind in BENDING),
     "floor": ("physics with a floor", lambda c: _physics(c) and c.scene_spec().floor is not None),
     "obstacles": ("physics among obstacles", lambda c: _physics(c) and bool(c.scene_spec().obstacles)),
+    "bases": ("physics on actuated bases", lambda c: _physics(c) and c.team.model != "single_integrator"),
     "safety": ("with a safety filter", lambda c: c.safety is not None),
     "force feedback": ("with force feedback", lambda c: c.force_feedback is not None),
     "double integrator": ("double integrators", lambda c: c.team.model == "double_integrator"),
@@ -112,6 +113,12 @@ _KEYS = (
     Key("obstacle_contact", ("T",), "-", "obstacles",
         "1 where the object touches an obstacle (a contact of the two that MuJoCo solved at the "
         "sample's step), else 0: the object_obstacle counter of a physics run", np.int8),
+    Key("base_contact", ("T",), "-", "bases",
+        "1 where two actuated bases' body discs touch (a contact MuJoCo solved at the sample's step), "
+        "else 0: the robot_collisions counter of a run on bases", np.int8),
+    Key("base_obstacle_contact", ("T",), "-", "bases",
+        "1 where an actuated base's body disc touches an obstacle (a contact MuJoCo solved at the "
+        "sample's step), else 0: the robot_obstacle counter of a run on bases", np.int8),
     Key("ghost", ("T", "N", "d"), "m", "object", "the desired shape H c_io + q_o shown in the video"),
     Key("theta", ("T", "N"), "rad", "planar physics", "gripper angles (eq. 31)"),
     Key("orientation", ("T", "N", 4), "1", "3D physics",

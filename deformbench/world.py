@@ -213,21 +213,25 @@ def _near(world: World, points: np.ndarray, t: np.ndarray, margin: float) -> np.
 def flags(data, world: World | None, radius: float) -> dict[str, np.ndarray]:
     """{counter of :data:`COUNTERS`: (T,) bool} the samples of a recorded timeseries ``data``
     (``t`` (T,), ``q`` (T, N, d), ``distance`` (T, N, N), and ``object`` (T, V, 3),
-    ``obstacle_contact`` (T,) and ``at_limit`` (T,) where recorded) at which the violation holds,
-    for robots of ``radius`` m in ``world`` (None: no obstacles, no bounds). An object touches an
-    obstacle where a physics run recorded a contact (``obstacle_contact``), else where one of
-    its vertices lies inside it."""
+    ``obstacle_contact``, ``base_contact``, ``base_obstacle_contact`` and ``at_limit`` (T,) where
+    recorded) at which the violation holds, for robots of ``radius`` m in ``world`` (None: no
+    obstacles, no bounds). An object touches an obstacle where a physics run recorded a contact
+    (``obstacle_contact``), else where one of its vertices lies inside it; so do two robots, or
+    a robot and an obstacle, on actuated bases (their body discs' contacts, ``base_contact`` and
+    ``base_obstacle_contact``), else where their discs of ``radius`` overlap."""
     t, q, d = data["t"], data["q"], data["distance"]
     rows, n = len(t), q.shape[1]
     apart = d[:, ~np.eye(n, dtype=bool)]
     none = np.zeros(rows, dtype=bool)
-    out = {"robot_collisions": np.any((apart < 2.0 * radius) | (apart == 0.0), axis=-1),
+    touching = np.any((apart < 2.0 * radius) | (apart == 0.0), axis=-1)
+    out = {"robot_collisions": np.asarray(data["base_contact"], dtype=bool) if "base_contact" in data else touching,
            "robot_obstacle": none, "object_obstacle": none, "boundary_exits": none,
            "at_limit": np.asarray(data["at_limit"], dtype=bool) if "at_limit" in data else none}
     if world is None:
         return out
     if world.obstacles:
-        out["robot_obstacle"] = _near(world, q, t, radius)
+        out["robot_obstacle"] = (np.asarray(data["base_obstacle_contact"], dtype=bool)
+                                 if "base_obstacle_contact" in data else _near(world, q, t, radius))
         if "obstacle_contact" in data:
             out["object_obstacle"] = np.asarray(data["obstacle_contact"], dtype=bool)
         elif "object" in data:

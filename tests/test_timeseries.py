@@ -34,6 +34,7 @@ RUNS = {
     "planar rod among obstacles": ("paper_fig2_rod", 0.001, [
         "render.enabled=false", "object.vertices=12",
         "world={obstacles: [{shape: circle, center: [0, 0.3], radius: 0.05, velocity: [0.01, 0]}]}"]),
+    "actuated bases": ("actuated_ring", 0.015, []),
 }
 
 

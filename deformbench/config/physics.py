@@ -276,15 +276,15 @@ class MujocoConfig(Config):
 
 def _base_spec(config: MujocoConfig):
     """The :class:`GripperSpec` of actuated bases from ``config.team.dynamics``: double
-    integrators or unicycles."""
-    d = config.team.dynamics
+    integrators or unicycles, their body discs of radius ``team.radius`` (unset or 0: the palm's)."""
+    d, body = config.team.dynamics, config.team.radius or None  # the body disc: team.radius, else the palm's
     if d.model == "unicycle":
         return GripperSpec(actuation="unicycle", mass=BASE_MASS if d.mass is None else d.mass, offset=d.offset,
                            heading0=tuple(d.headings(config.N).tolist()), max_turn_rate=d.max_turn_rate,
-                           max_wheel_speed=d.max_wheel_speed, wheel_base=d.wheel_base)
+                           max_wheel_speed=d.max_wheel_speed, wheel_base=d.wheel_base, body_radius=body)
     return GripperSpec(actuation="base", mass=BASE_MASS if d.mass is None else d.mass,
                        tracking_gain=d.velocity_gain if config.law_output == "velocity" else None,
-                       damping=d.damping or 0.0, max_accel=d.max_accel, max_torque=d.max_torque)
+                       damping=d.damping or 0.0, max_accel=d.max_accel, max_torque=d.max_torque, body_radius=body)
 
 
 def _render_state(spec) -> int:

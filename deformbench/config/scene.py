@@ -69,6 +69,9 @@ class GripperSpec:
         offset, heading0, max_turn_rate, max_wheel_speed, wheel_base: unicycle bases: the
             distance l of the gripper ahead of the axle, m; the (N,) initial headings, rad; the
             limits of :func:`deformbench.dynamics.limit_unicycle`.
+        body_radius: actuated bases (base, unicycle): the radius of each base's body disc, which
+            collides with the obstacles and the other bases (not the object), m (None: SIZE, the
+            palm's; :func:`deformbench.physics.scene._base_body`).
 
     How the grippers turn is the task's (eq. 31: :class:`deformbench.control.orientation.OrientationLaw`),
     given to :meth:`deformbench.physics.MujocoPlant.apply` as turn rates.
@@ -93,6 +96,7 @@ class GripperSpec:
     max_turn_rate: float | None = None
     max_wheel_speed: float | None = None
     wheel_base: float | None = None
+    body_radius: float | None = None
 
     #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
     SIZE = 0.03
@@ -108,7 +112,7 @@ class GripperSpec:
         if self.actuation == "unicycle" and (self.offset is None or self.heading0 is None):
             raise SpecError((own, "offset"), "a unicycle base needs its offset and initial headings")
         for name in ("tracking_gain", "max_accel", "max_torque", "offset", "max_turn_rate", "max_wheel_speed",
-                     "wheel_base"):
+                     "wheel_base", "body_radius"):
             if getattr(self, name) is not None:
                 _positive(own, name, getattr(self, name))
 

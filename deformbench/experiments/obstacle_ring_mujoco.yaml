@@ -5,9 +5,10 @@
 # keeps the bases safety.clearance = 0.06 m off the columns; they track the filtered velocity
 # with a lag (velocity_gain 20 /s within 2 m/s^2), so at times they slip inside the clearance
 # (the filter's status "relaxed", reported) but never within team.radius (robot_obstacle 0).
-# Without the filter (--set safety=null) a base drives through the circle (robot_obstacle > 0)
-# and its pads drag the ring against it. The ring's own contacts with the columns are counted
-# (object_obstacle).
+# Without the filter (--set safety=null) a base drives into the circle and its body disc
+# (team.radius, docs/world.md) holds it against the column (robot_obstacle > 0: the disc's
+# contacts, 42 samples) while the ring is carried on. The ring's own contacts with the
+# columns are counted (object_obstacle).
 description: "five actuated bases carry a ring between two columns (physics, double integrators, a world)"
 simulator: mujoco
 duration: 6.0

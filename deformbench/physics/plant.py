@@ -146,6 +146,8 @@ class FlexPlant:
         self._floor = m.geom(names.FLOOR).id
         obstacles = spec.obstacles
         self._obstacles = np.array([m.geom(names.obstacle(k)).id for k in range(len(obstacles))]) if obstacles else None
+        self._bases = (np.array([m.geom(names.base_body(i)).id for i in range(N)])
+                       if spec.grippers.actuation in ("base", "unicycle") else None)
         adr = [m.sensor_adr[m.sensor(names.pad_sensor(i)).id] for i in range(N)]
         if not np.array_equal(np.diff(adr), np.full(N - 1, 10)):
             raise RuntimeError("the grippers' contact sensors must be consecutive, 10 numbers each")
@@ -337,8 +339,9 @@ class FlexPlant:
         """The state a run records per sample, as new arrays: gathers only (the derivations are
         :meth:`readouts`, for all samples at once). render_state (S,) (qpos and mocap poses:
         what a frame depends on, and where the vertices and grippers are), floor_force (3,) N
-        with a floor, obstacle_contact () int8 among obstacles (:meth:`obstacle_contact`), and
-        the :attr:`RAW_ONLY` keys."""
+        with a floor, obstacle_contact () int8 among obstacles (:meth:`obstacle_contact`),
+        base_contact and base_obstacle_contact () int8 on actuated bases (:meth:`base_contacts`),
+        and the :attr:`RAW_ONLY` keys."""
         out = {
             "render_state": self.render_state(),
             "grasp_connect": self._connect_forces(),
@@ -351,6 +354,8 @@ class FlexPlant:
             out["floor_force"] = self.floor_force()
         if self._obstacles is not None:
             out["obstacle_contact"] = self.obstacle_contact()
+        if self._bases is not None:
+            out["base_contact"], out["base_obstacle_contact"] = self.base_contacts()
         return out
 
     def obstacle_contact(self) -> np.int8:
@@ -360,6 +365,14 @@ class FlexPlant:
             return np.int8(0)
         touching = np.isin(c.geom, self._obstacles).any(axis=1) & (c.flex >= 0).any(axis=1) & (c.efc_address >= 0)
         return np.int8(touching.any())
+
+    def base_contacts(self) -> tuple[np.int8, np.int8]:
+        """(1 if MuJoCo solved a contact of two bases' body discs at the last step, else 0; 1 if
+        of a disc with an obstacle, else 0)."""
+        c = self.data.contact
+        disc = np.isin(c.geom, self._bases) & (c.efc_address >= 0)[:, None]
+        obstacle = np.isin(c.geom, self._obstacles).any(axis=1) if self._obstacles is not None else False
+        return np.int8(disc.all(axis=1).any()), np.int8((disc.any(axis=1) & obstacle).any())
 
     def _raw_pose(self) -> dict[str, np.ndarray]:
         """The gripper orientation state :meth:`raw` gathers beyond the render state (subclasses)."""

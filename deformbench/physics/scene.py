@@ -32,7 +32,9 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   ``gripper_<i>_x``/``_y`` slides and a ``gripper_<i>_yaw`` hinge (declared in that order, so
   the slides stay world-aligned) driven by position servos ``gripper_<i>_<dof>_pos`` plus
   velocity feed-forward ``gripper_<i>_<dof>_vel``, or (team.dynamics) actuated bases on the
-  same joints driven by motors ``gripper_<i>_<dof>_motor`` (:func:`_base_motors`); their look
+  same joints driven by motors ``gripper_<i>_<dof>_motor`` (:func:`_base_motors`), each base
+  (a unicycle's axle) with a body disc ``gripper_<i>_body`` that collides with the obstacles
+  and the other bases (:func:`_base_body`); their look
   is :data:`LOOK` on a frame body ``gripper_<i>_look`` (no contacts, no mass; its materials in ``assets/scene.xml``);
 - the rigid grasp: connect equalities ``grasp_<i>_0`` (held vertex) and ``grasp_<i>_1`` (its
   neighbour along the chain) with body1 = the vertex, body2 = the gripper, so the constraint
@@ -41,7 +43,8 @@ The scene (dm_control.mjcf, MuJoCo 4) holds, on top of ``assets/scene.xml``:
   vertex is never used (vertex bodies cannot rotate);
 - mocap ghost markers ``ghost_<i>`` (a non-colliding site each) for the desired shape;
 - the world's obstacles ``obstacle_<k>`` (:func:`_obstacles`): upright cylinders and boxes that
-  the object and the jaw pads collide with; a moving one is a mocap body the plant moves;
+  the object, the jaw pads and the bases' body discs collide with; a moving one is a mocap body
+  the plant moves;
 - a top-down camera ``top`` and a ``perspective`` one (from the front and above, for 3D
   scenes), a ground plane ``floor`` (colliding only with a Floor, which also
   locks the rod's twist joints and selects the elliptic friction cone);
@@ -100,9 +103,10 @@ FLOOR_SIZE = 12.0
 FOVY = 45.0
 #: Contact bits (contype, conaffinity): the flex meets the floor, itself and the jaw pads;
 #: pads meet only the flex; obstacles meet the flex (even one without contact of its own,
-#: which then takes FLOOR_BITS) and the pads (obstacles, the floor and mocap grippers are all
-#: static: MuJoCo collides no two of them).
-FLEX_BITS, FLOOR_BITS, JAW_BITS, OBSTACLE_BITS = (1, 3), (1, 1), (2, 0), (1, 2)
+#: which then takes FLOOR_BITS), the pads and the actuated bases' body discs (obstacles, the
+#: floor and mocap grippers are all static: MuJoCo collides no two of them); a body disc meets
+#: the obstacles and the other bases' discs only (bit 4: neither the object nor the floor).
+FLEX_BITS, FLOOR_BITS, JAW_BITS, OBSTACLE_BITS, BASE_BITS = (1, 3), (1, 1), (2, 0), (1, 6), (4, 4)
 #: An obstacle's column: half its height at least, m (it stands on z = 0 and reaches at least
 #: twice the object's rest plane).
 OBSTACLE_HALF_HEIGHT = 0.05
@@ -122,10 +126,11 @@ CONTACT_SOLIMP = (0.95, 0.99, 0.0001, 0.5, 2.0)
 
 #: The names of the scene's elements, each a function of its indices: gripper i, its jaw pad k,
 #: its contact sensor, the mocap target of a 3D servo gripper, ghost i, connect k of gripper i,
-#: object vertex v, obstacle k (its geom, and the mocap body of a moving one).
-gripper, pad, pad_sensor, target_body, ghost, grasp, vertex, obstacle = (template.format for template in (
+#: object vertex v, obstacle k (its geom, and the mocap body of a moving one), the body disc of
+#: actuated base i.
+gripper, pad, pad_sensor, target_body, ghost, grasp, vertex, obstacle, base_body = (template.format for template in (
     "gripper_{}", "gripper_{}_pad_{}", "gripper_{}_contacts", "gripper_{}_target", "ghost_{}", "grasp_{}_{}",
-    f"{OBJECT}_{{}}", "obstacle_{}"))
+    f"{OBJECT}_{{}}", "obstacle_{}", "gripper_{}_body"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -391,6 +396,7 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
             body.add("joint", name=f"{name}_{dof}", type=kind, axis=axis,
                      actuatorfrcrange=[-limit, limit])
     if g.actuation == "base":
+        _base_body(body, spec, name)
         _base_motors(root, spec, name)
     if g.actuation == "position":
         for dof in DOFS:  # a servo on its own integral of the commanded velocity (activation)
@@ -404,6 +410,19 @@ def _gripper(root, spec: SceneSpec, i: int, pos: np.ndarray):
             kv = 2.0 * g.damping_ratio * math.sqrt(kp * inertia)
             root.actuator.add("velocity", name=f"{name}_{dof}_vel", joint=f"{name}_{dof}", kv=kv)
     return body
+
+
+def _base_body(body, spec: SceneSpec, name: str) -> None:
+    """The body disc ``<name>_body`` of an actuated base on ``body`` (a unicycle's axle): an
+    invisible upright cylinder of radius ``grippers.body_radius`` (None: GripperSpec.SIZE, the
+    palm's), as high as the object's tube, massless (the base's inertia is its own), colliding
+    with the obstacles and the other bases' discs only (:data:`BASE_BITS`), its contacts as
+    stiff as the obstacles'."""
+    g = spec.grippers
+    radius = g.body_radius if g.body_radius is not None else g.SIZE
+    body.add("geom", name=f"{name}_body", type="cylinder", size=[radius, spec.object.radius], mass=0, group=3,
+             contype=BASE_BITS[0], conaffinity=BASE_BITS[1], condim=3, solref=[2.0 * spec.dt, 1.0],
+             solimp=list(CONTACT_SOLIMP), rgba=[0, 0, 0, 0])
 
 
 def _base_motors(root, spec: SceneSpec, name: str) -> None:
@@ -444,6 +463,7 @@ def _unicycle(root, spec: SceneSpec, name: str, pos: np.ndarray):
     for dof, kind, axis in (("x", "slide", [1, 0, 0]), ("y", "slide", [0, 1, 0]), ("heading", "hinge", [0, 0, 1])):
         axle.add("joint", name=f"{name}_{dof}", type=kind, axis=axis)
     axle.add("site", name=f"{name}_axle", size=[0.001], group=5)
+    _base_body(axle, spec, name)
     body = axle.add("body", name=name, pos=[g.offset, 0.0, 0.0])
     body.add("inertial", pos=[0, 0, 0], mass=WRIST_MASS * g.mass, diaginertia=[WRIST_MASS * g.inertia] * 3)
     body.add("joint", name=f"{name}_yaw", type="hinge", axis=[0, 0, 1])
