@@ -371,8 +371,11 @@ class BarrierFilter:
             (x, slack), status = relaxed, SafetyStatus.RELAXED
         u = x.reshape(q.shape)  # each robot's bound exactly, whatever the tolerance (the plant clips above it)
         norm = np.sqrt(np.einsum("ic,ic->i", u, u))
-        u = u * np.where(norm > self.alpha, np.nextafter(self.alpha / np.maximum(norm, 1e-300), 0.0), 1.0)[:, None]
-        self.last = Intervention(float(np.max(np.linalg.norm(u - u_nom, axis=1))), slack, status)
+        over = norm > self.alpha
+        if over.any():
+            u = u * np.where(over, np.nextafter(self.alpha / np.maximum(norm, 1e-300), 0.0), 1.0)[:, None]
+        step = u - u_nom  # max_i |U_i - U_nom,i|, as np.linalg.norm sums it
+        self.last = Intervention(float(np.max(np.sqrt(np.add.reduce(step * step, axis=1)))), slack, status)
         return u
 
     def program(self) -> tuple:
