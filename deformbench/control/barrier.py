@@ -180,7 +180,8 @@ class BarrierFilter:
 
     Call ``U = filter(P, U_nom, velocity=V, t=t)`` with (N, 2) arrays and the time t, s (moving
     obstacles); :attr:`last` is the :class:`~deformbench.control.safety.Intervention` of that
-    call and :attr:`barriers` its :class:`Barriers`.
+    call, :attr:`barriers` its :class:`Barriers` and :meth:`program` its program, as Clarabel
+    takes it.
     """
 
     #: What the filter filters: accelerations (the environment passes it the velocities).
