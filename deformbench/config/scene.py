@@ -79,6 +79,9 @@ class GripperSpec:
         hold_edge: None, or the side of a sheet or cloth (:data:`~deformbench.config.topology.SIDES`)
             the grippers clamp whole: each its run of n / N consecutive vertices of it
             (:func:`~deformbench.config.topology.clamped`), the grasp vertices their runs' middles.
+        body_radius: actuated bases (base, unicycle): the radius of each base's body disc, which
+            collides with the obstacles and the other bases (not the object), m (None: SIZE, the
+            palm's; :func:`deformbench.physics.scene._base_body`).
 
     How the grippers turn is the task's (eq. 31: :class:`deformbench.control.orientation.OrientationLaw`),
     given to :meth:`deformbench.physics.MujocoPlant.apply` as turn rates.
@@ -105,6 +108,7 @@ class GripperSpec:
     wheel_base: float | None = None
     grasp: str = "clamp"
     hold_edge: str | None = None
+    body_radius: float | None = None
 
     #: Radius of the gripper's inertia disc (the palm in assets/gripper.xml), m.
     SIZE = 0.03
@@ -128,7 +132,7 @@ class GripperSpec:
         if self.actuation == "unicycle" and (self.offset is None or self.heading0 is None):
             raise SpecError((own, "offset"), "a unicycle base needs its offset and initial headings")
         for name in ("tracking_gain", "max_accel", "max_torque", "offset", "max_turn_rate", "max_wheel_speed",
-                     "wheel_base"):
+                     "wheel_base", "body_radius"):
             if getattr(self, name) is not None:
                 _positive(own, name, getattr(self, name))
 

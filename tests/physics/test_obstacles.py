@@ -105,11 +105,13 @@ def test_the_shipped_ring_between_columns_runs_shortened_and_records_its_contact
 
 # fast: the shortened run above and test_a_column_stops_the_rod_pushed_against_it... (the contacts)
 @pytest.mark.slow
-def test_the_filter_keeps_the_bases_off_the_columns_and_without_it_one_drives_into_the_circle():
+def test_the_filter_keeps_the_bases_off_the_columns_and_without_it_one_is_held_at_a_column():
     """experiments/obstacle_ring_mujoco.yaml's claim: with the safety filter no base comes within
-    team.radius of a column; without it one does, and the ring is carried through the gap."""
+    team.radius of a column and the whole ring is carried through the gap (the columns stand at
+    x = 0.6); without it a base drives into a column, whose body disc holds it there (the disc's
+    contacts are counted), and the team ends behind the filtered one."""
     kept = runner.execute(shortened("obstacle_ring_mujoco", 1.0))
     free = runner.execute(shortened("obstacle_ring_mujoco", 1.0, ["safety=null"]))
     assert kept.summary["violations"]["robot_obstacle"] == 0 < free.summary["violations"]["robot_obstacle"]
-    for result in (kept, free):
-        assert result.data["centroid"][-1, 0] > 0.8  # through the gap (the columns stand at x = 0.6)
+    assert kept.data["object"][-1, :, 0].min() > 0.6 and kept.data["centroid"][-1, 0] > 0.8
+    assert free.data["centroid"][-1, 0] < kept.data["centroid"][-1, 0] - 0.05
