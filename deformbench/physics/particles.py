@@ -4,10 +4,13 @@ video path.
 An MSM object has no MuJoCo dynamics; to draw it like a physics object, :func:`build` makes a
 display-only MJCF (the base scene's look, floor and cameras, :mod:`deformbench.physics.scene`)
 of mocap bodies: one sphere per particle, the grippers' look at the robots (bodies
-``gripper_<i>``) and the ghost markers of the desired shape. Its render state (qpos is empty)
-is every mocap body's position, then every one's quaternion, the bodies in the order particles,
-robots, ghosts: what the kinematic simulator's recording derives into ``render_state``
-(:func:`deformbench.sim.kinematic.recording`), so that :func:`render` replays a run exactly as
+``gripper_<i>``) and the ghost markers of the desired shape, and the world's obstacles as the
+physics scene draws them (:func:`deformbench.physics.scene.add_obstacles`, without contacts).
+Its render state (qpos is empty) is every mocap body's position, then every one's quaternion,
+the bodies in the order particles, robots, ghosts, moving obstacles: the kinematic simulator's
+recording derives the first three into ``render_state``
+(:func:`deformbench.sim.kinematic.recording`) and :func:`render` adds the moving obstacles'
+poses at the recorded times, so that it replays a run exactly as
 :func:`deformbench.physics.render.run_video` replays a physics run.
 """
 
@@ -20,7 +23,7 @@ from dm_control import mjcf
 from deformbench.physics import render as video
 from deformbench.physics import scene as names
 
-__all__ = ["PARTICLE", "build", "compile_model", "render"]
+__all__ = ["PARTICLE", "build", "compile_model", "render", "with_obstacles"]
 
 #: The name of particle v's mocap body.
 PARTICLE = "particle_{}".format
@@ -28,10 +31,11 @@ PARTICLE = "particle_{}".format
 RADIUS_OF_SPACING = 0.3
 
 
-def build(rest: np.ndarray, robots: int, width: int, height: int, view: float | None = None):
+def build(rest: np.ndarray, robots: int, width: int, height: int, view: float | None = None, obstacles=()):
     """The display MJCF (a dm_control RootElement) of an object whose rest particles are ``rest``
-    (V, 2), m, carried by ``robots`` robots, framed for ``width`` x ``height`` frames (``view``:
-    half the framed square's side, m; None: fit the rest shape)."""
+    (V, 2), m, carried by ``robots`` robots among ``obstacles`` (:class:`~deformbench.world.Obstacle`),
+    framed for ``width`` x ``height`` frames (``view``: half the framed square's side, m; None:
+    fit the rest shape)."""
     root = mjcf.from_path(str(names.ASSETS / "scene.xml"))
     frame = getattr(root.visual, "global")
     frame.offwidth, frame.offheight = width, height
@@ -49,6 +53,7 @@ def build(rest: np.ndarray, robots: int, width: int, height: int, view: float | 
     for i in range(robots):
         g = root.worldbody.add("body", name=names.ghost(i), mocap=True, pos=[0, 0, 0])
         g.add("site", name=names.ghost(i), type="sphere", size=[names.GHOST_RADIUS], material="ghost", group=2)
+    names.add_obstacles(root, obstacles, names.OBSTACLE_HALF_HEIGHT, contype=0, conaffinity=0)
     return root
 
 
@@ -57,11 +62,26 @@ def compile_model(root) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
 
 
-def render(rest: np.ndarray, robots: int, settings, data: dict[str, np.ndarray], path) -> str:
-    """Write the video of a recorded MSM run (its ``t`` and ``render_state``) to ``path`` as
-    ``settings`` (a :class:`~deformbench.config.objects.RenderSection`) says; returns the
-    one-line report of :func:`deformbench.physics.render.run_video`."""
-    def model() -> mujoco.MjModel:
-        return compile_model(build(rest, robots, settings.width, settings.height, settings.view))
+def with_obstacles(states: np.ndarray, t: np.ndarray, obstacles) -> np.ndarray:
+    """(T, 7 (B + K)) the render states ``states`` (T, 7 B) of B mocap bodies (positions, then
+    quaternions) at the times ``t`` (T,), with the poses of the K moving ``obstacles`` among them
+    appended as the last mocap bodies (:func:`build`)."""
+    moving = [o for o in obstacles if o.motion.moves]
+    if not moving:
+        return states
+    poses = [names.obstacle_pose(o, t, names.OBSTACLE_HALF_HEIGHT) for o in moving]
+    b = states.shape[1] // 7
+    pos = np.concatenate([states[:, :3 * b], *(p for p, _ in poses)], axis=1)
+    quat = np.concatenate([states[:, 3 * b:], *(np.broadcast_to(q, (len(t), 4)) for _, q in poses)], axis=1)
+    return np.concatenate([pos, quat], axis=1)
 
-    return video.run_video(model, data["t"], data["render_state"], path, settings, camera=settings.chosen(False))
+
+def render(rest: np.ndarray, robots: int, settings, data: dict[str, np.ndarray], path, obstacles=()) -> str:
+    """Write the video of a recorded MSM run (its ``t`` and ``render_state``) among ``obstacles``
+    to ``path`` as ``settings`` (a :class:`~deformbench.config.objects.RenderSection`) says;
+    returns the one-line report of :func:`deformbench.physics.render.run_video`."""
+    def model() -> mujoco.MjModel:
+        return compile_model(build(rest, robots, settings.width, settings.height, settings.view, obstacles))
+
+    states = with_obstacles(data["render_state"], data["t"], obstacles)
+    return video.run_video(model, data["t"], states, path, settings, camera=settings.chosen(False))

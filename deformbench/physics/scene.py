@@ -73,7 +73,7 @@ from deformbench.config.objects import GRID_KINDS
 from deformbench.config.scene import SceneSpec
 from deformbench.errors import PhysicsError
 
-__all__ = ["ASSETS", "LOOK", "Scene", "build", "cameras", "fit_view", "look"]
+__all__ = ["ASSETS", "LOOK", "Scene", "add_obstacles", "build", "cameras", "fit_view", "look", "obstacle_pose"]
 
 #: The folder of static MJCF pieces (package data; the repository's top-level assets/ links here).
 ASSETS = Path(str(resources.files("deformbench") / "assets"))
@@ -279,21 +279,38 @@ def build(spec: SceneSpec) -> Scene:
 
 
 def _obstacles(root, spec: SceneSpec) -> None:
-    """The world's obstacles: upright cylinders (circles) and boxes standing on z = 0, static
-    ones geoms of the world body, moving ones a mocap body each (after every other mocap
-    body, so theirs are the last mocap rows), placed at t = 0; their contacts as stiff as the
-    object's own (the stiffest solref the step allows, :data:`CONTACT_SOLIMP`)."""
-    half = max(OBSTACLE_HALF_HEIGHT, spec.object.radius + spec.object.rest_height)
-    for k, o in enumerate(spec.obstacles):
+    """The world's obstacles (:func:`add_obstacles`), as tall as the object's rest plane needs,
+    their contacts as stiff as the object's own (the stiffest solref the step allows,
+    :data:`CONTACT_SOLIMP`)."""
+    add_obstacles(root, spec.obstacles, max(OBSTACLE_HALF_HEIGHT, spec.object.radius + spec.object.rest_height),
+                  contype=OBSTACLE_BITS[0], conaffinity=OBSTACLE_BITS[1], condim=3, solref=[2.0 * spec.dt, 1.0],
+                  solimp=list(CONTACT_SOLIMP))
+
+
+def add_obstacles(root, obstacles, half: float, **contact) -> None:
+    """``obstacles`` (:class:`~deformbench.world.Obstacle`) as upright cylinders (circles) and
+    boxes of half height ``half``, m, standing on z = 0: static ones geoms of the world body,
+    moving ones a mocap body each (after every other mocap body, so theirs are the last mocap
+    rows), placed at t = 0 (:func:`obstacle_pose`); ``contact``: their geoms' contact
+    attributes (contype, conaffinity, ...)."""
+    for k, o in enumerate(obstacles):
         size = [o.radius, half] if o.shape == "circle" else [*o.half, half]
-        place = {"pos": [*o.motion.at(0.0), half], "quat": [math.cos(o.angle / 2), 0.0, 0.0, math.sin(o.angle / 2)]}
+        pos, quat = obstacle_pose(o, 0.0, half)
+        place = {"pos": pos, "quat": quat}
         parent = root.worldbody
         if o.motion.moves:
             parent = root.worldbody.add("body", name=obstacle(k), mocap=True, **place)
             place = {}
         parent.add("geom", name=obstacle(k), type="cylinder" if o.shape == "circle" else "box", size=size,
-                   material="obstacle", contype=OBSTACLE_BITS[0], conaffinity=OBSTACLE_BITS[1], condim=3,
-                   solref=[2.0 * spec.dt, 1.0], solimp=list(CONTACT_SOLIMP), **place)
+                   material="obstacle", **contact, **place)
+
+
+def obstacle_pose(o, t, half: float) -> tuple[np.ndarray, np.ndarray]:
+    """The position (..., 3) and quaternion (4,) of obstacle ``o`` of half height ``half`` at the
+    time(s) ``t`` (a float or (T,))."""
+    xy = np.asarray(o.motion.at(t), dtype=float)
+    pos = np.concatenate([xy, np.full((*xy.shape[:-1], 1), half)], axis=-1)
+    return pos, np.array([math.cos(o.angle / 2), 0.0, 0.0, math.sin(o.angle / 2)])
 
 
 def _options(root, spec: SceneSpec) -> None:

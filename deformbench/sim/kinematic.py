@@ -469,12 +469,14 @@ def render_shapes(config: KinematicConfig) -> dict[str, tuple]:
 
 
 def render(config: KinematicConfig, data: dict[str, np.ndarray], path) -> str:
-    """Write the video of a recorded run carrying an MSM object to ``path`` through the physics
-    video path (:func:`deformbench.physics.render.rerender` of the display model of
-    :mod:`deformbench.physics.particles`); returns a one-line report."""
+    """Write the video of a recorded run carrying an MSM object, among its world's obstacles, to
+    ``path`` through the physics video path (:func:`deformbench.physics.render.rerender` of the
+    display model of :mod:`deformbench.physics.particles`); returns a one-line report."""
     from deformbench.physics import particles
 
-    return particles.render(config.object.particles(), config.N, config.render or RenderSection(), data, path)
+    world = config.world_geometry
+    return particles.render(config.object.particles(), config.N, config.render or RenderSection(), data, path,
+                            () if world is None else world.obstacles)
 
 
 SIMULATOR = sim.register(sim.Simulator(name="kinematic", config=KinematicConfig,

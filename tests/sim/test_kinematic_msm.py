@@ -131,3 +131,53 @@ def test_the_video_renders_live_and_from_the_folder(tmp_path):
     assert cli.main(["render", str(tmp_path / "run"), "--output", str(tmp_path / "again.mp4")]) == 0
     assert np.array_equal(render.read_video(tmp_path / "again.mp4"), live)
     assert live[-1].std() > 5  # not a blank frame: floor, particles and grippers drawn
+
+
+#: A static box and a circle moving at 1 m/s along +y, beside the sheet.
+WORLD = {"obstacles": [{"shape": "box", "center": [-0.45, 0.0], "size": [0.1, 0.2], "angle_deg": 30},
+                       {"shape": "circle", "center": [0.45, -0.1], "radius": 0.05, "velocity": [0.0, 1.0]}]}
+
+
+def test_the_display_model_holds_the_worlds_obstacles_the_moving_one_last():
+    from deformbench.physics import particles
+
+    cfg = config.validate(_raw() | {"world": WORLD})
+    obstacles = cfg.world_geometry.obstacles
+    m = particles.compile_model(particles.build(cfg.object.particles(), cfg.N, 64, 48, None, obstacles))
+    box, circle = m.geom("obstacle_0"), m.geom("obstacle_1")
+    assert box.bodyid[0] == 0 and (box.contype[0], box.conaffinity[0]) == (0, 0)  # static: the world's, no contacts
+    assert m.body_mocapid[circle.bodyid[0]] == m.nmocap - 1  # the moving one: the last mocap body
+    np.testing.assert_allclose(box.size[:2], [0.05, 0.1])
+    np.testing.assert_allclose(m.geom_quat[box.id], [np.cos(np.pi / 12), 0.0, 0.0, np.sin(np.pi / 12)])
+
+
+def test_the_render_states_carry_the_moving_obstacle_at_each_recorded_time():
+    from deformbench.physics import particles
+    from deformbench.physics.scene import OBSTACLE_HALF_HEIGHT
+
+    cfg = config.validate(_raw() | {"world": WORLD})
+    data = runner.execute(cfg).data
+    states = particles.with_obstacles(data["render_state"], data["t"], cfg.world_geometry.obstacles)
+    b = data["render_state"].shape[1] // 7
+    assert states.shape == (len(data["t"]), 7 * (b + 1))
+    np.testing.assert_array_equal(states[:, :3 * b], data["render_state"][:, :3 * b])  # the recorded bodies kept
+    np.testing.assert_array_equal(states[:, 3 * b + 3:3 * b + 3 + 4 * b], data["render_state"][:, 3 * b:])
+    t = data["t"]
+    expected = np.column_stack([np.full_like(t, 0.45), -0.1 + t, np.full_like(t, OBSTACLE_HALF_HEIGHT)])
+    np.testing.assert_allclose(states[:, 3 * b:3 * b + 3], expected, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(states[:, -4:], np.tile([1.0, 0.0, 0.0, 0.0], (len(data["t"]), 1)))
+
+
+def test_the_video_draws_the_obstacles_where_the_world_puts_them(tmp_path):
+    from deformbench.physics import render
+
+    if not render.available().available:
+        pytest.fail(render.available().reason)
+    raw = _raw() | {"render": {"enabled": True, "fps": 100, "width": 64, "height": 48}}
+    for name, cfg in (("bare", config.validate(raw)), ("world", config.validate(raw | {"world": WORLD}))):
+        kinematic.render(cfg, runner.execute(cfg).data, tmp_path / f"{name}.mp4")
+    bare, world = (render.read_video(tmp_path / f"{name}.mp4") for name in ("bare", "world"))
+    changed = np.abs(world.astype(int) - bare.astype(int)).sum(axis=-1) > 30  # (T, H, W) the obstacles' pixels
+    assert changed[0, :, :32].any() and changed[0, :, 32:].any()  # the box on the left, the circle on the right
+    rows = [np.flatnonzero(changed[k, :, 40:].any(axis=1)).mean() for k in (0, -1)]  # the circle's image rows
+    assert rows[1] < rows[0] - 2  # it moved up the frame (+y) over the run
