@@ -450,6 +450,9 @@ def _desired(ax, config: Config, colors) -> None:
     centre = c.mean(axis=0)
     radius = np.linalg.norm(c - centre, axis=1)
     reach = float(radius.max())
+    if len(c) == 1:  # a single point: a unit view around it
+        reach = 1.0
+        _note(ax, SINGLE_NOTE, 0.2)
     for i, p in enumerate(c):
         out = (p - centre) / radius[i] if radius[i] > 1e-9 * reach else np.array([0.0, 1.0])
         ax.annotate(str(i), p + 0.13 * reach * out, ha="center", va="center", fontsize=9)
@@ -459,6 +462,17 @@ def _desired(ax, config: Config, colors) -> None:
     ax.grid(alpha=0.3)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+
+
+#: What a figure's shape panels say for a team of one robot (deformbench.shape: a single point
+#: fits any position by the identity).
+SINGLE_NOTE = "a single robot: gamma = 0, sizes 0, H = I\nat every position"
+
+
+def _note(ax, text: str, y: float = 0.75) -> None:
+    """``text`` across ``ax`` at height ``y`` (axes fraction), on white: what a panel cannot show."""
+    ax.text(0.5, y, text, ha="center", va="center", fontsize=9, color="0.3", transform=ax.transAxes,
+            bbox={"facecolor": "white", "edgecolor": "0.7", "boxstyle": "round"}, zorder=6)
 
 
 def _sizes(ax, data, config: Config) -> None:
@@ -490,6 +504,8 @@ def _sizes(ax, data, config: Config) -> None:
     twin.tick_params(axis="y", colors="C3")
     lines = ax.get_lines() + twin.get_lines()
     twin.legend(lines, [line.get_label() for line in lines], loc="best", fontsize=8)
+    if config.N == 1:
+        _note(ax, SINGLE_NOTE)
 
 
 def _target_angle(phase, planar: bool) -> float:
@@ -525,6 +541,8 @@ def _gamma(ax, data) -> None:
                         xycoords=("data", "axes fraction"), rotation=90, fontsize=8,
                         ha="right", va="center", color="C2")
     ax.set_ylabel("gamma (m^2)")
+    if data["q"].shape[1] == 1:
+        _note(ax, SINGLE_NOTE)
 
 
 #: Unicode superscripts for the exponents of log-axis tick labels.
@@ -583,6 +601,10 @@ def _distances(ax, data, colors) -> None:
     n = data["q"].shape[1]
     pairs = [(i, i + 1) for i in range(n - 1)] + ([(n - 1, 0)] if n >= 3 else [])
     ax.set_title("neighbour distances (solid), Prop. 3 bounds (dashed)")
+    ax.set_ylabel("distance (m)")
+    if n == 1:
+        _note(ax, "a single robot: no distances", 0.5)
+        return
     top = 0.0
     for i, j in pairs[:MAX_PAIRS]:
         d = data["distance"][:, i, j]
@@ -595,7 +617,6 @@ def _distances(ax, data, colors) -> None:
         top = max(top, float(finite.max()) if finite.size else 0.0)
     if 0.0 < top < math.inf:
         ax.set_ylim(0.0, 1.3 * top)
-    ax.set_ylabel("distance (m)")
     ax.legend(loc="upper right", fontsize=8, ncols=2)  # above every distance (ylim 1.3 x the largest)
 
 

@@ -102,12 +102,14 @@ def _off_diagonal(d: np.ndarray) -> np.ndarray:
     return d[:, ~np.eye(n, dtype=bool)]
 
 
-def _min_distance(ts: Series) -> float:
-    return float(np.min(_off_diagonal(ts["distance"])))
+def _min_distance(ts: Series) -> float | None:
+    d = _off_diagonal(ts["distance"])
+    return float(np.min(d)) if d.size else None  # None: a single robot has no pair
 
 
-def _max_distance(ts: Series) -> float:
-    return float(np.max(_off_diagonal(ts["distance"])))
+def _max_distance(ts: Series) -> float | None:
+    d = _off_diagonal(ts["distance"])
+    return float(np.max(d)) if d.size else None
 
 
 def _bound_violations(ts: Series) -> float:

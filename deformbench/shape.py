@@ -10,6 +10,12 @@ multirobot system"; equation numbers refer to that paper (docs/design.md lists t
   paper's quantities. :func:`fit` is the one-call form.
 - :func:`distances` and :func:`distance_bounds` give |q_ij| and the Prop. 3 bounds.
 
+A single robot (N = 1, a single gripper) is a shape too: one point is similar to any one point,
+so its deformation is gamma = 0 for every position. Every similarity fits it; the fit takes the
+identity, H = I (s_h = 1, alpha_h = 0, no rotation), and the sizes s_d = s_q = 0, c_s = 0,
+c_io = d = 0, the distances (N, N) = (1, 1) of zeros with bounds 0 (docs/physics.md, "A single
+gripper").
+
 2D uses the closed form of eq. 3. 3D uses Umeyama's optimal similarity (IEEE TPAMI 13(4),
 1991) with a proper rotation (det R = +1); there ``d`` is still minus the gradient of gamma by the
 envelope theorem wherever the optimal rotation is unique.
@@ -99,7 +105,7 @@ def rotation_vector(R: np.ndarray) -> np.ndarray:
 
 
 def as_points(x, name: str, *, n: int | None = None, dim: int | None = None) -> np.ndarray:
-    """Validate an (N, d) point set: a float array, d in {2, 3}, N >= 2, all values finite.
+    """Validate an (N, d) point set: a float array, d in {2, 3}, N >= 1, all values finite.
 
     ``n`` and ``dim``, when given, are the required N and d. Raises ValueError naming ``name``.
     """
@@ -111,8 +117,8 @@ def as_points(x, name: str, *, n: int | None = None, dim: int | None = None) -> 
         raise ValueError(f"{name} must be an (N, d) array, got shape {a.shape}")
     if a.shape[1] not in (2, 3):
         raise ValueError(f"{name} must hold 2D or 3D points (d = 2 or 3), got d = {a.shape[1]}")
-    if a.shape[0] < 2:
-        raise ValueError(f"{name} needs at least N = 2 points, got N = {a.shape[0]}")
+    if a.shape[0] < 1:
+        raise ValueError(f"{name} needs at least N = 1 point, got N = {a.shape[0]}")
     if n is not None and a.shape[0] != n:
         raise ValueError(f"{name} has {a.shape[0]} points, expected N = {n} (one per robot)")
     if dim is not None and a.shape[1] != dim:
@@ -172,8 +178,9 @@ class Fit:
 class Shape:
     """A desired geometry {c_i}, shape (N, d), with its precomputed constants.
 
-    Raises ValueError for a malformed array (see :func:`as_points`) or points that all coincide
-    (c_s = 0, no shape to fit).
+    Raises ValueError for a malformed array (see :func:`as_points`) or N >= 2 points that all
+    coincide (c_s = 0, no shape to fit). A single point (N = 1) has c_s = 0 and fits by the
+    identity (the module docstring).
     """
 
     def __init__(self, c):
@@ -184,7 +191,7 @@ class Shape:
         self.c_io = c - self.c_o
         self.c_s = float(np.sum(self.c_io**2))
         scale = max(1.0, float(np.max(np.abs(c))))
-        if self.c_s <= (1e-12 * scale) ** 2 * self.N:
+        if self.N > 1 and self.c_s <= (1e-12 * scale) ** 2 * self.N:
             raise ValueError(
                 "desired shape c has all its points at one place (c_s = 0): "
                 "give at least two distinct points"
@@ -192,9 +199,10 @@ class Shape:
         #: sqrt(c_s / N), m: the team size s_d of the desired shape at scale s_h = 1 (eq. 7).
         self.unit_size = math.sqrt(self.c_s / self.N)
         self.c_io_perp = perp(self.c_io) if self.dim == 2 else None
-        # (2, 2N) in 2D: (h1, h2) = h_basis @ q.ravel(), as sum_i c_io = 0 (eq. 3)
+        # (2, 2N) in 2D: (h1, h2) = h_basis @ q.ravel(), as sum_i c_io = 0 (eq. 3); zeros for a
+        # single point, whose c_io = 0 (its H is the identity: :meth:`h`)
         self.h_basis = (
-            np.vstack([self.c_io.reshape(-1), self.c_io_perp.reshape(-1)]) / self.c_s
+            np.vstack([self.c_io.reshape(-1), self.c_io_perp.reshape(-1)]) / (self.c_s if self.N > 1 else 1.0)
             if self.dim == 2
             else None
         )
@@ -231,16 +239,29 @@ class Shape:
         return as_points(q, "positions q", n=self.N, dim=self.dim)
 
     def h(self, q: np.ndarray) -> tuple[float, float]:
-        """(h1, h2) of eq. 3 for 2D positions q, (N, 2), centred or not."""
+        """(h1, h2) of eq. 3 for 2D positions q, (N, 2), centred or not; (1, 0), the identity,
+        for a single point."""
+        if self.N == 1:
+            return 1.0, 0.0
         h1, h2 = self.h_basis @ q.reshape(-1)
         return float(h1), float(h2)
 
     def H_of(self, q_io: np.ndarray) -> np.ndarray:
-        """(d, d) optimal similarity for centred positions q_io, shape (N, d)."""
+        """(d, d) optimal similarity for centred positions q_io, shape (N, d); the identity for a
+        single point."""
+        if self.N == 1:
+            return np.eye(self.dim)
         if self.dim == 2:
             h1, h2 = self.h(q_io)
             return np.array([[h1, -h2], [h2, h1]])
         return umeyama(q_io, self.c_io, self.c_s)
+
+    def _h_rows(self, q_io: np.ndarray) -> np.ndarray:
+        """(T, 2) (h1, h2) of eq. 3 for T centred 2D position sets q_io, (T, N, 2) (:meth:`h` of
+        each row)."""
+        if self.N == 1:
+            return np.broadcast_to(np.array([1.0, 0.0]), (len(q_io), 2))
+        return q_io.reshape(len(q_io), 2 * self.N) @ self.h_basis.T
 
     def destination(self, q: np.ndarray) -> np.ndarray:
         """(N, d) H c_io + q_o for positions q, (N, d): :attr:`Fit.destination` alone (unchecked)."""
@@ -264,7 +285,7 @@ class Shape:
                        c_io=self.c_io, d=np.array([f.d for f in fits]).reshape(q.shape))
         q_o = q.mean(axis=1)
         q_io = q - q_o[:, None]
-        h = q_io.reshape(len(q), 2 * self.N) @ self.h_basis.T  # (T, 2): h1, h2 of eq. 3
+        h = self._h_rows(q_io)  # (T, 2): h1, h2 of eq. 3
         h1, h2 = h[:, 0], h[:, 1]
         H = np.stack([h1, -h2, h2, h1], axis=-1).reshape(-1, 2, 2)
         d = (h @ self.h_image.T).reshape(q.shape) - q_io

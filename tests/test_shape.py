@@ -233,7 +233,7 @@ def test_perp_and_similarity():
     [
         (np.zeros((3, 2)), np.zeros((4, 2)) + np.arange(4)[:, None], "expected N = 4"),
         (np.zeros((4, 3)), np.arange(8.0).reshape(4, 2), "expected d = 2"),
-        (np.zeros((1, 2)), np.zeros((1, 2)), "at least N = 2"),
+        (np.zeros((0, 2)), np.zeros((0, 2)), "at least N = 1"),
         (np.zeros((3, 2)), np.ones((3, 2)), "all its points at one place (c_s = 0)"),
         (np.zeros((3, 4)), np.arange(12.0).reshape(3, 4), "d = 2 or 3"),
         (np.zeros(6), np.arange(6.0), "(N, d) array"),

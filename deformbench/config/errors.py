@@ -128,7 +128,8 @@ def _describe(err: dict) -> tuple[tuple, str]:
     if kind == "finite_number":
         return loc, f"must be a finite number, got {show(value)}"
     if kind == "too_short":
-        return loc, f"needs at least {ctx['min_length']} items, got {ctx['actual_length']}"
+        least = ctx["min_length"]
+        return loc, f"needs at least {least} item{'s' * (least != 1)}, got {ctx['actual_length']}"
     if kind == "too_long":
         return loc, f"takes at most {ctx['max_length']} items, got {ctx['actual_length']}"
     if kind == "literal_error":

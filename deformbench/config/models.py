@@ -92,6 +92,8 @@ MAX_RECORD_BYTES = 2**30
 SHORTENED_BY = "shortened_by"
 #: The largest run budget, hours (``budget_hours``): about a year.
 MAX_BUDGET_HOURS = 1e4
+#: The one law and strategy a team of one robot runs (:meth:`Config._check_single`).
+SINGLE_LAW, SINGLE_STRATEGY = "deformation", "standard"
 #: Most robots a safety filter takes: its program has a row per pair, solved every control step
 #: (7 ms at N = 20, 29 ms at 50, 0.12 s at 100 on this project's machines).
 MAX_SAFETY_ROBOTS = 100
@@ -193,8 +195,9 @@ class ShapeSection(Section):
     coordinates make a 3D team (robots in R^3, eq. 1)."""
 
     polygon: Annotated[Polygon | None, Field(description="a regular polygon (planar team)")] = None
-    points: Annotated[list[Point] | None, Field(min_length=2, max_length=1000, description=(
-        "N points [[x, y], ...] (planar team) or [[x, y, z], ...] (3D team), m"))] = None
+    points: Annotated[list[Point] | None, Field(min_length=1, max_length=1000, description=(
+        "N points [[x, y], ...] (planar team) or [[x, y, z], ...] (3D team), m; one point is a single "
+        "robot (gamma = 0, H = I: docs/physics.md, \"A single gripper\")"))] = None
     _shape: Shape = PrivateAttr()
 
     @model_validator(mode="after")
@@ -362,7 +365,7 @@ class RandomInitial(Section):
 class KinematicInitial(Section):
     """Initial robot positions: exactly one of ``points`` or ``random``."""
 
-    points: Annotated[list[Point] | None, Field(min_length=2, max_length=1000, description=(
+    points: Annotated[list[Point] | None, Field(min_length=1, max_length=1000, description=(
         "N positions [[x, y], ...], or [[x, y, z], ...] for a 3D team, m"))] = None
     random: Annotated[RandomInitial | None, Field(description="positions drawn from the seed")] = None
 
@@ -1413,6 +1416,7 @@ class Config(Section):
     def _resolve_phases(self) -> None:
         if not self.phases:
             _set(self, "phases", [StandardPhase(strategy="standard")])
+        self._check_single()
         law = laws.get(self.controller.law)
         last = len(self.phases) - 1
         previous = 0.0
@@ -1443,6 +1447,31 @@ class Config(Section):
             if isinstance(phase, (FixSizePhase, TrackPhase, _Targeted)) and phase.size is not None:
                 phase._s_1 = shape.scale_of(phase.size)
         self._check_law(law, shape)
+
+    def _check_single(self) -> None:
+        """Refuse what a team of one robot cannot run: a single point is similar to any other
+        (gamma = 0, team size 0, H = I for every position: :mod:`deformbench.shape`), so there is
+        no shape, size or rotation to steer and no pair to keep apart. It runs the deformation
+        law's standard strategy (u = 0) moved by centroid_velocity (or, in MuJoCo,
+        team.trajectory); any other law or strategy, the safety filter and force feedback are
+        refused, each at its key."""
+        if self.N > 1:
+            return
+        why = "a single robot has no shape to steer (gamma = 0, team size 0, H = I wherever it is)"
+        if self.controller.law != SINGLE_LAW:
+            raise fail(f"{why}, so controller.law {self.controller.law} has nothing to do: remove controller.law "
+                       f"(or set it to {SINGLE_LAW}) and move the robot with the phases' centroid_velocity",
+                       "controller", "law")
+        for i, phase in enumerate(self.phases):
+            if phase.strategy != SINGLE_STRATEGY:
+                raise fail(f"{why}, so strategy {phase.strategy} has nothing to do: use strategy: "
+                           f"{SINGLE_STRATEGY} and move the robot with centroid_velocity", "phases", i, "strategy")
+        if self.safety is not None:
+            raise fail("the safety filter keeps pairs of robots apart and a single robot has none: remove safety "
+                       "(team.max_speed limits its speed)", "safety")
+        if self.force_feedback is not None:
+            raise fail(f"force feedback yields the team's scale, and {why}: remove force_feedback",
+                       "force_feedback")
 
     def _check_law(self, law: laws.Law, shape: Shape) -> None:
         """What a law that outputs accelerations needs (:meth:`_check_accelerations`), the sensing

@@ -30,7 +30,7 @@ import numpy as np
 from deformbench import blas
 from deformbench.control.base import Controller, per_robot, register
 from deformbench.control.orientation import wrap
-from deformbench.shape import perp, umeyama
+from deformbench.shape import perp
 
 __all__ = [
     "FixSize",
@@ -158,7 +158,7 @@ class Standard(Controller):
             u = d.view(np.float64).reshape(s.N, 2)
         else:
             q_io = q - q.mean(axis=0)
-            u = s.c_io @ umeyama(q_io, s.c_io, s.c_s).T
+            u = s.c_io @ s.H_of(q_io).T  # Umeyama's H; the identity for a single robot
             u -= q_io
         if not (isinstance(self.k, float) and self.k == 1.0):
             u *= self.k

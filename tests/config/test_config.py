@@ -152,8 +152,8 @@ ERRORS = [
      ["team.shape.points: desired points 0 and 1 coincide"]),
     ("both shapes", BASE.replace("{polygon: {sides: 5}}", "{polygon: {sides: 3}, points: [[0, 0], [1, 0], [0, 1]]}"),
      ["team.shape: give exactly one of 'polygon' or 'points'"]),
-    ("one point", BASE.replace("{polygon: {sides: 5}}", "{points: [[0, 0]]}"),
-     ["team.shape.points: needs at least 2 items, got 1"]),
+    ("no point", BASE.replace("{polygon: {sides: 5}}", "{points: []}"),
+     ["team.shape.points: needs at least 1 item, got 0"]),
     ("mixed 2D and 3D points", BASE.replace("{polygon: {sides: 5}}", "{points: [[0, 0], [1, 0, 2]]}"),
      ["team.shape.points[1]: desired point 1 has 3 coordinates but desired point 0 has 2: give every "
       "point [x, y] (a planar team) or every one [x, y, z] (a 3D team)"]),

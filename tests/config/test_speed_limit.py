@@ -36,7 +36,7 @@ def test_safety_max_speed_takes_one_limit_per_robot(tmp_path):
     (("team.max_speed=[0.2, 0.0, 0.25, 0.1]",), "team.max_speed[1]: must be > 0, got 0"),
     (("team.max_speed=[0.2, 0.1, -0.25, 0.1]",), "team.max_speed[2]: must be > 0, got -0.25"),
     (("team.max_speed=[0.2, 0.1, 2000, 0.1]",), "team.max_speed[2]: must be <= 1000, got 2000"),
-    (("team.max_speed=[]",), "team.max_speed: needs at least 1 items, got 0"),
+    (("team.max_speed=[]",), "team.max_speed: needs at least 1 item, got 0"),
 ], ids=["team-too-few", "safety-too-many", "zero", "negative", "too-fast", "empty"])
 def test_limits_that_are_not_one_or_n_in_range_are_refused_naming_the_key(tmp_path, sets, message):
     with pytest.raises(ConfigError) as info:
