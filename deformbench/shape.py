@@ -229,9 +229,12 @@ class Shape:
 
     def scale_of(self, size: float) -> float:
         """The scale s_1 = size / sqrt(c_s / N) (eq. 7) at which the team has size ``size``, m
-        (S1's target); a ValueError unless ``size`` is a positive number of metres."""
+        (S1's target); a ValueError unless ``size`` is a positive number of metres, or for a single
+        point (size 0 at every scale)."""
         if not (np.isfinite(size) and size > 0):
             raise ValueError(f"target size must be a positive number of metres, got {size!r}")
+        if self.N == 1:
+            raise ValueError("a single robot has team size 0 at every scale: it has no target size")
         return float(size) / self.unit_size
 
     def check(self, q) -> np.ndarray:
