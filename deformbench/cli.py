@@ -178,7 +178,7 @@ def _validate(args) -> int:
             status = EXIT_USAGE
             continue
         _print_notes(cfg)
-        print(f"ok: {name} ({cfg.simulator}, {cfg.N} robots, {cfg.duration:g} s, "
+        print(f"ok: {name} ({cfg.simulator}, {cfg.N} robot{'s' * (cfg.N != 1)}, {cfg.duration:g} s, "
               f"{len(cfg.phases)} phase{'s' if len(cfg.phases) > 1 else ''}, {cfg.samples} samples)")
     return status
 
@@ -215,7 +215,7 @@ def _list(args) -> int:
             continue
         try:
             cfg = config.load(path)
-            about = f"{cfg.N} robots, {cfg.duration:g} s: {cfg.description}"
+            about = f"{cfg.N} robot{'s' * (cfg.N != 1)}, {cfg.duration:g} s: {cfg.description}"
         except config.ConfigError as exc:
             about = f"INVALID: {exc}"
         print(f"{name:<{width}}  {about}")

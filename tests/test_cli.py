@@ -132,7 +132,8 @@ def test_list_shows_the_shipped_experiments(capsys):
     out = capsys.readouterr().out
     for path in EXPERIMENTS.glob("*.yaml"):
         cfg = config.load(path)
-        assert f"{cfg.N} robots, {cfg.duration:g} s: {cfg.description}" in out
+        robots = "1 robot" if cfg.N == 1 else f"{cfg.N} robots"  # cantilever_rod holds one
+        assert f"{robots}, {cfg.duration:g} s: {cfg.description}" in out
         assert out.count(path.stem) >= 1
     assert cli.main(["list", "--names"]) == 0
     assert capsys.readouterr().out.split() == sorted(p.stem for p in EXPERIMENTS.glob("*.yaml"))
