@@ -22,11 +22,33 @@ TINY = team_file(duration=1.0, noise="{actuation_std: 0.01}", record=0.05)
 
 
 
-def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys):
+def _compare_tiny(tmp_path) -> Path:
+    """The comparison folder of TINY, two laws x two seeds, by the CLI."""
     out = tmp_path / "cmp"
     code = cli.main(["compare", str(write(tmp_path, TINY)), "--laws", "deformation,displacement",
                      "--seeds", "2", "--workers", "1", "--out", str(out)])
     assert code == 0
+    return out
+
+
+def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys, monkeypatch):
+    """The table, results and runs of a whole comparison, and its two figures as built (their
+    rasterising, most of this test's time, is test_compare_writes_both_figures_as_png's)."""
+    built = {}
+
+    def build_only(build, report):
+        built[build.__name__] = (build(report), report)
+        return b"\x89PNG\r\n\x1a\n"
+
+    monkeypatch.setattr(compare, "_png", build_only)
+    out = _compare_tiny(tmp_path)
+    fig, report = built["_figure"]
+    boxes = [m.name for m, _ in compare.boxed(report)]
+    assert boxes and len(fig.axes) == 1 + len(boxes)  # gamma over time, then one box plot a metric
+    assert [ax.get_title().split(" (")[0] for ax in fig.axes[1:]] == boxes
+    assert [line.get_label() for line in fig.axes[0].get_lines()] == ["deformation (2 runs)", "displacement (2 runs)"]
+    fig, _ = built["_snapshots"]
+    assert len(fig.axes) == 2 * len(compare.SNAPSHOT_FRACTIONS)  # a row a law, a panel a snapshot time
     printed = capsys.readouterr().out
     table = (out / "table.md").read_text()
     assert table in printed and "4 completed; comparison folder:" in printed
@@ -36,7 +58,6 @@ def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys):
     assert "| runs completed | | 2/2 | 2/2 |" in table
     assert "**" in table and "`peak_grasp_force`" not in table  # no physics metric in a kinematic run
     assert "| `team_self_intersecting` | lower |" in table and "`gamma_obj_mean`" not in table  # no object
-    assert (out / "compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with open(out / "results.csv", newline="") as f:
         results = list(csv.DictReader(f))
     assert [(r["controller.law"], r["seed"]) for r in results] == [
@@ -49,6 +70,14 @@ def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys):
     # the deformation law keeps the centroid (up to the actuation noise) and H (Prop. 2)
     deformation = [r for r in results if r["controller.law"] == "deformation"]
     assert all(float(r["alpha_change"]) < 0.05 for r in deformation)
+
+
+# fast: test_compare_end_to_end_on_a_tiny_case (both figures built, their artists checked)
+@pytest.mark.slow
+def test_compare_writes_both_figures_as_png(tmp_path):
+    out = _compare_tiny(tmp_path)
+    for image in ("compare.png", "snapshots.png"):
+        assert (out / image).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and (out / image).stat().st_size > 10_000
 
 
 def test_mean_and_confidence_interval_by_hand():
