@@ -143,6 +143,9 @@ class Controller(abc.ABC):
                 )
             self.centroid_velocity = v
         self.max_speed = None if max_speed is None else per_robot(max_speed, self.shape.N, "max_speed")
+        #: a bound on sum_i |u_i|^2 under which no robot can be faster than the lowest limit (a
+        #: margin of 1e-9 of it covers the rounding of the sum): such commands skip :func:`saturate`
+        self._slow2 = None if max_speed is None else (float(np.min(self.max_speed)) * (1.0 - 1e-9))**2
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.shape!r})"
@@ -177,9 +180,15 @@ class Controller(abc.ABC):
         u = self.velocity(q, t)
         if self.centroid_velocity is not None:
             u += self.centroid_velocity
-        if self.max_speed is not None:
+        if self.max_speed is not None and not self._slow(u):
             saturate(u, self.max_speed)
         return u
+
+    def _slow(self, u: np.ndarray) -> bool:
+        """Whether every command of u, (N, d), is surely below its robot's limit: one dot
+        product (False for non-finite commands: :func:`saturate` then decides)."""
+        x = u.reshape(-1)
+        return bool(np.dot(x, x) < self._slow2)
 
     @abc.abstractmethod
     def velocity(self, q: np.ndarray, t: float) -> np.ndarray:

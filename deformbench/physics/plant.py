@@ -95,6 +95,17 @@ class PlantState:
     warnings: np.ndarray
 
 
+def _rows_of(values: np.ndarray, index: np.ndarray, what: str) -> np.ndarray:
+    """``values[index]`` as a view: index (N, k) consecutive addresses into the flat MjData
+    array ``values``, row by row (RuntimeError otherwise; ``what`` names the array). A read of
+    the view costs no gather."""
+    first = int(index[0, 0])
+    if not np.array_equal(index, first + np.arange(index.size).reshape(index.shape)):
+        raise RuntimeError(f"the gripper joints must sit consecutively in {what}, gripper by gripper "
+                           "(scene builder change?)")
+    return values[first:first + index.size].reshape(index.shape)
+
+
 class FlexPlant:
     """What every MuJoCo plant shares: a built scene compiled and stepped under held commands,
     with its grasp readouts, warnings and snapshots. :class:`MujocoPlant` (planar grippers) and
@@ -124,6 +135,7 @@ class FlexPlant:
         self.data = d = mujoco.MjData(m)
         log.track(d)  # its warning counters count in the open tallies (a run's, a check's)
         self.dt = float(m.opt.timestep)
+        self._render_size = mujoco.mj_stateSize(m, RENDER_STATE)  # S of render_state()
         self.N = N = scene.N
         self.mocap = spec.grippers.actuation == "mocap"
         self.k = 0
@@ -137,9 +149,11 @@ class FlexPlant:
         held = np.array(scene.grasp)
         self._offset = scene.rest[self._clamped] - scene.rest[held][:, None, :]  # (N, K, 3)
         self._clamped_body = np.array([[m.body(names.vertex(v)).id for v in row] for row in self._clamped])
+        self._arm_bodies = np.concatenate([self._clamped_body.ravel(), self._grip_body])  # (N K + N,) what _arm reads
         self._conn_slot = np.full(m.neq, -1)
         self._conn_slot[self._conn_eq] = np.arange(K * N)  # eq id -> K i + k
-        self._conn_rows = self._conn_row_ids = None  # efc rows of the grasps, found at first use
+        self._conn_rows = None  # efc rows of the grasps, found at first use
+        self._conn_ends = (0, 0, 0, 0)  # their first and last row and those rows' equality ids (ints)
         self._conn_rows_end = 0
         self._edge = m.flex_edge[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._edge_rest = m.flexedge_length0[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
@@ -259,17 +273,17 @@ class FlexPlant:
         active, so the grasps' rows are searched once and then only checked.
         """
         d, rows = self.data, self._conn_rows
-        if rows is None or self._conn_rows_end > d.nefc or not self._rows_still_grasps(rows):
+        if rows is None or self._conn_rows_end > d.nefc or not self._rows_still_grasps():
             rows = self._find_connect_rows()
         return d.efc_force[rows].reshape(self.N, *self._clamped.shape[1:], 3)
 
-    def _rows_still_grasps(self, rows: np.ndarray) -> bool:
+    def _rows_still_grasps(self) -> bool:
         """Whether the cached rows are still the grasps' (their equality ids and types, checked
         at the first and last row: rows enter and leave in blocks)."""
-        d, ids = self.data, self._conn_row_ids
-        first, last = rows[0], rows[-1]
-        return bool(d.efc_id[first] == ids[0] and d.efc_id[last] == ids[-1]
-                    and d.efc_type[first] == _EQUALITY and d.efc_type[last] == _EQUALITY)
+        first, last, id_first, id_last = self._conn_ends
+        efc_id, efc_type = self.data.efc_id, self.data.efc_type
+        return bool(efc_id[first] == id_first and efc_id[last] == id_last
+                    and efc_type[first] == _EQUALITY and efc_type[last] == _EQUALITY)
 
     def _find_connect_rows(self) -> np.ndarray:
         d = self.data
@@ -280,15 +294,22 @@ class FlexPlant:
             raise RuntimeError(f"expected {3 * self._clamped.size} grasp constraint rows, found {sel.size}: "
                                "call step() (or mj_forward) first")
         self._conn_rows = rows = sel[np.argsort(slot, kind="stable")]
-        self._conn_row_ids = d.efc_id[rows].copy()
+        ids = d.efc_id[rows]
+        self._conn_ends = (int(rows[0]), int(rows[-1]), int(ids[0]), int(ids[-1]))
         self._conn_rows_end = int(rows.max()) + 1
         return rows
 
     def _arm(self) -> np.ndarray:
         """(N, K, 3) each clamped vertex minus its gripper origin, m, at the last step's
         configuration (that of ``efc_force``)."""
-        x = self.data.xpos
-        return x[self._clamped_body] - x[self._grip_body][:, None, :]
+        return self._arm_and_origins()[0]
+
+    def _arm_and_origins(self) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`_arm`, (N, 3) the gripper origins, m), from one gather of the bodies' positions."""
+        x = self.data.xpos.take(self._arm_bodies, axis=0)  # (N K + N, 3): clamped vertices, then grippers
+        held = self._clamped.size
+        origin = x[held:]
+        return x[:held].reshape(*self._clamped.shape, 3) - origin[:, None, :], origin
 
     def _contact_wrench(self) -> np.ndarray:
         """(N, 2, 3) force (N) and moment about the gripper origin (N m) of each gripper's
@@ -339,12 +360,13 @@ class FlexPlant:
         what a frame depends on, and where the vertices and grippers are), floor_force (3,) N
         with a floor, obstacle_contact () int8 among obstacles (:meth:`obstacle_contact`), and
         the :attr:`RAW_ONLY` keys."""
+        arm, origin = self._arm_and_origins()
         out = {
             "render_state": self.render_state(),
             "grasp_connect": self._connect_forces(),
-            "grasp_arm": self._arm(),
+            "grasp_arm": arm,
             "grasp_pads": self._pads.copy(),
-            "gripper_xpos": self.data.xpos[self._grip_body],
+            "gripper_xpos": origin,
             **self._raw_pose(),
         }
         if self.scene.spec.floor is not None:
@@ -428,7 +450,7 @@ class FlexPlant:
 
     def render_state(self) -> np.ndarray:
         """(S,) what a frame depends on (qpos, mocap poses): record it to re-render exactly."""
-        out = np.empty(mujoco.mj_stateSize(self.model, RENDER_STATE))
+        out = np.empty(self._render_size)
         mujoco.mj_getState(self.model, self.data, out, RENDER_STATE)
         return out
 
@@ -548,8 +570,11 @@ class MujocoPlant(FlexPlant):
             self._mpos_xy = self._mpos[:, :2]
             self._mquat = d.mocap_quat[:N]
             return
-        self._gq = np.array([[m.jnt_qposadr[m.joint(f"{names.gripper(i)}_{dof}").id]
-                              for dof in names.DOFS] for i in range(N)])  # (N, 3)
+        joints = [[m.joint(f"{names.gripper(i)}_{dof}") for dof in names.DOFS] for i in range(N)]
+        self._gq = np.array([[j.qposadr[0] for j in row] for row in joints])  # (N, 3)
+        self._joint_pos = _rows_of(d.qpos, self._gq, "qpos")  # (N, 3) a view: x, y, yaw of each gripper
+        self._joint_vel = _rows_of(d.qvel, np.array([[j.dofadr[0] for j in row] for row in joints]), "qvel")
+        self._g0_xy = self._g0[:, :2].copy()
         if self.base:
             self._lookup_bases()
             return
@@ -573,12 +598,10 @@ class MujocoPlant(FlexPlant):
         self._force = d.actuator_force[:3 * N]  # a view
         limited = m.actuator_forcelimited[:3 * N].astype(bool)
         self._force_limit = np.where(limited, m.actuator_forcerange[:3 * N, 1], np.inf)  # (3 N,) N or N m
-        self._gv = np.array([[m.joint(f"{names.gripper(i)}_{dof}").dofadr[0] for dof in names.DOFS[:2]]
-                             for i in range(N)])  # (N, 2) qvel of the slides x, y
 
     def velocities(self) -> np.ndarray:
         """(N, 2) the actuated bases' velocities, m/s (a new array)."""
-        return self.data.qvel[self._gv]
+        return self._joint_vel[:, :2].copy()
 
     def at_limit(self) -> bool:
         """Whether some base motor's force (or the hinge's torque) is at its limit in the last step."""
@@ -629,7 +652,7 @@ class MujocoPlant(FlexPlant):
         """(N, 2) gripper positions q_i in the world plane, m (a new array)."""
         if self.mocap:
             return self._mpos[:, :2].copy()
-        return self._g0[:, :2] + self.data.qpos[self._gq[:, :2]]
+        return self._g0_xy + self._joint_pos[:, :2]
 
     def apply(self, v: np.ndarray, omega: np.ndarray | None = None) -> None:
         """Hold commands until the next call.
@@ -652,7 +675,10 @@ class MujocoPlant(FlexPlant):
             self._ctrl[:, 3:] = self._command  # and fed forward
 
     def _hold(self) -> None:
-        """The per-step increments of the held command (what :meth:`schedule` reads)."""
+        """The per-step increments of the held command (what :meth:`schedule` reads for mocap
+        grippers; servos and bases integrate their commands in MuJoCo: nothing to hold)."""
+        if not self.mocap:
+            return
         np.multiply(self._command[:, :2], self.dt, out=self._step_pos[:, :2])
         np.multiply(self._command[:, 2], 0.5 * self.dt, out=self._half_step)
         self._turning = bool(self._command[:, 2].any())
@@ -686,7 +712,7 @@ class MujocoPlant(FlexPlant):
     def angles(self, wrapped: bool = True) -> np.ndarray:
         """(N,) gripper angles theta_i (the object's tangent angle at the grasp), rad: wrapped to
         (-pi, pi], or (not ``wrapped``) theta0 plus the turns since the start."""
-        yaw = self._yaw if self.mocap else self.data.qpos[self._gq[:, 2]]
+        yaw = self._yaw if self.mocap else self._joint_pos[:, 2]
         return wrap(self.scene.theta0 + yaw) if wrapped else self.scene.theta0 + yaw
 
     def heading(self) -> np.ndarray:
@@ -716,7 +742,7 @@ class MujocoPlant(FlexPlant):
 
     def _turned(self) -> np.ndarray:
         """(N,) gripper turns since the start (theta - theta0 unwrapped), rad."""
-        return self._yaw.copy() if self.mocap else self.data.qpos[self._gq[:, 2]]
+        return (self._yaw if self.mocap else self._joint_pos[:, 2]).copy()
 
     def grasp_force(self) -> np.ndarray:
         """(N, 2) planar force each gripper exerts on the object, world frame, N."""
