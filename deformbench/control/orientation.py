@@ -23,8 +23,8 @@ import numpy as np
 from deformbench import quaternion
 from deformbench.shape import rotation_vector
 
-__all__ = ["FrameLaw", "OrientationLaw", "chain_directions", "desired_orientations", "orientation_rates", "turn_rates",
-           "wrap"]
+__all__ = ["FrameLaw", "OrientationLaw", "chain_directions", "desired_orientations", "loop_directions",
+           "orientation_rates", "turn_rates", "wrap"]
 
 
 def chain_directions(points: Sequence[Sequence[float]]) -> list[float]:
@@ -36,6 +36,14 @@ def chain_directions(points: Sequence[Sequence[float]]) -> list[float]:
     a = [math.atan2(y1 - y0, x1 - x0) for (x0, y0), (x1, y1) in zip(points, points[1:])]
     inner = [p + 0.5 * wrap(n - p) for p, n in zip(a, a[1:])]
     return [a[0], *inner, a[-1]]
+
+
+def loop_directions(points: Sequence[Sequence[float]]) -> list[float]:
+    """theta_i^d of eq. 31, rad, for a closed chain of (x, y) points (N >= 2; point N-1
+    neighbours point 0), not wrapped: :func:`chain_directions` of the chain with each end's
+    neighbour added around it, at those N points (a_i here is the angle of q_{i,i-1})."""
+    a = [math.atan2(y1 - y0, x1 - x0) for (x0, y0), (x1, y1) in zip([points[-1], *points[:-1]], points)]
+    return [p + 0.5 * wrap(n - p) for p, n in zip(a, [*a[1:], a[0]])]
 
 
 def turn_rates(directions: Sequence[float], theta: Sequence[float], gain: float) -> list[float]:
@@ -106,9 +114,7 @@ class OrientationLaw:
         self._offset: list[float] | None = None
 
     def _targets(self, xy: list[list[float]]) -> list[float]:
-        if not self.closed:
-            return chain_directions(xy)
-        return chain_directions([xy[-1], *xy, xy[0]])[1:-1]
+        return loop_directions(xy) if self.closed else chain_directions(xy)
 
     def reset(self, q: np.ndarray, theta: np.ndarray) -> None:
         """Remember each gripper's angle to its chain direction at the start (closed chains)."""
@@ -119,11 +125,11 @@ class OrientationLaw:
     def __call__(self, q: np.ndarray, theta: np.ndarray) -> list[float]:
         """(N,) rates k_a wrap(theta^d - theta), rad/s, for positions q (N, 2) and angles theta (N,)."""
         targets = self._targets(q.tolist())
-        if self.closed:
-            if self._offset is None:
-                raise RuntimeError("call reset(q, theta) at the start of the episode first")
-            targets = [d + o for d, o in zip(targets, self._offset)]
-        return turn_rates(targets, theta.tolist(), self.gain)
+        if not self.closed:
+            return turn_rates(targets, theta.tolist(), self.gain)
+        if self._offset is None:
+            raise RuntimeError("call reset(q, theta) at the start of the episode first")
+        return [self.gain * wrap(d + o - t) for d, o, t in zip(targets, self._offset, theta.tolist())]
 
 
 class FrameLaw:

@@ -90,3 +90,19 @@ def test_a_law_refuses_limits_that_are_not_one_or_n_positive_numbers(max_speed, 
     with pytest.raises(ValueError) as err:
         control.Standard(SQUARE, max_speed=max_speed)
     assert str(err.value) == message
+
+
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["team", "fastest"]),
+       st.sampled_from([-1e-6, -1e-9, -1e-12, 0.0, 1e-12, 1e-9, 1e-6]), st.booleans())
+def test_a_law_near_its_limit_commands_what_saturate_makes_of_its_raw_commands_bit_for_bit(seed, of, nudge, per_robot):
+    """The law skips saturate() when one dot product shows every robot below its limit: at
+    limits on either side of that bound (the team's norm sqrt(sum |u_i|^2), or the fastest
+    robot's speed, each nudged by ``nudge``) its command is exactly saturate's."""
+    rng = np.random.default_rng(seed)
+    c, q = random_team(rng, 5), random_team(rng, 5, spread=2.0)
+    raw = control.Standard(c, gain=1.5)(q)
+    speed = float(np.sqrt(np.sum(raw**2))) if of == "team" else float(np.max(np.linalg.norm(raw, axis=1)))
+    limit = speed * (1.0 + nudge)
+    limits = np.full(5, limit) * [1.0, 2.0, 1.5, 3.0, 1.25] if per_robot else limit
+    u = control.Standard(c, gain=1.5, max_speed=limits.tolist() if per_robot else limits)(q)
+    assert np.array_equal(u, control.saturate(raw.copy(), limits))

@@ -67,6 +67,27 @@ def test_a_held_motor_force_moves_a_free_base_by_the_discrete_constant_force_law
                                rtol=1e-12, atol=0)
 
 
+def test_the_bases_readouts_are_new_arrays_of_their_joints_state():
+    plant = physics.plant(physics.build(config.validate(RAW).scene_spec()))
+    plant.apply(np.full((plant.N, 2), 0.1), np.full(plant.N, 0.3))
+    plant.advance(5)
+    m, d, grippers = plant.model, plant.data, [scene.gripper(i) for i in range(plant.N)]
+
+    def joint(dof: str, of: np.ndarray, address: str) -> np.ndarray:
+        return of[[getattr(m.joint(f"{g}_{dof}"), address)[0] for g in grippers]]
+
+    rest = np.array([m.body(g).pos[:2] for g in grippers])
+    assert np.array_equal(plant.positions(), rest + np.column_stack([joint("x", d.qpos, "qposadr"),
+                                                                     joint("y", d.qpos, "qposadr")]))
+    assert np.array_equal(plant.velocities(), np.column_stack([joint("x", d.qvel, "dofadr"),
+                                                               joint("y", d.qvel, "dofadr")]))
+    assert np.array_equal(plant.heading(), plant.scene.theta0 + joint("yaw", d.qpos, "qposadr"))
+    qpos, qvel = d.qpos.copy(), d.qvel.copy()
+    for readout in (plant.positions(), plant.velocities(), plant.heading(), plant.raw()["gripper_yaw"]):
+        readout[...] = 7.0  # a caller's to change: the plant's state stays as it was
+    assert np.array_equal(d.qpos, qpos) and np.array_equal(d.qvel, qvel)
+
+
 @pytest.mark.parametrize("seed", range(5))
 def test_velocity_tracking_shrinks_the_error_by_one_over_one_plus_h_gain_each_step(seed):
     rng = np.random.default_rng(seed)
