@@ -89,9 +89,10 @@ class _Planar(Controller):
         return h1 * cx - h2 * cy, h2 * cx + h1 * cy
 
     def _special(self, robot: int) -> int:
-        """:meth:`special_robot`, remembering its c_0o as two floats."""
+        """:meth:`special_robot`, remembering its c_0o as two floats and its gain k_0."""
         robot = self.special_robot(robot)
         self._c_special = tuple(float(x) for x in self.shape.c_io[robot])
+        self._k_special = self.gain_of(robot)
         return robot
 
     def velocity(self, q, t):
@@ -219,7 +220,7 @@ class Track(_Planar):
     def _correct(self, u, h1, h2, t):
         # u_0 = k (H_1 c_0o - q_0o): replace H c_0o by H_1 c_0o
         H1 = self.H1(t) if callable(self.H1) else self.H1
-        k = self.gain_of(self.robot)
+        k = self._k_special
         x, y = self._image(h1, h2)
         (h11, h12), (h21, h22) = H1.tolist()
         cx, cy = self._c_special
@@ -248,7 +249,7 @@ class FixSize(_Planar):
 
     def _correct(self, u, h1, h2, t):
         # w_0 H c_0o - H c_0o = (s_1 / s_h - 1) H c_0o, or s_1 c_0o at s_h = 0 (where H c_0o = 0)
-        r, k = self.robot, self.gain_of(self.robot)
+        r, k = self.robot, self._k_special
         s_h = math.hypot(h1, h2)
         x, y = self._image(h1, h2) if s_h > 0.0 else self._c_special
         f = k * (self.s_1 / s_h - 1.0) if s_h > 0.0 else k * self.s_1
@@ -283,7 +284,7 @@ class Rotate(_Planar):
         # -k_0 z_0 (H c_0o)^perp with z_0 = k_r wrap(alpha_1 - alpha_h)
         alpha_h = math.atan2(h2, h1) if (h1 or h2) else 0.0
         r = self.robot
-        f = self.gain_of(r) * self.k_r * wrap(self.angle - alpha_h)
+        f = self._k_special * self.k_r * wrap(self.angle - alpha_h)
         x, y = self._image(h1, h2)
         u[r, 0] += f * y
         u[r, 1] -= f * x

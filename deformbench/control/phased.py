@@ -28,6 +28,7 @@ class Phased:
         if not phases:
             raise ValueError("Phased needs at least one (until, controller) phase")
         self.until = [float(u) for u, _ in phases]
+        self._last = len(self.until) - 1  # the last phase's index: it also runs after its until
         self.controllers = [c for _, c in phases]
         if any(b <= a for a, b in zip(self.until, self.until[1:])):
             raise ValueError(f"phase end times must increase strictly, got {self.until}")
@@ -43,7 +44,7 @@ class Phased:
 
     def index(self, t: float) -> int:
         """The index of the phase active at time t."""
-        return min(bisect.bisect_right(self.until, t), len(self.until) - 1)
+        return min(bisect.bisect_right(self.until, t), self._last)
 
     def reset(self) -> None:
         for c in self.controllers:
