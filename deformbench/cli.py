@@ -385,12 +385,15 @@ def _hertz(text: str) -> float:
     return value
 
 
-def _recording_arguments(p: argparse.ArgumentParser) -> None:
+def _recording_command_arguments(p: argparse.ArgumentParser) -> None:
     actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
-    info = actions.add_parser("info", help="frames, markers, rate, duration, rope length and held markers of each file",
+    info = actions.add_parser("info", help="frames, markers, rate, duration, rope length, held markers and "
+                              "likely dropped frames of each file",
                               description="Print, per file, its frames, markers, rate, duration, rope length (the "
-                                          "spline through the markers: mean, min and max over frames) and held "
-                                          "markers (docs/recordings.md).")
+                                          "spline through the markers: mean, min and max over frames), held "
+                                          "markers, and the steps where frames were likely dropped (every "
+                                          "marker's step 1.8 times its neighbouring steps or more; "
+                                          "docs/recordings.md).")
     info.add_argument("files", metavar="FILE", nargs="+",
                       help="recordings: DEFORM .pkl/.pickle, .npz or .csv (docs/recordings.md)")
     info.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
@@ -401,7 +404,7 @@ def _recording_arguments(p: argparse.ArgumentParser) -> None:
 @command("recording", "read recordings of markers (DEFORM pickles, .npz, .csv) and describe them", """
     deformbench recording info DEFORM/data_set/DLO1/eval/*.pkl
     deformbench recording info rope.csv --rate 120
-    """, _recording_arguments)
+    """, _recording_command_arguments)
 def _recording(args) -> int:
     from deformbench import recordings
 
@@ -418,6 +421,11 @@ def _recording(args) -> int:
         print(f"{name}: {rec.frames} frames, {rec.count} markers, {rate}, {rec.duration:g} s; rope length "
               f"{length.mean():.4g} m (min {length.min():.4g}, max {length.max():.4g}); held "
               f"{', '.join(map(str, rec.held))}")
+        jumps = recordings.jumps(rec.markers)
+        if jumps:
+            steps = ", ".join(f"{k} -> {k + 1} ({ratio:.1f}x)" for k, ratio in jumps)
+            print(f"  likely dropped frames: every marker's step {recordings.geometry.JUMP:g}x or more its "
+                  f"neighbouring steps at {steps}")
     return status
 
 

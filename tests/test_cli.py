@@ -219,6 +219,17 @@ def test_recording_info_describes_each_file(tmp_path, capsys):
         "held (0, 1)\n")
 
 
+def test_recording_info_names_the_steps_where_frames_were_likely_dropped(tmp_path, capsys):
+    from tests.support import arc_markers, deform_pickle
+
+    markers = arc_markers(frames=12)
+    markers[6:] += 0.02 * np.array([1.0, 0.0, 0.0])  # every marker steps 0.03 m between 5 and 6, 0.01 m elsewhere
+    (tmp_path / "take.pkl").write_bytes(deform_pickle(markers))
+    assert cli.main(["recording", "info", str(tmp_path / "take.pkl")]) == 0
+    assert capsys.readouterr().out.endswith(
+        "\n  likely dropped frames: every marker's step 1.8x or more its neighbouring steps at 5 -> 6 (3.0x)\n")
+
+
 def test_recording_info_takes_the_rate_of_a_csv_from_its_flag(tmp_path, capsys):
     from deformbench import recordings
     from tests.support import arc_markers

@@ -129,3 +129,23 @@ def velocities(t: np.ndarray, markers: np.ndarray) -> np.ndarray:
     second-order central differences inside (exact for motion quadratic in time, even with uneven
     steps), one-sided first-order ones at the first and last frame."""
     return np.gradient(markers, t, axis=0)
+
+
+#: A step between frames is a jump when every marker moves at least this many times as far as
+#: it does, on average, in the steps before and after: a frame the recorder dropped, the times
+#: left even, doubles every marker's step (ratio about 2); motion alone changes the markers'
+#: steps unevenly, and doubling all of them at once takes accelerations no held rope has.
+JUMP = 1.8
+
+
+def jumps(markers: np.ndarray, factor: float = JUMP) -> list[tuple[int, float]]:
+    """The steps k -> k + 1 of ``markers`` (T, M, 3) where every marker moved at least ``factor``
+    times its mean step of k - 1 -> k and k + 1 -> k + 2: (k, the smallest such ratio over the
+    markers), in frame order (likely dropped frames; none for T < 4 or a still object)."""
+    step = np.linalg.norm(np.diff(markers, axis=0), axis=-1)  # (T - 1, M)
+    if len(step) < 3:
+        return []
+    around = (step[:-2] + step[2:]) / 2  # (T - 3, M) the neighbouring steps of steps 1 .. T - 3
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.min(np.where(around > 0, step[1:-1] / around, 0.0), axis=1)  # (T - 3,)
+    return [(int(k) + 1, float(ratio[k])) for k in np.flatnonzero(ratio >= factor)]

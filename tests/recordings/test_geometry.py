@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from deformbench.recordings import arc_lengths, curve, end_poses, lengths, normalised, tangent_frames, velocities
+from deformbench.recordings import arc_lengths, curve, end_poses, jumps, lengths, normalised, tangent_frames, velocities
 from tests.support import arc_markers
 
 
@@ -114,3 +114,32 @@ def test_curve_passes_through_the_markers_and_hugs_the_arc():
     assert np.abs(np.linalg.norm(points[0] - [0.0, 0.0, 0.5], axis=1) - 0.3).max() < 2e-5  # frame 1 is moved
     polyline = np.linalg.norm(np.diff(points, axis=1), axis=2).sum(axis=1)
     np.testing.assert_allclose(polyline, lengths(markers), rtol=1e-5)
+
+
+def swinging(frames: int = 60) -> np.ndarray:
+    """(frames, 13, 3) the arc of tests.support.arc_markers swinging about x (0.4 rad at 1.3 Hz,
+    100 Hz frames) while carried along x at 0.5 m/s: every marker moves a different way each step."""
+    t = np.arange(frames) / 100.0
+    arc = arc_markers(frames=1)[0]
+    angle = 0.4 * np.sin(2 * np.pi * 1.3 * t)
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    y, z = arc[:, 1] - 0.0, arc[:, 2] - 0.5
+    return np.stack([arc[:, 0] + 0.5 * t[:, None], c * y - s * z, 0.5 + s * y + c * z], axis=-1)
+
+
+def test_a_dropped_frame_is_the_one_jump_its_ratio_two_and_two_dropped_three():
+    markers = swinging()
+    assert jumps(markers) == []  # smooth motion: no step is a jump
+    dropped = np.delete(markers, 30, axis=0)  # frame 30 lost, the times left even: step 29 -> 30 spans two
+    (k, ratio), = jumps(dropped)
+    assert k == 29 and 1.9 < ratio < 2.1
+    two = np.delete(markers, [30, 31], axis=0)  # two frames lost: about 3x
+    (k, ratio), = jumps(two)
+    assert k == 29 and 2.8 < ratio < 3.2
+    assert jumps(dropped, factor=2.5) == []
+
+
+def test_one_marker_jumping_alone_is_motion_not_a_dropped_frame():
+    markers = swinging()
+    markers[31:, 5] += [0.05, 0.0, 0.0]  # marker 5 alone steps 5 cm between frames 30 and 31
+    assert jumps(markers) == [] and jumps(markers[:3]) == [] and jumps(np.zeros((10, 13, 3))) == []
