@@ -117,27 +117,74 @@ def _meet(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndar
     return np.where(collinear, _overlap(a, b, c, d), (o1 * o2 <= 0) & (o3 * o4 <= 0))
 
 
-def _row_blocks(rows: int, pairs: int) -> Iterator[slice]:
-    step = max(1, CELLS // max(pairs, 1))
+#: Edge pairs whose directions make an angle with a sine above this are pruned by their boxes
+#: (:func:`_candidates`); nearer to parallel, they are always tested.
+PARALLEL = 1e-3
+
+
+def _row_blocks(rows: int, cells: int) -> Iterator[slice]:
+    """Slices of the ``rows`` samples, as many at once as keep (rows, ``cells``) temporaries
+    within :data:`CELLS`."""
+    step = max(1, CELLS // max(cells, 1))
     return (slice(k, min(k + step, rows)) for k in range(0, rows, step))
+
+
+def _candidates(p: np.ndarray, nxt: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(sample (C,), edge i (C,), edge j (C,)) of the edge pairs of polylines ``p`` (T, M, 2)
+    that :func:`_meet` may find meeting, among ``pairs`` (E, E) bool (True at (i, j), i < j:
+    the pairs to test; edge k runs from vertex k to ``nxt[k]``): all but those whose bounding
+    boxes, widened on every side by w = 2 COLLINEAR D / PARALLEL (D the diagonal of the
+    sample's bounding box: no two of its points are farther apart), are apart while their
+    directions make an angle of sine above PARALLEL.
+
+    None that :func:`_meet` finds meeting is left out. Rounding moves a cross product by a few
+    1e-16 of |b - a| |c - a|, far below COLLINEAR's band, so a nonzero orientation has the
+    true sign and a zero one puts its point within (1 + 1e-5) COLLINEAR D of the other edge's
+    line. A pair _meet accepts is collinear (all four orientations 0: decided on the exact
+    boxes), or each edge's ends straddle the other's line (the edges cross: the boxes meet),
+    or one edge has an end that near the other's line, where that other edge crosses it or
+    itself has an end that near the first's line: with the lines at an angle of sine
+    s > PARALLEL, those ends are within (1 + 1e-5) COLLINEAR D / s of the lines' crossing, so
+    the edges come within 2.00002 COLLINEAR D / PARALLEL < 2 w of each other. Nearly parallel
+    edges can be accepted that way with a gap of a fraction of D (the band decides for nearly
+    collinear edges): they are never pruned."""
+    edges = len(pairs)
+    a, b = p[:, :edges], p[:, nxt[:edges]]
+    ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]  # (T, E) each
+    extent = p.max(axis=1) - p.min(axis=1)  # (T, 2)
+    w = (2 * COLLINEAR / PARALLEL * np.hypot(extent[:, 0], extent[:, 1]))[:, None]  # (T, 1)
+    low_x, low_y = np.minimum(ax, bx) - w, np.minimum(ay, by) - w
+    high_x, high_y = np.maximum(ax, bx) + w, np.maximum(ay, by) + w
+    apart = ((low_x[:, :, None] > high_x[:, None, :]) | (low_x[:, None, :] > high_x[:, :, None])
+             | (low_y[:, :, None] > high_y[:, None, :]) | (low_y[:, None, :] > high_y[:, :, None]))  # (T, E, E)
+    ex, ey = bx - ax, by - ay
+    cross = ex[:, :, None] * ey[:, None, :] - ey[:, :, None] * ex[:, None, :]
+    length = np.hypot(ex, ey)
+    turned = np.abs(cross) > PARALLEL * (length[:, :, None] * length[:, None, :])  # (T, E, E)
+    return np.nonzero(pairs & ~(apart & turned))
 
 
 def self_intersecting(points: np.ndarray, closed: bool) -> np.ndarray:
     """(T,) bool: whether each of T polylines ``points`` (T, M, 2) or (T, M, 3) (3D sets
     projected by :func:`planar`) self-intersects, closed (vertex M - 1 back to 0) or open; the
-    rule is the module docstring's. Every pair of non-adjacent edges of a block of samples is
-    tested at once."""
+    rule is the module docstring's. Each block of samples tests at once the pairs of
+    non-adjacent edges that may meet (:func:`_candidates`: the pairs whose widened boxes meet,
+    and the nearly parallel ones); the others cannot."""
     points = np.asarray(points, dtype=float)
     rows, m = points.shape[:2]
     i, j = edge_pairs(m, closed)
     out = np.zeros(rows, dtype=bool)
     if not len(i):
         return out
+    edges = int(j.max()) + 1  # (the last edge is in a pair whenever any pair is)
+    pairs = np.zeros((edges, edges), dtype=bool)
+    pairs[i, j] = True
     nxt = (np.arange(m) + 1) % m
-    for block in _row_blocks(rows, len(i)):
+    for block in _row_blocks(rows, edges * edges):
         p = planar(points[block])
-        a, b, c, d = p[:, i], p[:, nxt[i]], p[:, j], p[:, nxt[j]]
-        out[block] = np.any(_meet(a, b, c, d), axis=1)
+        t, e, f = _candidates(p, nxt, pairs)
+        meet = _meet(p[t, e], p[t, nxt[e]], p[t, f], p[t, nxt[f]])
+        out[block.start + t[meet]] = True
     return out
 
 

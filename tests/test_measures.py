@@ -105,6 +105,7 @@ SQUARE = [(0, 0), (2, 0), (2, 2), (0, 2)]
     ([(0, 2), (2, 2), (0, 0), (2, 0)], True, True),  # closed, the Z's closing edge crosses its diagonal
     ([(0, 0), (2, 0), (2, 2), (1, -1)], False, True),  # open: the last edge crosses the first
     ([(0, 0), (2, 0), (2, 2), (1, 0)], False, True),  # open: the end touches the first edge
+    ([(0, 0), (2, 0), (3, 1), (1, 1), (1, 1e-11)], False, True),  # the end 1e-11 off edge 0: in the band
 ])
 def test_self_intersection_on_hand_made_polylines(points, closed, crosses):
     p = np.array(points, dtype=float)[None]
@@ -161,10 +162,80 @@ def test_self_intersection_matches_an_exact_brute_force_on_random_polylines(rng,
     assert outcomes == {True, False}  # both simple and self-intersecting polylines were drawn
 
 
+def _pairwise(p: np.ndarray, closed: bool) -> np.ndarray:
+    """(T,) bool: :func:`measures._meet` on every pair of non-adjacent edges of ``p`` (T, M, 2),
+    none pruned."""
+    m = p.shape[1]
+    i, j = measures.edge_pairs(m, closed)
+    nxt = (np.arange(m) + 1) % m
+    return measures._meet(p[:, i], p[:, nxt[i]], p[:, j], p[:, nxt[j]]).any(axis=1)
+
+
+def _jittered_polygons(rng, rows: int, m: int, scale: float) -> np.ndarray:
+    """(rows, m, 2) regular m-gons (opposite edges parallel for even m), each vertex moved by
+    normal noise of ``scale`` times the radius."""
+    angle = 2 * np.pi * np.arange(m) / m + rng.uniform(0, 2 * np.pi, (rows, 1))
+    polygon = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+    return polygon + rng.normal(scale=scale, size=polygon.shape)
+
+
+def _nearly_collinear(rng, rows: int, m: int) -> np.ndarray:
+    """(rows, m, 2) points spread along a random line, each moved off it by up to 1e-10 of the
+    spread: edges whose orientations sit around COLLINEAR's band."""
+    along = rng.uniform(-1, 1, (rows, m, 1))
+    across = rng.uniform(-1e-10, 1e-10, (rows, m, 1)) * rng.choice([0.0, 1.0, 30.0], (rows, 1, 1))
+    direction = rng.normal(size=(rows, 1, 2))
+    direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+    normal = direction[..., ::-1] * [1, -1]
+    return along * direction + across * normal
+
+
+@pytest.mark.parametrize("closed", [True, False])
+@pytest.mark.parametrize("kind", ["normal", "grid", "ring", "ring_1e-9", "collinear"])
+def test_self_intersection_is_the_pairwise_test_of_every_edge_pair(rng, closed, kind):
+    # the pruned test (widened boxes, nearly parallel pairs kept) says what the test of every
+    # pair says, bit for bit, on polylines that cross, touch, or sit within the collinear band
+    outcomes = set()
+    for m in (4, 5, 8, 13, 40):
+        p = {"normal": lambda: rng.normal(size=(80, m, 2)),
+             "grid": lambda: rng.integers(0, 4, size=(80, m, 2)).astype(float),
+             "ring": lambda: _jittered_polygons(rng, 80, m, 0.2),
+             "ring_1e-9": lambda: _jittered_polygons(rng, 80, m, 1e-9),
+             "collinear": lambda: _nearly_collinear(rng, 80, m)}[kind]()
+        expected = _pairwise(p, closed)
+        np.testing.assert_array_equal(measures.self_intersecting(p, closed), expected)
+        outcomes |= set(expected.tolist())
+    assert outcomes == ({False} if kind == "ring_1e-9" else {True, False})  # the nearly regular ones are simple
+
+
+def test_nearly_parallel_edges_the_band_accepts_far_apart_are_still_tested():
+    # edge 0 (x in [-2, -1], on y = 0) and edge 2 (x in [-0.6, 10], at 3e-10 rad to it) are
+    # 0.4 m apart, yet both of edge 0's ends lie within the collinear band of edge 2's line
+    # and edge 2 crosses edge 0's line: the rule counts the pair, so no box may prune it
+    s = 3e-10
+    c = np.sqrt(1 - s * s)
+    p = np.array([[(-2, 0), (-1, 0), (10 * c, 10 * s), (-0.6 * c, -0.6 * s)]])
+    assert _pairwise(p, False).tolist() == [True]
+    assert measures.self_intersecting(p, False).tolist() == [True]
+
+
+def test_a_regular_40_gon_tests_only_its_20_pairs_of_opposite_edges():
+    # every other pair's boxes are apart: only the parallel ones are left for the exact test
+    m = 40
+    angle = 2 * np.pi * np.arange(m) / m + 0.1
+    p = 0.25 * np.stack([np.cos(angle), np.sin(angle)], axis=-1)[None]
+    i, j = measures.edge_pairs(m, True)
+    pairs = np.zeros((m, m), dtype=bool)
+    pairs[i, j] = True
+    t, e, f = measures._candidates(p, (np.arange(m) + 1) % m, pairs)
+    assert t.tolist() == [0] * 20
+    assert list(zip(e.tolist(), f.tolist())) == [(k, k + 20) for k in range(20)]
+
+
 def test_self_intersection_is_the_same_whatever_the_block_of_samples(rng, monkeypatch):
     p = rng.normal(size=(50, 7, 2))
     whole = measures.self_intersecting(p, True)
-    monkeypatch.setattr(measures, "CELLS", 13)  # 1 sample of the 14 pairs at a time
+    monkeypatch.setattr(measures, "CELLS", 13)  # 1 sample at a time
     np.testing.assert_array_equal(measures.self_intersecting(p, True), whole)
 
 
