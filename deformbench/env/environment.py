@@ -160,29 +160,30 @@ class Environment(dm_env.Environment):
         self.select(observations)
         self._default_policy = default_policy
         self.safety = safety
-        self._measured: np.ndarray | None = None  # what the sensors saw last (a private copy): the filter's input
+        self._measured: np.ndarray | None = None  # what the sensors saw last (a private copy): the filter's input, kept with a filter
         self._issued: tuple[Command, str | None] | None = None  # command()'s last result, until the next step
         self.seed(seed)
         self.k = 0
         self.diverged: Diverged | None = None
         self._rng: np.random.Generator | None = None
-        self._asum = blas.routine("dasum")
+        self._asum, self._dot = blas.routine("dasum"), blas.routine("ddot")
         self._blocks = blas.blocks(self.N * self.dim)
+        self._one_block = len(self._blocks) == 1  # then one BLAS call takes the whole vector
         self._bound = POSITION_BOUND * self.N * self.dim
         self._needs_reset = True
 
     # ----------------------------------------------------------------- pickling
     def __getstate__(self) -> dict:
-        """Everything but the BLAS routine (rebuilt by ``__setstate__``) and command()'s last
+        """Everything but the BLAS routines (rebuilt by ``__setstate__``) and command()'s last
         Command (a copy is another object: it takes the whole action path)."""
         state = self.__dict__.copy()
-        del state["_asum"]
+        del state["_asum"], state["_dot"]
         state["_issued"] = None
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._asum = blas.routine("dasum")
+        self._asum, self._dot = blas.routine("dasum"), blas.routine("ddot")
 
     # ----------------------------------------------------------------- episode
     def seed(self, seed: int | np.random.SeedSequence | np.random.Generator) -> None:
@@ -280,12 +281,13 @@ class Environment(dm_env.Environment):
         if self._issued is not None and action is self._issued[0]:
             return self._issued  # this environment's own, for this state, read-only
         v, omega = self._parts(action)
-        if not self._finite(v):
+        power = self._square_sum(v.reshape(-1))  # sum |v_i|^2: finite unless v is not (or overflows it)
+        if not (math.isfinite(power) or np.isfinite(v).all()):
             problem = "the action held non-finite velocities"
         elif omega is not None and not np.isfinite(omega).all():
             problem = "the action held non-finite turn rates"
         else:
-            problem, v = None, self._saturate(v)
+            problem, v = None, self._saturate(v, power)
         safety = None
         if self.safety is not None:  # (a non-finite command comes back as the stop, status fallback)
             v, safety = self._filter(v), self.safety.last
@@ -365,26 +367,29 @@ class Environment(dm_env.Environment):
             return a.astype(np.float64)
         raise ActionError(f"{what} must be {spec}; got {got}. {self._expected()}")
 
-    def _saturate(self, v: np.ndarray) -> np.ndarray:
+    def _saturate(self, v: np.ndarray, power: float) -> np.ndarray:
         """Finite velocities (N, d) with each robot's speed at most its max_speed, directions
-        kept (``v`` itself when none is faster)."""
+        kept (``v`` itself when none is faster), of finite ``v`` whose squares sum to ``power``."""
         if self.max_speed is None:
             return v
-        x = v.reshape(-1)
-        if np.dot(x, x) > self._max_speed2:  # some robot may be too fast (none is below the lowest limit)
+        if power > self._max_speed2:  # some robot may be too fast (none is below the lowest limit)
             speed = np.hypot.reduce(v, axis=1)  # no overflow, even at 1e200 m/s
             if (speed > self._speed_bound).any():  # scale the faster ones down, directions kept
                 v = v * (self.max_speed / np.maximum(speed, self.max_speed))[:, None]
         return v
 
-    def _finite(self, v: np.ndarray) -> bool:
-        """Whether every number of v (N, d) is finite: sum |v| by BLAS (one pass), exactly
-        element by element only when that sum is not finite (it may overflow)."""
-        return math.isfinite(self._abs_sum(v.reshape(-1))) or bool(np.isfinite(v).all())
+    def _square_sum(self, x: np.ndarray) -> float:
+        """sum x_i^2 of a flat (N d,) array by BLAS, in one call or block by block (finite
+        exactly when every x_i is, unless it overflows: past 1e154)."""
+        if self._one_block:
+            return self._dot(x, x)
+        return sum(self._dot(x, x, m, i, 1, i, 1) for i, m in self._blocks)
 
     def _abs_sum(self, x: np.ndarray) -> float:
-        """sum |x_i| of a flat (N d,) array by BLAS, block by block (finite exactly when every
-        x_i is, unless it overflows)."""
+        """sum |x_i| of a flat (N d,) array by BLAS, in one call or block by block (finite
+        exactly when every x_i is, unless it overflows)."""
+        if self._one_block:
+            return self._asum(x)
         total, asum = 0.0, self._asum
         for i, m in self._blocks:
             total += asum(x, m, i, 1)
@@ -412,8 +417,11 @@ class Environment(dm_env.Environment):
                 out["t"] = np.float64(self.t)
             return out
         y = self.noise.measure(q, self._rng)
-        self._measured = q.copy() if y is q else y  # not the plant's array (the kinematic one's is updated in place)
-        return self.task.observe(self.plant, self._measured.copy(), self.t, self.observations)
+        measured = q.copy() if y is q else y  # not the plant's array (the kinematic one's is updated in place)
+        if self.safety is None:  # no filter reads it: the observation takes it
+            return self.task.observe(self.plant, measured, self.t, self.observations)
+        self._measured = measured
+        return self.task.observe(self.plant, measured.copy(), self.t, self.observations)
 
     # ----------------------------------------------------------------- specs
     def action_spec(self):

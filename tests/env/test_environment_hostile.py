@@ -230,7 +230,8 @@ def test_a_command_kept_from_an_earlier_state_is_filtered_again():
 
 
 # ----------------------------------------------------------------- observations
-@pytest.mark.parametrize("experiment", [FILTERED, ROD, CLOTH], ids=["kinematic-noisy-filtered", "rod", "cloth"])
+@pytest.mark.parametrize("experiment", [FILTERED, LIMITED, ROD, CLOTH],
+                         ids=["kinematic-noisy-filtered", "kinematic-noiseless", "rod", "cloth"])
 def test_mutating_every_array_of_an_observation_changes_nothing_of_the_next_step(experiment):
     env = make(experiment)
     ts = env.reset()
