@@ -133,9 +133,9 @@ def _candidates(p: np.ndarray, nxt: np.ndarray, pairs: np.ndarray) -> tuple[np.n
     """(sample (C,), edge i (C,), edge j (C,)) of the edge pairs of polylines ``p`` (T, M, 2)
     that :func:`_meet` may find meeting, among ``pairs`` (E, E) bool (True at (i, j), i < j:
     the pairs to test; edge k runs from vertex k to ``nxt[k]``): all but those whose bounding
-    boxes, widened on every side by w = 2 COLLINEAR D / PARALLEL (D the diagonal of the
-    sample's bounding box: no two of its points are farther apart), are apart while their
-    directions make an angle of sine above PARALLEL.
+    boxes are more than 2 w = 4 COLLINEAR D / PARALLEL apart along x or y (D the diagonal of
+    the sample's bounding box: no two of its points are farther apart) while their directions
+    make an angle of sine above PARALLEL.
 
     None that :func:`_meet` finds meeting is left out. Rounding moves a cross product by a few
     1e-16 of |b - a| |c - a|, far below COLLINEAR's band, so a nonzero orientation has the
@@ -145,22 +145,23 @@ def _candidates(p: np.ndarray, nxt: np.ndarray, pairs: np.ndarray) -> tuple[np.n
     or one edge has an end that near the other's line, where that other edge crosses it or
     itself has an end that near the first's line: with the lines at an angle of sine
     s > PARALLEL, those ends are within (1 + 1e-5) COLLINEAR D / s of the lines' crossing, so
-    the edges come within 2.00002 COLLINEAR D / PARALLEL < 2 w of each other. Nearly parallel
-    edges can be accepted that way with a gap of a fraction of D (the band decides for nearly
-    collinear edges): they are never pruned."""
+    the edges come within 2.00002 COLLINEAR D / PARALLEL < 2 w of each other (the gap between
+    two boxes is a difference of their coordinates, rounded by a fraction of itself, wherever
+    the polyline lies). Nearly parallel edges can be accepted that way with a gap of a fraction
+    of D (the band decides for nearly collinear edges): they are never pruned."""
     edges = len(pairs)
     a, b = p[:, :edges], p[:, nxt[:edges]]
     ax, ay, bx, by = a[..., 0], a[..., 1], b[..., 0], b[..., 1]  # (T, E) each
     extent = p.max(axis=1) - p.min(axis=1)  # (T, 2)
-    w = (2 * COLLINEAR / PARALLEL * np.hypot(extent[:, 0], extent[:, 1]))[:, None]  # (T, 1)
-    low_x, low_y = np.minimum(ax, bx) - w, np.minimum(ay, by) - w
-    high_x, high_y = np.maximum(ax, bx) + w, np.maximum(ay, by) + w
-    apart = ((low_x[:, :, None] > high_x[:, None, :]) | (low_x[:, None, :] > high_x[:, :, None])
-             | (low_y[:, :, None] > high_y[:, None, :]) | (low_y[:, None, :] > high_y[:, :, None]))  # (T, E, E)
+    gap = (4 * COLLINEAR / PARALLEL * np.hypot(extent[:, 0], extent[:, 1]))[:, None, None]  # (T, 1, 1): 2 w
+    apart = np.zeros((len(p), edges, edges), dtype=bool)
+    for low, high in ((np.minimum(ax, bx), np.maximum(ax, bx)), (np.minimum(ay, by), np.maximum(ay, by))):
+        beyond = low[:, :, None] - high[:, None, :] > gap  # edge i's box starts past edge j's end
+        apart |= beyond | beyond.transpose(0, 2, 1)  # (the rounding of a difference is a fraction of it)
     ex, ey = bx - ax, by - ay
-    cross = ex[:, :, None] * ey[:, None, :] - ey[:, :, None] * ex[:, None, :]
+    cross = np.abs(ex[:, :, None] * ey[:, None, :] - ey[:, :, None] * ex[:, None, :])
     length = np.hypot(ex, ey)
-    turned = np.abs(cross) > PARALLEL * (length[:, :, None] * length[:, None, :])  # (T, E, E)
+    turned = cross > (PARALLEL * length)[:, :, None] * length[:, None, :]  # (T, E, E)
     return np.nonzero(pairs & ~(apart & turned))
 
 
