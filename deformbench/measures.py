@@ -56,7 +56,8 @@ from deformbench.shape import Shape
 
 __all__ = ["CELLS", "ObjectMeasure", "edge_pairs", "gamma_rows", "planar", "self_intersecting", "team_rows"]
 
-#: Samples x edge pairs tested at once: the block's temporaries are a few dozen times this many bytes.
+#: Samples x edges^2 pruned at once (:func:`_candidates`): the block's temporaries are a few dozen
+#: times this many bytes.
 CELLS = 1 << 16
 
 
@@ -169,7 +170,7 @@ def self_intersecting(points: np.ndarray, closed: bool) -> np.ndarray:
     """(T,) bool: whether each of T polylines ``points`` (T, M, 2) or (T, M, 3) (3D sets
     projected by :func:`planar`) self-intersects, closed (vertex M - 1 back to 0) or open; the
     rule is the module docstring's. Each block of samples tests at once the pairs of
-    non-adjacent edges that may meet (:func:`_candidates`: the pairs whose widened boxes meet,
+    non-adjacent edges that may meet (:func:`_candidates`: the pairs whose boxes are not apart,
     and the nearly parallel ones); the others cannot."""
     points = np.asarray(points, dtype=float)
     rows, m = points.shape[:2]

@@ -190,19 +190,26 @@ def _nearly_collinear(rng, rows: int, m: int) -> np.ndarray:
     return along * direction + across * normal
 
 
+def _polylines(rng, kind: str, m: int) -> np.ndarray:
+    """(80, m, 2) random polylines of one ``kind``."""
+    if kind == "normal":
+        return rng.normal(size=(80, m, 2))
+    if kind == "grid":
+        return rng.integers(0, 4, size=(80, m, 2)).astype(float)
+    if kind.startswith("ring"):
+        return _jittered_polygons(rng, 80, m, 1e-9 if kind == "ring_1e-9" else 0.2)
+    return _nearly_collinear(rng, 80, m) + (1e9 if kind == "far" else 0.0)  # far: the coordinates' ulp 1e-7
+
+
 @pytest.mark.parametrize("closed", [True, False])
 @pytest.mark.parametrize("kind", ["normal", "grid", "ring", "ring_1e-9", "collinear", "far"])
 def test_self_intersection_is_the_pairwise_test_of_every_edge_pair(rng, closed, kind):
-    # the pruned test (boxes apart by a margin, nearly parallel pairs kept) says what the test of every
-    # pair says, bit for bit, on polylines that cross, touch, or sit within the collinear band
+    # the pruned test (boxes apart by a margin, nearly parallel pairs kept) says what the test
+    # of every pair says, bit for bit, on polylines that cross, touch, or sit within the
+    # collinear band
     outcomes = set()
     for m in (4, 5, 8, 13, 40):
-        p = {"normal": lambda: rng.normal(size=(80, m, 2)),
-             "grid": lambda: rng.integers(0, 4, size=(80, m, 2)).astype(float),
-             "ring": lambda: _jittered_polygons(rng, 80, m, 0.2),
-             "ring_1e-9": lambda: _jittered_polygons(rng, 80, m, 1e-9),
-             "collinear": lambda: _nearly_collinear(rng, 80, m),
-             "far": lambda: _nearly_collinear(rng, 80, m) + 1e9}[kind]()  # coordinates' ulp 1e-7
+        p = _polylines(rng, kind, m)
         expected = _pairwise(p, closed)
         np.testing.assert_array_equal(measures.self_intersecting(p, closed), expected)
         outcomes |= set(expected.tolist())

@@ -160,7 +160,7 @@ class Environment(dm_env.Environment):
         self.select(observations)
         self._default_policy = default_policy
         self.safety = safety
-        self._measured: np.ndarray | None = None  # what the sensors saw last (a private copy): the filter's input, kept with a filter
+        self._measured: np.ndarray | None = None  # with a filter, its input: what the sensors saw last (a copy)
         self._issued: tuple[Command, str | None] | None = None  # command()'s last result, until the next step
         self.seed(seed)
         self.k = 0
