@@ -218,7 +218,7 @@ def test_self_intersection_is_the_pairwise_test_of_every_edge_pair(rng, closed, 
 
 def test_nearly_parallel_edges_the_band_accepts_far_apart_are_still_tested():
     # edge 0 (x in [-2, -1], on y = 0) and edge 2 (x in [-0.6, 10], at 3e-10 rad to it) are
-    # 0.4 m apart, yet both of edge 0's ends lie within the collinear band of edge 2's line
+    # 0.4 apart, yet both of edge 0's ends lie within the collinear band of edge 2's line
     # and edge 2 crosses edge 0's line: the rule counts the pair, so no box may prune it
     s = 3e-10
     c = np.sqrt(1 - s * s)
