@@ -95,6 +95,15 @@ class PlantState:
     warnings: np.ndarray
 
 
+def _geom_mask(m: mujoco.MjModel, names_: list[str]) -> np.ndarray:
+    """(ngeom + 1,) bool: True at the ids of the geoms named ``names_``; the last entry, False,
+    is what a contact's geom id -1 (its flex side) reads, so ``mask[contact.geom]`` (ncon, 2)
+    says which sides are those geoms without a search."""
+    mask = np.zeros(m.ngeom + 1, dtype=bool)
+    mask[[m.geom(name).id for name in names_]] = True
+    return mask
+
+
 def _rows_of(values: np.ndarray, index: np.ndarray, what: str) -> np.ndarray:
     """``values[index]`` as a view: index (N, k) consecutive addresses into the flat MjData
     array ``values``, row by row (RuntimeError otherwise; ``what`` names the array). A read of
@@ -159,8 +168,8 @@ class FlexPlant:
         self._edge_rest = m.flexedge_length0[m.flex_edgeadr[0]:m.flex_edgeadr[0] + m.flex_edgenum[0]].copy()
         self._floor = m.geom(names.FLOOR).id
         obstacles = spec.obstacles
-        self._obstacles = np.array([m.geom(names.obstacle(k)).id for k in range(len(obstacles))]) if obstacles else None
-        self._bases = (np.array([m.geom(names.base_body(i)).id for i in range(N)])
+        self._obstacles = _geom_mask(m, [names.obstacle(k) for k in range(len(obstacles))]) if obstacles else None
+        self._bases = (_geom_mask(m, [names.base_body(i) for i in range(N)])
                        if spec.grippers.actuation in ("base", "unicycle") else None)
         adr = [m.sensor_adr[m.sensor(names.pad_sensor(i)).id] for i in range(N)]
         if not np.array_equal(np.diff(adr), np.full(N - 1, 10)):
@@ -385,15 +394,15 @@ class FlexPlant:
         c = self.data.contact
         if not len(c.geom):
             return np.int8(0)
-        touching = np.isin(c.geom, self._obstacles).any(axis=1) & (c.flex >= 0).any(axis=1) & (c.efc_address >= 0)
+        touching = self._obstacles[c.geom].any(axis=1) & (c.flex >= 0).any(axis=1) & (c.efc_address >= 0)
         return np.int8(touching.any())
 
     def base_contacts(self) -> tuple[np.int8, np.int8]:
         """(1 if MuJoCo solved a contact of two bases' body discs at the last step, else 0; 1 if
         of a disc with an obstacle, else 0)."""
         c = self.data.contact
-        disc = np.isin(c.geom, self._bases) & (c.efc_address >= 0)[:, None]
-        obstacle = np.isin(c.geom, self._obstacles).any(axis=1) if self._obstacles is not None else False
+        disc = self._bases[c.geom] & (c.efc_address >= 0)[:, None]
+        obstacle = self._obstacles[c.geom].any(axis=1) if self._obstacles is not None else False
         return np.int8(disc.all(axis=1).any()), np.int8((disc.any(axis=1) & obstacle).any())
 
     def _raw_pose(self) -> dict[str, np.ndarray]:
