@@ -215,3 +215,20 @@ def barrier_rates(f, q, v, u, t: float, tau: float = 1e-6):
         double_integrator_step(qq, vv, u, step)
         h.append(f.evaluate(qq, vv, t + step).h)
     return bars.b - 2.0 * bars.h - bars.lhs(u), (h[0] - h[1]) / (2 * tau)
+
+
+def free_plant(raw: dict):
+    """The MuJoCo plant of the experiment ``raw`` (a mapping, not changed) with its grasps and the
+    object's contacts switched off: each gripper or base moves free of the object."""
+    import copy
+
+    import mujoco
+
+    from deformbench import config, physics
+
+    raw = copy.deepcopy(raw)
+    raw["object"]["contact"] = False
+    plant = physics.plant(physics.build(config.validate(raw).scene_spec()))
+    plant.data.eq_active[:] = 0
+    mujoco.mj_forward(plant.model, plant.data)
+    return plant

@@ -16,22 +16,12 @@ import pytest
 
 from deformbench import config, physics, runner, timeseries, world
 from deformbench.physics import scene
-from tests.support import EXPERIMENTS, shortened
+from tests.support import EXPERIMENTS, free_plant, shortened
 
 RAW = config.read(EXPERIMENTS / "actuated_ring.yaml")
 #: The discs' radius (team.radius), m; the column's centre and radius, m, 0.25 m out along +x
 #: from base 0 (the ring's vertex 0, at (0.25, 0)).
 RADIUS, COLUMN, COLUMN_RADIUS = 0.04, (0.5, 0.0), 0.05
-
-
-def _free_plant(raw: dict) -> physics.MujocoPlant:
-    """The plant of ``raw`` with its grasps off and the ring's own contacts off."""
-    raw = copy.deepcopy(raw)
-    raw["object"]["contact"] = False
-    plant = physics.plant(physics.build(config.validate(raw).scene_spec()))
-    plant.data.eq_active[:] = 0
-    mujoco.mj_forward(plant.model, plant.data)
-    return plant
 
 
 def _raw(radius: float | None = RADIUS, column: bool = True) -> dict:
@@ -54,7 +44,7 @@ def _drive(plant: physics.MujocoPlant, velocity: np.ndarray, seconds: float) -> 
 
 
 def test_a_base_driven_into_a_column_stops_at_its_disc_radius():
-    plant = _free_plant(_raw())
+    plant = free_plant(_raw())
     v = np.zeros((plant.N, 2))
     v[0] = (0.3, 0.0)
     seen = _drive(plant, v, 2.0)  # 0.6 m of travel asked, 0.16 m free
@@ -65,7 +55,7 @@ def test_a_base_driven_into_a_column_stops_at_its_disc_radius():
 
 
 def test_two_bases_driven_together_stop_their_two_radii_apart():
-    plant = _free_plant(_raw(column=False))
+    plant = free_plant(_raw(column=False))
     q = plant.positions()
     toward = (q[1] - q[0]) / np.linalg.norm(q[1] - q[0])
     v = np.zeros((plant.N, 2))

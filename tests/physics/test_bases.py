@@ -18,7 +18,7 @@ from dm_env import specs
 from deformbench import config, physics
 from deformbench.env import environment
 from deformbench.physics import scene
-from tests.support import EXPERIMENTS, invalid, shortened
+from tests.support import EXPERIMENTS, free_plant, invalid, shortened
 
 RAW = config.read(EXPERIMENTS / "actuated_ring.yaml")
 HERGUEDAS = {"controller": {"law": "herguedas"},
@@ -39,21 +39,11 @@ def _accelerations(raw: dict) -> dict:
     return raw
 
 
-def _free_plant(raw: dict) -> physics.MujocoPlant:
-    """The plant of ``raw`` with its grasps and contacts switched off: each base moves free of the object."""
-    raw = copy.deepcopy(raw)
-    raw["object"]["contact"] = False
-    plant = physics.plant(physics.build(config.validate(raw).scene_spec()))
-    plant.data.eq_active[:] = 0
-    mujoco.mj_forward(plant.model, plant.data)
-    return plant
-
-
 @pytest.mark.parametrize("seed", range(5))
 def test_a_held_motor_force_moves_a_free_base_by_the_discrete_constant_force_law(seed):
     rng = np.random.default_rng(seed)
     mass, n = rng.uniform(0.2, 5.0), int(rng.integers(1, 200))
-    plant = _free_plant(_accelerations(_raw(mass=mass, damping=0.0)))
+    plant = free_plant(_accelerations(_raw(mass=mass, damping=0.0)))
     a = rng.uniform(-3.0, 3.0, size=(plant.N, 2))
     q0, h = plant.positions(), plant.dt
     plant.apply(a)
@@ -92,7 +82,7 @@ def test_the_bases_readouts_are_new_arrays_of_their_joints_state():
 def test_velocity_tracking_shrinks_the_error_by_one_over_one_plus_h_gain_each_step(seed):
     rng = np.random.default_rng(seed)
     gain, mass, damping = rng.uniform(1.0, 400.0), rng.uniform(0.2, 5.0), rng.uniform(0.0, 3.0)
-    plant = _free_plant(_raw(velocity_gain=gain, mass=mass, damping=damping))
+    plant = free_plant(_raw(velocity_gain=gain, mass=mass, damping=damping))
     u = rng.uniform(-0.3, 0.3, size=(plant.N, 2))
     h, n = plant.dt, int(rng.integers(1, 100))
     plant.apply(u)
@@ -105,7 +95,7 @@ def test_velocity_tracking_shrinks_the_error_by_one_over_one_plus_h_gain_each_st
 
 
 def test_a_saturated_motor_holds_its_force_limit_and_raises_at_limit():
-    plant = _free_plant(_raw(velocity_gain=50.0, mass=2.0, damping=0.0, max_accel=0.5))
+    plant = free_plant(_raw(velocity_gain=50.0, mass=2.0, damping=0.0, max_accel=0.5))
     u = np.tile([[10.0, -10.0]], (plant.N, 1))  # far beyond what 0.5 m/s^2 reaches in 0.1 s
     plant.apply(u)
     plant.advance(50)
@@ -116,14 +106,14 @@ def test_a_saturated_motor_holds_its_force_limit_and_raises_at_limit():
 
 
 def test_a_motor_within_its_limit_leaves_at_limit_down():
-    plant = _free_plant(_raw(velocity_gain=50.0, mass=2.0, max_accel=0.5))
+    plant = free_plant(_raw(velocity_gain=50.0, mass=2.0, max_accel=0.5))
     plant.apply(np.full((plant.N, 2), 1e-4))  # force m k_v u = 0.01 N < 1 N
     plant.advance(5)
     assert not plant.at_limit()
 
 
 def test_the_hinge_halves_the_turn_rate_error_each_step_within_its_torque_limit():
-    plant = _free_plant(_raw(velocity_gain=20.0, max_torque=1e3))
+    plant = free_plant(_raw(velocity_gain=20.0, max_torque=1e3))
     omega = np.linspace(-1.0, 1.0, plant.N)
     plant.apply(np.zeros((plant.N, 2)), omega)
     plant.advance(3)
@@ -212,7 +202,7 @@ def _unicycle(**dynamics) -> dict:
 def test_a_unicycle_base_rolls_along_its_heading_at_the_halving_servo_law(seed):
     rng = np.random.default_rng(seed)
     headings = rng.uniform(-np.pi, np.pi, size=5)
-    plant = _free_plant(_unicycle(heading0_deg=np.degrees(headings).tolist(), mass=rng.uniform(0.5, 3.0)))
+    plant = free_plant(_unicycle(heading0_deg=np.degrees(headings).tolist(), mass=rng.uniform(0.5, 3.0)))
     speed, n = rng.uniform(-0.3, 0.3, size=5), int(rng.integers(1, 40))
     along = np.column_stack([np.cos(headings), np.sin(headings)])
     plant.apply(speed[:, None] * along)  # the offset points commanded along the headings: w = 0
@@ -222,7 +212,7 @@ def test_a_unicycle_base_rolls_along_its_heading_at_the_halving_servo_law(seed):
 
 
 def test_a_turning_unicycle_base_slips_sideways_by_v_w_dt_and_turns_as_its_servo_allows():
-    plant = _free_plant(_unicycle())
+    plant = free_plant(_unicycle())
     u = np.tile([[0.2, 0.1]], (5, 1))  # heading 0: v = 0.2 m/s, w = 0.1 / 0.05 = 2 rad/s
     plant.apply(u)
     plant.advance(200)
@@ -236,7 +226,7 @@ def test_a_turning_unicycle_base_slips_sideways_by_v_w_dt_and_turns_as_its_servo
 
 
 def test_a_unicycle_base_turn_rate_limit_clips_and_raises_at_limit():
-    plant = _free_plant(_unicycle(max_turn_rate=1.0))
+    plant = free_plant(_unicycle(max_turn_rate=1.0))
     plant.apply(np.tile([[0.0, 0.2]], (5, 1)))  # w = 4 rad/s commanded
     plant.advance(60)
     np.testing.assert_allclose(plant.data.qvel[plant._gv[:, 2]], 1.0, rtol=1e-4)
