@@ -137,7 +137,7 @@ def set_expressions(section: dict, keys: Sequence[str]) -> list[str]:
 def calibrate(train: Sequence[recordings.Recording], names: Sequence[str], out: str | Path, backend: Backend, *,
               obj: dict | None = None, overrides: Sequence[str] = (), velocity: bool = False,
               metric: str = "error", budget: int = 40, log: Callable[[str], None] = print,
-              progress: bool = True) -> Calibration:
+              progress: bool = True, skip: Callable[[str], None] | None = None) -> Calibration:
     """Fit the parameters ``names`` to the ``train`` recordings and write FOLDER's object.yaml,
     history.csv and objective.png (the module's docstring); the calibration.
 
@@ -150,10 +150,12 @@ def calibrate(train: Sequence[recordings.Recording], names: Sequence[str], out: 
             velocity. metric: a :data:`METRICS` name; budget: most evaluations (>= 1).
         log: where the time estimate and each evaluation's line go; progress: a tqdm bar of
             evaluations on stderr (a terminal only).
+        skip: leave out the train recordings that cannot be replayed, each reason given to it
+            (:func:`deformbench.replay.plan`); None: such a recording is an error.
     """
     out = Path(out)
     key = METRICS[metric]
-    planned = _plan(train, out / WORK, obj, overrides, velocity)
+    planned = _plan(train, out / WORK, obj, overrides, velocity, skip)
     params = [PARAMETERS[n] for n in names]
     start = _start_values(planned[0].config["object"], names)
     history: list[dict] = []
@@ -178,13 +180,14 @@ def calibrate(train: Sequence[recordings.Recording], names: Sequence[str], out: 
     return Calibration(section, {n: best[n] for n in names}, best["objective"], history)
 
 
-def _plan(train, work: Path, obj, overrides, velocity) -> list[replay.Replay]:
-    """The train recordings' replays (their trajectories under ``work``)."""
+def _plan(train, work: Path, obj, overrides, velocity, skip) -> list[replay.Replay]:
+    """The train recordings' replays (their trajectories under ``work``; ``skip``: as
+    :func:`deformbench.replay.plan`'s)."""
     by_source = {rec.source: rec for rec in train}
     if len(by_source) != len(train):
         raise ConfigError("calibrate: a train recording is given twice: give each file once")
     return replay.plan(list(by_source), work, obj=obj, overrides=overrides, velocity=velocity, force=True,
-                       read=by_source.__getitem__)
+                       read=by_source.__getitem__, skip=skip)
 
 
 def _start_values(section: dict, names: Sequence[str]) -> dict[str, float]:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from deformbench import __version__, catalog, config, figures, rundir, runner, signals, sim, timeseries
-from deformbench.errors import Error, PhysicsError, Status
+from deformbench.errors import Error, PhysicsError, RecordingError, Status
 
 __all__ = ["COMMANDS", "Command", "command", "exit_status", "main"]
 
@@ -438,6 +438,42 @@ def _recording_arguments(p: argparse.ArgumentParser) -> None:
                    help="start each cable with the markers' velocity at frame 0 (default: at rest)")
     p.add_argument("--format", choices=["deform", "npz", "csv"], help="the files' format (default: by suffix)")
     p.add_argument("--rate", type=_hertz, metavar="HZ", help="the files' sample rate (default: the file's)")
+    p.add_argument("--skip-unreplayable", action="store_true",
+                   help="leave out each recording that cannot be replayed (unreadable, or its experiment "
+                        "refused: a frame 0 that folds back, say), one line on stderr each (default: an error)")
+
+
+class _Skipped:
+    """--skip-unreplayable's report: each left-out recording's reason on stderr, and a count."""
+
+    def __init__(self, enabled: bool):
+        self.lines: list[str] = []
+        self.enabled = enabled
+
+    def __call__(self, reason: str) -> None:
+        self.lines.append(reason)
+        print(f"skipped: {reason}", file=sys.stderr)
+
+    @property
+    def hook(self):
+        """The ``skip`` argument of replay.plan and calibrate.calibrate: this, or None without the flag."""
+        return self if self.enabled else None
+
+    def read(self, read, paths) -> list:
+        """``read(path)`` of each path, the unreadable ones skipped when enabled."""
+        out = []
+        for path in paths:
+            try:
+                out.append(read(path))
+            except RecordingError as exc:
+                if not self.enabled:
+                    raise
+                self(str(exc))
+        return out
+
+    def summary(self, total: int) -> None:
+        if self.lines:
+            print(f"{len(self.lines)} of {total} recordings skipped (--skip-unreplayable)", file=sys.stderr)
 
 
 def _replay_arguments(p: argparse.ArgumentParser) -> None:
@@ -464,9 +500,11 @@ def _replay(args) -> int:
     from deformbench import recordings, replay
 
     obj = None if args.object is None else replay.object_section(args.object)
+    skipped = _Skipped(args.skip_unreplayable)
     planned = replay.plan(args.files, args.out, obj=obj, overrides=args.set, velocity=args.velocity,
-                          force=args.force,
+                          force=args.force, skip=skipped.hook,
                           read=lambda path: recordings.read(path, format=args.format, rate=args.rate))
+    skipped.summary(len(args.files))
     backend = _backend(args)(len(planned))
     with backend:
         summaries = replay.run(planned, args.out, backend, log=(lambda line: None) if args.quiet else print,
@@ -520,18 +558,24 @@ def _calibrate(args) -> int:
                                     "another --out")
     obj = None if args.object is None else replay.object_section(args.object)
     read = lambda path: recordings.read(path, format=args.format, rate=args.rate)  # noqa: E731
-    for path in args.eval:  # checked before the calibration spends its time
-        replay.check_held(read(path))
-    train = calibrate.subsample([read(path) for path in args.files], every=args.every, frames=args.frames)
+    if not args.skip_unreplayable:
+        for path in args.eval:  # checked before the calibration spends its time
+            replay.check_held(read(path))
+    skipped = _Skipped(args.skip_unreplayable)
+    train = calibrate.subsample(skipped.read(read, args.files), every=args.every, frames=args.frames)
     say = (lambda line: None) if args.quiet else print
     with _backend(args)(len(train)) as backend:
         fit = calibrate.calibrate(train, names, out, backend, obj=obj, overrides=args.set, velocity=args.velocity,
-                                  metric=args.metric, budget=args.budget, log=say, progress=not args.quiet)
+                                  metric=args.metric, budget=args.budget, log=say, progress=not args.quiet,
+                                  skip=skipped.hook)
+    skipped.summary(len(args.files))
     say(f"best: {calibrate.describe(fit.best)}: {calibrate.METRICS[args.metric]} {fit.objective:.4g}")
     status = 0
     if args.eval:
+        skipped = _Skipped(args.skip_unreplayable)
         planned = replay.plan(args.eval, out / calibrate.EVAL, obj=fit.section, overrides=args.set,
-                              velocity=args.velocity, force=True, read=read)
+                              velocity=args.velocity, force=True, read=read, skip=skipped.hook)
+        skipped.summary(len(args.eval))
         with _backend(args)(len(planned)) as backend:
             summaries = replay.run(planned, out / calibrate.EVAL, backend, log=say)
         say(str(out / calibrate.EVAL / replay.TABLE))

@@ -32,7 +32,7 @@ import dataclasses
 import io
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -165,7 +165,8 @@ def object_section(path: str | Path) -> dict:
 
 
 def plan(paths: Sequence[str | Path], out: str | Path, *, obj: dict | None = None, overrides: Sequence[str] = (),
-         velocity: bool = False, force: bool = False, read=recordings.read) -> list[Replay]:
+         velocity: bool = False, force: bool = False, read=recordings.read,
+         skip: Callable[[str], None] | None = None) -> list[Replay]:
     """Read every recording and validate its experiment; nothing is written (ConfigError,
     RecordingError or RunFolderError, one line naming the file, otherwise).
 
@@ -175,26 +176,38 @@ def plan(paths: Sequence[str | Path], out: str | Path, *, obj: dict | None = Non
         velocity: start the cable with the markers' velocity at frame 0 (else at rest).
         force: replace the run files of existing run folders.
         read: path -> Recording (:func:`deformbench.recordings.read` with the CLI's options).
+        skip: when given, a recording that cannot be replayed (its file unreadable or its
+            experiment refused: a RecordingError or ConfigError of its own, e.g. a frame 0 that
+            folds back) is left out and its one-line reason given to ``skip``; ConfigError when
+            none is left. Two files of one name and existing folders still raise.
     """
     out, parsed = Path(out), parse_overrides(list(overrides))
     planned, names = [], {}
     for path in paths:
-        rec = read(path)
-        check_held(rec)
-        raw = experiment(rec, None, obj, velocity)
+        try:
+            rec = read(path)
+            check_held(rec)
+            raw = experiment(rec, None, obj, velocity)
+            cfg = config.validate(raw, str(path), parsed)  # everything but the trajectory file, not written yet
+            folder = out / raw["name"]
+            track = gripper_trajectory(rec, str(folder / TRAJECTORY))
+            track.check_run(cfg.N, cfg.duration)
+        except (ConfigError, RecordingError) as exc:
+            if skip is None:
+                raise
+            skip(str(exc))
+            continue
         if raw["name"] in names:
             raise ConfigError(f"{path}: its run folder {raw['name']} is also {names[raw['name']]}'s: replay files "
                               "of different names (or one at a time into different --out folders)")
         names[raw["name"]] = str(path)
-        cfg = config.validate(raw, str(path), parsed)  # everything but the trajectory file, not written yet
-        folder = out / raw["name"]
-        track = gripper_trajectory(rec, str(folder / TRAJECTORY))
-        track.check_run(cfg.N, cfg.duration)
         if folder.exists() and any(folder.iterdir()) and not force:
             raise rundir.RunFolderError(f"{folder} exists and is not empty: pass --force to replace its run "
                                         "files, or pick another --out")
         driven = raw | {"team": raw["team"] | {"trajectory": str((folder / TRAJECTORY).absolute())}}
         planned.append(Replay(raw["name"], rec, folder, apply(driven, parsed, str(path)), track))
+    if not planned and paths:
+        raise ConfigError(f"none of the {len(paths)} recordings can be replayed (each skipped above)")
     return planned
 
 

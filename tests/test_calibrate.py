@@ -158,3 +158,21 @@ def test_parameter_scale_round_trips_and_spans_its_bounds(name):
     p = calibrate.PARAMETERS[name]
     assert (p.from_unit(0.0), p.from_unit(1.0)) == pytest.approx((p.lo, p.hi), rel=1e-12)
     assert p.from_unit(p.to_unit(p.start)) == pytest.approx(p.start, rel=1e-12)
+
+
+def test_skip_unreplayable_fits_on_the_train_recordings_that_replay(calibrated, tmp_path, capsys):
+    """--skip-unreplayable: a train recording held elsewhere than its ends is one stderr line and
+    the fit's one evaluation is the same recording's alone (its objective as the calibration's first)."""
+    from deformbench import recordings
+    from tests.support import arc_markers
+
+    out, rec = calibrated
+    middle = tmp_path / "middle.npz"
+    recordings.write(recordings.Recording(t=np.arange(4) / 100, markers=arc_markers(), held=((0, 1), (6, 5)),
+                                          rate=100.0, source="x"), middle)
+    assert cli.main(["calibrate", str(middle), rec.source, "--params", "young,damping", "--out", str(tmp_path / "f"),
+                     "--budget", "1", "--workers", "1", "--quiet", "--skip-unreplayable", *SAME]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith(f"skipped: {middle}: the replay holds the rope by its two ends")
+    assert err[-1] == "1 of 2 recordings skipped (--skip-unreplayable)"
+    assert history(tmp_path / "f")[0]["error_mean_mm"] == history(out)[0]["error_mean_mm"]

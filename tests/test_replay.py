@@ -188,3 +188,38 @@ def test_several_recordings_run_in_parallel_into_one_folder_each_and_a_table(rep
         assert got["error_mean_mm"] == summary["error_mean_mm"] and got["l1_m"] == summary["l1_m"]
     lines = (out / "table.md").read_text().splitlines()
     assert len(lines) == 5 and lines[4].startswith("| mean | 2 of 2 |")
+
+
+def test_skip_unreplayable_leaves_out_each_refused_recording_with_its_reason(replayed, tmp_path, capsys):
+    """--skip-unreplayable: a recording with NaN markers (unreadable) and one held elsewhere than its
+    ends (its experiment refused) are each one stderr line, the generating run's recording replays
+    as alone, and the count is said; without the flag the first refused file is the error."""
+    _, rec, _, _, summary, _ = replayed
+    bad = tmp_path / "nan.npz"
+    markers = arc_markers()
+    markers[2, 4] = np.nan
+    np.savez(bad, t=np.arange(4) / 100, markers=markers)
+    middle = tmp_path / "middle.npz"
+    recordings.write(recordings.Recording(t=np.arange(4) / 100, markers=arc_markers(), held=((0, 1), (6, 5)),
+                                          rate=100.0, source="x"), middle)
+    out = tmp_path / "skip"
+    refused(capsys, "replay", bad, rec.source, "--out", out, *SAME, fragments=[f"{bad}:"])
+    capsys.readouterr()
+    assert cli.main(["replay", str(bad), rec.source, str(middle), "--out", str(out), *SAME, "--workers", "1",
+                     "--quiet", "--skip-unreplayable"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 3 and err[0].startswith(f"skipped: {bad}:") and err[1].startswith(f"skipped: {middle}:")
+    assert err[2] == "2 of 3 recordings skipped (--skip-unreplayable)"
+    assert sorted(p.name for p in out.iterdir() if p.is_dir()) == ["synthetic"]
+    assert json.loads((out / "synthetic" / "summary.json").read_text())["error_mean_mm"] == summary["error_mean_mm"]
+
+
+def test_skip_unreplayable_with_nothing_left_is_one_line(tmp_path, capsys):
+    middle = tmp_path / "middle.npz"
+    recordings.write(recordings.Recording(t=np.arange(4) / 100, markers=arc_markers(), held=((0, 1), (6, 5)),
+                                          rate=100.0, source="x"), middle)
+    assert cli.main(["replay", str(middle), "--out", str(tmp_path / "out"), "--skip-unreplayable"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith(f"skipped: {middle}: the replay holds the rope by its two ends")
+    assert err[1:] == ["deformbench: error: none of the 1 recordings can be replayed (each skipped above)"]
+    assert not (tmp_path / "out").exists()
