@@ -392,8 +392,6 @@ class FlexPlant:
     def obstacle_contact(self) -> np.int8:
         """1 if MuJoCo solved a contact of an obstacle with the object at the last step, else 0."""
         c = self.data.contact
-        if not len(c.geom):
-            return np.int8(0)
         touching = self._obstacles[c.geom].any(axis=1) & (c.flex >= 0).any(axis=1) & (c.efc_address >= 0)
         return np.int8(touching.any())
 

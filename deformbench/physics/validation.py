@@ -171,12 +171,13 @@ def _points(vertices: np.ndarray) -> dict:
     return {"points": np.asarray(vertices).tolist()}
 
 
-def _plant(obj: ObjectSpec, robots: int, in_plane: bool = True, grasp: str = "clamp") -> MujocoPlant:
-    """A plant of ``obj`` held by ``robots`` mocap grippers at rest (no ghosts, zero gravity;
-    ``in_plane``: :class:`~deformbench.config.scene.SceneSpec`'s; ``grasp``: clamp or pin,
-    :class:`~deformbench.config.scene.GripperSpec`'s)."""
+def _plant(obj: ObjectSpec, robots: int, in_plane: bool = True, grasp: str = "clamp",
+           gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> MujocoPlant:
+    """A plant of ``obj`` held by ``robots`` mocap grippers at rest (no ghosts; ``in_plane``
+    and ``gravity``, m/s^2, zero by default: :class:`~deformbench.config.scene.SceneSpec`'s;
+    ``grasp``: clamp or pin, :class:`~deformbench.config.scene.GripperSpec`'s)."""
     plant = MujocoPlant(build(SceneSpec(object=obj, robots=robots, ghosts=False, in_plane=in_plane,
-                                        grippers=GripperSpec(grasp=grasp))))
+                                        grippers=GripperSpec(grasp=grasp), gravity=gravity)))
     _hold(plant)
     return plant
 
@@ -380,13 +381,13 @@ def bending_energy(memo: Memo) -> list[Measurement]:
 BEAM = {"length": 0.5, "vertices": 21, "radius": 0.01, "young": 1e7, "mass": 0.05, "damping": 0.1}
 
 
-def _beam(robots: int) -> tuple[MujocoPlant, float, int]:
+def _beam(robots: int, gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> tuple[MujocoPlant, float, int]:
     """The straight beam of :data:`BEAM` held by ``robots`` grippers (default grasp: the end
-    edges), its E I and its edge count n = V - 1."""
+    edges) under ``gravity``, m/s^2, its E I and its edge count n = V - 1."""
     b = BEAM
     obj = ObjectSpec(kind="rod", length=b["length"], vertices=b["vertices"], radius=b["radius"],
                      young=b["young"], damping=b["damping"], mass=b["mass"])
-    return _plant(obj, robots), b["young"] * second_moment(b["radius"]), b["vertices"] - 1
+    return _plant(obj, robots, gravity=gravity), b["young"] * second_moment(b["radius"]), b["vertices"] - 1
 
 
 @case("w = F L^3 / (3 E I) (1 - 1/n)(1 - 1/(2n))", 0.02, "ratio",
@@ -431,12 +432,8 @@ def cantilever_weight(memo: Memo) -> list[Measurement]:
     M_k = (m g / V) h sum_{i=1}^{n-k} i and the tip sinks by w = h sum_k (n - k) M_k h / (E I)
     = (m g / V) h^3 / (2 E I) sum_{i=1}^{n-1} i^2 (i + 1) (-> q L^4 / (8 E I) as n grows)."""
     b = BEAM
-    obj = ObjectSpec(kind="rod", length=b["length"], vertices=b["vertices"], radius=b["radius"],
-                     young=b["young"], damping=b["damping"], mass=b["mass"])
-    plant = MujocoPlant(build(SceneSpec(object=obj, robots=1, ghosts=False, gravity=(0.0, -WEAK_GRAVITY, 0.0))))
-    _hold(plant)
-    n, h = b["vertices"] - 1, b["length"] / (b["vertices"] - 1)
-    EI = b["young"] * second_moment(b["radius"])
+    plant, EI, n = _beam(1, gravity=(0.0, -WEAK_GRAVITY, 0.0))
+    h = b["length"] / n
     sag, note = _settle(plant, lambda: float(plant.vertices()[0, 1] - plant.vertices()[n, 1]), rtol=1e-5)
     i = np.arange(1, n)
     weight = b["mass"] * WEAK_GRAVITY / b["vertices"]
