@@ -114,6 +114,7 @@ def test_non_empty_folder_is_left_untouched(tmp_path, capsys):
     assert os.listdir(out) == ["keep.txt"]
 
 
+@pytest.mark.slow  # builds every shipped experiment; fast: tests/config/test_config.py::test_every_shipped_experiment_validates
 def test_validate_reports_each_file(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("duration: 1\ndt: 0.1\nteam: {shape: {polygon: {sides: 4}}, initial: {ranodm: {spread: 1}}}\n")
@@ -139,6 +140,7 @@ def test_list_shows_the_shipped_experiments(capsys):
     assert capsys.readouterr().out.split() == sorted(p.stem for p in EXPERIMENTS.glob("*.yaml"))
 
 
+@pytest.mark.slow  # a figure.png; fast: test_run_in_process_writes_the_folder_and_reports_it
 def test_plot_redraws_the_figure(tmp_path, capsys):
     out = tmp_path / "run"
     assert cli.main(["run", "kinematic_rotate", "--out", str(out), "--quiet", "--no-figure", *SHORT]) == 0

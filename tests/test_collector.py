@@ -25,6 +25,7 @@ def test_the_collector_is_paused_inside_and_back_as_it_was_after_even_on_an_erro
         gc.enable()
 
 
+@pytest.mark.slow  # a figure.png
 def test_a_figure_is_drawn_with_the_collector_paused(monkeypatch):
     seen = []
     draw = FigureCanvasAgg.draw

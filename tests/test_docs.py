@@ -49,6 +49,7 @@ def test_the_committed_generated_docs_are_current():
     assert [p.relative_to(REPO).as_posix() for p in docs.stale(REPO)] == []
 
 
+@pytest.mark.slow  # every generated page twice; fast: test_the_committed_generated_docs_are_current
 def test_regenerating_is_idempotent(tmp_path):
     root = copy_tree(tmp_path)
     docs.regenerate(root)
@@ -57,6 +58,7 @@ def test_regenerating_is_idempotent(tmp_path):
     assert {p: p.read_text() for p in docs.marked(root)} == before
 
 
+@pytest.mark.slow  # every generated page; fast: test_a_stale_schema_reference_is_found
 def test_a_stale_block_is_found_and_rewritten(tmp_path):
     root = copy_tree(tmp_path)
     readme = root / "README.md"

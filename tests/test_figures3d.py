@@ -27,6 +27,7 @@ def axes_titled(fig, start):
     return [a for a in fig.axes if a.get_title().startswith(start)]
 
 
+@pytest.mark.slow  # a whole 3D figure; fast: test_a_3d_physics_recording_draws_its_object_and_force_row
 def test_the_3d_figure_draws_the_recorded_data(run3d):
     cfg, data = run3d
     rundir.check_arrays(data, figures.shapes(cfg), "timeseries.npz")  # what `deformbench plot` checks

@@ -190,6 +190,7 @@ def test_several_recordings_run_in_parallel_into_one_folder_each_and_a_table(rep
     assert len(lines) == 5 and lines[4].startswith("| mean | 2 of 2 |")
 
 
+@pytest.mark.slow  # fast: test_skip_unreplayable_with_nothing_left_is_one_line
 def test_skip_unreplayable_leaves_out_each_refused_recording_with_its_reason(replayed, tmp_path, capsys):
     """--skip-unreplayable: a recording with NaN markers (unreadable) and one held elsewhere than its
     ends (its experiment refused) are each one stderr line, the generating run's recording replays

@@ -92,10 +92,10 @@ def test_default_folders_of_runs_started_together_differ(tmp_path):
     assert len(set(folders)) == 5 and all(f.is_dir() and not any(f.iterdir()) for f in folders)
 
 
-# fast: [15-143] (the same gate and run under SIGTERM); SIGINT's 130 in-process:
+# a whole command in a subprocess, for each signal; fast: the signals in-process,
 # tests/test_runner.py::test_signal_before_the_first_step_still_writes_a_valid_folder[2-130]
-@pytest.mark.parametrize("signum, code", [pytest.param(signal.SIGINT, 130, marks=pytest.mark.slow),
-                                          (signal.SIGTERM, 143)])
+@pytest.mark.slow
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_while_the_figure_is_drawn_stops_at_once_and_keeps_the_data(tmp_path, signum, code):
     """figure.png waits forever here (a gate in sitecustomize): the signal arrives while it is
     drawn, after the loop; the run must stop with 128 + signal, the data and summary written."""

@@ -56,9 +56,8 @@ def object_run(kind, extra, actuation):
 def test_every_object_and_actuation_runs_and_records_physics(tmp_path, kind, extra, actuation, monkeypatch):
     monkeypatch.chdir(tmp_path)  # MuJoCo would drop MUJOCO_LOG.TXT here
     cfg = object_run(kind, extra, actuation)
-    # figure.png of a physics run is drawn once here (the rod's, with mocap grippers);
-    # test_every_object_draws_its_figure (slow) draws each object's
-    outcome = runner.run(cfg, tmp_path / "run", figure=(kind, actuation) == ("rod", "mocap"))
+    # figure.png of each object's physics run: test_every_object_draws_its_figure (slow)
+    outcome = runner.run(cfg, tmp_path / "run", figure=False)
     assert outcome.status == "completed", outcome.message
     data = rundir.read_timeseries(tmp_path / "run")
     T, N = 16, 4
@@ -83,7 +82,7 @@ def test_every_object_and_actuation_runs_and_records_physics(tmp_path, kind, ext
     assert not (tmp_path / "run" / "run.log").exists()  # no warning, no log
 
 
-@pytest.mark.slow  # the fast test above runs every object and draws the rod's figure
+@pytest.mark.slow  # the fast test above runs every object, without its figure
 @OBJECTS
 def test_every_object_draws_its_figure(tmp_path, kind, extra):
     runner.run(object_run(kind, extra, "mocap"), tmp_path / "run")

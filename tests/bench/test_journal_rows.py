@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from deformbench import bench
 from deformbench.bench import Effort, journal
@@ -15,6 +16,7 @@ from deformbench.control import Decoupled, Standard
 SECTION = "7 safety and next issues"
 
 
+@pytest.mark.slow  # bench rows measured
 def test_journal_rows_are_interleaved_pairs_with_their_targets():
     rows = bench._journal(Effort(repeat=2, quick=True), SECTION)
     assert [(r.case, r.unit, r.target) for r in rows] == [

@@ -66,7 +66,7 @@ def test_clashing_axes_are_refused():
 
 @pytest.mark.parametrize("make", [
     lambda: backends.LocalBackend(1),
-    # fast: tests/sweep/test_pool_hostile.py::test_two_workers_run_two_tasks_at_once_in_two_processes_besides_the_caller
+    # worker processes: the slow step (fast: LocalBackend(1), the same map in the caller)
     pytest.param(lambda: backends.LocalBackend(2), marks=pytest.mark.slow),
     pytest.param(lambda: backends.DaskBackend(None, workers=2), marks=pytest.mark.slow),
 ])

@@ -29,6 +29,7 @@ def recorded_run(frames=8, every=10):
     return plant, np.array(states), np.array(forces), np.array(live)
 
 
+@pytest.mark.slow  # a video; fast: tests/physics/test_warnings_render.py::test_render_of_a_3d_run_folder_writes_a_non_empty_video
 def test_video_frames_are_not_blank_and_read_back(tmp_path):
     _, _, _, live = recorded_run()
     assert live.shape == (8, 120, 160, 3) and live.dtype == np.uint8
@@ -43,7 +44,7 @@ def test_video_frames_are_not_blank_and_read_back(tmp_path):
 
 
 # fast: tests/physics/test_warnings_render.py::test_render_of_a_3d_run_folder_writes_a_non_empty_video
-# (a video rerendered from recorded states) and test_video_frames_are_not_blank_and_read_back
+# (a video rerendered from recorded states)
 @pytest.mark.slow
 def test_rerender_from_recorded_states_equals_the_original_frames(tmp_path):
     plant, states, forces, live = recorded_run()
@@ -58,6 +59,7 @@ def test_rerender_from_recorded_states_equals_the_original_frames(tmp_path):
     assert states.shape[1] == plant.render_state().size
 
 
+@pytest.mark.slow  # two GL contexts
 def test_anti_aliasing_smooths_only_edges_and_leaves_the_model_as_it_was():
     plant = physics.MujocoPlant(physics.build(SPEC))
     given = plant.model.vis.quality.offsamples

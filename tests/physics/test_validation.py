@@ -67,6 +67,7 @@ def test_a_tolerance_nothing_meets_is_named_in_the_count_line(monkeypatch, capsy
     assert capsys.readouterr().out.splitlines()[-1] == f"0 of {rows} within tolerance; off: bending_moment"
 
 
+@pytest.mark.slow  # fast: test_a_tolerance_nothing_meets_is_named_in_the_count_line (the same rows, the same exit)
 def test_a_wrong_second_moment_in_the_theory_exits_1(monkeypatch, tmp_path):
     out = tmp_path / "bent.json"
     monkeypatch.setattr(validation, "second_moment", lambda r: math.pi * r**4 / 2)  # 2 I

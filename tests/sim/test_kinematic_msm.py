@@ -168,6 +168,7 @@ def test_the_render_states_carry_the_moving_obstacle_at_each_recorded_time():
     np.testing.assert_array_equal(states[:, -4:], np.tile([1.0, 0.0, 0.0, 0.0], (len(data["t"]), 1)))
 
 
+@pytest.mark.slow  # two videos; fast: test_the_display_model_holds_the_worlds_obstacles_the_moving_one_last
 def test_the_video_draws_the_obstacles_where_the_world_puts_them(tmp_path):
     from deformbench.physics import render
 

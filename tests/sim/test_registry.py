@@ -148,6 +148,7 @@ def test_a_registered_simulator_makes_an_environment_that_observes_its_readouts(
 
 
 # ------------------------------------------------------------------- imports
+@pytest.mark.slow  # a fresh interpreter; fast: tests/test_layers.py (no core or kinematic module imports the physics)
 def test_a_kinematic_run_never_imports_mujoco():
     code = ("import sys, deformbench\n"
             "assert 'deformbench.config' not in sys.modules\n"

@@ -200,6 +200,7 @@ def render_tiny(_) -> tuple:
         return r.render().shape
 
 
+@pytest.mark.slow  # worker processes (every test that starts them is in the slow step)
 @FORKSERVER
 def test_workers_start_clean_with_the_run_modules_imported():
     with backends.LocalBackend(2) as backend:
@@ -209,7 +210,6 @@ def test_workers_start_clean_with_the_run_modules_imported():
         assert ignores_sigint and preloaded == list(backends.PRELOAD)
 
 
-# fast: test_workers_start_clean_with_the_run_modules_imported (fresh workers, no state of the caller's)
 @pytest.mark.slow
 def test_workers_render_after_the_caller_rendered():
     from deformbench.physics import render

@@ -58,6 +58,7 @@ class Faulty(backends.LocalBackend):
         return super().map(faulty_point, tasks)
 
 
+@pytest.mark.slow  # worker processes; fast: tests/sweep/test_pool_hostile.py::test_sys_exit_inside_a_run_is_an_error_result_of_that_point
 @FORKSERVER
 def test_a_killed_worker_fails_only_its_own_point(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0,1,3,4,5")])
@@ -73,6 +74,7 @@ def test_a_killed_worker_fails_only_its_own_point(tmp_path):
     assert report.counts == {"completed": 4, "error": 1} and report.exit_code == 1
 
 
+@pytest.mark.slow  # worker processes
 @FORKSERVER
 def test_a_runs_traceback_in_a_worker_reaches_error_txt(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis(f"seed=0,{RAISING_SEED}")])
@@ -143,7 +145,8 @@ def free_port() -> int:
 @pytest.mark.parametrize("args, message", [
     (["--scheduler", "not a url"], "'not a url' is not a Dask scheduler address: give tcp://HOST:PORT"),
     (["--backend", "dask", "--address", "tcp://host:port"], "'tcp://host:port' is not a Dask scheduler address"),
-    (["--scheduler", "UNREACHABLE"], "cannot reach the Dask scheduler at tcp://127.0.0.1:"),
+    pytest.param(["--scheduler", "UNREACHABLE"], "cannot reach the Dask scheduler at tcp://127.0.0.1:",
+                 marks=pytest.mark.slow),  # Dask's client and its connect timeout
 ])
 def test_a_bad_or_unreachable_scheduler_writes_nothing(tmp_path, capsys, monkeypatch, args, message):
     monkeypatch.setattr(backends, "CONNECT_TIMEOUT", 0.5)

@@ -56,7 +56,6 @@ def raising_point(task: engine.Task) -> engine.Result:
     return engine.run_point(task)
 
 
-# fast: tests/sweep/test_faults.py::test_a_killed_worker_fails_only_its_own_point (a worker that dies)
 @pytest.mark.slow
 def test_a_worker_that_exits_with_status_3_fails_only_its_own_point(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0,1,2")])
@@ -71,6 +70,7 @@ def test_a_worker_that_exits_with_status_3_fails_only_its_own_point(tmp_path):
     assert report.counts == {"completed": 2, "error": 1} and report.exit_code == 1
 
 
+@pytest.mark.slow  # worker processes
 @FORKSERVER
 def test_a_task_raising_in_a_worker_is_an_error_row_with_the_workers_traceback(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0,1")])
@@ -93,6 +93,7 @@ def exiting_task(x: int) -> int:
     return 10 * x
 
 
+@pytest.mark.slow  # worker processes; fast: test_sys_exit_inside_a_run_is_an_error_result_of_that_point
 @FORKSERVER
 def test_a_task_calling_sys_exit_in_a_worker_fails_that_task_and_not_the_caller():
     with backends.LocalBackend(2) as backend:
@@ -119,6 +120,7 @@ def meet(folder: str) -> int:
     return os.getpid() if len(os.listdir(folder)) >= 2 else -1
 
 
+@pytest.mark.slow  # worker processes
 @FORKSERVER
 def test_two_workers_run_two_tasks_at_once_in_two_processes_besides_the_caller(tmp_path):
     with backends.LocalBackend(2) as backend:
