@@ -114,7 +114,8 @@ def test_non_empty_folder_is_left_untouched(tmp_path, capsys):
     assert os.listdir(out) == ["keep.txt"]
 
 
-@pytest.mark.slow  # builds every shipped experiment; fast: tests/config/test_config.py::test_every_shipped_experiment_validates
+# builds every shipped experiment; fast: tests/config/test_config.py::test_every_shipped_experiment_validates
+@pytest.mark.slow
 def test_validate_reports_each_file(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("duration: 1\ndt: 0.1\nteam: {shape: {polygon: {sides: 4}}, initial: {ranodm: {spread: 1}}}\n")

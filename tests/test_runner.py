@@ -239,7 +239,8 @@ def test_diverged_run_keeps_its_data(tmp_path):
 
 
 # SIGTERM's 143 in the slow step: the same gate, another exit status
-@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), pytest.param(signal.SIGTERM, 143, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130),
+                                          pytest.param(signal.SIGTERM, 143, marks=pytest.mark.slow)])
 def test_signal_before_the_first_step_still_writes_a_valid_folder(tmp_path, signum, code):
     stop = signals.Stop()
     stop.handler(signum, None)

@@ -29,7 +29,8 @@ def recorded_run(frames=8, every=10):
     return plant, np.array(states), np.array(forces), np.array(live)
 
 
-@pytest.mark.slow  # a video; fast: tests/physics/test_warnings_render.py::test_render_of_a_3d_run_folder_writes_a_non_empty_video
+# a video; fast: tests/physics/test_warnings_render.py::test_render_of_a_3d_run_folder_writes_a_non_empty_video
+@pytest.mark.slow
 def test_video_frames_are_not_blank_and_read_back(tmp_path):
     _, _, _, live = recorded_run()
     assert live.shape == (8, 120, 160, 3) and live.dtype == np.uint8

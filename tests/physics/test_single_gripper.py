@@ -43,7 +43,8 @@ def test_a_yaml_single_gripper_rod_sags_as_the_check_physics_cantilever_row(tmp_
     assert result.summary["robots"] == 1 and result.summary["gamma_final"] == 0.0
 
 
-@pytest.mark.slow  # the whole command with its figure; fast: test_a_yaml_single_gripper_rod_sags_as_the_check_physics_cantilever_row
+# the whole command with its figure; fast: test_a_yaml_single_gripper_rod_sags_as_the_check_physics_cantilever_row
+@pytest.mark.slow
 def test_the_shipped_cantilever_rod_runs_from_the_cli_with_its_summary_and_figure(tmp_path):
     out = tmp_path / "run"
     with warnings.catch_warnings():

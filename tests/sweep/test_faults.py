@@ -58,7 +58,8 @@ class Faulty(backends.LocalBackend):
         return super().map(faulty_point, tasks)
 
 
-@pytest.mark.slow  # worker processes; fast: tests/sweep/test_pool_hostile.py::test_sys_exit_inside_a_run_is_an_error_result_of_that_point
+# worker processes; fast: tests/sweep/test_pool_hostile.py::test_sys_exit_inside_a_run_is_an_error_result_of_that_point
+@pytest.mark.slow
 @FORKSERVER
 def test_a_killed_worker_fails_only_its_own_point(tmp_path):
     plan = engine.plan(write(tmp_path, TINY), [grid.parse_axis("seed=0,1,3,4,5")])
