@@ -118,7 +118,7 @@ def _run(args) -> int:
             outcome = runner.run(cfg, folder, force=args.force, progress=not args.quiet and sys.stderr.isatty(),
                                  figure=not args.no_figure, stop=stop)
         except (config.ConfigError, PhysicsError) as exc:  # building the scene or the initial draw
-            raise config.ConfigError(f"{path}: {exc}") from None
+            raise config.ConfigError.of(path, exc) from None
     s = outcome.summary
     if args.quiet:
         print(folder)
@@ -194,7 +194,7 @@ def _buildable(name: str, overrides: list[str], seed: int | None) -> config.Conf
     try:
         environment(cfg, reward=False).reset()
     except Error as exc:
-        raise config.ConfigError(f"{path}: {exc}") from None
+        raise config.ConfigError.of(path, exc) from None
     return cfg
 
 

@@ -157,8 +157,9 @@ def _check_arm(path: str | Path, name: str, sets: Sequence[str | config.Override
     try:
         config.load(path, sets)
     except ConfigError as exc:
-        text = str(exc).removeprefix(f"{path}: ")
-        raise ConfigError(f"{path}: compare.arms.{name}: {text}") from None
+        text = exc.detail if exc.source == str(path) else str(exc)
+        raise ConfigError(f"{path}: compare.arms.{name}: {text}", source=str(path), at=exc.at, reason=exc.reason,
+                          detail=f"compare.arms.{name}: {text}") from None
 
 
 def _check_size(names: Sequence[str], seeds: Sequence[int], what: str = "laws") -> None:

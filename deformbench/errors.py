@@ -31,7 +31,33 @@ class Error(Exception):
 
 
 class ConfigError(Error, ValueError):
-    """An experiment (file, override, argument) that cannot be used; the message says where and why."""
+    """An experiment (file, override, argument) that cannot be used; the message says where and why.
+
+    Where the problem is one value's, the error also carries its location as data, so a caller
+    (an editor, a sweep's planner, a test) need not parse the message:
+
+    Attributes:
+        source: the file (or option, e.g. "--laws") the message names first; "" if none.
+        at: the key path of the value at fault, section first, list indices as ints, e.g.
+            ("phases", 1, "size"); () when the problem is not one value's (an unreadable file).
+            For several problems, the first one's (the one the message describes in full).
+        reason: what is wrong and how to fix it: the message after "source: key.path: ".
+        detail: the message after "source: " (the key path and the reason).
+    """
+
+    def __init__(self, message: str, *, source: str = "", at: tuple[str | int, ...] = (), reason: str | None = None,
+                 detail: str | None = None):
+        super().__init__(message)
+        self.source, self.at = source, tuple(at)
+        self.reason = message if reason is None else reason
+        self.detail = self.reason if detail is None else detail
+
+    @classmethod
+    def of(cls, source, exc: Exception) -> ConfigError:
+        """``exc`` (raised while using the experiment ``source``) as a ConfigError of ``source``:
+        "source: exc", keeping the key path of a ConfigError or SpecError."""
+        return cls(f"{source}: {exc}", source=str(source), at=getattr(exc, "at", ()),
+                   reason=getattr(exc, "reason", str(exc)), detail=str(exc))
 
 
 class SpecError(Error, ValueError):

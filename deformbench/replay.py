@@ -40,6 +40,7 @@ import numpy as np
 
 from deformbench import config, figures, recordings, rundir, runner
 from deformbench.config import ConfigError
+from deformbench.config.errors import located
 from deformbench.config.loader import parse_overrides
 from deformbench.config.overrides import apply
 from deformbench.errors import RecordingError, Status
@@ -159,8 +160,8 @@ def object_section(path: str | Path) -> dict:
         raise ConfigError(f"{path}: --object takes a YAML file with an object: section (a mapping of its keys)")
     for key in SET_BY_REPLAY:
         if key in obj and not (key == "kind" and obj[key] == "cable"):
-            raise ConfigError(f"{path}: object.{key}: the replay sets it from the recording (a cable of its length "
-                              "starting on its frame 0): remove it")
+            raise located(str(path), ("object", key), "the replay sets it from the recording (a cable of its length "
+                          "starting on its frame 0): remove it")
     return obj
 
 

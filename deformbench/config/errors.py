@@ -11,7 +11,7 @@ from pydantic import ValidationError
 from deformbench.errors import ConfigError
 from deformbench.registry import did_you_mean
 
-__all__ = ["SHOWN", "ConfigError", "format_path", "from_validation", "show"]
+__all__ = ["SHOWN", "ConfigError", "format_path", "from_validation", "located", "show"]
 
 _OPS = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
 _CTX_KEY = {"greater_than": "gt", "greater_than_equal": "ge", "less_than": "lt", "less_than_equal": "le"}
@@ -155,8 +155,14 @@ def from_validation(exc: ValidationError, source: str, origins: dict[tuple, str]
     matches = [at for at in (origins or {}) if loc[: len(at)] == at]
     if matches:
         message += f" (set by {origins[max(matches, key=len)]})"
-    text = f"{source}: {format_path(loc)}: {message}" if loc else f"{source}: {message}"
     others = list(dict.fromkeys(format_path(p) or "(top level)" for p, _ in problems[1:]))
     if others:
-        text += f" [and {len(others)} more: {', '.join(others)}]"
-    return ConfigError(text)
+        message += f" [and {len(others)} more: {', '.join(others)}]"
+    return located(source, loc, message)
+
+
+def located(source: str, at: tuple[str | int, ...], reason: str) -> ConfigError:
+    """The ConfigError "source: key.path: reason" of the value at key path ``at`` of ``source``
+    (the file or option), carrying both as data (:class:`~deformbench.errors.ConfigError`)."""
+    detail = f"{format_path(at)}: {reason}" if at else reason
+    return ConfigError(f"{source}: {detail}", source=source, at=at, reason=reason, detail=detail)

@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 from pydantic import ValidationError
 
-from deformbench.config.errors import ConfigError, from_validation, show
+from deformbench.config.errors import ConfigError, from_validation, located, show
 from deformbench.config.models import SHORTENED_BY, SIMULATORS, Config
 from deformbench.config.overrides import Override, apply
 from deformbench.config.overrides import parse as parse_override
@@ -34,19 +34,19 @@ def read(path: str | Path) -> dict:
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
-        raise ConfigError(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
+        raise located(str(path), (), f"not a text file (byte {exc.start} is not UTF-8)") from None
     except OSError as exc:
-        raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from None
+        raise located(str(path), (), f"cannot be read ({exc.strerror})") from None
     try:
         raw = copy.deepcopy(_parse(text))
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: {describe(exc)}") from None
+        raise located(str(path), (), describe(exc)) from None
     if raw is None:
-        raise ConfigError(f"{path}: the file is empty: an experiment needs at least duration, dt "
-                          "and team (deformbench schema lists every key)")
+        raise located(str(path), (), "the file is empty: an experiment needs at least duration, dt "
+                      "and team (deformbench schema lists every key)")
     if not isinstance(raw, dict):
-        raise ConfigError(f"{path}: the file must hold a mapping of keys (duration: ..., team: ...), "
-                          f"got {type(raw).__name__} {show(raw)}")
+        raise located(str(path), (), "the file must hold a mapping of keys (duration: ..., team: ...), "
+                      f"got {type(raw).__name__} {show(raw)}")
     return raw
 
 
@@ -65,15 +65,15 @@ def _check_file(path: Path) -> None:
         info = path.stat()
     except OSError as exc:
         problem = "no such file" if isinstance(exc, FileNotFoundError) else f"cannot be read ({exc.strerror})"
-        raise ConfigError(f"{path}: {problem}") from None
+        raise located(str(path), (), problem) from None
     if stat.S_ISDIR(info.st_mode):
-        raise ConfigError(f"{path}: is a folder, not an experiment file")
+        raise located(str(path), (), "is a folder, not an experiment file")
     if not stat.S_ISREG(info.st_mode):
-        raise ConfigError(f"{path}: not a regular file (a device, pipe or socket): give an experiment "
-                          "YAML file")
+        raise located(str(path), (), "not a regular file (a device, pipe or socket): give an experiment "
+                      "YAML file")
     if info.st_size > MAX_FILE_BYTES:
-        raise ConfigError(f"{path}: {info.st_size / 2**20:.0f} MiB is too large for an experiment file "
-                          f"(at most {MAX_FILE_BYTES // 2**20} MiB): is it the right file?")
+        raise located(str(path), (), f"{info.st_size / 2**20:.0f} MiB is too large for an experiment file "
+                      f"(at most {MAX_FILE_BYTES // 2**20} MiB): is it the right file?")
 
 
 def scale_times(raw: dict, factor: float) -> dict:
@@ -128,7 +128,7 @@ def validate(raw: dict, source: str = "<config>", overrides: Iterable[Override] 
     if not isinstance(simulator, str) or simulator not in SIMULATORS:
         known = ", ".join(SIMULATORS)
         hint = did_you_mean(simulator, SIMULATORS) if isinstance(simulator, str) else ""
-        raise ConfigError(f"{source}: simulator: unknown simulator {show(simulator)}{hint}; allowed: {known}")
+        raise located(source, ("simulator",), f"unknown simulator {show(simulator)}{hint}; allowed: {known}")
     duration = [o for o in overrides if o.path == ("duration",)]
     context = {SHORTENED_BY: str(duration[-1])} if duration else None
     try:

@@ -85,8 +85,7 @@ def apply(raw: dict, overrides: list[Override], source: str = "the config") -> d
             last = depth == len(o.path) - 1
             if isinstance(part, str):
                 if not isinstance(node, dict):
-                    raise ConfigError(f"{o}: {where} is {_kind(node)}, not a mapping, "
-                                      f"so it has no key {part!r}")
+                    raise _refused(o, depth, f"{where} is {_kind(node)}, not a mapping, so it has no key {part!r}")
                 if last:
                     node[part] = o.value
                 else:
@@ -95,17 +94,20 @@ def apply(raw: dict, overrides: list[Override], source: str = "the config") -> d
                     node = node[part]
             else:
                 if not isinstance(node, list):
-                    raise ConfigError(f"{o}: {where} is {_kind(node)}, not a list, "
-                                      f"so it has no item [{part}]")
+                    raise _refused(o, depth, f"{where} is {_kind(node)}, not a list, so it has no item [{part}]")
                 if part >= len(node):
                     have = f"items 0..{len(node) - 1}" if node else "no items"
-                    raise ConfigError(f"{o}: {where}[{part}] does not exist in {source}: "
-                                      f"{where} has {have}")
+                    raise _refused(o, depth, f"{where}[{part}] does not exist in {source}: {where} has {have}")
                 if last:
                     node[part] = o.value
                 else:
                     node = node[part]
     return raw
+
+
+def _refused(o: Override, depth: int, reason: str) -> ConfigError:
+    """The ConfigError "OVERRIDE: reason" of the override ``o``, at its key path's first ``depth`` + 1 parts."""
+    return ConfigError(f"{o}: {reason}", source=str(o), at=o.path[:depth + 1], reason=reason, detail=reason)
 
 
 def _kind(value) -> str:
