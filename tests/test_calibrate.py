@@ -51,6 +51,7 @@ def test_calibration_recovers_young_within_10_and_damping_within_20_percent(tmp_
     assert len(fit.history) == 40
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_history_has_one_row_per_evaluation_with_parameters_objective_and_time(calibrated):
     out, _ = calibrated
     rows = history(out)
@@ -60,6 +61,7 @@ def test_history_has_one_row_per_evaluation_with_parameters_objective_and_time(c
     assert all(float(r["seconds"]) > 0 for r in rows)
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_object_yaml_holds_the_best_evaluation_and_the_fixed_keys(calibrated):
     out, _ = calibrated
     best = min(history(out), key=lambda r: float(r["error_mean_mm"]))
@@ -67,6 +69,7 @@ def test_object_yaml_holds_the_best_evaluation_and_the_fixed_keys(calibrated):
     assert section == {"young": float(best["young"]), "damping": float(best["damping"]), "vertices": V}
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_eval_replay_of_the_train_recording_scores_the_best_objective(calibrated):
     """The eval folder replays the train recording with object.yaml: the same error as the best
     evaluation (the same replay), to round-off."""
@@ -89,6 +92,7 @@ def test_object_yaml_replays_with_replay_object(calibrated, tmp_path):
     assert json.loads((again / "synthetic" / "summary.json").read_text())["error_mean_mm"] == first["error_mean_mm"]
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_object_yaml_header_set_lines_are_accepted_by_run(calibrated):
     """The header's --set expressions give a run's cable the fitted young and damping."""
     out, _ = calibrated
@@ -102,11 +106,13 @@ def test_object_yaml_header_set_lines_are_accepted_by_run(calibrated):
     assert (cfg.object.young, cfg.object.damping) == (section["young"], section["damping"])
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_objective_figure_is_a_png(calibrated):
     out, _ = calibrated
     assert (out / calibrate.FIGURE).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_the_time_estimate_is_printed_before_the_search(tmp_path, capsys, calibrated):
     _, rec = calibrated
     assert cli.main(["calibrate", rec.source, "--params", "drag", "--out", str(tmp_path / "fit"), "--budget", "1",
@@ -127,12 +133,14 @@ def test_a_parameter_named_twice_is_one_line(tmp_path, capsys):
             fragments=("--params: give each parameter once",))
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_existing_folder_needs_force(calibrated, capsys):
     out, rec = calibrated
     refused(capsys, "calibrate", rec.source, "--params", "young", "--out", out,
             fragments=(f"{out} exists and is not empty: pass --force",))
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_eval_recording_held_elsewhere_is_refused_before_calibrating(calibrated, tmp_path, capsys):
     _, rec = calibrated
     held = tmp_path / "held.npz"
@@ -143,6 +151,7 @@ def test_eval_recording_held_elsewhere_is_refused_before_calibrating(calibrated,
     assert not (tmp_path / "fit").exists()
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_subsample_takes_every_kth_recording_cut_to_its_first_frames(calibrated):
     _, rec = calibrated
     other = calibrate.recordings.Recording(t=rec.t, markers=rec.markers + 0.01, held=rec.held, rate=rec.rate,
@@ -160,6 +169,7 @@ def test_parameter_scale_round_trips_and_spans_its_bounds(name):
     assert p.from_unit(p.to_unit(p.start)) == pytest.approx(p.start, rel=1e-12)
 
 
+@pytest.mark.slow  # the module's calibration: a whole calibrate command
 def test_skip_unreplayable_fits_on_the_train_recordings_that_replay(calibrated, tmp_path, capsys):
     """--skip-unreplayable: a train recording held elsewhere than its ends is one stderr line and
     the fit's one evaluation is the same recording's alone (its objective as the calibration's first)."""

@@ -31,6 +31,7 @@ def _compare_tiny(tmp_path) -> Path:
     return out
 
 
+@pytest.mark.slow  # a whole comparison; fast: test_with_adds_a_column_per_law_and_variant
 def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys, monkeypatch):
     """The table, results and runs of a whole comparison, and its two figures as built (their
     rasterising, most of this test's time, is test_compare_writes_both_figures_as_png's)."""
@@ -72,7 +73,6 @@ def test_compare_end_to_end_on_a_tiny_case(tmp_path, capsys, monkeypatch):
     assert all(float(r["alpha_change"]) < 0.05 for r in deformation)
 
 
-# fast: test_compare_end_to_end_on_a_tiny_case (both figures built, their artists checked)
 @pytest.mark.slow
 def test_compare_writes_both_figures_as_png(tmp_path):
     out = _compare_tiny(tmp_path)
@@ -189,7 +189,7 @@ TINY_3D = ("duration: 1.0\ndt: 0.01\nrecord: {every: 0.05}\nnoise: {actuation_st
 
 
 def test_compare_on_a_3d_team(tmp_path, monkeypatch):
-    # compare.png, most of this test's time, is checked by test_compare_end_to_end_on_a_tiny_case
+    # compare.png, most of this test's time, is checked by test_compare_writes_both_figures_as_png (slow)
     monkeypatch.setattr(compare, "figure", lambda report: b"")
     out = tmp_path / "cmp3"
     names = ["deformation", "coordinate_free", "affine"]

@@ -30,6 +30,7 @@ def test_the_virtual_agents_scene_is_inside_every_barrier_and_the_filter_acts():
     assert clip_norm(out, barrier.ALPHA)[1] is False
 
 
+@pytest.mark.slow  # bench rows measured; fast: tests/control/test_barrier.py (the program the rows time)
 def test_the_section_has_the_target_row_and_a_ratio_row_per_size(monkeypatch):
     monkeypatch.setattr(barrier, "CASES", (4, 5))
     rows = bench._barriers(Effort(repeat=1, quick=True), "7 x")

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from deformbench import catalog, config, compare
+from deformbench import catalog, compare, config
 from deformbench.config import loader
 from deformbench.config.errors import format_path
 from deformbench.errors import ConfigError, SpecError

@@ -81,14 +81,14 @@ def test_a_limit_never_reached_changes_nothing(factor):
     assert np.all(b["feedback_scale"] == 1.0)
 
 
-#: Each case runs two physics runs of 0.3 x the experiment: the fast suite keeps the rod under the deformation law,
-#: the slow step runs the others (fast: their mechanism is the [compare_rod-deformation-0.5] case).
+#: Each case runs two physics runs of 0.3 x the experiment: the slow step (fast: the feedback's
+#: mechanism, test_a_limit_never_reached_changes_nothing and test_the_law_runs_in_the_scaled_world).
 SLOW = pytest.mark.slow
 
 
 @pytest.mark.parametrize("name, law, limit", [
     pytest.param("compare_ring", "deformation", 1.0, marks=SLOW),
-    ("compare_rod", "deformation", 0.5),
+    pytest.param("compare_rod", "deformation", 0.5, marks=SLOW),
     pytest.param("compare_rod", "anchored", 0.5, marks=SLOW),
     # a stretch in one direction: the grippers' own yielding (eq. 3)
     pytest.param("compare_rod", "affine", 0.5, marks=SLOW),

@@ -42,9 +42,9 @@ def check_bounds(data, low=None, high=None):
         assert d.max() <= high * (1 + 1e-12)
 
 
-# fast: the deformation and distance laws (the filter does not know the law: the others' nominal
-# commands differ, not what the filter does with them); the slow step runs all six
-@pytest.mark.parametrize("law", [law if law in ("deformation", "distance") else
+# fast: the deformation law (the filter does not know the law: the others' nominal commands
+# differ, not what the filter does with them); the slow step runs all six
+@pytest.mark.parametrize("law", [law if law == "deformation" else
                                  pytest.param(law, marks=pytest.mark.slow) for law in LAWS])
 def test_no_law_brings_two_robots_closer_than_the_minimum(tmp_path, law):
     """Six robots from random starts outside each other's 0.35 m, a desired hexagon much smaller
@@ -108,7 +108,8 @@ def test_bounds_that_cannot_hold_are_reported_not_ignored(tmp_path):
     command restores the bound within a period, so the filter allows the least violation (slack
     > 0, the samples counted in summary.json), keeps the speed limit, and the robots separate."""
     q0 = np.array([[0.0, 0.0], [0.1, 0.0], [2.0, 0.0], [2.0, 2.0]])
-    text = experiment(q0, "displacement", "{min_distance: 0.5, max_speed: 0.05}", "{polygon: {sides: 4, radius: 1.5}}")
+    text = experiment(q0, "displacement", "{min_distance: 0.5, max_speed: 0.05}", "{polygon: {sides: 4, radius: 1.5}}",
+                      duration=1.0)
     result = run(tmp_path, text)
     data = result.data
     assert data["safety_slack"][0] > 0 and result.summary["safety_infeasible"] > 0

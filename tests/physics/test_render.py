@@ -29,8 +29,7 @@ def recorded_run(frames=8, every=10):
     return plant, np.array(states), np.array(forces), np.array(live)
 
 
-# a video; fast: tests/physics/test_warnings_render.py::test_render_of_a_3d_run_folder_writes_a_non_empty_video
-@pytest.mark.slow
+@pytest.mark.slow  # a video; fast: tests/physics/test_render3d.py's frames
 def test_video_frames_are_not_blank_and_read_back(tmp_path):
     _, _, _, live = recorded_run()
     assert live.shape == (8, 120, 160, 3) and live.dtype == np.uint8
@@ -44,9 +43,7 @@ def test_video_frames_are_not_blank_and_read_back(tmp_path):
     assert np.abs(back.astype(int) - live).mean() < 6  # lossy H.264, same picture
 
 
-# fast: tests/physics/test_warnings_render.py::test_render_of_a_3d_run_folder_writes_a_non_empty_video
-# (a video rerendered from recorded states)
-@pytest.mark.slow
+@pytest.mark.slow  # a video rerendered from recorded states
 def test_rerender_from_recorded_states_equals_the_original_frames(tmp_path):
     plant, states, forces, live = recorded_run()
     model = physics.build(SPEC).compile()  # a fresh model, as `deformbench render` would build

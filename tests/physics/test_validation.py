@@ -50,7 +50,7 @@ def test_the_command_and_the_api_pass_every_case_with_the_same_numbers(tmp_path,
     expect_all_within(api)
 
 
-@pytest.mark.slow  # fast: test_a_tolerance_nothing_meets_is_named_in_the_count_line (bending_moment, cheaper)
+@pytest.mark.slow  # check-physics rows, as the tests below
 def test_a_tolerance_nothing_meets_exits_1(monkeypatch, capsys):
     assert cli.main(["check-physics", "--case", "balance"]) == 0
     strict = dataclasses.replace(validation.CASES["balance"], tolerance=1e-15)
@@ -59,6 +59,7 @@ def test_a_tolerance_nothing_meets_exits_1(monkeypatch, capsys):
     assert capsys.readouterr().out.splitlines()[-1].endswith("within tolerance; off: balance")
 
 
+@pytest.mark.slow  # check-physics rows; fast: test_bad_input_is_one_line_and_exits_2
 def test_a_tolerance_nothing_meets_is_named_in_the_count_line(monkeypatch, capsys):
     strict = dataclasses.replace(validation.CASES["bending_moment"], tolerance=1e-15)
     monkeypatch.setitem(validation.CASES, "bending_moment", strict)
@@ -67,7 +68,7 @@ def test_a_tolerance_nothing_meets_is_named_in_the_count_line(monkeypatch, capsy
     assert capsys.readouterr().out.splitlines()[-1] == f"0 of {rows} within tolerance; off: bending_moment"
 
 
-@pytest.mark.slow  # fast: test_a_tolerance_nothing_meets_is_named_in_the_count_line (the same rows, the same exit)
+@pytest.mark.slow  # check-physics rows
 def test_a_wrong_second_moment_in_the_theory_exits_1(monkeypatch, tmp_path):
     out = tmp_path / "bent.json"
     monkeypatch.setattr(validation, "second_moment", lambda r: math.pi * r**4 / 2)  # 2 I

@@ -181,6 +181,7 @@ def test_a_tally_included_twice_or_from_inside_counts_its_warnings_once(bad_ctrl
     assert outer.summary() == inner.summary()
 
 
+@pytest.mark.slow  # check-physics rows; fast: test_a_clean_run_counts_zero_warnings_and_no_first_message
 def test_the_shipped_bending_arcs_no_longer_warn():
     rows = validation.run(["bending_moment"])
     assert [(r.label, r.mujoco_warnings, r.mujoco_messages, r.ok) for r in rows] == [
@@ -214,7 +215,9 @@ def rendered(tmp_path, capsys, folder) -> np.ndarray:
 
 @needs_gl
 # fast: [cable_arc-11] (a 3D run folder rendered to video, the same path for the cloth)
-@pytest.mark.parametrize("name, vertices", [("cable_arc", 11), pytest.param("cloth_lift", 5, marks=pytest.mark.slow)])
+# a whole render command writing its video (fast: tests/physics/test_render3d.py's frames of the same scenes)
+@pytest.mark.slow
+@pytest.mark.parametrize("name, vertices", [("cable_arc", 11), ("cloth_lift", 5)])
 def test_render_of_a_3d_run_folder_writes_a_non_empty_video(tmp_path, capsys, name, vertices):
     cfg = shortened(name, 0.02, ["render.enabled=false", f"object.vertices={vertices}",
                                  "render.width=160", "render.height=120", "render.forces=true"])
