@@ -7,11 +7,14 @@ export MUJOCO_GL ?= egl
 .PHONY: demo test test-slow lint docs docs-check docs-physics docs-bench clean
 
 # Naming mujoco with --upgrade installs the newest MuJoCo the pin allows, also in a venv that
-# has an older one (pip keeps a dependency that still satisfies a widened pin).
+# has an older one (pip keeps a dependency that still satisfies a widened pin). compileall does
+# for the editable package what pip does for every other one it installs: the bytecode, written
+# once here, not in each test worker and subprocess (CI's PYTHONDONTWRITEBYTECODE, see below).
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet --upgrade -e '.[dev]' mujoco
+	$(PY) -m compileall -q -j 0 deformbench
 	touch $@
 
 # The paper's Fig. 2 rod in physics into a stable folder; the run prints where its video, figure
