@@ -59,7 +59,9 @@ theta_i = theta0_i + (its yaw), theta0_i the rest angle of its tangent edge.
 
 from __future__ import annotations
 
+import functools
 import math
+import pickle
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -141,7 +143,9 @@ class Scene:
 
     Attributes:
         spec: the :class:`SceneSpec` it was built from.
-        mjcf: the dm_control.mjcf RootElement (edit freely before :meth:`compile`).
+        mjcf: the dm_control.mjcf RootElement (edit freely before :meth:`compile`), made on
+            first access: a scene whose tree nobody asked for compiles from the XML of its
+            spec, made once per spec in a process (:func:`_xml`; the same bytes the tree writes).
         grasp: (N,) the vertex each gripper holds, in chain order.
         edges: (N, 2) the tangent edge (from, to) of each gripper (the clamped one; under a pin
             the edge that sets the gripper's rest angle only).
@@ -153,7 +157,6 @@ class Scene:
     """
 
     spec: SceneSpec
-    mjcf: mjcf.RootElement
     grasp: tuple[int, ...]
     edges: np.ndarray
     clamped: np.ndarray
@@ -170,11 +173,18 @@ class Scene:
         do not unpickle): edits made to ``mjcf`` after :func:`build` are not kept."""
         return build, (self.spec,)
 
+    @functools.cached_property
+    def mjcf(self) -> mjcf.RootElement:
+        return _tree(self)
+
     def compile(self) -> mujoco.MjModel:
         """Compile the MJCF with MuJoCo into a plain MjModel (a ring with a straight rest
-        shape: see :func:`_straight_rest_ring`)."""
+        shape: see :func:`_straight_rest_ring`): the tree's, edits included, once it was handed
+        out, and otherwise the spec's XML."""
+        tree = self.__dict__.get("mjcf")  # cached_property's slot: set once the tree was handed out
         try:
-            m = mujoco.MjModel.from_xml_string(self.mjcf.to_xml_string(), self.mjcf.get_assets())
+            xml, assets = (tree.to_xml_string(), tree.get_assets()) if tree is not None else _xml(self.spec)
+            m = mujoco.MjModel.from_xml_string(xml, assets)
         except (ValueError, mujoco.FatalError) as exc:  # what validation could not foresee
             raise PhysicsError(_compile_error(self.spec.object.kind, str(exc))) from None
         if self.spec.object.kind == "ring":
@@ -234,18 +244,45 @@ def _vertex_drag(m: mujoco.MjModel, drag: float, vertices: int) -> None:
 
 
 def build(spec: SceneSpec) -> Scene:
-    """Build the MJCF scene for ``spec``. Raises ValueError for an inconsistent grasp."""
-    obj = spec.object
+    """Build the scene for ``spec`` (its MJCF tree on first use of :attr:`Scene.mjcf`). Raises
+    ValueError for an inconsistent grasp."""
     grasp_v, edges, held = topology.held(spec)
-    pinned = spec.grippers.pinned
-    rest = topology.rest_vertices(obj)
-    start = obj.start_vertices()
+    rest = topology.rest_vertices(spec.object)
+    start = spec.object.start_vertices()
     start = rest if start is None else start
     d = rest[edges[:, 1]] - rest[edges[:, 0]]
     theta0 = np.arctan2(d[:, 1], d[:, 0])
     for a in (edges, held, rest, start, theta0):
         a.flags.writeable = False
+    return Scene(spec=spec, grasp=tuple(grasp_v), edges=edges, clamped=held, rest=rest, start=start, theta0=theta0)
 
+
+@functools.lru_cache(maxsize=16)
+def _xml_of(key: bytes) -> tuple[str, dict]:
+    """(XML, assets) of the scene of the pickled spec ``key`` (see :func:`_xml`)."""
+    tree = _tree(build(pickle.loads(key)))
+    return tree.to_xml_string(), tree.get_assets()
+
+
+def _xml(spec: SceneSpec) -> tuple[str, dict]:
+    """(XML, assets) of the MJCF tree of ``spec``, made once per spec in a process: a spec's
+    pickle holds every value the tree is built from, so equal bytes are the same scene (a
+    sweep's seeds, a vectorised environment's copies and a comparison's laws share one). A
+    spec that does not pickle (a user's object in it) has its tree built each time."""
+    try:
+        key = pickle.dumps(spec)
+    except (pickle.PicklingError, TypeError, AttributeError):
+        tree = _tree(build(spec))
+        return tree.to_xml_string(), tree.get_assets()
+    return _xml_of(key)
+
+
+def _tree(scene: Scene) -> mjcf.RootElement:
+    """The MJCF tree of ``scene`` (the module's docstring)."""
+    spec = scene.spec
+    obj = spec.object
+    grasp_v, edges, held, rest, theta0 = scene.grasp, scene.edges, scene.clamped, scene.rest, scene.theta0
+    pinned = spec.grippers.pinned
     grasp_spring = spec.grasp_spring
     root = mjcf.from_path(str(ASSETS / "scene.xml"))
     _options(root, spec)
@@ -274,8 +311,7 @@ def build(spec: SceneSpec) -> Scene:
     if spec.floor is not None and obj.kind == "rod":
         for name in _twist_joints(obj.vertices):
             root.equality.add("joint", joint1=name)
-    return Scene(spec=spec, mjcf=root, grasp=tuple(grasp_v), edges=edges, clamped=held, rest=rest,
-                 start=start, theta0=theta0)
+    return root
 
 
 def _obstacles(root, spec: SceneSpec) -> None:

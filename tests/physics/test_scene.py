@@ -1,5 +1,8 @@
 """Scenes compile for every object kind and actuation mode, and start where the spec says."""
 
+import dataclasses
+import pickle
+
 import mujoco
 import numpy as np
 import pytest
@@ -84,3 +87,43 @@ def test_the_package_docstring_example_runs():
     assert namespace["force"].shape == (4, 2) and np.all(np.isfinite(namespace["force"]))
     assert namespace["worst"] < physics.STRAIN_LIMIT["rod"]
     assert set(namespace["row"]) >= {"theta", "grasp_force", "object", "render_state"}
+
+
+def model_bytes(m: mujoco.MjModel) -> bytes:
+    buf = np.zeros(mujoco.mj_sizeModel(m), dtype=np.uint8)
+    mujoco.mj_saveModel(m, None, buf)
+    return buf.tobytes()
+
+
+@pytest.mark.parametrize("kind", ["rod", "ring", "sheet"])
+def test_a_scene_compiles_from_its_specs_xml_to_the_model_its_tree_compiles_to(kind, monkeypatch):
+    """The XML of a spec is made once per spec in a process: later scenes of an equal spec
+    build no MJCF tree, and every path gives the same model, byte for byte (MJB)."""
+    spec = small(kind, "position", ghosts=True, floor=Floor() if kind == "rod" else None)
+    tree = physics.build(spec)
+    tree.mjcf.find("body", "gripper_0")  # the tree handed out: compile() writes its XML
+    from_tree = model_bytes(tree.compile())
+    physics.build(spec).compile()  # makes (or finds) the spec's XML
+    monkeypatch.setattr(names, "_tree", lambda scene: pytest.fail("an MJCF tree was built"))
+    equal = SceneSpec(**{f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)})  # another object
+    assert model_bytes(physics.build(equal).compile()) == from_tree
+
+
+def test_an_edited_tree_compiles_with_its_edits():
+    spec = small("rod")
+    physics.build(spec).compile()  # the spec's XML, cached
+    scene = physics.build(spec)
+    scene.mjcf.option.timestep = 0.0005  # edited after build, before compile
+    assert scene.compile().opt.timestep == 0.0005
+    assert physics.build(spec).compile().opt.timestep == spec.dt  # the cached XML is the spec's
+
+
+def test_a_spec_that_does_not_pickle_still_compiles(monkeypatch):
+    spec = small("ring")
+    expected = model_bytes(physics.build(spec).compile())
+
+    def refuse(*args, **kwargs):
+        raise pickle.PicklingError("a user's object")
+
+    monkeypatch.setattr(names.pickle, "dumps", refuse)
+    assert model_bytes(physics.build(spec).compile()) == expected
