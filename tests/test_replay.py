@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from deformbench import cli, config, recordings, replay, timeseries
+from deformbench.errors import ConfigError
 from deformbench.physics import render
 from deformbench.recordings import baselines
 from tests.support import arc_markers, refused, synthetic_recording, write
@@ -224,3 +225,20 @@ def test_skip_unreplayable_with_nothing_left_is_one_line(tmp_path, capsys):
     assert err[0].startswith(f"skipped: {middle}: the replay holds the rope by its two ends")
     assert err[1:] == ["deformbench: error: none of the 1 recordings can be replayed (each skipped above)"]
     assert not (tmp_path / "out").exists()
+
+
+def test_a_frame_0_that_folds_back_is_refused_saying_how_to_leave_it_out(tmp_path, capsys):
+    """A hairpin at frame 0: the cable, resampled on it at equal arc length, would start with an
+    edge shorter than its rest length; the error is at object.start and names the flag."""
+    s = np.linspace(0.0, 1.0, 13)
+    hairpin = np.stack([0.3 * np.sin(np.pi * s), np.zeros(13), 0.5 + 0.004 * np.cos(np.pi * s)], axis=1)
+    path = tmp_path / "hairpin.npz"
+    recordings.write(recordings.Recording(t=np.arange(4) / 100, markers=np.repeat(hairpin[None], 4, axis=0),
+                                          held=((0, 1), (12, 11)), rate=100.0, source="x"), path)
+    with pytest.raises(ConfigError) as info:
+        replay.plan([path], tmp_path / "out")
+    exc = info.value
+    assert (exc.source, exc.at) == (str(path), ("object", "start"))
+    assert exc.reason.startswith("edge ") and exc.reason.endswith(
+        "; this recording's frame 0 cannot start the cable: pass --skip-unreplayable to leave it out")
+    assert str(exc) == f"{path}: object.start: {exc.reason}"
