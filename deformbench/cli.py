@@ -325,11 +325,11 @@ def _bench(args) -> int:
             print(f"bench: section {i + 1} of {total}", file=sys.stderr)
 
     effort = bench.Effort(repeat=args.repeat or (2 if args.quick else 5), budget=args.budget, quick=args.quick)
-    load = machine.load()
+    load, speed = machine.load(), machine.yardstick()
     rows = bench.run(effort, progress=progress, only=args.only)
     print(bench.format_table(rows))
     if args.json:
-        Path(args.json).write_text(bench.to_json(rows, bench.meta(effort, load)))
+        Path(args.json).write_text(bench.to_json(rows, bench.meta(effort, load, speed)))
     return 0
 
 

@@ -111,12 +111,21 @@ def _bench(root: Path) -> str:
     m, v, c = meta["machine"], meta["versions"], meta["commit"]
     kind = _bench_kind(meta)
     where = (f"{m['cpu']}, {m['cores']} cores, {m['os']}, load average {m['load_start']:g} at the start and "
-             f"{m['load_end']:g} at the end")
+             f"{m['load_end']:g} at the end" + _speed(m))
     made = ", ".join(f"{k} {x}" for k, x in v.items())
     commit = "not a git checkout" if c is None else f"commit {c['sha'][:12]}" + (" (modified)" if c["dirty"] else "")
     return (f"{kind} (at least {meta['repeat']} rounds a row, budget {meta['budget']:g} s), {made}, {commit}, "
             f"on: {where} (`make docs-bench` remeasures; this table renders docs/bench.json):\n\n"
             + format_table(rows))
+
+
+def _speed(machine: dict) -> str:
+    """", yardstick A s at the start and B s at the end" of a bench JSON's machine (bench.machine.
+    yardstick), or "" for a JSON written before it was recorded."""
+    if machine.get("yardstick_start") is None:
+        return ""
+    return (f", yardstick (a fixed pure-Python loop, `bench.machine.yardstick`) {machine['yardstick_start']:g} s "
+            f"at the start and {machine['yardstick_end']:g} s at the end")
 
 
 def _bench_summary(root: Path) -> str:

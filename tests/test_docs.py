@@ -131,6 +131,11 @@ def test_the_bench_table_names_the_machine_versions_and_commit_of_its_json(tmp_p
         "(`make docs-bench` remeasures; this table renders docs/bench.json):")
     (root / "docs" / "bench.json").write_text(to_json([], meta | {"commit": None}))
     assert ", not a git checkout, on: Some CPU" in docs.BLOCKS["bench"](root)
+    timed = meta | {"machine": meta["machine"] | {"yardstick_start": 0.21, "yardstick_end": 0.3}}
+    (root / "docs" / "bench.json").write_text(to_json([], timed))
+    assert ("load average 0.25 at the start and 0.5 at the end, yardstick (a fixed pure-Python loop, "
+            "`bench.machine.yardstick`) 0.21 s at the start and 0.3 s at the end (`make docs-bench`"
+            in docs.BLOCKS["bench"](root))
 
 
 def test_a_missing_committed_json_names_the_make_target_that_writes_it(tmp_path):

@@ -261,10 +261,12 @@ def run(effort: Effort, progress=None, only=None) -> list[Row]:
     return rows
 
 
-def meta(effort: Effort, load_start: float) -> dict:
-    """What the JSON says beside the rows: the effort, the machine (its load at ``load_start``
-    and now), the versions and the git commit (None outside a git checkout)."""
+def meta(effort: Effort, load_start: float, yardstick_start: float) -> dict:
+    """What the JSON says beside the rows: the effort, the machine (its load and speed,
+    :func:`~deformbench.bench.machine.yardstick`, at the start as given and now), the versions
+    and the git commit (None outside a git checkout)."""
     from deformbench.bench import machine
 
     return {"quick": effort.quick, "repeat": effort.repeat, "budget": effort.budget,
-            "machine": machine.machine(load_start), "versions": machine.versions(), "commit": machine.commit()}
+            "machine": machine.machine(load_start, yardstick_start), "versions": machine.versions(),
+            "commit": machine.commit()}

@@ -187,6 +187,14 @@ def read(path: Path) -> tuple[dict, list[Row]]:
     return {k: v for k, v in doc.items() if k != "rows"}, rows
 
 
+def _yardstick(meta: dict) -> float | None:
+    """The machine's yardstick at the start of a bench JSON's run, None if it holds none (a JSON
+    from before it was recorded)."""
+    machine = meta.get("machine")
+    speed = machine.get("yardstick_start") if isinstance(machine, dict) else None
+    return float(speed) if isinstance(speed, int | float) and speed > 0 else None
+
+
 def _overlap(a: Spread, b: Spread) -> bool:
     return a.low <= b.high and b.low <= a.high
 
@@ -204,7 +212,7 @@ def compare(before: Path, after: Path) -> str:
     whether the two ranges overlap (when they do, the change may be noise). Rows in one file only
     (a bench --only, or another version's rows) are counted in a line below the table.
     BenchFileError when a file is not a bench JSON or the two share no row."""
-    (_, old), (_, new) = read(before), read(after)
+    (meta_old, old), (meta_new, new) = read(before), read(after)
     key = {(r.section, r.case): r for r in old}
     other = {(r.section, r.case): r for r in new}
     if not key.keys() & other.keys():
@@ -224,4 +232,9 @@ def compare(before: Path, after: Path) -> str:
                                                         (after, other.keys() - key.keys())) if keys]
     if alone:
         lines += ["", f"Rows not compared: {'; '.join(alone)}."]
+    speeds = [_yardstick(meta) for meta in (meta_old, meta_new)]
+    if None not in speeds:
+        lines += ["", f"The machine's yardstick (bench.machine.yardstick, at each run's start): {speeds[0]:g} s "
+                      f"before, {speeds[1]:g} s after ({(speeds[1] / speeds[0] - 1) * 100:+.1f} %): a row in "
+                      "seconds moves with it, a ratio much less."]
     return "\n".join(lines)

@@ -19,7 +19,9 @@ def test_quick_bench_table_is_complete(tmp_path):
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(out.read_text())
     assert (doc["quick"], doc["repeat"], doc["budget"]) == (True, 2, 0.0)
-    assert doc["machine"]["cores"] >= 1 and set(doc["machine"]) == {"cpu", "cores", "os", "load_start", "load_end"}
+    assert doc["machine"]["cores"] >= 1 and set(doc["machine"]) == {"cpu", "cores", "os", "load_start", "load_end",
+                                                                    "yardstick_start", "yardstick_end"}
+    assert all(0 < doc["machine"][k] < 60 for k in ("yardstick_start", "yardstick_end"))
     assert set(doc["versions"]) == {"deformbench", "mujoco", "numpy", "python"}
     assert doc["commit"] is None or len(doc["commit"]["sha"]) == 40
     rows = doc["rows"]

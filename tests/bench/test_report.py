@@ -160,3 +160,32 @@ def test_no_target_is_met_by_a_median_past_the_physical_bound():
     past = row(((50.0, 100.0), (40.0, 100.0), (150.0, 100.0)), inverse=True, bound="<= 1", target=">= 0.3")
     assert past.ratio == Spread(2.0, 100.0 / 150.0, 2.5, 3)
     assert past.met is False and past.past_bound == "median past its physical bound <= 1, within the range: noise"
+
+
+def test_compare_prints_the_machines_yardstick_of_both_runs(tmp_path):
+    def meta(speed):
+        return {"quick": False, "machine": {"cpu": "x", "cores": 2, "yardstick_start": speed}}
+
+    before = write(tmp_path / "before.json", [row()], meta(0.2))
+    after = write(tmp_path / "after.json", [row()], meta(0.25))
+    assert compare(before, after).splitlines()[-2:] == [
+        "", "The machine's yardstick (bench.machine.yardstick, at each run's start): 0.2 s before, 0.25 s after "
+            "(+25.0 %): a row in seconds moves with it, a ratio much less."]
+    older = write(tmp_path / "older.json", [row()], {"quick": False, "machine": {"cpu": "x"}})  # before yardsticks
+    assert "yardstick" not in compare(older, after)
+    odd = write(tmp_path / "odd.json", [row()], {"quick": False, "machine": "a text"})
+    assert "yardstick" not in compare(odd, after)
+
+
+def test_the_yardstick_is_the_median_of_three_timed_loops(monkeypatch):
+    clock = iter([0.0, 3.0, 10.0, 11.0, 20.0, 22.0])  # loops of 3, 1 and 2 s
+    monkeypatch.setattr(machine.time, "perf_counter", lambda: next(clock))
+    assert machine.yardstick() == 2.0
+    assert machine.YARDSTICK_ADDITIONS == 2_000_000
+
+
+def test_the_machine_records_load_and_yardstick_at_the_start_and_the_end(monkeypatch):
+    monkeypatch.setattr(machine, "yardstick", lambda: 0.31)
+    m = machine.machine(0.5, 0.3)
+    assert (m["load_start"], m["yardstick_start"], m["yardstick_end"]) == (0.5, 0.3, 0.31)
+    assert isinstance(m["load_end"], float) and m["cores"] >= 1
