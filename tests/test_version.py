@@ -20,7 +20,7 @@ def project_table() -> dict:
 def test_pyproject_writes_the_version_statically():
     project = project_table()
     assert "version" not in project.get("dynamic", [])
-    assert project["version"] == "0.10.0"
+    assert project["version"] == "0.11.0"
 
 
 def test_version_is_the_installed_distributions_metadata():
@@ -32,4 +32,4 @@ def test_source_tree_not_installed_reads_pyproject(monkeypatch):
         raise importlib.metadata.PackageNotFoundError(name)
 
     monkeypatch.setattr(importlib.metadata, "version", not_installed)
-    assert deformbench._version() == project_table()["version"] == "0.10.0"
+    assert deformbench._version() == project_table()["version"] == "0.11.0"
