@@ -317,8 +317,10 @@ def _physics(ax, data, colors) -> None:
     a.legend(fontsize=8, ncol=2)
     a = ax["strain"]
     a.set_title("largest edge strain |stretch / rest length|")
-    _curve(a, t, np.abs(data["strain"]).max(axis=1), color="C3", lw=1)
-    a.set_ylabel("strain")
+    strain = np.abs(data["strain"]).max(axis=1)
+    k = _small_decade(strain)
+    _curve(a, t, strain / 10.0**k, color="C3", lw=1)
+    a.set_ylabel("strain" if k == 0 else f"strain (x 1e{k})")
     if "grasp_error" in ax:
         a = ax["grasp_error"]
         a.set_title("grasp error (gripper to held vertices)")
@@ -330,6 +332,15 @@ def _physics(ax, data, colors) -> None:
         a.set_title("sag of the object")
         _curve(a, t, 1e3 * data["sag"], color="C1", lw=1)
         a.set_ylabel("sag (mm)")
+
+
+def _small_decade(y: np.ndarray) -> int:
+    """The power of ten k of the largest finite |y| when it is below 1e-4, else 0: such a series
+    is drawn as y / 10^k with "(x 1ek)" in its axis label, where matplotlib would print its
+    multiplier above the axes, over the title (a cantilever's strain of 1e-5)."""
+    finite = np.abs(y[np.isfinite(y)])
+    peak = float(finite.max()) if finite.size else 0.0
+    return math.floor(math.log10(peak)) if 0.0 < peak < 1e-4 else 0
 
 
 def _title(data, config: Config, status: str) -> str:

@@ -128,3 +128,20 @@ def test_png_is_built_and_rasterised_under_its_settings_and_leaves_matplotlibs(d
     titled = [ax for ax in fig.axes if ax.get_title()]
     assert titled and all(ax._autotitlepos is False and ax.title.get_position()[1] == 1.0 for ax in titled)
     assert after == before
+
+
+@pytest.mark.parametrize("peak, k, label", [(3.7e-5, -5, "strain (x 1e-5)"), (2e-7, -7, "strain (x 1e-7)"),
+                                            (8.8e-3, 0, "strain"), (2e-4, 0, "strain"), (0.0, 0, "strain")])
+def test_a_small_strain_is_drawn_in_its_decade_with_the_decade_in_the_label(peak, k, label):
+    """matplotlib would print a multiplier such as 1e-5 above the strain axes, over its title."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(12, 3))
+    ax = {key: fig.add_subplot(1, 3, j + 1) for j, key in enumerate(("grasp_force", "strain", "grasp_error"))}
+    t = np.linspace(0.0, 1.0, 11)
+    strain = np.outer(np.linspace(0.0, 1.0, 11), [peak, -peak / 2])  # (T, 2 edges), the largest |.| is the first
+    strain[3, 1] = np.nan  # a diverged sample: drawn as a gap, left out of the scale
+    data = {"t": t, "grasp_force": np.zeros((11, 2, 2)), "strain": strain, "grasp_error": np.zeros((11, 2))}
+    figures._physics(ax, data, ["C0", "C1"])
+    assert ax["strain"].get_ylabel() == label
+    np.testing.assert_allclose(ax["strain"].get_lines()[0].get_ydata(), np.abs(strain).max(axis=1) / 10.0**k)
