@@ -195,7 +195,7 @@ def plan(paths: Sequence[str | Path], out: str | Path, *, obj: dict | None = Non
             track.check_run(cfg.N, cfg.duration)
         except (ConfigError, RecordingError) as exc:
             if skip is None:
-                if getattr(exc, "at", ())[:2] == ("object", "start"):  # frame 0, which a replay cannot change
+                if isinstance(exc, ConfigError) and exc.at[:2] == ("object", "start"):  # frame 0, the recording's
                     raise located(exc.source, exc.at, f"{exc.reason}; this recording's frame 0 cannot start the "
                                   "cable: pass --skip-unreplayable to leave it out") from None
                 raise

@@ -183,7 +183,7 @@ class Scene:
         out, and otherwise the spec's XML."""
         tree = self.__dict__.get("mjcf")  # cached_property's slot: set once the tree was handed out
         try:
-            xml, assets = (tree.to_xml_string(), tree.get_assets()) if tree is not None else _xml(self.spec)
+            xml, assets = _written(tree) if tree is not None else _xml(self)
             m = mujoco.MjModel.from_xml_string(xml, assets)
         except (ValueError, mujoco.FatalError) as exc:  # what validation could not foresee
             raise PhysicsError(_compile_error(self.spec.object.kind, str(exc))) from None
@@ -257,23 +257,26 @@ def build(spec: SceneSpec) -> Scene:
     return Scene(spec=spec, grasp=tuple(grasp_v), edges=edges, clamped=held, rest=rest, start=start, theta0=theta0)
 
 
-@functools.lru_cache(maxsize=16)
-def _xml_of(key: bytes) -> tuple[str, dict]:
-    """(XML, assets) of the scene of the pickled spec ``key`` (see :func:`_xml`)."""
-    tree = _tree(build(pickle.loads(key)))
+def _written(tree: mjcf.RootElement) -> tuple[str, dict]:
+    """(XML, assets) of an MJCF tree, as MjModel.from_xml_string takes them."""
     return tree.to_xml_string(), tree.get_assets()
 
 
-def _xml(spec: SceneSpec) -> tuple[str, dict]:
-    """(XML, assets) of the MJCF tree of ``spec``, made once per spec in a process: a spec's
+@functools.lru_cache(maxsize=16)
+def _xml_of(key: bytes) -> tuple[str, dict]:
+    """(XML, assets) of the scene of the pickled spec ``key`` (see :func:`_xml`)."""
+    return _written(_tree(build(pickle.loads(key))))
+
+
+def _xml(scene: Scene) -> tuple[str, dict]:
+    """(XML, assets) of the MJCF tree of ``scene``, made once per spec in a process: a spec's
     pickle holds every value the tree is built from, so equal bytes are the same scene (a
     sweep's seeds, a vectorised environment's copies and a comparison's laws share one). A
     spec that does not pickle (a user's object in it) has its tree built each time."""
     try:
-        key = pickle.dumps(spec)
+        key = pickle.dumps(scene.spec)
     except (pickle.PicklingError, TypeError, AttributeError):
-        tree = _tree(build(spec))
-        return tree.to_xml_string(), tree.get_assets()
+        return _written(_tree(scene))
     return _xml_of(key)
 
 
