@@ -20,7 +20,7 @@ _SPEC.loader.exec_module(period_costs)
 def test_the_parts_fit_in_the_run_and_are_untimed_after_it():
     cfg = config.load(catalog.resolve("actuated_ring"), ["render.enabled=false", "duration=0.1"])
     originals = (Environment.step, mujoco.mj_step, runner.Recording.__call__)
-    wall, spent = period_costs.costs(cfg)
+    [(wall, spent)] = period_costs.costs(cfg)
     assert set(spent) == {label for *_, label in period_costs.PARTS} | {"mj_step"}
     assert 0 < spent["mj_step"] < spent["environment step (with mj_step)"] < wall
     assert spent["sensing"] + spent["observation"] < spent["environment step (with mj_step)"] - spent["mj_step"]
