@@ -61,8 +61,9 @@ def _us(pairs) -> tuple[tuple[float, ...], ...]:
 
 
 #: Least rounds of a physics-loop row: a pair is a run of about a second with its replay taking
-#: the same steps between the run's (:meth:`physics.Replay.interleaved`).
-PHYSICS_ROUNDS = 15
+#: the same steps between the run's (:meth:`physics.Replay.interleaved`). With 15 rounds two
+#: full runs on one idle machine put a row's medians up to 6.4 % apart (issue 25).
+PHYSICS_ROUNDS = 31
 
 
 def _physics(effort: Effort) -> list[Row]:
@@ -78,7 +79,7 @@ def _physics(effort: Effort) -> list[Row]:
                         note=f"{cfg.steps} steps", bound=">= 1"))
         if label == physics.CASES[0][0]:  # there also the floor of any Python controller
             rows.append(Row(section, f"{label}: the least Python controller", "us/step",
-                            _us(rounds([replay.least, replay.bare], effort)),
+                            _us(rounds([replay.least], effort)),
                             note="bare replay + reading q and one matrix product per step", bound=">= 1"))
     for label, name, sets, target in physics.SHIPPED_RATES:
         cfg = _experiment(name, _seconds(effort), [*sets, "render.enabled=false"])

@@ -10,7 +10,8 @@ means the testbed costs nothing beyond physics.
 
 The same replay plus the least a Python controller can do at each step (read the gripper
 positions, one (2N + 2, 2N) matrix product) is the floor of any per-step controller written in
-Python, against which the run's ratio is to be read.
+Python, against which the run's ratio is to be read; it and the bare replay take turns every
+:data:`CHUNK_STEPS` steps from the same state (:meth:`Replay.least`).
 
 A run and its replay are measured together (:meth:`Replay.interleaved`): the replay steps
 between the run's controller periods, :data:`CHUNK_STEPS` physics steps at a time (tens of
@@ -92,11 +93,25 @@ class Replay:
 
     def bare(self) -> float:
         """Seconds per step of the replay with ``mj_step`` alone."""
-        return self._replay(False)
+        self.plant.restore(self.start)
+        elapsed = self._segment(0, len(self.periods), False)
+        self._check()
+        return elapsed / self.steps
 
-    def least(self) -> float:
-        """Seconds per step of the replay with the least Python controller before each step."""
-        return self._replay(True)
+    def least(self) -> tuple[float, float]:
+        """(least, bare) seconds per step: the replay with the least Python controller before
+        each step and the bare replay, taking turns every :data:`CHUNK_STEPS` steps from the
+        same state (the first of each turn is restored before the second)."""
+        plant = self.plant
+        plant.restore(self.start)
+        least = bare = 0.0
+        for first, end in self._chunks():
+            state = plant.save()
+            least += self._segment(first, end, True)
+            plant.restore(state)
+            bare += self._segment(first, end, False)
+        self._check()
+        return least / self.steps, bare / self.steps
 
     def interleaved(self, cfg: Config) -> tuple[float, float]:
         """(run, replay) seconds per step: one run of ``cfg`` (as :func:`run_step` times it) with
@@ -118,11 +133,15 @@ class Replay:
         self._check()
         return (wall - replayed) / self.steps, (replayed + rest) / self.steps
 
-    def _replay(self, controller: bool) -> float:
-        self.plant.restore(self.start)
-        elapsed = self._segment(0, len(self.periods), controller)
-        self._check()
-        return elapsed / self.steps
+    def _chunks(self):
+        """(first, end) period ranges of at least :data:`CHUNK_STEPS` steps each (the last may
+        be shorter), in order."""
+        first, steps = 0, 0
+        for i, (n, _, _) in enumerate(self.periods):
+            steps += n
+            if steps >= CHUNK_STEPS or i == len(self.periods) - 1:
+                yield first, i + 1
+                first, steps = i + 1, 0
 
     def _segment(self, first: int, end: int, controller: bool) -> float:
         """Seconds to replay periods ``first`` .. ``end`` - 1 from where the replay stands."""
