@@ -62,10 +62,11 @@ def run_step(cfg: Config) -> float:
 class Replay:
     """The inputs a run of ``cfg`` gives its model, recorded once, replayed on demand.
 
-    :meth:`bare` replays them with ``mj_step`` alone, :meth:`least` with the least a Python
+    :meth:`bare` replays them with ``mj_step`` alone; :meth:`least` with the least a Python
     controller does before each step (read the gripper positions, multiply them by a
-    (2N + 2, 2N) matrix; the result is not used, so the trajectory is the same replay). Both
-    return seconds per step and check that the replay ended where the run did.
+    (2N + 2, 2N) matrix; the result is not used, so the trajectory is the same replay) and
+    bare, in turns. Both give seconds per step and check that the replay ended where the run
+    did.
     """
 
     def __init__(self, cfg: Config):
@@ -100,8 +101,9 @@ class Replay:
 
     def least(self) -> tuple[float, float]:
         """(least, bare) seconds per step: the replay with the least Python controller before
-        each step and the bare replay, taking turns every :data:`CHUNK_STEPS` steps from the
-        same state (the first of each turn is restored before the second)."""
+        each step and the bare replay, taking turns every :data:`CHUNK_STEPS` steps: each turn
+        replays its steps with the controller, restores the state it started from, and replays
+        them bare."""
         plant = self.plant
         plant.restore(self.start)
         least = bare = 0.0
