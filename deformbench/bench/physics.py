@@ -117,21 +117,23 @@ class Replay:
 
     def interleaved(self, cfg: Config) -> tuple[float, float]:
         """(run, replay) seconds per step: one run of ``cfg`` (as :func:`run_step` times it) with
-        the bare replay taking the same steps between its controller periods, every
-        :data:`CHUNK_STEPS` steps; the replay's share is taken out of the run's wall time."""
+        the bare replay taking the same steps in its chunks (:meth:`_chunks`), each as soon as
+        the run has taken its periods, the last after the run; the replay's share is taken out
+        of the run's wall time."""
         self.plant.restore(self.start)
-        ends = np.cumsum([n for n, _, _ in self.periods])  # steps done after each period
-        done, periods, replayed = 0, 0, 0.0  # periods replayed, periods the run has taken
+        *inside, last = self._chunks()
+        pending = iter(inside)
+        chunk, periods, replayed = next(pending, None), 0, 0.0  # the next chunk, periods the run has taken
 
         def between() -> None:  # the loop's stop check, once per controller period: never stops
-            nonlocal done, periods, replayed
-            if periods > done and ends[periods - 1] - (ends[done - 1] if done else 0) >= CHUNK_STEPS:
-                replayed += self._segment(done, periods, False)
-                done = periods
+            nonlocal chunk, periods, replayed
+            if chunk is not None and periods == chunk[1]:
+                replayed += self._segment(*chunk, False)
+                chunk = next(pending, None)
             periods += 1
 
         wall = runner.execute(cfg, stop=between).summary["wall_time"]
-        rest = self._segment(done, len(self.periods), False)
+        rest = self._segment(*last, False)
         self._check()
         return (wall - replayed) / self.steps, (replayed + rest) / self.steps
 

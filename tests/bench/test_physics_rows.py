@@ -25,11 +25,11 @@ def test_the_replay_takes_the_runs_steps_in_order_in_chunks_between_its_periods(
     assert math.isfinite(run) and run > 0 and math.isfinite(bare) and bare > 0
     steps = [n for n, _, _ in replay.periods]
     assert len(steps) == cfg.steps and set(steps) == {1}  # a controller period per physics step here
-    # consecutive segments cover every period once, in order; each but the last is one chunk
-    assert [s[0] for s in segments] == [0] + [s[1] for s in segments[:-1]] and segments[-1][1] == len(steps)
+    # consecutive segments cover every period once, in order: the chunks of Replay._chunks
+    assert [s[:2] for s in segments] == list(replay._chunks()) and segments[-1][1] == len(steps)
     sizes = [sum(steps[a:b]) for a, b, _ in segments]
-    assert sizes[:-1] == [physics.CHUNK_STEPS] * (len(sizes) - 1) and 0 <= sizes[-1] <= physics.CHUNK_STEPS
-    assert len(sizes) == math.ceil(cfg.steps / physics.CHUNK_STEPS) + (cfg.steps % physics.CHUNK_STEPS == 0)
+    assert sizes[:-1] == [physics.CHUNK_STEPS] * (len(sizes) - 1) and 0 < sizes[-1] <= physics.CHUNK_STEPS
+    assert len(sizes) == math.ceil(cfg.steps / physics.CHUNK_STEPS)
     assert not any(s[2] for s in segments)  # the bare replay
     np.testing.assert_array_equal(replay.plant.data.qpos, replay.end)
 
