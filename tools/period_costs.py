@@ -7,10 +7,9 @@ runs the experiment (default ``actuated_ring``, video off) in memory ``--repeat`
 timer around each part, and prints the median and range over the runs of each part's
 microseconds per controller period, and of the Python left over (the run's wall time less its
 ``mj_step`` calls), the part that ``deformbench bench``'s shipped-rates rows set against bare
-``mj_step``. The timers cost about a
-microsecond a call, so the parts read a little high; their sum is not the whole (the loop and
-the records derived after it are the rest). A measurement tool, not a benchmark: the bench's
-interleaved rows are the speed claims.
+``mj_step``. The timers cost about a microsecond a call, so the parts read a little high; their
+sum is not the whole (the loop and the records derived after it are the rest). A measurement
+tool, not a benchmark: the bench's interleaved rows are the speed claims.
 """
 
 from __future__ import annotations
@@ -70,7 +69,7 @@ def costs(cfg, repeat: int = 1) -> list[tuple[float, collections.Counter]]:
 
 
 def _spread(values: list[float], periods: int) -> str:
-    """"median (min to max)" of per-run seconds as microseconds per period."""
+    """Per-run seconds as microseconds per period: their median (min to max)."""
     us = [v / periods * 1e6 for v in values]
     return f"{statistics.median(us):8.1f} ({min(us):.1f} to {max(us):.1f})"
 
